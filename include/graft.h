@@ -1,0 +1,269 @@
+/*
+ * graft.h - the whole public API of graft, a hybrid mesh generator and
+ * automatic local remesher for CFD (Ito et al., AIAA J., MEGG3D method).
+ *
+ * C99, libc and libm only.  Every function returns GR_OK (0) or a negative
+ * GR_E... status; the context keeps a message naming the file, line or
+ * element that was wrong (gr_ctx_message).  The library never prints, never
+ * exits, never aborts.  No variadic functions, no structs by value: all of it
+ * can be bound from Fortran with bind(C).
+ *
+ * Data conventions
+ *   - indices are int32_t and 0-based; writers convert to each format's base;
+ *   - coordinates are doubles, xyz[3*i+k];
+ *   - options structs: a zeroed struct means "all defaults".
+ */
+#ifndef GRAFT_H
+#define GRAFT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GR_VERSION "0.1.0"
+
+/* ===================================================================== */
+/* core: status codes, context                                            */
+/* ===================================================================== */
+
+enum {
+    GR_OK = 0,
+    GR_ENOMEM = -1,       /* allocation failed or size overflow */
+    GR_EINVAL = -2,       /* bad argument or option value */
+    GR_EIO = -3,          /* cannot open, read, write or rename a file */
+    GR_EFORMAT = -4,      /* file content malformed or truncated */
+    GR_ERANGE = -5,       /* index or count out of range */
+    GR_EGEOM = -6,        /* geometry unusable (NaN, degenerate, open ...) */
+    GR_EMESH = -7,        /* mesh invalid (negative volume, non-conforming) */
+    GR_EUNSUPPORTED = -8, /* format or feature not supported */
+    GR_EFAIL = -9         /* an algorithm could not complete */
+};
+
+/* The name of a status code ("GR_EFORMAT: malformed file"). Never NULL. */
+const char *gr_strerror(int code);
+
+typedef struct gr_ctx gr_ctx;
+
+/* Log levels passed to the log callback. */
+enum { GR_LOG_ERROR = 0, GR_LOG_WARN = 1, GR_LOG_INFO = 2, GR_LOG_DEBUG = 3 };
+
+/* Log callback: one finished line of text, no trailing newline. */
+typedef void (*gr_log_fn)(void *user, int level, const char *msg);
+/* Progress callback: stage name and fraction done in [0,1]. */
+typedef void (*gr_progress_fn)(void *user, const char *stage, double fraction);
+/* Allocator: realloc semantics; size 0 frees and returns NULL. */
+typedef void *(*gr_realloc_fn)(void *user, void *ptr, size_t size);
+
+/* Create a context with the libc allocator.  out: the new context. */
+int gr_ctx_create(gr_ctx **out);
+/* Create a context with a user allocator (fn must not be NULL). */
+int gr_ctx_create_with(gr_ctx **out, gr_realloc_fn fn, void *user);
+void gr_ctx_destroy(gr_ctx *ctx);
+/* The message of the last error ("" if none).  Valid until the next call. */
+const char *gr_ctx_message(const gr_ctx *ctx);
+void gr_ctx_set_log(gr_ctx *ctx, gr_log_fn fn, void *user);
+void gr_ctx_set_progress(gr_ctx *ctx, gr_progress_fn fn, void *user);
+
+/* Memory that the library hands to the caller (mesh arrays) is allocated
+ * with the context's allocator; release it with these. */
+void *gr_alloc(gr_ctx *ctx, size_t n, size_t size); /* n*size, overflow checked */
+void gr_free(gr_ctx *ctx, void *p);
+
+/* Wall-clock seconds since an arbitrary origin (monotonic). */
+double gr_time_now(void);
+
+/* ===================================================================== */
+/* mesh model                                                             */
+/* ===================================================================== */
+
+/*
+ * Element node order is UGRID (AFLR3).  Local numbering, 0-based:
+ *
+ *  tetrahedron (4)            det(x1-x0, x2-x0, x3-x0) > 0, i.e. node 3 lies on
+ *        3                    the side of face 0-1-2 that its right-hand
+ *       /|\                   normal points to.  (gr_orient3d(x0,x1,x2,x3) < 0:
+ *      / | \                  Shewchuk's sign is the opposite one.)
+ *     /  |  \
+ *    0---|---2
+ *     \  |  /
+ *      \ | /
+ *        1
+ *
+ *  pyramid (5): the apex is node 2; the base quad is 0-1-4-3 (UGRID's odd
+ *  order).  The right-hand normal of the base taken as 3-4-1-0 points to the
+ *  apex; equivalently, in VTK order (base 0,1,2,3 then apex) = ugrid
+ *  (1,0,3,4,2).
+ *
+ *        3-------------4
+ *        |\           /|
+ *        | \         / |
+ *        |  \       /  |
+ *        |   \     /   |
+ *        |     (2)     |        (2) above the base
+ *        |   /     \   |
+ *        |  /       \  |
+ *        | /         \ |
+ *        0-------------1
+ *
+ *  prism (6): triangles 0-1-2 and 3-4-5, edges 0-3, 1-4, 2-5; the
+ *  right-hand normal of 0-1-2 points towards 3-4-5 (same as Gmsh; VTK's
+ *  wedge is the mirror image and writers reorder).
+ *
+ *          5
+ *         /|\
+ *        3---4
+ *        | 2 |
+ *        |/ \|
+ *        0---1
+ *
+ *  hexahedron (8): bottom 0-1-2-3, top 4-5-6-7 above it, edges i-(i+4); the
+ *  right-hand normal of 0-1-2-3 points towards the top (as VTK and Gmsh).
+ *
+ *        7-------6
+ *       /|      /|
+ *      4-------5 |
+ *      | 3-----|-2
+ *      |/      |/
+ *      0-------1
+ *
+ *  Boundary triangles and quads: the right-hand normal points INTO the
+ *  volume (far field inwards, bodies outwards), as in AFLR3 files.
+ */
+
+/* Boundary types: the paper's six. */
+enum {
+    GR_BC_NONE = 0,           /* not given */
+    GR_BC_WALL = 1,           /* no-slip wall: prism layers grow from it */
+    GR_BC_ADJACENT = 2,       /* symmetry or slip: layers slide on it */
+    GR_BC_FIXED_ADJACENT = 3, /* interface: faces and node columns fixed */
+    GR_BC_FIXED = 4,          /* far field: faces fixed */
+    GR_BC_INNER_TET = 5,      /* inner surface among tetrahedra */
+    GR_BC_INNER_LAYER = 6     /* inner surface among layers */
+};
+
+#define GR_NAME_MAX 64
+
+typedef struct gr_zone {
+    int32_t tag;             /* the integer tag boundary faces carry */
+    int32_t type;            /* GR_BC_* */
+    char name[GR_NAME_MAX];  /* NUL-terminated */
+} gr_zone;
+
+/* A mesh: counts plus flat arrays, owned by the context's allocator.
+ * A surface (STL) is a mesh with triangles only. */
+typedef struct gr_mesh {
+    int32_t nnode;
+    double *xyz;        /* 3*nnode */
+    int32_t ntri;
+    int32_t *tri;       /* 3*ntri boundary triangles */
+    int32_t *tri_zone;  /* ntri zone tags */
+    int32_t nquad;
+    int32_t *quad;      /* 4*nquad boundary quads */
+    int32_t *quad_zone; /* nquad zone tags */
+    int32_t ntet;
+    int32_t *tet;       /* 4*ntet */
+    int32_t npyr;
+    int32_t *pyr;       /* 5*npyr */
+    int32_t npri;
+    int32_t *pri;       /* 6*npri */
+    int32_t nhex;
+    int32_t *hex;       /* 8*nhex */
+    int32_t nzone;
+    gr_zone *zone;      /* nzone entries, tags unique */
+} gr_mesh;
+
+/* Element kinds, in the order a global element id runs through them:
+ * id = tets, then pyramids, then prisms, then hexahedra. */
+enum { GR_TET = 0, GR_PYR = 1, GR_PRI = 2, GR_HEX = 3 };
+
+void gr_mesh_init(gr_mesh *m);                 /* all zero */
+void gr_mesh_free(gr_ctx *ctx, gr_mesh *m);    /* frees arrays, re-inits */
+/* Deep copy of src into dst (dst is overwritten, not freed first). */
+int gr_mesh_copy(gr_ctx *ctx, gr_mesh *dst, const gr_mesh *src);
+/* Zone by tag, or NULL. */
+const gr_zone *gr_mesh_zone(const gr_mesh *m, int32_t tag);
+/* Boundary type name ("wall", "adjacent", ...) and its inverse (-1 if unknown). */
+const char *gr_bc_name(int type);
+int gr_bc_parse(const char *name);
+
+/* ===================================================================== */
+/* mesh files (io)                                                        */
+/* ===================================================================== */
+
+enum {
+    GR_FMT_AUTO = 0,      /* from the file extension */
+    GR_FMT_STL,           /* .stl: ASCII or binary, detected on read */
+    GR_FMT_UGRID,         /* .ugrid ASCII */
+    GR_FMT_UGRID_LB8,     /* .lb8.ugrid little-endian, int32 + double */
+    GR_FMT_UGRID_B8,      /* .b8.ugrid big-endian, int32 + double */
+    GR_FMT_UGRID_LB8L,    /* .lb8l.ugrid little-endian, int64 + double (read) */
+    GR_FMT_UGRID_B8L,     /* .b8l.ugrid big-endian, int64 + double (read) */
+    GR_FMT_SU2,           /* .su2 ASCII */
+    GR_FMT_MSH,           /* .msh Gmsh 2.2 or 4.1, ASCII or binary */
+    GR_FMT_VTK,           /* .vtk legacy */
+    GR_FMT_VTU            /* .vtu XML */
+};
+
+/* Format from a path's extension; GR_FMT_AUTO if none matches. */
+int gr_format_from_path(const char *path);
+
+/* A named point or cell field written by VTK/VTU writers. */
+typedef struct gr_field {
+    const char *name;
+    int32_t ncomp;        /* components per entry */
+    const double *data;   /* ncomp * (nnode or ncell) */
+} gr_field;
+
+typedef struct gr_write_opts {
+    int format;           /* GR_FMT_*, 0 = from extension */
+    int msh_version;      /* 22 or 41 (default 41) */
+    int binary;           /* MSH 4.1 / VTK / STL: 1 = binary (default ASCII,
+                             STL default binary) */
+    int32_t npoint_field;
+    const gr_field *point_field;
+    int32_t ncell_field;  /* cell fields over volume elements in id order */
+    const gr_field *cell_field;
+} gr_write_opts;
+
+/* Read a mesh file; the format comes from the extension (STL detects ASCII
+ * or binary).  UGRID reads the FUN3D .mapbc beside it when present.
+ * out: an initialised mesh that receives the content. */
+int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out);
+/* Parse from memory.  name is used in messages only. */
+int gr_mesh_read_mem(gr_ctx *ctx, int format, const void *buf, size_t len,
+                     const char *name, gr_mesh *out);
+/* Write a mesh atomically (temporary file, then rename).  opts may be NULL. */
+int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m,
+                  const gr_write_opts *opts);
+
+/* ===================================================================== */
+/* geometry kernel (geom)                                                 */
+/* ===================================================================== */
+
+/* Exact-sign predicates (Shewchuk's conventions, adaptive expansion
+ * arithmetic after a fast filter).  The sign is exact; the magnitude
+ * approximates the determinant.
+ *   orient2d  > 0 when a, b, c are counterclockwise;
+ *   orient3d  > 0 when d lies below the plane of a, b, c, "below" being the
+ *             side from which a, b, c appear clockwise;
+ *   incircle  > 0 when d is inside the circle through a, b, c (ccw);
+ *   insphere  > 0 when e is inside the sphere through a, b, c, d
+ *             (orient3d(a,b,c,d) > 0). */
+double gr_orient2d(const double a[2], const double b[2], const double c[2]);
+double gr_orient3d(const double a[3], const double b[3], const double c[3],
+                   const double d[3]);
+double gr_incircle(const double a[2], const double b[2], const double c[2],
+                   const double d[2]);
+double gr_insphere(const double a[3], const double b[3], const double c[3],
+                   const double d[3], const double e[3]);
+
+/* 1 if the closed triangles t1 = (x0,y0,z0,x1,...) and t2 share a point. */
+int gr_tri_tri_overlap(const double t1[9], const double t2[9]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* GRAFT_H */

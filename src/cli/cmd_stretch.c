@@ -1,0 +1,10 @@
+/* cmd_stretch.c - placeholder until this command lands (this session). */
+#include <stdio.h>
+#include "cli/cli.h"
+int gr_cmd_stretch(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    fprintf(stderr, "graft stretch: pending in this build\n");
+    return GR_EXIT_FAIL;
+}

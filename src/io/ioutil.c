@@ -1,0 +1,395 @@
+/* ioutil.c - shared reading and writing machinery for the format modules. */
+#define _POSIX_C_SOURCE 200809L
+#include "io/ioutil.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include "core/ctx.h"
+
+int gr_file_read_all(gr_ctx *ctx, const char *path, char **buf, size_t *len)
+{
+    FILE *f;
+    struct stat st;
+    char *b;
+    size_t n, got;
+    *buf = NULL;
+    *len = 0;
+    f = fopen(path, "rb");
+    if (!f)
+        return gr_error(ctx, GR_EIO, "%s: cannot open: %s", path, strerror(errno));
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(f);
+        return gr_error(ctx, GR_EIO, "%s: not a regular file", path);
+    }
+    n = (size_t)st.st_size;
+    b = (char *)gr_alloc(ctx, n + 1, 1);
+    if (!b) {
+        fclose(f);
+        gr_error_prefix(ctx, path);
+        return GR_ENOMEM;
+    }
+    got = n ? fread(b, 1, n, f) : 0;
+    fclose(f);
+    if (got != n) {
+        gr_free(ctx, b);
+        return gr_error(ctx, GR_EIO, "%s: read %zu of %zu bytes", path, got, n);
+    }
+    b[n] = '\0';
+    *buf = b;
+    *len = n;
+    return GR_OK;
+}
+
+const char *gr_path_base(const char *path)
+{
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+int gr_path_has_suffix(const char *path, const char *suffix)
+{
+    size_t n = strlen(path), k = strlen(suffix), i;
+    if (k > n)
+        return 0;
+    for (i = 0; i < k; i++) {
+        int a = path[n - k + i], b = suffix[i];
+        if (a >= 'A' && a <= 'Z') a += 'a' - 'A';
+        if (b >= 'A' && b <= 'Z') b += 'a' - 'A';
+        if (a != b)
+            return 0;
+    }
+    return 1;
+}
+
+/* ---- atomic output ---- */
+
+int gr_wfile_open(gr_ctx *ctx, gr_wfile *w, const char *path)
+{
+    memset(w, 0, sizeof *w);
+    if (strlen(path) >= sizeof w->path)
+        return gr_error(ctx, GR_EINVAL, "output path too long");
+    strcpy(w->path, path);
+    snprintf(w->tmp, sizeof w->tmp, "%s.tmp.%ld", path, (long)getpid());
+    w->f = fopen(w->tmp, "wb");
+    if (!w->f)
+        return gr_error(ctx, GR_EIO, "%s: cannot create: %s", w->tmp, strerror(errno));
+    w->vbuf = (char *)malloc(1 << 20);
+    if (w->vbuf)
+        setvbuf(w->f, w->vbuf, _IOFBF, 1 << 20);
+    return GR_OK;
+}
+
+void gr_wfile_write(gr_wfile *w, const void *data, size_t n)
+{
+    if (!w->failed && n && fwrite(data, 1, n, w->f) != n)
+        w->failed = errno ? errno : EIO;
+}
+
+void gr_wfile_puts(gr_wfile *w, const char *s)
+{
+    gr_wfile_write(w, s, strlen(s));
+}
+
+void gr_wfile_printf(gr_wfile *w, const char *fmt, ...)
+{
+    va_list ap;
+    if (w->failed)
+        return;
+    va_start(ap, fmt);
+    if (vfprintf(w->f, fmt, ap) < 0)
+        w->failed = errno ? errno : EIO;
+    va_end(ap);
+}
+
+static void wfile_close(gr_wfile *w)
+{
+    if (w->f && fclose(w->f) != 0 && !w->failed)
+        w->failed = errno ? errno : EIO;
+    w->f = NULL;
+    free(w->vbuf);
+    w->vbuf = NULL;
+}
+
+int gr_wfile_commit(gr_ctx *ctx, gr_wfile *w)
+{
+    wfile_close(w);
+    if (w->failed) {
+        remove(w->tmp);
+        return gr_error(ctx, GR_EIO, "%s: write failed: %s", w->path, strerror(w->failed));
+    }
+    if (rename(w->tmp, w->path) != 0) {
+        int e = errno;
+        remove(w->tmp);
+        return gr_error(ctx, GR_EIO, "%s: cannot rename temporary file: %s", w->path, strerror(e));
+    }
+    return GR_OK;
+}
+
+void gr_wfile_abort(gr_wfile *w)
+{
+    wfile_close(w);
+    remove(w->tmp);
+}
+
+void gr_fmt_double(char *buf, size_t n, double x)
+{
+    int prec;
+    for (prec = 15; prec <= 17; prec++) {
+        snprintf(buf, n, "%.*g", prec, x);
+        if (strtod(buf, NULL) == x)
+            return;
+    }
+}
+
+/* ---- text lexer ---- */
+
+void gr_lex_init(gr_lex *lx, gr_ctx *ctx, const char *name, const char *buf, size_t len)
+{
+    lx->p = buf;
+    lx->end = buf + len;
+    lx->name = name ? name : "(memory)";
+    lx->line = 1;
+    lx->ctx = ctx;
+}
+
+int gr_lex_skip(gr_lex *lx)
+{
+    while (lx->p < lx->end) {
+        char c = *lx->p;
+        if (c == '\n')
+            lx->line++;
+        else if (c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v')
+            return 1;
+        lx->p++;
+    }
+    return 0;
+}
+
+int gr_lex_at_eol(gr_lex *lx)
+{
+    while (lx->p < lx->end && (*lx->p == ' ' || *lx->p == '\t' || *lx->p == '\r'))
+        lx->p++;
+    return lx->p >= lx->end || *lx->p == '\n';
+}
+
+void gr_lex_next_line(gr_lex *lx)
+{
+    while (lx->p < lx->end && *lx->p != '\n')
+        lx->p++;
+    if (lx->p < lx->end) {
+        lx->p++;
+        lx->line++;
+    }
+}
+
+int gr_lex_error(gr_lex *lx, int code, const char *msg, const char *what)
+{
+    return gr_error(lx->ctx, code, "%s:%ld: %s%s%s", lx->name, lx->line, msg,
+                    what ? " " : "", what ? what : "");
+}
+
+int gr_lex_token(gr_lex *lx, char *tok, size_t n, const char *what)
+{
+    size_t k = 0;
+    if (!gr_lex_skip(lx))
+        return gr_lex_error(lx, GR_EFORMAT, "unexpected end of file, expected", what);
+    while (lx->p < lx->end) {
+        char c = *lx->p;
+        if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v')
+            break;
+        if (k + 1 >= n)
+            return gr_lex_error(lx, GR_EFORMAT, "token too long for", what);
+        tok[k++] = c;
+        lx->p++;
+    }
+    tok[k] = '\0';
+    return GR_OK;
+}
+
+int gr_lex_i64(gr_lex *lx, int64_t *v, const char *what)
+{
+    char tok[64], *e;
+    long long x;
+    GR_TRY(gr_lex_token(lx, tok, sizeof tok, what));
+    errno = 0;
+    x = strtoll(tok, &e, 10);
+    if (e == tok || *e != '\0' || errno == ERANGE) {
+        char msg[128];
+        snprintf(msg, sizeof msg, "expected an integer, found '%.40s', for", tok);
+        return gr_lex_error(lx, GR_EFORMAT, msg, what);
+    }
+    *v = (int64_t)x;
+    return GR_OK;
+}
+
+int gr_lex_int_range(gr_lex *lx, int64_t lo, int64_t hi, int64_t *v, const char *what)
+{
+    GR_TRY(gr_lex_i64(lx, v, what));
+    if (*v < lo || *v > hi) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "value %lld out of range [%lld, %lld] for",
+                 (long long)*v, (long long)lo, (long long)hi);
+        return gr_lex_error(lx, GR_ERANGE, msg, what);
+    }
+    return GR_OK;
+}
+
+int gr_lex_f64(gr_lex *lx, double *v, const char *what)
+{
+    char tok[128], *e;
+    double x;
+    GR_TRY(gr_lex_token(lx, tok, sizeof tok, what));
+    x = strtod(tok, &e);
+    if (e == tok || *e != '\0') {
+        char msg[160];
+        snprintf(msg, sizeof msg, "expected a number, found '%.40s', for", tok);
+        return gr_lex_error(lx, GR_EFORMAT, msg, what);
+    }
+    if (!isfinite(x)) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "non-finite number '%.40s' for", tok);
+        return gr_lex_error(lx, GR_EFORMAT, msg, what);
+    }
+    *v = x;
+    return GR_OK;
+}
+
+/* ---- binary cursor ---- */
+
+int gr_host_little(void)
+{
+    const uint16_t one = 1;
+    return *(const unsigned char *)&one == 1;
+}
+
+void gr_bin_init(gr_bin *b, gr_ctx *ctx, const char *name, const void *buf, size_t len, int big)
+{
+    b->base = b->p = (const unsigned char *)buf;
+    b->end = b->p + len;
+    b->big = big;
+    b->name = name ? name : "(memory)";
+    b->ctx = ctx;
+}
+
+size_t gr_bin_left(const gr_bin *b)
+{
+    return (size_t)(b->end - b->p);
+}
+
+static int bin_need(gr_bin *b, size_t n, const char *what)
+{
+    if (gr_bin_left(b) < n)
+        return gr_error(b->ctx, GR_EFORMAT,
+                        "%s: truncated at byte %zu: need %zu more bytes for %s, have %zu",
+                        b->name, (size_t)(b->p - b->base), n, what, gr_bin_left(b));
+    return GR_OK;
+}
+
+static void swap_bytes(unsigned char *p, size_t w)
+{
+    size_t i;
+    for (i = 0; i < w / 2; i++) {
+        unsigned char t = p[i];
+        p[i] = p[w - 1 - i];
+        p[w - 1 - i] = t;
+    }
+}
+
+static void bin_take(gr_bin *b, void *out, size_t w)
+{
+    memcpy(out, b->p, w);
+    if (b->big == gr_host_little())
+        swap_bytes((unsigned char *)out, w);
+    b->p += w;
+}
+
+int gr_bin_i32(gr_bin *b, int32_t *v, const char *what)
+{
+    GR_TRY(bin_need(b, 4, what));
+    bin_take(b, v, 4);
+    return GR_OK;
+}
+
+int gr_bin_i64(gr_bin *b, int64_t *v, const char *what)
+{
+    GR_TRY(bin_need(b, 8, what));
+    bin_take(b, v, 8);
+    return GR_OK;
+}
+
+int gr_bin_f64(gr_bin *b, double *v, const char *what)
+{
+    GR_TRY(bin_need(b, 8, what));
+    bin_take(b, v, 8);
+    return GR_OK;
+}
+
+int gr_bin_f32(gr_bin *b, float *v, const char *what)
+{
+    GR_TRY(bin_need(b, 4, what));
+    bin_take(b, v, 4);
+    return GR_OK;
+}
+
+static int bin_array(gr_bin *b, void *out, size_t n, size_t w, const char *what)
+{
+    size_t bytes, i;
+    if (gr_mul_size(n, w, &bytes) != GR_OK)
+        return gr_error(b->ctx, GR_EFORMAT, "%s: count for %s overflows", b->name, what);
+    GR_TRY(bin_need(b, bytes, what));
+    memcpy(out, b->p, bytes);
+    b->p += bytes;
+    if (b->big == gr_host_little())
+        for (i = 0; i < n; i++)
+            swap_bytes((unsigned char *)out + i * w, w);
+    return GR_OK;
+}
+
+int gr_bin_i32_array(gr_bin *b, int32_t *out, size_t n, const char *what)
+{
+    return bin_array(b, out, n, 4, what);
+}
+
+int gr_bin_f64_array(gr_bin *b, double *out, size_t n, const char *what)
+{
+    return bin_array(b, out, n, 8, what);
+}
+
+int gr_bin_skip(gr_bin *b, size_t n, const char *what)
+{
+    GR_TRY(bin_need(b, n, what));
+    b->p += n;
+    return GR_OK;
+}
+
+static void wfile_array(gr_wfile *w, const void *v, size_t n, size_t width, int big)
+{
+    unsigned char tmp[8 * 1024];
+    size_t per = sizeof tmp / width, i, k;
+    if (big != gr_host_little()) {
+        gr_wfile_write(w, v, n * width);
+        return;
+    }
+    for (i = 0; i < n; i += per) {
+        size_t m = n - i < per ? n - i : per;
+        memcpy(tmp, (const unsigned char *)v + i * width, m * width);
+        for (k = 0; k < m; k++)
+            swap_bytes(tmp + k * width, width);
+        gr_wfile_write(w, tmp, m * width);
+    }
+}
+
+void gr_wfile_i32_array(gr_wfile *w, const int32_t *v, size_t n, int big)
+{
+    wfile_array(w, v, n, 4, big);
+}
+
+void gr_wfile_f64_array(gr_wfile *w, const double *v, size_t n, int big)
+{
+    wfile_array(w, v, n, 8, big);
+}
