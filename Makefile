@@ -63,14 +63,14 @@ $(BUILD)/replay/%: $(BUILD)/obj/fuzz/%.o $(BUILD)/obj/fuzz/replay.o $(BUILD)/lib
 
 # Build what can be built (-k): a test that does not compile counts as failed.
 tests-build:
-	-@$(MAKE) -k --no-print-directory all $(TESTBIN) $(REPLAYBIN) 2>&1 | \
+	-@BUILD=$(BUILD) $(MAKE) -k --no-print-directory all $(TESTBIN) $(REPLAYBIN) 2>&1 | \
 	  grep -E 'error|warning|Error' || true
 
 test: tests-build
 	@BUILD=$(BUILD) sh tests/run.sh $(TESTBIN) $(REPLAYBIN)
 
 check:
-	@$(MAKE) --no-print-directory BUILD=build-check CC=$(CC) \
+	@$(MAKE) --no-print-directory BUILD=$(BUILD)-check CC=$(CC) \
 	  OPT="-O1" EXTRA_CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all $(EXTRA_CFLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" test
 
@@ -102,6 +102,6 @@ demo: all
 	@sh data/demo.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) build-check
+	rm -rf $(BUILD) $(BUILD)-check
 
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -263,6 +263,110 @@ double gr_insphere(const double a[3], const double b[3], const double c[3],
 /* 1 if the closed triangles t1 = (x0,y0,z0,x1,...) and t2 share a point. */
 int gr_tri_tri_overlap(const double t1[9], const double t2[9]);
 
+/* ---- triangle-triangle intersection, constructed ---- */
+
+enum { GR_ISECT_NONE = 0, GR_ISECT_POINT = 1, GR_ISECT_SEGMENT = 2, GR_ISECT_POLYGON = 3 };
+
+/* Where an intersection point comes from: feature `feature` of triangle
+ * `tri` (0 = t1, 1 = t2).  feature 0..2 is edge k (vertex k to vertex
+ * (k+1)%3) crossing the other triangle; 3..5 is vertex feature-3 lying on
+ * the other triangle. */
+typedef struct gr_isect_point {
+    double xyz[3];
+    int32_t tri;
+    int32_t feature;
+} gr_isect_point;
+
+typedef struct gr_tri_isect {
+    int32_t kind;            /* GR_ISECT_* */
+    int32_t npt;             /* 0, 1, 2 or up to 6 (coplanar polygon, in order) */
+    gr_isect_point pt[6];
+} gr_tri_isect;
+
+/* Intersection of two closed triangles; returns out->kind. Decisions are
+ * exact; constructed points are floating point. */
+int gr_tri_tri_intersect(const double t1[9], const double t2[9], gr_tri_isect *out);
+
+/* ---- segment-triangle classification, exact ---- */
+
+enum {
+    GR_SEG_MISS = 0,      /* no common point */
+    GR_SEG_INTERIOR = 1,  /* meets the triangle's interior at one point */
+    GR_SEG_EDGE = 2,      /* meets the relative interior of an edge */
+    GR_SEG_VERTEX = 3,    /* passes through a vertex */
+    GR_SEG_COPLANAR = 4   /* lies in the triangle's plane and meets it */
+};
+
+typedef struct gr_seg_hit {
+    int32_t kind;     /* GR_SEG_* */
+    int32_t feature;  /* EDGE: edge k (k to k+1); VERTEX: vertex k; else -1 */
+    int32_t seg_end;  /* -1 proper crossing; 0 endpoint p, 1 endpoint q lies on it */
+    double xyz[3];    /* the meeting point (not set for MISS / COPLANAR) */
+} gr_seg_hit;
+
+/* Classify closed segment p-q against the closed triangle tri; returns
+ * hit->kind. */
+int gr_seg_tri(const double p[3], const double q[3], const double tri[9], gr_seg_hit *hit);
+
+/* Closest point on the closed triangle tri to p (into out); returns the
+ * distance. Degenerate (zero-area) triangles are handled as segments or
+ * points. */
+double gr_closest_point_tri(const double p[3], const double tri[9], double out[3]);
+
+/* ---- octree over triangles or points ---- */
+
+typedef struct gr_octree gr_octree;
+/* Visitor for range queries: return nonzero to stop the query. */
+typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
+
+/* Build over ntri triangles (tri: 3*ntri node ids into xyz).  The tree keeps
+ * pointers to xyz and tri: they must outlive it and stay unchanged. */
+int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
+                         gr_octree **out);
+/* Build over n points xyz[3*n] (kept by pointer). */
+int gr_octree_build_points(gr_ctx *ctx, const double *xyz, int32_t n, gr_octree **out);
+void gr_octree_free(gr_ctx *ctx, gr_octree *t);
+/* All queries are read-only and safe from several threads at once. */
+/* Nearest triangle to p: its index (-1 if empty), closest point and distance. */
+int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
+                              double *dist);
+/* Visit every triangle whose closed bounding box overlaps the box [lo, hi]
+ * (a superset of the triangles that meet the box). */
+int gr_octree_box_tris(const gr_octree *t, const double lo[3], const double hi[3],
+                       gr_octree_visit_fn fn, void *user);
+/* Visit every triangle the closed segment p-q meets (exact, gr_seg_tri). */
+int gr_octree_segment_tris(const gr_octree *t, const double p[3], const double q[3],
+                           gr_octree_visit_fn fn, void *user);
+/* k nearest points to p, nearest first: idx[k], dist[k]; returns the
+ * number found (< k when the tree has fewer points). */
+int32_t gr_octree_knn_points(const gr_octree *t, const double p[3], int32_t k, int32_t *idx,
+                             double *dist);
+
+/* ---- inside / outside ---- */
+
+/* Exact ray parity against a closed surface in t: 1 inside, 0 outside,
+ * -1 on the surface.  A ray that meets an edge or vertex (decided
+ * exactly) is shot again in another direction. */
+int gr_point_inside(const gr_octree *t, const double p[3]);
+/* Generalised winding number (sum of signed solid angles / 4 pi) of the
+ * surface in t around p; 1 inside, 0 outside a closed outward surface, 1/2
+ * on it; robust for open or slightly broken surfaces.  Octree-accelerated
+ * (far clusters by a dipole approximation). */
+double gr_winding_number(const gr_octree *t, const double p[3]);
+/* Distance to the surface, negative inside (inside decided by winding
+ * number >= 1/2). */
+double gr_signed_distance(const gr_octree *t, const double p[3]);
+
+/* ---- element measures (owner: mesh check module) ---- */
+
+/* ===================================================================== */
+/* mesh check (mesh)                                                      */
+/* ===================================================================== */
+
+/* ===================================================================== */
+/* surface tools (surf): stretching, shapes                               */
+/* ===================================================================== */
+
 #ifdef __cplusplus
 }
 #endif

@@ -95,8 +95,13 @@ const char *gr_test_tmp(const char *name)
     static char buf[8][4096];
     static int k;
     char *b = buf[k++ & 7];
-    mkdir("build", 0777);
-    mkdir("build/tmp", 0777);
-    snprintf(b, sizeof buf[0], "build/tmp/%s", name);
+    const char *root = getenv("BUILD");
+    char dir[4096];
+    if (!root || !*root)
+        root = "build";
+    mkdir(root, 0777);
+    snprintf(dir, sizeof dir, "%s/tmp", root);
+    mkdir(dir, 0777);
+    snprintf(b, sizeof buf[0], "%s/%s", dir, name);
     return b;
 }

@@ -25,7 +25,7 @@ int gr_test_end(const char *suite);
 /* Path of a file in the shared real-data folder ($GRAFT_DATA or
  * ../shared/data seen from the repository top); NULL if it is absent. */
 const char *gr_test_data(const char *rel);
-/* A scratch path build/tmp/<name> (directory created). */
+/* A scratch path $BUILD/tmp/<name> (default build/; directory created). */
 const char *gr_test_tmp(const char *name);
 
 #define GR_CHECK(c)                                            \
