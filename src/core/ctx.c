@@ -92,15 +92,16 @@ int gr_error(gr_ctx *ctx, int code, const char *fmt, ...)
 
 void gr_error_prefix(gr_ctx *ctx, const char *prefix)
 {
-    char tmp[GR_MSG_MAX];
+    char tmp[2 * GR_MSG_MAX];
     size_t n;
     if (!ctx || !prefix)
         return;
     n = strlen(prefix);
     if (strncmp(ctx->msg, prefix, n) == 0 && ctx->msg[n] == ':')
         return; /* already named */
-    snprintf(tmp, sizeof tmp, "%s: %s", prefix, ctx->msg);
-    memcpy(ctx->msg, tmp, sizeof tmp);
+    snprintf(tmp, sizeof tmp, "%.*s: %s", GR_MSG_MAX / 2, prefix, ctx->msg);
+    memcpy(ctx->msg, tmp, GR_MSG_MAX - 1);
+    ctx->msg[GR_MSG_MAX - 1] = '\0';
 }
 
 void gr_log(gr_ctx *ctx, int level, const char *fmt, ...)
