@@ -357,7 +357,24 @@ double gr_winding_number(const gr_octree *t, const double p[3]);
  * number >= 1/2). */
 double gr_signed_distance(const gr_octree *t, const double p[3]);
 
-/* ---- element measures (owner: mesh check module) ---- */
+/* ---- element measures (src/geom/measure.c) ---- */
+
+/* nodes: gr_kind node ids of one element (UGRID order) into xyz.
+ * Volume: positive for a valid element (pyramids, prisms and hexahedra
+ * through a fixed decomposition into tetrahedra). */
+double gr_elem_volume(int kind, const double *xyz, const int32_t *nodes);
+/* 1 if every corner tetrahedron of the element is positively oriented
+ * (exact sign, gr_orient3d), else 0. */
+int gr_elem_positive(int kind, const double *xyz, const int32_t *nodes);
+/* Mean-ratio quality in [0,1], 1 for the regular tetrahedron; for other
+ * kinds the smallest over the corner tetrahedra. */
+double gr_elem_quality(int kind, const double *xyz, const int32_t *nodes);
+/* Smallest and largest dihedral angle between faces, in degrees. */
+void gr_elem_dihedral(int kind, const double *xyz, const int32_t *nodes, double *dmin,
+                      double *dmax);
+/* Aspect ratio: longest edge over smallest height-like length (1-ish for
+ * good elements; the definition is in measure.c). */
+double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes);
 
 /* ===================================================================== */
 /* mesh check (mesh)                                                      */
