@@ -384,6 +384,19 @@ double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes);
 /* surface tools (surf): stretching, shapes                               */
 /* ===================================================================== */
 
+/* Vinokur's stretching (J. Comput. Phys. 50, 1983): n node positions
+ * 0 = x[0] < x[1] < ... < x[n-1] = length whose first interval is s0 and,
+ * when s1 > 0, whose last interval is s1 (both to 1e-6 relative; the
+ * formula's end slopes are iterated until the intervals match).  s1 <= 0:
+ * one-sided (the far end is free); s0 <= 0 with s1 > 0: one-sided from the
+ * far end.  Uniform requests (s = length/(n-1)) give i*length/(n-1).
+ * n = 2 needs s0 = length; n = 3 with both ends needs s0 + s1 = length;
+ * otherwise s0 + s1 < length.  The last interval cannot be resolved
+ * better than the double rounding of length (ulp(length)/s1 relative).
+ * Errors: GR_EINVAL (impossible request), GR_EFAIL (not met to 1e-6).
+ * x: out, n doubles. */
+int gr_vinokur(gr_ctx *ctx, double length, int32_t n, double s0, double s1, double *x);
+
 #ifdef __cplusplus
 }
 #endif
