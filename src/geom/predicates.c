@@ -1,0 +1,652 @@
+/* predicates.c - exact-sign geometric predicates orient2d, orient3d,
+ * incircle and insphere (Shewchuk's sign conventions, see graft.h).
+ *
+ * Method: J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
+ * Fast Robust Geometric Predicates", Discrete Comput. Geom. 18 (1997).
+ * Each predicate is evaluated in stages, stopping as soon as the sign is
+ * certain:
+ *   A  plain double determinant of the differences, accepted when its
+ *      magnitude exceeds an a-priori error bound times the permanent;
+ *   B  the determinant of the rounded differences computed exactly as an
+ *      expansion (exact outright when no difference was rounded);
+ *   C  (orient2d, orient3d) B plus the first-order terms of the difference
+ *      round-off, with its own error bound;
+ *   D  the exact determinant of the lifted matrix of the raw coordinates,
+ *      as a nonoverlapping expansion whose largest component has the sign.
+ * Expansions are arrays of doubles in increasing magnitude with zeros
+ * removed; two-sum and Dekker's two-product (or fma when the target has a
+ * fast one) keep every step exact.  The error-bound constants are compile
+ * time constants (eps = 2^-53), so there is no init call and no state.
+ *
+ * Domain: exact for finite inputs whenever no intermediate product
+ * underflows or overflows; a sufficient condition is that every nonzero
+ * coordinate magnitude lies in [2^-160, 2^190] (insphere; the other
+ * predicates allow wider ranges).  Requires IEEE double arithmetic without
+ * extended precision (FLT_EVAL_METHOD 0) and without fp contraction. */
+#include <float.h>
+#include <math.h>
+#include <string.h>
+#include "graft.h"
+
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD > 0
+#error "predicates.c needs double evaluation (e.g. -msse2 -mfpmath=sse)"
+#endif
+#ifdef __FAST_MATH__
+#error "predicates.c must not be compiled with -ffast-math"
+#endif
+
+#define PRED_EPS (1.0 / 9007199254740992.0) /* 2^-53, half an ulp of 1 */
+#define PRED_SPLIT 134217729.0               /* 2^27 + 1 (Dekker split) */
+
+/* Error bounds (section 4 of the paper).  Stage A uses Shewchuk's
+ * constants, which match the evaluation order below.  Stages B and C use
+ * the same first-order terms with a larger second-order margin, because
+ * the estimate of an expansion (pred_value) is only known to be within
+ * 2 eps of its value, and the permanent is itself rounded.  Every constant
+ * is exact in double. */
+static const double pred_res_err = (4.0 + 32.0 * PRED_EPS) * PRED_EPS;
+static const double pred_o2_a = (3.0 + 16.0 * PRED_EPS) * PRED_EPS;
+static const double pred_o2_b = (2.0 + 64.0 * PRED_EPS) * PRED_EPS;
+static const double pred_o2_c = (10.0 + 128.0 * PRED_EPS) * PRED_EPS * PRED_EPS;
+static const double pred_o3_a = (7.0 + 56.0 * PRED_EPS) * PRED_EPS;
+static const double pred_o3_b = (3.0 + 96.0 * PRED_EPS) * PRED_EPS;
+static const double pred_o3_c = (28.0 + 512.0 * PRED_EPS) * PRED_EPS * PRED_EPS;
+static const double pred_ic_a = (10.0 + 96.0 * PRED_EPS) * PRED_EPS;
+static const double pred_ic_b = (4.0 + 128.0 * PRED_EPS) * PRED_EPS;
+static const double pred_is_a = (16.0 + 224.0 * PRED_EPS) * PRED_EPS;
+static const double pred_is_b = (5.0 + 192.0 * PRED_EPS) * PRED_EPS;
+
+/* ---- error-free transformations ---- */
+
+/* x + y == a + b exactly, x = fl(a + b). */
+static void pred_two_sum(double a, double b, double *x, double *y)
+{
+    double s = a + b;
+    double bv = s - a;
+    double av = s - bv;
+    *y = (a - av) + (b - bv);
+    *x = s;
+}
+
+/* Round-off of d = fl(a - b): a - b == d + tail exactly. */
+static double pred_diff_tail(double a, double b, double d)
+{
+    double bv = a - d;
+    double av = d + bv;
+    return (a - av) + (bv - b);
+}
+
+/* x + y == a * b exactly, x = fl(a * b). */
+static void pred_two_prod(double a, double b, double *x, double *y)
+{
+    double p = a * b;
+#ifdef FP_FAST_FMA
+    *y = fma(a, b, -p);
+#else
+    double c, ah, al, bh, bl, err;
+    c = PRED_SPLIT * a;
+    ah = c - (c - a);
+    al = a - ah;
+    c = PRED_SPLIT * b;
+    bh = c - (c - b);
+    bl = b - bh;
+    err = p - ah * bh;
+    err -= al * bh;
+    err -= ah * bl;
+    *y = al * bl - err;
+#endif
+    *x = p;
+}
+
+/* ---- expansion arithmetic (zero-eliminating, increasing magnitude) ---- */
+
+/* h = e + f (merge by magnitude, then a chain of two-sums).  h has room for
+ * en + fn components and aliases neither input. */
+static int pred_sum(int en, const double *e, int fn, const double *f, double *h)
+{
+    int i = 0, j = 0, k = 0;
+    double q, g, s, t;
+    if (en + fn == 0) {
+        h[0] = 0.0;
+        return 1;
+    }
+    if (j >= fn || (i < en && fabs(e[i]) < fabs(f[j])))
+        q = e[i++];
+    else
+        q = f[j++];
+    while (i < en || j < fn) {
+        if (j >= fn || (i < en && fabs(e[i]) < fabs(f[j])))
+            g = e[i++];
+        else
+            g = f[j++];
+        pred_two_sum(q, g, &s, &t);
+        if (t != 0.0)
+            h[k++] = t;
+        q = s;
+    }
+    if (q != 0.0 || k == 0)
+        h[k++] = q;
+    return k;
+}
+
+/* h = e * b; h has room for 2 * en components. */
+static int pred_scale(int en, const double *e, double b, double *h)
+{
+    int i, k = 0;
+    double q, hi, lo, s, t;
+    pred_two_prod(e[0], b, &q, &lo);
+    if (lo != 0.0)
+        h[k++] = lo;
+    for (i = 1; i < en; i++) {
+        pred_two_prod(e[i], b, &hi, &lo);
+        pred_two_sum(q, lo, &s, &t);
+        if (t != 0.0)
+            h[k++] = t;
+        pred_two_sum(hi, s, &q, &t);
+        if (t != 0.0)
+            h[k++] = t;
+    }
+    if (q != 0.0 || k == 0)
+        h[k++] = q;
+    return k;
+}
+
+/* h = e * f, scaling the longer e by each component of f.  h has room for
+ * 2 * en * fn, tmp for 2 * en + 2 * en * fn. */
+static int pred_mul(int en, const double *e, int fn, const double *f, double *h,
+                    double *tmp)
+{
+    int j, n, m;
+    double *part = tmp, *acc = tmp + 2 * en;
+    n = pred_scale(en, e, f[0], h);
+    for (j = 1; j < fn; j++) {
+        m = pred_scale(en, e, f[j], part);
+        n = pred_sum(n, h, m, part, acc);
+        memcpy(h, acc, (size_t)n * sizeof *h);
+    }
+    return n;
+}
+
+/* A double with the exact sign of the expansion h and within 2 eps of its
+ * value: the largest component after compression (Shewchuk's Compress,
+ * top-down then bottom-up renormalisation).  h is overwritten. */
+static double pred_value(int n, double *h)
+{
+    int i, b = n - 1;
+    double q = h[n - 1], s, t;
+    for (i = n - 2; i >= 0; i--) {
+        pred_two_sum(q, h[i], &s, &t);
+        if (t != 0.0) {
+            h[b--] = s; /* b > i: h[0..i] is still unread */
+            q = t;
+        } else {
+            q = s;
+        }
+    }
+    h[b] = q;
+    for (i = b + 1; i < n; i++) {
+        pred_two_sum(h[i], q, &s, &t);
+        q = s;
+    }
+    return q == 0.0 ? 0.0 : q;
+}
+
+/* ---- exact minors ---- */
+
+/* h = px * qy - qx * py (4 components). */
+static int pred_minor2(double px, double py, double qx, double qy, double *h)
+{
+    double e[2], f[2];
+    pred_two_prod(px, qy, &e[1], &e[0]);
+    pred_two_prod(qx, py, &f[1], &f[0]);
+    f[0] = -f[0];
+    f[1] = -f[1];
+    return pred_sum(2, e, 2, f, h);
+}
+
+/* h = x^2 + y^2 (+ z^2 when dim 3): up to 2 * dim components. */
+static int pred_lift(const double *p, int dim, double *h)
+{
+    double s[2], acc[4];
+    int n, k;
+    pred_two_prod(p[0], p[0], &h[1], &h[0]);
+    n = 2;
+    for (k = 1; k < dim; k++) {
+        pred_two_prod(p[k], p[k], &s[1], &s[0]);
+        n = pred_sum(n, h, 2, s, acc);
+        memcpy(h, acc, (size_t)n * sizeof *h);
+    }
+    return n;
+}
+
+/* 3x3 determinant of rows (p, q, r) with columns x, y, z (24 components);
+ * m[] holds the xy minors m_pq, m_pr, m_qr. */
+static int pred_det3_xyz(double pz, double qz, double rz, const double *m_pq, int n_pq,
+                         const double *m_pr, int n_pr, const double *m_qr, int n_qr,
+                         double *h)
+{
+    double a[8], b[8], c[8], ab[16];
+    int na, nb, nc, nab;
+    /* pz m_qr - qz m_pr + rz m_pq */
+    na = pred_scale(n_qr, m_qr, pz, a);
+    nb = pred_scale(n_pr, m_pr, -qz, b);
+    nc = pred_scale(n_pq, m_pq, rz, c);
+    nab = pred_sum(na, a, nb, b, ab);
+    return pred_sum(nab, ab, nc, c, h);
+}
+
+/* Exact xy minors of all pairs among up to 5 points, indexed by pred_pair. */
+typedef struct {
+    double m[10][4];
+    int n[10];
+} pred_minors;
+
+static int pred_pair(int i, int j) /* i < j < 5 */
+{
+    static const int base[4] = {0, 4, 7, 9};
+    return base[i] + (j - i - 1);
+}
+
+static void pred_minors_all(const double *const *p, int np, pred_minors *mm)
+{
+    int i, j;
+    for (i = 0; i < np; i++)
+        for (j = i + 1; j < np; j++) {
+            int k = pred_pair(i, j);
+            mm->n[k] = pred_minor2(p[i][0], p[i][1], p[j][0], p[j][1], mm->m[k]);
+        }
+}
+
+/* det3 [x y 1] of points i < j < k: m_ij + m_jk - m_ik (12 components). */
+static int pred_det3_xy1(const pred_minors *mm, int i, int j, int k, double *h)
+{
+    double t[8], neg[4];
+    int nt, a = pred_pair(i, j), b = pred_pair(j, k), c = pred_pair(i, k), l;
+    nt = pred_sum(mm->n[a], mm->m[a], mm->n[b], mm->m[b], t);
+    for (l = 0; l < mm->n[c]; l++)
+        neg[l] = -mm->m[c][l];
+    return pred_sum(nt, t, mm->n[c], neg, h);
+}
+
+/* det4 [x y z 1] of points (i0 < i1 < i2 < i3) (96 components):
+ * + z0 T(1,2,3) - z1 T(0,2,3) + z2 T(0,1,3) - z3 T(0,1,2). */
+static int pred_det4_xyz1(const double *const *p, const pred_minors *mm, const int *ix,
+                          double *h)
+{
+    double t[12], s[4][24], u[48], v[48];
+    int ns[4], nt, nu, nv, r;
+    for (r = 0; r < 4; r++) {
+        int o[3], k = 0, l;
+        for (l = 0; l < 4; l++)
+            if (l != r)
+                o[k++] = ix[l];
+        nt = pred_det3_xy1(mm, o[0], o[1], o[2], t);
+        ns[r] = pred_scale(nt, t, (r & 1) ? -p[ix[r]][2] : p[ix[r]][2], s[r]);
+    }
+    nu = pred_sum(ns[0], s[0], ns[1], s[1], u);
+    nv = pred_sum(ns[2], s[2], ns[3], s[3], v);
+    return pred_sum(nu, u, nv, v, h);
+}
+
+/* ---- orient2d ---- */
+
+static double pred_orient2d_exact(const double *a, const double *b, const double *c)
+{
+    const double *p[3];
+    pred_minors mm;
+    double h[12];
+    int n;
+    p[0] = a;
+    p[1] = b;
+    p[2] = c;
+    pred_minors_all(p, 3, &mm);
+    n = pred_det3_xy1(&mm, 0, 1, 2, h);
+    return pred_value(n, h);
+}
+
+static double pred_orient2d_adapt(const double *a, const double *b, const double *c,
+                                  double detsum)
+{
+    double acx = a[0] - c[0], bcx = b[0] - c[0];
+    double acy = a[1] - c[1], bcy = b[1] - c[1];
+    double acxt, bcxt, acyt, bcyt, det, bound, h[4];
+    int n;
+    n = pred_minor2(acx, acy, bcx, bcy, h);
+    det = pred_value(n, h);
+    bound = pred_o2_b * detsum;
+    if (det >= bound || -det >= bound)
+        return det;
+    acxt = pred_diff_tail(a[0], c[0], acx);
+    bcxt = pred_diff_tail(b[0], c[0], bcx);
+    acyt = pred_diff_tail(a[1], c[1], acy);
+    bcyt = pred_diff_tail(b[1], c[1], bcy);
+    if (acxt == 0.0 && bcxt == 0.0 && acyt == 0.0 && bcyt == 0.0)
+        return det;
+    bound = pred_o2_c * detsum + pred_res_err * fabs(det);
+    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
+    if (det >= bound || -det >= bound)
+        return det;
+    return pred_orient2d_exact(a, b, c);
+}
+
+double gr_orient2d(const double a[2], const double b[2], const double c[2])
+{
+    double l = (a[0] - c[0]) * (b[1] - c[1]);
+    double r = (a[1] - c[1]) * (b[0] - c[0]);
+    double det = l - r;
+    double detsum = fabs(l) + fabs(r);
+    double bound = pred_o2_a * detsum;
+    if (det > bound || -det > bound)
+        return det;
+    return pred_orient2d_adapt(a, b, c, detsum);
+}
+
+/* ---- orient3d ---- */
+
+static double pred_orient3d_exact(const double *a, const double *b, const double *c,
+                                  const double *d)
+{
+    const double *p[4];
+    static const int ix[4] = {0, 1, 2, 3};
+    pred_minors mm;
+    double h[96];
+    int n;
+    p[0] = a;
+    p[1] = b;
+    p[2] = c;
+    p[3] = d;
+    pred_minors_all(p, 4, &mm);
+    n = pred_det4_xyz1(p, &mm, ix, h);
+    return pred_value(n, h);
+}
+
+static double pred_orient3d_adapt(const double *a, const double *b, const double *c,
+                                  const double *d, double perm)
+{
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    double adxt, bdxt, cdxt, adyt, bdyt, cdyt, adzt, bdzt, cdzt;
+    double m_ab[4], m_ac[4], m_bc[4], h[24], det, bound;
+    int n_ab, n_ac, n_bc, n;
+    /* rows (ad, bd, cd): adz m(bd,cd) - bdz m(ad,cd) + cdz m(ad,bd) */
+    n_ab = pred_minor2(adx, ady, bdx, bdy, m_ab);
+    n_ac = pred_minor2(adx, ady, cdx, cdy, m_ac);
+    n_bc = pred_minor2(bdx, bdy, cdx, cdy, m_bc);
+    n = pred_det3_xyz(adz, bdz, cdz, m_ab, n_ab, m_ac, n_ac, m_bc, n_bc, h);
+    det = pred_value(n, h);
+    bound = pred_o3_b * perm;
+    if (det >= bound || -det >= bound)
+        return det;
+    adxt = pred_diff_tail(a[0], d[0], adx);
+    bdxt = pred_diff_tail(b[0], d[0], bdx);
+    cdxt = pred_diff_tail(c[0], d[0], cdx);
+    adyt = pred_diff_tail(a[1], d[1], ady);
+    bdyt = pred_diff_tail(b[1], d[1], bdy);
+    cdyt = pred_diff_tail(c[1], d[1], cdy);
+    adzt = pred_diff_tail(a[2], d[2], adz);
+    bdzt = pred_diff_tail(b[2], d[2], bdz);
+    cdzt = pred_diff_tail(c[2], d[2], cdz);
+    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 &&
+        cdyt == 0.0 && adzt == 0.0 && bdzt == 0.0 && cdzt == 0.0)
+        return det;
+    bound = pred_o3_c * perm + pred_res_err * fabs(det);
+    det += (adz * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
+            adzt * (bdx * cdy - bdy * cdx)) +
+           (bdz * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
+            bdzt * (cdx * ady - cdy * adx)) +
+           (cdz * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
+            cdzt * (adx * bdy - ady * bdx));
+    if (det >= bound || -det >= bound)
+        return det;
+    return pred_orient3d_exact(a, b, c, d);
+}
+
+double gr_orient3d(const double a[3], const double b[3], const double c[3],
+                   const double d[3])
+{
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) +
+                 cdz * (adxbdy - bdxady);
+    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
+                  (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
+                  (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
+    double bound = pred_o3_a * perm;
+    if (det > bound || -det > bound)
+        return det;
+    return pred_orient3d_adapt(a, b, c, d, perm);
+}
+
+/* ---- incircle ---- */
+
+static double pred_incircle_exact(const double *a, const double *b, const double *c,
+                                  const double *d)
+{
+    const double *p[4];
+    pred_minors mm;
+    double t[12], w[4], tw[96], tmp[24 + 96], acc[2][384];
+    int nt, nw, ntw, n = 0, r, cur = 0;
+    p[0] = a;
+    p[1] = b;
+    p[2] = c;
+    p[3] = d;
+    pred_minors_all(p, 4, &mm);
+    /* det4 [x y w 1] = + w0 T(1,2,3) - w1 T(0,2,3) + w2 T(0,1,3) - w3 T(0,1,2) */
+    for (r = 0; r < 4; r++) {
+        int o[3], k = 0, l;
+        for (l = 0; l < 4; l++)
+            if (l != r)
+                o[k++] = l;
+        nt = pred_det3_xy1(&mm, o[0], o[1], o[2], t);
+        if (r & 1)
+            for (l = 0; l < nt; l++)
+                t[l] = -t[l];
+        nw = pred_lift(p[r], 2, w);
+        ntw = pred_mul(nt, t, nw, w, tw, tmp);
+        if (r == 0) {
+            memcpy(acc[0], tw, (size_t)ntw * sizeof *tw);
+            n = ntw;
+        } else {
+            n = pred_sum(n, acc[cur], ntw, tw, acc[1 - cur]);
+            cur = 1 - cur;
+        }
+    }
+    return pred_value(n, acc[cur]);
+}
+
+static double pred_incircle_adapt(const double *a, const double *b, const double *c,
+                                  const double *d, double perm)
+{
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double pts[3][2], m[4], w[4], part[32], tmp[8 + 32], acc[2][96];
+    double det, bound;
+    int r, nm, nw, np, n = 0, cur = 0;
+    pts[0][0] = adx;
+    pts[0][1] = ady;
+    pts[1][0] = bdx;
+    pts[1][1] = bdy;
+    pts[2][0] = cdx;
+    pts[2][1] = cdy;
+    /* det3 [x y lift] of (ad, bd, cd) = sum over rows r of
+     * lift_r * minor of the next two rows in cyclic order */
+    for (r = 0; r < 3; r++) {
+        const double *q = pts[(r + 1) % 3], *s = pts[(r + 2) % 3];
+        nm = pred_minor2(q[0], q[1], s[0], s[1], m);
+        nw = pred_lift(pts[r], 2, w);
+        np = pred_mul(nm, m, nw, w, part, tmp);
+        if (r == 0) {
+            memcpy(acc[0], part, (size_t)np * sizeof *part);
+            n = np;
+        } else {
+            n = pred_sum(n, acc[cur], np, part, acc[1 - cur]);
+            cur = 1 - cur;
+        }
+    }
+    det = pred_value(n, acc[cur]);
+    bound = pred_ic_b * perm;
+    if (det >= bound || -det >= bound)
+        return det;
+    if (pred_diff_tail(a[0], d[0], adx) == 0.0 && pred_diff_tail(b[0], d[0], bdx) == 0.0 &&
+        pred_diff_tail(c[0], d[0], cdx) == 0.0 && pred_diff_tail(a[1], d[1], ady) == 0.0 &&
+        pred_diff_tail(b[1], d[1], bdy) == 0.0 && pred_diff_tail(c[1], d[1], cdy) == 0.0)
+        return det;
+    return pred_incircle_exact(a, b, c, d);
+}
+
+double gr_incircle(const double a[2], const double b[2], const double c[2],
+                   const double d[2])
+{
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double alift = adx * adx + ady * ady;
+    double blift = bdx * bdx + bdy * bdy;
+    double clift = cdx * cdx + cdy * cdy;
+    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
+                 clift * (adxbdy - bdxady);
+    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift +
+                  (fabs(cdxady) + fabs(adxcdy)) * blift +
+                  (fabs(adxbdy) + fabs(bdxady)) * clift;
+    double bound = pred_ic_a * perm;
+    if (det > bound || -det > bound)
+        return det;
+    return pred_incircle_adapt(a, b, c, d, perm);
+}
+
+/* ---- insphere ---- */
+
+static double pred_insphere_exact(const double *a, const double *b, const double *c,
+                                  const double *d, const double *e)
+{
+    const double *p[5];
+    pred_minors mm;
+    double o[96], w[6], ow[1152], tmp[192 + 1152], acc[2][5760];
+    int no, nw, now, n = 0, r, cur = 0;
+    p[0] = a;
+    p[1] = b;
+    p[2] = c;
+    p[3] = d;
+    p[4] = e;
+    pred_minors_all(p, 5, &mm);
+    /* det5 [x y z w 1] = sum_r (-1)^(r+1) w_r det4 [x y z 1](others) */
+    for (r = 0; r < 5; r++) {
+        int ix[4], k = 0, l;
+        for (l = 0; l < 5; l++)
+            if (l != r)
+                ix[k++] = l;
+        no = pred_det4_xyz1(p, &mm, ix, o);
+        if (!(r & 1))
+            for (l = 0; l < no; l++)
+                o[l] = -o[l];
+        nw = pred_lift(p[r], 3, w);
+        now = pred_mul(no, o, nw, w, ow, tmp);
+        if (r == 0) {
+            memcpy(acc[0], ow, (size_t)now * sizeof *ow);
+            n = now;
+        } else {
+            n = pred_sum(n, acc[cur], now, ow, acc[1 - cur]);
+            cur = 1 - cur;
+        }
+    }
+    return pred_value(n, acc[cur]);
+}
+
+static double pred_insphere_adapt(const double *a, const double *b, const double *c,
+                                  const double *d, const double *e, double perm)
+{
+    const double *src[4];
+    const double *pp[4];
+    double dif[4][3], t[24], w[6], part[288], tmp[48 + 288], acc[2][1152];
+    double det, bound;
+    pred_minors mm;
+    int r, k, nt, nw, np, n = 0, cur = 0, exact = 1;
+    src[0] = a;
+    src[1] = b;
+    src[2] = c;
+    src[3] = d;
+    for (r = 0; r < 4; r++) {
+        for (k = 0; k < 3; k++) {
+            dif[r][k] = src[r][k] - e[k];
+            if (pred_diff_tail(src[r][k], e[k], dif[r][k]) != 0.0)
+                exact = 0;
+        }
+        pp[r] = dif[r];
+    }
+    pred_minors_all(pp, 4, &mm);
+    /* det4 [x y z lift] of (ae, be, ce, de) =
+     * sum_r (-1)^(r+1) lift_r det3 [x y z](others) */
+    for (r = 0; r < 4; r++) {
+        int o[3], l;
+        k = 0;
+        for (l = 0; l < 4; l++)
+            if (l != r)
+                o[k++] = l;
+        {
+            int i01 = pred_pair(o[0], o[1]), i02 = pred_pair(o[0], o[2]);
+            int i12 = pred_pair(o[1], o[2]);
+            nt = pred_det3_xyz(dif[o[0]][2], dif[o[1]][2], dif[o[2]][2], mm.m[i01],
+                               mm.n[i01], mm.m[i02], mm.n[i02], mm.m[i12], mm.n[i12], t);
+        }
+        if (!(r & 1))
+            for (l = 0; l < nt; l++)
+                t[l] = -t[l];
+        nw = pred_lift(dif[r], 3, w);
+        np = pred_mul(nt, t, nw, w, part, tmp);
+        if (r == 0) {
+            memcpy(acc[0], part, (size_t)np * sizeof *part);
+            n = np;
+        } else {
+            n = pred_sum(n, acc[cur], np, part, acc[1 - cur]);
+            cur = 1 - cur;
+        }
+    }
+    det = pred_value(n, acc[cur]);
+    bound = pred_is_b * perm;
+    if (det >= bound || -det >= bound || exact)
+        return det;
+    return pred_insphere_exact(a, b, c, d, e);
+}
+
+double gr_insphere(const double a[3], const double b[3], const double c[3],
+                   const double d[3], const double e[3])
+{
+    double aex = a[0] - e[0], bex = b[0] - e[0], cex = c[0] - e[0], dex = d[0] - e[0];
+    double aey = a[1] - e[1], bey = b[1] - e[1], cey = c[1] - e[1], dey = d[1] - e[1];
+    double aez = a[2] - e[2], bez = b[2] - e[2], cez = c[2] - e[2], dez = d[2] - e[2];
+    double aexbey = aex * bey, bexaey = bex * aey;
+    double bexcey = bex * cey, cexbey = cex * bey;
+    double cexdey = cex * dey, dexcey = dex * cey;
+    double dexaey = dex * aey, aexdey = aex * dey;
+    double aexcey = aex * cey, cexaey = cex * aey;
+    double bexdey = bex * dey, dexbey = dex * bey;
+    double ab = aexbey - bexaey, bc = bexcey - cexbey, cd = cexdey - dexcey;
+    double da = dexaey - aexdey, ac = aexcey - cexaey, bd = bexdey - dexbey;
+    double abc = aez * bc - bez * ac + cez * ab;
+    double bcd = bez * cd - cez * bd + dez * bc;
+    double cda = cez * da + dez * ac + aez * cd;
+    double dab = dez * ab + aez * bd + bez * da;
+    double alift = aex * aex + aey * aey + aez * aez;
+    double blift = bex * bex + bey * bey + bez * bez;
+    double clift = cex * cex + cey * cey + cez * cez;
+    double dlift = dex * dex + dey * dey + dez * dez;
+    double det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    double p_ab = fabs(aexbey) + fabs(bexaey), p_bc = fabs(bexcey) + fabs(cexbey);
+    double p_cd = fabs(cexdey) + fabs(dexcey), p_da = fabs(dexaey) + fabs(aexdey);
+    double p_ac = fabs(aexcey) + fabs(cexaey), p_bd = fabs(bexdey) + fabs(dexbey);
+    double perm = ((p_cd * fabs(bez) + p_bd * fabs(cez) + p_bc * fabs(dez)) * alift +
+                   (p_da * fabs(cez) + p_ac * fabs(dez) + p_cd * fabs(aez)) * blift) +
+                  ((p_ab * fabs(dez) + p_bd * fabs(aez) + p_da * fabs(bez)) * clift +
+                   (p_bc * fabs(aez) + p_ac * fabs(bez) + p_ab * fabs(cez)) * dlift);
+    double bound = pred_is_a * perm;
+    if (det > bound || -det > bound)
+        return det;
+    return pred_insphere_adapt(a, b, c, d, e, perm);
+}
