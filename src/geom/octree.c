@@ -1,0 +1,872 @@
+/* octree.c - octree over triangles or points: nearest triangle, box and
+ * segment queries, k nearest points, and the per-node data of the fast
+ * winding number (used by src/geom/inside.c).
+ *
+ * Layout: a loose octree by item box centre, built from Morton codes.
+ *  - Each item (triangle or point) is stored exactly once, so range queries
+ *    report every item once with no "visited" marks: the tree has no mutable
+ *    state and all queries are safe from several threads.
+ *  - Items are sorted by the 63-bit Morton code of their box centre inside
+ *    the cube that bounds the centres (LSD radix sort, 11-bit digits).  A
+ *    node is then a contiguous range of the sorted item array; its children
+ *    split the range by the next octal digit (the octant of the centre).
+ *  - Loose criterion: an item whose largest box side exceeds the cell size of
+ *    a child stays in the node as one of its "own" items (kept at the front
+ *    of the range by a stable partition).  So a child cell's items never
+ *    stick out of it by more than half its size, and a few big triangles do
+ *    not inflate the boxes of the small ones.
+ *  - Every node stores the tight bounding box of everything below it (float,
+ *    rounded outwards, 24 bytes): queries prune on true content, not on
+ *    cells.  A node whose items all share the next digit is not created:
+ *    the split moves one level down instead, so there are no one-child
+ *    chains and fewer than 2 n nodes.  Depth is capped at 21 levels (the
+ *    code's resolution): any number of identical points ends in one leaf
+ *    and the build never recurses (it is a breadth-first loop).
+ *  - Nodes are one flat array, children contiguous; item ids one int32
+ *    array.  Traversal uses a fixed explicit stack (see octree.h).
+ *  - Triangle trees also keep, per node, the far-field expansion of Barill
+ *    et al. 2018 ("Fast winding numbers for soups and clouds", SIGGRAPH):
+ *    the area-weighted normal sum as a dipole at the area centroid plus its
+ *    first-moment (second order) term, see gr_octree_wn.
+ *
+ * Nearest queries are depth-first, nearest child first, pruned by the box
+ * distance against the best distance so far (with a tiny relative slack so
+ * rounding never prunes the true answer).  Exact decisions (segment meets
+ * triangle) go through gr_seg_tri; distances through gr_closest_point_tri. */
+#include "geom/octree.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+
+#define OCT_LEAF_TRIS 8
+#define OCT_LEAF_POINTS 12
+/* Far field when |p - c| > OCT_BETA * node radius (Barill et al. use 2). */
+#define OCT_BETA 2.0
+/* Relative slack on squared distances before a box is pruned. */
+#define OCT_SLACK 1e-9
+
+/* ---- small helpers ---- */
+
+void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9])
+{
+    const int32_t *v = t->tri + 3 * (size_t)i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        const double *x = t->xyz + 3 * (size_t)v[k];
+        out[3 * k] = x[0];
+        out[3 * k + 1] = x[1];
+        out[3 * k + 2] = x[2];
+    }
+}
+
+/* Exact bounding box of item i. */
+static void oct_item_box(const gr_octree *t, int32_t i, double lo[3], double hi[3])
+{
+    int k;
+    if (t->kind == GR_OCTREE_POINTS) {
+        const double *x = t->xyz + 3 * (size_t)i;
+        for (k = 0; k < 3; k++)
+            lo[k] = hi[k] = x[k];
+    } else {
+        const int32_t *v = t->tri + 3 * (size_t)i;
+        const double *a = t->xyz + 3 * (size_t)v[0];
+        const double *b = t->xyz + 3 * (size_t)v[1];
+        const double *c = t->xyz + 3 * (size_t)v[2];
+        for (k = 0; k < 3; k++) {
+            double l = a[k], h = a[k];
+            if (b[k] < l) l = b[k];
+            if (b[k] > h) h = b[k];
+            if (c[k] < l) l = c[k];
+            if (c[k] > h) h = c[k];
+            lo[k] = l;
+            hi[k] = h;
+        }
+    }
+}
+
+static float oct_down(double x)
+{
+    float f = (float)x;
+    if ((double)f > x)
+        f = nextafterf(f, -HUGE_VALF);
+    return f;
+}
+
+static float oct_up(double x)
+{
+    float f = (float)x;
+    if ((double)f < x)
+        f = nextafterf(f, HUGE_VALF);
+    return f;
+}
+
+/* Squared distance from p to a node box (0 inside). */
+static double oct_box_d2(const gr_octree_node *nd, const double p[3])
+{
+    double s = 0.0, d;
+    int k;
+    for (k = 0; k < 3; k++) {
+        if (p[k] < (double)nd->lo[k]) {
+            d = (double)nd->lo[k] - p[k];
+            s += d * d;
+        } else if (p[k] > (double)nd->hi[k]) {
+            d = p[k] - (double)nd->hi[k];
+            s += d * d;
+        }
+    }
+    return s;
+}
+
+static double oct_limit(const gr_octree *t, double best2)
+{
+    (void)t;
+    return best2 + best2 * OCT_SLACK;
+}
+
+/* Spread the low 21 bits of x to every third bit. */
+static uint64_t oct_spread(uint64_t x)
+{
+    x &= 0x1fffffULL;
+    x = (x | x << 32) & 0x1f00000000ffffULL;
+    x = (x | x << 16) & 0x1f0000ff0000ffULL;
+    x = (x | x << 8) & 0x100f00f00f00f00fULL;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+    x = (x | x << 2) & 0x1249249249249249ULL;
+    return x;
+}
+
+static int oct_digit(uint64_t key, int depth)
+{
+    return (int)((key >> (3 * (GR_OCTREE_MAXDEPTH - 1 - depth))) & 7u);
+}
+
+/* LSD radix sort of keys with their ids, 11-bit digits; a pass whose digit
+ * is the same for every key is skipped.  Scratch k2, i2 of n entries. */
+static void oct_radix_sort(uint64_t *key, int32_t *id, uint64_t *k2, int32_t *i2, size_t n)
+{
+    static const int bits = 11;
+    size_t cnt[1 << 11];
+    uint64_t *ka = key, *kb = k2, *kt;
+    int32_t *ia = id, *ib = i2, *it;
+    int shift;
+    size_t i, sum;
+    if (n < 2)
+        return;
+    for (shift = 0; shift < 63; shift += bits) {
+        memset(cnt, 0, sizeof cnt);
+        for (i = 0; i < n; i++)
+            cnt[(ka[i] >> shift) & 2047u]++;
+        if (cnt[(ka[0] >> shift) & 2047u] == n)
+            continue;
+        sum = 0;
+        for (i = 0; i < (size_t)1 << bits; i++) {
+            size_t c = cnt[i];
+            cnt[i] = sum;
+            sum += c;
+        }
+        for (i = 0; i < n; i++) {
+            size_t d = cnt[(ka[i] >> shift) & 2047u]++;
+            kb[d] = ka[i];
+            ib[d] = ia[i];
+        }
+        kt = ka, ka = kb, kb = kt;
+        it = ia, ia = ib, ib = it;
+    }
+    if (ka != key) {
+        memcpy(key, ka, n * sizeof *key);
+        memcpy(id, ia, n * sizeof *id);
+    }
+}
+
+/* ---- build ---- */
+
+typedef struct oct_build {
+    gr_ctx *ctx;
+    gr_octree *t;
+    uint64_t *key, *key2;
+    int32_t *id2;
+    uint8_t *level, *level2;
+    int32_t cap;
+} oct_builder;
+
+static int oct_push_node(oct_builder *b, int32_t begin, int32_t end, int depth)
+{
+    gr_octree *t = b->t;
+    gr_octree_node *nd;
+    if (t->nnode == b->cap) {
+        int32_t cap = b->cap + b->cap / 2 + 16;
+        GR_TRY(gr_realloc(b->ctx, (void **)&t->node, (size_t)cap, sizeof *t->node));
+        b->cap = cap;
+    }
+    nd = &t->node[t->nnode++];
+    memset(nd, 0, sizeof *nd);
+    nd->child = -1;
+    nd->begin = begin;
+    nd->own_end = end;
+    nd->end = end;
+    nd->depth = (uint8_t)depth;
+    return GR_OK;
+}
+
+/* Breadth-first split of every node (children of a node contiguous). */
+static int oct_split_all(oct_builder *b, int32_t leaf)
+{
+    gr_octree *t = b->t;
+    int32_t i;
+    GR_TRY(oct_push_node(b, 0, t->nitem, 0));
+    for (i = 0; i < t->nnode; i++) {
+        int32_t lo = t->node[i].begin, hi = t->node[i].end, k, own, w, first;
+        int d = t->node[i].depth;
+        for (;;) {
+            if (hi - lo <= leaf || d >= GR_OCTREE_MAXDEPTH)
+                break;
+            own = 0;
+            for (k = lo; k < hi; k++)
+                own += b->level[k] <= d;
+            if (own == hi - lo)
+                break;
+            if (own == 0 && oct_digit(b->key[lo], d) == oct_digit(b->key[hi - 1], d)) {
+                d++; /* one occupied octant: descend without a node */
+                continue;
+            }
+            if (own > 0) { /* stable partition: own items first */
+                int32_t a = lo, c = lo + own;
+                for (k = lo; k < hi; k++) {
+                    w = b->level[k] <= d ? a++ : c++;
+                    b->key2[w] = b->key[k];
+                    b->id2[w] = t->item[k];
+                    b->level2[w] = b->level[k];
+                }
+                memcpy(b->key + lo, b->key2 + lo, (size_t)(hi - lo) * sizeof *b->key);
+                memcpy(t->item + lo, b->id2 + lo, (size_t)(hi - lo) * sizeof *t->item);
+                memcpy(b->level + lo, b->level2 + lo, (size_t)(hi - lo));
+            }
+            t->node[i].own_end = lo + own;
+            t->node[i].depth = (uint8_t)d;
+            t->node[i].child = t->nnode;
+            first = lo + own;
+            for (k = first + 1; k <= hi; k++) {
+                if (k == hi || oct_digit(b->key[k], d) != oct_digit(b->key[first], d)) {
+                    GR_TRY(oct_push_node(b, first, k, d + 1));
+                    t->node[i].nchild++;
+                    first = k;
+                }
+            }
+            break;
+        }
+        if (t->node[i].child < 0) { /* leaf: everything is its own */
+            t->node[i].own_end = hi;
+            t->node[i].depth = (uint8_t)d;
+        }
+    }
+    return GR_OK;
+}
+
+/* Bottom-up node boxes (tmp: 6 doubles per node). */
+static void oct_boxes(gr_octree *t, double *tmp)
+{
+    int32_t i, j, k;
+    int a;
+    for (i = t->nnode - 1; i >= 0; i--) {
+        gr_octree_node *nd = &t->node[i];
+        double *lo = tmp + 6 * (size_t)i, *hi = lo + 3, l[3], h[3];
+        for (a = 0; a < 3; a++) {
+            lo[a] = HUGE_VAL;
+            hi[a] = -HUGE_VAL;
+        }
+        for (k = nd->begin; k < nd->own_end; k++) {
+            oct_item_box(t, t->item[k], l, h);
+            for (a = 0; a < 3; a++) {
+                if (l[a] < lo[a]) lo[a] = l[a];
+                if (h[a] > hi[a]) hi[a] = h[a];
+            }
+        }
+        for (j = 0; j < nd->nchild; j++) {
+            const double *cl = tmp + 6 * (size_t)(nd->child + j), *ch = cl + 3;
+            for (a = 0; a < 3; a++) {
+                if (cl[a] < lo[a]) lo[a] = cl[a];
+                if (ch[a] > hi[a]) hi[a] = ch[a];
+            }
+        }
+        for (a = 0; a < 3; a++) {
+            nd->lo[a] = oct_down(lo[a]);
+            nd->hi[a] = oct_up(hi[a]);
+        }
+    }
+    for (a = 0; a < 3; a++) {
+        t->lo[a] = tmp[a];
+        t->hi[a] = tmp[3 + a];
+    }
+}
+
+/* Area vector (half the right-hand normal) and centroid of triangle i. */
+static void oct_tri_moment(const gr_octree *t, int32_t i, double av[3], double x[3])
+{
+    double v[9], e1[3], e2[3];
+    int a;
+    gr_octree_tri_xyz(t, i, v);
+    for (a = 0; a < 3; a++) {
+        e1[a] = v[3 + a] - v[a];
+        e2[a] = v[6 + a] - v[a];
+        x[a] = (v[a] + v[3 + a] + v[6 + a]) / 3.0;
+    }
+    av[0] = 0.5 * (e1[1] * e2[2] - e1[2] * e2[1]);
+    av[1] = 0.5 * (e1[2] * e2[0] - e1[0] * e2[2]);
+    av[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
+}
+
+/* Bottom-up far-field expansions (tmp: 16 doubles per node: area, normal
+ * sum, area-weighted centroid sum, then the first moment). */
+static void oct_winding_data(gr_octree *t, double *tmp)
+{
+    int32_t i, j, k;
+    int a, b;
+    for (i = t->nnode - 1; i >= 0; i--) {
+        const gr_octree_node *nd = &t->node[i];
+        gr_octree_wn *w = &t->wn[i];
+        double *s = tmp + 16 * (size_t)i, *n = s + 1, *ax = s + 4, *m = s + 7;
+        double av[3], x[3], c[3], r2 = 0.0;
+        memset(s, 0, 16 * sizeof *s);
+        for (k = nd->begin; k < nd->own_end; k++) {
+            double area;
+            oct_tri_moment(t, t->item[k], av, x);
+            area = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
+            s[0] += area;
+            for (a = 0; a < 3; a++) {
+                n[a] += av[a];
+                ax[a] += area * x[a];
+            }
+        }
+        for (j = 0; j < nd->nchild; j++) {
+            const double *cs = tmp + 16 * (size_t)(nd->child + j);
+            s[0] += cs[0];
+            for (a = 0; a < 3; a++) {
+                n[a] += cs[1 + a];
+                ax[a] += cs[4 + a];
+            }
+        }
+        for (a = 0; a < 3; a++)
+            c[a] = s[0] > 0.0 ? ax[a] / s[0]
+                              : 0.5 * ((double)nd->lo[a] + (double)nd->hi[a]);
+        /* first moment about c: own triangles exactly (the area vector is
+         * constant on a triangle), children shifted from their centres */
+        for (k = nd->begin; k < nd->own_end; k++) {
+            oct_tri_moment(t, t->item[k], av, x);
+            for (a = 0; a < 3; a++)
+                for (b = 0; b < 3; b++)
+                    m[3 * a + b] += av[a] * (x[b] - c[b]);
+        }
+        for (j = 0; j < nd->nchild; j++) {
+            const double *cs = tmp + 16 * (size_t)(nd->child + j);
+            const gr_octree_wn *cw = &t->wn[nd->child + j];
+            for (a = 0; a < 3; a++)
+                for (b = 0; b < 3; b++)
+                    m[3 * a + b] += cs[7 + 3 * a + b] + cs[1 + a] * (cw->c[b] - c[b]);
+        }
+        for (k = 0; k < 8; k++) { /* radius: farthest box corner */
+            double d2 = 0.0, d;
+            for (a = 0; a < 3; a++) {
+                d = ((k >> a) & 1 ? (double)nd->hi[a] : (double)nd->lo[a]) - c[a];
+                d2 += d * d;
+            }
+            if (d2 > r2)
+                r2 = d2;
+        }
+        for (a = 0; a < 3; a++) {
+            w->c[a] = c[a];
+            w->n[a] = (float)n[a];
+        }
+        for (a = 0; a < 9; a++)
+            w->m[a] = (float)m[a];
+        w->far2 = oct_up(OCT_BETA * OCT_BETA * r2);
+    }
+}
+
+static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tri,
+                     int32_t n, gr_octree **out)
+{
+    oct_builder b;
+    gr_octree *t;
+    double clo[3], chi[3], side, scale, *tmp = NULL;
+    int32_t i;
+    int a, rc = GR_OK;
+    const char *what = kind == GR_OCTREE_TRIS ? "triangles" : "points";
+
+    if (!ctx)
+        return GR_EINVAL;
+    if (!out)
+        return gr_error(ctx, GR_EINVAL, "octree: no output pointer");
+    *out = NULL;
+    if (n < 0 || n > (INT32_MAX - 16) / 2)
+        return gr_error(ctx, GR_ERANGE, "octree: %ld %s is out of range", (long)n, what);
+    if (n > 0 && (!xyz || (kind == GR_OCTREE_TRIS && !tri)))
+        return gr_error(ctx, GR_EINVAL, "octree: NULL coordinate or triangle array");
+    if (kind == GR_OCTREE_TRIS) {
+        size_t j;
+        for (j = 0; j < 3 * (size_t)n; j++)
+            if (tri[j] < 0)
+                return gr_error(ctx, GR_ERANGE, "octree: triangle %ld has node id %ld",
+                                (long)(j / 3), (long)tri[j]);
+    }
+    t = (gr_octree *)gr_calloc(ctx, 1, sizeof *t);
+    if (!t)
+        return GR_ENOMEM;
+    t->kind = kind;
+    t->nitem = n;
+    t->xyz = xyz;
+    t->tri = kind == GR_OCTREE_TRIS ? tri : NULL;
+    memset(&b, 0, sizeof b);
+    b.ctx = ctx;
+    b.t = t;
+    t->item = (int32_t *)gr_alloc(ctx, (size_t)n, sizeof *t->item);
+    b.key = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *b.key);
+    b.key2 = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *b.key2);
+    b.id2 = (int32_t *)gr_alloc(ctx, (size_t)n, sizeof *b.id2);
+    b.level = (uint8_t *)gr_alloc(ctx, (size_t)n, 1);
+    b.level2 = (uint8_t *)gr_alloc(ctx, (size_t)n, 1);
+    if (!t->item || !b.key || !b.key2 || !b.id2 || !b.level || !b.level2) {
+        rc = GR_ENOMEM;
+        goto done;
+    }
+
+    /* centres' bounding cube; coordinates must be finite */
+    for (a = 0; a < 3; a++) {
+        clo[a] = HUGE_VAL;
+        chi[a] = -HUGE_VAL;
+    }
+    for (i = 0; i < n; i++) {
+        double l[3], h[3], c, v[9], fin = 0.0;
+        if (kind == GR_OCTREE_TRIS) {
+            gr_octree_tri_xyz(t, i, v);
+            for (a = 0; a < 9; a++)
+                fin += v[a] - v[a]; /* NaN if any is NaN or infinite */
+        } else {
+            const double *x = xyz + 3 * (size_t)i;
+            fin = (x[0] - x[0]) + (x[1] - x[1]) + (x[2] - x[2]);
+        }
+        if (fin != 0.0) {
+            rc = gr_error(ctx, GR_EGEOM, "octree: %s %ld has a non-finite coordinate",
+                          kind == GR_OCTREE_TRIS ? "triangle" : "point", (long)i);
+            goto done;
+        }
+        oct_item_box(t, i, l, h);
+        for (a = 0; a < 3; a++) {
+            c = 0.5 * l[a] + 0.5 * h[a];
+            if (c < clo[a]) clo[a] = c;
+            if (c > chi[a]) chi[a] = c;
+        }
+    }
+    side = 0.0;
+    for (a = 0; a < 3; a++)
+        if (n > 0 && chi[a] - clo[a] > side)
+            side = chi[a] - clo[a];
+    if (!(side > 0.0 && side < HUGE_VAL))
+        side = 1.0; /* all centres equal (or a span that overflows) */
+    scale = ldexp(1.0, GR_OCTREE_MAXDEPTH) / side;
+
+    /* Morton keys and levels */
+    for (i = 0; i < n; i++) {
+        double l[3], h[3], ext = 0.0, cell = side;
+        uint64_t q[3];
+        int lev = 0;
+        oct_item_box(t, i, l, h);
+        for (a = 0; a < 3; a++) {
+            double c = 0.5 * l[a] + 0.5 * h[a], f = (c - clo[a]) * scale;
+            q[a] = f <= 0.0 ? 0 : f >= 2097151.0 ? 2097151u : (uint64_t)f;
+            if (h[a] - l[a] > ext)
+                ext = h[a] - l[a];
+        }
+        b.key[i] = oct_spread(q[0]) << 2 | oct_spread(q[1]) << 1 | oct_spread(q[2]);
+        if (ext == 0.0)
+            lev = GR_OCTREE_MAXDEPTH;
+        else
+            while (lev < GR_OCTREE_MAXDEPTH && ext <= 0.5 * cell) {
+                cell *= 0.5;
+                lev++;
+            }
+        b.level2[i] = (uint8_t)lev;
+        t->item[i] = i;
+    }
+    oct_radix_sort(b.key, t->item, b.key2, b.id2, (size_t)n);
+    for (i = 0; i < n; i++)
+        b.level[i] = b.level2[t->item[i]];
+
+    b.cap = n / 4 + 16;
+    t->node = (gr_octree_node *)gr_alloc(ctx, (size_t)b.cap, sizeof *t->node);
+    if (!t->node) {
+        rc = GR_ENOMEM;
+        goto done;
+    }
+    rc = oct_split_all(&b, kind == GR_OCTREE_TRIS ? OCT_LEAF_TRIS : OCT_LEAF_POINTS);
+    if (rc)
+        goto done;
+    /* scratch no longer needed: free before the bottom-up passes */
+    gr_free(ctx, b.key);
+    b.key = NULL;
+    gr_free(ctx, b.key2);
+    b.key2 = NULL;
+    gr_free(ctx, b.id2);
+    b.id2 = NULL;
+    gr_free(ctx, b.level);
+    b.level = NULL;
+    gr_free(ctx, b.level2);
+    b.level2 = NULL;
+    if (t->nnode < b.cap)
+        (void)gr_realloc(ctx, (void **)&t->node, (size_t)t->nnode, sizeof *t->node);
+
+    tmp = (double *)gr_alloc(ctx, (size_t)t->nnode,
+                             (kind == GR_OCTREE_TRIS ? 16 : 6) * sizeof *tmp);
+    if (!tmp) {
+        rc = GR_ENOMEM;
+        goto done;
+    }
+    oct_boxes(t, tmp);
+    if (kind == GR_OCTREE_TRIS) {
+        t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
+        if (!t->wn) {
+            rc = GR_ENOMEM;
+            goto done;
+        }
+        oct_winding_data(t, tmp);
+    }
+done:
+    gr_free(ctx, tmp);
+    gr_free(ctx, b.key);
+    gr_free(ctx, b.key2);
+    gr_free(ctx, b.id2);
+    gr_free(ctx, b.level);
+    gr_free(ctx, b.level2);
+    if (rc) {
+        gr_octree_free(ctx, t);
+        return rc;
+    }
+    *out = t;
+    return GR_OK;
+}
+
+int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
+                         gr_octree **out)
+{
+    return oct_build(ctx, GR_OCTREE_TRIS, xyz, tri, ntri, out);
+}
+
+int gr_octree_build_points(gr_ctx *ctx, const double *xyz, int32_t n, gr_octree **out)
+{
+    return oct_build(ctx, GR_OCTREE_POINTS, xyz, NULL, n, out);
+}
+
+void gr_octree_free(gr_ctx *ctx, gr_octree *t)
+{
+    if (!ctx || !t)
+        return;
+    gr_free(ctx, t->node);
+    gr_free(ctx, t->item);
+    gr_free(ctx, t->wn);
+    gr_free(ctx, t);
+}
+
+/* ---- queries ---- */
+
+typedef struct oct_entry {
+    int32_t node;
+    double d2;
+} oct_entry;
+
+/* Push the children of nd whose box distance is within lim, farthest
+ * first so that the nearest is popped next. */
+static int oct_push_children(const gr_octree *t, const gr_octree_node *nd, const double p[3],
+                             double lim, oct_entry *stack, int sp)
+{
+    oct_entry c[8], e;
+    int nc = 0, j, k;
+    for (j = 0; j < nd->nchild; j++) {
+        double d2 = oct_box_d2(&t->node[nd->child + j], p);
+        if (d2 > lim)
+            continue;
+        e.node = nd->child + j;
+        e.d2 = d2;
+        for (k = nc; k > 0 && c[k - 1].d2 < d2; k--) /* descending */
+            c[k] = c[k - 1];
+        c[k] = e;
+        nc++;
+    }
+    for (j = 0; j < nc; j++)
+        stack[sp++] = c[j];
+    return sp;
+}
+
+int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
+                              double *dist)
+{
+    oct_entry stack[GR_OCTREE_STACK];
+    int sp = 0;
+    int32_t best = -1, k;
+    double bestd = HUGE_VAL, best2 = HUGE_VAL, lim = HUGE_VAL, cp[3];
+    if (dist)
+        *dist = HUGE_VAL;
+    if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
+        return -1;
+    stack[sp].node = 0;
+    stack[sp++].d2 = oct_box_d2(&t->node[0], p);
+    while (sp > 0) {
+        const oct_entry e = stack[--sp];
+        const gr_octree_node *nd = &t->node[e.node];
+        if (e.d2 > lim)
+            continue;
+        for (k = nd->begin; k < nd->own_end; k++) {
+            int32_t id = t->item[k];
+            double v[9], s = 0.0, d;
+            int a;
+            gr_octree_tri_xyz(t, id, v);
+            for (a = 0; a < 3; a++) { /* triangle box distance first */
+                double l = v[a], h = v[a];
+                if (v[3 + a] < l) l = v[3 + a];
+                if (v[3 + a] > h) h = v[3 + a];
+                if (v[6 + a] < l) l = v[6 + a];
+                if (v[6 + a] > h) h = v[6 + a];
+                if (p[a] < l)
+                    s += (l - p[a]) * (l - p[a]);
+                else if (p[a] > h)
+                    s += (p[a] - h) * (p[a] - h);
+            }
+            if (s > lim)
+                continue;
+            d = gr_closest_point_tri(p, v, cp);
+            if (d < bestd || (d == bestd && id < best)) {
+                bestd = d;
+                best = id;
+                best2 = d * d;
+                lim = oct_limit(t, best2);
+                if (closest) {
+                    closest[0] = cp[0];
+                    closest[1] = cp[1];
+                    closest[2] = cp[2];
+                }
+            }
+        }
+        sp = oct_push_children(t, nd, p, lim, stack, sp);
+    }
+    if (dist)
+        *dist = bestd;
+    return best;
+}
+
+/* Max-heap on (d2, id) in d2[0..m), id[0..m). */
+static int oct_heap_less(double da, int32_t ia, double db, int32_t ib)
+{
+    return da < db || (da == db && ia < ib);
+}
+
+static void oct_heap_down(double *d2, int32_t *id, int32_t m, int32_t i)
+{
+    for (;;) {
+        int32_t l = 2 * i + 1, r = l + 1, g = i;
+        double td;
+        int32_t ti;
+        if (l < m && oct_heap_less(d2[g], id[g], d2[l], id[l])) g = l;
+        if (r < m && oct_heap_less(d2[g], id[g], d2[r], id[r])) g = r;
+        if (g == i)
+            return;
+        td = d2[i], d2[i] = d2[g], d2[g] = td;
+        ti = id[i], id[i] = id[g], id[g] = ti;
+        i = g;
+    }
+}
+
+static void oct_heap_up(double *d2, int32_t *id, int32_t i)
+{
+    while (i > 0) {
+        int32_t pa = (i - 1) / 2;
+        double td;
+        int32_t ti;
+        if (!oct_heap_less(d2[pa], id[pa], d2[i], id[i]))
+            return;
+        td = d2[i], d2[i] = d2[pa], d2[pa] = td;
+        ti = id[i], id[i] = id[pa], id[pa] = ti;
+        i = pa;
+    }
+}
+
+int32_t gr_octree_knn_points(const gr_octree *t, const double p[3], int32_t k, int32_t *idx,
+                             double *dist)
+{
+    oct_entry stack[GR_OCTREE_STACK];
+    int sp = 0;
+    int32_t m = 0, j;
+    double lim = HUGE_VAL;
+    if (!t || !p || !idx || !dist || k <= 0 || t->kind != GR_OCTREE_POINTS || t->nitem == 0)
+        return 0;
+    stack[sp].node = 0;
+    stack[sp++].d2 = oct_box_d2(&t->node[0], p);
+    while (sp > 0) {
+        const oct_entry e = stack[--sp];
+        const gr_octree_node *nd = &t->node[e.node];
+        if (e.d2 > lim)
+            continue;
+        for (j = nd->begin; j < nd->own_end; j++) {
+            int32_t id = t->item[j];
+            const double *x = t->xyz + 3 * (size_t)id;
+            double dx = x[0] - p[0], dy = x[1] - p[1], dz = x[2] - p[2];
+            double d2 = dx * dx + dy * dy + dz * dz;
+            if (m < k) {
+                dist[m] = d2;
+                idx[m] = id;
+                oct_heap_up(dist, idx, m);
+                m++;
+            } else if (oct_heap_less(d2, id, dist[0], idx[0])) {
+                dist[0] = d2;
+                idx[0] = id;
+                oct_heap_down(dist, idx, m, 0);
+            } else {
+                continue;
+            }
+            if (m == k)
+                lim = oct_limit(t, dist[0]);
+        }
+        sp = oct_push_children(t, nd, p, lim, stack, sp);
+    }
+    for (j = m - 1; j > 0; j--) { /* heap sort: ascending */
+        double td = dist[0];
+        int32_t ti = idx[0];
+        dist[0] = dist[j], idx[0] = idx[j];
+        dist[j] = td, idx[j] = ti;
+        oct_heap_down(dist, idx, j, 0);
+    }
+    for (j = 0; j < m; j++)
+        dist[j] = sqrt(dist[j]);
+    return m;
+}
+
+int gr_octree_box_tris(const gr_octree *t, const double lo[3], const double hi[3],
+                       gr_octree_visit_fn fn, void *user)
+{
+    int32_t stack[GR_OCTREE_STACK];
+    int sp = 0, a;
+    int32_t k, j;
+    if (!t || !lo || !hi || !fn)
+        return GR_EINVAL;
+    if (t->nitem == 0)
+        return 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const gr_octree_node *nd = &t->node[stack[--sp]];
+        for (a = 0; a < 3; a++)
+            if (!((double)nd->lo[a] <= hi[a] && (double)nd->hi[a] >= lo[a]))
+                break;
+        if (a < 3)
+            continue;
+        for (k = nd->begin; k < nd->own_end; k++) {
+            double l[3], h[3];
+            oct_item_box(t, t->item[k], l, h);
+            for (a = 0; a < 3; a++)
+                if (!(l[a] <= hi[a] && h[a] >= lo[a]))
+                    break;
+            if (a == 3 && fn(user, t->item[k]))
+                return 1;
+        }
+        for (j = 0; j < nd->nchild; j++)
+            stack[sp++] = nd->child + j;
+    }
+    return 0;
+}
+
+/* Does the segment p + s d, s in [0,1], meet the node box grown by pad?
+ * Conservative: pad covers the rounding of the slab parameters. */
+static int oct_seg_box(const gr_octree_node *nd, const double p[3], const double d[3],
+                       double pad)
+{
+    double s0 = 0.0, s1 = 1.0;
+    int a;
+    for (a = 0; a < 3; a++) {
+        double lo = (double)nd->lo[a] - pad, hi = (double)nd->hi[a] + pad;
+        if (d[a] == 0.0) {
+            if (p[a] < lo || p[a] > hi)
+                return 0;
+        } else {
+            double sa = (lo - p[a]) / d[a], sb = (hi - p[a]) / d[a];
+            if (sa > sb) {
+                double x = sa;
+                sa = sb;
+                sb = x;
+            }
+            if (sa > s0) s0 = sa;
+            if (sb < s1) s1 = sb;
+            if (s0 > s1)
+                return 0;
+        }
+    }
+    return 1;
+}
+
+int gr_octree_segment_walk(const gr_octree *t, const double p[3], const double q[3],
+                           gr_octree_seg_fn fn, void *user)
+{
+    int32_t stack[GR_OCTREE_STACK];
+    int sp = 0, a;
+    int32_t k, j;
+    double d[3], slo[3], shi[3], pad = 0.0;
+    if (!t || !p || !q || !fn || t->kind != GR_OCTREE_TRIS)
+        return GR_EINVAL;
+    if (t->nitem == 0)
+        return 0;
+    for (a = 0; a < 3; a++) {
+        d[a] = q[a] - p[a];
+        slo[a] = p[a] < q[a] ? p[a] : q[a];
+        shi[a] = p[a] < q[a] ? q[a] : p[a];
+        pad += fabs(p[a]) + fabs(q[a]);
+    }
+    pad = ldexp(pad, -30);
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const gr_octree_node *nd = &t->node[stack[--sp]];
+        if (!oct_seg_box(nd, p, d, pad))
+            continue;
+        for (k = nd->begin; k < nd->own_end; k++) {
+            int32_t id = t->item[k];
+            double v[9];
+            gr_seg_hit hit;
+            gr_octree_tri_xyz(t, id, v);
+            for (a = 0; a < 3; a++) { /* exact reject on boxes */
+                double l = v[a], h = v[a];
+                if (v[3 + a] < l) l = v[3 + a];
+                if (v[3 + a] > h) h = v[3 + a];
+                if (v[6 + a] < l) l = v[6 + a];
+                if (v[6 + a] > h) h = v[6 + a];
+                if (h < slo[a] || l > shi[a])
+                    break;
+            }
+            if (a < 3)
+                continue;
+            if (gr_seg_tri(p, q, v, &hit) != GR_SEG_MISS && fn(user, id, &hit))
+                return 1;
+        }
+        for (j = 0; j < nd->nchild; j++)
+            stack[sp++] = nd->child + j;
+    }
+    return 0;
+}
+
+typedef struct oct_seg_visit {
+    gr_octree_visit_fn fn;
+    void *user;
+} oct_seg_visit;
+
+static int oct_seg_forward(void *user, int32_t tri, const gr_seg_hit *hit)
+{
+    const oct_seg_visit *v = (const oct_seg_visit *)user;
+    (void)hit;
+    return v->fn(v->user, tri);
+}
+
+int gr_octree_segment_tris(const gr_octree *t, const double p[3], const double q[3],
+                           gr_octree_visit_fn fn, void *user)
+{
+    oct_seg_visit v;
+    if (!fn)
+        return GR_EINVAL;
+    v.fn = fn;
+    v.user = user;
+    return gr_octree_segment_walk(t, p, q, oct_seg_forward, &v);
+}

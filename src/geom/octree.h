@@ -1,0 +1,64 @@
+/* octree.h - private side of the octree (src/geom/octree.c): the flat node
+ * layout, shared with the inside/outside tests (src/geom/inside.c). */
+#ifndef GR_GEOM_OCTREE_H
+#define GR_GEOM_OCTREE_H
+
+#include <stdint.h>
+#include "graft.h"
+
+/* Deepest level: Morton codes carry 21 bits per axis. */
+#define GR_OCTREE_MAXDEPTH 21
+/* Explicit traversal stack: a popped node pushes at most 8 children and the
+ * tree is at most GR_OCTREE_MAXDEPTH + 1 node levels deep, so a depth-first
+ * walk holds at most 7 * 21 + 8 entries. */
+#define GR_OCTREE_STACK 160
+
+enum { GR_OCTREE_TRIS = 0, GR_OCTREE_POINTS = 1 };
+
+/* One node: a box that bounds everything below it (float, rounded
+ * outwards, so it is conservative), its own items item[begin..own_end)
+ * (items too large for a child cell), and its children's items
+ * item[own_end..end).  Children are contiguous: node[child..child+nchild). */
+typedef struct gr_octree_node {
+    float lo[3], hi[3];
+    int32_t child;       /* first child, -1 for a leaf */
+    int32_t begin, own_end, end;
+    uint8_t nchild;
+    uint8_t depth;       /* level of the cell whose children this node splits */
+} gr_octree_node;
+
+/* Far-field data of a node for the fast winding number (Barill et al.
+ * 2018): expansion centre c (area centroid), area-weighted normal sum n
+ * (sum of the triangles' area vectors), first moment
+ * m[3*j+k] = sum_i a_ij (x_i - c)_k (a_i area vector, x_i centroid), and
+ * far2 = (beta * radius)^2: the expansion is used when |p - c|^2 > far2. */
+typedef struct gr_octree_wn {
+    double c[3];
+    float n[3];
+    float m[9];
+    float far2;
+} gr_octree_wn;
+
+struct gr_octree {
+    int32_t kind;           /* GR_OCTREE_TRIS or GR_OCTREE_POINTS */
+    int32_t nitem;
+    int32_t nnode;
+    const double *xyz;
+    const int32_t *tri;     /* NULL for points */
+    gr_octree_node *node;   /* nnode, node 0 is the root */
+    int32_t *item;          /* nitem item ids in tree order */
+    gr_octree_wn *wn;       /* nnode, triangles only */
+    double lo[3], hi[3];    /* exact bounding box of all items */
+};
+
+/* Segment walk for the ray tests: fn receives each triangle the closed
+ * segment p-q meets, with gr_seg_tri's classification; nonzero stops.
+ * Returns 1 if stopped, 0 if complete, GR_EINVAL on a bad tree. */
+typedef int (*gr_octree_seg_fn)(void *user, int32_t tri, const gr_seg_hit *hit);
+int gr_octree_segment_walk(const gr_octree *t, const double p[3], const double q[3],
+                           gr_octree_seg_fn fn, void *user);
+
+/* The 9 coordinates of triangle i of a triangle tree. */
+void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9]);
+
+#endif

@@ -1,0 +1,631 @@
+/* test_octree.c - octree over triangles and points: every query against
+ * brute force on random sets with duplicate points and zero-area
+ * triangles, structural invariants, bad input. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "harness.h"
+#include "core/ctx.h"
+#include "geom/octree.h"
+
+static uint64_t rng_state = 88172645463325252ULL;
+
+static double urand(void) /* xorshift64*, [0,1) */
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static int32_t irand(int32_t n)
+{
+    return (int32_t)(urand() * n);
+}
+
+/* A soup in [0,1]^3: mostly small triangles, some large ones, exact
+ * duplicates of nodes, and zero-area triangles (repeated vertex, three
+ * equal vertices, exactly collinear vertices). */
+typedef struct soup {
+    int32_t nnode, ntri;
+    double *xyz;
+    int32_t *tri;
+} soup;
+
+static void soup_make(soup *s, int32_t ntri)
+{
+    int32_t i, n = 0;
+    s->xyz = (double *)malloc(sizeof(double) * 9 * (size_t)ntri);
+    s->tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)ntri);
+    for (i = 0; i < ntri; i++) {
+        int kind = irand(10), k, a;
+        double base[3], h = kind == 0 ? 0.6 : 0.03 * urand();
+        for (a = 0; a < 3; a++)
+            base[a] = urand();
+        for (k = 0; k < 3; k++) {
+            double *x = s->xyz + 3 * n;
+            if (kind == 1 && n > 0 && k == 0) { /* share an existing node */
+                s->tri[3 * i + k] = irand(n);
+                continue;
+            }
+            for (a = 0; a < 3; a++)
+                x[a] = base[a] + h * (urand() - 0.5);
+            if (kind == 2 && n > 0 && k == 1) /* duplicate coordinates */
+                memcpy(x, s->xyz + 3 * irand(n), 3 * sizeof *x);
+            if (kind == 3 && k > 0) /* exactly collinear along x */
+                x[0] = base[0] + 0.0078125 * k, x[1] = base[1], x[2] = base[2];
+            if (kind == 3 && k == 0)
+                x[0] = base[0], x[1] = base[1], x[2] = base[2];
+            s->tri[3 * i + k] = n++;
+        }
+        if (kind == 4) /* repeated vertex */
+            s->tri[3 * i + 2] = s->tri[3 * i];
+        if (kind == 5) /* a point */
+            s->tri[3 * i + 1] = s->tri[3 * i + 2] = s->tri[3 * i];
+    }
+    s->nnode = n;
+    s->ntri = ntri;
+}
+
+static void soup_free(soup *s)
+{
+    free(s->xyz);
+    free(s->tri);
+}
+
+static void tri_xyz(const soup *s, int32_t i, double v[9])
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        memcpy(v + 3 * k, s->xyz + 3 * s->tri[3 * i + k], 3 * sizeof(double));
+}
+
+static void rand_point(double p[3], double lo, double hi)
+{
+    int a;
+    for (a = 0; a < 3; a++)
+        p[a] = lo + (hi - lo) * urand();
+}
+
+/* ---- structure ---- */
+
+/* Every item once; each node box holds its own items and its children;
+ * children ranges tile the parent's range after its own items. */
+static void check_structure(const gr_octree *t)
+{
+    char *seen = (char *)calloc((size_t)t->nitem + 1, 1);
+    int32_t i, k, j, bad = 0, dup = 0;
+    int a;
+    for (i = 0; i < t->nitem; i++) {
+        if (t->item[i] < 0 || t->item[i] >= t->nitem || seen[t->item[i]])
+            dup++;
+        else
+            seen[t->item[i]] = 1;
+    }
+    GR_CHECK_EQ(dup, 0);
+    GR_CHECK_EQ(t->node[0].begin, 0);
+    GR_CHECK_EQ(t->node[0].end, t->nitem);
+    for (i = 0; i < t->nnode; i++) {
+        const gr_octree_node *nd = &t->node[i];
+        int32_t at = nd->own_end;
+        if (nd->depth > GR_OCTREE_MAXDEPTH)
+            bad++;
+        for (k = nd->begin; k < nd->own_end; k++) {
+            int32_t id = t->item[k];
+            int nv = t->kind == GR_OCTREE_TRIS ? 3 : 1, v;
+            for (v = 0; v < nv; v++) {
+                const double *x = t->xyz + 3 * (t->kind == GR_OCTREE_TRIS ? t->tri[3 * id + v] : id);
+                for (a = 0; a < 3; a++)
+                    if (x[a] < (double)nd->lo[a] || x[a] > (double)nd->hi[a])
+                        bad++;
+            }
+        }
+        for (j = 0; j < nd->nchild; j++) {
+            const gr_octree_node *c = &t->node[nd->child + j];
+            if (c->begin != at || c->end <= c->begin || c->depth <= nd->depth)
+                bad++;
+            at = c->end;
+            for (a = 0; a < 3; a++)
+                if (c->lo[a] < nd->lo[a] || c->hi[a] > nd->hi[a])
+                    bad++;
+        }
+        if (at != nd->end)
+            bad++;
+        /* no one-child node without own items */
+        if (nd->nchild == 1 && nd->own_end == nd->begin)
+            bad++;
+    }
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK(t->nnode < 2 * t->nitem + 2);
+    free(seen);
+}
+
+static void test_bad_input(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t = (gr_octree *)1;
+    double xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    int32_t tri[3] = {0, 1, -1};
+    gr_ctx_create(&ctx);
+    GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, tri, 1, NULL), GR_EINVAL);
+    GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, tri, 1, &t), GR_ERANGE);
+    GR_CHECK(t == NULL);
+    GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, NULL, 1, &t), GR_EINVAL);
+    GR_CHECK_EQ(gr_octree_build_points(ctx, xyz, -1, &t), GR_ERANGE);
+    tri[2] = 2;
+    xyz[4] = NAN;
+    GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, tri, 1, &t), GR_EGEOM);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "non-finite") != NULL);
+    xyz[4] = HUGE_VAL;
+    GR_CHECK_EQ(gr_octree_build_points(ctx, xyz, 3, &t), GR_EGEOM);
+    GR_CHECK_EQ(gr_octree_build_tris(NULL, xyz, tri, 1, &t), GR_EINVAL);
+    /* queries on NULL trees */
+    GR_CHECK_EQ(gr_octree_nearest_tri(NULL, xyz, NULL, NULL), -1);
+    GR_CHECK_EQ(gr_octree_knn_points(NULL, xyz, 3, tri, xyz), 0);
+    GR_CHECK_EQ(gr_octree_box_tris(NULL, xyz, xyz, NULL, NULL), GR_EINVAL);
+    gr_octree_free(ctx, NULL);
+    gr_ctx_destroy(ctx);
+}
+
+static int count_visit(void *user, int32_t item)
+{
+    (void)item;
+    (*(int *)user)++;
+    return 0;
+}
+
+static void test_empty(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    double p[3] = {0.5, 0.5, 0.5}, d = 0, lo[3] = {-1, -1, -1}, hi[3] = {2, 2, 2};
+    int32_t idx[4];
+    double dist[4];
+    int n = 0;
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, NULL, NULL, 0, &t));
+    GR_CHECK_EQ(gr_octree_nearest_tri(t, p, NULL, &d), -1);
+    GR_CHECK(d == HUGE_VAL);
+    GR_CHECK_EQ(gr_octree_box_tris(t, lo, hi, count_visit, &n), 0);
+    GR_CHECK_EQ(gr_octree_segment_tris(t, lo, hi, count_visit, &n), 0);
+    GR_CHECK_EQ(n, 0);
+    gr_octree_free(ctx, t);
+    GR_CHECK_OK(ctx, gr_octree_build_points(ctx, NULL, 0, &t));
+    GR_CHECK_EQ(gr_octree_knn_points(t, p, 4, idx, dist), 0);
+    /* a points tree answers no triangle query */
+    GR_CHECK_EQ(gr_octree_nearest_tri(t, p, NULL, &d), -1);
+    GR_CHECK_EQ(gr_octree_segment_tris(t, lo, hi, count_visit, &n), GR_EINVAL);
+    gr_octree_free(ctx, t);
+    gr_ctx_destroy(ctx);
+}
+
+/* ---- box ---- */
+
+typedef struct mark {
+    int32_t *count;
+    int32_t stop_after, seen;
+} mark;
+
+static int mark_visit(void *user, int32_t item)
+{
+    mark *m = (mark *)user;
+    m->count[item]++;
+    m->seen++;
+    return m->stop_after > 0 && m->seen >= m->stop_after;
+}
+
+static void box_of(const double *v, int nv, double lo[3], double hi[3])
+{
+    int a, k;
+    for (a = 0; a < 3; a++) {
+        lo[a] = hi[a] = v[a];
+        for (k = 1; k < nv; k++) {
+            if (v[3 * k + a] < lo[a]) lo[a] = v[3 * k + a];
+            if (v[3 * k + a] > hi[a]) hi[a] = v[3 * k + a];
+        }
+    }
+}
+
+static int boxes_meet(const double l1[3], const double h1[3], const double l2[3],
+                      const double h2[3])
+{
+    int a;
+    for (a = 0; a < 3; a++)
+        if (l1[a] > h2[a] || h1[a] < l2[a])
+            return 0;
+    return 1;
+}
+
+static void test_box_tris_random(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    mark m;
+    int q, bad_count = 0, bad_set = 0;
+    int32_t i;
+    gr_ctx_create(&ctx);
+    soup_make(&s, 4000);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    check_structure(t);
+    m.count = (int32_t *)calloc((size_t)s.ntri, sizeof(int32_t));
+    for (q = 0; q < 300; q++) {
+        double lo[3], hi[3], c[3], v[9], tl[3], th[3];
+        int a;
+        rand_point(c, -0.1, 1.1);
+        for (a = 0; a < 3; a++) {
+            double h = q % 3 == 0 ? 0.0 : 0.2 * urand(); /* some point boxes */
+            lo[a] = c[a] - h;
+            hi[a] = c[a] + h;
+        }
+        if (q % 7 == 0) /* a box whose corner is exactly a node */
+            memcpy(lo, s.xyz + 3 * irand(s.nnode), sizeof lo);
+        memset(m.count, 0, sizeof(int32_t) * (size_t)s.ntri);
+        m.stop_after = 0;
+        m.seen = 0;
+        GR_CHECK_EQ(gr_octree_box_tris(t, lo, hi, mark_visit, &m), 0);
+        for (i = 0; i < s.ntri; i++) {
+            int want;
+            tri_xyz(&s, i, v);
+            box_of(v, 3, tl, th);
+            want = boxes_meet(tl, th, lo, hi);
+            if (m.count[i] > 1)
+                bad_count++;
+            if ((m.count[i] > 0) != want)
+                bad_set++;
+        }
+    }
+    GR_CHECK_EQ(bad_count, 0);
+    GR_CHECK_EQ(bad_set, 0);
+    { /* the visitor stops the query */
+        double lo[3] = {-1, -1, -1}, hi[3] = {2, 2, 2};
+        m.stop_after = 5;
+        m.seen = 0;
+        GR_CHECK_EQ(gr_octree_box_tris(t, lo, hi, mark_visit, &m), 1);
+        GR_CHECK_EQ(m.seen, 5);
+    }
+    free(m.count);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
+/* ---- nearest triangle ---- */
+
+static void test_nearest_random(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    int q, bad = 0, badcp = 0;
+    gr_ctx_create(&ctx);
+    soup_make(&s, 3000);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    for (q = 0; q < 1500; q++) {
+        double p[3], cp[3], d, best = HUGE_VAL, v[9], c2[3];
+        int32_t i, id;
+        if (q % 5 == 0) /* on a vertex */
+            memcpy(p, s.xyz + 3 * irand(s.nnode), sizeof p);
+        else
+            rand_point(p, q % 2 ? -0.5 : 0.0, q % 2 ? 1.5 : 1.0);
+        for (i = 0; i < s.ntri; i++) {
+            double e;
+            tri_xyz(&s, i, v);
+            e = gr_closest_point_tri(p, v, c2);
+            if (e < best)
+                best = e;
+        }
+        id = gr_octree_nearest_tri(t, p, cp, &d);
+        if (id < 0 || d != best)
+            bad++;
+        if (id >= 0) { /* the reported triangle and point agree */
+            double e;
+            tri_xyz(&s, id, v);
+            e = gr_closest_point_tri(p, v, c2);
+            if (e != d || c2[0] != cp[0] || c2[1] != cp[1] || c2[2] != cp[2])
+                badcp++;
+        }
+    }
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK_EQ(badcp, 0);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
+/* ---- segment ---- */
+
+static void test_segment_random(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    mark m;
+    int q, bad_count = 0, bad_set = 0, nhit = 0;
+    int32_t i;
+    gr_ctx_create(&ctx);
+    soup_make(&s, 3000);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    m.count = (int32_t *)calloc((size_t)s.ntri, sizeof(int32_t));
+    for (q = 0; q < 400; q++) {
+        double p[3], r[3], v[9];
+        gr_seg_hit hit;
+        rand_point(p, -0.2, 1.2);
+        rand_point(r, -0.2, 1.2);
+        if (q % 4 == 1) /* from a vertex */
+            memcpy(p, s.xyz + 3 * irand(s.nnode), sizeof p);
+        if (q % 4 == 2) { /* vertex to vertex: through edges and vertices */
+            i = irand(s.ntri);
+            memcpy(p, s.xyz + 3 * s.tri[3 * i], sizeof p);
+            memcpy(r, s.xyz + 3 * s.tri[3 * i + 1], sizeof r);
+        }
+        if (q % 4 == 3) /* short segment */
+            for (i = 0; i < 3; i++)
+                r[i] = p[i] + 0.01 * (urand() - 0.5);
+        if (q % 16 == 0) /* a point */
+            memcpy(r, p, sizeof r);
+        memset(m.count, 0, sizeof(int32_t) * (size_t)s.ntri);
+        m.stop_after = 0;
+        m.seen = 0;
+        GR_CHECK_EQ(gr_octree_segment_tris(t, p, r, mark_visit, &m), 0);
+        for (i = 0; i < s.ntri; i++) {
+            int want;
+            tri_xyz(&s, i, v);
+            want = gr_seg_tri(p, r, v, &hit) != GR_SEG_MISS;
+            nhit += want;
+            if (m.count[i] > 1)
+                bad_count++;
+            if ((m.count[i] > 0) != want)
+                bad_set++;
+        }
+    }
+    GR_CHECK_EQ(bad_count, 0);
+    GR_CHECK_EQ(bad_set, 0);
+    GR_CHECK(nhit > 100); /* the test meets something */
+    free(m.count);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
+/* ---- points ---- */
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* n points in [0,1]^3, a third of them exact duplicates (some of one point
+ * repeated many times), on a coarse grid so that ties in distance occur. */
+static double *points_make(int32_t n)
+{
+    double *x = (double *)malloc(sizeof(double) * 3 * (size_t)n);
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        int a;
+        if (i > 0 && i % 3 == 0)
+            memcpy(x + 3 * i, x + 3 * irand(i), 3 * sizeof *x);
+        else if (i % 11 == 0)
+            x[3 * i] = x[3 * i + 1] = x[3 * i + 2] = 0.25;
+        else
+            for (a = 0; a < 3; a++)
+                x[3 * i + a] = (double)irand(64) / 64.0;
+    }
+    return x;
+}
+
+static void check_knn(const gr_octree *t, const double *x, int32_t n, const double p[3],
+                      int32_t k, double *all, int *bad)
+{
+    int32_t *idx = (int32_t *)malloc(sizeof(int32_t) * (size_t)(k + 1));
+    double *dist = (double *)malloc(sizeof(double) * (size_t)(k + 1));
+    int32_t i, m, want = k < n ? k : n;
+    for (i = 0; i < n; i++) {
+        double dx = x[3 * i] - p[0], dy = x[3 * i + 1] - p[1], dz = x[3 * i + 2] - p[2];
+        all[i] = sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    qsort(all, (size_t)n, sizeof *all, cmp_double);
+    m = gr_octree_knn_points(t, p, k, idx, dist);
+    if (m != want)
+        (*bad)++;
+    for (i = 0; i < m && i < want; i++) {
+        const double *y = x + 3 * idx[i];
+        double dx = y[0] - p[0], dy = y[1] - p[1], dz = y[2] - p[2];
+        if (dist[i] != all[i] || dist[i] != sqrt(dx * dx + dy * dy + dz * dz))
+            (*bad)++;
+        if (i > 0 && idx[i] == idx[i - 1])
+            (*bad)++;
+    }
+    free(idx);
+    free(dist);
+}
+
+static void test_knn_random(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    int32_t n = 5000;
+    double *x = points_make(n), *all = (double *)malloc(sizeof(double) * (size_t)n);
+    int q, bad = 0;
+    static const int32_t ks[] = {1, 2, 5, 16, 40};
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, gr_octree_build_points(ctx, x, n, &t));
+    check_structure(t);
+    for (q = 0; q < 500; q++) {
+        double p[3];
+        if (q % 3 == 0)
+            memcpy(p, x + 3 * irand(n), sizeof p);
+        else if (q % 3 == 1)
+            rand_point(p, -0.5, 1.5);
+        else
+            p[0] = p[1] = p[2] = 0.25;
+        check_knn(t, x, n, p, ks[q % 5], all, &bad);
+    }
+    GR_CHECK_EQ(bad, 0);
+    gr_octree_free(ctx, t);
+    /* fewer points than k */
+    GR_CHECK_OK(ctx, gr_octree_build_points(ctx, x, 7, &t));
+    {
+        double p[3] = {0.3, 0.6, 0.1};
+        check_knn(t, x, 7, p, 20, all, &bad);
+        GR_CHECK_EQ(bad, 0);
+    }
+    gr_octree_free(ctx, t);
+    free(all);
+    free(x);
+    gr_ctx_destroy(ctx);
+}
+
+/* Many identical points: the build stops at the depth cap, in one leaf. */
+static void test_identical_points(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    int32_t n = 200000, i, idx[8], bad = 0;
+    double *x = (double *)malloc(sizeof(double) * 3 * (size_t)n), dist[8];
+    double p[3] = {0.1, 0.2, 0.3}, lo[3], hi[3];
+    mark m;
+    for (i = 0; i < n; i++) {
+        x[3 * i] = 0.1;
+        x[3 * i + 1] = 0.2;
+        x[3 * i + 2] = i < 3 ? 0.3 + 1e-12 * i : 0.3; /* three nearly equal */
+    }
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, gr_octree_build_points(ctx, x, n, &t));
+    check_structure(t);
+    GR_CHECK(t->nnode < 64);
+    GR_CHECK_EQ(gr_octree_knn_points(t, p, 8, idx, dist), 8);
+    for (i = 0; i < 8; i++)
+        bad += dist[i] != 0.0;
+    GR_CHECK_EQ(bad, 0);
+    p[2] = 0.3 + 2e-12; /* nearest: point 2 */
+    GR_CHECK_EQ(gr_octree_knn_points(t, p, 1, idx, dist), 1);
+    GR_CHECK_EQ(idx[0], 2);
+    lo[0] = hi[0] = 0.1, lo[1] = hi[1] = 0.2, lo[2] = hi[2] = 0.3;
+    m.count = (int32_t *)calloc((size_t)n, sizeof(int32_t));
+    m.stop_after = 0;
+    m.seen = 0;
+    GR_CHECK_EQ(gr_octree_box_tris(t, lo, hi, mark_visit, &m), 0); /* points in a box */
+    GR_CHECK_EQ(m.seen, n - 2);
+    GR_CHECK_EQ(m.count[1], 0);
+    GR_CHECK_EQ(m.count[5], 1);
+    free(m.count);
+    gr_octree_free(ctx, t);
+    /* identical triangles too */
+    {
+        int32_t *tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)n);
+        double q[3] = {1, 1, 1}, d;
+        for (i = 0; i < 3 * n; i++)
+            tri[i] = i % 3;
+        x[3] = 0.5;
+        x[7] = 0.9;
+        GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, x, tri, n, &t));
+        check_structure(t);
+        GR_CHECK(gr_octree_nearest_tri(t, q, NULL, &d) >= 0);
+        GR_CHECK(d > 0.0 && d < 2.0);
+        gr_octree_free(ctx, t);
+        free(tri);
+    }
+    free(x);
+    gr_ctx_destroy(ctx);
+}
+
+/* Threads are not in C99: check instead that queries leave the tree
+ * unchanged bit for bit (no mutable state). */
+static void test_read_only(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    size_t nb;
+    char *copy;
+    int q;
+    gr_ctx_create(&ctx);
+    soup_make(&s, 2000);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    nb = sizeof(gr_octree_node) * (size_t)t->nnode;
+    copy = (char *)malloc(nb + sizeof *t);
+    memcpy(copy, t->node, nb);
+    memcpy(copy + nb, t, sizeof *t);
+    for (q = 0; q < 100; q++) {
+        double p[3], r[3], d;
+        int n = 0;
+        rand_point(p, 0, 1);
+        rand_point(r, 0, 1);
+        (void)gr_octree_nearest_tri(t, p, NULL, &d);
+        (void)gr_octree_box_tris(t, p, p, count_visit, &n);
+        (void)gr_octree_segment_tris(t, p, r, count_visit, &n);
+    }
+    GR_CHECK(memcmp(copy, t->node, nb) == 0);
+    GR_CHECK(memcmp(copy + nb, t, sizeof *t) == 0);
+    free(copy);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
+/* Allocation failure at each call of a build leaks nothing and fails
+ * cleanly. */
+static long fail_at, calls, live;
+static void *failing_realloc(void *user, void *ptr, size_t size)
+{
+    (void)user;
+    if (size == 0) {
+        if (ptr)
+            live--;
+        free(ptr);
+        return NULL;
+    }
+    if (++calls == fail_at)
+        return NULL;
+    if (!ptr)
+        live++;
+    return realloc(ptr, size);
+}
+
+static void test_alloc_failure(void)
+{
+    soup s;
+    long k, n;
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup_make(&s, 500);
+    fail_at = -1;
+    calls = 0;
+    gr_ctx_create_with(&ctx, failing_realloc, NULL);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    gr_octree_free(ctx, t);
+    gr_ctx_destroy(ctx);
+    n = calls;
+    for (k = 2; k <= n; k++) {
+        int rc;
+        fail_at = k;
+        calls = 0;
+        live = 0;
+        gr_ctx_create_with(&ctx, failing_realloc, NULL);
+        t = NULL;
+        rc = gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t);
+        if (rc == GR_OK)
+            gr_octree_free(ctx, t); /* a failed shrink is harmless */
+        else
+            GR_CHECK_EQ(rc, GR_ENOMEM);
+        GR_CHECK_EQ(live, 1); /* only the context */
+        gr_ctx_destroy(ctx);
+    }
+    soup_free(&s);
+}
+
+int main(void)
+{
+    GR_RUN(test_bad_input);
+    GR_RUN(test_empty);
+    GR_RUN(test_box_tris_random);
+    GR_RUN(test_nearest_random);
+    GR_RUN(test_segment_random);
+    GR_RUN(test_knn_random);
+    GR_RUN(test_identical_points);
+    GR_RUN(test_read_only);
+    GR_RUN(test_alloc_failure);
+    return gr_test_end("test_octree");
+}
