@@ -207,7 +207,7 @@ static int pred_minor2(double px, double py, double qx, double qy, double *h)
 /* h = x^2 + y^2 (+ z^2 when dim 3): up to 2 * dim components. */
 static int pred_lift(const double *p, int dim, double *h)
 {
-    double s[2], acc[4];
+    double s[2], acc[6];
     int n, k;
     pred_two_prod(p[0], p[0], &h[1], &h[0]);
     n = 2;
