@@ -380,6 +380,95 @@ double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes);
 /* mesh check (mesh)                                                      */
 /* ===================================================================== */
 
+/* What gr_mesh_check looks for (src/mesh/check.c).  Fatal issues make the
+ * mesh invalid, the others are warnings (gr_check_report.fatal). */
+enum {
+    GR_ISSUE_INVERTED = 0,     /* a corner tetrahedron not positive (exact) */
+    GR_ISSUE_FACE_SAME_ORIENT, /* two elements run through a shared face the same way */
+    GR_ISSUE_FACE_MISMATCH,    /* quads with the same four nodes but other edges */
+    GR_ISSUE_FACE_MULTI,       /* a face of three or more elements */
+    GR_ISSUE_OPEN_FACE,        /* element face on no other element, no boundary face
+                                  (fatal unless opts.allow_open) */
+    GR_ISSUE_BFACE_FLIPPED,    /* boundary face whose normal points out of its element */
+    GR_ISSUE_BFACE_ORPHAN,     /* boundary face that is no element's face */
+    GR_ISSUE_BFACE_DUP,        /* a boundary face given twice */
+    GR_ISSUE_BFACE_INTERIOR,   /* boundary face between two elements in a zone not
+                                  typed inner (warning) */
+    GR_ISSUE_DUP_NODE,         /* coordinates bitwise equal to an earlier node's */
+    GR_ISSUE_ORPHAN_NODE,      /* node of no element and no face */
+    GR_ISSUE_ZONE_UNTYPED,     /* zone used by faces, type GR_BC_NONE or no entry (warning) */
+    GR_ISSUE_SURF_OPEN_EDGE,   /* surface: edge of one face only */
+    GR_ISSUE_SURF_MULTI_EDGE,  /* surface: edge of three or more faces */
+    GR_ISSUE_SURF_ORIENT,      /* surface: two faces run along an edge the same way */
+    GR_ISSUE_SURF_DEGENERATE,  /* surface: zero-area triangle (exact) or repeated node */
+    GR_ISSUE_COUNT
+};
+
+/* Short name of an issue ("inverted", "open_face", ...: JSON keys). */
+const char *gr_check_issue_name(int issue);
+
+/* What a listed item is. */
+enum { GR_ITEM_ELEM = 0, GR_ITEM_TRI = 1, GR_ITEM_QUAD = 2, GR_ITEM_NODE = 3, GR_ITEM_ZONE = 4 };
+
+#define GR_REPORT_LIST_MAX 10
+
+typedef struct gr_check_item {
+    int32_t issue;   /* GR_ISSUE_* */
+    int32_t what;    /* GR_ITEM_* */
+    int32_t kind;    /* GR_TET..GR_HEX for an element, else -1 */
+    int64_t id;      /* 1-based global element id (tets, pyramids, prisms,
+                        hexes), boundary triangle or quad number, node
+                        number; a zone's tag */
+    double xyz[3];   /* centroid (element, face), coordinates (node), 0 (zone) */
+} gr_check_item;
+
+/* Quality figures over a set of elements (or of faces for a surface). */
+typedef struct gr_quality_stats {
+    int64_t n;
+    double vol_min, vol_max, vol_sum;   /* surface: areas */
+    double quality_min, quality_mean;   /* mean ratio (gr_elem_quality) */
+    double dihedral_min, dihedral_max;  /* degrees; surface: face corner angles */
+    double aspect_max, aspect_mean;     /* gr_elem_aspect */
+    double skew_max, skew_mean;         /* equiangle skewness, 0 best, 1 worst */
+} gr_quality_stats;
+
+typedef struct gr_check_opts {
+    int32_t allow_open;  /* 1: open faces are a warning (partial boundary) */
+    int32_t no_quality;  /* 1: validity only */
+    int32_t nthread;     /* worker threads: 0 default (2), 1 serial */
+} gr_check_opts;
+
+typedef struct gr_check_report {
+    int32_t valid;        /* 1 when no fatal issue was found */
+    int32_t surface;      /* 1: no volume elements, checked as a surface */
+    int64_t nnode, ntri, nquad, ntet, npyr, npri, nhex;
+    int64_t nface_interior;  /* element faces shared by two elements */
+    int64_t nface_boundary;  /* element faces matched by a boundary face */
+    int64_t nedge;           /* surface: distinct edges */
+    int64_t issue[GR_ISSUE_COUNT];  /* how many of each */
+    int32_t fatal[GR_ISSUE_COUNT];  /* 1 when that issue makes the mesh invalid */
+    int32_t nlisted;                /* the first offenders, fatal first, by issue then id */
+    gr_check_item listed[GR_REPORT_LIST_MAX];
+    gr_quality_stats all;     /* volume elements, or surface faces */
+    gr_quality_stats kind[4]; /* per kind GR_TET..GR_HEX */
+    /* prism stacks on wall faces (walked prism to prism across triangles) */
+    int32_t wall_guessed;     /* 1: no zone is typed wall, every boundary
+                                 triangle on a prism was taken as wall */
+    int64_t nstack;
+    int32_t layers_min, layers_max;
+    double first_height_min, first_height_max, first_height_mean;
+    double growth_min, growth_max, growth_mean;
+    double seconds;           /* wall time of the check */
+} gr_check_report;
+
+/* Check validity (exact orientation, conformity, closed and consistently
+ * oriented boundary, duplicate and orphan nodes, zone types) and measure
+ * quality.  Returns GR_OK when the check ran, whatever it found (read
+ * rep->valid); a negative code when the mesh arrays are unusable (index out
+ * of range, GR_ERANGE) or memory ran out.  opts may be NULL. */
+int gr_mesh_check(gr_ctx *ctx, const gr_mesh *m, const gr_check_opts *opts,
+                  gr_check_report *rep);
+
 /* ===================================================================== */
 /* surface tools (surf): stretching, shapes                               */
 /* ===================================================================== */
@@ -396,6 +485,132 @@ double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes);
  * Errors: GR_EINVAL (impossible request), GR_EFAIL (not met to 1e-6).
  * x: out, n doubles. */
 int gr_vinokur(gr_ctx *ctx, double length, int32_t n, double s0, double s1, double *x);
+
+/* Parametric test geometries (src/surf/shape*.c): closed, consistently
+ * oriented (right-hand normals outwards), non-self-intersecting triangle
+ * surfaces with named zones (type GR_BC_WALL).  Axes: x downstream, y to
+ * the right (span), z up.  Kinds and their defaults (lengths in model
+ * units, angles in degrees; a zero field means the default):
+ *   box     length x width x height 1 x 1 x 1 centred at the origin; zones
+ *           xmin xmax ymin ymax zmin zmax; n: segments on the longest side (8)
+ *   plate   length 1 (x) x width 1 (y) x thickness 0.02, top face in z = 0,
+ *           centred in x, y; zones plate_top plate_bottom plate_side; n (16)
+ *   sphere  radius 0.5 at the origin, UV rings with single-point poles;
+ *           zone sphere; n: segments around the equator (24)
+ *   naca    NACA 4-digit wing (naca 12 = 0012), chord 1 at the root, span 4
+ *           (tip to tip), taper 1, sweep 0 (leading edge), dihedral 0;
+ *           root leading edge at the origin, closed trailing edge; zones
+ *           wing tip; n: chordwise segments per side (24).  half = 1: only
+ *           y >= 0, open at the root, the open border exactly in y = 0
+ *   nacelle flow-through pod (closed, genus 1): wall section a symmetric
+ *           NACA 00tt profile of chord `length` 2, thickness 0.12, revolved
+ *           about the x axis at mean radius 0.5; lip at x = 0; zone nacelle;
+ *           n: segments around (24)
+ *   pylon   symmetric wing standing on z = 0 up to z = height 0.8, chord 1,
+ *           thickness 0.1, sweep 0, taper 1; zone pylon; n as naca
+ *   wbn     wing-body-pylon-nacelle model, fuselage length 10 (length scales
+ *           all): half model by default (open border in y = 0; half = 2:
+ *           full, mirrored); zones body wing tip pylon nacelle; the
+ *           components are separate closed (or half) solids that
+ *           interpenetrate, a watertight union is the Boolean's job
+ *   chine   thin tapered plate in the x-z plane (thickness in y): root
+ *           chord 1 at z = 0, height 0.3, taper 0.4, sweep 60, thickness
+ *           0.01, continued below z = 0 by depth 0.05; zone chine; n: chordwise
+ *           segments (16)
+ *   vg      vortex generator vane: like chine with chord 1, height 0.4,
+ *           taper 1, sweep 0, thickness 0.02, depth 0.05, yawed by angle 16
+ *           about the z axis through its root leading edge; zone vg
+ *   pitot   tube along x (length 1, radius 0.05, rounded nose at x = 0, axis
+ *           at z = height 0.3) on a vertical cylindrical stem (radius 0.6
+ *           radius) from z = -depth 0.05 into the tube; zones pitot stem
+ * plate = 1 (vg, chine, pitot): also a plate (zone plate, top in z = 0)
+ * under the device, which passes through its top face.  Then every
+ * coordinate becomes scale * p + at (half models need at[1] = 0). */
+typedef struct gr_shape_opts {
+    int32_t n;          /* resolution, see the kinds (0: default) */
+    double size;        /* > 0: target edge length instead of n */
+    double scale;       /* 0: 1 */
+    double at[3];       /* translation after scaling */
+    int32_t half;       /* 0: kind default, 1: half model, 2: full */
+    int32_t plate;      /* 1: add a plate under vg, chine, pitot */
+    double length, width, height, radius, thickness, depth;
+    int32_t naca;       /* 4 digits, e.g. 2412 (0: 0012) */
+    double chord, span, taper, sweep, dihedral;
+    double angle;       /* vg yaw, degrees (0: 16; tiny for an unyawed vane) */
+} gr_shape_opts;
+
+/* Make the shape named kind ("box", "plate", "sphere", "naca", "nacelle",
+ * "pylon", "wbn", "chine", "vg", "pitot"); opts may be NULL (defaults).
+ * out: an initialised mesh that receives triangles, zones and nodes. */
+int gr_shape_make(gr_ctx *ctx, const char *kind, const gr_shape_opts *opts, gr_mesh *out);
+/* The kind names in order, i = 0, 1, ...; NULL past the last. */
+const char *gr_shape_kind(int i);
+
+
+/* ===================================================================== */
+/* surface mesher (surf)                                                  */
+/* ===================================================================== */
+
+/* A box where the size is at most h. */
+typedef struct gr_size_box {
+    double lo[3], hi[3];
+    double h;
+} gr_size_box;
+
+/* One line of the ridge table (the paper's input D): the ridge between
+ * zones zone_a and zone_b (zone 0: the surrounding baseline wall; a = b:
+ * a feature ridge inside one zone or its open border) gets `nodes` nodes.
+ * axis 'x', 'y' or 'z' with order k >= 1 picks the k-th such ridge counted
+ * along that axis (by the ridge's midpoint); axis 0: every such ridge. */
+typedef struct gr_ridge_rule {
+    int32_t zone_a, zone_b;
+    int32_t axis;    /* 0, 'x', 'y' or 'z' */
+    int32_t order;   /* 1-based, with axis */
+    int32_t nodes;   /* >= 2 */
+} gr_ridge_rule;
+
+typedef struct gr_surf_opts {
+    double size;          /* target edge length h (0: model diagonal / 40) */
+    double feature_angle; /* degrees: sharper folds are ridges (0: 40) */
+    double curvature;     /* points per radian of curvature (0: off) */
+    double gradation;     /* max size ratio between neighbours (0: 1.2) */
+    double min_size;      /* lower bound of the size field (0: size / 100) */
+    int32_t nbox;
+    const gr_size_box *box;
+    int32_t nrule;        /* ridge table; ridges not in it follow the size */
+    const gr_ridge_rule *rule;
+    const gr_mesh *original; /* the paper's input C: final nodes projected
+                                onto it (NULL: none) */
+    int32_t iterations;   /* improvement sweeps (0: 12) */
+} gr_surf_opts;
+
+typedef struct gr_surf_report {
+    int32_t nnode, ntri;
+    int32_t ncurve, ncorner, npatch;       /* background ridges, patches */
+    int32_t nopen_edges;                   /* background open edges */
+    int32_t nleft_ridge_nodes;             /* background ridge nodes that
+                                              could not be removed (0 = all
+                                              ridges exactly redistributed) */
+    double min_angle, max_angle;           /* degrees */
+    double q_min, q_mean, q07_fraction;    /* normalised quality, 1 = equilateral */
+    double area;                           /* of the output */
+    double seconds;
+} gr_surf_report;
+
+/* Triangulate the background surface bg (triangles with zones, e.g. an
+ * STL) with ridges kept: out receives triangles with the same zones.
+ * Closed input gives closed output.  Non-manifold edges, inconsistent
+ * orientation and zero-area facets are errors naming the location.
+ * rep may be NULL. */
+int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bg, const gr_surf_opts *opts, gr_mesh *out,
+                 gr_surf_report *rep);
+/* Read a ridge table file (lines "zoneA zoneB [x1|y2|z3] nodes", '#'
+ * comments).  *rules is allocated with the context allocator (gr_free). */
+int gr_ridge_table_read(gr_ctx *ctx, const char *path, gr_ridge_rule **rules, int32_t *n);
+int gr_ridge_table_parse(gr_ctx *ctx, const char *buf, size_t len, const char *name,
+                         gr_ridge_rule **rules, int32_t *n);
+/* Normalised triangle quality 4 sqrt(3) area / sum of squared edges. */
+double gr_tri_quality(const double a[3], const double b[3], const double c[3]);
 
 #ifdef __cplusplus
 }

@@ -13,6 +13,7 @@ int gr_cmd_convert(int argc, char **argv);
 int gr_cmd_check(int argc, char **argv);
 int gr_cmd_stretch(int argc, char **argv);
 int gr_cmd_shape(int argc, char **argv);
+int gr_cmd_surf(int argc, char **argv);
 
 /* A context whose log goes to stderr (prefixed "graft <cmd>: ") and whose
  * progress shows on stderr when it is a terminal or progress != 0. */

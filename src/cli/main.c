@@ -11,6 +11,7 @@ static const struct {
     {"convert", gr_cmd_convert, "IN OUT            convert between mesh formats"},
     {"check", gr_cmd_check, "MESH [--json]       validity and quality of a mesh"},
     {"stretch", gr_cmd_stretch, "--length L --nodes N --s0 A [--s1 B]  Vinokur node distribution"},
+    {"surf", gr_cmd_surf, "IN.stl -o OUT [--size h] ...  surface mesh on an STL"},
     {"shape", gr_cmd_shape, "KIND [options] -o OUT.stl  parametric test geometries"},
 };
 

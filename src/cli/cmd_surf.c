@@ -1,0 +1,171 @@
+/* cmd_surf.c - `graft surf IN.stl -o OUT [options]`: the surface mesher on
+ * an STL background, with the quality table at the end. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli/cli.h"
+
+static void surf_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: graft surf IN.stl -o OUT.stl|.vtk|.vtu [options]\n"
+            "  --size h              target edge length (default: model diagonal / 40)\n"
+            "  --feature-angle deg   folds sharper than this are ridges (default 40)\n"
+            "  --curvature p         refine to p points per radian of curvature\n"
+            "  --gradation g         size ratio limit between neighbours (default 1.2)\n"
+            "  --min-size h          lower bound of the size field (default size / 100)\n"
+            "  --box x0,y0,z0,x1,y1,z1,h   size at most h in this box (repeatable)\n"
+            "  --ridges D.txt        ridge node table: lines 'zoneA zoneB [x1|y2|z3] nodes'\n"
+            "  --original C.stl      project the final nodes onto this geometry\n"
+            "  --iterations n        improvement sweeps (default 12)\n"
+            "  --progress            show progress on stderr even when not a terminal\n");
+}
+
+static int surf_parse_box(const char *s, gr_size_box *b)
+{
+    double v[7];
+    int n = 0;
+    const char *p = s;
+    while (n < 7) {
+        char *e;
+        v[n++] = strtod(p, &e);
+        if (e == p)
+            return 0;
+        p = e;
+        if (*p == ',')
+            p++;
+        else
+            break;
+    }
+    if (n != 7 || *p)
+        return 0;
+    memcpy(b->lo, v, 3 * sizeof(double));
+    memcpy(b->hi, v + 3, 3 * sizeof(double));
+    b->h = v[6];
+    return b->h > 0 && b->lo[0] <= b->hi[0] && b->lo[1] <= b->hi[1] && b->lo[2] <= b->hi[2];
+}
+
+static void surf_table(const gr_surf_report *r)
+{
+    fprintf(stderr,
+            "graft surf: %d nodes, %d triangles, %d ridges, %d corners, %d patches, %.3f s\n"
+            "  angle min / max      %8.2f / %.2f deg\n"
+            "  quality min / mean   %8.3f / %.3f   (>= 0.7: %.1f%%)\n"
+            "  area                 %.6g\n",
+            r->nnode, r->ntri, r->ncurve, r->ncorner, r->npatch, r->seconds, r->min_angle,
+            r->max_angle, r->q_min, r->q_mean, 100.0 * r->q07_fraction, r->area);
+    if (r->nopen_edges)
+        fprintf(stderr, "  open background edges %d (meshed as an open surface)\n", r->nopen_edges);
+    if (r->nleft_ridge_nodes)
+        fprintf(stderr, "  %d background ridge nodes could not be removed\n", r->nleft_ridge_nodes);
+}
+
+int gr_cmd_surf(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL, *ridges = NULL, *orig = NULL, *val;
+    gr_size_box boxes[64];
+    gr_surf_opts o;
+    gr_surf_report rep;
+    gr_mesh bg, m, cm;
+    gr_ridge_rule *rules = NULL;
+    gr_ctx *ctx;
+    int i, rc, bad = 0, progress = 0;
+    long it;
+    memset(&o, 0, sizeof o);
+    for (i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0) {
+            surf_usage(stdout);
+            return GR_EXIT_OK;
+        } else if (gr_cli_flag_value(argc, argv, &i, "-o", &val, &bad)) {
+            out = val;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--size", &val, &bad)) {
+            if (!gr_cli_double("surf", "--size", val, &o.size) || o.size <= 0)
+                return GR_EXIT_USAGE;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--feature-angle", &val, &bad)) {
+            if (!gr_cli_double("surf", "--feature-angle", val, &o.feature_angle))
+                return GR_EXIT_USAGE;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--curvature", &val, &bad)) {
+            if (!gr_cli_double("surf", "--curvature", val, &o.curvature))
+                return GR_EXIT_USAGE;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--gradation", &val, &bad)) {
+            if (!gr_cli_double("surf", "--gradation", val, &o.gradation))
+                return GR_EXIT_USAGE;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--min-size", &val, &bad)) {
+            if (!gr_cli_double("surf", "--min-size", val, &o.min_size))
+                return GR_EXIT_USAGE;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--box", &val, &bad)) {
+            if (o.nbox == 64 || !surf_parse_box(val, &boxes[o.nbox])) {
+                fprintf(stderr, "graft surf: --box wants x0,y0,z0,x1,y1,z1,h with h > 0 "
+                                "(at most 64 boxes), got '%s'\n", val);
+                return GR_EXIT_USAGE;
+            }
+            o.nbox++;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--ridges", &val, &bad)) {
+            ridges = val;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--original", &val, &bad)) {
+            orig = val;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--iterations", &val, &bad)) {
+            if (!gr_cli_int("surf", "--iterations", val, &it) || it < 1 || it > 1000)
+                return GR_EXIT_USAGE;
+            o.iterations = (int32_t)it;
+        } else if (bad) {
+            return GR_EXIT_USAGE;
+        } else if (strcmp(argv[i], "--progress") == 0) {
+            progress = 1;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            fprintf(stderr, "graft surf: unknown option '%s'\n", argv[i]);
+            return GR_EXIT_USAGE;
+        } else if (!in) {
+            in = argv[i];
+        } else {
+            fprintf(stderr, "graft surf: too many arguments\n");
+            return GR_EXIT_USAGE;
+        }
+    }
+    if (!in || !out) {
+        surf_usage(stderr);
+        return GR_EXIT_USAGE;
+    }
+    o.box = boxes;
+    if (!(ctx = gr_cli_ctx("surf", progress)))
+        return GR_EXIT_FAIL;
+    gr_mesh_init(&cm);
+    rc = gr_mesh_read(ctx, in, &bg);
+    if (rc != GR_OK) {
+        gr_cli_fail(ctx, "surf", rc);
+        gr_ctx_destroy(ctx);
+        return GR_EXIT_USAGE;
+    }
+    if (ridges && (rc = gr_ridge_table_read(ctx, ridges, &rules, &o.nrule)) != GR_OK)
+        goto fail;
+    o.rule = rules;
+    if (orig) {
+        if ((rc = gr_mesh_read(ctx, orig, &cm)) != GR_OK)
+            goto fail;
+        o.original = &cm;
+    }
+    rc = gr_surf_mesh(ctx, &bg, &o, &m, &rep);
+    if (rc != GR_OK) {
+        char msg[1200];
+        snprintf(msg, sizeof msg, "%s: %s", in, gr_ctx_message(ctx));
+        fprintf(stderr, "graft surf: %s\n", msg);
+        rc = GR_EXIT_FAIL;
+        goto done;
+    }
+    rc = gr_mesh_write(ctx, out, &m, NULL);
+    gr_mesh_free(ctx, &m);
+    if (rc != GR_OK)
+        goto fail;
+    surf_table(&rep);
+    rc = GR_EXIT_OK;
+    goto done;
+fail:
+    gr_cli_fail(ctx, "surf", rc);
+    rc = GR_EXIT_FAIL;
+done:
+    gr_free(ctx, rules);
+    gr_mesh_free(ctx, &bg);
+    gr_mesh_free(ctx, &cm);
+    gr_ctx_destroy(ctx);
+    return rc;
+}

@@ -1,0 +1,472 @@
+/* bg.c - background surface analysis for the surface mesher.
+ *
+ * Edges come from a node-pair hash.  An edge is a ridge when it is open
+ * (one facet), non-manifold (three or more), a zone border, or when the
+ * normals of its two facets differ by more than the feature angle.  A
+ * corner is a node where other than two ridge edges meet, where the two
+ * ridge edges turn by more than the feature angle, or where the zones on
+ * the two sides change; a closed ridge loop without one gets its first node
+ * as corner.  Ridge edges chained between corners form the curves; facets
+ * connected across non-ridge edges form the patches, each with its own
+ * octree for projection. */
+#include "surf/bg.h"
+
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "core/hash.h"
+
+static void bg_normal(const double *x, const int32_t *t, double n[3])
+{
+    const double *a = x + 3 * t[0], *b = x + 3 * t[1], *c = x + 3 * t[2];
+    double u[3], v[3], len;
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        v[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (k = 0; k < 3; k++)
+        n[k] = len > 0 ? n[k] / len : 0.0;
+}
+
+/* Exactly collinear: every coordinate-plane projection has zero orient2d. */
+static int bg_zero_area(const double *x, const int32_t *t)
+{
+    const double *p[3];
+    int i, ax;
+    for (i = 0; i < 3; i++)
+        p[i] = x + 3 * t[i];
+    for (ax = 0; ax < 3; ax++) {
+        int u = (ax + 1) % 3, v = (ax + 2) % 3;
+        double a[2] = {p[0][u], p[0][v]}, b[2] = {p[1][u], p[1][v]}, c[2] = {p[2][u], p[2][v]};
+        if (gr_orient2d(a, b, c) != 0.0)
+            return 0;
+    }
+    return 1;
+}
+
+static int bg_edges(gr_ctx *ctx, gr_bg *bg)
+{
+    const gr_mesh *m = bg->m;
+    gr_hash h;
+    int32_t t, k, cap = 3 * m->ntri;
+    int rc;
+    bg->edge = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap, sizeof(int32_t));
+    bg->edge_nt = (int32_t *)gr_calloc(ctx, (size_t)cap, sizeof(int32_t));
+    bg->edge_tri = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap, sizeof(int32_t));
+    bg->tri_edge = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(int32_t));
+    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->tri_edge)
+        return GR_ENOMEM;
+    GR_TRY(gr_hash_init(ctx, &h, 2, (size_t)cap));
+    rc = GR_OK;
+    for (t = 0; t < m->ntri && rc == GR_OK; t++)
+        for (k = 0; k < 3; k++) {
+            int32_t e[2] = {m->tri[3 * t + k], m->tri[3 * t + (k + 1) % 3]}, old;
+            rc = gr_hash_put(ctx, &h, e, bg->nedge, &old);
+            if (rc != GR_OK)
+                break;
+            if (old < 0) {
+                old = bg->nedge++;
+                bg->edge[2 * old] = e[0] < e[1] ? e[0] : e[1];
+                bg->edge[2 * old + 1] = e[0] < e[1] ? e[1] : e[0];
+                bg->edge_tri[2 * old] = bg->edge_tri[2 * old + 1] = -1;
+            }
+            if (bg->edge_nt[old] < 2)
+                bg->edge_tri[2 * old + bg->edge_nt[old]] = t;
+            bg->edge_nt[old]++;
+            bg->tri_edge[3 * t + k] = old;
+        }
+    gr_hash_free(ctx, &h);
+    return rc;
+}
+
+/* Does triangle t run along edge (a, b) from a to b? */
+static int bg_runs(const int32_t *tri, int32_t a, int32_t b)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (tri[k] == a && tri[(k + 1) % 3] == b)
+            return 1;
+    return 0;
+}
+
+static void bg_mark_ridges(gr_bg *bg, double feature_deg)
+{
+    const gr_mesh *m = bg->m;
+    double cosf = cos(feature_deg * 3.14159265358979323846 / 180.0);
+    int32_t e;
+    bg->first_open = bg->first_nonmanifold = bg->first_inconsistent = -1;
+    for (e = 0; e < bg->nedge; e++) {
+        int32_t t0 = bg->edge_tri[2 * e], t1 = bg->edge_tri[2 * e + 1];
+        int32_t a = bg->edge[2 * e], b = bg->edge[2 * e + 1];
+        const double *n0, *n1;
+        double d;
+        int flip;
+        if (bg->edge_nt[e] == 1) {
+            if (bg->nopen++ == 0)
+                bg->first_open = e;
+            bg->edge_ridge[e] = 1;
+            continue;
+        }
+        if (bg->edge_nt[e] > 2) {
+            if (bg->nnonmanifold++ == 0)
+                bg->first_nonmanifold = e;
+            bg->edge_ridge[e] = 1;
+            continue;
+        }
+        flip = bg_runs(m->tri + 3 * t0, a, b) == bg_runs(m->tri + 3 * t1, a, b);
+        if (flip && bg->ninconsistent++ == 0)
+            bg->first_inconsistent = e;
+        if (m->tri_zone[t0] != m->tri_zone[t1]) {
+            bg->edge_ridge[e] = 1;
+            continue;
+        }
+        n0 = bg->tri_n + 3 * t0;
+        n1 = bg->tri_n + 3 * t1;
+        d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+        if (flip)
+            d = -d;
+        if (d < cosf)
+            bg->edge_ridge[e] = 1;
+    }
+}
+
+/* Ridge edges per node (CSR). */
+static int bg_node_ridges(gr_ctx *ctx, gr_bg *bg, int32_t **ptr_out, int32_t **list_out)
+{
+    int32_t n = bg->m->nnode, e, i;
+    int32_t *ptr = (int32_t *)gr_calloc(ctx, (size_t)n + 1, sizeof(int32_t));
+    int32_t *list, *fill;
+    if (!ptr)
+        return GR_ENOMEM;
+    for (e = 0; e < bg->nedge; e++)
+        if (bg->edge_ridge[e]) {
+            ptr[bg->edge[2 * e] + 1]++;
+            ptr[bg->edge[2 * e + 1] + 1]++;
+        }
+    for (i = 0; i < n; i++)
+        ptr[i + 1] += ptr[i];
+    list = (int32_t *)gr_alloc(ctx, (size_t)ptr[n] + 1, sizeof(int32_t));
+    fill = (int32_t *)gr_alloc(ctx, (size_t)n + 1, sizeof(int32_t));
+    if (!list || !fill) {
+        gr_free(ctx, ptr);
+        gr_free(ctx, list);
+        gr_free(ctx, fill);
+        return GR_ENOMEM;
+    }
+    memcpy(fill, ptr, ((size_t)n + 1) * sizeof(int32_t));
+    for (e = 0; e < bg->nedge; e++)
+        if (bg->edge_ridge[e]) {
+            list[fill[bg->edge[2 * e]]++] = e;
+            list[fill[bg->edge[2 * e + 1]]++] = e;
+        }
+    gr_free(ctx, fill);
+    *ptr_out = ptr;
+    *list_out = list;
+    return GR_OK;
+}
+
+/* Zones on the two sides of an edge, sorted. */
+static void bg_edge_zones(const gr_bg *bg, int32_t e, int32_t z[2])
+{
+    int32_t t0 = bg->edge_tri[2 * e], t1 = bg->edge_tri[2 * e + 1];
+    int32_t a = bg->m->tri_zone[t0], b = t1 >= 0 ? bg->m->tri_zone[t1] : a;
+    z[0] = a < b ? a : b;
+    z[1] = a < b ? b : a;
+}
+
+static void bg_classify_nodes(gr_bg *bg, const int32_t *ptr, const int32_t *list,
+                              double feature_deg)
+{
+    const double *x = bg->m->xyz;
+    double cosf = cos(feature_deg * 3.14159265358979323846 / 180.0);
+    int32_t v;
+    for (v = 0; v < bg->m->nnode; v++) {
+        int32_t deg = ptr[v + 1] - ptr[v];
+        if (deg == 0) {
+            bg->node_kind[v] = GR_BG_SMOOTH;
+        } else if (deg != 2) {
+            bg->node_kind[v] = GR_BG_CORNER;
+        } else {
+            int32_t e0 = list[ptr[v]], e1 = list[ptr[v] + 1], z0[2], z1[2];
+            int32_t a = bg->edge[2 * e0] == v ? bg->edge[2 * e0 + 1] : bg->edge[2 * e0];
+            int32_t b = bg->edge[2 * e1] == v ? bg->edge[2 * e1 + 1] : bg->edge[2 * e1];
+            double u[3], w[3], lu = 0, lw = 0, d = 0;
+            int k;
+            for (k = 0; k < 3; k++) {
+                u[k] = x[3 * v + k] - x[3 * a + k];
+                w[k] = x[3 * b + k] - x[3 * v + k];
+                lu += u[k] * u[k];
+                lw += w[k] * w[k];
+                d += u[k] * w[k];
+            }
+            bg_edge_zones(bg, e0, z0);
+            bg_edge_zones(bg, e1, z1);
+            if (z0[0] != z1[0] || z0[1] != z1[1] || bg->edge_nt[e0] != bg->edge_nt[e1] ||
+                lu == 0 || lw == 0 || d < cosf * sqrt(lu * lw))
+                bg->node_kind[v] = GR_BG_CORNER;
+            else
+                bg->node_kind[v] = GR_BG_RIDGE;
+        }
+    }
+}
+
+static double bg_dist(const double *x, int32_t a, int32_t b)
+{
+    double dx = x[3 * a] - x[3 * b], dy = x[3 * a + 1] - x[3 * b + 1], dz = x[3 * a + 2] - x[3 * b + 2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/* Walk from node v along ridge edge e until a corner; append to curve. */
+static int bg_walk(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *list,
+                   uint8_t *used, int32_t v, int32_t e, int32_t *n, int32_t *cap)
+{
+    const double *x = bg->m->xyz;
+    double s = 0;
+    int32_t z[2];
+    bg_edge_zones(bg, e, z);
+    bg->curve_zone[2 * bg->ncurve] = z[0];
+    bg->curve_zone[2 * bg->ncurve + 1] = z[1];
+    for (;;) {
+        int32_t w, j, next = -1;
+        if (*n + 2 > *cap) {
+            int32_t nc = 2 * *cap + 16;
+            GR_TRY(gr_realloc(ctx, (void **)&bg->curve_node, (size_t)nc, sizeof(int32_t)));
+            GR_TRY(gr_realloc(ctx, (void **)&bg->curve_s, (size_t)nc, sizeof(double)));
+            *cap = nc;
+        }
+        if (bg->curve_ptr[bg->ncurve] == *n) {
+            bg->curve_node[*n] = v;
+            bg->curve_s[(*n)++] = 0;
+        }
+        used[e] = 1;
+        w = bg->edge[2 * e] == v ? bg->edge[2 * e + 1] : bg->edge[2 * e];
+        s += bg_dist(x, v, w);
+        bg->curve_node[*n] = w;
+        bg->curve_s[(*n)++] = s;
+        if (bg->node_kind[w] == GR_BG_CORNER)
+            break;
+        for (j = ptr[w]; j < ptr[w + 1]; j++)
+            if (!used[list[j]])
+                next = list[j];
+        if (next < 0)
+            break;
+        v = w;
+        e = next;
+    }
+    bg->curve_ptr[++bg->ncurve] = *n;
+    return GR_OK;
+}
+
+static int bg_curves(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *list)
+{
+    uint8_t *used = (uint8_t *)gr_calloc(ctx, (size_t)bg->nedge + 1, 1);
+    int32_t nridge = 0, e, v, j, n = 0, cap = 0;
+    int rc = GR_OK, pass;
+    if (!used)
+        return GR_ENOMEM;
+    for (e = 0; e < bg->nedge; e++)
+        nridge += bg->edge_ridge[e];
+    bg->curve_ptr = (int32_t *)gr_calloc(ctx, (size_t)nridge + 2, sizeof(int32_t));
+    bg->curve_zone = (int32_t *)gr_calloc(ctx, 2 * (size_t)nridge + 2, sizeof(int32_t));
+    if (!bg->curve_ptr || !bg->curve_zone) {
+        gr_free(ctx, used);
+        return GR_ENOMEM;
+    }
+    /* pass 0: curves leaving corners; pass 1: closed loops (first node
+     * becomes a corner) */
+    for (pass = 0; pass < 2 && rc == GR_OK; pass++)
+        for (v = 0; v < bg->m->nnode && rc == GR_OK; v++) {
+            if (pass == 0 && bg->node_kind[v] != GR_BG_CORNER)
+                continue;
+            for (j = ptr[v]; j < ptr[v + 1] && rc == GR_OK; j++)
+                if (!used[list[j]]) {
+                    if (pass == 1)
+                        bg->node_kind[v] = GR_BG_CORNER;
+                    rc = bg_walk(ctx, bg, ptr, list, used, v, list[j], &n, &cap);
+                }
+        }
+    gr_free(ctx, used);
+    return rc;
+}
+
+static int bg_patches(gr_ctx *ctx, gr_bg *bg)
+{
+    const gr_mesh *m = bg->m;
+    int32_t *stack = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
+    int32_t t, p, i, *fill;
+    bg->tri_patch = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
+    if (!stack || !bg->tri_patch) {
+        gr_free(ctx, stack);
+        return GR_ENOMEM;
+    }
+    for (t = 0; t < m->ntri; t++)
+        bg->tri_patch[t] = -1;
+    for (t = 0; t < m->ntri; t++) {
+        int32_t top = 0;
+        if (bg->tri_patch[t] >= 0)
+            continue;
+        bg->tri_patch[t] = bg->npatch;
+        stack[top++] = t;
+        while (top > 0) {
+            int32_t u = stack[--top], k;
+            for (k = 0; k < 3; k++) {
+                int32_t e = bg->tri_edge[3 * u + k], o;
+                if (bg->edge_ridge[e])
+                    continue;
+                o = bg->edge_tri[2 * e] == u ? bg->edge_tri[2 * e + 1] : bg->edge_tri[2 * e];
+                if (o >= 0 && bg->tri_patch[o] < 0) {
+                    bg->tri_patch[o] = bg->npatch;
+                    stack[top++] = o;
+                }
+            }
+        }
+        bg->npatch++;
+    }
+    gr_free(ctx, stack);
+    bg->patch_ptr = (int32_t *)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
+    bg->patch_zone = (int32_t *)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
+    bg->patch_tri = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
+    bg->patch_conn = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri + 1, sizeof(int32_t));
+    bg->patch_tree = (gr_octree **)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(gr_octree *));
+    fill = (int32_t *)gr_alloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
+    if (!bg->patch_ptr || !bg->patch_zone || !bg->patch_tri || !bg->patch_conn ||
+        !bg->patch_tree || !fill) {
+        gr_free(ctx, fill);
+        return GR_ENOMEM;
+    }
+    for (t = 0; t < m->ntri; t++) {
+        bg->patch_ptr[bg->tri_patch[t] + 1]++;
+        bg->patch_zone[bg->tri_patch[t]] = m->tri_zone[t];
+    }
+    for (p = 0; p < bg->npatch; p++)
+        bg->patch_ptr[p + 1] += bg->patch_ptr[p];
+    memcpy(fill, bg->patch_ptr, (size_t)bg->npatch * sizeof(int32_t));
+    for (t = 0; t < m->ntri; t++) {
+        int32_t at = fill[bg->tri_patch[t]]++;
+        bg->patch_tri[at] = t;
+        for (i = 0; i < 3; i++)
+            bg->patch_conn[3 * at + i] = m->tri[3 * t + i];
+    }
+    gr_free(ctx, fill);
+    for (p = 0; p < bg->npatch; p++) {
+        int32_t n0 = bg->patch_ptr[p];
+        GR_TRY(gr_octree_build_tris(ctx, m->xyz, bg->patch_conn + 3 * n0,
+                                    bg->patch_ptr[p + 1] - n0, &bg->patch_tree[p]));
+    }
+    return GR_OK;
+}
+
+int gr_bg_build(gr_ctx *ctx, gr_bg *bg, const gr_mesh *m, double feature_deg)
+{
+    int32_t t, i, *ptr = NULL, *list = NULL;
+    int rc;
+    memset(bg, 0, sizeof *bg);
+    bg->m = m;
+    bg->first_degenerate = -1;
+    if (m->ntri <= 0)
+        return gr_error(ctx, GR_EGEOM, "background surface has no triangles");
+    for (i = 0; i < 3; i++) {
+        bg->bbox[i] = m->xyz[i];
+        bg->bbox[3 + i] = m->xyz[i];
+    }
+    for (t = 0; t < m->nnode; t++)
+        for (i = 0; i < 3; i++) {
+            double c = m->xyz[3 * t + i];
+            if (c < bg->bbox[i]) bg->bbox[i] = c;
+            if (c > bg->bbox[3 + i]) bg->bbox[3 + i] = c;
+        }
+    bg->diag = sqrt((bg->bbox[3] - bg->bbox[0]) * (bg->bbox[3] - bg->bbox[0]) +
+                    (bg->bbox[4] - bg->bbox[1]) * (bg->bbox[4] - bg->bbox[1]) +
+                    (bg->bbox[5] - bg->bbox[2]) * (bg->bbox[5] - bg->bbox[2]));
+    bg->tri_n = (double *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(double));
+    if (!bg->tri_n)
+        return GR_ENOMEM;
+    for (t = 0; t < m->ntri; t++) {
+        bg_normal(m->xyz, m->tri + 3 * t, bg->tri_n + 3 * t);
+        if (bg_zero_area(m->xyz, m->tri + 3 * t) && bg->ndegenerate++ == 0)
+            bg->first_degenerate = t;
+    }
+    GR_TRY(bg_edges(ctx, bg));
+    bg->edge_ridge = (uint8_t *)gr_calloc(ctx, (size_t)bg->nedge + 1, 1);
+    bg->node_kind = (int8_t *)gr_calloc(ctx, (size_t)m->nnode + 1, 1);
+    if (!bg->edge_ridge || !bg->node_kind)
+        return GR_ENOMEM;
+    bg_mark_ridges(bg, feature_deg);
+    GR_TRY(bg_node_ridges(ctx, bg, &ptr, &list));
+    bg_classify_nodes(bg, ptr, list, feature_deg);
+    rc = bg_curves(ctx, bg, ptr, list);
+    gr_free(ctx, ptr);
+    gr_free(ctx, list);
+    GR_TRY(rc);
+    return bg_patches(ctx, bg);
+}
+
+void gr_bg_free(gr_ctx *ctx, gr_bg *bg)
+{
+    int32_t p;
+    if (bg->patch_tree)
+        for (p = 0; p < bg->npatch; p++)
+            gr_octree_free(ctx, bg->patch_tree[p]);
+    gr_free(ctx, bg->patch_tree);
+    gr_free(ctx, bg->edge);
+    gr_free(ctx, bg->edge_nt);
+    gr_free(ctx, bg->edge_tri);
+    gr_free(ctx, bg->tri_edge);
+    gr_free(ctx, bg->tri_n);
+    gr_free(ctx, bg->edge_ridge);
+    gr_free(ctx, bg->node_kind);
+    gr_free(ctx, bg->curve_ptr);
+    gr_free(ctx, bg->curve_node);
+    gr_free(ctx, bg->curve_s);
+    gr_free(ctx, bg->curve_zone);
+    gr_free(ctx, bg->tri_patch);
+    gr_free(ctx, bg->patch_zone);
+    gr_free(ctx, bg->patch_ptr);
+    gr_free(ctx, bg->patch_tri);
+    gr_free(ctx, bg->patch_conn);
+    memset(bg, 0, sizeof *bg);
+}
+
+int32_t gr_bg_project(const gr_bg *bg, int32_t patch, const double p[3], double out[3])
+{
+    double d;
+    int32_t i;
+    if (patch < 0 || patch >= bg->npatch || !bg->patch_tree[patch])
+        return -1;
+    i = gr_octree_nearest_tri(bg->patch_tree[patch], p, out, &d);
+    return i < 0 ? -1 : bg->patch_tri[bg->patch_ptr[patch] + i];
+}
+
+double gr_bg_curve_length(const gr_bg *bg, int32_t c)
+{
+    return bg->curve_s[bg->curve_ptr[c + 1] - 1];
+}
+
+int32_t gr_bg_curve_point(const gr_bg *bg, int32_t c, double s, double out[3])
+{
+    int32_t lo = bg->curve_ptr[c], hi = bg->curve_ptr[c + 1] - 1, k;
+    const double *x = bg->m->xyz, *sv = bg->curve_s;
+    const double *a, *b;
+    double f;
+    if (s <= sv[lo]) s = sv[lo];
+    if (s >= sv[hi]) s = sv[hi];
+    while (hi - lo > 1) { /* binary search for the segment holding s */
+        int32_t mid = (lo + hi) / 2;
+        if (sv[mid] <= s) lo = mid;
+        else hi = mid;
+    }
+    a = x + 3 * bg->curve_node[lo];
+    b = x + 3 * bg->curve_node[hi];
+    f = sv[hi] > sv[lo] ? (s - sv[lo]) / (sv[hi] - sv[lo]) : 0.0;
+    for (k = 0; k < 3; k++)
+        out[k] = a[k] + f * (b[k] - a[k]);
+    if (f == 1.0)
+        for (k = 0; k < 3; k++)
+            out[k] = b[k];
+    return lo - bg->curve_ptr[c];
+}

@@ -1,0 +1,158 @@
+/* surf.c - gr_surf_mesh: the surface mesher's pipeline.  Analyse the
+ * background (ridges, corners, patches), refuse what cannot be meshed with
+ * a message naming the place, build the size field and the ridge node
+ * distribution, triangulate, project onto the original geometry when
+ * given, and measure the result. */
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "surf/bg.h"
+#include "surf/ridge.h"
+#include "surf/size.h"
+#include "surf/trimesh.h"
+
+static int surf_refuse(gr_ctx *ctx, const gr_bg *bg)
+{
+    const double *x = bg->m->xyz;
+    if (bg->nnonmanifold > 0) {
+        const int32_t *e = bg->edge + 2 * bg->first_nonmanifold;
+        return gr_error(ctx, GR_EGEOM,
+                        "%d non-manifold edges (three or more facets), the first from "
+                        "(%g, %g, %g) to (%g, %g, %g)", (int)bg->nnonmanifold,
+                        x[3 * e[0]], x[3 * e[0] + 1], x[3 * e[0] + 2], x[3 * e[1]],
+                        x[3 * e[1] + 1], x[3 * e[1] + 2]);
+    }
+    if (bg->ninconsistent > 0) {
+        const int32_t *e = bg->edge + 2 * bg->first_inconsistent;
+        return gr_error(ctx, GR_EGEOM,
+                        "inconsistent orientation: %d edges where neighbouring facets "
+                        "disagree, the first from (%g, %g, %g) to (%g, %g, %g)",
+                        (int)bg->ninconsistent, x[3 * e[0]], x[3 * e[0] + 1], x[3 * e[0] + 2],
+                        x[3 * e[1]], x[3 * e[1] + 1], x[3 * e[1] + 2]);
+    }
+    if (bg->ndegenerate > 0) {
+        const int32_t *t = bg->m->tri + 3 * bg->first_degenerate;
+        return gr_error(ctx, GR_EGEOM,
+                        "%d zero-area facets, the first (facet %d) at (%g, %g, %g)",
+                        (int)bg->ndegenerate, (int)bg->first_degenerate + 1, x[3 * t[0]],
+                        x[3 * t[0] + 1], x[3 * t[0] + 2]);
+    }
+    return GR_OK;
+}
+
+static void surf_measure(const gr_mesh *m, gr_surf_report *r)
+{
+    int32_t t, good = 0;
+    double qsum = 0;
+    r->nnode = m->nnode;
+    r->ntri = m->ntri;
+    r->min_angle = 180;
+    r->max_angle = 0;
+    r->q_min = 1;
+    r->area = 0;
+    for (t = 0; t < m->ntri; t++) {
+        const double *p[3];
+        double q;
+        int k;
+        for (k = 0; k < 3; k++)
+            p[k] = m->xyz + 3 * m->tri[3 * t + k];
+        q = gr_tri_quality(p[0], p[1], p[2]);
+        qsum += q;
+        good += q >= 0.7;
+        if (q < r->q_min)
+            r->q_min = q;
+        for (k = 0; k < 3; k++) {
+            const double *a = p[k], *b = p[(k + 1) % 3], *c = p[(k + 2) % 3];
+            double u[3], w[3], n[3], ang;
+            int j;
+            for (j = 0; j < 3; j++) {
+                u[j] = b[j] - a[j];
+                w[j] = c[j] - a[j];
+            }
+            n[0] = u[1] * w[2] - u[2] * w[1];
+            n[1] = u[2] * w[0] - u[0] * w[2];
+            n[2] = u[0] * w[1] - u[1] * w[0];
+            ang = atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
+                        u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) * 180.0 / 3.14159265358979323846;
+            if (ang < r->min_angle) r->min_angle = ang;
+            if (ang > r->max_angle) r->max_angle = ang;
+            if (k == 0)
+                r->area += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        }
+    }
+    r->q_mean = m->ntri ? qsum / m->ntri : 0;
+    r->q07_fraction = m->ntri ? (double)good / m->ntri : 0;
+}
+
+static int surf_project_original(gr_ctx *ctx, const gr_mesh *orig, gr_mesh *m)
+{
+    gr_octree *t;
+    int32_t i;
+    if (orig->ntri <= 0)
+        return gr_error(ctx, GR_EGEOM, "original geometry has no triangles");
+    GR_TRY(gr_octree_build_tris(ctx, orig->xyz, orig->tri, orig->ntri, &t));
+    for (i = 0; i < m->nnode; i++) {
+        double c[3], d;
+        if (gr_octree_nearest_tri(t, m->xyz + 3 * i, c, &d) >= 0)
+            memcpy(m->xyz + 3 * i, c, sizeof c);
+    }
+    gr_octree_free(ctx, t);
+    return GR_OK;
+}
+
+int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_mesh *out,
+                 gr_surf_report *rep)
+{
+    gr_surf_opts o;
+    gr_surf_report r;
+    gr_bg bg;
+    gr_sizef sf;
+    gr_ridges rd;
+    double t0 = gr_time_now(), fa;
+    int32_t c, nleft = 0;
+    int rc;
+    memset(&o, 0, sizeof o);
+    if (opts)
+        o = *opts;
+    memset(&r, 0, sizeof r);
+    memset(&sf, 0, sizeof sf);
+    memset(&rd, 0, sizeof rd);
+    gr_mesh_init(out);
+    fa = o.feature_angle > 0 ? o.feature_angle : 40.0;
+    if (o.size < 0 || o.feature_angle < 0 || o.feature_angle >= 180 || o.curvature < 0 ||
+        (o.gradation != 0 && o.gradation < 1))
+        return gr_error(ctx, GR_EINVAL, "surface options: size, curvature >= 0, feature angle in "
+                                        "(0, 180), gradation >= 1");
+    GR_TRY(gr_bg_build(ctx, &bg, bgm, fa));
+    rc = surf_refuse(ctx, &bg);
+    if (rc == GR_OK && o.size > bg.diag)
+        rc = gr_error(ctx, GR_EINVAL, "size %g is larger than the model (bounding-box diagonal %g)",
+                      o.size, bg.diag);
+    if (rc == GR_OK)
+        rc = gr_sizef_build(ctx, &sf, &bg, &o);
+    if (rc == GR_OK)
+        rc = gr_ridges_build(ctx, &rd, &bg, &sf, &o);
+    if (rc == GR_OK)
+        rc = gr_trimesh_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
+                            &nleft);
+    if (rc == GR_OK && o.original)
+        rc = surf_project_original(ctx, o.original, out);
+    if (rc == GR_OK) {
+        r.ncurve = bg.ncurve;
+        r.npatch = bg.npatch;
+        r.nopen_edges = bg.nopen;
+        for (c = 0; c < bgm->nnode; c++)
+            r.ncorner += bg.node_kind[c] == GR_BG_CORNER;
+        r.nleft_ridge_nodes = nleft;
+        surf_measure(out, &r);
+        r.seconds = gr_time_now() - t0;
+        if (rep)
+            *rep = r;
+    } else {
+        gr_mesh_free(ctx, out);
+    }
+    gr_ridges_free(ctx, &rd);
+    gr_sizef_free(ctx, &sf);
+    gr_bg_free(ctx, &bg);
+    return rc;
+}

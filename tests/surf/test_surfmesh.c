@@ -1,0 +1,413 @@
+/* test_surfmesh.c - the surface mesher on boxes, spheres, open plates and
+ * bad input: closed stays closed, nodes on the background, ridges kept,
+ * angles and quality, triangle count against area / (0.433 h^2), no
+ * self-intersection. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "harness.h"
+#include "core/ctx.h"
+#include "core/hash.h"
+#include "surf/bg.h"
+
+/* ---- builders ---- */
+
+static void sm_alloc(gr_ctx *ctx, gr_mesh *m, int32_t nn, int32_t nt)
+{
+    gr_mesh_init(m);
+    m->nnode = nn;
+    m->ntri = nt;
+    m->xyz = (double *)gr_alloc(ctx, 3 * (size_t)nn, sizeof(double));
+    m->tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)nt, sizeof(int32_t));
+    m->tri_zone = (int32_t *)gr_calloc(ctx, (size_t)nt, sizeof(int32_t));
+}
+
+static void sm_zone(gr_ctx *ctx, gr_mesh *m, int32_t tag, const char *name)
+{
+    m->zone = (gr_zone *)realloc(m->zone, sizeof(gr_zone) * (size_t)(m->nzone + 1));
+    (void)ctx;
+    memset(&m->zone[m->nzone], 0, sizeof(gr_zone));
+    m->zone[m->nzone].tag = tag;
+    m->zone[m->nzone].type = GR_BC_WALL;
+    strcpy(m->zone[m->nzone].name, name);
+    m->nzone++;
+}
+
+/* Box [0,a]x[0,b]x[0,c], 12 facets, outward; zone 1, top face zone 2 if two_zones. */
+static void sm_box(gr_ctx *ctx, gr_mesh *m, double a, double b, double c, int two_zones)
+{
+    static const int32_t f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7},
+                                     {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                                     {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+    int i, k;
+    sm_alloc(ctx, m, 8, 12);
+    for (i = 0; i < 8; i++) {
+        m->xyz[3 * i] = (i == 1 || i == 2 || i == 5 || i == 6) ? a : 0;
+        m->xyz[3 * i + 1] = (i == 2 || i == 3 || i == 6 || i == 7) ? b : 0;
+        m->xyz[3 * i + 2] = i >= 4 ? c : 0;
+    }
+    for (i = 0; i < 12; i++) {
+        for (k = 0; k < 3; k++)
+            m->tri[3 * i + k] = f[i][k];
+        m->tri_zone[i] = (two_zones && (i == 2 || i == 3)) ? 2 : 1;
+    }
+    m->zone = NULL;
+    sm_zone(ctx, m, 1, "box");
+    if (two_zones)
+        sm_zone(ctx, m, 2, "lid");
+}
+
+/* Icosphere of radius r, subdivided `level` times (outward). */
+static void sm_sphere(gr_ctx *ctx, gr_mesh *m, double r, int level)
+{
+    const double t = (1.0 + sqrt(5.0)) / 2.0;
+    double v0[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                        {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    int32_t f0[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
+                         {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                         {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
+                         {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    int32_t nv = 12, nt = 20, i, l, cap_v = 12, cap_t = 20;
+    double *x;
+    int32_t *tr;
+    for (l = 0; l < level; l++) {
+        cap_t *= 4;
+        cap_v = cap_v + cap_t; /* generous */
+    }
+    x = (double *)malloc(3 * sizeof(double) * (size_t)cap_v);
+    tr = (int32_t *)malloc(3 * sizeof(int32_t) * (size_t)cap_t);
+    memcpy(x, v0, sizeof v0);
+    memcpy(tr, f0, sizeof f0);
+    for (l = 0; l < level; l++) {
+        gr_hash h;
+        int32_t *nt2 = (int32_t *)malloc(12 * sizeof(int32_t) * (size_t)nt), k;
+        gr_hash_init(ctx, &h, 2, (size_t)nt * 2);
+        for (i = 0; i < nt; i++) {
+            int32_t mid[3];
+            for (k = 0; k < 3; k++) {
+                int32_t e[2] = {tr[3 * i + k], tr[3 * i + (k + 1) % 3]}, old;
+                gr_hash_put(ctx, &h, e, nv, &old);
+                if (old < 0) {
+                    int j;
+                    for (j = 0; j < 3; j++)
+                        x[3 * nv + j] = 0.5 * (x[3 * e[0] + j] + x[3 * e[1] + j]);
+                    old = nv++;
+                }
+                mid[k] = old;
+            }
+            {
+                int32_t a = tr[3 * i], b = tr[3 * i + 1], c = tr[3 * i + 2];
+                int32_t q[12] = {a, mid[0], mid[2], mid[0], b, mid[1], mid[2], mid[1], c,
+                                 mid[0], mid[1], mid[2]};
+                memcpy(nt2 + 12 * i, q, sizeof q);
+            }
+        }
+        gr_hash_free(ctx, &h);
+        free(tr);
+        tr = nt2;
+        nt *= 4;
+    }
+    sm_alloc(ctx, m, nv, nt);
+    for (i = 0; i < nv; i++) {
+        double n = sqrt(x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1] + x[3 * i + 2] * x[3 * i + 2]);
+        int j;
+        for (j = 0; j < 3; j++)
+            m->xyz[3 * i + j] = r * x[3 * i + j] / n;
+    }
+    memcpy(m->tri, tr, 3 * sizeof(int32_t) * (size_t)nt);
+    for (i = 0; i < nt; i++)
+        m->tri_zone[i] = 1;
+    free(x);
+    free(tr);
+    m->zone = NULL;
+    sm_zone(ctx, m, 1, "sphere");
+}
+
+static void sm_free(gr_ctx *ctx, gr_mesh *m)
+{
+    free(m->zone);
+    m->zone = NULL;
+    m->nzone = 0;
+    gr_mesh_free(ctx, m);
+}
+
+/* ---- invariants ---- */
+
+/* Every edge in exactly two facets, once in each direction (closed) or,
+ * for open surfaces, border edges once. Returns border edge count, -1 bad. */
+static int32_t sm_edges(gr_ctx *ctx, const gr_mesh *m)
+{
+    gr_hash h;
+    int32_t *cnt = (int32_t *)calloc(3 * (size_t)m->ntri + 1, sizeof(int32_t));
+    int32_t *dir = (int32_t *)calloc(3 * (size_t)m->ntri + 1, sizeof(int32_t));
+    int32_t i, n = 0, border = 0, bad = 0;
+    gr_hash_init(ctx, &h, 2, 3 * (size_t)m->ntri);
+    for (i = 0; i < m->ntri; i++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            int32_t e[2] = {m->tri[3 * i + k], m->tri[3 * i + (k + 1) % 3]}, old;
+            gr_hash_put(ctx, &h, e, n, &old);
+            if (old < 0)
+                old = n++;
+            cnt[old]++;
+            dir[old] += e[0] < e[1] ? 1 : -1;
+        }
+    }
+    for (i = 0; i < n; i++) {
+        if (cnt[i] == 1)
+            border++;
+        else if (cnt[i] != 2 || dir[i] != 0)
+            bad++;
+    }
+    gr_hash_free(ctx, &h);
+    free(cnt);
+    free(dir);
+    return bad ? -1 : border;
+}
+
+static double sm_dist_to_bg(const gr_mesh *bg, const double *p)
+{
+    double best = HUGE_VAL;
+    int32_t t;
+    for (t = 0; t < bg->ntri; t++) {
+        double tri[9], c[3], d;
+        int k;
+        for (k = 0; k < 3; k++)
+            memcpy(tri + 3 * k, bg->xyz + 3 * bg->tri[3 * t + k], 3 * sizeof(double));
+        d = gr_closest_point_tri(p, tri, c);
+        if (d < best)
+            best = d;
+    }
+    return best;
+}
+
+typedef struct sm_pair {
+    const gr_mesh *m;
+    int32_t t;
+    int32_t hits;
+} sm_pair;
+
+static int sm_visit(void *user, int32_t u)
+{
+    sm_pair *p = (sm_pair *)user;
+    const int32_t *a = p->m->tri + 3 * p->t, *b = p->m->tri + 3 * u;
+    double t1[9], t2[9];
+    int k, j, shared = 0;
+    if (u <= p->t)
+        return 0;
+    for (k = 0; k < 3; k++)
+        for (j = 0; j < 3; j++)
+            shared += a[k] == b[j];
+    if (shared)
+        return 0; /* neighbours touch by construction */
+    for (k = 0; k < 3; k++) {
+        memcpy(t1 + 3 * k, p->m->xyz + 3 * a[k], 3 * sizeof(double));
+        memcpy(t2 + 3 * k, p->m->xyz + 3 * b[k], 3 * sizeof(double));
+    }
+    if (gr_tri_tri_overlap(t1, t2))
+        p->hits++;
+    return 0;
+}
+
+/* Pairs of facets sharing no node that still meet (exact). */
+static int32_t sm_self_intersections(gr_ctx *ctx, const gr_mesh *m)
+{
+    gr_octree *tree;
+    sm_pair p;
+    int32_t t;
+    if (gr_octree_build_tris(ctx, m->xyz, m->tri, m->ntri, &tree) != GR_OK)
+        return -1;
+    p.m = m;
+    p.hits = 0;
+    for (t = 0; t < m->ntri; t++) {
+        double lo[3], hi[3];
+        int k, j;
+        for (j = 0; j < 3; j++) {
+            lo[j] = hi[j] = m->xyz[3 * m->tri[3 * t] + j];
+            for (k = 1; k < 3; k++) {
+                double c = m->xyz[3 * m->tri[3 * t + k] + j];
+                if (c < lo[j]) lo[j] = c;
+                if (c > hi[j]) hi[j] = c;
+            }
+        }
+        p.t = t;
+        gr_octree_box_tris(tree, lo, hi, sm_visit, &p);
+    }
+    gr_octree_free(ctx, tree);
+    return p.hits;
+}
+
+/* Every background ridge edge is covered by output edges: sample points
+ * along it and find each on some output edge. */
+static int32_t sm_ridges_missing(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, double tol)
+{
+    gr_bg bg;
+    int32_t e, missing = 0;
+    if (gr_bg_build(ctx, &bg, bgm, 40.0) != GR_OK)
+        return -1;
+    for (e = 0; e < bg.nedge; e++) {
+        const double *a = bgm->xyz + 3 * bg.edge[2 * e], *b = bgm->xyz + 3 * bg.edge[2 * e + 1];
+        int s;
+        if (!bg.edge_ridge[e])
+            continue;
+        for (s = 1; s < 8; s++) {
+            double p[3], best = HUGE_VAL;
+            int32_t t;
+            int k;
+            for (k = 0; k < 3; k++)
+                p[k] = a[k] + (b[k] - a[k]) * s / 8.0;
+            for (t = 0; t < m->ntri; t++)
+                for (k = 0; k < 3; k++) {
+                    const double *u = m->xyz + 3 * m->tri[3 * t + k];
+                    const double *w = m->xyz + 3 * m->tri[3 * t + (k + 1) % 3];
+                    double seg[9], c[3], d;
+                    memcpy(seg, u, 3 * sizeof(double));
+                    memcpy(seg + 3, w, 3 * sizeof(double));
+                    memcpy(seg + 6, w, 3 * sizeof(double));
+                    d = gr_closest_point_tri(p, seg, c);
+                    if (d < best)
+                        best = d;
+                }
+            if (best > tol)
+                missing++;
+        }
+    }
+    gr_bg_free(ctx, &bg);
+    return missing;
+}
+
+static void sm_check_all(gr_ctx *ctx, const gr_mesh *bg, double h, int closed, double area)
+{
+    gr_surf_opts o;
+    gr_surf_report r;
+    gr_mesh m;
+    int32_t i, border;
+    double worst = 0, expect;
+    memset(&o, 0, sizeof o);
+    o.size = h;
+    GR_CHECK_OK(ctx, gr_surf_mesh(ctx, bg, &o, &m, &r));
+    if (m.ntri == 0)
+        return;
+    border = sm_edges(ctx, &m);
+    GR_CHECK(border >= 0);
+    if (closed)
+        GR_CHECK_EQ(border, 0);
+    else
+        GR_CHECK(border > 0);
+    for (i = 0; i < m.nnode; i++) {
+        double d = sm_dist_to_bg(bg, m.xyz + 3 * i);
+        if (d > worst)
+            worst = d;
+    }
+    GR_CHECK(worst <= 1e-9 * 10.0);
+    GR_CHECK(r.min_angle >= 20.0);
+    GR_CHECK(r.q07_fraction >= 0.95);
+    expect = area / (0.433 * h * h);
+    if (getenv("SM_DEBUG")) {
+        double sum = 0, hist[8] = {0};
+        int32_t ne = 0, t;
+        for (t = 0; t < m.ntri; t++) {
+            int k;
+            for (k = 0; k < 3; k++) {
+                const double *a = m.xyz + 3 * m.tri[3 * t + k], *b = m.xyz + 3 * m.tri[3 * t + (k + 1) % 3];
+                double l = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])) / h;
+                int bin = (int)(l * 4);
+                sum += l;
+                ne++;
+                hist[bin > 7 ? 7 : bin]++;
+            }
+        }
+        printf("mean edge %.3f h; hist by h/4:", sum / ne);
+        for (t = 0; t < 8; t++)
+            printf(" %.0f", hist[t]);
+        printf("  min angle %.1f q07 %.3f\n", r.min_angle, r.q07_fraction);
+    }
+    GR_CHECK_NEAR(m.ntri / expect, 1.0, 0.15);
+    GR_CHECK_NEAR(r.area, area, 0.05 * area);
+    GR_CHECK_EQ(sm_self_intersections(ctx, &m), 0);
+    GR_CHECK_EQ(sm_ridges_missing(ctx, bg, &m, 1e-9), 0);
+    GR_CHECK_EQ(r.nleft_ridge_nodes, 0);
+    gr_mesh_free(ctx, &m);
+}
+
+static void test_box(void)
+{
+    gr_ctx *ctx;
+    gr_mesh bg;
+    gr_ctx_create(&ctx);
+    sm_box(ctx, &bg, 1, 1, 1, 0);
+    sm_check_all(ctx, &bg, 0.1, 1, 6.0);
+    sm_free(ctx, &bg);
+    sm_box(ctx, &bg, 2, 1, 0.5, 1);
+    sm_check_all(ctx, &bg, 0.07, 1, 2 * (2 + 1 + 0.5));
+    sm_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_sphere(void)
+{
+    gr_ctx *ctx;
+    gr_mesh bg;
+    gr_ctx_create(&ctx);
+    sm_sphere(ctx, &bg, 1.0, 4); /* 5120 facets */
+    sm_check_all(ctx, &bg, 0.15, 1, 4 * 3.14159265358979 * 0.9976);
+    sm_free(ctx, &bg);
+    sm_sphere(ctx, &bg, 1.0, 2); /* coarse background, finer mesh */
+    sm_check_all(ctx, &bg, 0.08, 1, 4 * 3.14159265358979 * 0.96);
+    sm_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_open_plate(void)
+{
+    gr_ctx *ctx;
+    gr_mesh bg;
+    gr_ctx_create(&ctx);
+    sm_alloc(ctx, &bg, 4, 2);
+    {
+        double x[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+        int32_t t[6] = {0, 1, 2, 0, 2, 3};
+        memcpy(bg.xyz, x, sizeof x);
+        memcpy(bg.tri, t, sizeof t);
+        bg.tri_zone[0] = bg.tri_zone[1] = 1;
+    }
+    bg.zone = NULL;
+    sm_zone(ctx, &bg, 1, "plate");
+    sm_check_all(ctx, &bg, 0.05, 0, 1.0);
+    sm_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_bad_input(void)
+{
+    gr_ctx *ctx;
+    gr_mesh bg, m;
+    gr_surf_opts o;
+    gr_ctx_create(&ctx);
+    memset(&o, 0, sizeof o);
+    sm_box(ctx, &bg, 1, 1, 1, 0);
+    o.size = 10.0; /* larger than the model */
+    GR_CHECK_EQ(gr_surf_mesh(ctx, &bg, &o, &m, NULL), GR_EINVAL);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "larger than the model") != NULL);
+    o.size = 0.2;
+    bg.tri[0] = 0; bg.tri[1] = 1; bg.tri[2] = 2; /* flip one facet */
+    GR_CHECK_EQ(gr_surf_mesh(ctx, &bg, &o, &m, NULL), GR_EGEOM);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "orientation") != NULL);
+    bg.tri[0] = 0; bg.tri[1] = 2; bg.tri[2] = 1;
+    bg.xyz[3 * 2] = 0.5; bg.xyz[3 * 2 + 1] = 0.5; /* node 2 onto the diagonal 0-... */
+    bg.xyz[3 * 2] = 1; bg.xyz[3 * 2 + 1] = 0; bg.xyz[3 * 2 + 2] = 0; /* node 2 == node 1 */
+    GR_CHECK_EQ(gr_surf_mesh(ctx, &bg, &o, &m, NULL), GR_EGEOM);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "zero-area") != NULL);
+    sm_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+int main(void)
+{
+    GR_RUN(test_box);
+    GR_RUN(test_sphere);
+    GR_RUN(test_open_plate);
+    GR_RUN(test_bad_input);
+    return gr_test_end("test_surfmesh");
+}
