@@ -342,6 +342,8 @@ static int bin_array(gr_bin *b, void *out, size_t n, size_t w, const char *what)
     if (gr_mul_size(n, w, &bytes) != GR_OK)
         return gr_error(b->ctx, GR_EFORMAT, "%s: count for %s overflows", b->name, what);
     GR_TRY(bin_need(b, bytes, what));
+    if (bytes == 0)
+        return GR_OK; /* out may be NULL for an empty array */
     memcpy(out, b->p, bytes);
     b->p += bytes;
     if (b->big == gr_host_little())
