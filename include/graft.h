@@ -199,8 +199,8 @@ enum {
     GR_FMT_UGRID,         /* .ugrid ASCII */
     GR_FMT_UGRID_LB8,     /* .lb8.ugrid little-endian, int32 + double */
     GR_FMT_UGRID_B8,      /* .b8.ugrid big-endian, int32 + double */
-    GR_FMT_UGRID_LB8L,    /* .lb8l.ugrid little-endian, int64 + double (read) */
-    GR_FMT_UGRID_B8L,     /* .b8l.ugrid big-endian, int64 + double (read) */
+    GR_FMT_UGRID_LB8L,    /* .lb8l.ugrid little-endian, int64 + double */
+    GR_FMT_UGRID_B8L,     /* .b8l.ugrid big-endian, int64 + double */
     GR_FMT_SU2,           /* .su2 ASCII */
     GR_FMT_MSH,           /* .msh Gmsh 2.2 or 4.1, ASCII or binary */
     GR_FMT_VTK,           /* .vtk legacy */
@@ -220,8 +220,10 @@ typedef struct gr_field {
 typedef struct gr_write_opts {
     int format;           /* GR_FMT_*, 0 = from extension */
     int msh_version;      /* 22 or 41 (default 41) */
-    int binary;           /* MSH 4.1 / VTK / STL: 1 = binary (default ASCII,
-                             STL default binary) */
+    int binary;           /* MSH 4.1 / VTK / STL: 1 = binary (default ASCII).
+                             STL: 1 = binary (float32, one solid), -1 = ASCII
+                             (one named solid per zone); 0 = ASCII when the
+                             faces carry more than one zone tag, else binary */
     int32_t npoint_field;
     const gr_field *point_field;
     int32_t ncell_field;  /* cell fields over volume elements in id order */
