@@ -31,6 +31,9 @@
 #if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD > 0
 #error "predicates.c needs double evaluation (e.g. -msse2 -mfpmath=sse)"
 #endif
+#ifdef __clang__
+#pragma STDC FP_CONTRACT OFF /* gcc ignores it; the Makefile passes -ffp-contract=off */
+#endif
 #ifdef __FAST_MATH__
 #error "predicates.c must not be compiled with -ffast-math"
 #endif
