@@ -573,15 +573,12 @@ int gr_vtk_build_mesh(gr_ctx *ctx, const char *name, const gr_vtk_cells *cs, gr_
 /* legacy writer                                                          */
 /* ===================================================================== */
 
+/* The arrays of a FIELD block (header written by the caller). */
 static void vtk_write_fields(gr_vtk_sink *s, gr_wfile *w, const gr_field *f, int32_t nf,
                              int64_t n, int64_t ndata, int binary)
 {
-    int32_t i;
+    int32_t i, k;
     int64_t e;
-    int32_t k;
-    if (nf <= 0)
-        return;
-    gr_wfile_printf(w, "FIELD FieldData %d\n", (int)nf);
     for (i = 0; i < nf; i++) {
         char name[GR_NAME_MAX * 2];
         gr_vtk_field_name(name, sizeof name, f[i].name, i);
@@ -645,13 +642,16 @@ int gr_vtk_write(gr_ctx *ctx, gr_wfile *w, const gr_mesh *m, const gr_write_opts
         gr_vtk_put_i32(&s, zone);
     }
     gr_vtk_sink_flush(&s);
-    gr_wfile_printf(w, "%sSCALARS kind int 1\nLOOKUP_TABLE default\n", binary ? "\n" : "");
+    /* VTK's legacy reader keeps only the first SCALARS of a section unless
+     * told otherwise; FIELD arrays are always read */
+    gr_wfile_printf(w, "%sFIELD FieldData %d\nkind 1 %lld int\n", binary ? "\n" : "",
+                    2 + (int)o->ncell_field, (long long)ncell);
     for (c = 0; c < ncell; c++) {
         gr_vtk_cell(m, c, nodes, &type, &zone, &kind, &u);
         gr_vtk_put_i32(&s, type);
     }
     gr_vtk_sink_flush(&s);
-    gr_wfile_printf(w, "%sSCALARS quality double 1\nLOOKUP_TABLE default\n", binary ? "\n" : "");
+    gr_wfile_printf(w, "%squality 1 %lld double\n", binary ? "\n" : "", (long long)ncell);
     for (c = 0; c < ncell; c++)
         gr_vtk_put_f64(&s, gr_vtk_cell_quality(m, c));
     gr_vtk_sink_flush(&s);
@@ -659,7 +659,8 @@ int gr_vtk_write(gr_ctx *ctx, gr_wfile *w, const gr_mesh *m, const gr_write_opts
         gr_wfile_puts(w, "\n");
     vtk_write_fields(&s, w, o->cell_field, o->ncell_field, ncell, gr_mesh_nelem(m), binary);
     if (o->npoint_field > 0) {
-        gr_wfile_printf(w, "POINT_DATA %d\n", (int)m->nnode);
+        gr_wfile_printf(w, "POINT_DATA %d\nFIELD FieldData %d\n", (int)m->nnode,
+                        (int)o->npoint_field);
         vtk_write_fields(&s, w, o->point_field, o->npoint_field, m->nnode, m->nnode, binary);
     }
     return GR_OK;

@@ -12,8 +12,9 @@
  * little-endian data with UInt64 headers (what VTK's own writer emits when
  * compression and encoding are off).  Cells, their order and node
  * permutations are those of vtk.h / vtk.c.
- * Reader: one Piece; ascii, inline base64 and appended raw arrays of any
- * scalar type, either byte order, UInt32 or UInt64 headers; no compression.
+ * Reader: one Piece; ascii, inline base64, appended raw and appended base64
+ * arrays of any scalar type, either byte order, UInt32 or UInt64 headers; no
+ * compression (zlib/lz4 need a decompressor we do not have).
  * The XML scanner is minimal (elements, attributes, comments, processing
  * instructions) and bounded by the buffer end everywhere. */
 #include "io/vtk.h"
@@ -278,7 +279,7 @@ typedef struct vtur {
     gr_ctx *ctx;
     const char *name, *buf, *end;
     int big, hdr64;
-    int app_raw;        /* AppendedData encoding="raw" seen */
+    int app_raw;        /* AppendedData encoding="raw" (else base64) */
     const char *app;    /* first byte after its '_' */
     int npiece;
     int64_t npts, ncell;
@@ -701,15 +702,39 @@ static int vtur_decode(vtur *x, const vtu_array *a, int64_t want, int64_t *got, 
         if (!x->app)
             return vtur_err(x, a->at, GR_EFORMAT, "%s: appended DataArray but no AppendedData",
                             what);
-        if (!x->app_raw)
-            return vtur_err(x, a->at, GR_EUNSUPPORTED, "%s: appended data must be raw (base64 "
-                            "appended data is not supported)", what);
         left = (size_t)(x->end - x->app);
         if ((uint64_t)a->offset > left)
             return vtur_err(x, a->at, GR_EFORMAT, "%s: offset %lld past the end of the file",
                             what, (long long)a->offset);
-        rc = vtur_block(x, a, (const unsigned char *)x->app + a->offset,
-                        left - (size_t)a->offset, &raw, &n, what);
+        if (x->app_raw) {
+            rc = vtur_block(x, a, (const unsigned char *)x->app + a->offset,
+                            left - (size_t)a->offset, &raw, &n, what);
+        } else { /* base64: header and data encoded as one stream */
+            const char *p = x->app + a->offset;
+            size_t hs = x->hdr64 ? 8 : 4, hc = (hs + 2) / 3 * 4, chars, b;
+            unsigned char h[12];
+            uint64_t bytes = 0;
+            int64_t nb;
+            left -= (size_t)a->offset;
+            if (left < hc || vtu_b64(p, p + hc, h) < (int64_t)hs)
+                return vtur_err(x, p, GR_EFORMAT, "%s: bad base64 block header", what);
+            for (b = 0; b < hs; b++)
+                bytes |= (uint64_t)h[x->big ? hs - 1 - b : b] << (8 * b);
+            if (bytes > (uint64_t)left / 4 * 3)
+                return vtur_err(x, p, GR_EFORMAT, "%s: block of %llu bytes, only %zu base64 "
+                                "characters left", what, (unsigned long long)bytes, left);
+            chars = ((size_t)bytes + hs + 2) / 3 * 4;
+            if (chars > left)
+                return vtur_err(x, p, GR_EFORMAT, "%s: truncated base64 block", what);
+            tmp = (unsigned char *)gr_alloc(x->ctx, chars / 4 * 3 + 4, 1);
+            if (!tmp)
+                return GR_ENOMEM;
+            nb = vtu_b64(p, p + chars, tmp);
+            if (nb < 0)
+                rc = vtur_err(x, p, GR_EFORMAT, "%s: bad base64 data", what);
+            if (rc == GR_OK)
+                rc = vtur_block(x, a, tmp, (size_t)nb, &raw, &n, what);
+        }
     }
     if (rc == GR_OK && want >= 0 && n != want)
         rc = vtur_err(x, a->at, GR_EFORMAT, "%s: %lld values, expected %lld", what, (long long)n,

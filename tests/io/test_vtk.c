@@ -337,7 +337,9 @@ static void test_written_order(void)
             GR_CHECK_EQ(z, want);
         }
     }
-    p = tv_after(text, "SCALARS quality double 1\nLOOKUP_TABLE default\n");
+    p = tv_after(text, "\nquality 1 ");
+    if (p)
+        p = strchr(p, '\n');
     GR_CHECK(p != NULL);
     if (p) {
         const int32_t *conn[4];
@@ -356,7 +358,7 @@ static void test_written_order(void)
             }
         }
     }
-    GR_CHECK(strstr(text, "SCALARS kind int 1") != NULL);
+    GR_CHECK(strstr(text, "FIELD FieldData 2\nkind 1 ") != NULL);
     free(cells);
     free(x);
     free(text);
@@ -409,7 +411,7 @@ static void test_fields(void)
         free(text);
     }
     /* a non-finite value cannot be written as text, and leaves no file */
-    pd[3] = NAN;
+    pd[3] = strtod("nan", NULL);
     memset(&o, 0, sizeof o);
     o.npoint_field = 1;
     o.point_field = &pf;
