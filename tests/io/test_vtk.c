@@ -594,6 +594,12 @@ static void tv_b64(const unsigned char *in, size_t n, char *out)
     out[k] = '\0';
 }
 
+static int tv_little(void)
+{
+    const uint16_t one = 1;
+    return *(const unsigned char *)&one == 1;
+}
+
 static void test_third_party(void)
 {
     gr_ctx *ctx;
@@ -693,6 +699,50 @@ static void test_third_party(void)
         if (r.ntet == 1)
             GR_CHECK(gr_elem_positive(GR_TET, r.xyz, r.tet));
         gr_mesh_free(ctx, &r);
+    }
+    /* VTU appended base64 (VTK's default encoding without compression):
+     * UInt32 header and data as one base64 stream per array */
+    if (tv_little()) {
+        double pts[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+        int64_t conn[4] = {0, 1, 2, 3}, offs = 4;
+        unsigned char types = 10;
+        char app[1024];
+        size_t alen = 0, off[4], bytes[4];
+        const void *data[4];
+        int a;
+        data[0] = pts;
+        bytes[0] = sizeof pts;
+        data[1] = conn;
+        bytes[1] = sizeof conn;
+        data[2] = &offs;
+        bytes[2] = sizeof offs;
+        data[3] = &types;
+        bytes[3] = 1;
+        for (a = 0; a < 4; a++) {
+            uint32_t h = (uint32_t)bytes[a];
+            memcpy(raw, &h, 4);
+            memcpy(raw + 4, data[a], bytes[a]);
+            off[a] = alen;
+            tv_b64(raw, 4 + bytes[a], app + alen);
+            alen += strlen(app + alen);
+        }
+        sprintf(buf, "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">"
+                "<UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"1\"><Points>"
+                "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"%zu\"/>"
+                "</Points><Cells>"
+                "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\"%zu\"/>"
+                "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"%zu\"/>"
+                "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" offset=\"%zu\"/>"
+                "</Cells></Piece></UnstructuredGrid>\n<AppendedData encoding=\"base64\">\n   _%s\n"
+                "</AppendedData></VTKFile>\n", off[0], off[1], off[2], off[3], app);
+        GR_CHECK_OK(ctx, gr_mesh_read_mem(ctx, GR_FMT_VTU, buf, strlen(buf), "a64", &r));
+        GR_CHECK_EQ(r.ntet, 1);
+        if (r.ntet == 1)
+            GR_CHECK(gr_elem_positive(GR_TET, r.xyz, r.tet));
+        gr_mesh_free(ctx, &r);
+        /* cut inside the second block */
+        GR_CHECK_EQ(gr_mesh_read_mem(ctx, GR_FMT_VTU, buf, strstr(buf, "_") + 1 + off[1] + 20 - buf,
+                                     "a64", &r), GR_EFORMAT);
     }
     gr_ctx_destroy(ctx);
 }
