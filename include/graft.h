@@ -378,6 +378,17 @@ void gr_elem_dihedral(int kind, const double *xyz, const int32_t *nodes, double 
  * good elements; the definition is in measure.c). */
 double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes);
 
+/* Exact self-intersection test of the boundary triangles of m: pairs that
+ * meet other than at shared nodes or edges (count; the first pair, 0-based,
+ * -1 if none). */
+int gr_surface_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *count, int32_t *first_a,
+                             int32_t *first_b);
+/* Merge the nodes of a triangle surface that lie within tol (a length in
+ * model units) of each other, dropping facets that collapse; nmerged:
+ * nodes removed.  For STL files whose parts should touch but don't, or
+ * trailing edges thinner than anything the mesh should resolve. */
+int gr_mesh_merge_nodes(gr_ctx *ctx, gr_mesh *m, double tol, int32_t *nmerged);
+
 /* ===================================================================== */
 /* mesh check (mesh)                                                      */
 /* ===================================================================== */

@@ -18,6 +18,7 @@ static void surf_usage(FILE *f)
             "  --ridges D.txt        ridge node table: lines 'zoneA zoneB [x1|y2|z3] nodes'\n"
             "  --original C.stl      project the final nodes onto this geometry\n"
             "  --iterations n        improvement sweeps (default 12)\n"
+            "  --merge-tol d         first merge background nodes closer than d (model units)\n"
             "  --progress            show progress on stderr even when not a terminal\n");
 }
 
@@ -71,6 +72,7 @@ int gr_cmd_surf(int argc, char **argv)
     gr_ctx *ctx;
     int i, rc, bad = 0, progress = 0;
     long it;
+    double merge_tol = 0;
     memset(&o, 0, sizeof o);
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0) {
@@ -100,6 +102,9 @@ int gr_cmd_surf(int argc, char **argv)
                 return GR_EXIT_USAGE;
             }
             o.nbox++;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--merge-tol", &val, &bad)) {
+            if (!gr_cli_double("surf", "--merge-tol", val, &merge_tol) || merge_tol <= 0)
+                return GR_EXIT_USAGE;
         } else if (gr_cli_flag_value(argc, argv, &i, "--ridges", &val, &bad)) {
             ridges = val;
         } else if (gr_cli_flag_value(argc, argv, &i, "--original", &val, &bad)) {
@@ -135,6 +140,12 @@ int gr_cmd_surf(int argc, char **argv)
         gr_cli_fail(ctx, "surf", rc);
         gr_ctx_destroy(ctx);
         return GR_EXIT_USAGE;
+    }
+    if (merge_tol > 0) {
+        int32_t nm;
+        if ((rc = gr_mesh_merge_nodes(ctx, &bg, merge_tol, &nm)) != GR_OK)
+            goto fail;
+        fprintf(stderr, "graft surf: merged %d nodes within %g\n", (int)nm, merge_tol);
     }
     if (ridges && (rc = gr_ridge_table_read(ctx, ridges, &rules, &o.nrule)) != GR_OK)
         goto fail;

@@ -125,6 +125,17 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
                                         "(0, 180), gradation >= 1");
     GR_TRY(gr_bg_build(ctx, &bg, bgm, fa));
     rc = surf_refuse(ctx, &bg);
+    if (rc == GR_OK) {
+        int64_t nx;
+        int32_t a, b;
+        rc = gr_surface_intersections(ctx, bgm, &nx, &a, &b);
+        if (rc == GR_OK && nx > 0) {
+            const double *p = bgm->xyz + 3 * bgm->tri[3 * a];
+            gr_log(ctx, GR_LOG_WARN, "the surface intersects itself: %lld facet pairs, the "
+                   "first facets %d and %d near (%g, %g, %g); the mesh will intersect too",
+                   (long long)nx, (int)a + 1, (int)b + 1, p[0], p[1], p[2]);
+        }
+    }
     if (rc == GR_OK && o.size > bg.diag)
         rc = gr_error(ctx, GR_EINVAL, "size %g is larger than the model (bounding-box diagonal %g)",
                       o.size, bg.diag);

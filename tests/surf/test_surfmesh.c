@@ -182,60 +182,13 @@ static double sm_dist_to_bg(const gr_mesh *bg, const double *p)
     return best;
 }
 
-typedef struct sm_pair {
-    const gr_mesh *m;
-    int32_t t;
-    int32_t hits;
-} sm_pair;
-
-static int sm_visit(void *user, int32_t u)
+static int64_t sm_self_intersections(gr_ctx *ctx, const gr_mesh *m)
 {
-    sm_pair *p = (sm_pair *)user;
-    const int32_t *a = p->m->tri + 3 * p->t, *b = p->m->tri + 3 * u;
-    double t1[9], t2[9];
-    int k, j, shared = 0;
-    if (u <= p->t)
-        return 0;
-    for (k = 0; k < 3; k++)
-        for (j = 0; j < 3; j++)
-            shared += a[k] == b[j];
-    if (shared)
-        return 0; /* neighbours touch by construction */
-    for (k = 0; k < 3; k++) {
-        memcpy(t1 + 3 * k, p->m->xyz + 3 * a[k], 3 * sizeof(double));
-        memcpy(t2 + 3 * k, p->m->xyz + 3 * b[k], 3 * sizeof(double));
-    }
-    if (gr_tri_tri_overlap(t1, t2))
-        p->hits++;
-    return 0;
-}
-
-/* Pairs of facets sharing no node that still meet (exact). */
-static int32_t sm_self_intersections(gr_ctx *ctx, const gr_mesh *m)
-{
-    gr_octree *tree;
-    sm_pair p;
-    int32_t t;
-    if (gr_octree_build_tris(ctx, m->xyz, m->tri, m->ntri, &tree) != GR_OK)
+    int64_t n;
+    int32_t a, b;
+    if (gr_surface_intersections(ctx, m, &n, &a, &b) != GR_OK)
         return -1;
-    p.m = m;
-    p.hits = 0;
-    for (t = 0; t < m->ntri; t++) {
-        double lo[3], hi[3];
-        int k, j;
-        for (j = 0; j < 3; j++) {
-            lo[j] = hi[j] = m->xyz[3 * m->tri[3 * t] + j];
-            for (k = 1; k < 3; k++) {
-                double c = m->xyz[3 * m->tri[3 * t + k] + j];
-                if (c < lo[j]) lo[j] = c;
-                if (c > hi[j]) hi[j] = c;
-            }
-        }
-        p.t = t;
-        gr_octree_box_tris(tree, lo, hi, sm_visit, &p);
-    }
-    gr_octree_free(ctx, tree);
-    return p.hits;
+    return n;
 }
 
 /* Every background ridge edge is covered by output edges: sample points
