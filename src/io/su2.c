@@ -192,8 +192,6 @@ static int su2_nodes(su2_reader *r, int nv, int32_t *out, const char *what)
 static int su2_read_elems(su2_reader *r, int64_t n)
 {
     int64_t i;
-    if (r->ndime != 3)
-        return gr_lex_error(&r->lx, GR_EFORMAT, "NELEM before NDIME= 3", NULL);
     for (i = 0; i < n; i++) {
         int64_t type;
         int kind, nv;
@@ -232,8 +230,6 @@ static int su2_read_points(su2_reader *r, int64_t n)
 {
     int64_t i;
     double *xyz;
-    if (r->ndime != 3)
-        return gr_lex_error(&r->lx, GR_EFORMAT, "NPOIN before NDIME= 3", NULL);
     xyz = (double *)gr_alloc(r->ctx, (size_t)n * 3 + 1, sizeof *xyz);
     if (!xyz)
         return GR_ENOMEM;
@@ -309,6 +305,9 @@ static int su2_parse(su2_reader *r)
         if (r->have_elem && r->have_poin && r->have_mark)
             break; /* NPERIODIC=, FFD boxes ...: not mesh content */
         GR_TRY(su2_keyword(&r->lx, key, sizeof key, val, sizeof val, &kl));
+        if (r->ndime != 3 && (strcmp(key, "NELEM") == 0 || strcmp(key, "NPOIN") == 0 ||
+                              strcmp(key, "NMARK") == 0))
+            return su2_error_at(&r->lx, kl, GR_EFORMAT, "NDIME= 3 must come before", key);
         if (strcmp(key, "NDIME") == 0) {
             GR_TRY(su2_count(&r->lx, kl, val, 99, 0, &n, "NDIME"));
             if (n == 2)
@@ -339,6 +338,7 @@ static int su2_parse(su2_reader *r)
             return su2_error_at(&r->lx, kl, GR_EFORMAT, "section given twice:", key);
         }
         /* other keywords before the end of the mesh: skipped */
+        continue;
     }
     if (!r->have_elem || !r->have_poin)
         return gr_lex_error(&r->lx, GR_EFORMAT, "end of file: missing section",
