@@ -67,7 +67,7 @@ tests-build:
 	  grep -E 'error|warning|Error' || true
 
 test: tests-build
-	@BUILD=$(BUILD) sh tests/run.sh $(TESTBIN) $(REPLAYBIN)
+	@BUILD=$(BUILD) FORTRAN_LDFLAGS="$(LDFLAGS)" sh tests/run.sh $(TESTBIN) $(REPLAYBIN)
 
 check:
 	@$(MAKE) --no-print-directory BUILD=$(BUILD)-check CC=$(CC) \

@@ -1,0 +1,69 @@
+! test_fortran.f90 - the bind(C) module works from Fortran: predicates,
+! Vinokur, a mesh written from Fortran arrays and read back, error messages.
+program test_fortran
+  use graft
+  implicit none
+  type(c_ptr) :: ctx
+  type(gr_mesh) :: m, r
+  integer(c_int) :: rc
+  integer :: npass = 0, nfail = 0
+  real(c_double) :: a(3) = [0d0, 0d0, 0d0], b(3) = [1d0, 0d0, 0d0], c(3) = [0d0, 1d0, 0d0]
+  real(c_double) :: d(3) = [0d0, 0d0, 1d0], x(11)
+  real(c_double), pointer :: xyz(:, :)
+  integer(c_int32_t), pointer :: tet(:, :), tri(:, :), zt(:)
+  character(len=*), parameter :: path = "build/tmp/fortran_tet.ugrid"
+
+  call check(gr_orient3d(a, b, c, d) < 0d0, "orient3d sign (UGRID-positive tet is negative)")
+  call check(gr_orient3d(a, b, c, a) == 0d0, "orient3d degenerate is zero")
+  call check(gr_orient2d(a(1:2), b(1:2), c(1:2)) > 0d0, "orient2d counterclockwise")
+
+  rc = gr_ctx_create(ctx)
+  call check(rc == GR_OK, "context")
+  rc = gr_vinokur(ctx, 1d0, 11, 0.01d0, 0.05d0, x)
+  call check(rc == GR_OK .and. abs(x(2) - 0.01d0) < 1d-8 .and. abs(x(11) - 1d0) < 1d-12, &
+       "vinokur ends")
+
+  ! one tetrahedron and its four inward boundary triangles, built in Fortran
+  call gr_mesh_init(m)
+  m%nnode = 4; m%ntet = 1; m%ntri = 4
+  m%xyz = gr_alloc(ctx, 12_c_size_t, 8_c_size_t)
+  m%tet = gr_alloc(ctx, 4_c_size_t, 4_c_size_t)
+  m%tri = gr_alloc(ctx, 12_c_size_t, 4_c_size_t)
+  m%tri_zone = gr_alloc(ctx, 4_c_size_t, 4_c_size_t)
+  call c_f_pointer(m%xyz, xyz, [3, 4])
+  call c_f_pointer(m%tet, tet, [4, 1])
+  call c_f_pointer(m%tri, tri, [3, 4])
+  call c_f_pointer(m%tri_zone, zt, [4])
+  xyz(:, 1) = a; xyz(:, 2) = b; xyz(:, 3) = c; xyz(:, 4) = d
+  tet(:, 1) = [0, 1, 2, 3]
+  tri(:, 1) = [0, 1, 2]; tri(:, 2) = [0, 3, 1]; tri(:, 3) = [1, 3, 2]; tri(:, 4) = [0, 2, 3]
+  zt = 1
+  call check(gr_elem_volume(GR_TET, xyz, tet(:, 1)) > 0d0, "tet volume positive")
+  rc = gr_mesh_write(ctx, path//c_null_char, m, c_null_ptr)
+  call check(rc == GR_OK, "write ugrid: "//gr_message(ctx))
+  rc = gr_mesh_read(ctx, path//c_null_char, r)
+  call check(rc == GR_OK, "read ugrid: "//gr_message(ctx))
+  call check(r%nnode == 4 .and. r%ntet == 1 .and. r%ntri == 4, "counts back")
+  call gr_mesh_free(ctx, r)
+  call gr_mesh_free(ctx, m)
+
+  rc = gr_mesh_read(ctx, "build/tmp/no-such-file.ugrid"//c_null_char, r)
+  call check(rc == GR_EIO, "missing file is GR_EIO")
+  call check(index(gr_message(ctx), "no-such-file") > 0, "message names the file")
+  call check(index(gr_strerror(GR_EFORMAT), "GR_EFORMAT") > 0, "strerror")
+  call gr_ctx_destroy(ctx)
+
+  print '(a, i0, a, i0, a)', "test_fortran: ", npass, " passed, ", nfail, " failed, 0 skipped"
+  if (nfail > 0) stop 1
+contains
+  subroutine check(ok, what)
+    logical, intent(in) :: ok
+    character(len=*), intent(in) :: what
+    if (ok) then
+       npass = npass + 1
+    else
+       nfail = nfail + 1
+       print '(a, a)', "FAIL test_fortran: ", what
+    end if
+  end subroutine check
+end program test_fortran
