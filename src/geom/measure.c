@@ -367,22 +367,26 @@ double gr_elem_aspect(int kind, const double *xyz, const int32_t *nodes)
 
 /* Cosines of the corner angles of a polygon (3 or 4 corners, any points):
  * smallest and largest.  A corner with a zero-length edge counts as both a 0
- * and a 180 degree angle. */
+ * and a 180 degree angle.  Each side is formed and measured once. */
 static void meas_poly_cos(int nv, double q[4][3], double *cmin, double *cmax)
 {
+    double e[4][3], inv[4];
     int i;
     for (i = 0; i < nv; i++) {
-        double u[3], v[3], lu, lv, c;
-        meas_sub(q[(i + 1) % nv], q[i], u);
-        meas_sub(q[(i + nv - 1) % nv], q[i], v);
-        lu = meas_norm(u);
-        lv = meas_norm(v);
-        if (!(lu > 0 && lv > 0)) {
+        double l;
+        meas_sub(q[(i + 1) % nv], q[i], e[i]);
+        l = meas_norm(e[i]);
+        inv[i] = l > 0 ? 1.0 / l : 0;
+    }
+    for (i = 0; i < nv; i++) {
+        int p = (i + nv - 1) % nv;
+        double c;
+        if (inv[i] == 0 || inv[p] == 0) {
             *cmin = -1;
             *cmax = 1;
             continue;
         }
-        c = meas_dot(u, v) / (lu * lv);
+        c = -meas_dot(e[p], e[i]) * inv[p] * inv[i];
         if (c < *cmin)
             *cmin = c;
         if (c > *cmax)
