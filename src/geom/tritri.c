@@ -266,9 +266,76 @@ static int tritri_run(const double *t1, const double *t2, tritri_set *s, int sto
     return s->n;
 }
 
+/* A vertex i and a sign f such that f*sd[i] >= 0 >= f*sd[j] for the other
+ * two, strictly above both: the vertex alone on its (closed) side. */
+static void tritri_alone(const int *sd, int *idx, int *flip)
+{
+    int i, f;
+    for (f = 1; f >= -1; f -= 2)
+        for (i = 0; i < 3; i++) {
+            int v = f * sd[i], u = f * sd[(i + 1) % 3], w = f * sd[(i + 2) % 3];
+            if (v >= 0 && u <= 0 && w <= 0 && v > u && v > w) {
+                *idx = i;
+                *flip = f;
+                return;
+            }
+        }
+    *idx = 0; /* not reached when the signs are neither all equal nor all 0 */
+    *flip = 1;
+}
+
+/* Devillers-Guigue interval test for crossing planes.  o1, o2 as in
+ * tritri_run.  With a alone on the positive side of plane 2 and p alone on
+ * the positive side of plane 1 (sides taken along the right-hand normals,
+ * side = -orient3d), T1 n L = [X_ca, X_ab] and T2 n L = [Y_pq, Y_pr] in the
+ * direction n1 x n2, and X_ab >= Y_pq, Y_pr >= X_ca are the signs of
+ * orient3d(p, q, a, b) and orient3d(p, r, c, a).  Closed: zeros touch. */
+static int tritri_dg(const double *t1, const double *t2, const int *o1, const int *o2)
+{
+    int s1[3], s2[3], ia, fa, ip, fp, k;
+    const double *a, *b, *c, *p, *q, *r;
+    for (k = 0; k < 3; k++) {
+        s1[k] = -o1[k];
+        s2[k] = -o2[k];
+    }
+    tritri_alone(s1, &ia, &fa);
+    tritri_alone(s2, &ip, &fp);
+    a = t1 + 3 * ia;
+    b = t1 + 3 * ((ia + 1) % 3);
+    c = t1 + 3 * ((ia + 2) % 3);
+    p = t2 + 3 * ip;
+    q = t2 + 3 * ((ip + 1) % 3);
+    r = t2 + 3 * ((ip + 2) % 3);
+    if (fa < 0) { /* flip plane 2: swap q and r */
+        const double *x = q;
+        q = r;
+        r = x;
+    }
+    if (fp < 0) { /* flip plane 1: swap b and c */
+        const double *x = b;
+        b = c;
+        c = x;
+    }
+    return gr_orient3d(p, q, a, b) >= 0 && gr_orient3d(p, r, c, a) >= 0;
+}
+
 int gr_tri_tri_overlap(const double t1[9], const double t2[9])
 {
     tritri_set s;
+    int o1[3], o2[3], k;
+    if (tritri_box_apart(t1, t2))
+        return 0;
+    for (k = 0; k < 3; k++)
+        o2[k] = gr_sgn(gr_orient3d(t1, t1 + 3, t1 + 6, t2 + 3 * k));
+    if (o2[0] == o2[1] && o2[1] == o2[2] && o2[0] != 0)
+        return 0;
+    for (k = 0; k < 3; k++)
+        o1[k] = gr_sgn(gr_orient3d(t2, t2 + 3, t2 + 6, t1 + 3 * k));
+    if (o1[0] == o1[1] && o1[1] == o1[2] && o1[0] != 0)
+        return 0;
+    if ((o1[0] || o1[1] || o1[2]) && (o2[0] || o2[1] || o2[2]))
+        return tritri_dg(t1, t2, o1, o2);
+    /* coplanar or degenerate: the general path */
     return tritri_run(t1, t2, &s, 1) > 0;
 }
 
