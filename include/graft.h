@@ -262,7 +262,10 @@ double gr_incircle(const double a[2], const double b[2], const double c[2],
 double gr_insphere(const double a[3], const double b[3], const double c[3],
                    const double d[3], const double e[3]);
 
-/* 1 if the closed triangles t1 = (x0,y0,z0,x1,...) and t2 share a point. */
+/* 1 if the closed triangles t1 = (x0,y0,z0,x1,...) and t2 share a point.
+ * Exact (orient3d signs, Devillers-Guigue interval test; coplanar pairs by
+ * orient2d on a projection).  A zero-area triangle counts as its hull
+ * segment or point. */
 int gr_tri_tri_overlap(const double t1[9], const double t2[9]);
 
 /* ---- triangle-triangle intersection, constructed ---- */
@@ -272,7 +275,12 @@ enum { GR_ISECT_NONE = 0, GR_ISECT_POINT = 1, GR_ISECT_SEGMENT = 2, GR_ISECT_POL
 /* Where an intersection point comes from: feature `feature` of triangle
  * `tri` (0 = t1, 1 = t2).  feature 0..2 is edge k (vertex k to vertex
  * (k+1)%3) crossing the other triangle; 3..5 is vertex feature-3 lying on
- * the other triangle. */
+ * the other triangle (xyz is then that vertex, bit for bit).  When several
+ * features give the same point, vertices win over edges and t1 over t2:
+ * a shared vertex is (0, 3+k); t1's edge i crossing t2's edge j is (0, i);
+ * an edge of t2 crossing t1's interior is (1, j).  A zero-area triangle is
+ * its hull segment: its points are labeled with the hull's end vertices
+ * or the hull edge. */
 typedef struct gr_isect_point {
     double xyz[3];
     int32_t tri;
@@ -281,7 +289,9 @@ typedef struct gr_isect_point {
 
 typedef struct gr_tri_isect {
     int32_t kind;            /* GR_ISECT_* */
-    int32_t npt;             /* 0, 1, 2 or up to 6 (coplanar polygon, in order) */
+    int32_t npt;             /* 0, 1, 2 or 3..6 (coplanar polygon, convex, in
+                                the rotation sense of t1; the order is found
+                                in floating point, the vertex set exactly) */
     gr_isect_point pt[6];
 } gr_tri_isect;
 
@@ -303,11 +313,16 @@ typedef struct gr_seg_hit {
     int32_t kind;     /* GR_SEG_* */
     int32_t feature;  /* EDGE: edge k (k to k+1); VERTEX: vertex k; else -1 */
     int32_t seg_end;  /* -1 proper crossing; 0 endpoint p, 1 endpoint q lies on it */
-    double xyz[3];    /* the meeting point (not set for MISS / COPLANAR) */
+    double xyz[3];    /* the meeting point; COPLANAR: one common point;
+                         MISS: zero */
 } gr_seg_hit;
 
 /* Classify closed segment p-q against the closed triangle tri; returns
- * hit->kind. */
+ * hit->kind.  Exact.  COPLANAR: seg_end is 0 if p lies on the triangle,
+ * else 1 if q does, else -1.  A point segment (p == q) reports seg_end 0.
+ * A zero-area triangle is its hull segment: a single common point is
+ * VERTEX (any of its three vertices) or EDGE (the hull edge), more than
+ * one point is COPLANAR. */
 int gr_seg_tri(const double p[3], const double q[3], const double tri[9], gr_seg_hit *hit);
 
 /* Closest point on the closed triangle tri to p (into out); returns the
