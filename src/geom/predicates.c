@@ -18,11 +18,19 @@
  * fast one) keep every step exact.  The error-bound constants are compile
  * time constants (eps = 2^-53), so there is no init call and no state.
  *
- * Domain: exact for finite inputs whenever no intermediate product
- * underflows or overflows; a sufficient condition is that every nonzero
- * coordinate magnitude lies in [2^-160, 2^190] (insphere; the other
- * predicates allow wider ranges).  Requires IEEE double arithmetic without
- * extended precision (FLT_EVAL_METHOD 0) and without fp contraction. */
+ * Domain: stage A is right for every finite input (its bound has an
+ * absolute slack for underflow; overflow gives inf or NaN and fails the
+ * test).  The later stages are exact when the nonzero coordinate
+ * magnitudes lie in [2^-140, 2^190] (insphere; wider for the others, see
+ * pred_dom_*).  Inputs outside are scaled by a power of two (exact, the
+ * sign is unchanged) when that brings them in, i.e. whenever the largest
+ * and smallest nonzero magnitudes are within 2^330 (insphere), 2^430
+ * (incircle), 2^570 (orient3d) or 2^880 (orient2d) of each other.  Only
+ * inputs spread wider than that (say 1e-100 next to 1 for insphere), or
+ * not finite, get a best-effort answer.  The exact insphere stage keeps
+ * about 100 KB of expansions on the stack.  Requires IEEE double
+ * arithmetic without extended precision (FLT_EVAL_METHOD 0) and without
+ * fp contraction. */
 #include <float.h>
 #include <math.h>
 #include <string.h>
@@ -58,6 +66,69 @@ static const double pred_ic_a = (10.0 + 96.0 * PRED_EPS) * PRED_EPS;
 static const double pred_ic_b = (4.0 + 128.0 * PRED_EPS) * PRED_EPS;
 static const double pred_is_a = (16.0 + 224.0 * PRED_EPS) * PRED_EPS;
 static const double pred_is_b = (5.0 + 192.0 * PRED_EPS) * PRED_EPS;
+
+/* Slack added to the permanent of each stage-A bound so that the filter
+ * also holds when products underflow (each loses at most 2^-1075 beyond
+ * the relative error): times any A constant it is at least 2^-1070 per
+ * unit of the factors multiplying an underflowed product.  It is a normal
+ * number, so the fast path never computes with subnormals (slow on many
+ * processors).  With it stage A is right for every finite input. */
+#define PRED_TINY 0x1p-1018
+
+/* Domain, by degree - 2 of the determinant in the differences: nonzero
+ * coordinate magnitudes in [lo, hi] keep every product of the expansion
+ * arithmetic clear of underflow and overflow (all values are multiples of
+ * the ulp of the smallest coordinate) and every error bound normal. */
+static const double pred_dom_lo[4] = {0x1p-400, 0x1p-250, 0x1p-190, 0x1p-140};
+static const double pred_dom_hi[4] = {0x1p480, 0x1p320, 0x1p240, 0x1p190};
+static const int pred_dom_elo[4] = {-400, -250, -190, -140};
+static const int pred_dom_ehi[4] = {480, 320, 240, 190};
+
+/* 0 when the n coordinates v are in the domain of degree deg; 1 when they
+ * are once scaled by 2^*k (exact); -1 when no power of two helps (spread
+ * too wide, or not finite). */
+static int pred_domain(const double *v, int n, int deg, int *k)
+{
+    double mx = 0.0, mn = HUGE_VAL;
+    int i, emx, emn, kmin, kmax;
+    for (i = 0; i < n; i++) {
+        double x = fabs(v[i]);
+        if (!(x <= DBL_MAX))
+            return -1;
+        if (x > mx)
+            mx = x;
+        if (x != 0.0 && x < mn)
+            mn = x;
+    }
+    if (mx == 0.0 || (mn >= pred_dom_lo[deg - 2] && mx <= pred_dom_hi[deg - 2]))
+        return 0;
+    (void)frexp(mx, &emx); /* mx < 2^emx, mn >= 2^(emn - 1) */
+    (void)frexp(mn, &emn);
+    kmin = pred_dom_elo[deg - 2] - (emn - 1);
+    kmax = pred_dom_ehi[deg - 2] - emx;
+    if (kmin > kmax)
+        return -1;
+    *k = kmin + (kmax - kmin) / 2;
+    return 1;
+}
+
+/* The slow paths stay out of line so that the fast path keeps a small
+ * frame (no register saves, no large stack arrays). */
+#if defined(__GNUC__) || defined(__clang__)
+#define PRED_NOINLINE __attribute__((noinline))
+#else
+#define PRED_NOINLINE
+#endif
+
+/* Undo a scaling of the inputs by 2^k on a determinant of degree deg,
+ * keeping the sign even if the magnitude underflows. */
+static double pred_unscale(double r, int k, int deg)
+{
+    double u = ldexp(r, -k * deg);
+    if (u == 0.0 && r != 0.0)
+        u = r > 0.0 ? 0x1p-1074 : -0x1p-1074;
+    return u;
+}
 
 /* ---- error-free transformations ---- */
 
@@ -332,16 +403,33 @@ static double pred_orient2d_adapt(const double *a, const double *b, const double
     return pred_orient2d_exact(a, b, c);
 }
 
+PRED_NOINLINE static double pred_orient2d_slow(const double *a, const double *b, const double *c,
+                                 double detsum)
+{
+    double v[6], w[6];
+    int i, k;
+    memcpy(v, a, 2 * sizeof *v);
+    memcpy(v + 2, b, 2 * sizeof *v);
+    memcpy(v + 4, c, 2 * sizeof *v);
+    if (pred_domain(v, 6, 2, &k) == 1) {
+        for (i = 0; i < 6; i++)
+            w[i] = ldexp(v[i], k);
+        if (pred_domain(w, 6, 2, &i) == 0)
+            return pred_unscale(gr_orient2d(w, w + 2, w + 4), k, 2);
+    }
+    return pred_orient2d_adapt(a, b, c, detsum);
+}
+
 double gr_orient2d(const double a[2], const double b[2], const double c[2])
 {
     double l = (a[0] - c[0]) * (b[1] - c[1]);
     double r = (a[1] - c[1]) * (b[0] - c[0]);
     double det = l - r;
     double detsum = fabs(l) + fabs(r);
-    double bound = pred_o2_a * detsum;
+    double bound = pred_o2_a * (detsum + 2.0 * PRED_TINY);
     if (det > bound || -det > bound)
         return det;
-    return pred_orient2d_adapt(a, b, c, detsum);
+    return pred_orient2d_slow(a, b, c, detsum);
 }
 
 /* ---- orient3d ---- */
@@ -405,6 +493,24 @@ static double pred_orient3d_adapt(const double *a, const double *b, const double
     return pred_orient3d_exact(a, b, c, d);
 }
 
+PRED_NOINLINE static double pred_orient3d_slow(const double *a, const double *b, const double *c,
+                                 const double *d, double perm)
+{
+    double v[12], w[12];
+    int i, k;
+    memcpy(v, a, 3 * sizeof *v);
+    memcpy(v + 3, b, 3 * sizeof *v);
+    memcpy(v + 6, c, 3 * sizeof *v);
+    memcpy(v + 9, d, 3 * sizeof *v);
+    if (pred_domain(v, 12, 3, &k) == 1) {
+        for (i = 0; i < 12; i++)
+            w[i] = ldexp(v[i], k);
+        if (pred_domain(w, 12, 3, &i) == 0)
+            return pred_unscale(gr_orient3d(w, w + 3, w + 6, w + 9), k, 3);
+    }
+    return pred_orient3d_adapt(a, b, c, d, perm);
+}
+
 double gr_orient3d(const double a[3], const double b[3], const double c[3],
                    const double d[3])
 {
@@ -419,10 +525,10 @@ double gr_orient3d(const double a[3], const double b[3], const double c[3],
     double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
                   (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
                   (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
-    double bound = pred_o3_a * perm;
+    double bound = pred_o3_a * (perm + (fabs(adz) + fabs(bdz) + fabs(cdz) + 2.0) * PRED_TINY);
     if (det > bound || -det > bound)
         return det;
-    return pred_orient3d_adapt(a, b, c, d, perm);
+    return pred_orient3d_slow(a, b, c, d, perm);
 }
 
 /* ---- incircle ---- */
@@ -502,6 +608,24 @@ static double pred_incircle_adapt(const double *a, const double *b, const double
     return pred_incircle_exact(a, b, c, d);
 }
 
+PRED_NOINLINE static double pred_incircle_slow(const double *a, const double *b, const double *c,
+                                 const double *d, double perm)
+{
+    double v[8], w[8];
+    int i, k;
+    memcpy(v, a, 2 * sizeof *v);
+    memcpy(v + 2, b, 2 * sizeof *v);
+    memcpy(v + 4, c, 2 * sizeof *v);
+    memcpy(v + 6, d, 2 * sizeof *v);
+    if (pred_domain(v, 8, 4, &k) == 1) {
+        for (i = 0; i < 8; i++)
+            w[i] = ldexp(v[i], k);
+        if (pred_domain(w, 8, 4, &i) == 0)
+            return pred_unscale(gr_incircle(w, w + 2, w + 4, w + 6), k, 4);
+    }
+    return pred_incircle_adapt(a, b, c, d, perm);
+}
+
 double gr_incircle(const double a[2], const double b[2], const double c[2],
                    const double d[2])
 {
@@ -515,13 +639,14 @@ double gr_incircle(const double a[2], const double b[2], const double c[2],
     double clift = cdx * cdx + cdy * cdy;
     double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
                  clift * (adxbdy - bdxady);
-    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift +
-                  (fabs(cdxady) + fabs(adxcdy)) * blift +
-                  (fabs(adxbdy) + fabs(bdxady)) * clift;
-    double bound = pred_ic_a * perm;
+    double pa = fabs(bdxcdy) + fabs(cdxbdy), pb = fabs(cdxady) + fabs(adxcdy);
+    double pc = fabs(adxbdy) + fabs(bdxady);
+    double perm = pa * alift + pb * blift + pc * clift;
+    double bound =
+        pred_ic_a * (perm + (alift + blift + clift + pa + pb + pc + 4.0) * PRED_TINY);
     if (det > bound || -det > bound)
         return det;
-    return pred_incircle_adapt(a, b, c, d, perm);
+    return pred_incircle_slow(a, b, c, d, perm);
 }
 
 /* ---- insphere ---- */
@@ -618,6 +743,25 @@ static double pred_insphere_adapt(const double *a, const double *b, const double
     return pred_insphere_exact(a, b, c, d, e);
 }
 
+PRED_NOINLINE static double pred_insphere_slow(const double *a, const double *b, const double *c,
+                                 const double *d, const double *e, double perm)
+{
+    double v[15], w[15];
+    int i, k;
+    memcpy(v, a, 3 * sizeof *v);
+    memcpy(v + 3, b, 3 * sizeof *v);
+    memcpy(v + 6, c, 3 * sizeof *v);
+    memcpy(v + 9, d, 3 * sizeof *v);
+    memcpy(v + 12, e, 3 * sizeof *v);
+    if (pred_domain(v, 15, 5, &k) == 1) {
+        for (i = 0; i < 15; i++)
+            w[i] = ldexp(v[i], k);
+        if (pred_domain(w, 15, 5, &i) == 0)
+            return pred_unscale(gr_insphere(w, w + 3, w + 6, w + 9, w + 12), k, 5);
+    }
+    return pred_insphere_adapt(a, b, c, d, e, perm);
+}
+
 double gr_insphere(const double a[3], const double b[3], const double c[3],
                    const double d[3], const double e[3])
 {
@@ -644,12 +788,17 @@ double gr_insphere(const double a[3], const double b[3], const double c[3],
     double p_ab = fabs(aexbey) + fabs(bexaey), p_bc = fabs(bexcey) + fabs(cexbey);
     double p_cd = fabs(cexdey) + fabs(dexcey), p_da = fabs(dexaey) + fabs(aexdey);
     double p_ac = fabs(aexcey) + fabs(cexaey), p_bd = fabs(bexdey) + fabs(dexbey);
-    double perm = ((p_cd * fabs(bez) + p_bd * fabs(cez) + p_bc * fabs(dez)) * alift +
-                   (p_da * fabs(cez) + p_ac * fabs(dez) + p_cd * fabs(aez)) * blift) +
-                  ((p_ab * fabs(dez) + p_bd * fabs(aez) + p_da * fabs(bez)) * clift +
-                   (p_bc * fabs(aez) + p_ac * fabs(bez) + p_ab * fabs(cez)) * dlift);
-    double bound = pred_is_a * perm;
+    double p_bcd = p_cd * fabs(bez) + p_bd * fabs(cez) + p_bc * fabs(dez);
+    double p_cda = p_da * fabs(cez) + p_ac * fabs(dez) + p_cd * fabs(aez);
+    double p_dab = p_ab * fabs(dez) + p_bd * fabs(aez) + p_da * fabs(bez);
+    double p_abc = p_bc * fabs(aez) + p_ac * fabs(bez) + p_ab * fabs(cez);
+    double perm = (p_bcd * alift + p_cda * blift) + (p_dab * clift + p_abc * dlift);
+    double tiny = ((alift + blift + clift + dlift) *
+                       (fabs(aez) + fabs(bez) + fabs(cez) + fabs(dez) + 2.0) +
+                   p_bcd + p_cda + p_dab + p_abc + 2.0) *
+                  PRED_TINY;
+    double bound = pred_is_a * (perm + tiny);
     if (det > bound || -det > bound)
         return det;
-    return pred_insphere_adapt(a, b, c, d, e, perm);
+    return pred_insphere_slow(a, b, c, d, e, perm);
 }

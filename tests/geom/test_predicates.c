@@ -11,7 +11,9 @@
  * Cases: random (uniform and with wide exponents), and near-degenerate:
  * collinear / coplanar / cocircular / cospherical configurations built from
  * small integers (so exactly degenerate), translated and scaled exactly,
- * then nudged by a few ulps with nextafter.  Naive double evaluation gets
+ * then nudged by a few ulps with nextafter.  The scalings 2^-600 and
+ * 2^+400 leave the predicates' direct domain (products underflow or
+ * overflow) and exercise their exact rescaling.  Naive double evaluation gets
  * many of these wrong; that count is printed to show the cases are hard.
  * The number of cases is 10^6 per predicate, divided by 4 under a
  * sanitizer or when GRAFT_QUICK is set (GRAFT_FULL forces the full count). */
@@ -646,9 +648,11 @@ static void test_orient2d_signs(void)
     run_random(P_O2);
     run_near(P_O2, "near, compact", 0, 0, 3, 200000);
     run_near(P_O2, "near, wide", 1, 0, 3, 200000);
-    run_near(P_O2, "near, 2^-140", 1, -140, 2, 100000);
-    run_near(P_O2, "near, 2^+120", 1, 120, 2, 100000);
+    run_near(P_O2, "near, 2^-160", 1, -160, 2, 100000);
+    run_near(P_O2, "near, 2^+165", 1, 165, 2, 100000);
     run_near(P_O2, "near, 2^-30", 1, -30, 40, 200000);
+    run_near(P_O2, "near, 2^-600", 1, -600, 2, 50000);
+    run_near(P_O2, "near, 2^+400", 1, 400, 2, 50000);
     run_grid(P_O2);
 }
 
@@ -657,9 +661,11 @@ static void test_orient3d_signs(void)
     run_random(P_O3);
     run_near(P_O3, "near, compact", 0, 0, 3, 200000);
     run_near(P_O3, "near, wide", 1, 0, 3, 200000);
-    run_near(P_O3, "near, 2^-140", 1, -140, 2, 100000);
-    run_near(P_O3, "near, 2^+120", 1, 120, 2, 100000);
+    run_near(P_O3, "near, 2^-160", 1, -160, 2, 100000);
+    run_near(P_O3, "near, 2^+165", 1, 165, 2, 100000);
     run_near(P_O3, "near, 2^-30", 1, -30, 40, 200000);
+    run_near(P_O3, "near, 2^-600", 1, -600, 2, 50000);
+    run_near(P_O3, "near, 2^+400", 1, 400, 2, 50000);
     run_grid(P_O3);
 }
 
@@ -668,9 +674,11 @@ static void test_incircle_signs(void)
     run_random(P_IC);
     run_near(P_IC, "near, compact", 0, 0, 3, 200000);
     run_near(P_IC, "near, wide", 1, 0, 3, 200000);
-    run_near(P_IC, "near, 2^-140", 1, -140, 2, 100000);
-    run_near(P_IC, "near, 2^+120", 1, 120, 2, 100000);
+    run_near(P_IC, "near, 2^-160", 1, -160, 2, 100000);
+    run_near(P_IC, "near, 2^+165", 1, 165, 2, 100000);
     run_near(P_IC, "near, 2^-30", 1, -30, 40, 200000);
+    run_near(P_IC, "near, 2^-600", 1, -600, 2, 50000);
+    run_near(P_IC, "near, 2^+400", 1, 400, 2, 50000);
 }
 
 static void test_insphere_signs(void)
@@ -678,9 +686,11 @@ static void test_insphere_signs(void)
     run_random(P_IS);
     run_near(P_IS, "near, compact", 0, 0, 3, 200000);
     run_near(P_IS, "near, wide", 1, 0, 3, 200000);
-    run_near(P_IS, "near, 2^-140", 1, -140, 2, 100000);
-    run_near(P_IS, "near, 2^+120", 1, 120, 2, 100000);
+    run_near(P_IS, "near, 2^-160", 1, -160, 2, 100000);
+    run_near(P_IS, "near, 2^+165", 1, 165, 2, 100000);
     run_near(P_IS, "near, 2^-30", 1, -30, 40, 200000);
+    run_near(P_IS, "near, 2^-600", 1, -600, 2, 50000);
+    run_near(P_IS, "near, 2^+400", 1, 400, 2, 50000);
 }
 
 /* Exactly degenerate inputs give exactly 0.0 (and the oracle agrees). */
@@ -714,6 +724,27 @@ static void test_exact_zero(void)
         GR_CHECK(gr_insphere(a, b, c, c, d) == 0.0);
         GR_CHECK(gr_orient3d(a, a, a, a) == 0.0);
     }
+}
+
+/* Non-finite input: no crash and no hang (the answer is unspecified);
+ * extreme spread beyond the rescalable domain: still terminates. */
+static void test_nonfinite(void)
+{
+    double a[3] = {0.0, 0.0, 0.0}, b[3] = {1.0, 0.0, 0.0}, c[3] = {0.0, 1.0, 0.0};
+    double d[3] = {0.0, 0.0, 1.0}, e[3], f[3] = {1e-300, 1e300, 1e-300};
+    double bad[3] = {NAN, INFINITY, -INFINITY};
+    volatile double sink = 0.0;
+    int i;
+    for (i = 0; i < 3; i++) {
+        memcpy(e, a, sizeof e);
+        e[i % 3] = bad[i];
+        sink += gr_orient2d(a, b, e) + gr_orient3d(a, b, c, e) + gr_incircle(a, b, c, e) +
+                gr_insphere(a, b, c, d, e);
+    }
+    sink += gr_orient2d(a, b, f) + gr_orient3d(a, b, c, f) + gr_incircle(a, b, c, f) +
+            gr_insphere(a, b, c, d, f);
+    (void)sink;
+    GR_CHECK(gr_orient3d(a, b, c, f) < 0); /* f is far above the plane z = 0 */
 }
 
 /* Sign conventions on textbook configurations. */
@@ -851,6 +882,7 @@ int main(void)
     printf("lattice: %d points on the circle, %d on the sphere\n", ncircle, nsphere);
     GR_RUN(test_oracle);
     GR_RUN(test_conventions);
+    GR_RUN(test_nonfinite);
     GR_RUN(test_exact_zero);
     GR_RUN(test_orient2d_signs);
     GR_RUN(test_orient3d_signs);
