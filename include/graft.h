@@ -247,7 +247,9 @@ int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m,
 
 /* Exact-sign predicates (Shewchuk's conventions, adaptive expansion
  * arithmetic after a fast filter).  The sign is exact; the magnitude
- * approximates the determinant.
+ * approximates the determinant.  Exact for all finite coordinates whose
+ * nonzero magnitudes are within a factor 2^330 of each other (insphere;
+ * wider for the others, see src/geom/predicates.c).  Thread safe, no init.
  *   orient2d  > 0 when a, b, c are counterclockwise;
  *   orient3d  > 0 when d lies below the plane of a, b, c, "below" being the
  *             side from which a, b, c appear clockwise;
@@ -561,10 +563,13 @@ typedef struct gr_shape_opts {
     double at[3];       /* translation after scaling */
     int32_t half;       /* 0: kind default, 1: half model, 2: full */
     int32_t plate;      /* 1: add a plate under vg, chine, pitot */
-    double length, width, height, radius, thickness, depth;
+    double length, width, height, radius, thickness;
+    double depth;       /* below z = 0 (0: default; < 0: none, on z = 0) */
     int32_t naca;       /* 4 digits, e.g. 2412 (0: 0012) */
     double chord, span, taper, sweep, dihedral;
-    double angle;       /* vg yaw, degrees (0: 16; tiny for an unyawed vane) */
+    double angle;       /* vg yaw, degrees (0: 16) */
+    /* An angle whose default is not 0 (chine sweep, vg angle) is made 0 by
+     * a tiny value such as 1e-300, which changes no coordinate. */
 } gr_shape_opts;
 
 /* Make the shape named kind ("box", "plate", "sphere", "naca", "nacelle",
