@@ -278,7 +278,17 @@ static void cv_check_roundtrip(const gr_mesh *ref, const gr_mesh *r, const char 
     GR_CHECK(same);
     for (k = 0; k < 4; k++) {
         const int32_t *c = cv_conn(r, k, &n), *cref = cv_conn(ref, k, &nref);
-        GR_CHECK(n == nref && (n == 0 || memcmp(c, cref, (size_t)n * cv_nv[k] * sizeof(int32_t)) == 0));
+        int eq = n == nref && (n == 0 || memcmp(c, cref, (size_t)n * cv_nv[k] * sizeof(int32_t)) == 0);
+        if (!eq) {
+            printf("  %s: kind %d elements differ:", what, k);
+            for (i = 0; i < n * cv_nv[k]; i++)
+                printf(" %d", (int)c[i]);
+            printf("  (written");
+            for (i = 0; i < nref * cv_nv[k]; i++)
+                printf(" %d", (int)cref[i]);
+            printf(")\n");
+        }
+        GR_CHECK(eq);
     }
     f = cv_faces(r, &nf);
     fref = cv_faces(ref, &nfref);
