@@ -691,14 +691,14 @@ static int shape_under_plate(gr_shape_b *b, double x0, double x1, double y0, dou
 {
     double L = 3.0 * fmax(x1 - x0, y1 - y0);
     return shape_plate_comp(b, L, L, fmax(2.0 * depth, 0.02 * L), 0.5 * (x0 + x1),
-                            0.5 * (y0 + y1), fmax(h, L / 24.0), 1);
+                            0.5 * (y0 + y1), fmax(2.0 * h, L / 12.0), 1);
 }
 
 static int shape_chine(gr_shape_b *b, const gr_shape_opts *o)
 {
     double c0 = shape_def(o->chord, 1.0), H = shape_def(o->height, 0.3),
            tp = shape_def(o->taper, 0.4), sw = shape_def(o->sweep, 60.0),
-           T = shape_def(o->thickness, 0.01), D = shape_def(o->depth, 0.05), h;
+           T = shape_def(o->thickness, 0.01), D = o->depth < 0.0 ? 0.0 : shape_def(o->depth, 0.05), h;
     int32_t tag;
     gr_shape_frame f;
     GR_TRY(shape_fin_check(b->ctx, c0, H, tp, sw, T, D));
@@ -717,7 +717,7 @@ static int shape_vg(gr_shape_b *b, const gr_shape_opts *o)
 {
     double c0 = shape_def(o->chord, 1.0), H = shape_def(o->height, 0.4),
            tp = shape_def(o->taper, 1.0), sw = o->sweep, T = shape_def(o->thickness, 0.02),
-           D = shape_def(o->depth, 0.05), ang = shape_def(o->angle, 16.0), h, a, cs, sn;
+           D = o->depth < 0.0 ? 0.0 : shape_def(o->depth, 0.05), ang = shape_def(o->angle, 16.0), h, a, cs, sn;
     int32_t tag;
     gr_shape_frame f;
     GR_TRY(shape_fin_check(b->ctx, c0, H, tp, sw, T, D));
@@ -775,7 +775,7 @@ static int shape_cylinder(gr_shape_b *b, const gr_shape_frame *f, double x0, dou
 static int shape_pitot(gr_shape_b *b, const gr_shape_opts *o)
 {
     double L = shape_def(o->length, 1.0), R = shape_def(o->radius, 0.05),
-           H = shape_def(o->height, 0.3), D = shape_def(o->depth, 0.05), rs = 0.6 * R, h,
+           H = shape_def(o->height, 0.3), D = o->depth < 0.0 ? 0.0 : shape_def(o->depth, 0.05), rs = 0.6 * R, h,
            xs, *px, *pr, nose = 2.0 * R;
     int32_t tube, stem, nn, nx, nr, nt, np, k;
     gr_shape_frame f;

@@ -476,6 +476,95 @@ static void test_convergence(void)
     }
 }
 
+static int ts_cmp9(const void *pa, const void *pb)
+{
+    const double *a = (const double *)pa, *b = (const double *)pb;
+    int k;
+    for (k = 0; k < 9; k++)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+static int ts_cmp3(const double *a, const double *b)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+/* The triangles as corner coordinates, each rotated to start at its
+ * smallest corner (orientation kept), sorted. */
+static double *ts_tri_list(const gr_mesh *m)
+{
+    double *t = (double *)malloc(sizeof(double) * 9 * (size_t)m->ntri);
+    int32_t i;
+    for (i = 0; i < m->ntri; i++) {
+        int k, s = 0, c;
+        for (k = 1; k < 3; k++)
+            if (ts_cmp3(m->xyz + 3 * m->tri[3 * i + k], m->xyz + 3 * m->tri[3 * i + s]) < 0)
+                s = k;
+        for (k = 0; k < 3; k++)
+            for (c = 0; c < 3; c++)
+                t[9 * i + 3 * k + c] = m->xyz[3 * m->tri[3 * i + (s + k) % 3] + c];
+    }
+    qsort(t, (size_t)m->ntri, 9 * sizeof(double), ts_cmp9);
+    return t;
+}
+
+/* Written as ASCII STL (one solid per zone) and read back: the same
+ * nodes bit for bit, the same triangles and zones, still closed. */
+static void test_stl_round_trip(void)
+{
+    const char *kinds[] = {"wbn", "naca", "pitot", "box"};
+    size_t k;
+    for (k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
+        gr_ctx *ctx;
+        gr_mesh m, r;
+        gr_shape_opts o;
+        gr_write_opts wo;
+        ts_report rep;
+        const char *path = gr_test_tmp("shape_round_trip.stl");
+        int32_t i, z, diff = 0;
+        memset(&o, 0, sizeof o);
+        memset(&wo, 0, sizeof wo);
+        o.n = 6;
+        wo.binary = -1;
+        gr_ctx_create(&ctx);
+        GR_CHECK_OK(ctx, ts_make(ctx, kinds[k], &o, &m));
+        GR_CHECK_OK(ctx, gr_mesh_write(ctx, path, &m, &wo));
+        gr_mesh_init(&r);
+        GR_CHECK_OK(ctx, gr_mesh_read(ctx, path, &r));
+        GR_CHECK_EQ(r.ntri, m.ntri);
+        GR_CHECK_EQ(r.nnode, m.nnode);
+        GR_CHECK_EQ(r.nzone, m.nzone);
+        for (z = 0; z < m.nzone && z < r.nzone; z++)
+            GR_CHECK_STR(r.zone[z].name, m.zone[z].name);
+        if (r.ntri == m.ntri) { /* same oriented triangles, bit for bit */
+            double *a = ts_tri_list(&m), *b = ts_tri_list(&r);
+            for (i = 0; i < 9 * m.ntri; i++)
+                if (a[i] != b[i])
+                    diff++;
+            free(a);
+            free(b);
+        }
+        GR_CHECK_EQ(diff, 0);
+        ts_inspect(&r, strcmp(kinds[k], "wbn") == 0, 0, &rep);
+        GR_CHECK_EQ(rep.bad_edges + rep.misoriented + rep.tiny, 0);
+        GR_CHECK(rep.volume > 0.0);
+        {
+            ts_report rm;
+            ts_inspect(&m, strcmp(kinds[k], "wbn") == 0, 0, &rm);
+            GR_CHECK_NEAR(rep.volume, rm.volume, 1e-12 * rm.volume);
+        }
+        gr_mesh_free(ctx, &m);
+        gr_mesh_free(ctx, &r);
+        gr_ctx_destroy(ctx);
+    }
+}
+
 /* The mesh must fail the checks when it is broken: flip one triangle,
  * drop one, move a node through the surface. */
 static void test_checks_fail(void)
@@ -626,6 +715,7 @@ int main(void)
     GR_RUN(test_vg);
     GR_RUN(test_pitot);
     GR_RUN(test_convergence);
+    GR_RUN(test_stl_round_trip);
     GR_RUN(test_checks_fail);
     GR_RUN(test_errors);
     GR_RUN(test_alloc_failure);
