@@ -245,6 +245,42 @@ static double ins_solid_angle(const double v[9], const double p[3])
     return 2.0 * atan2(det, den);
 }
 
+/* Solid angle of a far node from its expansion about c; r = c - p.  With
+ * f(x) = (x - p) / |x - p|^3 the solid angle of the node is the integral
+ * of n . f over its triangles; Taylor-expanding f about c to second order
+ * gives the three terms below (gradient J = I/d^3 - 3 r r^T / d^5, Hessian
+ * H_jkl = -3 (d_jk r_l + d_jl r_k + d_kl r_j) / d^5 + 15 r_j r_k r_l / d^7). */
+static double ins_far_field(const gr_octree_wn *w, const double r[3], double d2)
+{
+    const float *m = w->m, *h = w->h, *h0 = h, *h1 = h + 6, *h2 = h + 12;
+    const double x = r[0], y = r[1], z = r[2];
+    const double xx = x * x, yy = y * y, zz = z * z, xy = 2 * x * y, yz = 2 * y * z,
+                 zx = 2 * z * x;
+    double inv2 = 1.0 / d2, inv3 = sqrt(inv2) * inv2, inv5 = inv3 * inv2;
+    double o0, rmr, tr2, rtr, rhr;
+    /* dipole and first moment */
+    o0 = (double)w->n[0] * x + (double)w->n[1] * y + (double)w->n[2] * z +
+         (double)m[0] + (double)m[4] + (double)m[8];
+    rmr = x * ((double)m[0] * x + (double)m[1] * y + (double)m[2] * z) +
+          y * ((double)m[3] * x + (double)m[4] * y + (double)m[5] * z) +
+          z * ((double)m[6] * x + (double)m[7] * y + (double)m[8] * z);
+    /* second moment, h_j = (xx yy zz xy yz zx) of C_j */
+    tr2 = (double)h0[0] * x + (double)h0[3] * y + (double)h0[5] * z +
+          (double)h1[3] * x + (double)h1[1] * y + (double)h1[4] * z +
+          (double)h2[5] * x + (double)h2[4] * y + (double)h2[2] * z;
+    rtr = x * ((double)h0[0] + (double)h0[1] + (double)h0[2]) +
+          y * ((double)h1[0] + (double)h1[1] + (double)h1[2]) +
+          z * ((double)h2[0] + (double)h2[1] + (double)h2[2]);
+    rhr = x * ((double)h0[0] * xx + (double)h0[1] * yy + (double)h0[2] * zz +
+               (double)h0[3] * xy + (double)h0[4] * yz + (double)h0[5] * zx) +
+          y * ((double)h1[0] * xx + (double)h1[1] * yy + (double)h1[2] * zz +
+               (double)h1[3] * xy + (double)h1[4] * yz + (double)h1[5] * zx) +
+          z * ((double)h2[0] * xx + (double)h2[1] * yy + (double)h2[2] * zz +
+               (double)h2[3] * xy + (double)h2[4] * yz + (double)h2[5] * zx);
+    return o0 * inv3 - 3.0 * rmr * inv5 - 1.5 * (2.0 * tr2 + rtr) * inv5 +
+           7.5 * rhr * inv5 * inv2;
+}
+
 double gr_winding_number(const gr_octree *t, const double p[3])
 {
     int32_t stack[GR_OCTREE_STACK];
@@ -266,15 +302,7 @@ double gr_winding_number(const gr_octree *t, const double p[3])
         r[2] = w->c[2] - p[2];
         d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
         if (d2 > (double)w->far2) {
-            const float *m = w->m;
-            double inv = 1.0 / sqrt(d2), inv3 = inv * inv * inv, rmr = 0.0;
-            int a, b;
-            for (a = 0; a < 3; a++)
-                for (b = 0; b < 3; b++)
-                    rmr += r[a] * (double)m[3 * a + b] * r[b];
-            sum += ((double)w->n[0] * r[0] + (double)w->n[1] * r[1] + (double)w->n[2] * r[2] +
-                    (double)m[0] + (double)m[4] + (double)m[8]) * inv3 -
-                   3.0 * rmr * inv3 / d2;
+            sum += ins_far_field(w, r, d2);
             continue;
         }
         for (k = nd->begin; k < nd->own_end; k++) {

@@ -40,10 +40,14 @@
 #include <string.h>
 #include "core/ctx.h"
 
+#ifndef OCT_LEAF_TRIS
 #define OCT_LEAF_TRIS 8
+#endif
 #define OCT_LEAF_POINTS 12
 /* Far field when |p - c| > OCT_BETA * node radius (Barill et al. use 2). */
+#ifndef OCT_BETA
 #define OCT_BETA 2.0
+#endif
 /* Relative slack on squared distances before a box is pruned. */
 #define OCT_SLACK 1e-9
 
@@ -301,10 +305,12 @@ static void oct_boxes(gr_octree *t, double *tmp)
     }
 }
 
-/* Area vector (half the right-hand normal) and centroid of triangle i. */
-static void oct_tri_moment(const gr_octree *t, int32_t i, double av[3], double x[3])
+/* Area vector (half the right-hand normal), centroid and vertices of
+ * triangle i. */
+static void oct_tri_moment(const gr_octree *t, int32_t i, double av[3], double x[3],
+                           double v[9])
 {
-    double v[9], e1[3], e2[3];
+    double e1[3], e2[3];
     int a;
     gr_octree_tri_xyz(t, i, v);
     for (a = 0; a < 3; a++) {
@@ -317,21 +323,36 @@ static void oct_tri_moment(const gr_octree *t, int32_t i, double av[3], double x
     av[2] = 0.5 * (e1[0] * e2[1] - e1[1] * e2[0]);
 }
 
-/* Bottom-up far-field expansions (tmp: 16 doubles per node: area, normal
- * sum, area-weighted centroid sum, then the first moment). */
+/* Index of the symmetric pair (k, l) in 6 entries: xx yy zz xy yz zx. */
+static int oct_sym(int k, int l)
+{
+    static const int idx[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
+    return idx[k][l];
+}
+
+#define OCT_WN_TMP 35 /* doubles per node while building: see below */
+
+/* Bottom-up far-field expansions.  tmp per node: area, normal sum (3),
+ * area-weighted centroid sum (3), first moment m (9), second moment h
+ * (18: for each normal component j the symmetric 3x3
+ * sum_i a_ij int (x - c)(x - c)^T dA / A_i), radius (1); children are shifted to the
+ * parent's centre (parallel-axis rules), own triangles exactly: on a
+ * triangle, int (x - c)(x - c)^T dA = A [(g - c)(g - c)^T
+ * + (1/12) sum_v (v - g)(v - g)^T] with g its centroid. */
 static void oct_winding_data(gr_octree *t, double *tmp)
 {
     int32_t i, j, k;
-    int a, b;
+    int a, b, l;
     for (i = t->nnode - 1; i >= 0; i--) {
         const gr_octree_node *nd = &t->node[i];
         gr_octree_wn *w = &t->wn[i];
-        double *s = tmp + 16 * (size_t)i, *n = s + 1, *ax = s + 4, *m = s + 7;
-        double av[3], x[3], c[3], r2 = 0.0;
-        memset(s, 0, 16 * sizeof *s);
+        double *s = tmp + OCT_WN_TMP * (size_t)i, *n = s + 1, *ax = s + 4, *m = s + 7;
+        double *h = s + 16;
+        double av[3], x[3], v[9], c[3], r2 = 0.0;
+        memset(s, 0, OCT_WN_TMP * sizeof *s);
         for (k = nd->begin; k < nd->own_end; k++) {
             double area;
-            oct_tri_moment(t, t->item[k], av, x);
+            oct_tri_moment(t, t->item[k], av, x, v);
             area = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
             s[0] += area;
             for (a = 0; a < 3; a++) {
@@ -340,7 +361,7 @@ static void oct_winding_data(gr_octree *t, double *tmp)
             }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const double *cs = tmp + 16 * (size_t)(nd->child + j);
+            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
             s[0] += cs[0];
             for (a = 0; a < 3; a++) {
                 n[a] += cs[1 + a];
@@ -350,36 +371,92 @@ static void oct_winding_data(gr_octree *t, double *tmp)
         for (a = 0; a < 3; a++)
             c[a] = s[0] > 0.0 ? ax[a] / s[0]
                               : 0.5 * ((double)nd->lo[a] + (double)nd->hi[a]);
-        /* first moment about c: own triangles exactly (the area vector is
-         * constant on a triangle), children shifted from their centres */
         for (k = nd->begin; k < nd->own_end; k++) {
-            oct_tri_moment(t, t->item[k], av, x);
+            double g[3], cov[6];
+            oct_tri_moment(t, t->item[k], av, x, v);
             for (a = 0; a < 3; a++)
+                g[a] = x[a] - c[a];
+            for (a = 0; a < 3; a++)
+                for (b = a; b < 3; b++) {
+                    double q = 0.0;
+                    for (l = 0; l < 3; l++)
+                        q += (v[3 * l + a] - x[a]) * (v[3 * l + b] - x[b]);
+                    cov[oct_sym(a, b)] = g[a] * g[b] + q / 12.0;
+                }
+            for (a = 0; a < 3; a++) {
                 for (b = 0; b < 3; b++)
-                    m[3 * a + b] += av[a] * (x[b] - c[b]);
+                    m[3 * a + b] += av[a] * g[b];
+                for (l = 0; l < 6; l++)
+                    h[6 * a + l] += av[a] * cov[l];
+            }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const double *cs = tmp + 16 * (size_t)(nd->child + j);
+            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
+            const double *cn = cs + 1, *cm = cs + 7, *ch = cs + 16;
             const gr_octree_wn *cw = &t->wn[nd->child + j];
+            double sh[3];
             for (a = 0; a < 3; a++)
+                sh[a] = cw->c[a] - c[a];
+            for (a = 0; a < 3; a++) {
                 for (b = 0; b < 3; b++)
-                    m[3 * a + b] += cs[7 + 3 * a + b] + cs[1 + a] * (cw->c[b] - c[b]);
+                    m[3 * a + b] += cm[3 * a + b] + cn[a] * sh[b];
+                for (b = 0; b < 3; b++)
+                    for (l = b; l < 3; l++)
+                        h[6 * a + oct_sym(b, l)] += ch[6 * a + oct_sym(b, l)] +
+                                                    cm[3 * a + b] * sh[l] +
+                                                    cm[3 * a + l] * sh[b] +
+                                                    cn[a] * sh[b] * sh[l];
+            }
         }
-        for (k = 0; k < 8; k++) { /* radius: farthest box corner */
+        /* radius about c: own vertices exactly, children through the
+         * triangle inequality; never more than the farthest box corner */
+        for (k = nd->begin; k < nd->own_end; k++) {
+            gr_octree_tri_xyz(t, t->item[k], v);
+            for (l = 0; l < 3; l++) {
+                double d2 = 0.0, d;
+                for (a = 0; a < 3; a++) {
+                    d = v[3 * l + a] - c[a];
+                    d2 += d * d;
+                }
+                if (d2 > r2)
+                    r2 = d2;
+            }
+        }
+        for (j = 0; j < nd->nchild; j++) {
+            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
+            const gr_octree_wn *cw = &t->wn[nd->child + j];
             double d2 = 0.0, d;
             for (a = 0; a < 3; a++) {
-                d = ((k >> a) & 1 ? (double)nd->hi[a] : (double)nd->lo[a]) - c[a];
+                d = cw->c[a] - c[a];
                 d2 += d * d;
             }
-            if (d2 > r2)
-                r2 = d2;
+            d = sqrt(d2) + cs[OCT_WN_TMP - 1];
+            if (d * d > r2)
+                r2 = d * d;
         }
+        {
+            double rb = 0.0;
+            for (k = 0; k < 8; k++) {
+                double d2 = 0.0, d;
+                for (a = 0; a < 3; a++) {
+                    d = ((k >> a) & 1 ? (double)nd->hi[a] : (double)nd->lo[a]) - c[a];
+                    d2 += d * d;
+                }
+                if (d2 > rb)
+                    rb = d2;
+            }
+            if (rb < r2)
+                r2 = rb;
+        }
+        s[OCT_WN_TMP - 1] = sqrt(r2) * (1.0 + 1e-12);
         for (a = 0; a < 3; a++) {
             w->c[a] = c[a];
             w->n[a] = (float)n[a];
         }
         for (a = 0; a < 9; a++)
             w->m[a] = (float)m[a];
+        for (a = 0; a < 18; a++)
+            w->h[a] = (float)h[a];
         w->far2 = oct_up(OCT_BETA * OCT_BETA * r2);
     }
 }
@@ -517,7 +594,7 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
         (void)gr_realloc(ctx, (void **)&t->node, (size_t)t->nnode, sizeof *t->node);
 
     tmp = (double *)gr_alloc(ctx, (size_t)t->nnode,
-                             (kind == GR_OCTREE_TRIS ? 16 : 6) * sizeof *tmp);
+                             (kind == GR_OCTREE_TRIS ? OCT_WN_TMP : 6) * sizeof *tmp);
     if (!tmp) {
         rc = GR_ENOMEM;
         goto done;

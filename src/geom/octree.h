@@ -28,15 +28,19 @@ typedef struct gr_octree_node {
 } gr_octree_node;
 
 /* Far-field data of a node for the fast winding number (Barill et al.
- * 2018): expansion centre c (area centroid), area-weighted normal sum n
- * (sum of the triangles' area vectors), first moment
- * m[3*j+k] = sum_i a_ij (x_i - c)_k (a_i area vector, x_i centroid), and
- * far2 = (beta * radius)^2: the expansion is used when |p - c|^2 > far2. */
+ * 2018), a Taylor expansion about the area centroid c of the node's
+ * triangles (a_i area vector = half the right-hand normal, A_i area):
+ *   n[j]          = sum_i a_ij                              (dipole)
+ *   m[3*j+k]      = sum_i a_ij (g_i - c)_k, g_i centroid      (first moment)
+ *   h[6*j+s(k,l)] = sum_i a_ij/A_i int (x - c)_k (x - c)_l dA (second moment,
+ *                   symmetric pairs in the order xx yy zz xy yz zx)
+ * and far2 = (beta * radius)^2: the expansion is used when |p - c|^2 > far2. */
 typedef struct gr_octree_wn {
     double c[3];
+    float far2;
     float n[3];
     float m[9];
-    float far2;
+    float h[18];
 } gr_octree_wn;
 
 struct gr_octree {

@@ -153,7 +153,7 @@ static void test_bad_input(void)
     GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, NULL, 1, &t), GR_EINVAL);
     GR_CHECK_EQ(gr_octree_build_points(ctx, xyz, -1, &t), GR_ERANGE);
     tri[2] = 2;
-    xyz[4] = NAN;
+    xyz[4] = (double)NAN;
     GR_CHECK_EQ(gr_octree_build_tris(ctx, xyz, tri, 1, &t), GR_EGEOM);
     GR_CHECK(strstr(gr_ctx_message(ctx), "non-finite") != NULL);
     xyz[4] = HUGE_VAL;
