@@ -20,9 +20,11 @@
  * gigabytes.  Indices are range-checked while converting to 0-based, and the
  * message names the byte offset or line.
  *
- * Speed: binary arrays are read with one bounds check and a memcpy
- * (gr_bin_*_array), then converted and checked in one tight pass; the
- * writer converts into 1 MiB blocks.
+ * Speed: gr_mesh_read streams a binary file (gr_ugrid_read_file) in 1 MiB
+ * pieces and converts each piece (byte order, 1-based -> 0-based, range and
+ * finiteness checks) straight into the mesh arrays: one pass, each array
+ * page written once, no whole-file buffer.  From memory the same loops read
+ * the buffer in place.  The writer converts into 1 MiB blocks.
  *
  * FUN3D .mapbc: the number of zones, then "tag bc_code name" lines.  Codes
  * map to graft's boundary types (reading):
@@ -140,7 +142,75 @@ static int ugrid_alloc(gr_ctx *ctx, gr_mesh *m, const int64_t c[7])
 
 /* ---- binary ---- */
 
-static int ugrid_bad_index(gr_ctx *ctx, const char *name, size_t off, const ugrid_sec *s,
+/* Where binary bytes come from: a memory buffer (gr_mesh_read_mem, fuzzing)
+ * or a FILE read in 1 MiB pieces into a reused scratch buffer, from which
+ * each section is converted straight into the mesh arrays.  So every array
+ * page is written once, by the conversion pass: no whole-file buffer, and no
+ * kernel copy followed by a second pass (first touches of fresh pages are
+ * what a 1 GB read costs, on virtual machines most of all). */
+typedef struct ugrid_src {
+    gr_ctx *ctx;
+    const char *name;
+    const unsigned char *mem; /* memory source, or NULL */
+    FILE *f;                  /* file source */
+    unsigned char *tmp;       /* file source: UGRID_CHUNK bytes */
+    uint64_t pos, len;        /* bytes consumed, total size */
+    int swap;                 /* file byte order differs from the host's */
+} ugrid_src;
+
+enum { UGRID_CHUNK = 1 << 20 };
+
+static int ugrid_truncated(ugrid_src *s, uint64_t n, const char *what)
+{
+    return gr_error(s->ctx, GR_EFORMAT,
+                    "%s: truncated at byte %llu: need %llu more bytes for %s, have %llu", s->name,
+                    (unsigned long long)s->pos, (unsigned long long)n, what,
+                    (unsigned long long)(s->len - s->pos));
+}
+
+/* The next piece of a run of `want` bytes (all of it from memory, at most
+ * UGRID_CHUNK from a file, a multiple of width): *p and *got. */
+static int ugrid_piece(ugrid_src *s, uint64_t want, size_t width, const unsigned char **p,
+                       size_t *got, const char *what)
+{
+    size_t n;
+    if (want > s->len - s->pos)
+        return ugrid_truncated(s, want, what);
+    if (s->mem) {
+        *p = s->mem + s->pos;
+        n = (size_t)want;
+    } else {
+        n = want < UGRID_CHUNK ? (size_t)want : UGRID_CHUNK / width * width;
+        if (fread(s->tmp, 1, n, s->f) != n)
+            return gr_error(s->ctx, GR_EIO, "%s: read error at byte %llu (file changed?)",
+                            s->name, (unsigned long long)s->pos);
+        *p = s->tmp;
+    }
+    s->pos += n;
+    *got = n;
+    return GR_OK;
+}
+
+static uint32_t ugrid_ld32(const unsigned char *p, int swap)
+{
+    uint32_t x;
+    memcpy(&x, p, 4);
+    return swap ? x >> 24 | (x >> 8 & 0xFF00u) | (x << 8 & 0xFF0000u) | x << 24 : x;
+}
+
+static uint64_t ugrid_ld64(const unsigned char *p, int swap)
+{
+    uint64_t x;
+    memcpy(&x, p, 8);
+    if (swap) {
+        x = (x & UINT64_C(0x00000000FFFFFFFF)) << 32 | (x & UINT64_C(0xFFFFFFFF00000000)) >> 32;
+        x = (x & UINT64_C(0x0000FFFF0000FFFF)) << 16 | (x & UINT64_C(0xFFFF0000FFFF0000)) >> 16;
+        x = (x & UINT64_C(0x00FF00FF00FF00FF)) << 8 | (x & UINT64_C(0xFF00FF00FF00FF00)) >> 8;
+    }
+    return x;
+}
+
+static int ugrid_bad_index(gr_ctx *ctx, const char *name, uint64_t off, const ugrid_sec *s,
                            size_t i, long long v, int32_t nnode)
 {
     return gr_error(ctx, GR_ERANGE, "%s: byte %llu: %s %llu node %d is %lld, outside [1, %d]",
@@ -149,118 +219,172 @@ static int ugrid_bad_index(gr_ctx *ctx, const char *name, size_t off, const ugri
                     (int)nnode);
 }
 
-/* int32 section: bulk read, then 1-based -> 0-based with a range check in
- * one vectorisable pass (unsigned compare catches 0 and negatives). */
-static int ugrid_bin_sec32(gr_bin *b, const ugrid_sec *s, int32_t *out, size_t n, int32_t nnode)
+/* n int32 values: tags copied, node indices 1-based -> 0-based with the
+ * range check folded into the copy (the unsigned compare catches 0 and
+ * negatives; one branch per piece, not per value). */
+static int ugrid_sec32(ugrid_src *src, const ugrid_sec *s, int32_t *out, size_t n, int32_t nnode)
 {
-    size_t off = (size_t)(b->p - b->base), i;
-    uint32_t bad = 0, un = (uint32_t)nnode;
-    if (n == 0)
-        return GR_OK;
-    GR_TRY(gr_bin_i32_array(b, out, n, s->what));
-    if (s->is_tag)
-        return GR_OK;
-    for (i = 0; i < n; i++) {
-        uint32_t v = (uint32_t)out[i] - 1u;
-        bad |= (uint32_t)(v >= un);
-        out[i] = (int32_t)v;
-    }
-    if (!bad)
-        return GR_OK;
-    for (i = 0; i < n; i++)
-        if (out[i] < 0 || out[i] >= nnode)
-            break;
-    return ugrid_bad_index(b->ctx, b->name, off + 4 * i, s, i,
-                           (long long)(int32_t)((uint32_t)out[i] + 1u), nnode);
-}
-
-static int ugrid_bin_sec64(gr_bin *b, const ugrid_sec *s, int32_t *out, size_t n, int32_t nnode)
-{
-    size_t i;
-    for (i = 0; i < n; i++) {
-        size_t off = (size_t)(b->p - b->base);
-        int64_t v;
-        GR_TRY(gr_bin_i64(b, &v, s->what));
-        if (s->is_tag) {
-            if (v < INT32_MIN || v > INT32_MAX)
-                return gr_error(b->ctx, GR_ERANGE, "%s: byte %llu: %s %llu is %lld, not a 32-bit tag",
-                                b->name, (unsigned long long)off, s->what,
-                                (unsigned long long)i + 1, (long long)v);
-            out[i] = (int32_t)v;
-        } else {
-            if (v < 1 || v > nnode)
-                return ugrid_bad_index(b->ctx, b->name, off, s, i, (long long)v, nnode);
-            out[i] = (int32_t)(v - 1);
+    size_t done = 0;
+    uint32_t un = (uint32_t)nnode, sub = s->is_tag ? 0u : 1u;
+    int swap = src->swap;
+    while (done < n) {
+        const unsigned char *p;
+        size_t got, m, i;
+        uint32_t bad = 0;
+        uint64_t off = src->pos;
+        GR_TRY(ugrid_piece(src, 4 * (uint64_t)(n - done), 4, &p, &got, s->what));
+        m = got / 4;
+        for (i = 0; i < m; i++) {
+            uint32_t v = ugrid_ld32(p + 4 * i, swap) - sub;
+            bad |= (uint32_t)(v >= un);
+            out[done + i] = (int32_t)v;
         }
+        if (bad && !s->is_tag) {
+            for (i = 0; i < m; i++)
+                if (out[done + i] < 0 || out[done + i] >= nnode)
+                    break;
+            return ugrid_bad_index(src->ctx, src->name, off + 4 * i, s, done + i,
+                                   (long long)(int32_t)((uint32_t)out[done + i] + 1u), nnode);
+        }
+        done += m;
     }
     return GR_OK;
 }
 
-static int ugrid_check_finite(gr_ctx *ctx, const char *name, size_t off, const double *x, size_t n)
+/* n int64 values narrowed to int32. */
+static int ugrid_sec64(ugrid_src *src, const ugrid_sec *s, int32_t *out, size_t n, int32_t nnode)
 {
-    size_t i;
-    uint64_t bad = 0;
-    for (i = 0; i < n; i++) {
-        uint64_t u;
-        memcpy(&u, &x[i], sizeof u);
-        bad |= (uint64_t)((u & UINT64_C(0x7FF0000000000000)) == UINT64_C(0x7FF0000000000000));
+    size_t done = 0;
+    while (done < n) {
+        const unsigned char *p;
+        size_t got, m, i;
+        uint64_t off = src->pos;
+        GR_TRY(ugrid_piece(src, 8 * (uint64_t)(n - done), 8, &p, &got, s->what));
+        m = got / 8;
+        for (i = 0; i < m; i++) {
+            int64_t v = (int64_t)ugrid_ld64(p + 8 * i, src->swap);
+            if (s->is_tag) {
+                if (v < INT32_MIN || v > INT32_MAX)
+                    return gr_error(src->ctx, GR_ERANGE,
+                                    "%s: byte %llu: %s %llu is %lld, not a 32-bit tag", src->name,
+                                    (unsigned long long)(off + 8 * i), s->what,
+                                    (unsigned long long)(done + i) + 1, (long long)v);
+                out[done + i] = (int32_t)v;
+            } else {
+                if (v < 1 || v > nnode)
+                    return ugrid_bad_index(src->ctx, src->name, off + 8 * i, s, done + i,
+                                           (long long)v, nnode);
+                out[done + i] = (int32_t)(v - 1);
+            }
+        }
+        done += m;
     }
-    if (!bad)
-        return GR_OK;
-    for (i = 0; i < n; i++)
-        if (!isfinite(x[i]))
-            break;
-    return gr_error(ctx, GR_EFORMAT, "%s: byte %llu: node %llu has a non-finite coordinate (%g)",
-                    name, (unsigned long long)(off + 8 * i), (unsigned long long)(i / 3) + 1, x[i]);
+    return GR_OK;
 }
 
-static int ugrid_read_bin(gr_ctx *ctx, const char *buf, size_t len, const char *name, int big,
-                          int wide, gr_mesh *out)
+/* n doubles, NaN and infinity refused (exponent all ones). */
+static int ugrid_coords(ugrid_src *src, double *out, size_t n)
 {
-    gr_bin b;
+    size_t done = 0;
+    while (done < n) {
+        const unsigned char *p;
+        size_t got, m, i;
+        uint64_t off = src->pos, bad = 0;
+        GR_TRY(ugrid_piece(src, 8 * (uint64_t)(n - done), 8, &p, &got, "coordinates"));
+        m = got / 8;
+        for (i = 0; i < m; i++) {
+            uint64_t u = ugrid_ld64(p + 8 * i, src->swap);
+            bad |= (uint64_t)((u & UINT64_C(0x7FF0000000000000)) == UINT64_C(0x7FF0000000000000));
+            memcpy(&out[done + i], &u, 8);
+        }
+        if (bad) {
+            for (i = 0; i < m; i++)
+                if (!isfinite(out[done + i]))
+                    break;
+            return gr_error(src->ctx, GR_EFORMAT,
+                            "%s: byte %llu: node %llu has a non-finite coordinate (%g)", src->name,
+                            (unsigned long long)(off + 8 * i),
+                            (unsigned long long)((done + i) / 3) + 1, out[done + i]);
+        }
+        done += m;
+    }
+    return GR_OK;
+}
+
+static int ugrid_read_bin(ugrid_src *src, int wide, gr_mesh *out)
+{
+    gr_ctx *ctx = src->ctx;
     int64_t c[7];
     uint64_t nint, need, isz = wide ? 8 : 4;
-    size_t off;
     int k;
-    gr_bin_init(&b, ctx, name, buf, len, big);
     for (k = 0; k < 7; k++) {
-        off = (size_t)(b.p - b.base);
-        if (wide) {
-            GR_TRY(gr_bin_i64(&b, &c[k], "the header counts"));
-        } else {
-            int32_t v;
-            GR_TRY(gr_bin_i32(&b, &v, "the header counts"));
-            c[k] = v;
-        }
+        const unsigned char *p;
+        size_t got;
+        uint64_t off = src->pos;
+        GR_TRY(ugrid_piece(src, isz, (size_t)isz, &p, &got, "the header counts"));
+        c[k] = wide ? (int64_t)ugrid_ld64(p, src->swap) : (int32_t)ugrid_ld32(p, src->swap);
         if (c[k] < 0 || c[k] > INT32_MAX)
-            return gr_error(ctx, GR_ERANGE, "%s: byte %llu: %s count %lld outside [0, %d]", name,
-                            (unsigned long long)off, ugrid_count_names[k], (long long)c[k],
-                            (int)INT32_MAX);
+            return gr_error(ctx, GR_ERANGE, "%s: byte %llu: %s count %lld outside [0, %d]",
+                            src->name, (unsigned long long)off, ugrid_count_names[k],
+                            (long long)c[k], (int)INT32_MAX);
     }
     (void)ugrid_nvalues(c, &nint);
     need = 7 * isz + 24 * (uint64_t)c[0] + isz * nint;
-    if (need > (uint64_t)len)
+    if (need > src->len)
         return gr_error(ctx, GR_EFORMAT,
                         "%s: header counts (%lld nodes, %lld+%lld faces, %lld+%lld+%lld+%lld "
                         "cells) need %llu bytes, the file has %llu",
-                        name, (long long)c[0], (long long)c[1], (long long)c[2], (long long)c[3],
-                        (long long)c[4], (long long)c[5], (long long)c[6],
-                        (unsigned long long)need, (unsigned long long)len);
+                        src->name, (long long)c[0], (long long)c[1], (long long)c[2],
+                        (long long)c[3], (long long)c[4], (long long)c[5], (long long)c[6],
+                        (unsigned long long)need, (unsigned long long)src->len);
     GR_TRY(ugrid_alloc(ctx, out, c));
-    off = (size_t)(b.p - b.base);
-    if (c[0] > 0) {
-        GR_TRY(gr_bin_f64_array(&b, out->xyz, 3 * (size_t)c[0], "coordinates"));
-        GR_TRY(ugrid_check_finite(ctx, name, off, out->xyz, 3 * (size_t)c[0]));
-    }
+    GR_TRY(ugrid_coords(src, out->xyz, 3 * (size_t)c[0]));
     for (k = 0; k < 8; k++) {
         size_t n = (size_t)ugrid_sec_count(c, k) * (size_t)ugrid_secs[k].nv;
         int32_t *a = *ugrid_sec_array(out, k);
         if (wide)
-            GR_TRY(ugrid_bin_sec64(&b, &ugrid_secs[k], a, n, out->nnode));
+            GR_TRY(ugrid_sec64(src, &ugrid_secs[k], a, n, out->nnode));
         else
-            GR_TRY(ugrid_bin_sec32(&b, &ugrid_secs[k], a, n, out->nnode));
+            GR_TRY(ugrid_sec32(src, &ugrid_secs[k], a, n, out->nnode));
     }
     return GR_OK; /* optional trailing records ignored */
+}
+
+static void ugrid_src_init(ugrid_src *s, gr_ctx *ctx, const char *name, int format)
+{
+    int big = format == GR_FMT_UGRID_B8 || format == GR_FMT_UGRID_B8L;
+    memset(s, 0, sizeof *s);
+    s->ctx = ctx;
+    s->name = name;
+    s->swap = big == gr_host_little();
+}
+
+static int ugrid_wide(int format)
+{
+    return format == GR_FMT_UGRID_LB8L || format == GR_FMT_UGRID_B8L;
+}
+
+int gr_ugrid_read_file(gr_ctx *ctx, int format, const char *path, gr_mesh *out)
+{
+    ugrid_src s;
+    long size;
+    int rc;
+    if (format < GR_FMT_UGRID_LB8 || format > GR_FMT_UGRID_B8L)
+        return gr_error(ctx, GR_EINVAL, "%s: not a binary UGRID format (%d)", path, format);
+    ugrid_src_init(&s, ctx, path, format);
+    s.f = fopen(path, "rb");
+    if (!s.f)
+        return gr_error(ctx, GR_EIO, "%s: cannot open", path);
+    if (fseek(s.f, 0, SEEK_END) != 0 || (size = ftell(s.f)) < 0 || fseek(s.f, 0, SEEK_SET) != 0) {
+        fclose(s.f);
+        return gr_error(ctx, GR_EIO, "%s: cannot determine the file size", path);
+    }
+    s.len = (uint64_t)size;
+    s.tmp = (unsigned char *)gr_alloc(ctx, UGRID_CHUNK, 1);
+    rc = s.tmp ? ugrid_read_bin(&s, ugrid_wide(format), out) : GR_ENOMEM;
+    gr_free(ctx, s.tmp);
+    fclose(s.f);
+    return rc;
 }
 
 /* ---- ASCII ---- */
@@ -326,10 +450,16 @@ int gr_ugrid_read(gr_ctx *ctx, int format, const char *buf, size_t len, const ch
 {
     switch (format) {
     case GR_FMT_UGRID: return ugrid_read_ascii(ctx, buf, len, name, out);
-    case GR_FMT_UGRID_LB8: return ugrid_read_bin(ctx, buf, len, name, 0, 0, out);
-    case GR_FMT_UGRID_B8: return ugrid_read_bin(ctx, buf, len, name, 1, 0, out);
-    case GR_FMT_UGRID_LB8L: return ugrid_read_bin(ctx, buf, len, name, 0, 1, out);
-    case GR_FMT_UGRID_B8L: return ugrid_read_bin(ctx, buf, len, name, 1, 1, out);
+    case GR_FMT_UGRID_LB8:
+    case GR_FMT_UGRID_B8:
+    case GR_FMT_UGRID_LB8L:
+    case GR_FMT_UGRID_B8L: {
+        ugrid_src s;
+        ugrid_src_init(&s, ctx, name, format);
+        s.mem = (const unsigned char *)buf;
+        s.len = (uint64_t)len;
+        return ugrid_read_bin(&s, ugrid_wide(format), out);
+    }
     default: return gr_error(ctx, GR_EINVAL, "%s: not a UGRID format (%d)", name, format);
     }
 }

@@ -434,6 +434,51 @@ static void test_truncated_everywhere(void)
     gr_ctx_destroy(ctx);
 }
 
+/* gr_mesh_read streams binary files: truncated files on disk, a missing
+ * file, trailing bytes, all four binary variants. */
+static void test_file_stream(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m, r;
+    int v;
+    gr_ctx_create(&ctx);
+    ugt_known_mesh(ctx, &m);
+    for (v = 1; v < UGT_NVAR; v++) {
+        size_t len, cut;
+        char *buf = ugt_file_of(ctx, &m, v, &len), name[64];
+        const char *path;
+        FILE *f;
+        if (!buf)
+            continue;
+        snprintf(name, sizeof name, "stream_%d.%s", v, ugt_variants[v].ext);
+        path = gr_test_tmp(name);
+        for (cut = 0; cut <= len + 8; cut += cut < len ? 1 + cut / 8 : 8) {
+            int rc;
+            f = fopen(path, "wb");
+            fwrite(buf, 1, cut < len ? cut : len, f);
+            if (cut > len)
+                fwrite("\0\1\2\3\4\5\6\7", 1, 8, f);
+            fclose(f);
+            rc = gr_mesh_read(ctx, path, &r);
+            if (cut < len) {
+                GR_CHECK_EQ(rc, GR_EFORMAT);
+                GR_CHECK(strstr(gr_ctx_message(ctx), path) && strstr(gr_ctx_message(ctx), "byte"));
+            } else {
+                GR_CHECK_OK(ctx, rc);
+                if (rc == GR_OK)
+                    ugt_same_arrays(&m, &r);
+            }
+            if (rc == GR_OK)
+                gr_mesh_free(ctx, &r);
+        }
+        gr_free(ctx, buf);
+    }
+    GR_CHECK_EQ(gr_mesh_read(ctx, gr_test_tmp("no_such_file.lb8.ugrid"), &r), GR_EIO);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "no_such_file") != NULL);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 /* Trailing records (volume ids ...) are ignored. */
 static void test_trailing_bytes(void)
 {
@@ -726,6 +771,7 @@ int main(void)
     GR_RUN(test_mapbc_write_codes);
     GR_RUN(test_truncated_everywhere);
     GR_RUN(test_trailing_bytes);
+    GR_RUN(test_file_stream);
     GR_RUN(test_ascii_errors);
     GR_RUN(test_binary_errors);
     GR_RUN(test_alloc_failures);
