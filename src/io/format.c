@@ -107,9 +107,20 @@ int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out)
         return gr_error(ctx, GR_EUNSUPPORTED,
                         "%s: unknown extension (use .stl .ugrid .lb8.ugrid .b8.ugrid "
                         ".lb8l.ugrid .b8l.ugrid .su2 .msh .vtk .vtu)", path);
-    GR_TRY(gr_file_read_all(ctx, path, &buf, &len));
-    rc = gr_mesh_read_mem(ctx, format, buf, len, path, out);
-    gr_free(ctx, buf);
+    if (format >= GR_FMT_UGRID_LB8 && format <= GR_FMT_UGRID_B8L) {
+        /* streamed into the arrays: a 1 GB grid is not copied twice */
+        rc = gr_ugrid_read_file(ctx, format, path, out);
+        if (rc == GR_OK)
+            rc = gr_mesh_fill_zones(ctx, out);
+        if (rc == GR_OK)
+            rc = gr_mesh_validate(ctx, out, path);
+        if (rc != GR_OK)
+            gr_mesh_free(ctx, out);
+    } else {
+        GR_TRY(gr_file_read_all(ctx, path, &buf, &len));
+        rc = gr_mesh_read_mem(ctx, format, buf, len, path, out);
+        gr_free(ctx, buf);
+    }
     if (rc == GR_OK && is_ugrid(format)) {
         rc = read_mapbc_beside(ctx, path, format, out);
         if (rc != GR_OK)

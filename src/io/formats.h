@@ -16,6 +16,9 @@ int gr_ugrid_read(gr_ctx *ctx, int format, const char *buf, size_t len, const ch
                   gr_mesh *out);
 int gr_ugrid_write(gr_ctx *ctx, int format, gr_wfile *w, const gr_mesh *m,
                    const gr_write_opts *o);
+/* Binary UGRID (_LB8 .. _B8L) read from a file straight into the arrays,
+ * without a whole-file buffer (same checks and messages as gr_ugrid_read). */
+int gr_ugrid_read_file(gr_ctx *ctx, int format, const char *path, gr_mesh *out);
 /* FUN3D .mapbc: "nzone" then "tag bc_code name" lines.  Applies names and
  * types to m's zones (adding zones as needed). */
 int gr_mapbc_read(gr_ctx *ctx, const char *buf, size_t len, const char *name, gr_mesh *m);
