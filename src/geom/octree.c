@@ -268,14 +268,15 @@ static int oct_split_all(oct_builder *b, int32_t leaf)
     return GR_OK;
 }
 
-/* Bottom-up node boxes (tmp: 6 doubles per node). */
-static void oct_boxes(gr_octree *t, double *tmp)
+/* Bottom-up node boxes: own items' boxes rounded outwards to float, then
+ * the union with the children's float boxes (exact in float). */
+static void oct_boxes(gr_octree *t)
 {
     int32_t i, j, k;
     int a;
     for (i = t->nnode - 1; i >= 0; i--) {
         gr_octree_node *nd = &t->node[i];
-        double *lo = tmp + 6 * (size_t)i, *hi = lo + 3, l[3], h[3];
+        double lo[3], hi[3], l[3], h[3];
         for (a = 0; a < 3; a++) {
             lo[a] = HUGE_VAL;
             hi[a] = -HUGE_VAL;
@@ -287,21 +288,17 @@ static void oct_boxes(gr_octree *t, double *tmp)
                 if (h[a] > hi[a]) hi[a] = h[a];
             }
         }
-        for (j = 0; j < nd->nchild; j++) {
-            const double *cl = tmp + 6 * (size_t)(nd->child + j), *ch = cl + 3;
-            for (a = 0; a < 3; a++) {
-                if (cl[a] < lo[a]) lo[a] = cl[a];
-                if (ch[a] > hi[a]) hi[a] = ch[a];
-            }
-        }
         for (a = 0; a < 3; a++) {
             nd->lo[a] = oct_down(lo[a]);
             nd->hi[a] = oct_up(hi[a]);
         }
-    }
-    for (a = 0; a < 3; a++) {
-        t->lo[a] = tmp[a];
-        t->hi[a] = tmp[3 + a];
+        for (j = 0; j < nd->nchild; j++) {
+            const gr_octree_node *c = &t->node[nd->child + j];
+            for (a = 0; a < 3; a++) {
+                if (c->lo[a] < nd->lo[a]) nd->lo[a] = c->lo[a];
+                if (c->hi[a] > nd->hi[a]) nd->hi[a] = c->hi[a];
+            }
+        }
     }
 }
 
@@ -330,15 +327,14 @@ static int oct_sym(int k, int l)
     return idx[k][l];
 }
 
-#define OCT_WN_TMP 35 /* doubles per node while building: see below */
-
-/* Bottom-up far-field expansions.  tmp per node: area, normal sum (3),
- * area-weighted centroid sum (3), first moment m (9), second moment h
- * (18: for each normal component j the symmetric 3x3
- * sum_i a_ij int (x - c)(x - c)^T dA / A_i), radius (1); children are shifted to the
- * parent's centre (parallel-axis rules), own triangles exactly: on a
- * triangle, int (x - c)(x - c)^T dA = A [(g - c)(g - c)^T
- * + (1/12) sum_v (v - g)(v - g)^T] with g its centroid. */
+/* Bottom-up far-field expansions (tmp: area and radius per node).  Own
+ * triangles enter exactly: on a triangle the area vector is constant and
+ * int (x - c)(x - c)^T dA = A [(g - c)(g - c)^T + (1/12) sum_v (v - g)(v - g)^T]
+ * with g its centroid; children are shifted from their centre to the
+ * parent's (parallel-axis rules; float storage is ample for a far-field
+ * approximation, and shifting from each child's own centre loses nothing
+ * to cancellation).  Radius about c: own vertices exactly, children by the
+ * triangle inequality, never more than the farthest box corner. */
 static void oct_winding_data(gr_octree *t, double *tmp)
 {
     int32_t i, j, k;
@@ -346,31 +342,31 @@ static void oct_winding_data(gr_octree *t, double *tmp)
     for (i = t->nnode - 1; i >= 0; i--) {
         const gr_octree_node *nd = &t->node[i];
         gr_octree_wn *w = &t->wn[i];
-        double *s = tmp + OCT_WN_TMP * (size_t)i, *n = s + 1, *ax = s + 4, *m = s + 7;
-        double *h = s + 16;
-        double av[3], x[3], v[9], c[3], r2 = 0.0;
-        memset(s, 0, OCT_WN_TMP * sizeof *s);
+        double area = 0.0, n[3] = {0, 0, 0}, ax[3] = {0, 0, 0}, m[9], h[18];
+        double av[3], x[3], v[9], c[3], r2 = 0.0, rb = 0.0;
+        memset(m, 0, sizeof m);
+        memset(h, 0, sizeof h);
         for (k = nd->begin; k < nd->own_end; k++) {
-            double area;
+            double ar;
             oct_tri_moment(t, t->item[k], av, x, v);
-            area = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
-            s[0] += area;
+            ar = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
+            area += ar;
             for (a = 0; a < 3; a++) {
                 n[a] += av[a];
-                ax[a] += area * x[a];
+                ax[a] += ar * x[a];
             }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
-            s[0] += cs[0];
+            const gr_octree_wn *cw = &t->wn[nd->child + j];
+            double ca = tmp[2 * (size_t)(nd->child + j)];
+            area += ca;
             for (a = 0; a < 3; a++) {
-                n[a] += cs[1 + a];
-                ax[a] += cs[4 + a];
+                n[a] += (double)cw->n[a];
+                ax[a] += ca * cw->c[a];
             }
         }
         for (a = 0; a < 3; a++)
-            c[a] = s[0] > 0.0 ? ax[a] / s[0]
-                              : 0.5 * ((double)nd->lo[a] + (double)nd->hi[a]);
+            c[a] = area > 0.0 ? ax[a] / area : 0.5 * ((double)nd->lo[a] + (double)nd->hi[a]);
         for (k = nd->begin; k < nd->own_end; k++) {
             double g[3], cov[6];
             oct_tri_moment(t, t->item[k], av, x, v);
@@ -389,29 +385,6 @@ static void oct_winding_data(gr_octree *t, double *tmp)
                 for (l = 0; l < 6; l++)
                     h[6 * a + l] += av[a] * cov[l];
             }
-        }
-        for (j = 0; j < nd->nchild; j++) {
-            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
-            const double *cn = cs + 1, *cm = cs + 7, *ch = cs + 16;
-            const gr_octree_wn *cw = &t->wn[nd->child + j];
-            double sh[3];
-            for (a = 0; a < 3; a++)
-                sh[a] = cw->c[a] - c[a];
-            for (a = 0; a < 3; a++) {
-                for (b = 0; b < 3; b++)
-                    m[3 * a + b] += cm[3 * a + b] + cn[a] * sh[b];
-                for (b = 0; b < 3; b++)
-                    for (l = b; l < 3; l++)
-                        h[6 * a + oct_sym(b, l)] += ch[6 * a + oct_sym(b, l)] +
-                                                    cm[3 * a + b] * sh[l] +
-                                                    cm[3 * a + l] * sh[b] +
-                                                    cn[a] * sh[b] * sh[l];
-            }
-        }
-        /* radius about c: own vertices exactly, children through the
-         * triangle inequality; never more than the farthest box corner */
-        for (k = nd->begin; k < nd->own_end; k++) {
-            gr_octree_tri_xyz(t, t->item[k], v);
             for (l = 0; l < 3; l++) {
                 double d2 = 0.0, d;
                 for (a = 0; a < 3; a++) {
@@ -423,32 +396,40 @@ static void oct_winding_data(gr_octree *t, double *tmp)
             }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const double *cs = tmp + OCT_WN_TMP * (size_t)(nd->child + j);
             const gr_octree_wn *cw = &t->wn[nd->child + j];
-            double d2 = 0.0, d;
+            double sh[3], d2 = 0.0, d;
             for (a = 0; a < 3; a++) {
-                d = cw->c[a] - c[a];
-                d2 += d * d;
+                sh[a] = cw->c[a] - c[a];
+                d2 += sh[a] * sh[a];
             }
-            d = sqrt(d2) + cs[OCT_WN_TMP - 1];
+            for (a = 0; a < 3; a++) {
+                double cn = (double)cw->n[a];
+                for (b = 0; b < 3; b++)
+                    m[3 * a + b] += (double)cw->m[3 * a + b] + cn * sh[b];
+                for (b = 0; b < 3; b++)
+                    for (l = b; l < 3; l++)
+                        h[6 * a + oct_sym(b, l)] += (double)cw->h[6 * a + oct_sym(b, l)] +
+                                                    (double)cw->m[3 * a + b] * sh[l] +
+                                                    (double)cw->m[3 * a + l] * sh[b] +
+                                                    cn * sh[b] * sh[l];
+            }
+            d = sqrt(d2) + tmp[2 * (size_t)(nd->child + j) + 1];
             if (d * d > r2)
                 r2 = d * d;
         }
-        {
-            double rb = 0.0;
-            for (k = 0; k < 8; k++) {
-                double d2 = 0.0, d;
-                for (a = 0; a < 3; a++) {
-                    d = ((k >> a) & 1 ? (double)nd->hi[a] : (double)nd->lo[a]) - c[a];
-                    d2 += d * d;
-                }
-                if (d2 > rb)
-                    rb = d2;
+        for (k = 0; k < 8; k++) {
+            double d2 = 0.0, d;
+            for (a = 0; a < 3; a++) {
+                d = ((k >> a) & 1 ? (double)nd->hi[a] : (double)nd->lo[a]) - c[a];
+                d2 += d * d;
             }
-            if (rb < r2)
-                r2 = rb;
+            if (d2 > rb)
+                rb = d2;
         }
-        s[OCT_WN_TMP - 1] = sqrt(r2) * (1.0 + 1e-12);
+        if (rb < r2)
+            r2 = rb;
+        tmp[2 * (size_t)i] = area;
+        tmp[2 * (size_t)i + 1] = sqrt(r2) * (1.0 + 1e-12);
         for (a = 0; a < 3; a++) {
             w->c[a] = c[a];
             w->n[a] = (float)n[a];
@@ -457,7 +438,7 @@ static void oct_winding_data(gr_octree *t, double *tmp)
             w->m[a] = (float)m[a];
         for (a = 0; a < 18; a++)
             w->h[a] = (float)h[a];
-        w->far2 = oct_up(OCT_BETA * OCT_BETA * r2);
+        w->far2 = oct_up(OCT_BETA * OCT_BETA * r2 * (1.0 + 1e-12));
     }
 }
 
@@ -510,8 +491,8 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
 
     /* centres' bounding cube; coordinates must be finite */
     for (a = 0; a < 3; a++) {
-        clo[a] = HUGE_VAL;
-        chi[a] = -HUGE_VAL;
+        clo[a] = t->lo[a] = HUGE_VAL;
+        chi[a] = t->hi[a] = -HUGE_VAL;
     }
     for (i = 0; i < n; i++) {
         double l[3], h[3], c, v[9], fin = 0.0;
@@ -533,6 +514,8 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
             c = 0.5 * l[a] + 0.5 * h[a];
             if (c < clo[a]) clo[a] = c;
             if (c > chi[a]) chi[a] = c;
+            if (l[a] < t->lo[a]) t->lo[a] = l[a];
+            if (h[a] > t->hi[a]) t->hi[a] = h[a];
         }
     }
     side = 0.0;
@@ -593,16 +576,11 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
     if (t->nnode < b.cap)
         (void)gr_realloc(ctx, (void **)&t->node, (size_t)t->nnode, sizeof *t->node);
 
-    tmp = (double *)gr_alloc(ctx, (size_t)t->nnode,
-                             (kind == GR_OCTREE_TRIS ? OCT_WN_TMP : 6) * sizeof *tmp);
-    if (!tmp) {
-        rc = GR_ENOMEM;
-        goto done;
-    }
-    oct_boxes(t, tmp);
+    oct_boxes(t);
     if (kind == GR_OCTREE_TRIS) {
         t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
-        if (!t->wn) {
+        tmp = (double *)gr_alloc(ctx, (size_t)t->nnode, 2 * sizeof *tmp);
+        if (!t->wn || !tmp) {
             rc = GR_ENOMEM;
             goto done;
         }
