@@ -1,6 +1,24 @@
 #!/bin/sh
-# demo.sh BUILD - the demo: convert and check a bundled mesh.
+# demo.sh BUILD - what graft does today, end to end, with files to open in
+# ParaView or Gmsh under BUILD/demo/:
+#   1. convert the bundled tetrahedral box (data/box-tets.ugrid + .mapbc) to
+#      VTU, Gmsh MSH and SU2 and check each copy;
+#   2. make the wing + pylon + nacelle half model with `graft shape`, mesh its
+#      surface with `graft surf`, and check the surface.
 set -e
 b=${1:-build}
-mkdir -p "$b/demo"
-echo "graft demo: (pending: the demo mesh lands with the format readers)"
+g="$b/graft"
+d="$b/demo"
+mkdir -p "$d"
+echo "== 1. bundled mesh: convert and check"
+for f in box-tets.vtu box-tets.msh box-tets.su2; do
+    "$g" convert data/box-tets.ugrid "$d/$f"
+    "$g" check --quiet "$d/$f" && echo "   $d/$f: valid"
+done
+echo "== 2. surface mesh of a wing + pylon + nacelle half model"
+"$g" shape wbn --half -o "$d/wbn-half.stl"
+"$g" surf "$d/wbn-half.stl" --size 0.08 -o "$d/wbn-surf.vtu"
+"$g" surf "$d/wbn-half.stl" --size 0.08 -o "$d/wbn-surf.stl" 2>/dev/null
+"$g" check --allow-open "$d/wbn-surf.stl"
+echo "== open $d/box-tets.vtu and $d/wbn-surf.vtu in ParaView (colour by 'zone'),"
+echo "   or $d/box-tets.msh in Gmsh."
