@@ -70,6 +70,7 @@ int gr_check_issue_fatal(int issue, int allow_open)
     case GR_ISSUE_ZONE_UNTYPED:
         return 0;
     case GR_ISSUE_OPEN_FACE:
+    case GR_ISSUE_SURF_OPEN_EDGE: /* a half model open in its symmetry plane */
         return !allow_open;
     default:
         return issue >= 0 && issue < GR_ISSUE_COUNT;
@@ -751,6 +752,20 @@ static int chk_tri_degenerate(const double *x, const int32_t *v)
     return 1;
 }
 
+typedef struct chk_edge {
+    int32_t other;  /* the edge's other node */
+    int32_t dir;    /* +1 leaving the bucket's node, -1 arriving */
+    uint32_t code;  /* face * 4 + edge */
+} chk_edge;
+
+static int chk_edge_cmp(const void *pa, const void *pb)
+{
+    const chk_edge *a = (const chk_edge *)pa, *b = (const chk_edge *)pb;
+    if (a->other != b->other)
+        return a->other < b->other ? -1 : 1;
+    return a->code < b->code ? -1 : a->code > b->code;
+}
+
 /* Edges of the faces bucketed by their smaller node; an entry is
  * face * 4 + edge (faces: triangles then quads). */
 static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
@@ -758,7 +773,8 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
     const gr_mesh *m = S->m;
     int64_t nf = (int64_t)m->ntri + m->nquad, f;
     uint32_t *start, *ent;
-    int32_t v, *other = NULL, *dir = NULL;
+    int32_t v;
+    chk_edge *ed = NULL;
     size_t cap = 0;
     gr_quality_stats *q = &a->q[0];
     if (nf * 4 >= (int64_t)UINT32_MAX)
@@ -801,12 +817,10 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
             size_t nc = cap ? 2 * cap : 64;
             while (nc < n)
                 nc *= 2;
-            if (gr_realloc(S->ctx, (void **)&other, nc, sizeof *other) != GR_OK ||
-                gr_realloc(S->ctx, (void **)&dir, nc, sizeof *dir) != GR_OK) {
+            if (gr_realloc(S->ctx, (void **)&ed, nc, sizeof *ed) != GR_OK) {
                 gr_free(S->ctx, start);
                 gr_free(S->ctx, ent);
-                gr_free(S->ctx, other);
-                gr_free(S->ctx, dir);
+                gr_free(S->ctx, ed);
                 return GR_ENOMEM;
             }
             cap = nc;
@@ -818,35 +832,33 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
             const int32_t *c = fi < m->ntri ? m->tri + 3 * (size_t)fi
                                             : m->quad + 4 * (size_t)(fi - m->ntri);
             int32_t x = c[ei], y = c[(ei + 1) % nv];
-            other[i] = x == v ? y : x;
-            dir[i] = x == v ? 1 : -1;
+            ed[i].other = x == v ? y : x;
+            ed[i].dir = x == v ? 1 : -1;
+            ed[i].code = code;
         }
-        /* group by the other node: insertion sort of small runs keeps this
-         * linear for meshes whose nodes have bounded degree */
-        for (i = 1; i < n; i++) {
-            int32_t o = other[i], d = dir[i];
-            uint32_t c = ent[s + i];
-            for (j = i; j > 0 && other[j - 1] > o; j--) {
-                other[j] = other[j - 1];
-                dir[j] = dir[j - 1];
-                ent[s + j] = ent[s + j - 1];
+        /* group by the other node (stable: codes ascending within a group) */
+        if (n <= 32) {
+            for (i = 1; i < n; i++) {
+                chk_edge x = ed[i];
+                for (j = i; j > 0 && ed[j - 1].other > x.other; j--)
+                    ed[j] = ed[j - 1];
+                ed[j] = x;
             }
-            other[j] = o;
-            dir[j] = d;
-            ent[s + j] = c;
+        } else {
+            qsort(ed, n, sizeof *ed, chk_edge_cmp);
         }
         for (i = 0; i < n; i = j) {
             int sum = 0;
-            for (j = i; j < n && other[j] == other[i]; j++)
-                sum += dir[j];
+            for (j = i; j < n && ed[j].other == ed[i].other; j++)
+                sum += ed[j].dir;
             rep->nedge++;
             k = j - i;
             if (k == 1 || k >= 3) {
-                int64_t fi = ent[s + i] / 4;
+                int64_t fi = ed[i].code / 4;
                 chk_note_bface(S, a, k == 1 ? GR_ISSUE_SURF_OPEN_EDGE : GR_ISSUE_SURF_MULTI_EDGE,
                                fi < m->ntri, (int32_t)(fi < m->ntri ? fi : fi - m->ntri));
             } else if (sum != 0) {
-                int64_t fi = ent[s + i + 1] / 4;
+                int64_t fi = ed[i + 1].code / 4;
                 chk_note_bface(S, a, GR_ISSUE_SURF_ORIENT, fi < m->ntri,
                                (int32_t)(fi < m->ntri ? fi : fi - m->ntri));
             }
@@ -854,8 +866,7 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
     }
     gr_free(S->ctx, start);
     gr_free(S->ctx, ent);
-    gr_free(S->ctx, other);
-    gr_free(S->ctx, dir);
+    gr_free(S->ctx, ed);
     /* degenerate faces and quality */
     for (f = 0; f < nf; f++) {
         int tri = f < m->ntri;

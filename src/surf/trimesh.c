@@ -35,7 +35,7 @@ typedef struct tm_ridge {
     int32_t a, b, curve; /* a < 0: removed */
 } tm_ridge;
 
-typedef struct tm {
+typedef struct tm_mesh {
     gr_ctx *ctx;
     const gr_bg *bg;
     const gr_sizef *sf;
@@ -49,7 +49,7 @@ typedef struct tm {
     int32_t *vt_ptr, *vt;
     uint8_t *lock;
     double *vh;
-} tm;
+} tm_mesh;
 
 #define TM_V(m, i) (&GR_VEC_AT(&(m)->v, tm_vert, i))
 #define TM_T(m, i) (&GR_VEC_AT(&(m)->t, int32_t, 4 * (size_t)(i)))
@@ -133,7 +133,7 @@ static int tm_same_side(const double *n, const double *o, double cosmin)
 
 /* ---- storage ---- */
 
-static int tm_add_vert(tm *m, const double *x, int kind, int32_t curve, int32_t bgtri,
+static int tm_add_vert(tm_mesh *m, const double *x, int kind, int32_t curve, int32_t bgtri,
                        int32_t *id)
 {
     tm_vert nv;
@@ -146,7 +146,7 @@ static int tm_add_vert(tm *m, const double *x, int kind, int32_t curve, int32_t 
     return gr_vec_push(m->ctx, &m->v, &nv);
 }
 
-static int tm_add_tri(tm *m, int32_t a, int32_t b, int32_t c, int32_t patch)
+static int tm_add_tri(tm_mesh *m, int32_t a, int32_t b, int32_t c, int32_t patch)
 {
     int32_t t[4];
     t[0] = a;
@@ -156,7 +156,7 @@ static int tm_add_tri(tm *m, int32_t a, int32_t b, int32_t c, int32_t patch)
     return gr_vec_append(m->ctx, &m->t, t, 4);
 }
 
-static int tm_add_ridge(tm *m, int32_t a, int32_t b, int32_t curve)
+static int tm_add_ridge(tm_mesh *m, int32_t a, int32_t b, int32_t curve)
 {
     tm_ridge r;
     r.a = a;
@@ -166,7 +166,7 @@ static int tm_add_ridge(tm *m, int32_t a, int32_t b, int32_t curve)
 }
 
 /* Project x onto patch p; smooth vertex position and facet. */
-static int32_t tm_project(const tm *m, int32_t patch, const double *x, double *out)
+static int32_t tm_project(const tm_mesh *m, int32_t patch, const double *x, double *out)
 {
     int32_t t = gr_bg_project(m->bg, patch, x, out);
     if (t < 0)
@@ -176,7 +176,7 @@ static int32_t tm_project(const tm *m, int32_t patch, const double *x, double *o
 
 /* ---- topology ---- */
 
-static void tm_topo_free(tm *m)
+static void tm_topo_free(tm_mesh *m)
 {
     gr_ctx *ctx = m->ctx;
     if (m->eh.keys)
@@ -197,7 +197,7 @@ static void tm_topo_free(tm *m)
 }
 
 /* Drop removed facets and ridge entries, then rebuild edges and lists. */
-static int tm_topo(tm *m)
+static int tm_topo(tm_mesh *m)
 {
     gr_ctx *ctx = m->ctx;
     size_t nt0 = m->t.n / 4, nt = 0, i, nv = m->v.n, nr = 0;
@@ -284,7 +284,7 @@ static int tm_topo(tm *m)
     return GR_OK;
 }
 
-static int32_t tm_edge_id(const tm *m, int32_t a, int32_t b)
+static int32_t tm_edge_id(const tm_mesh *m, int32_t a, int32_t b)
 {
     int32_t e[2] = {a, b};
     return gr_hash_get(&m->eh, e);
@@ -292,7 +292,7 @@ static int32_t tm_edge_id(const tm *m, int32_t a, int32_t b)
 
 /* ---- initial mesh: background with redistributed ridges ---- */
 
-static int tm_init_verts(tm *m)
+static int tm_init_verts(tm_mesh *m)
 {
     const gr_bg *bg = m->bg;
     const gr_mesh *g = bg->m;
@@ -339,7 +339,7 @@ static void tm_curve_xyz(const gr_bg *bg, int32_t i, double s, double *out)
 }
 
 /* Polygon of facet t with the inserted nodes on its sides. */
-static int32_t tm_polygon(const tm *m, const int32_t *T, gr_hash *seg, const gr_vec *ins,
+static int32_t tm_polygon(const tm_mesh *m, const int32_t *T, gr_hash *seg, const gr_vec *ins,
                           const int32_t *list, int32_t *poly, int32_t cap)
 {
     int32_t n = 0;
@@ -360,7 +360,7 @@ static int32_t tm_polygon(const tm *m, const int32_t *T, gr_hash *seg, const gr_
     return n;
 }
 
-static int tm_init_ridges(tm *m, const gr_ridges *rd)
+static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
 {
     const gr_bg *bg = m->bg;
     gr_ctx *ctx = m->ctx;
@@ -446,12 +446,12 @@ static int tm_init_ridges(tm *m, const gr_ridges *rd)
 
 /* ---- split ---- */
 
-static double tm_target(const tm *m, int32_t a, int32_t b)
+static double tm_target(const tm_mesh *m, int32_t a, int32_t b)
 {
     return 0.5 * (m->vh[a] + m->vh[b]);
 }
 
-static int tm_split_pass(tm *m, int32_t *count)
+static int tm_split_pass(tm_mesh *m, int32_t *count)
 {
     gr_ctx *ctx = m->ctx;
     int32_t e, t, nt, *mark;
@@ -545,7 +545,7 @@ static int tm_has(const int32_t *T, int32_t v)
 }
 
 /* Nodes adjacent to v (at most cap; -1 if more). */
-static int32_t tm_ring(const tm *m, int32_t v, int32_t *ring, int32_t cap)
+static int32_t tm_ring(const tm_mesh *m, int32_t v, int32_t *ring, int32_t cap)
 {
     int32_t i, n = 0, j;
     for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
@@ -569,7 +569,7 @@ static int32_t tm_ring(const tm *m, int32_t v, int32_t *ring, int32_t cap)
 
 /* Link condition: the nodes adjacent to both a and b are exactly the
  * apexes of the facets on edge a-b, so the collapse keeps a manifold. */
-static int tm_link_ok(const tm *m, int32_t a, int32_t b)
+static int tm_link_ok(const tm_mesh *m, int32_t a, int32_t b)
 {
     int32_t ra[128], rb[128], na = tm_ring(m, a, ra, 128), nb = tm_ring(m, b, rb, 128);
     int32_t i, j, common = 0, apex = 0;
@@ -585,7 +585,7 @@ static int tm_link_ok(const tm *m, int32_t a, int32_t b)
 
 /* Facets of v's ring (except those on edge a-b) checked with a and b both
  * at xn: no fold, quality, and (strict) no edge longer than lmax. */
-static int tm_ring_ok(const tm *m, int32_t v, int32_t a, int32_t b, const double *xn,
+static int tm_ring_ok(const tm_mesh *m, int32_t v, int32_t a, int32_t b, const double *xn,
                       int strict, double lmax, double *qold, double *qnew)
 {
     int32_t i;
@@ -618,7 +618,7 @@ static int tm_ring_ok(const tm *m, int32_t v, int32_t a, int32_t b, const double
 
 /* May a and b merge into one node at xn (a removed, b kept)?  strict:
  * quality and length limits; otherwise only no fold (doomed ridge nodes). */
-static int tm_collapse_ok(const tm *m, int32_t a, int32_t b, const double *xn, int strict)
+static int tm_collapse_ok(const tm_mesh *m, int32_t a, int32_t b, const double *xn, int strict)
 {
     double qold = 1.0, qnew = 1.0, lmax = 4.0 / 3.0 * m->vh[b];
     if (!tm_ring_ok(m, a, a, b, xn, strict, lmax, &qold, &qnew) ||
@@ -629,7 +629,7 @@ static int tm_collapse_ok(const tm *m, int32_t a, int32_t b, const double *xn, i
     return qnew > 0.02 || qnew >= qold;
 }
 
-static void tm_lock_ring(tm *m, int32_t a)
+static void tm_lock_ring(tm_mesh *m, int32_t a)
 {
     int32_t i;
     for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++) {
@@ -638,7 +638,7 @@ static void tm_lock_ring(tm *m, int32_t a)
     }
 }
 
-static void tm_do_collapse(tm *m, int32_t a, int32_t b, const double *xn, int32_t bgtri)
+static void tm_do_collapse(tm_mesh *m, int32_t a, int32_t b, const double *xn, int32_t bgtri)
 {
     int32_t i;
     memcpy(TM_V(m, b)->x, xn, 3 * sizeof(double));
@@ -672,7 +672,7 @@ static void tm_do_collapse(tm *m, int32_t a, int32_t b, const double *xn, int32_
 }
 
 /* Which end of edge e may move onto the other: 0 = a, 1 = b, -1 none. */
-static int tm_movable(const tm *m, int32_t e, int32_t a)
+static int tm_movable(const tm_mesh *m, int32_t e, int32_t a)
 {
     const tm_vert *v = TM_V(m, a);
     if (m->eridge[e] >= 0)
@@ -680,7 +680,7 @@ static int tm_movable(const tm *m, int32_t e, int32_t a)
     return v->kind == GR_BG_SMOOTH;
 }
 
-static int tm_collapse_pass(tm *m, int32_t *count)
+static int tm_collapse_pass(tm_mesh *m, int32_t *count)
 {
     gr_ctx *ctx = m->ctx;
     tm_cand *cand;
@@ -745,7 +745,7 @@ static int tm_collapse_pass(tm *m, int32_t *count)
 
 /* ---- swaps ---- */
 
-static int tm_flip_pass(tm *m, int32_t *count)
+static int tm_flip_pass(tm_mesh *m, int32_t *count)
 {
     gr_ctx *ctx = m->ctx;
     int32_t e, nt;
@@ -825,7 +825,7 @@ static int tm_flip_pass(tm *m, int32_t *count)
 
 /* ---- smoothing ---- */
 
-static void tm_ring_quality(const tm *m, int32_t v, const double *xv, double *qmin, int *folded,
+static void tm_ring_quality(const tm_mesh *m, int32_t v, const double *xv, double *qmin, int *folded,
                             const double *oldn)
 {
     int32_t i;
@@ -849,7 +849,7 @@ static void tm_ring_quality(const tm *m, int32_t v, const double *xv, double *qm
     }
 }
 
-static int tm_smooth_pass(tm *m, int32_t *count)
+static int tm_smooth_pass(tm_mesh *m, int32_t *count)
 {
     int32_t v, nv = (int32_t)m->v.n;
     double oldn[3 * 64];
@@ -911,7 +911,7 @@ static int tm_smooth_pass(tm *m, int32_t *count)
 
 /* ---- driver ---- */
 
-static int tm_output(tm *m, gr_mesh *out, int32_t *nleft)
+static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
 {
     gr_ctx *ctx = m->ctx;
     const gr_mesh *g = m->bg->m;
@@ -963,7 +963,7 @@ static int tm_output(tm *m, gr_mesh *out, int32_t *nleft)
 int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
                    int32_t iterations, gr_mesh *out, int32_t *nleft)
 {
-    tm m;
+    tm_mesh m;
     int32_t it, ns = 0, nc = 0, nf = 0, nm = 0;
     int rc;
     memset(&m, 0, sizeof m);
