@@ -106,21 +106,20 @@ static float oct_up(double x)
     return f;
 }
 
-/* Squared distance from p to a node box (0 inside). */
+/* Squared distance from p to a node box (0 inside); branch-free. */
 static double oct_box_d2(const gr_octree_node *nd, const double p[3])
 {
-    double s = 0.0, d;
-    int k;
-    for (k = 0; k < 3; k++) {
-        if (p[k] < (double)nd->lo[k]) {
-            d = (double)nd->lo[k] - p[k];
-            s += d * d;
-        } else if (p[k] > (double)nd->hi[k]) {
-            d = p[k] - (double)nd->hi[k];
-            s += d * d;
-        }
-    }
-    return s;
+    double dx = (double)nd->lo[0] - p[0], dy = (double)nd->lo[1] - p[1],
+           dz = (double)nd->lo[2] - p[2];
+    double ex = p[0] - (double)nd->hi[0], ey = p[1] - (double)nd->hi[1],
+           ez = p[2] - (double)nd->hi[2];
+    dx = dx > ex ? dx : ex;
+    dy = dy > ey ? dy : ey;
+    dz = dz > ez ? dz : ez;
+    dx = dx > 0.0 ? dx : 0.0;
+    dy = dy > 0.0 ? dy : 0.0;
+    dz = dz > 0.0 ? dz : 0.0;
+    return dx * dx + dy * dy + dz * dz;
 }
 
 static double oct_limit(const gr_octree *t, double best2)

@@ -187,10 +187,36 @@ static void bench_nearest(gr_ctx *ctx)
             maxdiff = fabs(d - best);
     }
     tbf = (cpu_now() - t0) / nb;
-    printf("nearest: %d queries near a %d-triangle surface: %.2f M/s (target >= 1 M/s); "
-           "brute force %.2f ms/query: speed-up %.0fx (max diff %g, mean d %.2e)\n",
+    printf("nearest: %d queries near a %d-triangle surface, random order: %.2f M/s (target "
+           ">= 1 M/s); brute force %.2f ms/query: speed-up %.0fx (max diff %g, mean d %.2e)\n",
            (int)nq, (int)s.ntri, nq / tq * 1e-6, tbf * 1e3, tbf / (tq / nq), maxdiff,
            sum / nq);
+    { /* the same points in surface order (as a mesher walks a front) */
+        double *r = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
+        int32_t nper = nq / s.ntri + 1, at = 0;
+        for (j = 0; j < s.ntri && at < nq; j++) {
+            double v[9];
+            int32_t k2;
+            tri_xyz(&s, j, v);
+            for (k2 = 0; k2 < nper && at < nq; k2++, at++) {
+                double u = urand() / 2, w = urand() / 2, off = 0.02 * (urand() - 0.5);
+                int a;
+                for (a = 0; a < 3; a++)
+                    r[3 * (size_t)at + a] =
+                        (v[a] + u * (v[3 + a] - v[a]) + w * (v[6 + a] - v[a])) * (1 + off);
+            }
+        }
+        t0 = cpu_now();
+        for (i = 0; i < at; i++) {
+            double d;
+            (void)gr_octree_nearest_tri(t, r + 3 * (size_t)i, NULL, &d);
+            sum += d;
+        }
+        tq = cpu_now() - t0;
+        printf("nearest: %d queries near the surface, in surface order: %.2f M/s\n", (int)at,
+               at / tq * 1e-6);
+        free(r);
+    }
     free(p);
     gr_octree_free(ctx, t);
     surf_free(&s);
