@@ -637,6 +637,75 @@ static void test_surface(void)
     gr_ctx_destroy(ctx);
 }
 
+/* High-valence nodes (buckets past the insertion-sort size): a ring of
+ * tetrahedra around one axis edge, and a bipyramid surface. */
+static void test_high_valence(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    gr_check_report r;
+    const int n = 60;
+    int i;
+    gr_ctx_create(&ctx);
+    gr_mesh_init(&m);
+    m.nnode = n + 2;
+    m.xyz = (double *)gr_alloc(ctx, 3 * (size_t)m.nnode, sizeof(double));
+    m.xyz[0] = 0;
+    m.xyz[1] = 0;
+    m.xyz[2] = -1;
+    m.xyz[3] = 0;
+    m.xyz[4] = 0;
+    m.xyz[5] = 1;
+    for (i = 0; i < n; i++) {
+        m.xyz[3 * (2 + i)] = cos(2 * 3.141592653589793 * i / n);
+        m.xyz[3 * (2 + i) + 1] = sin(2 * 3.141592653589793 * i / n);
+        m.xyz[3 * (2 + i) + 2] = 0;
+    }
+    m.ntet = n;
+    m.tet = (int32_t *)gr_alloc(ctx, 4 * (size_t)n, sizeof(int32_t));
+    for (i = 0; i < n; i++) {
+        int32_t *t = m.tet + 4 * i;
+        t[0] = 0;
+        t[1] = 1;
+        t[2] = 2 + i;
+        t[3] = 2 + (i + 1) % n;
+        if (gr_elem_volume(GR_TET, m.xyz, t) < 0) {
+            t[2] = 2 + (i + 1) % n;
+            t[3] = 2 + i;
+        }
+    }
+    add_boundary(ctx, &m, 1, GR_BC_WALL);
+    GR_CHECK_EQ(m.ntri, 2 * n);
+    expect_only(ctx, &m, -1, 0, 1, &r);
+    GR_CHECK_EQ(r.nface_interior, n);
+    GR_CHECK_EQ(r.nface_boundary, 2 * n);
+    {
+        int32_t t = m.tet[4 * 7 + 2];
+        m.tet[4 * 7 + 2] = m.tet[4 * 7 + 3];
+        m.tet[4 * 7 + 3] = t;
+    }
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &r));
+    GR_CHECK_EQ(r.issue[GR_ISSUE_INVERTED], 1);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_FACE_SAME_ORIENT], 2);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_BFACE_FLIPPED], 2);
+    GR_CHECK_EQ(r.listed[0].id, 8);
+    /* the boundary alone is a bipyramid surface: poles of valence n */
+    gr_free(ctx, m.tet);
+    m.tet = NULL;
+    m.ntet = 0;
+    expect_only(ctx, &m, -1, 0, 1, &r);
+    GR_CHECK_EQ(r.surface, 1);
+    GR_CHECK_EQ(r.nedge, 3 * n);
+    {
+        int32_t t = m.tri[3 * 5 + 1];
+        m.tri[3 * 5 + 1] = m.tri[3 * 5 + 2];
+        m.tri[3 * 5 + 2] = t;
+    }
+    expect_only(ctx, &m, GR_ISSUE_SURF_ORIENT, 3, 0, &r);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 static void test_bad_input(void)
 {
     gr_ctx *ctx;
@@ -733,6 +802,7 @@ int main(void)
     GR_RUN(test_box_valid);
     GR_RUN(test_threads_agree);
     GR_RUN(test_surface);
+    GR_RUN(test_high_valence);
     GR_RUN(test_bad_input);
     GR_RUN(test_alloc_failures);
     return gr_test_end("test_check");
