@@ -465,7 +465,7 @@ typedef struct gr_quality_stats {
 typedef struct gr_check_opts {
     int32_t allow_open;  /* 1: open faces are a warning (partial boundary) */
     int32_t no_quality;  /* 1: validity only */
-    int32_t nthread;     /* worker threads: 0 default (2), 1 serial */
+    int32_t nthread;     /* threads: 0 default (2), 1 serial; at most 2 are used */
 } gr_check_opts;
 
 typedef struct gr_check_report {
