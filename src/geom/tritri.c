@@ -230,42 +230,6 @@ static void tritri_coplanar(const double *t1, const double *t2, tritri_set *s)
     }
 }
 
-/* Fill s with the points bounding t1 n t2; stop after the first one when
- * stop (the overlap test).  Returns s->n. */
-static int tritri_run(const double *t1, const double *t2, tritri_set *s, int stop)
-{
-    int o1[3], o2[3], k, z1, z2, d1 = 0, d2 = 0, sg;
-    s->n = 0;
-    if (tritri_box_apart(t1, t2))
-        return 0;
-    for (k = 0; k < 3; k++)
-        o2[k] = gr_sgn(gr_orient3d(t1, t1 + 3, t1 + 6, t2 + 3 * k));
-    if (o2[0] == o2[1] && o2[1] == o2[2] && o2[0] != 0)
-        return 0;
-    for (k = 0; k < 3; k++)
-        o1[k] = gr_sgn(gr_orient3d(t2, t2 + 3, t2 + 6, t1 + 3 * k));
-    if (o1[0] == o1[1] && o1[1] == o1[2] && o1[0] != 0)
-        return 0;
-    z2 = !o2[0] && !o2[1] && !o2[2];
-    z1 = !o1[0] && !o1[1] && !o1[2];
-    /* a degenerate triangle puts every point on its "plane" */
-    if (z2)
-        d1 = gr_tri_drop_axis(t1, &sg) < 0;
-    if (z1)
-        d2 = gr_tri_drop_axis(t2, &sg) < 0;
-    if (d1 && d2)
-        tritri_both_degenerate(t1, t2, s);
-    else if (d1)
-        tritri_degenerate(t1, t2, o1, 0, s);
-    else if (d2)
-        tritri_degenerate(t2, t1, o2, 1, s);
-    else if (z1 || z2)
-        tritri_coplanar(t1, t2, s);
-    else if (!tritri_edges(t1, t2, o1, 0, s, stop))
-        tritri_edges(t2, t1, o2, 1, s, stop);
-    return s->n;
-}
-
 /* A vertex i and a sign f such that f*sd[i] >= 0 >= f*sd[j] for the other
  * two, strictly above both: the vertex alone on its (closed) side. */
 static void tritri_alone(const int *sd, int *idx, int *flip)
@@ -317,6 +281,43 @@ static int tritri_dg(const double *t1, const double *t2, const int *o1, const in
         c = x;
     }
     return gr_orient3d(p, q, a, b) >= 0 && gr_orient3d(p, r, c, a) >= 0;
+}
+
+/* Fill s with the points bounding t1 n t2; stop after the first one when
+ * stop (the overlap test).  Returns s->n. */
+static int tritri_run(const double *t1, const double *t2, tritri_set *s, int stop)
+{
+    int o1[3], o2[3], k, z1, z2, d1 = 0, d2 = 0, sg;
+    s->n = 0;
+    if (tritri_box_apart(t1, t2))
+        return 0;
+    for (k = 0; k < 3; k++)
+        o2[k] = gr_sgn(gr_orient3d(t1, t1 + 3, t1 + 6, t2 + 3 * k));
+    if (o2[0] == o2[1] && o2[1] == o2[2] && o2[0] != 0)
+        return 0;
+    for (k = 0; k < 3; k++)
+        o1[k] = gr_sgn(gr_orient3d(t2, t2 + 3, t2 + 6, t1 + 3 * k));
+    if (o1[0] == o1[1] && o1[1] == o1[2] && o1[0] != 0)
+        return 0;
+    z2 = !o2[0] && !o2[1] && !o2[2];
+    z1 = !o1[0] && !o1[1] && !o1[2];
+    /* a degenerate triangle puts every point on its "plane" */
+    if (z2)
+        d1 = gr_tri_drop_axis(t1, &sg) < 0;
+    if (z1)
+        d2 = gr_tri_drop_axis(t2, &sg) < 0;
+    if (d1 && d2)
+        tritri_both_degenerate(t1, t2, s);
+    else if (d1)
+        tritri_degenerate(t1, t2, o1, 0, s);
+    else if (d2)
+        tritri_degenerate(t2, t1, o2, 1, s);
+    else if (z1 || z2)
+        tritri_coplanar(t1, t2, s);
+    else if (stop || tritri_dg(t1, t2, o1, o2)) /* 2 orient3d reject most */
+        if (!tritri_edges(t1, t2, o1, 0, s, stop))
+            tritri_edges(t2, t1, o2, 1, s, stop);
+    return s->n;
 }
 
 int gr_tri_tri_overlap(const double t1[9], const double t2[9])
