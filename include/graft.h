@@ -427,7 +427,8 @@ enum {
     GR_ISSUE_DUP_NODE,         /* coordinates bitwise equal to an earlier node's */
     GR_ISSUE_ORPHAN_NODE,      /* node of no element and no face */
     GR_ISSUE_ZONE_UNTYPED,     /* zone used by faces, type GR_BC_NONE or no entry (warning) */
-    GR_ISSUE_SURF_OPEN_EDGE,   /* surface: edge of one face only */
+    GR_ISSUE_SURF_OPEN_EDGE,   /* surface: edge of one face only (fatal unless
+                                  opts.allow_open) */
     GR_ISSUE_SURF_MULTI_EDGE,  /* surface: edge of three or more faces */
     GR_ISSUE_SURF_ORIENT,      /* surface: two faces run along an edge the same way */
     GR_ISSUE_SURF_DEGENERATE,  /* surface: zero-area triangle (exact) or repeated node */
@@ -463,7 +464,8 @@ typedef struct gr_quality_stats {
 } gr_quality_stats;
 
 typedef struct gr_check_opts {
-    int32_t allow_open;  /* 1: open faces are a warning (partial boundary) */
+    int32_t allow_open;  /* 1: open faces and open surface edges are warnings
+                            (partial boundary, half models) */
     int32_t no_quality;  /* 1: validity only */
     int32_t nthread;     /* threads: 0 default (2), 1 serial; at most 2 are used */
 } gr_check_opts;

@@ -16,7 +16,8 @@ static void ccheck_usage(FILE *f)
                "  hybrid mesh; a file with faces only is checked as a closed surface.\n"
                "  --json        one JSON object on stdout (for scripts)\n"
                "  --quiet       only the verdict line\n"
-               "  --allow-open  element faces without a boundary face are a warning\n"
+               "  --allow-open  element faces without a boundary face, and open\n"
+               "                surface edges, are warnings (partial boundary, half model)\n"
                "  --no-quality  validity only\n"
                "  --threads N   1 = serial (default 2)\n"
                "  exit 0 valid, 1 invalid, 2 unreadable\n");

@@ -8,8 +8,8 @@
 #include <stdint.h>
 #include "graft.h"
 
-/* 1 when the issue makes a mesh invalid (GR_ISSUE_OPEN_FACE: unless
- * allow_open). */
+/* 1 when the issue makes a mesh invalid (GR_ISSUE_OPEN_FACE and
+ * GR_ISSUE_SURF_OPEN_EDGE: unless allow_open). */
 int gr_check_issue_fatal(int issue, int allow_open);
 
 /* Triangle measures: area, mean ratio 4 sqrt(3) A / sum l^2 (1 for the

@@ -583,6 +583,14 @@ static void test_surface(void)
     /* drop one: three open edges */
     m.ntri = 3;
     expect_only(ctx, &m, GR_ISSUE_SURF_OPEN_EDGE, 3, 0, &r);
+    {
+        gr_check_opts o;
+        memset(&o, 0, sizeof o);
+        o.allow_open = 1; /* a half model */
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, &o, &r));
+        GR_CHECK_EQ(r.valid, 1);
+        GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_OPEN_EDGE], 3);
+    }
     m.ntri = 4;
     /* a node on the segment between two others: degenerate triangle,
      * decided exactly */
@@ -784,6 +792,8 @@ static void test_issue_names(void)
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_ZONE_UNTYPED, 0), 0);
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_OPEN_FACE, 0), 1);
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_OPEN_FACE, 1), 0);
+    GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_OPEN_EDGE, 1), 0);
+    GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_ORIENT, 1), 1);
 }
 
 int main(void)
