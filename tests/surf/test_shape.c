@@ -514,6 +514,67 @@ static double *ts_tri_list(const gr_mesh *m)
     return t;
 }
 
+/* Random parameters within the documented ranges, small resolutions. */
+static void test_random_params(void)
+{
+    unsigned long seed = 2024;
+    int k;
+#define TS_RAND(lo, hi)                                                               \
+    (seed = seed * 6364136223846793005UL + 1442695040888963407UL,                     \
+     (lo) + ((hi) - (lo)) * (double)((seed >> 11) % 1000000) / 1e6)
+    for (k = 0; k < 24; k++) {
+        gr_shape_opts o;
+        int half;
+        memset(&o, 0, sizeof o);
+        o.n = 4 + (int32_t)TS_RAND(0, 6);
+        o.naca = (int32_t)TS_RAND(0, 7) * 1000 + (int32_t)TS_RAND(1, 8) * 100 +
+                 (int32_t)TS_RAND(4, 30);
+        if (o.naca / 1000 == 0)
+            o.naca %= 100;
+        o.chord = TS_RAND(0.2, 3);
+        o.span = TS_RAND(0.5, 20);
+        o.taper = TS_RAND(0.1, 2);
+        o.sweep = TS_RAND(-60, 70);
+        o.dihedral = TS_RAND(-20, 20);
+        half = TS_RAND(0, 1) < 0.5;
+        o.half = half ? 1 : 2;
+        ts_check("naca", &o, half,
+                 (half ? 0.5 : 1.0) * ts_wing_volume(o.naca % 100 / 100.0, o.chord, o.span,
+                                                     o.taper),
+                 2.5 / ((double)o.n * o.n), NULL);
+    }
+    for (k = 0; k < 12; k++) {
+        gr_shape_opts o;
+        double T, D;
+        memset(&o, 0, sizeof o);
+        o.n = 3 + (int32_t)TS_RAND(0, 8);
+        o.chord = TS_RAND(0.1, 2);
+        o.height = TS_RAND(0.05, 1);
+        o.taper = TS_RAND(0.2, 1.5);
+        o.sweep = TS_RAND(-50, 70);
+        o.thickness = T = TS_RAND(0.01, 0.2) * o.chord * fmin(1.0, o.taper);
+        o.depth = D = TS_RAND(0.0, 0.3) * o.height;
+        o.angle = TS_RAND(-45, 45);
+        o.plate = k % 3 == 0;
+        ts_check(k % 2 ? "vg" : "chine", &o, 0,
+                 o.plate ? -1 : ts_fin_volume(o.chord, o.height, o.taper, T, D), 1e-9, NULL);
+    }
+    for (k = 0; k < 8; k++) {
+        gr_shape_opts o;
+        memset(&o, 0, sizeof o);
+        o.n = 6 + (int32_t)TS_RAND(0, 10);
+        o.length = TS_RAND(0.5, 4);
+        o.thickness = TS_RAND(0.03, 0.3);
+        o.radius = TS_RAND(0.7, 2) * o.thickness * o.length + 0.01;
+        /* revolving by n planar trapezoids: Pappus times n sin(2 pi / n) / (2 pi) */
+        ts_check("nacelle", &o, 0,
+                 2 * TS_PI * o.radius * gr_shape_naca_area(o.thickness) * o.length * o.length *
+                     o.n * sin(2 * TS_PI / o.n) / (2 * TS_PI),
+                 0.1, NULL);
+    }
+#undef TS_RAND
+}
+
 /* Written as ASCII STL (one solid per zone) and read back: the same
  * nodes bit for bit, the same triangles and zones, still closed. */
 static void test_stl_round_trip(void)
@@ -714,6 +775,7 @@ int main(void)
     GR_RUN(test_chine);
     GR_RUN(test_vg);
     GR_RUN(test_pitot);
+    GR_RUN(test_random_params);
     GR_RUN(test_convergence);
     GR_RUN(test_stl_round_trip);
     GR_RUN(test_checks_fail);
