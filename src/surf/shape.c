@@ -6,7 +6,7 @@
  *
  * Every component is built so that it cannot self-intersect: structured
  * grids of a convex hexahedron, of a star-shaped revolution profile, or of
- * similar wing sections.  Points of a component that are equal bit for bit
+ * similar wing sections.  Points of a component that are equal (==)
  * are one node (faces of a hexahedron are generated separately and welded);
  * every interpolation returns an end value exactly, so that shared edges,
  * planar faces and the symmetry plane y = 0 are exact. */
@@ -123,49 +123,55 @@ void gr_shape_begin(gr_shape_b *b)
     b->tri0 = b->zone.n;
 }
 
-/* qsort has no user pointer: the points being sorted are passed here. */
-static const double *shape_sort_xyz;
+typedef struct shape_key {
+    double p[3];
+    int32_t id;
+} shape_key;
 
-static int shape_cmp_pt(const void *pa, const void *pb)
+static int shape_cmp_key(const void *pa, const void *pb)
 {
-    const double *a = shape_sort_xyz + 3 * *(const int32_t *)pa;
-    const double *c = shape_sort_xyz + 3 * *(const int32_t *)pb;
+    const shape_key *a = (const shape_key *)pa, *c = (const shape_key *)pb;
     int k;
     for (k = 0; k < 3; k++) {
-        if (a[k] < c[k])
+        if (a->p[k] < c->p[k])
             return -1;
-        if (a[k] > c[k])
+        if (a->p[k] > c->p[k])
             return 1;
     }
-    return *(const int32_t *)pa < *(const int32_t *)pb ? -1 : 1;
+    return a->id < c->id ? -1 : a->id > c->id;
 }
 
-/* Merge bit-equal points of the open component, keeping first-seen order. */
+/* Merge equal points of the open component, keeping first-seen order. */
 static int shape_weld(gr_shape_b *b)
 {
     gr_ctx *ctx = b->ctx;
     double *x = (double *)b->xyz.data;
     int32_t *t = (int32_t *)b->tri.data;
     int32_t n0 = (int32_t)b->node0, n = (int32_t)(b->xyz.n / 3) - n0, i, nn = 0;
-    int32_t *ord, *rep, *newid;
+    int32_t *rep, *newid;
+    shape_key *ord;
     size_t k;
     if (n <= 0)
         return GR_OK;
-    ord = (int32_t *)gr_alloc(ctx, (size_t)n, 3 * sizeof *ord);
-    if (!ord)
+    ord = (shape_key *)gr_alloc(ctx, (size_t)n, sizeof *ord);
+    rep = (int32_t *)gr_alloc(ctx, (size_t)n, 2 * sizeof *rep);
+    if (!ord || !rep) {
+        gr_free(ctx, ord);
+        gr_free(ctx, rep);
         return GR_ENOMEM;
-    rep = ord + n;
+    }
     newid = rep + n;
-    for (i = 0; i < n; i++)
-        ord[i] = n0 + i;
-    shape_sort_xyz = x;
-    qsort(ord, (size_t)n, sizeof *ord, shape_cmp_pt);
     for (i = 0; i < n; i++) {
-        int32_t me = ord[i] - n0;
-        if (i > 0 && memcmp(x + 3 * ord[i], x + 3 * ord[i - 1], 3 * sizeof *x) == 0)
-            rep[me] = rep[ord[i - 1] - n0];
+        memcpy(ord[i].p, x + 3 * (size_t)(n0 + i), sizeof ord[i].p);
+        ord[i].id = i;
+    }
+    qsort(ord, (size_t)n, sizeof *ord, shape_cmp_key);
+    for (i = 0; i < n; i++) {
+        if (i > 0 && ord[i].p[0] == ord[i - 1].p[0] && ord[i].p[1] == ord[i - 1].p[1] &&
+            ord[i].p[2] == ord[i - 1].p[2])
+            rep[ord[i].id] = rep[ord[i - 1].id];
         else
-            rep[me] = me;
+            rep[ord[i].id] = ord[i].id;
     }
     for (i = 0; i < n; i++) {
         if (rep[i] == i) {
@@ -181,6 +187,7 @@ static int shape_weld(gr_shape_b *b)
         t[k] = n0 + newid[t[k] - n0];
     b->xyz.n = 3 * (size_t)(n0 + nn);
     gr_free(ctx, ord);
+    gr_free(ctx, rep);
     return GR_OK;
 }
 

@@ -514,21 +514,26 @@ static double *ts_tri_list(const gr_mesh *m)
     return t;
 }
 
+static double ts_rand(unsigned long *seed, double lo, double hi)
+{
+    *seed = *seed * 6364136223846793005UL + 1442695040888963407UL;
+    return lo + (hi - lo) * (double)((*seed >> 11) % 1000000) / 1e6;
+}
+
 /* Random parameters within the documented ranges, small resolutions. */
 static void test_random_params(void)
 {
     unsigned long seed = 2024;
     int k;
-#define TS_RAND(lo, hi)                                                               \
-    (seed = seed * 6364136223846793005UL + 1442695040888963407UL,                     \
-     (lo) + ((hi) - (lo)) * (double)((seed >> 11) % 1000000) / 1e6)
+#define TS_RAND(lo, hi) ts_rand(&seed, (lo), (hi))
     for (k = 0; k < 24; k++) {
         gr_shape_opts o;
         int half;
         memset(&o, 0, sizeof o);
         o.n = 4 + (int32_t)TS_RAND(0, 6);
-        o.naca = (int32_t)TS_RAND(0, 7) * 1000 + (int32_t)TS_RAND(1, 8) * 100 +
-                 (int32_t)TS_RAND(4, 30);
+        o.naca = (int32_t)TS_RAND(0, 7) * 1000;
+        o.naca += (int32_t)TS_RAND(1, 8) * 100;
+        o.naca += (int32_t)TS_RAND(4, 30);
         if (o.naca / 1000 == 0)
             o.naca %= 100;
         o.chord = TS_RAND(0.2, 3);
@@ -709,7 +714,7 @@ static void test_errors(void)
     o.sweep = 85;
     GR_CHECK_EQ(gr_shape_make(ctx, "naca", &o, &m), GR_EINVAL);
     memset(&o, 0, sizeof o);
-    o.size = NAN;
+    o.size = (double)NAN;
     GR_CHECK_EQ(gr_shape_make(ctx, "box", &o, &m), GR_EINVAL);
     memset(&o, 0, sizeof o);
     o.scale = -2;

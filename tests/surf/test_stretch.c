@@ -275,9 +275,9 @@ static void test_impossible(void)
     GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 0, 1.0, 0.0, x), GR_EINVAL);
     GR_CHECK_EQ(gr_vinokur(ctx, 0.0, 10, 0.1, 0.0, x), GR_EINVAL);
     GR_CHECK_EQ(gr_vinokur(ctx, -1.0, 10, 0.1, 0.0, x), GR_EINVAL);
-    GR_CHECK_EQ(gr_vinokur(ctx, NAN, 10, 0.1, 0.0, x), GR_EINVAL);
-    GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 10, NAN, 0.0, x), GR_EINVAL);
-    GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 10, 0.1, INFINITY, x), GR_EINVAL);
+    GR_CHECK_EQ(gr_vinokur(ctx, (double)NAN, 10, 0.1, 0.0, x), GR_EINVAL);
+    GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 10, (double)NAN, 0.0, x), GR_EINVAL);
+    GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 10, 0.1, (double)INFINITY, x), GR_EINVAL);
     GR_CHECK_EQ(gr_vinokur(ctx, 1.0, 10, 0.1, 0.1, NULL), GR_EINVAL);
     gr_ctx_destroy(ctx);
 }
