@@ -339,41 +339,58 @@ typedef struct gr_octree gr_octree;
 typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
 
 /* Build over ntri triangles (tri: 3*ntri node ids into xyz).  The tree keeps
- * pointers to xyz and tri: they must outlive it and stay unchanged. */
+ * pointers to xyz and tri: they must outlive it and stay unchanged.  Every id
+ * must index xyz (negative ids give GR_ERANGE; the node count is not known
+ * here, so larger ids cannot be checked); a NaN or infinite coordinate gives
+ * GR_EGEOM.  Zero-area and repeated triangles are allowed.  Memory: about
+ * 4 bytes per triangle plus 200 per node (about 1 node per 3 triangles). */
 int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
                          gr_octree **out);
-/* Build over n points xyz[3*n] (kept by pointer). */
+/* Build over n points xyz[3*n] (kept by pointer); duplicates are allowed. */
 int gr_octree_build_points(gr_ctx *ctx, const double *xyz, int32_t n, gr_octree **out);
 void gr_octree_free(gr_ctx *ctx, gr_octree *t);
 /* All queries are read-only and safe from several threads at once. */
-/* Nearest triangle to p: its index (-1 if empty), closest point and distance. */
+/* Nearest triangle to p: its index (-1 if the tree is empty or over points),
+ * closest point and distance (both may be NULL; dist = HUGE_VAL if none).
+ * The distance equals the minimum of gr_closest_point_tri over all
+ * triangles. */
 int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
                               double *dist);
 /* Visit every triangle whose closed bounding box overlaps the box [lo, hi]
- * (a superset of the triangles that meet the box). */
+ * (a superset of the triangles that meet the box), each once; on a tree over
+ * points, every point in the closed box.  Returns 0 when all were visited,
+ * 1 when the visitor stopped the query, GR_EINVAL for NULL arguments. */
 int gr_octree_box_tris(const gr_octree *t, const double lo[3], const double hi[3],
                        gr_octree_visit_fn fn, void *user);
-/* Visit every triangle the closed segment p-q meets (exact, gr_seg_tri). */
+/* Visit every triangle the closed segment p-q meets (exact, gr_seg_tri),
+ * each once.  Returns as gr_octree_box_tris; GR_EINVAL on a points tree. */
 int gr_octree_segment_tris(const gr_octree *t, const double p[3], const double q[3],
                            gr_octree_visit_fn fn, void *user);
 /* k nearest points to p, nearest first: idx[k], dist[k]; returns the
- * number found (< k when the tree has fewer points). */
+ * number found (< k when the tree has fewer points; 0 on a triangle tree).
+ * Equal distances are ordered by index. */
 int32_t gr_octree_knn_points(const gr_octree *t, const double p[3], int32_t k, int32_t *idx,
                              double *dist);
 
 /* ---- inside / outside ---- */
 
 /* Exact ray parity against a closed surface in t: 1 inside, 0 outside,
- * -1 on the surface.  A ray that meets an edge or vertex (decided
- * exactly) is shot again in another direction. */
+ * -1 on the surface (p on a closed triangle, exact).  A ray that meets an
+ * edge or vertex or lies in a triangle's plane (decided exactly) is shot
+ * again in the next direction of a fixed sequence; after 64 such rays the
+ * winding number decides.  GR_EINVAL for a NULL or points tree or a
+ * non-finite p. */
 int gr_point_inside(const gr_octree *t, const double p[3]);
 /* Generalised winding number (sum of signed solid angles / 4 pi) of the
- * surface in t around p; 1 inside, 0 outside a closed outward surface, 1/2
- * on it; robust for open or slightly broken surfaces.  Octree-accelerated
- * (far clusters by a dipole approximation). */
+ * surface in t around p; 1 inside, 0 outside a closed outward surface
+ * (right-hand normals pointing out, as STL), 1/2 on a face; robust for open
+ * or slightly broken surfaces.  Octree-accelerated: a node farther than 2
+ * radii contributes by its expansion to second moments (Barill et al.
+ * 2018); the error is typically 2e-3, at worst about 1e-2.  NaN for a NULL
+ * or points tree. */
 double gr_winding_number(const gr_octree *t, const double p[3]);
 /* Distance to the surface, negative inside (inside decided by winding
- * number >= 1/2). */
+ * number >= 1/2).  NaN for a NULL or points tree. */
 double gr_signed_distance(const gr_octree *t, const double p[3]);
 
 /* ---- element measures (src/geom/measure.c) ---- */
