@@ -36,6 +36,7 @@
 #include "core/ctx.h"
 #include "io/formats.h"
 #include "mesh/mesh.h"
+#include "mesh/validate.h"
 
 /* vtk[i] = ugrid[perm[i]] for kinds GR_TET..GR_HEX. */
 static const int vtk_perm[4][8] = {
@@ -133,9 +134,8 @@ static int vtk_check_one(gr_ctx *ctx, const gr_field *f, int64_t n, int ascii, c
 int gr_vtk_check_fields(gr_ctx *ctx, const gr_mesh *m, const gr_write_opts *o, int ascii)
 {
     int32_t i;
-    if (m->nnode < 0 || m->ntri < 0 || m->nquad < 0 || m->ntet < 0 || m->npyr < 0 ||
-        m->npri < 0 || m->nhex < 0)
-        return gr_error(ctx, GR_EINVAL, "negative count in mesh");
+    /* indices in range before anything dereferences them (quality) */
+    GR_TRY(gr_mesh_validate(ctx, m, "mesh to write"));
     if (o->npoint_field < 0 || o->ncell_field < 0 || (o->npoint_field > 0 && !o->point_field) ||
         (o->ncell_field > 0 && !o->cell_field))
         return gr_error(ctx, GR_EINVAL, "bad field list in write options");

@@ -35,8 +35,9 @@ int gr_vtk_cell(const gr_mesh *m, int64_t c, int32_t nodes[8], int *type, int32_
                 int *kind, const int32_t **ugrid);
 /* Quality written for cell c (finite; 0 for boundary faces). */
 double gr_vtk_cell_quality(const gr_mesh *m, int64_t c);
-/* Check the user fields of o: names, component counts, data; in ASCII all
- * values must be finite (VTK's text readers reject nan/inf). */
+/* Check the mesh (gr_mesh_validate: indices in range, finite coordinates)
+ * and the user fields of o: names, component counts, data; in ASCII all
+ * field values must be finite (VTK's text readers reject nan/inf). */
 int gr_vtk_check_fields(gr_ctx *ctx, const gr_mesh *m, const gr_write_opts *o, int ascii);
 /* A field name as one token without blanks or markup (for the legacy
  * format); i is used for an empty name. */

@@ -423,6 +423,11 @@ static void test_fields(void)
     GR_CHECK_OK(ctx, gr_mesh_write(ctx, gr_test_tmp("nan.vtu"), &m, &o));
     GR_CHECK_OK(ctx, gr_mesh_read(ctx, gr_test_tmp("nan.vtu"), &r));
     gr_mesh_free(ctx, &r);
+    /* an invalid mesh is refused, not dereferenced */
+    m.tet[2] = m.nnode + 5;
+    GR_CHECK_EQ(gr_mesh_write(ctx, gr_test_tmp("bad.vtk"), &m, NULL), GR_ERANGE);
+    GR_CHECK_EQ(gr_mesh_write(ctx, gr_test_tmp("bad.vtu"), &m, NULL), GR_ERANGE);
+    m.tet[2] = 2;
     /* a field without data */
     pf.data = NULL;
     GR_CHECK_EQ(gr_mesh_write(ctx, gr_test_tmp("bad.vtu"), &m, &o), GR_EINVAL);
