@@ -5,7 +5,8 @@
  * The wing kinds are in shape_wing.c.
  *
  * Every component is built so that it cannot self-intersect: structured
- * grids of a convex hexahedron, of a star-shaped revolution profile, or of
+ * grids of a convex hexahedron, of a simple profile revolved by planar
+ * trapezoids (every meridian cut is the profile scaled radially), or of
  * similar wing sections.  Points of a component that are equal (==)
  * are one node (faces of a hexahedron are generated separately and welded);
  * every interpolation returns an end value exactly, so that shared edges,
