@@ -28,7 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (gr_mesh_validate(ctx, &m, "fuzz") != GR_OK || m.nnode > 3 * m.ntri ||
             m.nzone < 1 || m.nquad || m.ntet)
             abort();
-        x = (double *)malloc(24 * (size_t)m.nnode + 24);
+        x = m.nnode > 0 ? (double *)malloc(24 * (size_t)m.nnode) : NULL;
         if (x) {
             memcpy(x, m.xyz, 24 * (size_t)m.nnode);
             for (i = 0; i < 3 * m.nnode; i++)
