@@ -17,7 +17,7 @@ WARN    := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
 CFLAGS  ?= $(OPT) -g
 ALLCFLAGS := -std=c99 -pedantic $(WARN) -ffp-contract=off $(CFLAGS) $(EXTRA_CFLAGS)
 CPPFLAGS := -Iinclude -Isrc
-LDLIBS  := -lm
+LDLIBS  := -lm -pthread
 
 ROOMS   := core geom mesh io surf vol remesh
 LIBSRC  := $(foreach r,$(ROOMS),$(sort $(wildcard src/$(r)/*.c)))
