@@ -21,10 +21,11 @@
  * (a triangle whose plane holds p, decided exactly, contributes 0).
  * Acceleration: Barill, Dickson, Schmidt, Levin and Jacobson 2018, "Fast
  * winding numbers for soups and clouds": an octree node far from p
- * (|p - c| > 2 * radius about its area centroid c) contributes through its
- * dipole expansion, area-weighted normal sum n plus first moment m:
- *   Omega ~ n.r / |r|^3 + tr(m) / |r|^3 - 3 r.m.r / |r|^5,  r = c - p;
- * near nodes are opened down to exact triangle terms. */
+ * (|p - c| > 2 * radius about its area centroid c) contributes through the
+ * Taylor expansion of its dipole field to second order (area-weighted
+ * normal sum n, first moment m, second moment h; see ins_far_field):
+ *   Omega ~ n.r / |r|^3 + tr(m) / |r|^3 - 3 r.m.r / |r|^5 + (h terms),
+ * r = c - p; near nodes are opened down to exact triangle terms. */
 #include "geom/inside.h"
 
 #include <math.h>

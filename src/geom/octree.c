@@ -27,7 +27,11 @@
  *  - Triangle trees also keep, per node, the far-field expansion of Barill
  *    et al. 2018 ("Fast winding numbers for soups and clouds", SIGGRAPH):
  *    the area-weighted normal sum as a dipole at the area centroid plus its
- *    first-moment (second order) term, see gr_octree_wn.
+ *    first and second moments (gr_octree_wn, about 150 bytes per node).
+ *    Measured: the dipole alone errs by 5% at beta = 2, with the first
+ *    moment 1-3%, with both moments 0.2-1%.
+ *  - Speed is bound by memory latency for queries in random order (a few
+ *    dozen cache lines per query); queries in surface order run 3x faster.
  *
  * Nearest queries are depth-first, nearest child first, pruned by the box
  * distance against the best distance so far (with a tiny relative slack so
