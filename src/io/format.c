@@ -99,8 +99,6 @@ static int read_mapbc_beside(gr_ctx *ctx, const char *path, int format, gr_mesh 
 
 int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out)
 {
-    char *buf;
-    size_t len;
     int rc, format = gr_format_from_path(path);
     gr_mesh_init(out);
     if (format == GR_FMT_AUTO)
@@ -117,9 +115,10 @@ int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out)
         if (rc != GR_OK)
             gr_mesh_free(ctx, out);
     } else {
-        GR_TRY(gr_file_read_all(ctx, path, &buf, &len));
-        rc = gr_mesh_read_mem(ctx, format, buf, len, path, out);
-        gr_free(ctx, buf);
+        gr_fmap fm;
+        GR_TRY(gr_file_map(ctx, path, &fm));
+        rc = gr_mesh_read_mem(ctx, format, fm.buf, fm.len, path, out);
+        gr_file_unmap(ctx, &fm);
     }
     if (rc == GR_OK && is_ugrid(format)) {
         rc = read_mapbc_beside(ctx, path, format, out);

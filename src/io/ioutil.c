@@ -3,12 +3,17 @@
 #include "io/ioutil.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#if defined(_POSIX_MAPPED_FILES) && _POSIX_MAPPED_FILES > 0
+#include <sys/mman.h>
+#define GR_HAVE_MMAP 1
+#endif
 #include "core/ctx.h"
 
 int gr_file_read_all(gr_ctx *ctx, const char *path, char **buf, size_t *len)
@@ -43,6 +48,48 @@ int gr_file_read_all(gr_ctx *ctx, const char *path, char **buf, size_t *len)
     *buf = b;
     *len = n;
     return GR_OK;
+}
+
+int gr_file_map(gr_ctx *ctx, const char *path, gr_fmap *fm)
+{
+    char *b;
+    size_t n;
+    memset(fm, 0, sizeof *fm);
+#ifdef GR_HAVE_MMAP
+    {
+        int fd = open(path, O_RDONLY);
+        struct stat st;
+        if (fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 &&
+            (unsigned long long)st.st_size <= (size_t)-1) {
+            void *p = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
+            if (p != MAP_FAILED) {
+                close(fd);
+                posix_madvise(p, (size_t)st.st_size, POSIX_MADV_SEQUENTIAL);
+                fm->buf = (const char *)p;
+                fm->len = (size_t)st.st_size;
+                fm->mapped = 1;
+                return GR_OK;
+            }
+        }
+        if (fd >= 0)
+            close(fd);
+    }
+#endif
+    GR_TRY(gr_file_read_all(ctx, path, &b, &n));
+    fm->buf = b;
+    fm->len = n;
+    return GR_OK;
+}
+
+void gr_file_unmap(gr_ctx *ctx, gr_fmap *fm)
+{
+#ifdef GR_HAVE_MMAP
+    if (fm->mapped)
+        munmap((void *)(uintptr_t)fm->buf, fm->len);
+    else
+#endif
+        gr_free(ctx, (void *)(uintptr_t)fm->buf);
+    memset(fm, 0, sizeof *fm);
 }
 
 const char *gr_path_base(const char *path)

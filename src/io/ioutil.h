@@ -12,6 +12,17 @@
 
 /* Read a whole file.  *buf (context allocator, one extra NUL byte) and *len. */
 int gr_file_read_all(gr_ctx *ctx, const char *path, char **buf, size_t *len);
+/* A whole file as read-only bytes: mmap where POSIX offers it (no copy and
+ * no fresh buffer: on a 1 GB mesh that is most of the read time), else
+ * gr_file_read_all.  NOT NUL-terminated.  The file must not be truncated
+ * by another process while mapped.  Release with gr_file_unmap. */
+typedef struct gr_fmap {
+    const char *buf;
+    size_t len;
+    int mapped; /* 1: munmap, 0: context allocation */
+} gr_fmap;
+int gr_file_map(gr_ctx *ctx, const char *path, gr_fmap *fm);
+void gr_file_unmap(gr_ctx *ctx, gr_fmap *fm);
 /* Base name of a path (pointer into it). */
 const char *gr_path_base(const char *path);
 /* 1 if path ends with suffix, ignoring case. */

@@ -51,8 +51,8 @@ typedef struct msh_reader {
     gr_mesh *m;
     int have_nodes, have_elems;
     /* node tags -> indices */
-    int64_t *ntag;      /* nnode tags in file order */
-    int identity;       /* ntag[i] == i + 1 */
+    int64_t *ntag;      /* nnode tags in file order; NULL while tag = index + 1 */
+    int identity;       /* no ntag: tag = index + 1 */
     int64_t dense_lo;
     int32_t *dense;     /* dense[tag - dense_lo], -1 = none */
     size_t ndense;
@@ -124,12 +124,7 @@ static int msh_expect(msh_reader *r, const char *tok)
 static int msh_build_map(msh_reader *r)
 {
     int64_t n = r->m->nnode, i, lo, hi;
-    r->identity = 1;
-    for (i = 0; i < n; i++)
-        if (r->ntag[i] != i + 1) {
-            r->identity = 0;
-            break;
-        }
+    r->identity = r->ntag == NULL;
     if (r->identity || n == 0)
         return GR_OK;
     lo = hi = r->ntag[0];
@@ -470,10 +465,27 @@ static int msh_read_entities(msh_reader *r)
 static int msh_alloc_nodes(msh_reader *r, int64_t n)
 {
     r->m->xyz = (double *)gr_alloc(r->ctx, (size_t)n * 3 + 1, sizeof(double));
-    r->ntag = (int64_t *)gr_alloc(r->ctx, (size_t)n + 1, sizeof *r->ntag);
-    if (!r->m->xyz || !r->ntag)
+    if (!r->m->xyz)
         return GR_ENOMEM;
     r->m->nnode = (int32_t)n;
+    return GR_OK;
+}
+
+/* Record the tag of node idx; the table is made only once a tag differs
+ * from idx + 1 (big files from Gmsh and graft number nodes 1..n). */
+static int msh_put_tag(msh_reader *r, int64_t idx, int64_t tag)
+{
+    int64_t j;
+    if (!r->ntag) {
+        if (tag == idx + 1)
+            return GR_OK;
+        r->ntag = (int64_t *)gr_alloc(r->ctx, (size_t)r->m->nnode + 1, sizeof *r->ntag);
+        if (!r->ntag)
+            return GR_ENOMEM;
+        for (j = 0; j < idx; j++)
+            r->ntag[j] = j + 1;
+    }
+    r->ntag[idx] = tag;
     return GR_OK;
 }
 
@@ -497,7 +509,9 @@ static int msh_nodes22(msh_reader *r)
         return msh_err(r, GR_ERANGE, "too many nodes", NULL);
     GR_TRY(msh_alloc_nodes(r, n));
     for (i = 0; i < n; i++) {
-        GR_TRY(gr_lex_int_range(&r->lx, 1, INT64_MAX, &r->ntag[i], "node tag"));
+        int64_t t;
+        GR_TRY(gr_lex_int_range(&r->lx, 1, INT64_MAX, &t, "node tag"));
+        GR_TRY(msh_put_tag(r, i, t));
         GR_TRY(msh_xyz_ascii(r, i, 0));
     }
     return GR_OK;
@@ -519,8 +533,11 @@ static int msh_nodes41_ascii(msh_reader *r)
         GR_TRY(gr_lex_i64(&r->lx, &tag, "entity tag"));
         GR_TRY(gr_lex_int_range(&r->lx, 0, 1, &par, "parametric flag"));
         GR_TRY(gr_lex_int_range(&r->lx, 0, n - done, &cnt, "nodes in block"));
-        for (i = 0; i < cnt; i++)
-            GR_TRY(gr_lex_int_range(&r->lx, 1, INT64_MAX, &r->ntag[done + i], "node tag"));
+        for (i = 0; i < cnt; i++) {
+            int64_t t;
+            GR_TRY(gr_lex_int_range(&r->lx, 1, INT64_MAX, &t, "node tag"));
+            GR_TRY(msh_put_tag(r, done + i, t));
+        }
         for (i = 0; i < cnt; i++)
             GR_TRY(msh_xyz_ascii(r, done + i, par ? (int)dim : 0));
         done += cnt;
@@ -564,7 +581,7 @@ static int msh_nodes41_binary(msh_reader *r)
             if (t == 0 || t > INT64_MAX)
                 return gr_error(r->ctx, GR_EFORMAT, "%s: byte %zu: node tag %llu invalid",
                                 r->name, msh_off(r, at + 8 * i), (unsigned long long)t);
-            r->ntag[done + (int64_t)i] = (int64_t)t;
+            GR_TRY(msh_put_tag(r, done + (int64_t)i, (int64_t)t));
         }
         nx = 3 + (par ? (size_t)dim : 0);
         bytes = (size_t)cnt * nx * 8;
@@ -582,9 +599,9 @@ static int msh_nodes41_binary(msh_reader *r)
         for (i = 0; i < (size_t)cnt * 3; i++)
             if (!(xyz[i] - xyz[i] == 0)) /* NaN or infinity */
                 return gr_error(r->ctx, GR_EGEOM,
-                                "%s: byte %zu: node tag %lld has a non-finite coordinate",
+                                "%s: byte %zu: node %lld has a non-finite coordinate",
                                 r->name, msh_off(r, at + 8 * nx * (i / 3) + 8 * (i % 3)),
-                                (long long)r->ntag[done + (int64_t)(i / 3)]);
+                                (long long)(done + (int64_t)(i / 3)) + 1);
         done += cnt;
     }
     if (done != n)
