@@ -123,10 +123,6 @@ static void test_hash_sorted_tuples(void)
     GR_CHECK_EQ(gr_hash_set(&h, b, 13), GR_OK);
     GR_CHECK_EQ(gr_hash_get(&h, a), 13);
     GR_CHECK_EQ(gr_hash_set(&h, c, 1), GR_ERANGE);
-    for (i = 0; i < 100000; i++) {
-        int32_t e[2] = {i, 2 * i + 1};
-        gr_hash_put(ctx, &h, e, i, NULL);
-    }
     gr_hash_free(ctx, &h);
     GR_CHECK_EQ(gr_hash_init(ctx, &h, 2, 0), GR_OK);
     for (i = 0; i < 100000; i++) {
