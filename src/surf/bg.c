@@ -442,6 +442,77 @@ int32_t gr_bg_project(const gr_bg *bg, int32_t patch, const double p[3], double 
     return i < 0 ? -1 : bg->patch_tri[bg->patch_ptr[patch] + i];
 }
 
+static double bg_closest(const gr_bg *bg, int32_t t, const double p[3], double out[3])
+{
+    const int32_t *n = bg->m->tri + 3 * t;
+    double tri[9];
+    int k;
+    for (k = 0; k < 3; k++)
+        memcpy(tri + 3 * k, bg->m->xyz + 3 * n[k], 3 * sizeof(double));
+    return gr_closest_point_tri(p, tri, out);
+}
+
+/* Is x (on facet t's plane) strictly inside facet t? */
+static int bg_inside(const gr_bg *bg, int32_t t, const double x[3])
+{
+    const int32_t *n = bg->m->tri + 3 * t;
+    const double *nt = bg->tri_n + 3 * t;
+    int k;
+    for (k = 0; k < 3; k++) {
+        const double *a = bg->m->xyz + 3 * n[k], *b = bg->m->xyz + 3 * n[(k + 1) % 3];
+        double u[3], w[3], c[3], len2;
+        int j;
+        for (j = 0; j < 3; j++) {
+            u[j] = b[j] - a[j];
+            w[j] = x[j] - a[j];
+        }
+        c[0] = u[1] * w[2] - u[2] * w[1];
+        c[1] = u[2] * w[0] - u[0] * w[2];
+        c[2] = u[0] * w[1] - u[1] * w[0];
+        len2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        /* distance from the edge line above a small margin of the edge */
+        if (!(c[0] * nt[0] + c[1] * nt[1] + c[2] * nt[2] > 1e-9 * len2))
+            return 0;
+    }
+    return 1;
+}
+
+int32_t gr_bg_project_near(const gr_bg *bg, int32_t patch, int32_t start, const double p[3],
+                           double out[3])
+{
+    double d, c[3];
+    int32_t t = start, step;
+    if (start < 0 || start >= bg->m->ntri || bg->tri_patch[start] != patch)
+        return gr_bg_project(bg, patch, p, out);
+    d = bg_closest(bg, t, p, out);
+    for (step = 0; step < 64; step++) {
+        int32_t next = -1, k;
+        for (k = 0; k < 3; k++) {
+            int32_t e = bg->tri_edge[3 * t + k], o;
+            double dk;
+            if (bg->edge_ridge[e])
+                continue;
+            o = bg->edge_tri[2 * e] == t ? bg->edge_tri[2 * e + 1] : bg->edge_tri[2 * e];
+            if (o < 0)
+                continue;
+            dk = bg_closest(bg, o, p, c);
+            if (dk < d) {
+                d = dk;
+                next = o;
+                memcpy(out, c, sizeof c);
+            }
+        }
+        if (next < 0)
+            break;
+        t = next;
+    }
+    /* trust the walk only when it ends inside a facet: on an edge or a
+     * corner a facet elsewhere may be nearer (thin fans, folds) */
+    if (step < 64 && bg_inside(bg, t, out))
+        return t;
+    return gr_bg_project(bg, patch, p, out);
+}
+
 double gr_bg_curve_length(const gr_bg *bg, int32_t c)
 {
     return bg->curve_s[bg->curve_ptr[c + 1] - 1];

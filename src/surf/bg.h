@@ -49,6 +49,11 @@ void gr_bg_free(gr_ctx *ctx, gr_bg *bg);
 /* Project p onto the patch: closest point (out) and its background
  * triangle (returned, -1 if the patch is empty). */
 int32_t gr_bg_project(const gr_bg *bg, int32_t patch, const double p[3], double out[3]);
+/* The same, walking from background facet start across non-ridge edges
+ * while the distance drops (small moves); the octree when start is not in
+ * the patch or the walk runs long. */
+int32_t gr_bg_project_near(const gr_bg *bg, int32_t patch, int32_t start, const double p[3],
+                           double out[3]);
 /* Point at arc length s along curve c (clamped), and the curve segment. */
 int32_t gr_bg_curve_point(const gr_bg *bg, int32_t c, double s, double out[3]);
 double gr_bg_curve_length(const gr_bg *bg, int32_t c);

@@ -43,7 +43,6 @@ typedef struct tm_mesh {
     gr_vec t;    /* 4 int32 per facet: nodes, patch; node 0 < 0: removed */
     gr_vec r;    /* tm_ridge */
     /* topology */
-    gr_hash eh;
     int32_t nedge;
     int32_t *edge, *etri, *ent, *tedge, *eridge;
     int32_t *vt_ptr, *vt;
@@ -165,10 +164,12 @@ static int tm_add_ridge(tm_mesh *m, int32_t a, int32_t b, int32_t curve)
     return gr_vec_push(m->ctx, &m->r, &r);
 }
 
-/* Project x onto patch p; smooth vertex position and facet. */
-static int32_t tm_project(const tm_mesh *m, int32_t patch, const double *x, double *out)
+/* Project x onto patch p, starting the search at background facet near
+ * (-1: none); returns the facet. */
+static int32_t tm_project(const tm_mesh *m, int32_t patch, int32_t near, const double *x,
+                          double *out)
 {
-    int32_t t = gr_bg_project(m->bg, patch, x, out);
+    int32_t t = gr_bg_project_near(m->bg, patch, near, x, out);
     if (t < 0)
         memcpy(out, x, 3 * sizeof(double));
     return t;
@@ -176,11 +177,15 @@ static int32_t tm_project(const tm_mesh *m, int32_t patch, const double *x, doub
 
 /* ---- topology ---- */
 
+static int tm_has(const int32_t *T, int32_t v)
+{
+    return T[0] == v || T[1] == v || T[2] == v;
+}
+
+
 static void tm_topo_free(tm_mesh *m)
 {
     gr_ctx *ctx = m->ctx;
-    if (m->eh.keys)
-        gr_hash_free(ctx, &m->eh);
     gr_free(ctx, m->edge);
     gr_free(ctx, m->etri);
     gr_free(ctx, m->ent);
@@ -196,13 +201,115 @@ static void tm_topo_free(tm_mesh *m)
     m->nedge = 0;
 }
 
+/* Node-to-facet lists (CSR) of the live facets. */
+static int tm_build_vt(tm_mesh *m, size_t nt, size_t nv)
+{
+    const int32_t *T = (const int32_t *)m->t.data;
+    int32_t *fill;
+    size_t i;
+    int k;
+    for (i = 0; i < nt; i++)
+        for (k = 0; k < 3; k++)
+            m->vt_ptr[T[4 * i + k] + 1]++;
+    for (i = 0; i < nv; i++)
+        m->vt_ptr[i + 1] += m->vt_ptr[i];
+    fill = (int32_t *)gr_alloc(m->ctx, nv + 1, sizeof(int32_t));
+    if (!fill)
+        return GR_ENOMEM;
+    memcpy(fill, m->vt_ptr, nv * sizeof(int32_t));
+    for (i = 0; i < nt; i++)
+        for (k = 0; k < 3; k++)
+            m->vt[fill[T[4 * i + k]]++] = (int32_t)i;
+    gr_free(m->ctx, fill);
+    return GR_OK;
+}
+
+/* Edges numbered from the node-to-facet lists: node v owns the edges to
+ * its higher-numbered neighbours, found in its own short list (no hash). */
+static int tm_build_edges(tm_mesh *m, size_t nv)
+{
+    const int32_t *T = (const int32_t *)m->t.data;
+    int32_t v, maxdeg = 0, *other, *id;
+    for (v = 0; v < (int32_t)nv; v++)
+        if (m->vt_ptr[v + 1] - m->vt_ptr[v] > maxdeg)
+            maxdeg = m->vt_ptr[v + 1] - m->vt_ptr[v];
+    other = (int32_t *)gr_alloc(m->ctx, 2 * (size_t)maxdeg + 1, sizeof(int32_t));
+    id = (int32_t *)gr_alloc(m->ctx, 2 * (size_t)maxdeg + 1, sizeof(int32_t));
+    if (!other || !id) {
+        gr_free(m->ctx, other);
+        gr_free(m->ctx, id);
+        return GR_ENOMEM;
+    }
+    for (v = 0; v < (int32_t)nv; v++) {
+        int32_t i, n = 0;
+        for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
+            int32_t t = m->vt[i];
+            int k;
+            for (k = 0; k < 3; k++) {
+                int32_t a = T[4 * t + k], b = T[4 * t + (k + 1) % 3], w, j, e;
+                if ((a != v || b < v) && (b != v || a < v))
+                    continue;
+                w = a == v ? b : a;
+                for (j = 0; j < n && other[j] != w; j++)
+                    ;
+                if (j == n) {
+                    e = m->nedge++;
+                    other[n] = w;
+                    id[n++] = e;
+                    m->edge[2 * e] = a;
+                    m->edge[2 * e + 1] = b;
+                    m->etri[2 * e] = m->etri[2 * e + 1] = -1;
+                } else {
+                    e = id[j];
+                }
+                if (m->ent[e] < 2)
+                    m->etri[2 * e + m->ent[e]] = t;
+                m->ent[e]++;
+                m->tedge[3 * t + k] = e;
+            }
+        }
+    }
+    gr_free(m->ctx, other);
+    gr_free(m->ctx, id);
+    return GR_OK;
+}
+
+/* The edge a-b, or -1. */
+static int32_t tm_edge_id(const tm_mesh *m, int32_t a, int32_t b)
+{
+    int32_t i;
+    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++) {
+        int32_t t = m->vt[i];
+        const int32_t *T = TM_T(m, t);
+        int k;
+        for (k = 0; k < 3; k++)
+            if ((T[k] == a && T[(k + 1) % 3] == b) || (T[k] == b && T[(k + 1) % 3] == a))
+                return m->tedge[3 * t + k];
+    }
+    return -1;
+}
+
+/* Are a and b neighbours in the facets as they are now?  Both nodes' lists
+ * are scanned, so facets rewritten by swaps earlier in the same pass are
+ * seen from at least one side. */
+static int tm_adjacent(const tm_mesh *m, int32_t a, int32_t b)
+{
+    int32_t i;
+    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++)
+        if (tm_has(TM_T(m, m->vt[i]), a) && tm_has(TM_T(m, m->vt[i]), b))
+            return 1;
+    for (i = m->vt_ptr[b]; i < m->vt_ptr[b + 1]; i++)
+        if (tm_has(TM_T(m, m->vt[i]), a) && tm_has(TM_T(m, m->vt[i]), b))
+            return 1;
+    return 0;
+}
+
 /* Drop removed facets and ridge entries, then rebuild edges and lists. */
 static int tm_topo(tm_mesh *m)
 {
     gr_ctx *ctx = m->ctx;
     size_t nt0 = m->t.n / 4, nt = 0, i, nv = m->v.n, nr = 0;
     int32_t *T = (int32_t *)m->t.data;
-    int rc = GR_OK;
     tm_topo_free(m);
     for (i = 0; i < nt0; i++)
         if (T[4 * i] >= 0) {
@@ -228,66 +335,21 @@ static int tm_topo(tm_mesh *m)
     if (!m->edge || !m->etri || !m->ent || !m->tedge || !m->eridge || !m->vt_ptr || !m->vt ||
         !m->lock || !m->vh)
         return GR_ENOMEM;
-    GR_TRY(gr_hash_init(ctx, &m->eh, 2, 3 * nt / 2 + 1));
-    for (i = 0; i < nt && rc == GR_OK; i++) {
-        int k;
-        for (k = 0; k < 3; k++) {
-            int32_t e[2] = {T[4 * i + k], T[4 * i + (k + 1) % 3]}, old;
-            rc = gr_hash_put(ctx, &m->eh, e, m->nedge, &old);
-            if (rc != GR_OK)
-                break;
-            if (old < 0) {
-                old = m->nedge++;
-                m->edge[2 * old] = e[0];
-                m->edge[2 * old + 1] = e[1];
-                m->etri[2 * old] = m->etri[2 * old + 1] = -1;
-            }
-            if (m->ent[old] < 2)
-                m->etri[2 * old + m->ent[old]] = (int32_t)i;
-            m->ent[old]++;
-            m->tedge[3 * i + k] = old;
-        }
-    }
-    GR_TRY(rc);
+    GR_TRY(tm_build_vt(m, nt, nv));
+    GR_TRY(tm_build_edges(m, nv));
     for (i = 0; i < (size_t)m->nedge; i++)
         m->eridge[i] = -1;
     for (i = 0; i < m->r.n; i++) {
         tm_ridge *r = &GR_VEC_AT(&m->r, tm_ridge, i);
-        int32_t e[2] = {r->a, r->b};
-        int32_t id = gr_hash_get(&m->eh, e);
+        int32_t id = tm_edge_id(m, r->a, r->b);
         if (id >= 0)
             m->eridge[id] = (int32_t)i;
-    }
-    for (i = 0; i < nt; i++) {
-        m->vt_ptr[T[4 * i] + 1]++;
-        m->vt_ptr[T[4 * i + 1] + 1]++;
-        m->vt_ptr[T[4 * i + 2] + 1]++;
-    }
-    for (i = 0; i < nv; i++)
-        m->vt_ptr[i + 1] += m->vt_ptr[i];
-    {
-        int32_t *fill = (int32_t *)gr_alloc(ctx, nv + 1, sizeof(int32_t));
-        if (!fill)
-            return GR_ENOMEM;
-        memcpy(fill, m->vt_ptr, nv * sizeof(int32_t));
-        for (i = 0; i < nt; i++) {
-            int k;
-            for (k = 0; k < 3; k++)
-                m->vt[fill[T[4 * i + k]]++] = (int32_t)i;
-        }
-        gr_free(ctx, fill);
     }
     for (i = 0; i < nv; i++) {
         tm_vert *v = TM_V(m, i);
         m->vh[i] = gr_sizef_at(m->sf, m->bg, v->bgtri, v->x);
     }
     return GR_OK;
-}
-
-static int32_t tm_edge_id(const tm_mesh *m, int32_t a, int32_t b)
-{
-    int32_t e[2] = {a, b};
-    return gr_hash_get(&m->eh, e);
 }
 
 /* ---- initial mesh: background with redistributed ridges ---- */
@@ -431,7 +493,7 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
             for (j = 0; j < 3; j++)
                 g[j] += TM_V(m, T[k])->x[j] / 3.0;
         }
-        k = tm_project(m, T[3], g, x);
+        k = tm_project(m, T[3], TM_V(m, T[0])->bgtri, g, x);
         rc = tm_add_vert(m, x, GR_BG_SMOOTH, -1, k, &id);
         for (k = 0; k < np && rc == GR_OK; k++)
             rc = tm_add_tri(m, pbuf[k], pbuf[(k + 1) % np], id, T[3]);
@@ -474,7 +536,7 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
             continue;
         for (k = 0; k < 3; k++)
             mid[k] = 0.5 * (TM_V(m, a)->x[k] + TM_V(m, b)->x[k]);
-        k = tm_project(m, TM_T(m, m->etri[2 * e])[3], mid, x);
+        k = tm_project(m, TM_T(m, m->etri[2 * e])[3], TM_V(m, a)->bgtri, mid, x);
         rc = tm_add_vert(m, x, GR_BG_SMOOTH, -1, k, &mark[e]);
         (*count)++;
     }
@@ -537,11 +599,6 @@ static int tm_cand_cmp(const void *x, const void *y)
 {
     const tm_cand *a = (const tm_cand *)x, *b = (const tm_cand *)y;
     return a->len < b->len ? -1 : a->len > b->len ? 1 : (a->e > b->e) - (a->e < b->e);
-}
-
-static int tm_has(const int32_t *T, int32_t v)
-{
-    return T[0] == v || T[1] == v || T[2] == v;
 }
 
 /* Nodes adjacent to v (at most cap; -1 if more). */
@@ -719,7 +776,7 @@ static int tm_collapse_pass(tm_mesh *m, int32_t *count)
             int k;
             for (k = 0; k < 3; k++)
                 mid[k] = 0.5 * (TM_V(m, a)->x[k] + TM_V(m, b)->x[k]);
-            bt = tm_project(m, TM_T(m, m->etri[2 * e])[3], mid, xn);
+            bt = tm_project(m, TM_T(m, m->etri[2 * e])[3], TM_V(m, a)->bgtri, mid, xn);
             if (tm_collapse_ok(m, a, b, xn, strict)) {
                 from = a;
                 to = b;
@@ -780,7 +837,7 @@ static int tm_flip_pass(tm_mesh *m, int32_t *count)
                 if (B[(k + 1) % 3] != b)
                     d = -1;
             }
-        if (c < 0 || d < 0 || c == d || tm_edge_id(m, c, d) >= 0)
+        if (c < 0 || d < 0 || c == d || tm_adjacent(m, c, d))
             continue;
         pa = TM_V(m, a)->x;
         pb = TM_V(m, b)->x;
@@ -811,11 +868,6 @@ static int tm_flip_pass(tm_mesh *m, int32_t *count)
             continue;
         A[0] = a; A[1] = d; A[2] = c;
         B[0] = d; B[1] = b; B[2] = c;
-        {
-            int32_t key[2] = {c, d};
-            if (gr_hash_put(ctx, &m->eh, key, m->nedge, NULL) != GR_OK)
-                break;
-        }
         tlock[t0] = tlock[t1] = 1;
         (*count)++;
     }
@@ -895,7 +947,7 @@ static int tm_smooth_pass(tm_mesh *m, int32_t *count)
             double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
             for (k = 0; k < 3; k++)
                 x[k] = tv->x[k] + f * d[k];
-            bt = tm_project(m, patch, x, p);
+            bt = tm_project(m, patch, tv->bgtri, x, p);
             tm_ring_quality(m, v, p, &qnew, &folded, oldn);
             if (!folded && (qnew >= qold || qnew >= 0.5)) {
                 memcpy(tv->x, p, sizeof p);

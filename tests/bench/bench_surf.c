@@ -1,0 +1,52 @@
+/* bench_surf.c - surface meshing throughput (target: >= 50 k triangles
+ * per second), on a sphere and a NACA wing from graft shape, against a
+ * reference measured in the same run: building an octree over the output
+ * triangles (one pass of spatial sorting over the same data). */
+#include <stdio.h>
+#include <string.h>
+#include "graft.h"
+
+static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h)
+{
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_surf_report r;
+    gr_mesh bg, m;
+    gr_octree *t;
+    double t0, t1, t2;
+    memset(&so, 0, sizeof so);
+    so.size = bg_size;
+    if (gr_shape_make(ctx, kind, &so, &bg) != GR_OK) {
+        printf("%s: %s\n", kind, gr_ctx_message(ctx));
+        return;
+    }
+    memset(&o, 0, sizeof o);
+    o.size = h;
+    t0 = gr_time_now();
+    if (gr_surf_mesh(ctx, &bg, &o, &m, &r) != GR_OK) {
+        printf("%s: %s\n", kind, gr_ctx_message(ctx));
+        gr_mesh_free(ctx, &bg);
+        return;
+    }
+    t1 = gr_time_now();
+    gr_octree_build_tris(ctx, m.xyz, m.tri, m.ntri, &t);
+    t2 = gr_time_now();
+    gr_octree_free(ctx, t);
+    printf("surf %-7s background %7d facets, h %-7g -> %8d triangles in %6.2f s: %7.0f triangles/s "
+           "(target >= 50000); %.0f x an octree build of the output; min angle %.1f, q>=0.7 %.1f%%\n",
+           kind, bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0), (t1 - t0) / (t2 - t1 + 1e-12),
+           r.min_angle, 100 * r.q07_fraction);
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &bg);
+}
+
+int main(void)
+{
+    gr_ctx *ctx;
+    gr_ctx_create(&ctx);
+    bs_case(ctx, "sphere", 0.05, 0.011);  /* finer than the background */
+    bs_case(ctx, "sphere", 0.005, 0.02);  /* coarser than the background */
+    bs_case(ctx, "naca", 0.02, 0.01);
+    gr_ctx_destroy(ctx);
+    return 0;
+}
