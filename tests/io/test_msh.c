@@ -1213,8 +1213,8 @@ static void test_huge_counts(void)
         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n99999999999\n",
         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1000000\n1 0 0 0\n",
         "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1000000 1 1000000\n",
-        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0 0\n$EndNodes\n"
-        "$Elements\n1 100000000 1 100000000\n3 1 4 100000000\n1 1 1 1 1\n",
+        ("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 1 1 1\n3 1 0 1\n1\n0 0 0\n$EndNodes\n"
+         "$Elements\n1 100000000 1 100000000\n3 1 4 100000000\n1 1 1 1 1\n"),
         "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 100000000 0\n",
         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n100000000\n",
     };
