@@ -178,15 +178,19 @@ typedef struct fgn_faces {
     uint8_t *rev3, *rev4; /* 1 if the first element saw the face reversed */
 } fgn_faces;
 
-static void fgn_probe(const gr_mesh *m, fgn_faces *F, const int32_t *e, const int8_t *face)
+static void fgn_probe(const gr_mesh *m, fgn_faces *F, const uint8_t *flag, const int32_t *e,
+                      const int8_t *face)
 {
     int32_t g[4], key[4];
     int nv = face[3] < 0 ? 3 : 4, k, s;
     int32_t idx;
     const int32_t *f;
     uint8_t *cnt, *rev;
-    for (k = 0; k < nv; k++)
+    for (k = 0; k < nv; k++) {
         g[k] = e[face[k]];
+        if (!flag[g[k]])
+            return; /* not all on the boundary: no hash probe */
+    }
     gr_hash_sort_key(nv, g, key);
     if (nv == 3) {
         if (m->ntri == 0 || (idx = gr_hash_get(&F->h3, key)) < 0)
@@ -247,7 +251,7 @@ static int fgn_orient(gr_ctx *ctx, gr_mesh *m, fgn_faces *F, uint8_t *flag, int 
             if (nb < 3)
                 continue;
             for (k = 0; k < nface[kind]; k++)
-                fgn_probe(m, F, e, faces[kind][k]);
+                fgn_probe(m, F, flag, e, faces[kind][k]);
         }
     }
     for (i = 0; i < m->ntri; i++) {
