@@ -5,18 +5,90 @@
  * gr_mesh_write and read back with gr_mesh_read (whole pipeline: file read,
  * parse, 1-based conversion, validation).  The reference is `cat FILE >
  * /dev/null` of the same file in the same run (page cache warm for both).
- * Prints MB/s (1 MB = 1e6 bytes) and the ratio to cat; never fails on a slow
- * machine, only on a wrong result.  The big files are deleted at the end.
+ * Prints MB/s (1 MB = 1e6 bytes) by wall clock and by CPU time (user+sys of
+ * this process, of the children for cat: a fair figure on a loaded machine)
+ * and the ratio to cat; never fails on a slow machine, only on a wrong
+ * result.  The big files are deleted at the end.
+ *
+ * A second lb8 run reads with a context whose allocator asks Linux for
+ * transparent huge pages (madvise): on virtual machines first-touch page
+ * faults of the ~1 GB of arrays dominate, and this shows how much of the
+ * time is the kernel's rather than the reader's.
  *
  *   ./build/bench/bench_io [n [keep]]    (keep: leave the .lb8.ugrid for profiling)
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* MAP_ANONYMOUS, MADV_HUGEPAGE for the optional allocator */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/time.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 #include "graft.h"
+
+/* ---- optional huge-page allocator (realloc semantics) ---- */
+typedef struct bio_hdr {
+    size_t size;   /* user bytes */
+    size_t mapped; /* bytes mmap'ed, 0 if malloc'ed */
+    char pad[48];  /* keeps the user block 64-byte aligned */
+} bio_hdr;
+
+static void bio_thp_free(bio_hdr *h)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (h->mapped) {
+        munmap(h, h->mapped);
+        return;
+    }
+#endif
+    free(h);
+}
+
+static void *bio_thp_realloc(void *user, void *p, size_t n)
+{
+    bio_hdr *old = p ? (bio_hdr *)p - 1 : NULL, *h = NULL;
+    (void)user;
+    if (n == 0) {
+        if (old)
+            bio_thp_free(old);
+        return NULL;
+    }
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (n >= ((size_t)16 << 20)) {
+        size_t len = (n + sizeof *h + ((size_t)2 << 20) - 1) & ~(((size_t)2 << 20) - 1);
+        void *m = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED)
+            return NULL;
+        madvise(m, len, MADV_HUGEPAGE);
+        h = (bio_hdr *)m;
+        h->mapped = len;
+    }
+#endif
+    if (!h) {
+        h = (bio_hdr *)malloc(sizeof *h + n);
+        if (!h)
+            return NULL;
+        h->mapped = 0;
+    }
+    h->size = n;
+    if (old) {
+        memcpy(h + 1, old + 1, old->size < n ? old->size : n);
+        bio_thp_free(old);
+    }
+    return h + 1;
+}
+
+/* CPU seconds (user + sys) of this process or of its waited-for children. */
+static double bio_cpu(int who)
+{
+    struct rusage ru;
+    getrusage(who, &ru);
+    return (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+           (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
+}
 
 static int32_t bio_n;
 
@@ -140,45 +212,61 @@ static int bio_same(const gr_mesh *a, const gr_mesh *b)
            memcmp(a->tri_zone, b->tri_zone, 4 * (size_t)a->ntri) == 0;
 }
 
-static double bio_cat(const char *path)
+/* Wall and CPU seconds of `cat FILE > /dev/null`. */
+static int bio_cat(const char *path, double *wall, double *cpu)
 {
     char cmd[4200];
-    double t0;
+    double t0, c0;
     snprintf(cmd, sizeof cmd, "cat '%s' > /dev/null", path);
     t0 = gr_time_now();
+    c0 = bio_cpu(RUSAGE_CHILDREN);
     if (system(cmd) != 0)
-        return -1;
-    return gr_time_now() - t0;
+        return 1;
+    *wall = gr_time_now() - t0;
+    *cpu = bio_cpu(RUSAGE_CHILDREN) - c0;
+    return 0;
+}
+
+typedef struct bio_best {
+    double wall, cpu;
+} bio_best;
+
+static void bio_keep(bio_best *b, double wall, double cpu)
+{
+    if (wall < b->wall)
+        b->wall = wall;
+    if (cpu < b->cpu)
+        b->cpu = cpu;
 }
 
 /* Best of `reps` for write, cat and read of one format. */
 static int bio_run(gr_ctx *ctx, const gr_mesh *m, const char *path, const char *label, int reps)
 {
-    double tw = 1e30, tc = 1e30, tr = 1e30, mb;
-    int r;
-    for (r = 0; r < reps; r++) {
-        double t0 = gr_time_now();
+    bio_best w = {1e30, 1e30}, c = {1e30, 1e30}, r = {1e30, 1e30};
+    double mb;
+    int i;
+    for (i = 0; i < reps; i++) {
+        double t0 = gr_time_now(), c0 = bio_cpu(RUSAGE_SELF);
         if (gr_mesh_write(ctx, path, m, NULL) != GR_OK) {
             fprintf(stderr, "write: %s\n", gr_ctx_message(ctx));
             return 1;
         }
-        t0 = gr_time_now() - t0;
-        tw = t0 < tw ? t0 : tw;
+        bio_keep(&w, gr_time_now() - t0, bio_cpu(RUSAGE_SELF) - c0);
     }
     mb = bio_file_mb(path);
-    for (r = 0; r < reps; r++) {
-        double t = bio_cat(path);
-        if (t < 0) {
+    for (i = 0; i < reps; i++) {
+        double tw, tc;
+        if (bio_cat(path, &tw, &tc)) {
             fprintf(stderr, "cat failed\n");
             return 1;
         }
-        tc = t < tc ? t : tc;
+        bio_keep(&c, tw, tc);
     }
-    for (r = 0; r < reps; r++) {
+    for (i = 0; i < reps; i++) {
         gr_mesh back;
-        double t0 = gr_time_now();
+        double t0 = gr_time_now(), c0 = bio_cpu(RUSAGE_SELF);
         int rc = gr_mesh_read(ctx, path, &back);
-        t0 = gr_time_now() - t0;
+        double tw = gr_time_now() - t0, tc = bio_cpu(RUSAGE_SELF) - c0;
         if (rc != GR_OK) {
             fprintf(stderr, "read: %s\n", gr_ctx_message(ctx));
             return 1;
@@ -189,11 +277,12 @@ static int bio_run(gr_ctx *ctx, const gr_mesh *m, const char *path, const char *
             return 1;
         }
         gr_mesh_free(ctx, &back);
-        tr = t0 < tr ? t0 : tr;
+        bio_keep(&r, tw, tc);
     }
-    printf("%-10s %8.1f MB  write %7.1f MB/s (%.2fx cat speed)  read %7.1f MB/s (%.2fx cat speed)  "
-           "cat %7.1f MB/s\n",
-           label, mb, mb / tw, tc / tw, mb / tr, tc / tr, mb / tc);
+    printf("%-16s %7.1f MB | write %6.0f MB/s wall %6.0f cpu | read %6.0f MB/s wall %6.0f cpu "
+           "| cat %6.0f MB/s wall %6.0f cpu | vs cat (wall): write %.2fx read %.2fx\n",
+           label, mb, mb / w.wall, mb / w.cpu, mb / r.wall, mb / r.cpu, mb / c.wall,
+           c.cpu > 0 ? mb / c.cpu : 0.0, c.wall / w.wall, c.wall / r.wall);
     return 0;
 }
 
@@ -224,6 +313,12 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/bench_io.lb8.ugrid", dir);
     snprintf(mapbc, sizeof mapbc, "%s/bench_io.mapbc", dir);
     rc |= bio_run(ctx, &m, path, "lb8.ugrid", 2);
+    if (!rc) {
+        gr_ctx *thp;
+        gr_ctx_create_with(&thp, bio_thp_realloc, NULL);
+        rc |= bio_run(thp, &m, path, "lb8.ugrid (THP)", 2);
+        gr_ctx_destroy(thp);
+    }
     if (argc > 2 && strcmp(argv[2], "keep") == 0) {
         printf("bench_io: kept %s\n", path);
         gr_mesh_free(ctx, &m);
