@@ -93,7 +93,11 @@ static int grow(gr_ctx *ctx, gr_hash *h)
 {
     gr_hash old = *h;
     size_t i, nk = (size_t)h->nkey;
-    GR_TRY(alloc_slots(ctx, h, old.cap * 2));
+    int rc = alloc_slots(ctx, h, old.cap * 2);
+    if (rc != GR_OK) {
+        *h = old; /* still usable, nothing leaked */
+        return rc;
+    }
     for (i = 0; i < old.cap; i++) {
         const int32_t *k = old.keys + i * nk;
         if (k[0] != -1) {
