@@ -390,6 +390,19 @@ typedef struct tm_ins {
     int32_t first, n;    /* range in the inserted-node list */
 } tm_ins;
 
+/* How close a target may come to a background node and take it. */
+static double tm_snap(const double *s, int32_t j)
+{
+    return 0.2 * fmin(s[j] - s[j - 1], s[j + 1] - s[j]);
+}
+
+/* Point at arc length s of curve c near its segment i (either side). */
+static void tm_curve_point(const gr_bg *bg, int32_t c, int32_t i, double s, double *out)
+{
+    (void)i;
+    gr_bg_curve_point(bg, c, s, out);
+}
+
 static void tm_curve_xyz(const gr_bg *bg, int32_t i, double s, double *out)
 {
     const double *a = bg->m->xyz + 3 * bg->curve_node[i];
@@ -444,12 +457,19 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
             in.a = a;
             in.first = (int32_t)list.n;
             in.n = 0;
-            while (j < ns - 1 && s[j] <= s0) {
-                if (s[j] == s0)
+            /* a target within a fifth of its spacing of this background
+             * node takes the node (moved to the target) rather than a
+             * near-duplicate beside it */
+            while (j < ns - 1 && s[j] <= s0 + tm_snap(s, j)) {
+                if (i > bg->curve_ptr[c] && TM_V(m, a)->doomed) {
                     TM_V(m, a)->doomed = 0;
+                    tm_curve_point(bg, c, i, s[j], TM_V(m, a)->x);
+                }
                 j++;
             }
-            while (j < ns - 1 && s[j] < s1 && rc == GR_OK) {
+            while (j < ns - 1 && rc == GR_OK &&
+                   (s[j] < s1 - tm_snap(s, j) ||
+                    (i + 2 == bg->curve_ptr[c + 1] && s[j] < s1))) {
                 double x[3];
                 int32_t id;
                 tm_curve_xyz(bg, i, s[j], x);
