@@ -341,6 +341,7 @@ int gr_cmd_check(int argc, char **argv)
         }
     }
     if (!path) {
+        fprintf(stderr, "graft check: MESH is missing\n");
         ccheck_usage(stderr);
         return GR_EXIT_USAGE;
     }

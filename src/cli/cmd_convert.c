@@ -51,6 +51,7 @@ int gr_cmd_convert(int argc, char **argv)
         }
     }
     if (!in || !out) {
+        fprintf(stderr, "graft convert: %s is missing\n", !in ? "IN" : "OUT");
         convert_usage(stderr);
         return GR_EXIT_USAGE;
     }

@@ -76,8 +76,9 @@ int gr_cmd_stretch(int argc, char **argv)
     }
     rc = gr_vinokur(ctx, L, (int32_t)n, have0 ? s0 : 0.0, have1 ? s1 : 0.0, x);
     if (rc != GR_OK) {
-        /* an impossible request is a usage error, not a failure */
-        int code = rc == GR_EINVAL ? GR_EXIT_USAGE : GR_EXIT_FAIL;
+        /* an impossible request (bad values, or spacings no distribution of
+         * n nodes can meet: GR_EFAIL) is a usage error, not a failure */
+        int code = rc == GR_EINVAL || rc == GR_EFAIL ? GR_EXIT_USAGE : GR_EXIT_FAIL;
         gr_cli_fail(ctx, cmd, rc);
         gr_free(ctx, x);
         gr_ctx_destroy(ctx);

@@ -81,8 +81,12 @@ int gr_cmd_surf(int argc, char **argv)
         } else if (gr_cli_flag_value(argc, argv, &i, "-o", &val, &bad)) {
             out = val;
         } else if (gr_cli_flag_value(argc, argv, &i, "--size", &val, &bad)) {
-            if (!gr_cli_double("surf", "--size", val, &o.size) || o.size <= 0)
+            if (!gr_cli_double("surf", "--size", val, &o.size))
                 return GR_EXIT_USAGE;
+            if (o.size <= 0) {
+                fprintf(stderr, "graft surf: --size must be positive, got %s\n", val);
+                return GR_EXIT_USAGE;
+            }
         } else if (gr_cli_flag_value(argc, argv, &i, "--feature-angle", &val, &bad)) {
             if (!gr_cli_double("surf", "--feature-angle", val, &o.feature_angle))
                 return GR_EXIT_USAGE;
@@ -103,15 +107,23 @@ int gr_cmd_surf(int argc, char **argv)
             }
             o.nbox++;
         } else if (gr_cli_flag_value(argc, argv, &i, "--merge-tol", &val, &bad)) {
-            if (!gr_cli_double("surf", "--merge-tol", val, &merge_tol) || merge_tol <= 0)
+            if (!gr_cli_double("surf", "--merge-tol", val, &merge_tol))
                 return GR_EXIT_USAGE;
+            if (merge_tol <= 0) {
+                fprintf(stderr, "graft surf: --merge-tol must be positive, got %s\n", val);
+                return GR_EXIT_USAGE;
+            }
         } else if (gr_cli_flag_value(argc, argv, &i, "--ridges", &val, &bad)) {
             ridges = val;
         } else if (gr_cli_flag_value(argc, argv, &i, "--original", &val, &bad)) {
             orig = val;
         } else if (gr_cli_flag_value(argc, argv, &i, "--iterations", &val, &bad)) {
-            if (!gr_cli_int("surf", "--iterations", val, &it) || it < 1 || it > 1000)
+            if (!gr_cli_int("surf", "--iterations", val, &it))
                 return GR_EXIT_USAGE;
+            if (it < 1 || it > 1000) {
+                fprintf(stderr, "graft surf: --iterations takes 1..1000, got %s\n", val);
+                return GR_EXIT_USAGE;
+            }
             o.iterations = (int32_t)it;
         } else if (bad) {
             return GR_EXIT_USAGE;
@@ -128,6 +140,7 @@ int gr_cmd_surf(int argc, char **argv)
         }
     }
     if (!in || !out) {
+        fprintf(stderr, "graft surf: %s is missing\n", !in ? "IN.stl" : "-o OUT");
         surf_usage(stderr);
         return GR_EXIT_USAGE;
     }

@@ -173,13 +173,18 @@ int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m, const gr_writ
         int rc;
         if (!mapbc_path(path, format, mp, sizeof mp))
             return GR_OK;
-        GR_TRY(gr_wfile_open(ctx, &w, mp));
-        rc = gr_mapbc_write(ctx, &w, m);
-        if (rc != GR_OK) {
-            gr_wfile_abort(&w);
-            return rc;
+        /* the grid without its .mapbc is not the requested output: remove it */
+        rc = gr_wfile_open(ctx, &w, mp);
+        if (rc == GR_OK) {
+            rc = gr_mapbc_write(ctx, &w, m);
+            if (rc != GR_OK)
+                gr_wfile_abort(&w);
+            else
+                rc = gr_wfile_commit(ctx, &w);
         }
-        return gr_wfile_commit(ctx, &w);
+        if (rc != GR_OK)
+            remove(path);
+        return rc;
     }
     return GR_OK;
 }
