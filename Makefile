@@ -64,7 +64,7 @@ $(BUILD)/replay/%: $(BUILD)/obj/fuzz/%.o $(BUILD)/obj/fuzz/replay.o $(BUILD)/lib
 # Build what can be built (-k): a test that does not compile counts as failed.
 tests-build:
 	-@BUILD=$(BUILD) $(MAKE) -k --no-print-directory all $(TESTBIN) $(REPLAYBIN) 2>&1 | \
-	  grep -E 'error|warning|Error' || true
+	  grep -E 'error:|warning:|Error [0-9]' || true
 
 test: tests-build
 	@BUILD=$(BUILD) FORTRAN_LDFLAGS="$(LDFLAGS)" sh tests/run.sh $(TESTBIN) $(REPLAYBIN)

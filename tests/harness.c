@@ -96,12 +96,12 @@ const char *gr_test_tmp(const char *name)
     static int k;
     char *b = buf[k++ & 7];
     const char *root = getenv("BUILD");
-    char dir[4096];
+    char dir[2048];
     if (!root || !*root)
         root = "build";
     mkdir(root, 0777);
-    snprintf(dir, sizeof dir, "%s/tmp", root);
+    snprintf(dir, sizeof dir, "%.2000s/tmp", root);
     mkdir(dir, 0777);
-    snprintf(b, sizeof buf[0], "%s/%s", dir, name);
+    snprintf(b, sizeof buf[0], "%.2040s/%.2040s", dir, name);
     return b;
 }

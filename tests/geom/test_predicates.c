@@ -732,7 +732,7 @@ static void test_nonfinite(void)
 {
     double a[3] = {0.0, 0.0, 0.0}, b[3] = {1.0, 0.0, 0.0}, c[3] = {0.0, 1.0, 0.0};
     double d[3] = {0.0, 0.0, 1.0}, e[3], f[3] = {1e-300, 1e300, 1e-300};
-    double bad[3] = {NAN, INFINITY, -INFINITY};
+    double bad[3] = {(double)NAN, (double)INFINITY, -(double)INFINITY};
     volatile double sink = 0.0;
     int i;
     for (i = 0; i < 3; i++) {
