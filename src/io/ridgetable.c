@@ -35,7 +35,7 @@ static int rt_parse_line(gr_lex *lx, gr_ridge_rule *r)
                 return gr_lex_error(lx, GR_EFORMAT, "qualifier must be x, y or z followed by "
                                     "an order, got", tok[i]);
             x = strtol(tok[i] + 1, &e, 10);
-            if (*e || x < 1)
+            if (*e || x < 1 || x > 2147483647L)
                 return gr_lex_error(lx, GR_EFORMAT, "bad qualifier order in", tok[i]);
             r->axis = tok[i][0];
             r->order = (int32_t)x;
