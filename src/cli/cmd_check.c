@@ -10,7 +10,7 @@
 static void ccheck_usage(FILE *f)
 {
     fprintf(f, "usage: graft check MESH [--json] [--quiet] [--allow-open] [--no-quality]\n"
-               "                   [--threads N]\n"
+               "                   [--threads N] [--progress]\n"
                "  validity (exact orientation, conforming faces, closed boundary with\n"
                "  inward normals, duplicate/orphan nodes, zone types) and quality of a\n"
                "  hybrid mesh; a file with faces only is checked as a closed surface.\n"
@@ -20,6 +20,7 @@ static void ccheck_usage(FILE *f)
                "                surface edges, are warnings (partial boundary, half model)\n"
                "  --no-quality  validity only\n"
                "  --threads N   1 = serial (default 2)\n"
+               "  --progress    progress on stderr even when it is not a terminal\n"
                "  exit 0 valid, 1 invalid, 2 unreadable\n");
 }
 
@@ -303,7 +304,7 @@ static void ccheck_quiet(const char *path, const gr_check_report *r)
 int gr_cmd_check(int argc, char **argv)
 {
     const char *path = NULL, *val;
-    int i, bad = 0, json = 0, quiet = 0, rc;
+    int i, bad = 0, json = 0, quiet = 0, progress = 0, rc;
     gr_check_opts o;
     gr_check_report rep;
     gr_mesh m;
@@ -330,6 +331,8 @@ int gr_cmd_check(int argc, char **argv)
             o.allow_open = 1;
         } else if (strcmp(argv[i], "--no-quality") == 0) {
             o.no_quality = 1;
+        } else if (strcmp(argv[i], "--progress") == 0) {
+            progress = 1;
         } else if (argv[i][0] == '-' && argv[i][1]) {
             fprintf(stderr, "graft check: unknown option '%s'\n", argv[i]);
             return GR_EXIT_USAGE;
@@ -345,7 +348,7 @@ int gr_cmd_check(int argc, char **argv)
         ccheck_usage(stderr);
         return GR_EXIT_USAGE;
     }
-    if (!(ctx = gr_cli_ctx("check", 0)))
+    if (!(ctx = gr_cli_ctx("check", progress)))
         return GR_EXIT_USAGE;
     gr_mesh_init(&m);
     rc = gr_mesh_read(ctx, path, &m);

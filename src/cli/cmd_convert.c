@@ -6,7 +6,7 @@
 
 static void convert_usage(FILE *f)
 {
-    fprintf(f, "usage: graft convert IN OUT [--msh 22|41] [--binary|--ascii]\n"
+    fprintf(f, "usage: graft convert IN OUT [--msh 22|41] [--binary|--ascii] [--progress]\n"
                "  formats by extension: .stl .ugrid .lb8.ugrid .b8.ugrid (.lb8l/.b8l read)\n"
                "  .su2 .msh .vtk .vtu\n");
 }
@@ -17,7 +17,7 @@ int gr_cmd_convert(int argc, char **argv)
     gr_write_opts o;
     gr_mesh m;
     gr_ctx *ctx;
-    int i, rc, bad = 0;
+    int i, rc, bad = 0, progress = 0;
     memset(&o, 0, sizeof o);
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0) {
@@ -36,6 +36,8 @@ int gr_cmd_convert(int argc, char **argv)
             return GR_EXIT_USAGE;
         } else if (strcmp(argv[i], "--binary") == 0) {
             o.binary = 1;
+        } else if (strcmp(argv[i], "--progress") == 0) {
+            progress = 1;
         } else if (strcmp(argv[i], "--ascii") == 0) {
             o.binary = -1;
         } else if (argv[i][0] == '-' && argv[i][1]) {
@@ -55,7 +57,7 @@ int gr_cmd_convert(int argc, char **argv)
         convert_usage(stderr);
         return GR_EXIT_USAGE;
     }
-    if (!(ctx = gr_cli_ctx("convert", 0)))
+    if (!(ctx = gr_cli_ctx("convert", progress)))
         return GR_EXIT_FAIL;
     rc = gr_mesh_read(ctx, in, &m);
     if (rc != GR_OK) {

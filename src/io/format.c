@@ -105,6 +105,7 @@ int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out)
         return gr_error(ctx, GR_EUNSUPPORTED,
                         "%s: unknown extension (use .stl .ugrid .lb8.ugrid .b8.ugrid "
                         ".lb8l.ugrid .b8l.ugrid .su2 .msh .vtk .vtu)", path);
+    gr_progress(ctx, "read", 0.0);
     if (format >= GR_FMT_UGRID_LB8 && format <= GR_FMT_UGRID_B8L) {
         /* streamed into the arrays: a 1 GB grid is not copied twice */
         rc = gr_ugrid_read_file(ctx, format, path, out);
@@ -125,6 +126,8 @@ int gr_mesh_read(gr_ctx *ctx, const char *path, gr_mesh *out)
         if (rc != GR_OK)
             gr_mesh_free(ctx, out);
     }
+    if (rc == GR_OK)
+        gr_progress(ctx, "read", 1.0);
     return rc;
 }
 
@@ -166,7 +169,9 @@ int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m, const gr_writ
     format = opts->format ? opts->format : gr_format_from_path(path);
     if (format == GR_FMT_AUTO)
         return gr_error(ctx, GR_EUNSUPPORTED, "%s: unknown extension for output", path);
+    gr_progress(ctx, "write", 0.0);
     GR_TRY(write_one(ctx, path, format, m, opts));
+    gr_progress(ctx, "write", 1.0);
     if (is_ugrid(format) && m->nzone > 0) {
         char mp[4096];
         gr_wfile w;

@@ -1037,6 +1037,7 @@ int gr_mesh_check(gr_ctx *ctx, const gr_mesh *m, const gr_check_opts *opts,
     chk_acc_init(acc);
     chk_stats_init(&rep->all);
     rc = chk_zone_setup(&S);
+    gr_progress(ctx, "check", 0.0);
     if (rc == GR_OK) {
         if (gr_mesh_nelem(m) > 0) {
             rc = chk_volume(&S, acc, rep, o.nthread);
@@ -1049,12 +1050,14 @@ int gr_mesh_check(gr_ctx *ctx, const gr_mesh *m, const gr_check_opts *opts,
                 chk_stats_init(&rep->kind[k]);
         }
     }
+    gr_progress(ctx, "check", 0.8);
     if (rc == GR_OK)
         rc = chk_dup_nodes(&S, acc);
     if (rc == GR_OK)
         rc = chk_orphans(&S, acc);
     if (rc == GR_OK)
         rc = chk_zones(&S, acc);
+    gr_progress(ctx, "check", 1.0);
     if (rc == GR_OK) {
         chk_stats_finish(&rep->all);
         for (k = 0; k < 4; k++)
