@@ -195,6 +195,8 @@ static void cli_expect_at(const char *file, int line, int want, const char *need
     if (rc != 0 && !(rc == 1 && strncmp(args, "check ", 6) == 0) &&
         strncmp(cli_err, prefix, strlen(prefix)) != 0)
         cli_fail(file, line, args, cli_fmt("stderr does not start with '%s'", prefix));
+    if (strstr(cli_err, "Sanitizer") || strstr(cli_err, "runtime error:"))
+        cli_fail(file, line, args, "sanitizer report");
     if (needle && !strstr(cli_err, needle))
         cli_fail(file, line, args, cli_fmt("stderr does not mention '%s'", needle));
     if (absent) {
@@ -221,6 +223,8 @@ static int cli_ok_at(const char *file, int line, const char *args)
     rc = cli_run(args);
     if (rc != 0)
         cli_fail(file, line, args, cli_fmt("exit %d, wanted 0", rc));
+    else if (strstr(cli_err, "Sanitizer") || strstr(cli_err, "runtime error:"))
+        cli_fail(file, line, args, "sanitizer report");
     return rc == 0;
 }
 #define CLI_OK(args) cli_ok_at(__FILE__, __LINE__, args)
