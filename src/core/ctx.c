@@ -1,11 +1,21 @@
 /* ctx.c - the context: allocator, last error message, log and progress
- * callbacks; status code names. */
+ * callbacks; status code names.
+ *
+ * The default allocator is libc's, except that blocks of 64 MiB or more
+ * are anonymous mappings advised to use transparent huge pages where the
+ * system has them (Linux): on virtual machines the first touch of every
+ * 4 KiB page of a multi-gigabyte mesh otherwise costs more than reading
+ * the file.  Each block carries a small header saying which kind it is. */
 #define _POSIX_C_SOURCE 200809L
+#if defined(__linux__)
+#define _DEFAULT_SOURCE /* MAP_ANONYMOUS, MADV_HUGEPAGE */
+#endif
 #include "core/ctx.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 const char *gr_strerror(int code)
@@ -25,14 +35,81 @@ const char *gr_strerror(int code)
     }
 }
 
+#define CTX_HDR 64                   /* keeps malloc's alignment */
+#define CTX_BIG ((size_t)64 << 20)   /* mapped from this size on */
+
+#if defined(MAP_ANONYMOUS) && defined(MADV_HUGEPAGE)
+#define CTX_CAN_MAP 1
+#else
+#define CTX_CAN_MAP 0
+#endif
+
+/* header: [0] user size, [1] 1 if mapped */
+static void ctx_blk_release(unsigned char *b)
+{
+    size_t *h = (size_t *)b;
+    if (!b)
+        return;
+#if CTX_CAN_MAP
+    if (h[1]) {
+        munmap(b, h[0] + CTX_HDR);
+        return;
+    }
+#endif
+    free(b);
+}
+
+static unsigned char *ctx_blk_new(size_t size)
+{
+    unsigned char *b = NULL;
+    int mapped = 0;
+#if CTX_CAN_MAP
+    if (size >= CTX_BIG) {
+        void *m = mmap(NULL, size + CTX_HDR, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS,
+                       -1, 0);
+        if (m != MAP_FAILED) {
+            madvise(m, size + CTX_HDR, MADV_HUGEPAGE); /* a hint: failure is fine */
+            b = (unsigned char *)m;
+            mapped = 1;
+        }
+    }
+#endif
+    if (!b)
+        b = (unsigned char *)malloc(size + CTX_HDR);
+    if (b) {
+        ((size_t *)b)[0] = size;
+        ((size_t *)b)[1] = (size_t)mapped;
+    }
+    return b;
+}
+
 static void *libc_realloc(void *user, void *ptr, size_t size)
 {
+    unsigned char *old = ptr ? (unsigned char *)ptr - CTX_HDR : NULL, *b;
+    size_t old_size = old ? ((size_t *)old)[0] : 0;
     GR_UNUSED(user);
     if (size == 0) {
-        free(ptr);
+        ctx_blk_release(old);
         return NULL;
     }
-    return realloc(ptr, size);
+    if (size > (size_t)-1 - CTX_HDR)
+        return NULL;
+    if ((!old || !((size_t *)old)[1]) && size < CTX_BIG) {
+        b = (unsigned char *)realloc(old, size + CTX_HDR); /* the common path */
+        if (!b)
+            return NULL;
+        ((size_t *)b)[0] = size;
+        ((size_t *)b)[1] = 0;
+        return b + CTX_HDR;
+    }
+    b = ctx_blk_new(size);
+    if (!b)
+        return NULL;
+    if (old) {
+        memcpy(b + CTX_HDR, old + CTX_HDR, old_size < size ? old_size : size);
+        ctx_blk_release(old);
+    }
+    return b + CTX_HDR;
 }
 
 int gr_ctx_create_with(gr_ctx **out, gr_realloc_fn fn, void *user)
