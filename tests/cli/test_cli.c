@@ -713,6 +713,7 @@ static void test_output_unwritable(void)
                cli_fmt("surf %s -o %s --size 0.3", stl, cli_out("isdir.stl")));
     GR_CHECK(!cli_tmp_left(cli_odir));
     /* a UGRID whose .mapbc cannot be written is not left alone */
+    remove(mapbc); /* the twin below left a file here last run */
     mkdir(mapbc, 0777);
     CLI_EXPECT(1, "m.mapbc", b8, cli_fmt("convert %s %s", ug, b8));
     rmdir(mapbc);
