@@ -455,3 +455,36 @@ void gr_fgn_order_free(gr_ctx *ctx, gr_fgn_order *o)
     gr_free(ctx, o->quad_idx);
     memset(o, 0, sizeof *o);
 }
+
+void gr_fgn_store(gr_ctx *ctx, gr_mesh *m, gr_vec conn[4], gr_vec *tri, gr_vec *tri_zone,
+                  gr_vec *quad, gr_vec *quad_zone, int mirror_prisms)
+{
+    int32_t i;
+    int k;
+    m->ntet = (int32_t)(conn[GR_TET].n / 4);
+    m->npyr = (int32_t)(conn[GR_PYR].n / 5);
+    m->npri = (int32_t)(conn[GR_PRI].n / 6);
+    m->nhex = (int32_t)(conn[GR_HEX].n / 8);
+    m->tet = (int32_t *)gr_vec_take(ctx, &conn[GR_TET]);
+    m->pyr = (int32_t *)gr_vec_take(ctx, &conn[GR_PYR]);
+    m->pri = (int32_t *)gr_vec_take(ctx, &conn[GR_PRI]);
+    m->hex = (int32_t *)gr_vec_take(ctx, &conn[GR_HEX]);
+    for (i = 0; i < m->npyr; i++) {
+        int32_t *e = m->pyr + 5 * (size_t)i, v[5];
+        memcpy(v, e, sizeof v);
+        for (k = 0; k < 5; k++)
+            e[k] = v[gr_fgn_pyr_from_vtk[k]];
+    }
+    for (i = 0; mirror_prisms && i < m->npri; i++) {
+        int32_t *e = m->pri + 6 * (size_t)i, v[6];
+        memcpy(v, e, sizeof v);
+        for (k = 0; k < 6; k++)
+            e[k] = v[gr_fgn_pri_vtk[k]];
+    }
+    m->ntri = (int32_t)tri_zone->n;
+    m->nquad = (int32_t)quad_zone->n;
+    m->tri = (int32_t *)gr_vec_take(ctx, tri);
+    m->tri_zone = (int32_t *)gr_vec_take(ctx, tri_zone);
+    m->quad = (int32_t *)gr_vec_take(ctx, quad);
+    m->quad_zone = (int32_t *)gr_vec_take(ctx, quad_zone);
+}

@@ -18,6 +18,7 @@
 
 #include <stdint.h>
 #include "graft.h"
+#include "core/array.h"
 
 extern const int gr_fgn_pyr_vtk[5];     /* file(VTK/Gmsh) i <- ugrid [i] */
 extern const int gr_fgn_pyr_from_vtk[5]; /* ugrid i <- file [i] */
@@ -27,6 +28,10 @@ extern const int gr_fgn_pri_vtk[6];     /* both directions (involution) */
  * contains "far", "inlet", "outlet", "inflow" or "outflow" -> GR_BC_FIXED;
  * contains "sym" -> GR_BC_ADJACENT; anything else -> GR_BC_WALL. */
 int gr_fgn_guess_bc(const char *name);
+/* Hand parsed element and face arrays (file node order, VTK/Gmsh) to m in
+ * UGRID order: pyramids reordered, prisms too when mirror_prisms (SU2). */
+void gr_fgn_store(gr_ctx *ctx, gr_mesh *m, gr_vec conn[4], gr_vec *tri, gr_vec *tri_zone,
+                  gr_vec *quad, gr_vec *quad_zone, int mirror_prisms);
 
 /* Reverse a boundary face in place (keeps node 0): (a,b,c) -> (a,c,b),
  * (a,b,c,d) -> (a,d,c,b). */

@@ -346,39 +346,6 @@ static int su2_parse(su2_reader *r)
     return GR_OK;
 }
 
-/* Element arrays from the parsed vectors, VTK order -> UGRID. */
-static void su2_store(su2_reader *r)
-{
-    gr_mesh *m = r->m;
-    int32_t i;
-    int k;
-    m->ntet = (int32_t)(r->conn[GR_TET].n / 4);
-    m->npyr = (int32_t)(r->conn[GR_PYR].n / 5);
-    m->npri = (int32_t)(r->conn[GR_PRI].n / 6);
-    m->nhex = (int32_t)(r->conn[GR_HEX].n / 8);
-    m->tet = (int32_t *)gr_vec_take(r->ctx, &r->conn[GR_TET]);
-    m->pyr = (int32_t *)gr_vec_take(r->ctx, &r->conn[GR_PYR]);
-    m->pri = (int32_t *)gr_vec_take(r->ctx, &r->conn[GR_PRI]);
-    m->hex = (int32_t *)gr_vec_take(r->ctx, &r->conn[GR_HEX]);
-    for (i = 0; i < m->npyr; i++) {
-        int32_t *e = m->pyr + 5 * (size_t)i, v[5];
-        memcpy(v, e, sizeof v);
-        for (k = 0; k < 5; k++)
-            e[k] = v[gr_fgn_pyr_from_vtk[k]];
-    }
-    for (i = 0; i < m->npri; i++) {
-        int32_t *e = m->pri + 6 * (size_t)i, v[6];
-        memcpy(v, e, sizeof v);
-        for (k = 0; k < 6; k++)
-            e[k] = v[gr_fgn_pri_vtk[k]];
-    }
-    m->ntri = (int32_t)r->tri_zone.n;
-    m->nquad = (int32_t)r->quad_zone.n;
-    m->tri = (int32_t *)gr_vec_take(r->ctx, &r->tri);
-    m->tri_zone = (int32_t *)gr_vec_take(r->ctx, &r->tri_zone);
-    m->quad = (int32_t *)gr_vec_take(r->ctx, &r->quad);
-    m->quad_zone = (int32_t *)gr_vec_take(r->ctx, &r->quad_zone);
-}
 
 int gr_su2_read(gr_ctx *ctx, const char *buf, size_t len, const char *name, gr_mesh *out)
 {
@@ -404,7 +371,7 @@ int gr_su2_read(gr_ctx *ctx, const char *buf, size_t len, const char *name, gr_m
     if (rc == GR_OK && r.m->nnode != r.npoin_hint)
         rc = gr_error(ctx, GR_EFORMAT, "%s: NPOIN read twice differently", name);
     if (rc == GR_OK) {
-        su2_store(&r);
+        gr_fgn_store(r.ctx, r.m, r.conn, &r.tri, &r.tri_zone, &r.quad, &r.quad_zone, 1);
         rc = gr_fgn_after_read(ctx, out, name);
     }
     for (k = 0; k < 4; k++)
