@@ -71,23 +71,24 @@ static int tritri_hull_loc(int f, int h0, int h1)
     return f == 0 ? 3 + h0 : f == 1 ? 3 + h1 : tritri_edge_of(h0, h1);
 }
 
+/* Branch-free: the outcome is data dependent, a mispredicted branch costs
+ * more than the few comparisons it would skip. */
 static int tritri_box_apart(const double *a, const double *b)
 {
-    int k;
+    int k, apart = 0;
     for (k = 0; k < 3; k++) {
         double alo = a[k], ahi = a[k], blo = b[k], bhi = b[k];
-        if (a[3 + k] < alo) alo = a[3 + k];
-        if (a[3 + k] > ahi) ahi = a[3 + k];
-        if (a[6 + k] < alo) alo = a[6 + k];
-        if (a[6 + k] > ahi) ahi = a[6 + k];
-        if (b[3 + k] < blo) blo = b[3 + k];
-        if (b[3 + k] > bhi) bhi = b[3 + k];
-        if (b[6 + k] < blo) blo = b[6 + k];
-        if (b[6 + k] > bhi) bhi = b[6 + k];
-        if (ahi < blo || bhi < alo)
-            return 1;
+        alo = a[3 + k] < alo ? a[3 + k] : alo;
+        ahi = a[3 + k] > ahi ? a[3 + k] : ahi;
+        alo = a[6 + k] < alo ? a[6 + k] : alo;
+        ahi = a[6 + k] > ahi ? a[6 + k] : ahi;
+        blo = b[3 + k] < blo ? b[3 + k] : blo;
+        bhi = b[3 + k] > bhi ? b[3 + k] : bhi;
+        blo = b[6 + k] < blo ? b[6 + k] : blo;
+        bhi = b[6 + k] > bhi ? b[6 + k] : bhi;
+        apart |= (ahi < blo) | (bhi < alo);
     }
-    return 0;
+    return apart;
 }
 
 /* Edges of ta against tb; oa[k] = sign of orient3d(tb, vertex k of ta). */
@@ -320,12 +321,11 @@ static int tritri_run(const double *t1, const double *t2, tritri_set *s, int sto
     return s->n;
 }
 
-int gr_tri_tri_overlap(const double t1[9], const double t2[9])
+/* Overlap from exact orient3d signs (any case the filter below leaves). */
+static int tritri_overlap_exact(const double t1[9], const double t2[9])
 {
     tritri_set s;
     int o1[3], o2[3], k;
-    if (tritri_box_apart(t1, t2))
-        return 0;
     for (k = 0; k < 3; k++)
         o2[k] = gr_sgn(gr_orient3d(t1, t1 + 3, t1 + 6, t2 + 3 * k));
     if (o2[0] == o2[1] && o2[1] == o2[2] && o2[0] != 0)
@@ -338,6 +338,97 @@ int gr_tri_tri_overlap(const double t1[9], const double t2[9])
         return tritri_dg(t1, t2, o1, o2);
     /* coplanar or degenerate: the general path */
     return tritri_run(t1, t2, &s, 1) > 0;
+}
+
+/* Floating-point filter of the orient3d signs (Shewchuk's stage A).  The
+ * three plane-side tests against one triangle share its normal
+ * n = (b - a) x (c - a): n . (d - a) = -orient3d(a, b, c, d), the same 3x3
+ * determinant of rounded differences expanded along another row, so
+ * Shewchuk's forward error bound (7 + 56 eps) eps times the permanent holds
+ * with the permanent built from the same products; TRITRI_ERR rounds it up
+ * and TRITRI_TINY covers underflowed products as in predicates.c.  A value
+ * within the bound (zero, coplanar, degenerate, not finite) sends the pair
+ * to the exact path, so every decision keeps the sign of gr_orient3d. */
+#define TRITRI_EPS (1.0 / 9007199254740992.0)
+#define TRITRI_ERR ((8.0 + 64.0 * TRITRI_EPS) * TRITRI_EPS)
+#define TRITRI_TINY 0x1p-1018
+
+/* d[k] = n . (tb_k - ta_0) = -orient3d(ta, tb_k); returns 1 when all three
+ * signs are certain (then none is zero). */
+static int tritri_plane_fast(const double *ta, const double *tb, double *d)
+{
+    double e1x = ta[3] - ta[0], e1y = ta[4] - ta[1], e1z = ta[5] - ta[2];
+    double e2x = ta[6] - ta[0], e2y = ta[7] - ta[1], e2z = ta[8] - ta[2];
+    double pxa = e1y * e2z, pxb = e1z * e2y, pya = e1z * e2x, pyb = e1x * e2z;
+    double pza = e1x * e2y, pzb = e1y * e2x;
+    double nx = pxa - pxb, ny = pya - pyb, nz = pza - pzb;
+    double ax = fabs(pxa) + fabs(pxb), ay = fabs(pya) + fabs(pyb), az = fabs(pza) + fabs(pzb);
+    int k, ok = 1;
+    for (k = 0; k < 3; k++) {
+        double fx = tb[3 * k] - ta[0], fy = tb[3 * k + 1] - ta[1], fz = tb[3 * k + 2] - ta[2];
+        double afx = fabs(fx), afy = fabs(fy), afz = fabs(fz);
+        double det = (fx * nx + fy * ny) + fz * nz;
+        double perm = (afx * ax + afy * ay) + afz * az;
+        ok &= fabs(det) > TRITRI_ERR * (perm + (afx + afy + afz + 2.0) * TRITRI_TINY);
+        d[k] = det;
+    }
+    return ok;
+}
+
+/* orient3d(a, b, c, d): stage A inline, gr_orient3d when it is not sure. */
+static double tritri_o3(const double *a, const double *b, const double *c, const double *d)
+{
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
+                  (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
+                  (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
+    if (fabs(det) > TRITRI_ERR * (perm + (fabs(adz) + fabs(bdz) + fabs(cdz) + 2.0) * TRITRI_TINY))
+        return det;
+    return gr_orient3d(a, b, c, d);
+}
+
+/* Vertex order for the interval test from the mask of vertices on the
+ * positive side (bit k: vertex k), all signs nonzero and not all equal:
+ * [mask][flip] = {alone, next, prev}, next and prev swapped by flip.  The
+ * alone vertex is on the positive side for masks 1, 2, 4 (flip of the
+ * other triangle's plane 0) and on the negative side for 3, 5, 6. */
+static const unsigned char tritri_order[8][2][3] = {
+    {{0, 1, 2}, {0, 2, 1}}, {{0, 1, 2}, {0, 2, 1}}, {{1, 2, 0}, {1, 0, 2}},
+    {{2, 0, 1}, {2, 1, 0}}, {{2, 0, 1}, {2, 1, 0}}, {{1, 2, 0}, {1, 0, 2}},
+    {{0, 1, 2}, {0, 2, 1}}, {{0, 1, 2}, {0, 2, 1}}};
+#define TRITRI_NEGALONE(m) ((0x68 >> (m)) & 1) /* masks 3, 5, 6 */
+
+int gr_tri_tri_overlap(const double t1[9], const double t2[9])
+{
+    double d1[3], d2[3];
+    int m1, m2;
+    const unsigned char *i1, *i2;
+    if (tritri_box_apart(t1, t2))
+        return 0;
+    if (!tritri_plane_fast(t1, t2, d2))
+        return tritri_overlap_exact(t1, t2);
+    m2 = (d2[0] > 0.0) | (d2[1] > 0.0) << 1 | (d2[2] > 0.0) << 2;
+    if (m2 == 0 || m2 == 7)
+        return 0;
+    if (!tritri_plane_fast(t2, t1, d1))
+        return tritri_overlap_exact(t1, t2);
+    m1 = (d1[0] > 0.0) | (d1[1] > 0.0) << 1 | (d1[2] > 0.0) << 2;
+    if (m1 == 0 || m1 == 7)
+        return 0;
+    /* tritri_dg with the sides s = -o = sign(d) */
+    i1 = tritri_order[m1][TRITRI_NEGALONE(m2)];
+    i2 = tritri_order[m2][TRITRI_NEGALONE(m1)];
+    {
+        const double *a = t1 + 3 * i1[0], *b = t1 + 3 * i1[1], *c = t1 + 3 * i1[2];
+        const double *p = t2 + 3 * i2[0], *q = t2 + 3 * i2[1], *r = t2 + 3 * i2[2];
+        return tritri_o3(p, q, a, b) >= 0.0 && tritri_o3(p, r, c, a) >= 0.0;
+    }
 }
 
 int gr_tri_tri_intersect(const double t1[9], const double t2[9], gr_tri_isect *out)
