@@ -562,13 +562,17 @@ static void test_usage_surf(void)
 
 /* ---- unreadable input: non-zero, the file named, nothing written ---- */
 
-/* Every reader the program has: convert, check and surf on `path`. */
+/* The program's readers on `path`: convert, check, and surf on STL files. */
 static void cli_bad_input_at(const char *file, int line, const char *path)
 {
     const char *o1 = cli_out("r.vtk"), *o2 = cli_out("r.stl");
     cli_expect_at(file, line, -1, path, o1, cli_fmt("convert %s %s", path, o1));
     cli_expect_at(file, line, 2, path, NULL, cli_fmt("check %s", path));
-    cli_expect_at(file, line, -1, path, o2, cli_fmt("surf %s -o %s --size 0.3", path, o2));
+    /* surf reads through the same gr_mesh_read: its STL inputs suffice
+     * (and keep the run short under the sanitizers) */
+    if (strstr(path, ".stl"))
+        cli_expect_at(file, line, -1, path, o2,
+                      cli_fmt("surf %s -o %s --size 0.3", path, o2));
 }
 #define CLI_BAD_INPUT(path) cli_bad_input_at(__FILE__, __LINE__, path)
 
