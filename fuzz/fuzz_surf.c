@@ -13,12 +13,16 @@
  * Layout (missing bytes read as 0):
  *   0      node count - 1 (mod 64)
  *   1      grid side 2 + (b & 15); zone count 1 + (b >> 4) % 3
- *   2      scale exponent (b % 61) - 30
+ *   2      scale exponent (b % 61) - 30 below 192, else 6 (b - 192) - 192
+ *          (beyond 2^+-250 fourth powers of coordinates leave the double
+ *          range, and gr_closest_point_tri, the oracle here, misjudges)
  *   3      size: 0 default, else diag / (2 + b % 63)   (>= diag/64)
  *   4      feature angle: 0 default, else 0.7 b degrees
  *   5      gradation: 0 default, else 1 + (b % 64) / 16
  *   6      curvature (b & 15) / 2 points per radian; iterations 1 + (b >> 4) % 4
- *   7      rules (b & 7) % 5; bit 3: project onto the background as "original"
+ *   7      rules (b & 7) % 5; bit 3: project onto the background as "original";
+ *          (b >> 4) % 4: 1 node 0 gets a NaN, 2 an infinite coordinate, 3 facet
+ *          0 a node id out of range (the mesher must refuse all three)
  *   8..    5 bytes per rule: zone a % 4, zone b % 4, axis (0 x y z) % 4,
  *          order % 5, nodes % 33
  *   then   3 bytes per node (coordinate b % side - side / 2),
@@ -142,13 +146,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     gr_surf_report rep;
     gr_mesh bg, out;
     gr_ctx *ctx;
-    int side, nzone, nrule, closed, k, rc;
+    int side, nzone, nrule, closed, bad, k, rc;
     size_t at;
 
     nnode = 1 + fzs_byte(data, size, 0) % FZS_MAXN;
     side = 2 + (fzs_byte(data, size, 1) & 15);
     nzone = 1 + (fzs_byte(data, size, 1) >> 4) % 3;
-    scale = ldexp(1.0, fzs_byte(data, size, 2) % 61 - 30);
+    k = fzs_byte(data, size, 2);
+    scale = ldexp(1.0, k < 192 ? k % 61 - 30 : 6 * (k - 192) - 192);
     nrule = (fzs_byte(data, size, 7) & 7) % 5;
     at = 8;
     for (i = 0; i < nrule; i++, at += 5) {
@@ -167,6 +172,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         zone_of[ntri++] = 1 + data[at + 3] % nzone;
         at += 4;
     }
+    bad = (fzs_byte(data, size, 7) >> 4) % 4;
+    if (bad == 3 && ntri > 0)
+        tri[fzs_byte(data, size, 3) % 3] = fzs_byte(data, size, 4) & 1 ? -1 : nnode;
     for (i = 0; i < nzone; i++) {
         memset(&zone[i], 0, sizeof zone[i]);
         zone[i].tag = i + 1;
@@ -207,6 +215,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (fzs_byte(data, size, 7) & 8)
         o.original = &bg;
 
+    if (bad == 1 || bad == 2)
+        xyz[fzs_byte(data, size, 3) % 3] = bad == 1 ? (double)NAN : HUGE_VAL;
     closed = fzs_closed(tri, ntri);
     if (closed < 0 || gr_ctx_create(&ctx) != GR_OK)
         return 0;
@@ -217,6 +227,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             (int)out.ntri, rc ? gr_ctx_message(ctx) : "");
 #endif
     if (rc == GR_OK) {
+        if (bad && ntri > 0)
+            abort();
         fzs_check(&bg, &out, &rep, nzone, diag, closed);
         gr_mesh_free(ctx, &out);
     } else {

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "mesh/validate.h"
 #include "surf/bg.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
@@ -123,7 +124,15 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         (o.gradation != 0 && o.gradation < 1))
         return gr_error(ctx, GR_EINVAL, "surface options: size, curvature >= 0, feature angle in "
                                         "(0, 180), gradation >= 1");
-    GR_TRY(gr_bg_build(ctx, &bg, bgm, fa));
+    /* indices and finite coordinates first: the analysis trusts them */
+    GR_TRY(gr_mesh_validate(ctx, bgm, "background surface"));
+    if (o.original)
+        GR_TRY(gr_mesh_validate(ctx, o.original, "original geometry"));
+    rc = gr_bg_build(ctx, &bg, bgm, fa);
+    if (rc != GR_OK) {
+        gr_bg_free(ctx, &bg);
+        return rc;
+    }
     rc = surf_refuse(ctx, &bg);
     if (rc == GR_OK) {
         int64_t nx;
