@@ -51,6 +51,10 @@ gr_ctx *gr_cli_ctx(const char *cmd, int progress)
 int gr_cli_fail(gr_ctx *ctx, const char *cmd, int rc)
 {
     const char *m = gr_ctx_message(ctx);
+    if (progress_shown) { /* end the progress line first */
+        fputc('\n', stderr);
+        progress_shown = 0;
+    }
     fprintf(stderr, "graft %s: %s\n", cmd, *m ? m : gr_strerror(rc));
     return GR_EXIT_FAIL;
 }

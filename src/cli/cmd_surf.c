@@ -22,6 +22,15 @@ static void surf_usage(FILE *f)
             "  --progress            show progress on stderr even when not a terminal\n");
 }
 
+/* lo <= x <= hi, else a message saying what is wanted. */
+static int surf_in_range(const char *flag, double x, double lo, double hi, const char *want)
+{
+    if (x >= lo && x <= hi)
+        return 1;
+    fprintf(stderr, "graft surf: %s must be %s, got %g\n", flag, want, x);
+    return 0;
+}
+
 static int surf_parse_box(const char *s, gr_size_box *b)
 {
     double v[7];
@@ -88,16 +97,20 @@ int gr_cmd_surf(int argc, char **argv)
                 return GR_EXIT_USAGE;
             }
         } else if (gr_cli_flag_value(argc, argv, &i, "--feature-angle", &val, &bad)) {
-            if (!gr_cli_double("surf", "--feature-angle", val, &o.feature_angle))
+            if (!gr_cli_double("surf", "--feature-angle", val, &o.feature_angle) ||
+                !surf_in_range("--feature-angle", o.feature_angle, 1e-300, 179.999, "in (0, 180)"))
                 return GR_EXIT_USAGE;
         } else if (gr_cli_flag_value(argc, argv, &i, "--curvature", &val, &bad)) {
-            if (!gr_cli_double("surf", "--curvature", val, &o.curvature))
+            if (!gr_cli_double("surf", "--curvature", val, &o.curvature) ||
+                !surf_in_range("--curvature", o.curvature, 0.0, 1e300, ">= 0"))
                 return GR_EXIT_USAGE;
         } else if (gr_cli_flag_value(argc, argv, &i, "--gradation", &val, &bad)) {
-            if (!gr_cli_double("surf", "--gradation", val, &o.gradation))
+            if (!gr_cli_double("surf", "--gradation", val, &o.gradation) ||
+                !surf_in_range("--gradation", o.gradation, 1.0, 1e300, ">= 1"))
                 return GR_EXIT_USAGE;
         } else if (gr_cli_flag_value(argc, argv, &i, "--min-size", &val, &bad)) {
-            if (!gr_cli_double("surf", "--min-size", val, &o.min_size))
+            if (!gr_cli_double("surf", "--min-size", val, &o.min_size) ||
+                !surf_in_range("--min-size", o.min_size, 1e-300, 1e300, "> 0"))
                 return GR_EXIT_USAGE;
         } else if (gr_cli_flag_value(argc, argv, &i, "--box", &val, &bad)) {
             if (o.nbox == 64 || !surf_parse_box(val, &boxes[o.nbox])) {
