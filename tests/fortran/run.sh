@@ -13,4 +13,4 @@ gfortran -std=f2008 -Wall -J "$d" -c include/graft.f90 -o "$d/graft.o" &&
 gfortran -std=f2008 -Wall -I "$d" tests/fortran/test_fortran.f90 "$d/graft.o" "$b/libgraft.a" \
     $FORTRAN_LDFLAGS -lm -o "$d/test_fortran" || {
     echo "FAIL test_fortran: does not compile"; echo "test_fortran: 0 passed, 1 failed, 0 skipped"; exit 1; }
-"$d/test_fortran"
+"$d/test_fortran" "$b/tmp"

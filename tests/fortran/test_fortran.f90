@@ -11,7 +11,13 @@ program test_fortran
   real(c_double) :: d(3) = [0d0, 0d0, 1d0], x(11)
   real(c_double), pointer :: xyz(:, :)
   integer(c_int32_t), pointer :: tet(:, :), tri(:, :), zt(:)
-  character(len=*), parameter :: path = "build/tmp/fortran_tet.ugrid"
+  character(len=4096) :: tmpdir
+  character(len=:), allocatable :: path
+
+  ! the scratch directory is the first argument (tests/fortran/run.sh gives $BUILD/tmp)
+  call get_command_argument(1, tmpdir)
+  if (len_trim(tmpdir) == 0) tmpdir = "build/tmp"
+  path = trim(tmpdir)//"/fortran_tet.ugrid"
 
   call check(gr_orient3d(a, b, c, d) < 0d0, "orient3d sign (UGRID-positive tet is negative)")
   call check(gr_orient3d(a, b, c, a) == 0d0, "orient3d degenerate is zero")
@@ -47,7 +53,7 @@ program test_fortran
   call gr_mesh_free(ctx, r)
   call gr_mesh_free(ctx, m)
 
-  rc = gr_mesh_read(ctx, "build/tmp/no-such-file.ugrid"//c_null_char, r)
+  rc = gr_mesh_read(ctx, trim(tmpdir)//"/no-such-file.ugrid"//c_null_char, r)
   call check(rc == GR_EIO, "missing file is GR_EIO")
   call check(index(gr_message(ctx), "no-such-file") > 0, "message names the file")
   call check(index(gr_strerror(GR_EFORMAT), "GR_EFORMAT") > 0, "strerror")
