@@ -24,7 +24,8 @@
  *          (b >> 4) % 4: 1 node 0 gets a NaN, 2 an infinite coordinate, 3 facet
  *          0 a node id out of range (the mesher must refuse all three)
  *   8..    5 bytes per rule: zone a % 4, zone b % 4, axis (0 x y z) % 4,
- *          order % 5, nodes % 33
+ *          order % 5, nodes: b % 33, or 64 (b - 223) from 224 on (long
+ *          ridges: a facet polygon of thousands of nodes)
  *   then   3 bytes per node (coordinate b % side - side / 2),
  *          then 4 bytes per facet (three nodes mod count, zone) while bytes
  *          last, at most 128 facets.
@@ -161,7 +162,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         rule[i].zone_b = fzs_byte(data, size, at + 1) % 4;
         rule[i].axis = axes[fzs_byte(data, size, at + 2) % 4];
         rule[i].order = fzs_byte(data, size, at + 3) % 5;
-        rule[i].nodes = fzs_byte(data, size, at + 4) % 33;
+        k = fzs_byte(data, size, at + 4);
+        rule[i].nodes = k < 224 ? k % 33 : 64 * (k - 223);
     }
     for (i = 0; i < 3 * nnode; i++, at++)
         xyz[i] = (double)(fzs_byte(data, size, at) % side - side / 2) * scale;

@@ -441,7 +441,7 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
     gr_ctx *ctx = m->ctx;
     gr_hash seg;
     gr_vec ins, list;
-    int32_t c, i, nt0, t;
+    int32_t c, i, nt0, t, *pbuf;
     int rc;
     gr_vec_init(&ins, sizeof(tm_ins));
     gr_vec_init(&list, sizeof(int32_t));
@@ -499,13 +499,18 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
         for (k = 0; k < in->n; k++)
             TM_V(m, GR_VEC_AT(&list, int32_t, in->first + k))->bgtri = TM_V(m, in->a)->bgtri;
     }
-    /* fan every facet with inserted nodes from its projected centroid */
+    /* fan every facet with inserted nodes from its projected centroid; a
+     * polygon holds at most its 3 corners and every inserted node */
     nt0 = (int32_t)(m->t.n / 4);
+    pbuf = rc == GR_OK ? (int32_t *)gr_alloc(ctx, list.n + 3, sizeof(int32_t)) : NULL;
+    if (rc == GR_OK && !pbuf)
+        rc = GR_ENOMEM;
     for (t = 0; t < nt0 && rc == GR_OK; t++) {
-        int32_t T[4], np, id, k, pbuf[4096];
+        int32_t T[4], np, id, k;
         double g[3] = {0, 0, 0}, x[3];
         memcpy(T, TM_T(m, t), sizeof T);
-        np = tm_polygon(m, T, &seg, &ins, (const int32_t *)list.data, pbuf, 4096);
+        np = tm_polygon(m, T, &seg, &ins, (const int32_t *)list.data, pbuf,
+                        (int32_t)list.n + 3);
         if (np == 3)
             continue;
         for (k = 0; k < 3; k++) {
@@ -519,6 +524,7 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
             rc = tm_add_tri(m, pbuf[k], pbuf[(k + 1) % np], id, T[3]);
         TM_T(m, t)[0] = -1;
     }
+    gr_free(ctx, pbuf);
     gr_hash_free(ctx, &seg);
     gr_vec_free(ctx, &ins);
     gr_vec_free(ctx, &list);
