@@ -168,7 +168,16 @@ int gr_ridges_build(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const gr_sizef *
         goto done;
     for (c = 0; c < nc; c++) {
         double integral = ridge_integral(bg, sf, c, cum);
-        int32_t n = nodes[c] ? nodes[c] - 1 : (int32_t)floor(integral + 0.5);
+        double want = nodes[c] ? nodes[c] - 1.0 : floor(integral + 0.5);
+        int32_t n;
+        /* the sum must stay an int32 (and a cast of a huge double is UB) */
+        if (!(want < (double)(INT32_MAX / 2 - total))) {
+            rc = gr_error(ctx, GR_ERANGE, "ridge %d asks for %g nodes, more than the %d left "
+                          "(ridge table or size too small)", (int)c + 1, want + 1,
+                          (int)(INT32_MAX / 2 - total));
+            goto done;
+        }
+        n = (int32_t)want;
         if (n < nmin[c]) n = nmin[c];
         nint[c] = n;
         r->ptr[c + 1] = r->ptr[c] + n + 1;
