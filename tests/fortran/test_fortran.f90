@@ -12,7 +12,7 @@ program test_fortran
   real(c_double), pointer :: xyz(:, :)
   integer(c_int32_t), pointer :: tet(:, :), tri(:, :), zt(:)
   character(len=4096) :: tmpdir
-  character(len=:), allocatable :: path
+  character(len=4200) :: path
 
   ! the scratch directory is the first argument (tests/fortran/run.sh gives $BUILD/tmp)
   call get_command_argument(1, tmpdir)
@@ -45,9 +45,9 @@ program test_fortran
   tri(:, 1) = [0, 1, 2]; tri(:, 2) = [0, 3, 1]; tri(:, 3) = [1, 3, 2]; tri(:, 4) = [0, 2, 3]
   zt = 1
   call check(gr_elem_volume(GR_TET, xyz, tet(:, 1)) > 0d0, "tet volume positive")
-  rc = gr_mesh_write(ctx, path//c_null_char, m, c_null_ptr)
+  rc = gr_mesh_write(ctx, trim(path)//c_null_char, m, c_null_ptr)
   call check(rc == GR_OK, "write ugrid: "//gr_message(ctx))
-  rc = gr_mesh_read(ctx, path//c_null_char, r)
+  rc = gr_mesh_read(ctx, trim(path)//c_null_char, r)
   call check(rc == GR_OK, "read ugrid: "//gr_message(ctx))
   call check(r%nnode == 4 .and. r%ntet == 1 .and. r%ntri == 4, "counts back")
   call gr_mesh_free(ctx, r)
