@@ -396,13 +396,6 @@ static double tm_snap(const double *s, int32_t j)
     return 0.2 * fmin(s[j] - s[j - 1], s[j + 1] - s[j]);
 }
 
-/* Point at arc length s of curve c near its segment i (either side). */
-static void tm_curve_point(const gr_bg *bg, int32_t c, int32_t i, double s, double *out)
-{
-    (void)i;
-    gr_bg_curve_point(bg, c, s, out);
-}
-
 static void tm_curve_xyz(const gr_bg *bg, int32_t i, double s, double *out)
 {
     const double *a = bg->m->xyz + 3 * bg->curve_node[i];
@@ -463,7 +456,7 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
             while (j < ns - 1 && s[j] <= s0 + tm_snap(s, j)) {
                 if (i > bg->curve_ptr[c] && TM_V(m, a)->doomed) {
                     TM_V(m, a)->doomed = 0;
-                    tm_curve_point(bg, c, i, s[j], TM_V(m, a)->x);
+                    gr_bg_curve_point(bg, c, s[j], TM_V(m, a)->x);
                 }
                 j++;
             }
