@@ -463,4 +463,40 @@ static char *chk_slurp(const char *path, size_t *len)
     return b;
 }
 
+/* One element of each kind with the coordinates of graft.h's pictures,
+ * its faces as boundary faces of zone tag (type wall, name). */
+static void chk_reference(chk_build *b, int kind, int32_t tag, const char *name)
+{
+    static const double tet[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    /* base 0-1-4-3 in z = 0; the cycle 3-4-1-0 turns clockwise seen from
+     * +z, so its right-hand normal (and the apex) is at -z */
+    static const double pyr[5][3] = {{0, 0, 0}, {1, 0, 0}, {0.5, 0.5, -1}, {0, 1, 0}, {1, 1, 0}};
+    static const double pri[6][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
+                                     {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+    static const double hex[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                     {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    const double(*x)[3] = kind == GR_TET ? tet : kind == GR_PYR ? pyr : kind == GR_PRI ? pri : hex;
+    int32_t e[8];
+    int i, f;
+    memset(b, 0, sizeof *b);
+    for (i = 0; i < chk_nv(kind); i++) {
+        chk_push_node(b, x[i], 0, 0, 0);
+        e[i] = i;
+    }
+    chk_push_elem(b, kind, e);
+    for (f = 0; f < chk_nfaces(kind); f++) {
+        const int *fl = chk_face(kind, f);
+        int32_t g[4];
+        int nv = fl[3] < 0 ? 3 : 4, k;
+        for (k = 0; k < nv; k++)
+            g[k] = fl[k];
+        chk_push_face(b, g, nv, tag);
+    }
+    b->m.nzone = 1;
+    b->m.zone = (gr_zone *)calloc(1, sizeof(gr_zone));
+    b->m.zone[0].tag = tag;
+    b->m.zone[0].type = GR_BC_WALL;
+    strcpy(b->m.zone[0].name, name);
+}
+
 #endif

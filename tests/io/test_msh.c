@@ -628,34 +628,7 @@ static void test_gmsh_written(void)
 
 static void msht_reference(chk_build *b, int kind)
 {
-    static const double tet[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    static const double pyr[5][3] = {{0, 0, 0}, {1, 0, 0}, {0.5, 0.5, -1}, {0, 1, 0}, {1, 1, 0}};
-    static const double pri[6][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0},
-                                     {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
-    static const double hex[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
-                                     {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-    const double(*x)[3] = kind == GR_TET ? tet : kind == GR_PYR ? pyr : kind == GR_PRI ? pri : hex;
-    int32_t e[8];
-    int i, f;
-    memset(b, 0, sizeof *b);
-    for (i = 0; i < chk_nv(kind); i++) {
-        chk_push_node(b, x[i], 0, 0, 0);
-        e[i] = i;
-    }
-    chk_push_elem(b, kind, e);
-    for (f = 0; f < chk_nfaces(kind); f++) {
-        const int *fl = chk_face(kind, f);
-        int32_t g[4];
-        int nv = fl[3] < 0 ? 3 : 4, k;
-        for (k = 0; k < nv; k++)
-            g[k] = fl[k];
-        chk_push_face(b, g, nv, 3);
-    }
-    b->m.nzone = 1;
-    b->m.zone = (gr_zone *)calloc(1, sizeof(gr_zone));
-    b->m.zone[0].tag = 3;
-    b->m.zone[0].type = GR_BC_WALL;
-    strcpy(b->m.zone[0].name, "the wall");
+    chk_reference(b, kind, 3, "the wall");
 }
 
 /* Check the 2.2 text: Gmsh node orders, outward faces, physical tags. */
