@@ -664,6 +664,175 @@ int gr_ridge_table_parse(gr_ctx *ctx, const char *buf, size_t len, const char *n
 /* Normalised triangle quality 4 sqrt(3) area / sum of squared edges. */
 double gr_tri_quality(const double a[3], const double b[3], const double c[3]);
 
+
+/* ===================================================================== */
+/* volume mesher (vol)                                                    */
+/* ===================================================================== */
+
+/* The baseline parameters (the paper's input file E).  Lengths are in
+ * model units; 0 means "not given" unless a default is stated. */
+typedef struct gr_vol_params {
+    double first_height;  /* first prism layer height (required for layers) */
+    double growth_ratio;  /* layer height ratio (default 1.2) */
+    int32_t layers;       /* layer count (0: from total_height, else 10) */
+    double total_height;  /* sum of layer heights (with layers = 0) */
+    double convex_angle;  /* degrees: convex ridges sharper than this get
+                             multiple marching directions (default 100) */
+    double surface_size;  /* target surface edge length (0: diagonal / 40) */
+    double gradation;     /* size growth per unit size (default 1.2) */
+    double farfield;      /* far-field box: this many model sizes around
+                             the model (default 10) unless has_box */
+    int32_t has_box;      /* 1: box[] gives the far-field box */
+    double box[6];        /* xmin ymin zmin xmax ymax zmax */
+    int32_t sym_axis;     /* -1: no symmetry plane; 0, 1, 2: x, y, z */
+    double sym_value;     /* the plane is coordinate[sym_axis] = sym_value */
+    double alpha;         /* remeshing domain factor for graft insert (2) */
+    double feature_angle; /* degrees, for the surface (default 40) */
+} gr_vol_params;
+
+/* Defaults (the values above). */
+void gr_vol_params_default(gr_vol_params *p);
+/* Set one key ("first_height", ...) from its text value; where names the
+ * origin for messages ("E.txt:12" or "--layers").  Unknown keys and bad
+ * values are GR_EINVAL with a message naming where. */
+int gr_vol_params_set(gr_ctx *ctx, gr_vol_params *p, const char *key, const char *value,
+                      const char *where);
+/* Parse a "key = value" text ('#' comments) into p (keys not in the text
+ * keep their value); name is the file name for messages. */
+int gr_vol_params_parse(gr_ctx *ctx, const char *buf, size_t len, const char *name,
+                        gr_vol_params *p);
+int gr_vol_params_read(gr_ctx *ctx, const char *path, gr_vol_params *p);
+/* The parameters as "key = value" lines, parseable back; returns the
+ * length written (as snprintf: may exceed cap, then truncated). */
+int gr_vol_params_format(const gr_vol_params *p, char *buf, size_t cap);
+/* Values consistent with each other (first height below the surface
+ * size, ratios >= 1, ...): GR_EINVAL with a message otherwise. */
+int gr_vol_params_check(gr_ctx *ctx, const gr_vol_params *p);
+
+/* Prism layers on the wall (near field).
+ * wall: a surface mesh (triangles with zones; normals point into the
+ * volume, i.e. out of the bodies).  It is closed, or open with its whole
+ * border on the symmetry plane (sym_axis >= 0).
+ * The layers grow along marching vectors; convex ridges sharper than
+ * convex_angle get one direction per side with a fan of cells between;
+ * total heights shrink smoothly where layers would collide (the first
+ * height is kept, the growth is lowered), so every wall face keeps a full
+ * stack of `layers` prisms. */
+typedef struct gr_layer_opts {
+    double first_height, growth_ratio;
+    int32_t layers;
+    double total_height;   /* used when layers = 0 */
+    double convex_angle;   /* degrees (0: 100) */
+    int32_t sym_axis;      /* -1: none */
+    double sym_value;
+    int32_t smooth_iterations; /* marching vector smoothing (0: 20) */
+} gr_layer_opts;
+
+typedef struct gr_layer_report {
+    int32_t nwall_faces;     /* wall triangles */
+    int32_t nlayers;         /* prisms per stack */
+    int32_t nreduced;        /* wall faces whose stack height was reduced */
+    int32_t nmulti_nodes;    /* wall nodes with several marching directions */
+    int32_t nmulti_dirs;     /* marching directions at those nodes, in all */
+    int32_t nsym_quads;      /* quads on the symmetry plane */
+    double first_height_ok;  /* fraction of wall faces whose first layer is
+                                within 1% of first_height */
+    double min_jac_ratio;    /* min over prisms of corner Jacobian / the
+                                mean of its stack */
+    double seconds;
+} gr_layer_report;
+
+/* out receives: nodes (the wall nodes first, same ids, then layer nodes),
+ * prisms (bottom triangle 0-1-2 on the wall or the layer below), pyramids
+ * and tetrahedra of the fans, boundary triangles = the wall (zones kept)
+ * plus the top of the layers (zone tag top_zone, type GR_BC_INNER_LAYER,
+ * normals pointing away from the wall), quads (and triangles) on the
+ * symmetry plane (zone tag sym_zone, GR_BC_ADJACENT).  Zones are copied
+ * from wall and the two added.  rep may be NULL. */
+int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                   int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep);
+
+/* A size field: the wanted edge length at p. */
+typedef double (*gr_size_fn)(void *user, const double p[3]);
+
+/* Advancing-front tetrahedra inside a closed triangulated boundary.
+ * Boundary triangles have right-hand normals pointing into the volume to
+ * fill (the same convention as mesh boundary faces); they are never
+ * changed.  Sizes: size(user, p) when given, else the boundary edge
+ * lengths grown with `gradation` away from the boundary, at most
+ * max_size. */
+typedef struct gr_tet_opts {
+    gr_size_fn size;
+    void *size_user;
+    double gradation;     /* 0: 1.2 */
+    double max_size;      /* 0: no limit */
+    int32_t improve;      /* improvement sweeps after the front (0: 3, -1: none) */
+} gr_tet_opts;
+
+typedef struct gr_tet_report {
+    int32_t ntet, nnew_nodes;
+    int32_t nretries;        /* stuck fronts repaired by removing elements */
+    int32_t nflips, nsmoothed;
+    double min_dihedral, max_dihedral;  /* degrees */
+    double frac_10_160;      /* fraction of tets with all dihedrals in [10,160] */
+    double seconds_front, seconds_improve;
+} gr_tet_report;
+
+/* xyz: nnode nodes (all boundary nodes among them); tri: ntri boundary
+ * triangles.  out receives the nnode input nodes unchanged first, then
+ * the new ones, and the tetrahedra (no boundary faces, no zones).
+ * GR_EGEOM when the boundary is not closed or crosses itself, GR_EFAIL
+ * when the front could not be closed (with a message saying where). */
+int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tri,
+                int32_t ntri, const gr_tet_opts *opts, gr_mesh *out, gr_tet_report *rep);
+
+/* Improve tetrahedra in place: 2-3 and 3-2 flips, edge removal and
+ * smoothing of interior nodes, toward larger minimum dihedral angles.
+ * Faces on the boundary of the tetrahedra (in one tetrahedron only) and
+ * their nodes never change; nodes with id < nfixed never move either.
+ * The tetrahedron count may change (*tet is reallocated).  rep may be
+ * NULL (its nflips, nsmoothed, min/max_dihedral, frac_10_160 are set). */
+int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
+                   int32_t *ntet, int32_t sweeps, gr_tet_report *rep);
+
+/* The far-field boundary: a box lo..hi triangulated with edge length
+ * about h, normals pointing into the box.  With sym_axis >= 0 the box face
+ * at coordinate sym_value (which must be lo or hi on that axis) is left
+ * open and is meshed by the caller, unless holes are given: then that face
+ * is triangulated around the hole loops (closed polylines of existing
+ * nodes, in xyz, all on the plane; nloop loops, loop k being
+ * loop_node[loop_start[k] .. loop_start[k+1]-1]), its size grading from
+ * the loop spacing to h with `gradation`.  New nodes are appended to
+ * *xyz (reallocated, *nnode updated); triangles go to out_tri/out_zone
+ * (allocated), tagged box_zone, or sym_zone on the symmetry face. */
+typedef struct gr_farfield_opts {
+    double lo[3], hi[3];
+    double h;
+    double gradation;        /* 0: 1.2 */
+    int32_t sym_axis;        /* -1: none */
+    double sym_value;
+    int32_t nloop;
+    const int32_t *loop_start; /* nloop + 1 */
+    const int32_t *loop_node;
+    int32_t box_zone, sym_zone;
+} gr_farfield_opts;
+
+int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfield_opts *opts,
+                     int32_t **out_tri, int32_t **out_zone, int32_t *ntri);
+
+/* The whole baseline pipeline: surface, layers, far field, tetrahedra,
+ * improvement.  geom: the wall STL (zones become wall zones).  out: the
+ * hybrid mesh with zones (walls, "symmetry" adjacent, "farfield" fixed). */
+typedef struct gr_mesh_report {
+    gr_surf_report surf;
+    gr_layer_report layers;
+    gr_tet_report tets;
+    double seconds_surf, seconds_layers, seconds_farfield, seconds_tets, seconds_total;
+} gr_mesh_report;
+
+int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p, gr_mesh *out,
+                 gr_mesh_report *rep);
+
 #ifdef __cplusplus
 }
 #endif
