@@ -824,6 +824,7 @@ int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfiel
  * improvement.  geom: the wall STL (zones become wall zones).  out: the
  * hybrid mesh with zones (walls, "symmetry" adjacent, "farfield" fixed). */
 typedef struct gr_mesh_report {
+    gr_vol_params params;  /* the values used, defaults filled in */
     gr_surf_report surf;
     gr_layer_report layers;
     gr_tet_report tets;

@@ -14,6 +14,7 @@ int gr_cmd_check(int argc, char **argv);
 int gr_cmd_stretch(int argc, char **argv);
 int gr_cmd_shape(int argc, char **argv);
 int gr_cmd_surf(int argc, char **argv);
+int gr_cmd_mesh(int argc, char **argv);
 
 /* A context whose log goes to stderr (prefixed "graft <cmd>: ") and whose
  * progress shows on stderr when it is a terminal or progress != 0. */
@@ -26,5 +27,8 @@ int gr_cli_int(const char *cmd, const char *flag, const char *s, long *out);
 /* 1 if argv[*i] equals flag and a value follows (stored in *val, *i
  * advanced); prints an error and sets *bad when the value is missing. */
 int gr_cli_flag_value(int argc, char **argv, int *i, const char *flag, const char **val, int *bad);
+
+/* The human quality table of graft check on stdout. */
+void gr_cli_check_table(const char *path, const gr_check_report *r, int quality);
 
 #endif

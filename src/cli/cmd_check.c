@@ -217,7 +217,7 @@ static void ccheck_row(const char *name, const gr_quality_stats *q, int surface)
     (void)surface;
 }
 
-static void ccheck_human(const char *path, const gr_check_report *r, int quality)
+void gr_cli_check_table(const char *path, const gr_check_report *r, int quality)
 {
     int i, k, nfatal = 0, nwarn = 0;
     printf("%s: %s\n", path, r->surface ? "surface" : "volume mesh");
@@ -365,7 +365,7 @@ int gr_cmd_check(int argc, char **argv)
     else if (quiet)
         ccheck_quiet(path, &rep);
     else
-        ccheck_human(path, &rep, !o.no_quality);
+        gr_cli_check_table(path, &rep, !o.no_quality);
     gr_mesh_free(ctx, &m);
     gr_ctx_destroy(ctx);
     return rep.valid ? GR_EXIT_OK : GR_EXIT_FAIL;

@@ -1,0 +1,485 @@
+/* pipeline.c - the baseline hybrid mesh (graft mesh): wall surface, prism
+ * layers, far-field box, advancing-front tetrahedra, improvement, then the
+ * pieces assembled into one mesh with zones.
+ *
+ *   geom STL --surf--> wall --layers--> prisms + top --farfield--> box
+ *        top + box (+ symmetry face) --tets--> tetrahedra
+ *
+ * Zone tags: the wall zones keep their tags; the symmetry plane, the far
+ * field and (inside, not written) the layer top get the next free tags. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/array.h"
+#include "core/ctx.h"
+
+/* An edge key: smaller node in the high half. */
+static uint64_t pipe_edge_key(int32_t a, int32_t b)
+{
+    if (a > b) {
+        int32_t t = a;
+        a = b;
+        b = t;
+    }
+    return ((uint64_t)(uint32_t)a << 32) | (uint32_t)b;
+}
+
+static int pipe_u64_cmp(const void *pa, const void *pb)
+{
+    uint64_t a = *(const uint64_t *)pa, b = *(const uint64_t *)pb;
+    return a < b ? -1 : a > b;
+}
+
+/* Edges of triangles tri[0..ntri) used by exactly one of them, as keys
+ * (sorted, allocated into *open, count *nopen). */
+static int pipe_open_edges(gr_ctx *ctx, const int32_t *tri, int32_t ntri, uint64_t **open,
+                           int32_t *nopen)
+{
+    size_t n = 3 * (size_t)ntri, i, j, k = 0;
+    uint64_t *e = (uint64_t *)gr_alloc(ctx, n ? n : 1, sizeof *e);
+    if (!e)
+        return GR_ENOMEM;
+    for (i = 0; i < (size_t)ntri; i++)
+        for (j = 0; j < 3; j++)
+            e[3 * i + j] = pipe_edge_key(tri[3 * i + j], tri[3 * i + (j + 1) % 3]);
+    qsort(e, n, sizeof *e, pipe_u64_cmp);
+    for (i = 0; i < n; i = j) {
+        for (j = i + 1; j < n && e[j] == e[i]; j++)
+            ;
+        if (j - i == 1)
+            e[k++] = e[i];
+    }
+    *open = e;
+    *nopen = (int32_t)k;
+    return GR_OK;
+}
+
+/* A closed wall, or one whose open border lies on the symmetry plane (its
+ * nodes are snapped exactly onto it when within a tiny tolerance). */
+static int pipe_check_border(gr_ctx *ctx, gr_mesh *wall, const gr_vol_params *p, double L)
+{
+    uint64_t *open;
+    int32_t nopen, i, nbad = 0, first = -1;
+    GR_TRY(pipe_open_edges(ctx, wall->tri, wall->ntri, &open, &nopen));
+    for (i = 0; i < nopen; i++) {
+        int32_t v[2] = {(int32_t)(open[i] >> 32), (int32_t)(open[i] & 0xffffffffu)};
+        int k, on = p->sym_axis >= 0;
+        for (k = 0; k < 2 && on; k++) {
+            double *x = &wall->xyz[3 * v[k] + p->sym_axis];
+            if (fabs(*x - p->sym_value) <= 1e-12 * L)
+                *x = p->sym_value;
+            else
+                on = 0;
+        }
+        if (!on && nbad++ == 0)
+            first = v[0];
+    }
+    gr_free(ctx, open);
+    if (nbad == 0)
+        return GR_OK;
+    if (p->sym_axis < 0)
+        return gr_error(ctx, GR_EGEOM, "open wall surface: %d border edges and no symmetry "
+                        "plane (give symmetry = y=0 or close the surface), e.g. near "
+                        "(%g, %g, %g)", (int)nbad, wall->xyz[3 * first],
+                        wall->xyz[3 * first + 1], wall->xyz[3 * first + 2]);
+    return gr_error(ctx, GR_EGEOM, "open wall surface: %d border edges not on the symmetry "
+                    "plane %c = %g, e.g. near (%g, %g, %g)", (int)nbad, "xyz"[p->sym_axis],
+                    p->sym_value, wall->xyz[3 * first], wall->xyz[3 * first + 1],
+                    wall->xyz[3 * first + 2]);
+}
+
+static void pipe_bbox(const gr_mesh *m, double lo[3], double hi[3])
+{
+    int32_t i;
+    int k;
+    for (k = 0; k < 3; k++) {
+        lo[k] = HUGE_VAL;
+        hi[k] = -HUGE_VAL;
+    }
+    for (i = 0; i < m->nnode; i++)
+        for (k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], m->xyz[3 * i + k]);
+            hi[k] = fmax(hi[k], m->xyz[3 * i + k]);
+        }
+}
+
+/* Stage 1: the wall surface, with its zones made walls. */
+static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p, double L,
+                        gr_mesh *wall, gr_mesh_report *rep)
+{
+    gr_surf_opts so;
+    int64_t nx = 0;
+    int32_t a = -1, b = -1, i;
+    double t0 = gr_time_now();
+    memset(&so, 0, sizeof so);
+    so.size = p->surface_size;
+    so.feature_angle = p->feature_angle;
+    so.gradation = p->gradation;
+    GR_TRY(gr_surf_mesh(ctx, geom, &so, wall, &rep->surf));
+    for (i = 0; i < wall->nzone; i++)
+        wall->zone[i].type = GR_BC_WALL;
+    GR_TRY(pipe_check_border(ctx, wall, p, L));
+    GR_TRY(gr_surface_intersections(ctx, wall, &nx, &a, &b));
+    if (nx > 0)
+        return gr_error(ctx, GR_EGEOM, "the walls cross each other: %lld pairs of wall "
+                        "triangles intersect (e.g. triangles %d and %d near (%g, %g, %g)); "
+                        "the volume mesher needs one closed watertight wall",
+                        (long long)nx, (int)a, (int)b, wall->xyz[3 * wall->tri[3 * a]],
+                        wall->xyz[3 * wall->tri[3 * a] + 1],
+                        wall->xyz[3 * wall->tri[3 * a] + 2]);
+    rep->seconds_surf = gr_time_now() - t0;
+    return GR_OK;
+}
+
+static int32_t pipe_free_tag(const gr_mesh *m)
+{
+    int32_t i, t = 0;
+    for (i = 0; i < m->nzone; i++)
+        if (m->zone[i].tag > t)
+            t = m->zone[i].tag;
+    return t + 1;
+}
+
+/* Stage 2: prism layers on the wall. */
+static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
+                       int32_t top_zone, int32_t sym_zone, gr_mesh *lay, gr_mesh_report *rep)
+{
+    gr_layer_opts lo;
+    double t0 = gr_time_now();
+    memset(&lo, 0, sizeof lo);
+    lo.first_height = p->first_height;
+    lo.growth_ratio = p->growth_ratio;
+    lo.layers = p->layers;
+    lo.total_height = p->total_height;
+    lo.convex_angle = p->convex_angle;
+    lo.sym_axis = p->sym_axis;
+    lo.sym_value = p->sym_value;
+    GR_TRY(gr_layers_make(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers));
+    rep->seconds_layers = gr_time_now() - t0;
+    return GR_OK;
+}
+
+/* The hole loops on the symmetry plane: the open border of the layer top,
+ * chained into closed polylines (loop_start has nloop + 1 entries). */
+static int pipe_sym_loops(gr_ctx *ctx, const gr_mesh *lay, int32_t top_zone, int32_t **start,
+                          int32_t **node, int32_t *nloop)
+{
+    gr_vec tri, ls, ln;
+    uint64_t *open = NULL;
+    int32_t nopen = 0, i, *next = NULL, *used = NULL;
+    int rc;
+    gr_vec_init(&tri, sizeof(int32_t));
+    gr_vec_init(&ls, sizeof(int32_t));
+    gr_vec_init(&ln, sizeof(int32_t));
+    for (i = 0; i < lay->ntri; i++)
+        if (lay->tri_zone[i] == top_zone &&
+            (rc = gr_vec_append(ctx, &tri, &lay->tri[3 * i], 3)) != GR_OK)
+            goto done;
+    if ((rc = pipe_open_edges(ctx, (const int32_t *)tri.data, (int32_t)(tri.n / 3), &open,
+                              &nopen)) != GR_OK)
+        goto done;
+    next = (int32_t *)gr_alloc(ctx, (size_t)lay->nnode, sizeof *next);
+    used = (int32_t *)gr_alloc(ctx, (size_t)lay->nnode, sizeof *used);
+    rc = GR_ENOMEM;
+    if (!next || !used)
+        goto done;
+    for (i = 0; i < lay->nnode; i++)
+        next[i] = -1, used[i] = 0;
+    /* direct each open edge as it runs in its top triangle */
+    {
+        const int32_t *t = (const int32_t *)tri.data;
+        size_t k;
+        for (k = 0; k < tri.n; k++) {
+            int32_t a = t[k], b = t[k - k % 3 + (k % 3 + 1) % 3];
+            uint64_t key = pipe_edge_key(a, b);
+            if (bsearch(&key, open, (size_t)nopen, sizeof key, pipe_u64_cmp))
+                next[a] = b;
+        }
+    }
+    rc = GR_OK;
+    for (i = 0; i < lay->nnode && rc == GR_OK; i++) {
+        int32_t v = i, guard = 0;
+        if (next[i] < 0 || used[i])
+            continue;
+        rc = gr_vec_push_i32(ctx, &ls, (int32_t)ln.n);
+        while (rc == GR_OK && !used[v] && next[v] >= 0 && guard++ <= lay->nnode) {
+            used[v] = 1;
+            rc = gr_vec_push_i32(ctx, &ln, v);
+            v = next[v];
+        }
+        if (rc == GR_OK && v != i)
+            rc = gr_error(ctx, GR_EGEOM, "the layer border on the symmetry plane is not a "
+                          "closed loop near node %d", (int)v);
+    }
+    if (rc == GR_OK)
+        rc = gr_vec_push_i32(ctx, &ls, (int32_t)ln.n);
+    if (rc == GR_OK) {
+        *nloop = (int32_t)ls.n - 1;
+        *start = (int32_t *)gr_vec_take(ctx, &ls);
+        *node = (int32_t *)gr_vec_take(ctx, &ln);
+    }
+done:
+    gr_vec_free(ctx, &tri);
+    gr_vec_free(ctx, &ls);
+    gr_vec_free(ctx, &ln);
+    gr_free(ctx, open);
+    gr_free(ctx, next);
+    gr_free(ctx, used);
+    return rc;
+}
+
+/* The far-field box: given, or `farfield` model sizes around the model;
+ * with a symmetry plane the box side on the model's side of it stops there. */
+static void pipe_box(const gr_vol_params *p, const double lo[3], const double hi[3], double L,
+                     double blo[3], double bhi[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        double c = 0.5 * (lo[k] + hi[k]);
+        blo[k] = p->has_box ? p->box[k] : c - p->farfield * L;
+        bhi[k] = p->has_box ? p->box[k + 3] : c + p->farfield * L;
+    }
+    if (p->sym_axis >= 0) {
+        k = p->sym_axis;
+        if (0.5 * (lo[k] + hi[k]) >= p->sym_value)
+            blo[k] = p->sym_value;
+        else
+            bhi[k] = p->sym_value;
+    }
+}
+
+typedef struct pipe_parts {
+    gr_mesh wall, lay, vol;
+    double *xyz;          /* layer nodes + far-field nodes */
+    int32_t nnode;
+    int32_t *ff_tri, *ff_zone, nff;
+    int32_t top_zone, sym_zone, far_zone;
+    double h_far;
+} pipe_parts;
+
+/* Stage 3: the far-field boundary around the layers. */
+static int pipe_farfield(gr_ctx *ctx, const gr_vol_params *p, pipe_parts *q, double L,
+                         gr_mesh_report *rep)
+{
+    gr_farfield_opts fo;
+    double lo[3], hi[3], t0 = gr_time_now();
+    int32_t *ls = NULL, *ln = NULL, nloop = 0;
+    int rc;
+    memset(&fo, 0, sizeof fo);
+    pipe_bbox(&q->wall, lo, hi);
+    pipe_box(p, lo, hi, L, fo.lo, fo.hi);
+    if (!(fo.lo[0] <= lo[0] && fo.lo[1] <= lo[1] && fo.lo[2] <= lo[2] && hi[0] <= fo.hi[0] &&
+          hi[1] <= fo.hi[1] && hi[2] <= fo.hi[2]))
+        return gr_error(ctx, GR_EINVAL, "farfield box does not contain the model "
+                        "(%g %g %g .. %g %g %g)", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+    fo.h = q->h_far;
+    fo.gradation = p->gradation;
+    fo.sym_axis = p->sym_axis;
+    fo.sym_value = p->sym_value;
+    fo.box_zone = q->far_zone;
+    fo.sym_zone = q->sym_zone;
+    if (p->sym_axis >= 0) {
+        GR_TRY(pipe_sym_loops(ctx, &q->lay, q->top_zone, &ls, &ln, &nloop));
+        fo.nloop = nloop;
+        fo.loop_start = ls;
+        fo.loop_node = ln;
+    }
+    q->nnode = q->lay.nnode;
+    q->xyz = (double *)gr_alloc(ctx, 3 * (size_t)q->nnode, sizeof(double));
+    rc = q->xyz ? GR_OK : GR_ENOMEM;
+    if (rc == GR_OK) {
+        memcpy(q->xyz, q->lay.xyz, 3 * (size_t)q->nnode * sizeof(double));
+        rc = gr_farfield_make(ctx, &q->xyz, &q->nnode, &fo, &q->ff_tri, &q->ff_zone, &q->nff);
+    }
+    gr_free(ctx, ls);
+    gr_free(ctx, ln);
+    rep->seconds_farfield = gr_time_now() - t0;
+    return rc;
+}
+
+/* Stage 4: tetrahedra between the layer top and the far field. */
+static int pipe_tets(gr_ctx *ctx, const gr_vol_params *p, pipe_parts *q, gr_mesh_report *rep)
+{
+    gr_tet_opts to;
+    int32_t *tri, n = 0, i;
+    int rc;
+    double t0 = gr_time_now();
+    tri = (int32_t *)gr_alloc(ctx, 3 * ((size_t)q->lay.ntri + (size_t)q->nff), sizeof *tri);
+    if (!tri)
+        return GR_ENOMEM;
+    for (i = 0; i < q->lay.ntri; i++)
+        if (q->lay.tri_zone[i] == q->top_zone)
+            memcpy(&tri[3 * n++], &q->lay.tri[3 * i], 3 * sizeof *tri);
+    memcpy(&tri[3 * n], q->ff_tri, 3 * (size_t)q->nff * sizeof *tri);
+    n += q->nff;
+    memset(&to, 0, sizeof to);
+    to.gradation = p->gradation;
+    to.max_size = q->h_far;
+    rc = gr_tet_fill(ctx, q->xyz, q->nnode, tri, n, &to, &q->vol, &rep->tets);
+    gr_free(ctx, tri);
+    rep->seconds_tets = gr_time_now() - t0;
+    return rc;
+}
+
+/* Append n items of sz bytes from src to the array *dst holding *have. */
+static int pipe_cat(gr_ctx *ctx, void **dst, size_t have, const void *src, size_t n,
+                    size_t sz)
+{
+    if (!n)
+        return GR_OK;
+    GR_TRY(gr_realloc(ctx, dst, have + n, sz));
+    memcpy((char *)*dst + have * sz, src, n * sz);
+    return GR_OK;
+}
+
+static int pipe_zones(gr_ctx *ctx, const pipe_parts *q, int with_sym, gr_mesh *out)
+{
+    int32_t i, n = 0;
+    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)q->wall.nzone + 2, sizeof(gr_zone));
+    if (!out->zone)
+        return GR_ENOMEM;
+    for (i = 0; i < q->wall.nzone; i++)
+        out->zone[n++] = q->wall.zone[i];
+    memset(&out->zone[n], 0, 2 * sizeof(gr_zone));
+    out->zone[n].tag = q->far_zone;
+    out->zone[n].type = GR_BC_FIXED;
+    strcpy(out->zone[n++].name, "farfield");
+    if (with_sym) {
+        out->zone[n].tag = q->sym_zone;
+        out->zone[n].type = GR_BC_ADJACENT;
+        strcpy(out->zone[n++].name, "symmetry");
+    }
+    out->nzone = n;
+    return GR_OK;
+}
+
+/* Stage 5: one mesh: nodes of the tet fill (layer and far-field nodes
+ * first), the layer elements and the tetrahedra, the wall, symmetry and
+ * far-field faces. */
+static int pipe_assemble(gr_ctx *ctx, const gr_vol_params *p, pipe_parts *q, gr_mesh *out)
+{
+    gr_mesh *v = &q->vol, *l = &q->lay;
+    int32_t i, nt = 0;
+    size_t ntri = 0;
+    gr_mesh_init(out);
+    out->nnode = v->nnode;
+    out->xyz = v->xyz;
+    v->xyz = NULL;
+    v->nnode = 0;
+    GR_TRY(pipe_cat(ctx, (void **)&out->tet, 0, l->tet, 4 * (size_t)l->ntet, sizeof(int32_t)));
+    GR_TRY(pipe_cat(ctx, (void **)&out->tet, 4 * (size_t)l->ntet, v->tet, 4 * (size_t)v->ntet,
+                    sizeof(int32_t)));
+    out->ntet = l->ntet + v->ntet;
+    GR_TRY(pipe_cat(ctx, (void **)&out->pyr, 0, l->pyr, 5 * (size_t)l->npyr, sizeof(int32_t)));
+    out->npyr = l->npyr;
+    GR_TRY(pipe_cat(ctx, (void **)&out->pri, 0, l->pri, 6 * (size_t)l->npri, sizeof(int32_t)));
+    out->npri = l->npri;
+    GR_TRY(pipe_cat(ctx, (void **)&out->hex, 0, l->hex, 8 * (size_t)l->nhex, sizeof(int32_t)));
+    out->nhex = l->nhex;
+    for (i = 0; i < l->ntri; i++)
+        nt += l->tri_zone[i] != q->top_zone;
+    out->tri = (int32_t *)gr_alloc(ctx, 3 * ((size_t)nt + (size_t)q->nff), sizeof(int32_t));
+    out->tri_zone = (int32_t *)gr_alloc(ctx, (size_t)nt + (size_t)q->nff, sizeof(int32_t));
+    if (!out->tri || !out->tri_zone)
+        return GR_ENOMEM;
+    for (i = 0; i < l->ntri; i++)
+        if (l->tri_zone[i] != q->top_zone) {
+            memcpy(&out->tri[3 * ntri], &l->tri[3 * i], 3 * sizeof(int32_t));
+            out->tri_zone[ntri++] = l->tri_zone[i];
+        }
+    memcpy(&out->tri[3 * ntri], q->ff_tri, 3 * (size_t)q->nff * sizeof(int32_t));
+    memcpy(&out->tri_zone[ntri], q->ff_zone, (size_t)q->nff * sizeof(int32_t));
+    out->ntri = (int32_t)ntri + q->nff;
+    GR_TRY(pipe_cat(ctx, (void **)&out->quad, 0, l->quad, 4 * (size_t)l->nquad,
+                    sizeof(int32_t)));
+    GR_TRY(pipe_cat(ctx, (void **)&out->quad_zone, 0, l->quad_zone, (size_t)l->nquad,
+                    sizeof(int32_t)));
+    out->nquad = l->nquad;
+    return pipe_zones(ctx, q, p->sym_axis >= 0, out);
+}
+
+static void pipe_parts_free(gr_ctx *ctx, pipe_parts *q)
+{
+    gr_mesh_free(ctx, &q->wall);
+    gr_mesh_free(ctx, &q->lay);
+    gr_mesh_free(ctx, &q->vol);
+    gr_free(ctx, q->xyz);
+    gr_free(ctx, q->ff_tri);
+    gr_free(ctx, q->ff_zone);
+}
+
+/* The far-field spacing: the surface size grown with the gradation over
+ * the distance to the box, at most a quarter of the box's smallest side. */
+static double pipe_far_size(const gr_vol_params *p, double h, double L)
+{
+    double reach = p->has_box ? 0.0 : p->farfield * L, side = HUGE_VAL;
+    int k;
+    if (p->has_box)
+        for (k = 0; k < 3; k++) {
+            side = fmin(side, p->box[k + 3] - p->box[k]);
+            reach = fmax(reach, 0.5 * (p->box[k + 3] - p->box[k]));
+        }
+    else
+        side = 2.0 * p->farfield * L;
+    if (p->sym_axis >= 0)
+        side *= 0.5;
+    return fmax(h, fmin(h + (p->gradation - 1.0) * reach, 0.25 * side));
+}
+
+int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *params, gr_mesh *out,
+                 gr_mesh_report *rep)
+{
+    gr_vol_params p;
+    gr_mesh_report rr;
+    pipe_parts q;
+    double lo[3], hi[3], L, t0 = gr_time_now();
+    int rc;
+    if (!geom || !params || !out)
+        return gr_error(ctx, GR_EINVAL, "mesh: NULL argument");
+    if (geom->ntri <= 0 || geom->nnode <= 0)
+        return gr_error(ctx, GR_EGEOM, "mesh: the wall geometry has no triangles");
+    if (!rep)
+        rep = &rr;
+    memset(rep, 0, sizeof *rep);
+    p = *params;
+    pipe_bbox(geom, lo, hi);
+    L = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+             (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (!(L > 0) || !isfinite(L))
+        return gr_error(ctx, GR_EGEOM, "mesh: the wall geometry has no extent");
+    if (p.surface_size <= 0)
+        p.surface_size = L / 40.0;
+    GR_TRY(gr_vol_params_check(ctx, &p));
+    if (p.layers <= 0 && p.total_height <= 0)
+        p.layers = 10;
+    rep->params = p;
+    memset(&q, 0, sizeof q);
+    gr_mesh_init(&q.wall);
+    gr_mesh_init(&q.lay);
+    gr_mesh_init(&q.vol);
+    q.h_far = pipe_far_size(&p, p.surface_size, L);
+    gr_progress(ctx, "surface", 0.0);
+    rc = pipe_surface(ctx, geom, &p, L, &q.wall, rep);
+    if (rc == GR_OK) {
+        q.top_zone = pipe_free_tag(&q.wall);
+        q.sym_zone = q.top_zone + 1;
+        q.far_zone = q.top_zone + 2;
+        gr_progress(ctx, "layers", 0.0);
+        rc = pipe_layers(ctx, &q.wall, &p, q.top_zone, q.sym_zone, &q.lay, rep);
+    }
+    if (rc == GR_OK) {
+        gr_progress(ctx, "farfield", 0.0);
+        rc = pipe_farfield(ctx, &p, &q, L, rep);
+    }
+    if (rc == GR_OK) {
+        gr_progress(ctx, "tetrahedra", 0.0);
+        rc = pipe_tets(ctx, &p, &q, rep);
+    }
+    if (rc == GR_OK)
+        rc = pipe_assemble(ctx, &p, &q, out);
+    if (rc != GR_OK)
+        gr_mesh_free(ctx, out);
+    pipe_parts_free(ctx, &q);
+    rep->seconds_total = gr_time_now() - t0;
+    return rc;
+}
