@@ -1,0 +1,433 @@
+/* tetopt.c - in-place improvement of a tetrahedral mesh (gr_tet_improve):
+ * sweeps of topological flips (2-3, and edge removal, which includes 3-2
+ * and 4-4; Shewchuk, "Two discrete optimization algorithms for the
+ * topological improvement of tetrahedral meshes", 2002) and
+ * optimisation-based smoothing of interior nodes (Freitag and
+ * Ollivier-Gooch, "Tetrahedral mesh improvement using swapping and
+ * smoothing", 1997), toward larger minimum dihedral angles.
+ *
+ * Face adjacency is built once (counting sort on the smallest node) and
+ * every flip updates it locally (gr_topt_replace).  Boundary faces of the
+ * tetrahedra are never touched: a flip only retriangulates a cavity whose
+ * outer faces all stay, and nodes on the boundary never move. */
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "geom/measure.h"
+#include "vol/tetopt.h"
+
+/* Faces opposite node i, outward (geom/measure.h). */
+static const int8_t topt_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+double gr_topt_quality(const double *a, const double *b, const double *c, const double *d)
+{
+    double e1[3], e2[3], e3[3], n[4][3], len[4], cmin = 2.0, cmax = -2.0, k, vol;
+    int i, j;
+    for (i = 0; i < 3; i++) {
+        e1[i] = b[i] - a[i];
+        e2[i] = c[i] - a[i];
+        e3[i] = d[i] - a[i];
+    }
+    /* outward area normals: face 1 (0 3 2), 2 (0 1 3), 3 (0 2 1); n0 closes */
+    n[1][0] = e3[1] * e2[2] - e3[2] * e2[1];
+    n[1][1] = e3[2] * e2[0] - e3[0] * e2[2];
+    n[1][2] = e3[0] * e2[1] - e3[1] * e2[0];
+    n[2][0] = e1[1] * e3[2] - e1[2] * e3[1];
+    n[2][1] = e1[2] * e3[0] - e1[0] * e3[2];
+    n[2][2] = e1[0] * e3[1] - e1[1] * e3[0];
+    n[3][0] = e2[1] * e1[2] - e2[2] * e1[1];
+    n[3][1] = e2[2] * e1[0] - e2[0] * e1[2];
+    n[3][2] = e2[0] * e1[1] - e2[1] * e1[0];
+    vol = -(n[3][0] * e3[0] + n[3][1] * e3[1] + n[3][2] * e3[2]);
+    if (!(vol > 0))
+        return -2.0;
+    for (i = 0; i < 3; i++)
+        n[0][i] = -(n[1][i] + n[2][i] + n[3][i]);
+    for (i = 0; i < 4; i++) {
+        len[i] = sqrt(n[i][0] * n[i][0] + n[i][1] * n[i][1] + n[i][2] * n[i][2]);
+        if (!(len[i] > 0))
+            return -2.0;
+        len[i] = 1.0 / len[i];
+    }
+    for (i = 0; i < 4; i++)
+        for (j = i + 1; j < 4; j++) {
+            double cs = -(n[i][0] * n[j][0] + n[i][1] * n[j][1] + n[i][2] * n[j][2]) *
+                        len[i] * len[j];
+            if (cs < cmin)
+                cmin = cs;
+            if (cs > cmax)
+                cmax = cs;
+        }
+    /* cos of half the supplement of theta_max: acos(x)/2 = acos(sqrt((1+x)/2)) */
+    k = sqrt(0.5 * (1.0 - cmin > 0 ? 1.0 - cmin : 0.0));
+    return -(cmax > k ? cmax : k);
+}
+
+double gr_topt_quality_ids(const gr_topt *m, const int32_t *v)
+{
+    const double *x = m->xyz;
+    return gr_topt_quality(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1], x + 3 * (size_t)v[2],
+                           x + 3 * (size_t)v[3]);
+}
+
+int gr_topt_positive(const gr_topt *m, const int32_t *v)
+{
+    const double *x = m->xyz;
+    return gr_orient3d(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1], x + 3 * (size_t)v[2],
+                       x + 3 * (size_t)v[3]) < 0;
+}
+
+uint32_t gr_topt_stamp(gr_topt *m)
+{
+    if (++m->stamp == 0) {
+        memset(m->mark, 0, (size_t)m->cap * sizeof(uint32_t));
+        m->stamp = 1;
+    }
+    return m->stamp;
+}
+
+/* ---- slots ---- */
+
+static int topt_grow(gr_topt *m, int32_t need)
+{
+    int32_t cap;
+    if (need <= m->cap)
+        return GR_OK;
+    if (m->cap > INT32_MAX / 2)
+        return gr_error(m->ctx, GR_ERANGE, "tet improve: more than 2^31 tetrahedra");
+    cap = m->cap * 2 > need ? m->cap * 2 : need;
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->tet, (size_t)cap, 4 * sizeof(int32_t)));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->nb, (size_t)cap, 4 * sizeof(int32_t)));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->q, (size_t)cap, sizeof(double)));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->freel, (size_t)cap, sizeof(int32_t)));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->mark, (size_t)cap, sizeof(uint32_t)));
+    memset(m->mark + m->cap, 0, (size_t)(cap - m->cap) * sizeof(uint32_t));
+    m->cap = cap;
+    return GR_OK;
+}
+
+static int32_t topt_new_slot(gr_topt *m)
+{
+    if (m->nfree > 0)
+        return m->freel[--m->nfree];
+    return m->nslot++;
+}
+
+static void topt_sort3(int32_t *k)
+{
+    int32_t s;
+    if (k[0] > k[1]) { s = k[0]; k[0] = k[1]; k[1] = s; }
+    if (k[1] > k[2]) { s = k[1]; k[1] = k[2]; k[2] = s; }
+    if (k[0] > k[1]) { s = k[0]; k[0] = k[1]; k[1] = s; }
+}
+
+static void topt_face_key(const int32_t *v, int f, int32_t *k)
+{
+    k[0] = v[topt_face[f][0]];
+    k[1] = v[topt_face[f][1]];
+    k[2] = v[topt_face[f][2]];
+    topt_sort3(k);
+}
+
+#define TOPT_DEG 0.017453292519943295 /* radians per degree */
+#define TOPT_MAXNEW 16
+#define TOPT_MAXOLD 16
+
+int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew)
+{
+    int32_t ekey[4 * TOPT_MAXOLD][3], enb[4 * TOPT_MAXOLD], nkey[4 * TOPT_MAXNEW][3];
+    int32_t ids[TOPT_MAXNEW];
+    int ne = 0, i, j, f, g;
+    uint32_t st;
+    if (nold > TOPT_MAXOLD || nnew > TOPT_MAXNEW)
+        return gr_error(m->ctx, GR_EINVAL, "tet improve: cavity too large");
+    if (nnew > nold && m->nfree < nnew - nold) {
+        int64_t need = (int64_t)m->nslot + (nnew - nold - m->nfree);
+        if (need > INT32_MAX)
+            return gr_error(m->ctx, GR_ERANGE, "tet improve: more than 2^31 tetrahedra");
+        GR_TRY(topt_grow(m, (int32_t)need));
+    }
+    st = gr_topt_stamp(m);
+    for (i = 0; i < nold; i++)
+        m->mark[old[i]] = st;
+    for (i = 0; i < nold; i++)
+        for (f = 0; f < 4; f++) {
+            int32_t o = m->nb[4 * (size_t)old[i] + f];
+            if (o >= 0 && m->mark[o >> 2] == st)
+                continue;
+            topt_face_key(m->tet + 4 * (size_t)old[i], f, ekey[ne]);
+            enb[ne++] = o;
+        }
+    for (i = 0; i < nnew; i++)
+        ids[i] = i < nold ? old[i] : topt_new_slot(m);
+    for (i = nnew; i < nold; i++) {
+        m->tet[4 * (size_t)old[i]] = -1;
+        m->freel[m->nfree++] = old[i];
+    }
+    for (i = 0; i < nnew; i++) {
+        int32_t *v = m->tet + 4 * (size_t)ids[i];
+        memcpy(v, nw + 4 * i, 4 * sizeof(int32_t));
+        m->q[ids[i]] = gr_topt_quality_ids(m, v);
+        for (f = 0; f < 4; f++) {
+            topt_face_key(v, f, nkey[4 * i + f]);
+            m->vt[v[f]] = ids[i];
+        }
+    }
+    for (i = 0; i < 4 * nnew; i++) {
+        int32_t self = 4 * ids[i / 4] + i % 4, link = -2;
+        const int32_t *k = nkey[i];
+        for (j = 0; j < ne && link == -2; j++)
+            if (ekey[j][0] == k[0] && ekey[j][1] == k[1] && ekey[j][2] == k[2]) {
+                link = enb[j];
+                if (link >= 0)
+                    m->nb[link] = self;
+            }
+        for (g = 0; g < 4 * nnew && link == -2; g++)
+            if (g != i && nkey[g][0] == k[0] && nkey[g][1] == k[1] && nkey[g][2] == k[2])
+                link = 4 * ids[g / 4] + g % 4;
+        m->nb[self] = link == -2 ? -1 : link;
+    }
+    return GR_OK;
+}
+
+/* ---- setup ---- */
+
+/* Face neighbours: faces bucketed by their smallest node, matched inside
+ * each bucket.  A face in three or more tets is GR_EMESH. */
+static int topt_build_adjacency(gr_topt *m)
+{
+    int32_t *start = NULL, *code = NULL;
+    int32_t t, v, nt = m->nslot;
+    int f, rc = GR_OK;
+    start = (int32_t *)gr_calloc(m->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
+    code = (int32_t *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, sizeof(int32_t));
+    if (!start || !code) {
+        rc = GR_ENOMEM;
+        goto out;
+    }
+    for (t = 0; t < nt; t++)
+        for (f = 0; f < 4; f++) {
+            int32_t k[3];
+            topt_face_key(m->tet + 4 * (size_t)t, f, k);
+            start[k[0] + 1]++;
+            m->nb[4 * (size_t)t + f] = -1;
+        }
+    for (v = 0; v < m->nnode; v++)
+        start[v + 1] += start[v];
+    for (t = 0; t < nt; t++)
+        for (f = 0; f < 4; f++) {
+            int32_t k[3];
+            topt_face_key(m->tet + 4 * (size_t)t, f, k);
+            code[start[k[0]]++] = 4 * t + f;
+        }
+    for (v = m->nnode; v > 0; v--)
+        start[v] = start[v - 1];
+    start[0] = 0;
+    for (v = 0; v < m->nnode && rc == GR_OK; v++) {
+        int32_t a, b;
+        for (a = start[v]; a < start[v + 1]; a++) {
+            int32_t ka[3], ca = code[a];
+            topt_face_key(m->tet + 4 * (size_t)(ca >> 2), ca & 3, ka);
+            for (b = a + 1; b < start[v + 1]; b++) {
+                int32_t kb[3], cb = code[b];
+                topt_face_key(m->tet + 4 * (size_t)(cb >> 2), cb & 3, kb);
+                if (ka[1] != kb[1] || ka[2] != kb[2])
+                    continue;
+                if (m->nb[ca] >= 0 || m->nb[cb] >= 0) {
+                    rc = gr_error(m->ctx, GR_EMESH,
+                                  "tet improve: face %d %d %d in three or more tets", ka[0],
+                                  ka[1], ka[2]);
+                    break;
+                }
+                m->nb[ca] = cb;
+                m->nb[cb] = ca;
+            }
+        }
+    }
+out:
+    gr_free(m->ctx, start);
+    gr_free(m->ctx, code);
+    return rc;
+}
+
+static int topt_setup(gr_topt *m, int32_t nfixed)
+{
+    int32_t t, v;
+    int f;
+    m->vt = (int32_t *)gr_alloc(m->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
+    m->movable = (uint8_t *)gr_alloc(m->ctx, (size_t)m->nnode + 1, 1);
+    m->nb = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, 4 * sizeof(int32_t));
+    m->q = (double *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(double));
+    m->freel = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(int32_t));
+    m->mark = (uint32_t *)gr_calloc(m->ctx, (size_t)m->cap, sizeof(uint32_t));
+    if (!m->vt || !m->movable || !m->nb || !m->q || !m->freel || !m->mark)
+        return GR_ENOMEM;
+    GR_TRY(topt_build_adjacency(m));
+    for (v = 0; v < m->nnode; v++) {
+        m->vt[v] = -1;
+        m->movable[v] = v >= nfixed;
+    }
+    for (t = 0; t < m->nslot; t++) {
+        const int32_t *tv = m->tet + 4 * (size_t)t;
+        m->q[t] = gr_topt_quality_ids(m, tv);
+        for (f = 0; f < 4; f++) {
+            m->vt[tv[f]] = t;
+            if (m->nb[4 * (size_t)t + f] < 0) {
+                m->movable[tv[topt_face[f][0]]] = 0;
+                m->movable[tv[topt_face[f][1]]] = 0;
+                m->movable[tv[topt_face[f][2]]] = 0;
+            }
+        }
+    }
+    return GR_OK;
+}
+
+static int topt_check_input(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tet,
+                            int32_t ntet)
+{
+    size_t i;
+    if (!xyz && nnode > 0)
+        return gr_error(ctx, GR_EINVAL, "tet improve: no coordinates");
+    if (nnode < 0 || ntet < 0)
+        return gr_error(ctx, GR_EINVAL, "tet improve: negative count");
+    for (i = 0; i < 4 * (size_t)ntet; i++)
+        if (tet[i] < 0 || tet[i] >= nnode)
+            return gr_error(ctx, GR_ERANGE, "tet improve: tet %d node %d out of range",
+                            (int)(i / 4), (int)tet[i]);
+    for (i = 0; i < 3 * (size_t)nnode; i++)
+        if (!isfinite(xyz[i]))
+            return gr_error(ctx, GR_EGEOM, "tet improve: node %d not finite", (int)(i / 3));
+    return GR_OK;
+}
+
+/* ---- sweeps ---- */
+
+static int topt_flip_pass(gr_topt *m, int64_t *nchange)
+{
+    int32_t t, n = m->nslot;
+    for (t = 0; t < n; t++) {
+        int done = 0;
+        if (m->tet[4 * (size_t)t] < 0 || m->q[t] >= m->q_topo)
+            continue;
+        GR_TRY(gr_topt_flip_tet(m, t, &done));
+        *nchange += done;
+    }
+    return GR_OK;
+}
+
+static int topt_smooth_pass(gr_topt *m, int64_t *nchange)
+{
+    int32_t v;
+    for (v = 0; v < m->nnode; v++) {
+        int done = 0;
+        if (!m->movable[v] || m->vt[v] < 0)
+            continue;
+        GR_TRY(gr_topt_smooth_node(m, v, &done));
+        *nchange += done;
+    }
+    return GR_OK;
+}
+
+/* Live tets to the front, in slot order (deterministic). */
+static int32_t topt_compact(gr_topt *m)
+{
+    int32_t t, n = 0;
+    for (t = 0; t < m->nslot; t++)
+        if (m->tet[4 * (size_t)t] >= 0) {
+            if (n != t)
+                memcpy(m->tet + 4 * (size_t)n, m->tet + 4 * (size_t)t, 4 * sizeof(int32_t));
+            n++;
+        }
+    return n;
+}
+
+static void topt_report(const double *xyz, const int32_t *tet, int32_t ntet,
+                        gr_tet_report *rep)
+{
+    int32_t t, good = 0;
+    double dmin = 180.0, dmax = 0.0;
+    for (t = 0; t < ntet; t++) {
+        double a, b;
+        gr_elem_dihedral(GR_TET, xyz, tet + 4 * (size_t)t, &a, &b);
+        if (a < dmin)
+            dmin = a;
+        if (b > dmax)
+            dmax = b;
+        good += a >= 10.0 && b <= 160.0;
+    }
+    rep->min_dihedral = ntet ? dmin : 0.0;
+    rep->max_dihedral = ntet ? dmax : 0.0;
+    rep->frac_10_160 = ntet ? (double)good / ntet : 1.0;
+}
+
+static void topt_free(gr_topt *m)
+{
+    gr_free(m->ctx, m->nb);
+    gr_free(m->ctx, m->q);
+    gr_free(m->ctx, m->mark);
+    gr_free(m->ctx, m->freel);
+    gr_free(m->ctx, m->vt);
+    gr_free(m->ctx, m->movable);
+    gr_free(m->ctx, m->star);
+    gr_free(m->ctx, m->star_loc);
+}
+
+static int topt_run(gr_topt *m, int32_t sweeps)
+{
+    int32_t s;
+    for (s = 0; s < sweeps; s++) {
+        int64_t nchange = 0;
+        GR_TRY(topt_flip_pass(m, &nchange));
+        GR_TRY(topt_smooth_pass(m, &nchange));
+        GR_TRY(topt_flip_pass(m, &nchange));
+        if (nchange == 0)
+            break;
+    }
+    return GR_OK;
+}
+
+/* sweeps: 0 means 3; negative: no change (the report is still filled). */
+int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
+                   int32_t *ntet, int32_t sweeps, gr_tet_report *rep)
+{
+    gr_topt m;
+    double t0 = gr_time_now();
+    int rc;
+    if (!tet || !ntet || (*ntet > 0 && !*tet))
+        return gr_error(ctx, GR_EINVAL, "tet improve: no tetrahedra");
+    GR_TRY(topt_check_input(ctx, xyz, nnode, *tet, *ntet));
+    memset(&m, 0, sizeof m);
+    m.ctx = ctx;
+    m.xyz = xyz;
+    m.nnode = nnode;
+    m.tet = *tet; /* taken over, handed back below */
+    m.nslot = *ntet;
+    m.cap = *ntet > 0 ? *ntet : 1;
+    m.q_topo = -cos(40.0 * TOPT_DEG);
+    m.q_smooth = -cos(40.0 * TOPT_DEG);
+    if (sweeps == 0)
+        sweeps = 3;
+    if (*ntet == 0)
+        sweeps = -1;
+    rc = topt_setup(&m, nfixed);
+    if (rc == GR_OK && sweeps > 0)
+        rc = topt_run(&m, sweeps);
+    if (*ntet > 0) {
+        /* also after an error part-way: every change so far left a valid
+         * mesh, and the moved nodes belong to it, not to the input */
+        int32_t n = topt_compact(&m);
+        *tet = m.tet;
+        *ntet = n;
+        m.tet = NULL;
+        gr_realloc(ctx, (void **)tet, (size_t)(n > 0 ? n : 1), 4 * sizeof(int32_t));
+    }
+    topt_free(&m);
+    if (rep && rc == GR_OK) {
+        rep->nflips = (int32_t)m.nflips;
+        rep->nsmoothed = (int32_t)m.nsmoothed;
+        rep->ntet = *ntet;
+        topt_report(xyz, *tet, *ntet, rep);
+        rep->seconds_improve = gr_time_now() - t0;
+    }
+    return rc;
+}

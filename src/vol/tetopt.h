@@ -1,0 +1,65 @@
+/* tetopt.h - private state of the tetrahedral mesh improver (tetopt*.c).
+ *
+ * The mesh is kept as tet slots with face neighbours, built once and
+ * updated locally by every flip:
+ *
+ *   tet[4t+i]  node i of slot t (UGRID order, positive); tet[4t] < 0: free
+ *   nb[4t+i]   4u+j when face i of t (opposite node i) is face j of u,
+ *              -1 on the boundary of the tetrahedra
+ *   q[t]       quality of t (gr_topt_quality, higher is better)
+ *   vt[v]      one live tet holding node v (-1: none)
+ *
+ * Quality: the dihedral angles are folded into one "effective angle"
+ *   a = min(theta_min, (180 deg - theta_max) / 2),
+ * so that 10 and 160 degrees score the same; q = -cos(a) is monotone in a
+ * and needs no acos (-2 for a tetrahedron that is flat or inverted in
+ * floating point).  Exact positivity (gr_orient3d) is checked separately
+ * before any change is accepted. */
+#ifndef GR_VOL_TETOPT_H
+#define GR_VOL_TETOPT_H
+
+#include <stdint.h>
+#include "graft.h"
+
+typedef struct gr_topt {
+    gr_ctx *ctx;
+    double *xyz;
+    int32_t nnode;
+    int32_t *tet, *nb;
+    double *q;
+    uint32_t *mark;        /* per slot: == stamp when visited */
+    uint32_t stamp;
+    int32_t *freel;        /* free slots, used last in first out */
+    int32_t nslot, cap, nfree;
+    int32_t *vt;
+    uint8_t *movable;      /* 1: interior node with id >= nfixed */
+    /* scratch for stars: star tets, local index of the centre node */
+    int32_t *star, *star_loc;
+    int32_t star_cap;
+    double q_topo, q_smooth; /* work on tets below these qualities */
+    int64_t nflips, nsmoothed;
+} gr_topt;
+
+/* Quality of the tetrahedron a b c d (see above). */
+double gr_topt_quality(const double *a, const double *b, const double *c, const double *d);
+double gr_topt_quality_ids(const gr_topt *m, const int32_t *v);
+/* 1 if the tetrahedron is positive, exactly. */
+int gr_topt_positive(const gr_topt *m, const int32_t *v);
+
+/* Replace the nold live tets old[] by the nnew tets nw[4*nnew] (which
+ * must fill the same region, every one positive); faces and node links
+ * are updated.  GR_ENOMEM leaves the mesh unchanged. */
+int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew);
+/* A fresh stamp for m->mark. */
+uint32_t gr_topt_stamp(gr_topt *m);
+
+/* Try the best of the 2-3 flips on its faces and the removals of its
+ * edges for slot t; *done = 1 when one was made. */
+int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done);
+/* Smooth node v if that improves the worst tet of its star; *done = 1
+ * when it moved. */
+int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done);
+/* Collect the star of node v into m->star / m->star_loc; *n its size. */
+int gr_topt_star(gr_topt *m, int32_t v, int32_t *n);
+
+#endif

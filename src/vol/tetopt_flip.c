@@ -1,0 +1,247 @@
+/* tetopt_flip.c - topological moves of the tet improver: the 2-3 flip of
+ * an interior face and the removal of an interior edge whose ring holds
+ * 3..7 tets (3-2, 4-4, 5-6, 6-8, 7-10), the ring polygon being
+ * retriangulated by the max-min dynamic programme of Klincsek as used by
+ * Shewchuk ("Two discrete optimization algorithms for the topological
+ * improvement of tetrahedral meshes", 2002): the n ring tets give way to
+ * 2n-4 tets, two per triangle of the best triangulation.
+ *
+ * Edge ring (a, b), oriented so that every tet (a, b, r_i, r_i+1) is
+ * positive, i.e. r_0 r_1 ... turns counterclockwise seen from b:
+ *
+ *            b
+ *          / | \          triangle (r_i, r_j, r_k), i < j < k, gives
+ *     r_2 ---|--- r_1          (r_i, r_j, r_k, b) and (r_i, r_k, r_j, a)
+ *        \   |   /
+ *          r_0 ...
+ *            a
+ */
+#include <string.h>
+#include "core/ctx.h"
+#include "vol/tetopt.h"
+
+#define TOPT_RING 7           /* the largest ring removed */
+#define TOPT_GAIN 1e-9        /* least quality gain accepted (q units) */
+
+static const int8_t topt_fface[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+static const int8_t topt_edge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+/* One candidate move: old tets out, new tets in. */
+typedef struct topt_move {
+    int32_t old[TOPT_RING], nw[4 * (2 * TOPT_RING - 4)];
+    int nold, nnew;
+    double qold, qnew;
+} topt_move;
+
+static void topt_set4(int32_t *v, int32_t a, int32_t b, int32_t c, int32_t d)
+{
+    v[0] = a;
+    v[1] = b;
+    v[2] = c;
+    v[3] = d;
+}
+
+static double topt_min_new(const gr_topt *m, const topt_move *mv)
+{
+    double qmin = 1.0;
+    int i;
+    for (i = 0; i < mv->nnew; i++) {
+        double q = gr_topt_quality_ids(m, mv->nw + 4 * i);
+        if (q < qmin)
+            qmin = q;
+    }
+    return qmin;
+}
+
+/* 2-3 flip of face f of t (shared with u): edge d-e replaces the face. */
+static int topt_eval23(const gr_topt *m, int32_t t, int f, topt_move *mv)
+{
+    const int32_t *v = m->tet + 4 * (size_t)t;
+    int32_t o = m->nb[4 * (size_t)t + f], u, d, e, p, q, r;
+    if (o < 0)
+        return 0;
+    u = o >> 2;
+    d = v[f];
+    e = m->tet[4 * (size_t)u + (o & 3)];
+    p = v[topt_fface[f][0]];
+    q = v[topt_fface[f][1]];
+    r = v[topt_fface[f][2]];
+    mv->nold = 2;
+    mv->old[0] = t;
+    mv->old[1] = u;
+    mv->qold = m->q[t] < m->q[u] ? m->q[t] : m->q[u];
+    mv->nnew = 3;
+    topt_set4(mv->nw + 0, p, q, d, e);
+    topt_set4(mv->nw + 4, q, r, d, e);
+    topt_set4(mv->nw + 8, r, p, d, e);
+    mv->qnew = topt_min_new(m, mv);
+    return 1;
+}
+
+static int topt_local(const int32_t *v, int32_t x)
+{
+    int i;
+    for (i = 0; i < 4; i++)
+        if (v[i] == x)
+            return i;
+    return -1;
+}
+
+/* The tets around edge (lo, hi) of t and its ring; 0 when the edge is on
+ * the boundary or its ring is larger than TOPT_RING. */
+static int topt_ring(const gr_topt *m, int32_t t, int lo, int hi, int32_t *a, int32_t *b,
+                     int32_t *ring, int32_t *tets)
+{
+    const int32_t *v = m->tet + 4 * (size_t)t;
+    int iu = -1, iw = -1, i, n = 1, inv = 0, perm[4];
+    int32_t cur = t, x, y;
+    for (i = 0; i < 4; i++)
+        if (i != lo && i != hi) {
+            if (iu < 0)
+                iu = i;
+            else
+                iw = i;
+        }
+    perm[0] = lo;
+    perm[1] = hi;
+    perm[2] = iu;
+    perm[3] = iw;
+    for (i = 0; i < 4; i++) {
+        int j;
+        for (j = i + 1; j < 4; j++)
+            inv += perm[i] > perm[j];
+    }
+    *a = v[inv & 1 ? hi : lo];
+    *b = v[inv & 1 ? lo : hi];
+    x = ring[0] = v[iu];
+    y = ring[1] = v[iw];
+    tets[0] = t;
+    for (;;) {
+        int32_t o = m->nb[4 * (size_t)cur + topt_local(m->tet + 4 * (size_t)cur, x)], nxt, z;
+        if (o < 0)
+            return 0;
+        nxt = o >> 2;
+        if (nxt == t)
+            break;
+        if (n == TOPT_RING)
+            return 0;
+        z = m->tet[4 * (size_t)nxt + (o & 3)];
+        tets[n++] = nxt;
+        ring[n] = z;
+        x = y;
+        y = z;
+        cur = nxt;
+    }
+    if (n < 3 || ring[n] != ring[0])
+        return 0;
+    for (i = 0; i < n; i++) {
+        int j;
+        for (j = i + 1; j < n; j++)
+            if (ring[i] == ring[j])
+                return 0;
+    }
+    return n;
+}
+
+/* Quality of the two tets over triangle (ri, rj, rk) of the ring. */
+static double topt_tri_q(const gr_topt *m, int32_t a, int32_t b, int32_t ri, int32_t rj,
+                         int32_t rk)
+{
+    int32_t t1[4], t2[4];
+    double q1, q2;
+    topt_set4(t1, ri, rj, rk, b);
+    topt_set4(t2, ri, rk, rj, a);
+    q1 = gr_topt_quality_ids(m, t1);
+    q2 = gr_topt_quality_ids(m, t2);
+    return q1 < q2 ? q1 : q2;
+}
+
+static void topt_emit(const int8_t (*K)[TOPT_RING], const int32_t *ring, int32_t a, int32_t b,
+                      int i, int j, topt_move *mv)
+{
+    int k;
+    if (j - i < 2)
+        return;
+    k = K[i][j];
+    topt_set4(mv->nw + 4 * mv->nnew++, ring[i], ring[k], ring[j], b);
+    topt_set4(mv->nw + 4 * mv->nnew++, ring[i], ring[j], ring[k], a);
+    topt_emit(K, ring, a, b, i, k, mv);
+    topt_emit(K, ring, a, b, k, j, mv);
+}
+
+/* Removal of edge e of t: the best triangulation of its ring. */
+static int topt_eval_edge(const gr_topt *m, int32_t t, int e, topt_move *mv)
+{
+    int32_t a, b, ring[TOPT_RING + 1];
+    double Q[TOPT_RING][TOPT_RING];
+    int8_t K[TOPT_RING][TOPT_RING];
+    int n, i, j, k, len;
+    n = topt_ring(m, t, topt_edge[e][0], topt_edge[e][1], &a, &b, ring, mv->old);
+    if (n == 0)
+        return 0;
+    mv->nold = n;
+    mv->qold = 1.0;
+    for (i = 0; i < n; i++)
+        if (m->q[mv->old[i]] < mv->qold)
+            mv->qold = m->q[mv->old[i]];
+    for (i = 0; i + 1 < n; i++)
+        Q[i][i + 1] = 1.0;
+    for (len = 2; len < n; len++)
+        for (i = 0; i + len < n; i++) {
+            j = i + len;
+            Q[i][j] = -4.0;
+            K[i][j] = (int8_t)(i + 1);
+            for (k = i + 1; k < j; k++) {
+                double q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j]);
+                if (Q[i][k] < q)
+                    q = Q[i][k];
+                if (Q[k][j] < q)
+                    q = Q[k][j];
+                if (q > Q[i][j]) {
+                    Q[i][j] = q;
+                    K[i][j] = (int8_t)k;
+                }
+            }
+        }
+    mv->qnew = Q[0][n - 1];
+    mv->nnew = 0;
+    if (mv->qnew > mv->qold + TOPT_GAIN)
+        topt_emit((const int8_t(*)[TOPT_RING])K, ring, a, b, 0, n - 1, mv);
+    return 1;
+}
+
+static int topt_all_positive(const gr_topt *m, const topt_move *mv)
+{
+    int i;
+    for (i = 0; i < mv->nnew; i++)
+        if (!gr_topt_positive(m, mv->nw + 4 * i))
+            return 0;
+    return 1;
+}
+
+int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done)
+{
+    topt_move mv[10];
+    int nmv = 0, i, f, e;
+    *done = 0;
+    for (f = 0; f < 4; f++)
+        if (topt_eval23(m, t, f, &mv[nmv]) && mv[nmv].qnew > mv[nmv].qold + TOPT_GAIN)
+            nmv++;
+    for (e = 0; e < 6; e++)
+        if (topt_eval_edge(m, t, e, &mv[nmv]) && mv[nmv].nnew > 0)
+            nmv++;
+    while (nmv > 0) {
+        int best = 0;
+        for (i = 1; i < nmv; i++)
+            if (mv[i].qnew > mv[best].qnew)
+                best = i;
+        if (topt_all_positive(m, &mv[best])) {
+            GR_TRY(gr_topt_replace(m, mv[best].old, mv[best].nold, mv[best].nw, mv[best].nnew));
+            m->nflips++;
+            *done = 1;
+            return GR_OK;
+        }
+        mv[best] = mv[--nmv];
+    }
+    return GR_OK;
+}

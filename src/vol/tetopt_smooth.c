@@ -1,0 +1,206 @@
+/* tetopt_smooth.c - optimisation-based smoothing of one interior node
+ * (after Freitag and Ollivier-Gooch, 1997): the node moves to raise the
+ * worst quality of its star.  The Laplacian point (the mean of the star's
+ * other nodes) is tried first; then steps up the gradient of the worst
+ * tet's quality with a halving line search.  A position is kept only when
+ * the worst quality of the star rises and, checked exactly, every tet of
+ * the star stays positive. */
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "vol/tetopt.h"
+
+#define TOPT_SGAIN 1e-9  /* least quality gain accepted */
+#define TOPT_SITER 6     /* gradient steps per node */
+#define TOPT_SHALF 6     /* halvings per line search */
+
+static int topt_star_push(gr_topt *m, int32_t n, int32_t t, int loc)
+{
+    if (n == m->star_cap) {
+        int32_t cap = m->star_cap ? 2 * m->star_cap : 64;
+        GR_TRY(gr_realloc(m->ctx, (void **)&m->star, (size_t)cap, sizeof(int32_t)));
+        GR_TRY(gr_realloc(m->ctx, (void **)&m->star_loc, (size_t)cap, sizeof(int32_t)));
+        m->star_cap = cap;
+    }
+    m->star[n] = t;
+    m->star_loc[n] = loc;
+    return GR_OK;
+}
+
+static int topt_loc(const int32_t *v, int32_t x)
+{
+    int i;
+    for (i = 0; i < 4; i++)
+        if (v[i] == x)
+            return i;
+    return -1;
+}
+
+int gr_topt_star(gr_topt *m, int32_t v, int32_t *n)
+{
+    uint32_t st = gr_topt_stamp(m);
+    int32_t k = 0, t0 = m->vt[v];
+    *n = 0;
+    if (t0 < 0)
+        return GR_OK;
+    GR_TRY(topt_star_push(m, 0, t0, topt_loc(m->tet + 4 * (size_t)t0, v)));
+    m->mark[t0] = st;
+    *n = 1;
+    for (k = 0; k < *n; k++) {
+        int32_t t = m->star[k];
+        int f;
+        for (f = 0; f < 4; f++) {
+            int32_t o, u;
+            if (f == m->star_loc[k])
+                continue;
+            o = m->nb[4 * (size_t)t + f];
+            if (o < 0 || m->mark[u = o >> 2] == st)
+                continue;
+            m->mark[u] = st;
+            GR_TRY(topt_star_push(m, *n, u, topt_loc(m->tet + 4 * (size_t)u, v)));
+            (*n)++;
+        }
+    }
+    return GR_OK;
+}
+
+/* Quality of star tet k with its centre node at x. */
+static double topt_star_q(const gr_topt *m, int32_t k, const double *x)
+{
+    const int32_t *v = m->tet + 4 * (size_t)m->star[k];
+    const double *p[4];
+    int i;
+    for (i = 0; i < 4; i++)
+        p[i] = m->xyz + 3 * (size_t)v[i];
+    p[m->star_loc[k]] = x;
+    return gr_topt_quality(p[0], p[1], p[2], p[3]);
+}
+
+/* Worst quality of the star with the centre at x; *worst its tet. */
+static double topt_star_min(const gr_topt *m, int32_t n, const double *x, int32_t *worst)
+{
+    double qmin = 2.0;
+    int32_t k;
+    for (k = 0; k < n; k++) {
+        double q = topt_star_q(m, k, x);
+        if (q < qmin) {
+            qmin = q;
+            *worst = k;
+        }
+    }
+    return qmin;
+}
+
+static int topt_star_positive(const gr_topt *m, int32_t n)
+{
+    int32_t k;
+    for (k = 0; k < n; k++)
+        if (!gr_topt_positive(m, m->tet + 4 * (size_t)m->star[k]))
+            return 0;
+    return 1;
+}
+
+/* The mean of the star's other nodes and the rms distance to them. */
+static void topt_laplace(const gr_topt *m, int32_t n, int32_t v, double *c, double *len)
+{
+    const double *x = m->xyz + 3 * (size_t)v;
+    double s2 = 0.0;
+    int32_t k, cnt = 0;
+    int i, d;
+    c[0] = c[1] = c[2] = 0.0;
+    for (k = 0; k < n; k++)
+        for (i = 0; i < 4; i++) {
+            const double *y;
+            if (i == m->star_loc[k])
+                continue;
+            y = m->xyz + 3 * (size_t)m->tet[4 * (size_t)m->star[k] + i];
+            for (d = 0; d < 3; d++) {
+                c[d] += y[d];
+                s2 += (y[d] - x[d]) * (y[d] - x[d]);
+            }
+            cnt++;
+        }
+    for (d = 0; d < 3; d++)
+        c[d] /= cnt;
+    *len = sqrt(s2 / cnt);
+}
+
+/* One gradient step from x (quality qx, worst tet w); 1 if it improved. */
+static int topt_grad_step(const gr_topt *m, int32_t n, double *x, double *qx, int32_t *w,
+                          double len)
+{
+    double g[3], h = 1e-7 * len, q0 = topt_star_q(m, *w, x), gn, s;
+    int d, it;
+    for (d = 0; d < 3; d++) {
+        double y[3];
+        memcpy(y, x, sizeof y);
+        y[d] += h;
+        g[d] = (topt_star_q(m, *w, y) - q0) / h;
+    }
+    gn = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if (!(gn > 0))
+        return 0;
+    s = 0.1 * len / gn;
+    for (it = 0; it < TOPT_SHALF; it++, s *= 0.5) {
+        double y[3], q;
+        int32_t wy = *w;
+        for (d = 0; d < 3; d++)
+            y[d] = x[d] + s * gn * (g[d] / gn);
+        q = topt_star_min(m, n, y, &wy);
+        if (q > *qx + TOPT_SGAIN) {
+            memcpy(x, y, sizeof y);
+            *qx = q;
+            *w = wy;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
+{
+    double *xv = m->xyz + 3 * (size_t)v, x0[3], x[3], c[3], len, q0 = 2.0, qx;
+    int32_t n, k, w = 0;
+    int it, d;
+    *done = 0;
+    GR_TRY(gr_topt_star(m, v, &n));
+    for (k = 0; k < n; k++)
+        if (m->q[m->star[k]] < q0)
+            q0 = m->q[m->star[k]];
+    if (n == 0 || q0 >= m->q_smooth)
+        return GR_OK;
+    memcpy(x0, xv, sizeof x0);
+    memcpy(x, x0, sizeof x);
+    qx = q0;
+    topt_laplace(m, n, v, c, &len);
+    for (it = 0; it < 3; it++) {
+        double y[3], a = 1.0 / (1 << it), q;
+        int32_t wy = 0;
+        for (d = 0; d < 3; d++)
+            y[d] = x0[d] + a * (c[d] - x0[d]);
+        q = topt_star_min(m, n, y, &wy);
+        if (q > qx + TOPT_SGAIN) {
+            memcpy(x, y, sizeof y);
+            qx = q;
+            w = wy;
+            break;
+        }
+    }
+    if (qx == q0)
+        topt_star_min(m, n, x, &w);
+    for (it = 0; it < TOPT_SITER; it++)
+        if (!topt_grad_step(m, n, x, &qx, &w, len))
+            break;
+    if (!(qx > q0 + TOPT_SGAIN))
+        return GR_OK;
+    memcpy(xv, x, sizeof x);
+    if (!topt_star_positive(m, n)) {
+        memcpy(xv, x0, sizeof x0);
+        return GR_OK;
+    }
+    for (k = 0; k < n; k++)
+        m->q[m->star[k]] = topt_star_q(m, k, xv);
+    m->nsmoothed++;
+    *done = 1;
+    return GR_OK;
+}

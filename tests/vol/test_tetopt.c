@@ -1,0 +1,353 @@
+/* test_tetopt.c - gr_tet_improve on boxes of Kuhn tets with perturbed and
+ * nearly flattened interior nodes, and on a sliver between two caps:
+ * every tet stays positive, the boundary faces and fixed nodes do not
+ * change, the volume is kept, the mesh stays conforming, the worst
+ * dihedral angle and the worst quality do not get worse (and get better
+ * on the damaged meshes), and the result is deterministic. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "harness.h"
+#include "mesh/box_tets.h"
+#include "core/ctx.h"
+
+static const int tt_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+typedef struct tt_key {
+    int32_t v[3];
+} tt_key;
+
+static int tt_cmp(const void *pa, const void *pb)
+{
+    const tt_key *a = (const tt_key *)pa, *b = (const tt_key *)pb;
+    int i;
+    for (i = 0; i < 3; i++)
+        if (a->v[i] != b->v[i])
+            return a->v[i] < b->v[i] ? -1 : 1;
+    return 0;
+}
+
+static void tt_sort3(int32_t *k)
+{
+    int32_t s;
+    if (k[0] > k[1]) { s = k[0]; k[0] = k[1]; k[1] = s; }
+    if (k[1] > k[2]) { s = k[1]; k[1] = k[2]; k[2] = s; }
+    if (k[0] > k[1]) { s = k[0]; k[0] = k[1]; k[1] = s; }
+}
+
+/* The faces in one tet only, sorted; *nb their count; *bad counts faces
+ * in three or more tets. */
+static tt_key *tt_boundary(const int32_t *tet, int32_t ntet, int32_t *nb, int32_t *bad)
+{
+    tt_key *all = (tt_key *)malloc(4 * (size_t)ntet * sizeof(tt_key) + 1), *out;
+    int32_t i, n = 0, j;
+    for (i = 0; i < ntet; i++) {
+        int f, c;
+        for (f = 0; f < 4; f++) {
+            for (c = 0; c < 3; c++)
+                all[4 * i + f].v[c] = tet[4 * i + tt_face[f][c]];
+            tt_sort3(all[4 * i + f].v);
+        }
+    }
+    qsort(all, 4 * (size_t)ntet, sizeof(tt_key), tt_cmp);
+    out = (tt_key *)malloc(4 * (size_t)ntet * sizeof(tt_key) + 1);
+    *bad = 0;
+    for (i = 0; i < 4 * ntet; i = j) {
+        for (j = i + 1; j < 4 * ntet && tt_cmp(&all[i], &all[j]) == 0; j++)
+            ;
+        if (j - i == 1)
+            out[n++] = all[i];
+        else if (j - i > 2)
+            (*bad)++;
+    }
+    free(all);
+    *nb = n;
+    return out;
+}
+
+typedef struct tt_stats {
+    double dmin, dmax, qmin, vol;
+    int32_t npos;
+} tt_stats;
+
+static void tt_measure(const double *xyz, const int32_t *tet, int32_t ntet, tt_stats *s)
+{
+    int32_t i;
+    s->dmin = 180;
+    s->dmax = 0;
+    s->qmin = 1;
+    s->vol = 0;
+    s->npos = 0;
+    for (i = 0; i < ntet; i++) {
+        double a, b, q = gr_elem_quality(GR_TET, xyz, tet + 4 * i);
+        gr_elem_dihedral(GR_TET, xyz, tet + 4 * i, &a, &b);
+        s->dmin = a < s->dmin ? a : s->dmin;
+        s->dmax = b > s->dmax ? b : s->dmax;
+        s->qmin = q < s->qmin ? q : s->qmin;
+        s->vol += gr_elem_volume(GR_TET, xyz, tet + 4 * i);
+        s->npos += gr_elem_positive(GR_TET, xyz, tet + 4 * i);
+    }
+}
+
+static uint64_t tt_rng = 88172645463325252ull;
+static double tt_rand(void) /* [-1, 1) */
+{
+    tt_rng ^= tt_rng << 13;
+    tt_rng ^= tt_rng >> 7;
+    tt_rng ^= tt_rng << 17;
+    return (double)(tt_rng >> 11) / 4503599627370496.0 - 1.0;
+}
+
+/* 1 if every tet holding node v is positive. */
+static int tt_star_ok(const gr_mesh *m, int32_t v)
+{
+    int32_t i;
+    for (i = 0; i < m->ntet; i++) {
+        const int32_t *t = m->tet + 4 * i;
+        if ((t[0] == v || t[1] == v || t[2] == v || t[3] == v) &&
+            !gr_elem_positive(GR_TET, m->xyz, t))
+            return 0;
+    }
+    return 1;
+}
+
+static int tt_interior(int n, int32_t v)
+{
+    int p = n + 1, i = v % p, j = (v / p) % p, k = v / (p * p);
+    return i > 0 && j > 0 && k > 0 && i < n && j < n && k < n;
+}
+
+/* Random moves of the interior nodes by up to amp, each kept only when
+ * its star stays positive. */
+static void tt_perturb(gr_mesh *m, int n, double amp)
+{
+    int32_t v;
+    for (v = 0; v < m->nnode; v++) {
+        double *x = m->xyz + 3 * v, old[3];
+        int d;
+        if (!tt_interior(n, v))
+            continue;
+        memcpy(old, x, sizeof old);
+        for (d = 0; d < 3; d++)
+            x[d] += amp * tt_rand();
+        if (!tt_star_ok(m, v))
+            memcpy(x, old, sizeof old);
+    }
+}
+
+/* Flatten some tets: move an interior node most of the way to the plane
+ * of its opposite face in one of its tets. */
+static void tt_flatten(gr_mesh *m, int n, int every, double frac)
+{
+    int32_t v, t;
+    for (v = 0; v < m->nnode; v += every) {
+        if (!tt_interior(n, v))
+            continue;
+        for (t = 0; t < m->ntet; t++) {
+            int32_t *tv = m->tet + 4 * t;
+            int i, d;
+            for (i = 0; i < 4 && tv[i] != v; i++)
+                ;
+            if (i < 4) {
+                const double *a = m->xyz + 3 * tv[tt_face[i][0]], *b = m->xyz + 3 * tv[tt_face[i][1]],
+                             *c = m->xyz + 3 * tv[tt_face[i][2]];
+                double *x = m->xyz + 3 * v, old[3], u[3], w[3], nr[3], h, nn;
+                memcpy(old, x, sizeof old);
+                for (d = 0; d < 3; d++) {
+                    u[d] = b[d] - a[d];
+                    w[d] = c[d] - a[d];
+                }
+                nr[0] = u[1] * w[2] - u[2] * w[1];
+                nr[1] = u[2] * w[0] - u[0] * w[2];
+                nr[2] = u[0] * w[1] - u[1] * w[0];
+                nn = nr[0] * nr[0] + nr[1] * nr[1] + nr[2] * nr[2];
+                h = ((x[0] - a[0]) * nr[0] + (x[1] - a[1]) * nr[1] + (x[2] - a[2]) * nr[2]) / nn;
+                for (d = 0; d < 3; d++)
+                    x[d] -= frac * h * nr[d];
+                if (!tt_star_ok(m, v))
+                    memcpy(x, old, sizeof old);
+                break;
+            }
+        }
+    }
+}
+
+/* Improve a copy of m and check every invariant; returns the stats after. */
+static void tt_improve_check(gr_ctx *ctx, const gr_mesh *m, int32_t nfixed, int strict,
+                             tt_stats *before, tt_stats *after)
+{
+    double *xyz = (double *)gr_alloc(ctx, 3 * (size_t)m->nnode, sizeof(double));
+    double *xyz2 = (double *)gr_alloc(ctx, 3 * (size_t)m->nnode, sizeof(double));
+    int32_t *tet = (int32_t *)gr_alloc(ctx, 4 * (size_t)m->ntet, sizeof(int32_t));
+    int32_t *tet2 = (int32_t *)gr_alloc(ctx, 4 * (size_t)m->ntet, sizeof(int32_t));
+    int32_t ntet = m->ntet, ntet2 = m->ntet, nb0, nb1, bad0, bad1, v;
+    tt_key *b0, *b1;
+    gr_tet_report rep;
+    memcpy(xyz, m->xyz, 3 * (size_t)m->nnode * sizeof(double));
+    memcpy(xyz2, m->xyz, 3 * (size_t)m->nnode * sizeof(double));
+    memcpy(tet, m->tet, 4 * (size_t)m->ntet * sizeof(int32_t));
+    memcpy(tet2, m->tet, 4 * (size_t)m->ntet * sizeof(int32_t));
+    tt_measure(m->xyz, m->tet, m->ntet, before);
+    b0 = tt_boundary(m->tet, m->ntet, &nb0, &bad0);
+    memset(&rep, 0, sizeof rep);
+    GR_CHECK_OK(ctx, gr_tet_improve(ctx, xyz, m->nnode, nfixed, &tet, &ntet, 0, &rep));
+    tt_measure(xyz, tet, ntet, after);
+    if (getenv("TT_VERBOSE"))
+        printf("  ntet %d -> %d dmin %.2f -> %.2f dmax %.2f -> %.2f qmin %.3f -> %.3f flips %d smoothed %d frac %.4f\n", (int)m->ntet, (int)ntet, before->dmin, after->dmin, before->dmax, after->dmax, before->qmin, after->qmin, (int)rep.nflips, (int)rep.nsmoothed, rep.frac_10_160);
+    GR_CHECK_EQ(after->npos, ntet);
+    GR_CHECK_NEAR(after->vol, before->vol, 1e-12 * fabs(before->vol));
+    b1 = tt_boundary(tet, ntet, &nb1, &bad1);
+    GR_CHECK_EQ(bad1, 0);
+    GR_CHECK_EQ(nb1, nb0);
+    GR_CHECK(nb1 == nb0 && memcmp(b0, b1, (size_t)nb0 * sizeof(tt_key)) == 0);
+    for (v = 0; v < m->nnode; v++) {
+        int i, onb = v < nfixed;
+        for (i = 0; i < nb0 && !onb; i++)
+            onb = b0[i].v[0] == v || b0[i].v[1] == v || b0[i].v[2] == v;
+        if (onb && memcmp(xyz + 3 * v, m->xyz + 3 * v, 3 * sizeof(double)) != 0) {
+            GR_CHECK(!"fixed node moved");
+            break;
+        }
+    }
+    GR_CHECK(after->dmin >= before->dmin);
+    if (strict)
+        GR_CHECK(after->qmin >= before->qmin);
+    GR_CHECK_NEAR(rep.min_dihedral, after->dmin, 1e-9);
+    GR_CHECK_NEAR(rep.max_dihedral, after->dmax, 1e-9);
+    GR_CHECK_EQ(rep.ntet, ntet);
+    /* deterministic */
+    GR_CHECK_OK(ctx, gr_tet_improve(ctx, xyz2, m->nnode, nfixed, &tet2, &ntet2, 0, NULL));
+    GR_CHECK_EQ(ntet2, ntet);
+    GR_CHECK(ntet2 == ntet && memcmp(tet, tet2, 4 * (size_t)ntet * sizeof(int32_t)) == 0);
+    GR_CHECK(memcmp(xyz, xyz2, 3 * (size_t)m->nnode * sizeof(double)) == 0);
+    free(b0);
+    free(b1);
+    gr_free(ctx, xyz);
+    gr_free(ctx, xyz2);
+    gr_free(ctx, tet);
+    gr_free(ctx, tet2);
+}
+
+static void test_box_unchanged_quality(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tb_box_tets(ctx, &m, 3);
+    tt_improve_check(ctx, &m, 0, 1, &b, &a);
+    GR_CHECK(a.dmin >= 45.0 - 1e-9);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_perturbed(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tb_box_tets(ctx, &m, 6);
+    tt_perturb(&m, 6, 0.4);
+    tt_improve_check(ctx, &m, 0, 1, &b, &a);
+    GR_CHECK(a.dmin > b.dmin + 5.0);
+    GR_CHECK(a.qmin > b.qmin + 0.05);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_flattened(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tb_box_tets(ctx, &m, 6);
+    tt_perturb(&m, 6, 0.2);
+    tt_flatten(&m, 6, 3, 0.97);
+    tt_improve_check(ctx, &m, 0, 1, &b, &a);
+    GR_CHECK(b.dmin < 5.0);
+    GR_CHECK(a.dmin > 15.0);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
+/* Nodes below nfixed never move: with every node fixed only flips act. */
+static void test_fixed_flips_only(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tb_box_tets(ctx, &m, 5);
+    tt_perturb(&m, 5, 0.4);
+    tt_flatten(&m, 5, 2, 0.95);
+    tt_improve_check(ctx, &m, m.nnode, 0, &b, &a);
+    GR_CHECK(a.dmin > b.dmin);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
+/* A sliver p0 p1 p2 p3 (p2 raised by eps) capped by T above and B below:
+ * removing its top diagonal p0-p2 (a 3-2 flip) leaves four good tets. */
+static void test_sliver(void)
+{
+    static const double x[6][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 1e-3}, {0, 1, 0},
+                                   {0.5, 0.5, 1}, {0.5, 0.5, -1}};
+    static const int32_t t0[5][4] = {{0, 1, 2, 3}, {4, 0, 1, 2}, {4, 0, 2, 3},
+                                     {5, 1, 2, 3}, {5, 1, 3, 0}};
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    int32_t i;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    gr_mesh_init(&m);
+    m.nnode = 6;
+    m.xyz = (double *)gr_alloc(ctx, 18, sizeof(double));
+    memcpy(m.xyz, x, sizeof x);
+    m.ntet = 5;
+    m.tet = (int32_t *)gr_alloc(ctx, 20, sizeof(int32_t));
+    memcpy(m.tet, t0, sizeof t0);
+    for (i = 0; i < 5; i++)
+        if (gr_elem_volume(GR_TET, m.xyz, m.tet + 4 * i) < 0) {
+            int32_t s = m.tet[4 * i + 1];
+            m.tet[4 * i + 1] = m.tet[4 * i + 2];
+            m.tet[4 * i + 2] = s;
+        }
+    tt_improve_check(ctx, &m, 0, 1, &b, &a);
+    GR_CHECK(b.dmin < 1.0);
+    GR_CHECK(a.dmin > 30.0);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
+static void test_bad_input(void)
+{
+    gr_ctx *ctx;
+    double x[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+    int32_t *tet, ntet = 1;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tet = (int32_t *)gr_alloc(ctx, 4, sizeof(int32_t));
+    tet[0] = 0;
+    tet[1] = 1;
+    tet[2] = 2;
+    tet[3] = 7;
+    GR_CHECK_EQ(gr_tet_improve(ctx, x, 4, 0, &tet, &ntet, 0, NULL), GR_ERANGE);
+    tet[3] = 3;
+    GR_CHECK_OK(ctx, gr_tet_improve(ctx, x, 4, 0, &tet, &ntet, 0, NULL));
+    GR_CHECK_EQ(ntet, 1);
+    gr_free(ctx, tet);
+    gr_ctx_destroy(ctx);
+}
+
+int main(void)
+{
+    GR_RUN(test_box_unchanged_quality);
+    GR_RUN(test_perturbed);
+    GR_RUN(test_flattened);
+    GR_RUN(test_fixed_flips_only);
+    GR_RUN(test_sliver);
+    GR_RUN(test_bad_input);
+    return gr_test_end("test_tetopt");
+}
