@@ -52,6 +52,17 @@ module graft
      type(c_ptr) :: zone = c_null_ptr
   end type gr_mesh
 
+  ! Mirrors struct gr_vol_params: the baseline parameters (input file E).
+  type, bind(C) :: gr_vol_params
+     real(c_double) :: first_height, growth_ratio
+     integer(c_int32_t) :: layers
+     real(c_double) :: total_height, convex_angle, surface_size, gradation, farfield
+     integer(c_int32_t) :: has_box
+     real(c_double) :: box(6)
+     integer(c_int32_t) :: sym_axis
+     real(c_double) :: sym_value, alpha, feature_angle
+  end type gr_vol_params
+
   interface
      function gr_ctx_create(ctx) bind(C, name="gr_ctx_create")
        import :: c_ptr, c_int
@@ -104,6 +115,39 @@ module graft
        type(c_ptr), value :: opts
        integer(c_int) :: gr_mesh_write
      end function gr_mesh_write
+
+     subroutine gr_vol_params_default(p) bind(C, name="gr_vol_params_default")
+       import :: gr_vol_params
+       type(gr_vol_params), intent(out) :: p
+     end subroutine gr_vol_params_default
+
+     function gr_vol_params_read(ctx, path, p) bind(C, name="gr_vol_params_read")
+       import :: c_ptr, c_int, c_char, gr_vol_params
+       type(c_ptr), value :: ctx
+       character(kind=c_char), intent(in) :: path(*)
+       type(gr_vol_params), intent(inout) :: p
+       integer(c_int) :: gr_vol_params_read
+     end function gr_vol_params_read
+
+     ! key and value NUL-terminated, e.g. "layers"//c_null_char
+     function gr_vol_params_set(ctx, p, key, value, where) bind(C, name="gr_vol_params_set")
+       import :: c_ptr, c_int, c_char, gr_vol_params
+       type(c_ptr), value :: ctx
+       type(gr_vol_params), intent(inout) :: p
+       character(kind=c_char), intent(in) :: key(*), value(*), where(*)
+       integer(c_int) :: gr_vol_params_set
+     end function gr_vol_params_set
+
+     ! The baseline hybrid mesh from a wall surface; rep: pass c_null_ptr.
+     function gr_mesh_make(ctx, geom, p, m, rep) bind(C, name="gr_mesh_make")
+       import :: c_ptr, c_int, gr_mesh, gr_vol_params
+       type(c_ptr), value :: ctx
+       type(gr_mesh), intent(in) :: geom
+       type(gr_vol_params), intent(in) :: p
+       type(gr_mesh), intent(inout) :: m
+       type(c_ptr), value :: rep
+       integer(c_int) :: gr_mesh_make
+     end function gr_mesh_make
 
      function gr_alloc(ctx, n, size) bind(C, name="gr_alloc")
        import :: c_ptr, c_size_t

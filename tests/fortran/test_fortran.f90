@@ -5,6 +5,7 @@ program test_fortran
   implicit none
   type(c_ptr) :: ctx
   type(gr_mesh) :: m, r
+  type(gr_vol_params) :: par
   integer(c_int) :: rc
   integer :: npass = 0, nfail = 0
   real(c_double) :: a(3) = [0d0, 0d0, 0d0], b(3) = [1d0, 0d0, 0d0], c(3) = [0d0, 1d0, 0d0]
@@ -57,6 +58,19 @@ program test_fortran
   call check(rc == GR_EIO, "missing file is GR_EIO")
   call check(index(gr_message(ctx), "no-such-file") > 0, "message names the file")
   call check(index(gr_strerror(GR_EFORMAT), "GR_EFORMAT") > 0, "strerror")
+
+  ! the parameter record has the C layout: set through C, read in Fortran
+  call gr_vol_params_default(par)
+  call check(par%growth_ratio == 1.2d0 .and. par%sym_axis == -1, "params defaults")
+  rc = gr_vol_params_set(ctx, par, "layers"//c_null_char, "17"//c_null_char, "f"//c_null_char)
+  call check(rc == GR_OK .and. par%layers == 17, "params layers")
+  rc = gr_vol_params_set(ctx, par, "farfield"//c_null_char, "0,1,2,3,4,5"//c_null_char, &
+       "f"//c_null_char)
+  call check(rc == GR_OK .and. par%has_box == 1 .and. par%box(6) == 5d0, "params box")
+  rc = gr_vol_params_set(ctx, par, "symmetry"//c_null_char, "y=0"//c_null_char, "f"//c_null_char)
+  call check(rc == GR_OK .and. par%sym_axis == 1 .and. par%feature_angle == 40d0, "params tail")
+  rc = gr_vol_params_set(ctx, par, "colour"//c_null_char, "1"//c_null_char, "f"//c_null_char)
+  call check(rc == GR_EINVAL .and. index(gr_message(ctx), "colour") > 0, "params unknown key")
   call gr_ctx_destroy(ctx)
 
   print '(a, i0, a, i0, a)', "test_fortran: ", npass, " passed, ", nfail, " failed, 0 skipped"
