@@ -1,0 +1,491 @@
+/* layers.c - semistructured prism layers on the no-slip wall (near field),
+ * after Ito et al., AIAA J. 45(1) 2007 (MEGG3D): marching directions per
+ * node (layers_dir.c), several of them at sharp convex ridges with a fan of
+ * cells between (layers_multi.c), heights reduced smoothly where the layers
+ * would collide or fold (layers_height.c).  This file: options, the wall's
+ * topology (edges, node fans, the open border on the symmetry plane), the
+ * prism cells and the output mesh. */
+#include "vol/layers.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "core/hash.h"
+#include "mesh/mesh.h"
+
+void lay_vec3_unit(double v[3])
+{
+    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) {
+        v[0] /= l;
+        v[1] /= l;
+        v[2] /= l;
+    }
+}
+
+/* ---- options ---- */
+
+static int lay_options(lay_state *S, const gr_layer_opts *o)
+{
+    double g;
+    if (!(o->first_height > 0) || !isfinite(o->first_height))
+        return gr_error(S->ctx, GR_EINVAL, "layers: first_height must be > 0 (got %g)",
+                        o->first_height);
+    g = o->growth_ratio == 0 ? 1.2 : o->growth_ratio;
+    if (!(g >= 1 && g <= 10))
+        return gr_error(S->ctx, GR_EINVAL, "layers: growth_ratio %g not in [1, 10]", g);
+    if (o->layers < 0 || o->layers > 1000)
+        return gr_error(S->ctx, GR_EINVAL, "layers: layer count %d not in [0, 1000]",
+                        (int)o->layers);
+    if (o->sym_axis < -1 || o->sym_axis > 2)
+        return gr_error(S->ctx, GR_EINVAL, "layers: sym_axis %d not in -1..2", (int)o->sym_axis);
+    S->h0 = o->first_height;
+    S->growth = g;
+    S->L = o->layers;
+    if (S->L == 0 && o->total_height > 0) {
+        /* the count whose full series comes closest to the total, the ratio
+         * then adjusted (never above growth_ratio) */
+        double sum = 0, h = S->h0;
+        int32_t n = 0;
+        if (o->total_height < S->h0)
+            return gr_error(S->ctx, GR_EINVAL,
+                            "layers: total_height %g below first_height %g", o->total_height,
+                            S->h0);
+        while (sum + 0.5 * h < o->total_height && n < 1000) {
+            sum += h;
+            h *= g;
+            n++;
+        }
+        S->L = n < 1 ? 1 : n;
+        S->total = o->total_height;
+        if (S->total > S->h0 * (g == 1 ? S->L : (pow(g, S->L) - 1) / (g - 1)))
+            S->total = S->h0 * (g == 1 ? S->L : (pow(g, S->L) - 1) / (g - 1));
+    } else {
+        if (S->L == 0)
+            S->L = 10;
+        S->total = S->h0 * (g == 1 ? S->L : (pow(g, S->L) - 1) / (g - 1));
+    }
+    S->convex_angle = o->convex_angle == 0 ? 100 : o->convex_angle;
+    S->sym_axis = o->sym_axis;
+    S->sym_value = o->sym_value;
+    S->nsmooth = o->smooth_iterations == 0 ? 20 : o->smooth_iterations;
+    if (S->nsmooth < 0)
+        S->nsmooth = 0;
+    return GR_OK;
+}
+
+/* ---- topology ---- */
+
+static int lay_normals(lay_state *S)
+{
+    int32_t f;
+    S->fn = (double *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(double));
+    if (!S->fn)
+        return GR_ENOMEM;
+    for (f = 0; f < S->nf; f++) {
+        const double *a = S->x + 3 * S->tri[3 * f], *b = S->x + 3 * S->tri[3 * f + 1];
+        const double *c = S->x + 3 * S->tri[3 * f + 2];
+        double u[3], w[3], *n = S->fn + 3 * f, l;
+        int k;
+        for (k = 0; k < 3; k++) {
+            u[k] = b[k] - a[k];
+            w[k] = c[k] - a[k];
+        }
+        n[0] = u[1] * w[2] - u[2] * w[1];
+        n[1] = u[2] * w[0] - u[0] * w[2];
+        n[2] = u[0] * w[1] - u[1] * w[0];
+        l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(l > 0) || !isfinite(l))
+            return gr_error(S->ctx, GR_EGEOM, "layers: wall triangle %d is degenerate near "
+                            "%g,%g,%g", (int)f, a[0], a[1], a[2]);
+        n[0] /= l;
+        n[1] /= l;
+        n[2] /= l;
+    }
+    return GR_OK;
+}
+
+static int lay_edges(lay_state *S)
+{
+    gr_hash h;
+    int32_t f, e;
+    int k, rc;
+    S->edge = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, 2 * sizeof(int32_t));
+    S->edge_face = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, 2 * sizeof(int32_t));
+    S->fedge = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
+    if (!S->edge || !S->edge_face || !S->fedge)
+        return GR_ENOMEM;
+    GR_TRY(gr_hash_init(S->ctx, &h, 2, 3 * (size_t)S->nf / 2 + 1));
+    S->ne = 0;
+    for (f = 0; f < S->nf; f++)
+        for (k = 0; k < 3; k++) {
+            int32_t key[2], old;
+            key[0] = S->tri[3 * f + k];
+            key[1] = S->tri[3 * f + (k + 1) % 3];
+            rc = gr_hash_put(S->ctx, &h, key, S->ne, &old);
+            if (rc) {
+                gr_hash_free(S->ctx, &h);
+                return rc;
+            }
+            if (old < 0) {
+                e = S->ne++;
+                S->edge[2 * e] = key[0];
+                S->edge[2 * e + 1] = key[1];
+                S->edge_face[2 * e] = f;
+                S->edge_face[2 * e + 1] = -1;
+            } else {
+                e = old;
+                if (S->edge_face[2 * e + 1] >= 0 || S->edge[2 * e] != key[1]) {
+                    const double *p = S->x + 3 * key[0];
+                    gr_hash_free(S->ctx, &h);
+                    return gr_error(S->ctx, GR_EGEOM,
+                                    "layers: wall edge %d-%d is %s near %g,%g,%g", (int)key[0],
+                                    (int)key[1],
+                                    S->edge_face[2 * e + 1] >= 0 ? "non-manifold"
+                                                                 : "inconsistently oriented",
+                                    p[0], p[1], p[2]);
+                }
+                S->edge_face[2 * e + 1] = f;
+            }
+            S->fedge[3 * f + k] = e;
+        }
+    gr_hash_free(S->ctx, &h);
+    return GR_OK;
+}
+
+/* The open border: with a symmetry plane every border node must lie on it. */
+static int lay_border(lay_state *S)
+{
+    int32_t e, nbad = 0, first = -1;
+    S->border = (uint8_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, 1);
+    if (!S->border)
+        return GR_ENOMEM;
+    for (e = 0; e < S->ne; e++) {
+        int32_t a = S->edge[2 * e], b = S->edge[2 * e + 1];
+        if (S->edge_face[2 * e + 1] >= 0)
+            continue;
+        if (S->sym_axis < 0 || S->x[3 * a + S->sym_axis] != S->sym_value ||
+            S->x[3 * b + S->sym_axis] != S->sym_value) {
+            if (nbad++ == 0)
+                first = a;
+            continue;
+        }
+        S->border[a] = S->border[b] = 1;
+    }
+    if (nbad) {
+        const double *p = S->x + 3 * first;
+        return gr_error(S->ctx, GR_EGEOM,
+                        "open wall surface: %d border edges not on the symmetry plane, e.g. "
+                        "near %g,%g,%g",
+                        (int)nbad, p[0], p[1], p[2]);
+    }
+    return GR_OK;
+}
+
+/* Node -> faces, each node's faces ordered as a fan (walking across edges
+ * around the node; an open fan starts at its border face). */
+static int lay_fans(lay_state *S)
+{
+    int32_t v, f, *cnt, *tmp;
+    int k;
+    S->vf_start = (int32_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
+    S->vf = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
+    cnt = (int32_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
+    tmp = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
+    if (!S->vf_start || !S->vf || !cnt || !tmp) {
+        gr_free(S->ctx, cnt);
+        gr_free(S->ctx, tmp);
+        return GR_ENOMEM;
+    }
+    for (f = 0; f < 3 * S->nf; f++)
+        S->vf_start[S->tri[f] + 1]++;
+    for (v = 0; v < S->nn; v++)
+        S->vf_start[v + 1] += S->vf_start[v];
+    for (f = 0; f < S->nf; f++)
+        for (k = 0; k < 3; k++) {
+            v = S->tri[3 * f + k];
+            tmp[S->vf_start[v] + cnt[v]++] = f;
+        }
+    /* order: from face f at v, the next face is across the edge (v, prev) */
+    for (v = 0; v < S->nn; v++) {
+        int32_t s = S->vf_start[v], n = S->vf_start[v + 1] - s, i, cur = -1, j;
+        if (n == 0)
+            continue;
+        /* start: a face whose edge (prev -> v) is open, else any */
+        for (i = 0; i < n && cur < 0; i++) {
+            f = tmp[s + i];
+            for (k = 0; k < 3; k++)
+                if (S->tri[3 * f + k] == v) {
+                    int32_t e = S->fedge[3 * f + (k + 2) % 3];
+                    if (S->edge_face[2 * e + 1] < 0)
+                        cur = f;
+                }
+        }
+        if (cur < 0)
+            cur = tmp[s];
+        for (j = 0; j < n; j++) {
+            int32_t e, nx;
+            S->vf[s + j] = cur;
+            for (k = 0; k < 3; k++)
+                if (S->tri[3 * cur + k] == v)
+                    break;
+            /* edge (v, next) of cur: side k; the face on its other side */
+            e = S->fedge[3 * cur + k];
+            nx = S->edge_face[2 * e] == cur ? S->edge_face[2 * e + 1] : S->edge_face[2 * e];
+            if (nx < 0 || j == n - 1)
+                break;
+            cur = nx;
+        }
+        if (j < n - 1) {
+            /* not one fan (a pinched node): keep the plain list */
+            memcpy(S->vf + s, tmp + s, (size_t)n * sizeof(int32_t));
+        }
+    }
+    gr_free(S->ctx, cnt);
+    gr_free(S->ctx, tmp);
+    return GR_OK;
+}
+
+/* ---- cells ---- */
+
+static int lay_push_cell(lay_state *S, gr_vec *v, const int32_t *nodes, int n)
+{
+    return gr_vec_append(S->ctx, v, nodes, (size_t)n);
+}
+
+/* The prism stack of every wall face and the symmetry quads of its border
+ * edges. */
+static int lay_face_cells(lay_state *S)
+{
+    int32_t f, k;
+    int i;
+    for (f = 0; f < S->nf; f++) {
+        const int32_t *cc = S->corner_col + 3 * f;
+        int32_t base[6] = {-1, -1, -1, -1, -1, -1};
+        for (i = 0; i < 3; i++)
+            base[i] = cc[i];
+        GR_TRY(lay_push_cell(S, &S->base, base, 6));
+        for (k = 0; k < S->L; k++) {
+            int32_t p[6];
+            for (i = 0; i < 3; i++) {
+                p[i] = lay_node(S, cc[i], k);
+                p[i + 3] = lay_node(S, cc[i], k + 1);
+            }
+            GR_TRY(lay_push_cell(S, &S->pri, p, 6));
+        }
+        for (i = 0; i < 3; i++)
+            base[i] = lay_node(S, cc[i], S->L);
+        GR_TRY(lay_push_cell(S, &S->top, base, 3));
+        for (i = 0; i < 3; i++) {
+            int32_t e = S->fedge[3 * f + i];
+            if (S->edge_face[2 * e + 1] >= 0)
+                continue;
+            for (k = 0; k < S->L; k++) {
+                int32_t q[4];
+                int32_t a = cc[i], b = cc[(i + 1) % 3];
+                q[0] = lay_node(S, a, k);
+                q[1] = lay_node(S, a, k + 1);
+                q[2] = lay_node(S, b, k + 1);
+                q[3] = lay_node(S, b, k);
+                GR_TRY(lay_push_cell(S, &S->symq, q, 4));
+            }
+        }
+    }
+    return GR_OK;
+}
+
+/* ---- output ---- */
+
+static int lay_copy_i32(gr_ctx *ctx, int32_t **dst, const int32_t *src, size_t n)
+{
+    *dst = (int32_t *)gr_alloc(ctx, n ? n : 1, sizeof(int32_t));
+    if (!*dst)
+        return GR_ENOMEM;
+    if (n)
+        memcpy(*dst, src, n * sizeof(int32_t));
+    return GR_OK;
+}
+
+static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone,
+                      gr_mesh *out)
+{
+    int32_t f, i, nsq = (int32_t)(S->symq.n / 4), nst = (int32_t)(S->symt.n / 3);
+    int32_t ntop = (int32_t)(S->top.n / 3);
+    int rc = GR_OK;
+    gr_mesh m;
+    gr_mesh_init(&m);
+    m.nnode = S->ntot;
+    m.xyz = S->xyz;
+    S->xyz = NULL;
+    m.npri = (int32_t)(S->pri.n / 6);
+    m.pri = (int32_t *)gr_vec_take(S->ctx, &S->pri);
+    m.npyr = (int32_t)(S->pyr.n / 5);
+    m.pyr = (int32_t *)gr_vec_take(S->ctx, &S->pyr);
+    m.ntet = (int32_t)(S->tet.n / 4);
+    m.tet = (int32_t *)gr_vec_take(S->ctx, &S->tet);
+    m.ntri = S->nf + ntop + nst;
+    m.tri = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)m.ntri, sizeof(int32_t));
+    m.tri_zone = (int32_t *)gr_alloc(S->ctx, (size_t)m.ntri, sizeof(int32_t));
+    if ((m.npri && !m.pri) || (m.npyr && !m.pyr) || (m.ntet && !m.tet) || !m.tri ||
+        !m.tri_zone)
+        rc = GR_ENOMEM;
+    if (!rc) {
+        memcpy(m.tri, S->tri, 3 * (size_t)S->nf * sizeof(int32_t));
+        memcpy(m.tri + 3 * (size_t)S->nf, S->top.data, 3 * (size_t)ntop * sizeof(int32_t));
+        if (nst)
+            memcpy(m.tri + 3 * ((size_t)S->nf + ntop), S->symt.data,
+                   3 * (size_t)nst * sizeof(int32_t));
+        for (f = 0; f < S->nf; f++)
+            m.tri_zone[f] = wall->tri_zone ? wall->tri_zone[f] : 0;
+        for (f = 0; f < ntop; f++)
+            m.tri_zone[S->nf + f] = top_zone;
+        for (f = 0; f < nst; f++)
+            m.tri_zone[S->nf + ntop + f] = sym_zone;
+        m.nquad = nsq;
+        rc = lay_copy_i32(S->ctx, &m.quad, (const int32_t *)S->symq.data, 4 * (size_t)nsq);
+    }
+    if (!rc) {
+        m.quad_zone = (int32_t *)gr_alloc(S->ctx, (size_t)nsq + 1, sizeof(int32_t));
+        if (!m.quad_zone)
+            rc = GR_ENOMEM;
+        for (f = 0; !rc && f < nsq; f++)
+            m.quad_zone[f] = sym_zone;
+    }
+    for (i = 0; !rc && i < wall->nzone; i++)
+        rc = gr_mesh_add_zone(S->ctx, &m, wall->zone[i].tag, wall->zone[i].type,
+                              wall->zone[i].name);
+    if (!rc)
+        rc = gr_mesh_add_zone(S->ctx, &m, top_zone, GR_BC_INNER_LAYER, "layers_top");
+    if (!rc && S->sym_axis >= 0)
+        rc = gr_mesh_add_zone(S->ctx, &m, sym_zone, GR_BC_ADJACENT, "symmetry");
+    if (!rc && wall->tri_zone)
+        rc = gr_mesh_fill_zones(S->ctx, &m);
+    if (rc) {
+        gr_mesh_free(S->ctx, &m);
+        return rc;
+    }
+    *out = m;
+    return GR_OK;
+}
+
+static void lay_free(lay_state *S)
+{
+    gr_ctx *c = S->ctx;
+    gr_free(c, S->fn);
+    gr_free(c, S->vf_start);
+    gr_free(c, S->vf);
+    gr_free(c, S->edge);
+    gr_free(c, S->edge_face);
+    gr_free(c, S->fedge);
+    gr_free(c, S->border);
+    gr_free(c, S->sharp);
+    gr_free(c, S->col_node);
+    gr_free(c, S->col_dir);
+    gr_free(c, S->col_scale);
+    gr_free(c, S->col_T);
+    gr_free(c, S->col_free);
+    gr_free(c, S->col_fan);
+    gr_free(c, S->corner_col);
+    gr_free(c, S->xyz);
+    gr_vec_free(c, &S->pri);
+    gr_vec_free(c, &S->pyr);
+    gr_vec_free(c, &S->tet);
+    gr_vec_free(c, &S->base);
+    gr_vec_free(c, &S->symq);
+    gr_vec_free(c, &S->symt);
+    gr_vec_free(c, &S->top);
+}
+
+static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
+                          int32_t sym_zone)
+{
+    int32_t i;
+    if (!wall || wall->nnode <= 0 || wall->ntri <= 0 || !wall->xyz || !wall->tri)
+        return gr_error(S->ctx, GR_EINVAL, "layers: empty wall surface");
+    if (top_zone == sym_zone && S->sym_axis >= 0)
+        return gr_error(S->ctx, GR_EINVAL, "layers: top and symmetry zone tags are both %d",
+                        (int)top_zone);
+    for (i = 0; i < wall->nzone; i++)
+        if (wall->zone[i].tag == top_zone || (S->sym_axis >= 0 && wall->zone[i].tag == sym_zone))
+            return gr_error(S->ctx, GR_EINVAL, "layers: zone tag %d is already a wall zone",
+                            (int)wall->zone[i].tag);
+    for (i = 0; i < 3 * wall->ntri; i++)
+        if (wall->tri[i] < 0 || wall->tri[i] >= wall->nnode)
+            return gr_error(S->ctx, GR_ERANGE, "layers: wall triangle %d has node %d of %d",
+                            (int)(i / 3), (int)wall->tri[i], (int)wall->nnode);
+    for (i = 0; i < 3 * wall->nnode; i++)
+        if (!isfinite(wall->xyz[i]))
+            return gr_error(S->ctx, GR_EGEOM, "layers: wall node %d is not finite", (int)(i / 3));
+    if ((int64_t)wall->nnode + 3 * (int64_t)wall->ntri * (S->L + 2) > INT32_MAX / 2)
+        return gr_error(S->ctx, GR_ERANGE, "layers: too many layer nodes for int32 ids");
+    return GR_OK;
+}
+
+int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                   int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep)
+{
+    lay_state S;
+    gr_layer_opts zero;
+    double t0 = gr_time_now(), fh_ok = 0, jr = 0;
+    int32_t nred = 0;
+    int rc;
+    if (!ctx || !out)
+        return GR_EINVAL;
+    if (!opts) {
+        memset(&zero, 0, sizeof zero);
+        zero.sym_axis = -1;
+        opts = &zero;
+    }
+    memset(&S, 0, sizeof S);
+    S.ctx = ctx;
+    gr_vec_init(&S.pri, sizeof(int32_t));
+    gr_vec_init(&S.pyr, sizeof(int32_t));
+    gr_vec_init(&S.tet, sizeof(int32_t));
+    gr_vec_init(&S.base, sizeof(int32_t));
+    gr_vec_init(&S.symq, sizeof(int32_t));
+    gr_vec_init(&S.symt, sizeof(int32_t));
+    gr_vec_init(&S.top, sizeof(int32_t));
+    rc = lay_options(&S, opts);
+    if (!rc)
+        rc = lay_check_wall(&S, wall, top_zone, sym_zone);
+    if (!rc) {
+        S.nn = wall->nnode;
+        S.nf = wall->ntri;
+        S.x = wall->xyz;
+        S.tri = wall->tri;
+        rc = lay_normals(&S);
+    }
+    if (!rc)
+        rc = lay_edges(&S);
+    if (!rc)
+        rc = lay_border(&S);
+    if (!rc)
+        rc = lay_fans(&S);
+    if (!rc)
+        rc = lay_columns(&S);
+    if (!rc)
+        rc = lay_multi(&S);
+    if (!rc)
+        rc = lay_directions(&S);
+    if (!rc)
+        rc = lay_face_cells(&S);
+    if (!rc)
+        rc = lay_heights(&S, &nred, &fh_ok, &jr);
+    if (!rc)
+        rc = lay_output(&S, wall, top_zone, sym_zone, out);
+    if (!rc && rep) {
+        memset(rep, 0, sizeof *rep);
+        rep->nwall_faces = S.nf;
+        rep->nlayers = S.L;
+        rep->nreduced = nred;
+        rep->nmulti_nodes = S.nmulti_nodes;
+        rep->nmulti_dirs = S.nmulti_dirs;
+        rep->nsym_quads = out->nquad;
+        rep->first_height_ok = fh_ok;
+        rep->min_jac_ratio = jr;
+        rep->seconds = gr_time_now() - t0;
+    }
+    lay_free(&S);
+    return rc;
+}

@@ -1,0 +1,87 @@
+/* layers.h - private state of the prism-layer generator (layers*.c).
+ *
+ * The layers are built from "columns": a column is one marching direction
+ * at one wall node, carrying `L` layer nodes.  A node on a smooth wall has
+ * one column; a node on a sharp convex ridge has one column per side of the
+ * ridge plus the columns of the fan between them (Ito et al., AIAA J. 45(1),
+ * 2007).  Every cell is written once in terms of (column, layer) pairs, so
+ * node ids never change while the heights are reduced:
+ *   node(c, 0) = the wall node of c;  node(c, k) = nn + c*L + k - 1. */
+#ifndef GR_VOL_LAYERS_H
+#define GR_VOL_LAYERS_H
+
+#include <stdint.h>
+#include "graft.h"
+#include "core/array.h"
+
+typedef struct lay_state {
+    gr_ctx *ctx;
+    /* the wall */
+    int32_t nn, nf;
+    const double *x;
+    const int32_t *tri;
+    double *fn;           /* 3*nf unit normals (into the fluid) */
+    int32_t *vf_start;    /* node -> faces CSR (nn + 1) */
+    int32_t *vf;          /* ordered around the node where the fan is a disc */
+    int32_t ne;           /* edges */
+    int32_t *edge;        /* 2*ne: a, b as run by edge_face[0] */
+    int32_t *edge_face;   /* 2*ne: left face (a->b in it), right face or -1 */
+    int32_t *fedge;       /* 3*nf: edge of face side k (nodes k, k+1) */
+    uint8_t *border;      /* nn: 1 on an open (symmetry) border */
+    uint8_t *sharp;       /* ne: 1 on a sharp convex ridge (multi-direction) */
+    /* options */
+    int32_t L;
+    double h0, growth, total;
+    double convex_angle;  /* degrees */
+    int32_t sym_axis;
+    double sym_value;
+    int32_t nsmooth;
+    /* columns */
+    int32_t ncol, ccap;
+    int32_t *col_node;
+    double *col_dir;      /* 3*ncol unit directions */
+    double *col_scale;    /* step length per unit normal height */
+    double *col_T;        /* total height of the column's stack */
+    uint8_t *col_free;    /* 1: a fan column (direction from its ends) */
+    int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp) */
+    int32_t *corner_col;  /* 3*nf: column of each face corner */
+    /* cells, as node ids (fixed once built) */
+    gr_vec pri, pyr, tet; /* int32 */
+    gr_vec base;          /* int32: first-layer cells, 6-int records of column
+                             ids (-1 padded) for height smoothing */
+    gr_vec symq, symt;    /* int32 quads / triangles on the symmetry plane */
+    gr_vec top;           /* int32 triangles of the top of the layers */
+    int32_t nmulti_nodes, nmulti_dirs;
+    /* positions */
+    int32_t ntot;
+    double *xyz;          /* 3*ntot */
+} lay_state;
+
+/* node id of column c at layer k (0 = wall) */
+static inline int32_t lay_node(const lay_state *S, int32_t c, int32_t k)
+{
+    return k == 0 ? S->col_node[c] : S->nn + c * S->L + k - 1;
+}
+
+/* column of a layer node (-1 for a wall node) */
+static inline int32_t lay_col_of(const lay_state *S, int32_t v)
+{
+    return v < S->nn ? -1 : (v - S->nn) / S->L;
+}
+
+/* layers_dir.c */
+double lay_most_normal(const double *n, int32_t m, double d[3]);
+int lay_columns(lay_state *S);
+int lay_add_col(lay_state *S, int32_t node);
+int lay_directions(lay_state *S);
+
+/* layers_multi.c */
+int lay_multi(lay_state *S);
+
+/* layers_height.c */
+int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
+
+/* layers.c */
+void lay_vec3_unit(double v[3]);
+
+#endif

@@ -1,0 +1,364 @@
+/* layers_dir.c - marching directions of the prism layers: per column the
+ * most normal direction (the unit vector that maximises the smallest dot
+ * product with the normals of its faces, Aubry & Loehner's "most visible"
+ * normal: the optimum is one normal, the bisector of two, or the
+ * equidistant direction of three, so the candidates are enumerated), then
+ * Laplacian smoothing that keeps every direction visible from all of its
+ * faces.  Fan columns at sharp ridges take spherical interpolations of
+ * their end columns. */
+#include "vol/layers.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/ctx.h"
+
+static double lay_dot(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double lay_min_dot(const double *n, int32_t m, const double *d)
+{
+    double md = 2;
+    int32_t i;
+    for (i = 0; i < m; i++) {
+        double t = lay_dot(n + 3 * i, d);
+        if (t < md)
+            md = t;
+    }
+    return md;
+}
+
+static void lay_try(const double *n, int32_t m, double c[3], double *best, double d[3])
+{
+    double l = sqrt(lay_dot(c, c)), md;
+    if (!(l > 1e-12))
+        return;
+    c[0] /= l;
+    c[1] /= l;
+    c[2] /= l;
+    md = lay_min_dot(n, m, c);
+    if (md > *best) {
+        *best = md;
+        memcpy(d, c, 3 * sizeof(double));
+    }
+}
+
+/* n: m unit normals.  d: out.  Returns the smallest dot product. */
+double lay_most_normal(const double *n, int32_t m, double d[3])
+{
+    double best = -3, c[3];
+    int32_t i, j, k;
+    d[0] = d[1] = 0;
+    d[2] = 1;
+    c[0] = c[1] = c[2] = 0;
+    for (i = 0; i < m; i++) {
+        c[0] += n[3 * i];
+        c[1] += n[3 * i + 1];
+        c[2] += n[3 * i + 2];
+    }
+    lay_try(n, m, c, &best, d);
+    for (i = 0; i < m; i++) {
+        memcpy(c, n + 3 * i, 3 * sizeof(double));
+        lay_try(n, m, c, &best, d);
+        for (j = i + 1; j < m; j++) {
+            const double *a = n + 3 * i, *b = n + 3 * j;
+            c[0] = a[0] + b[0];
+            c[1] = a[1] + b[1];
+            c[2] = a[2] + b[2];
+            lay_try(n, m, c, &best, d);
+            if (m > 24)
+                continue;
+            for (k = j + 1; k < m; k++) {
+                const double *e = n + 3 * k;
+                double u[3], w[3];
+                int q;
+                for (q = 0; q < 3; q++) {
+                    u[q] = a[q] - b[q];
+                    w[q] = a[q] - e[q];
+                }
+                c[0] = u[1] * w[2] - u[2] * w[1];
+                c[1] = u[2] * w[0] - u[0] * w[2];
+                c[2] = u[0] * w[1] - u[1] * w[0];
+                if (lay_dot(c, a) < 0) {
+                    c[0] = -c[0];
+                    c[1] = -c[1];
+                    c[2] = -c[2];
+                }
+                lay_try(n, m, c, &best, d);
+            }
+        }
+    }
+    return best;
+}
+
+int lay_add_col(lay_state *S, int32_t node)
+{
+    int32_t c;
+    if (S->ncol == S->ccap) {
+        int32_t cap = S->ccap ? 2 * S->ccap : 1024;
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_node, (size_t)cap, sizeof(int32_t)));
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_dir, (size_t)cap, 3 * sizeof(double)));
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_scale, (size_t)cap, sizeof(double)));
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_T, (size_t)cap, sizeof(double)));
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_free, (size_t)cap, 1));
+        GR_TRY(gr_realloc(S->ctx, (void **)&S->col_fan, (size_t)cap, 4 * sizeof(int32_t)));
+        S->ccap = cap;
+    }
+    c = S->ncol++;
+    S->col_node[c] = node;
+    S->col_dir[3 * c] = S->col_dir[3 * c + 1] = 0;
+    S->col_dir[3 * c + 2] = 1;
+    S->col_scale[c] = 1;
+    S->col_T[c] = S->total;
+    S->col_free[c] = 0;
+    S->col_fan[4 * c] = S->col_fan[4 * c + 1] = -1;
+    S->col_fan[4 * c + 2] = S->col_fan[4 * c + 3] = 0;
+    return GR_OK;
+}
+
+/* One column per wall node that has faces. */
+int lay_columns(lay_state *S)
+{
+    int32_t v, f, *col;
+    int k;
+    S->corner_col = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
+    col = (int32_t *)gr_alloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
+    if (!S->corner_col || !col) {
+        gr_free(S->ctx, col);
+        return GR_ENOMEM;
+    }
+    for (v = 0; v < S->nn; v++) {
+        col[v] = -1;
+        if (S->vf_start[v + 1] > S->vf_start[v]) {
+            int rc = lay_add_col(S, v);
+            if (rc) {
+                gr_free(S->ctx, col);
+                return rc;
+            }
+            col[v] = S->ncol - 1;
+        }
+    }
+    for (f = 0; f < S->nf; f++)
+        for (k = 0; k < 3; k++)
+            S->corner_col[3 * f + k] = col[S->tri[3 * f + k]];
+    gr_free(S->ctx, col);
+    return GR_OK;
+}
+
+/* Column -> faces (CSR over corner_col). */
+static int lay_col_faces(lay_state *S, int32_t **start, int32_t **faces)
+{
+    int32_t c, i, *cnt;
+    *start = (int32_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, sizeof(int32_t));
+    *faces = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
+    cnt = (int32_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, sizeof(int32_t));
+    if (!*start || !*faces || !cnt) {
+        gr_free(S->ctx, cnt);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < 3 * S->nf; i++)
+        (*start)[S->corner_col[i] + 1]++;
+    for (c = 0; c < S->ncol; c++)
+        (*start)[c + 1] += (*start)[c];
+    for (i = 0; i < 3 * S->nf; i++) {
+        c = S->corner_col[i];
+        (*faces)[(*start)[c] + cnt[c]++] = i / 3;
+    }
+    gr_free(S->ctx, cnt);
+    return GR_OK;
+}
+
+static void lay_sym_project(const lay_state *S, int32_t c)
+{
+    if (S->sym_axis >= 0 && S->border[S->col_node[c]]) {
+        double *d = S->col_dir + 3 * c;
+        d[S->sym_axis] = 0;
+        lay_vec3_unit(d);
+    }
+}
+
+/* Fan columns: slerp between their end columns. */
+static void lay_update_fans(lay_state *S)
+{
+    int32_t c;
+    for (c = 0; c < S->ncol; c++) {
+        const int32_t *fa = S->col_fan + 4 * c;
+        const double *a, *b;
+        double *d = S->col_dir + 3 * c, om, t, sa, sb, so;
+        int k;
+        if (!S->col_free[c] || fa[0] < 0)
+            continue;
+        a = S->col_dir + 3 * fa[0];
+        b = S->col_dir + 3 * fa[1];
+        t = (double)fa[2] / (double)fa[3];
+        om = acos(fmax(-1.0, fmin(1.0, lay_dot(a, b))));
+        so = sin(om);
+        if (so < 1e-9) {
+            sa = 1 - t;
+            sb = t;
+        } else {
+            sa = sin((1 - t) * om) / so;
+            sb = sin(t * om) / so;
+        }
+        for (k = 0; k < 3; k++)
+            d[k] = sa * a[k] + sb * b[k];
+        lay_vec3_unit(d);
+        lay_sym_project(S, c);
+    }
+}
+
+static double lay_col_min_dot(const lay_state *S, const int32_t *fs, int32_t n, const double *d)
+{
+    double md = 2;
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        double t = lay_dot(S->fn + 3 * fs[i], d);
+        if (t < md)
+            md = t;
+    }
+    return md;
+}
+
+/* One smoothing sweep (Jacobi): the mean of the neighbour columns' directions
+ * (the other corners of the column's faces) blended in, kept when every face
+ * still sees the direction at half of its optimal visibility. */
+static void lay_smooth_sweep(lay_state *S, const int32_t *start, const int32_t *faces,
+                             const double *opt, double *nd)
+{
+    int32_t c, i;
+    for (c = 0; c < S->ncol; c++) {
+        const int32_t *fs = faces + start[c];
+        int32_t n = start[c + 1] - start[c];
+        double s[3] = {0, 0, 0}, *d = nd + 3 * c, w;
+        int k, j;
+        memcpy(d, S->col_dir + 3 * c, 3 * sizeof(double));
+        if (S->col_free[c] || n == 0)
+            continue;
+        for (i = 0; i < n; i++)
+            for (j = 0; j < 3; j++) {
+                int32_t u = S->corner_col[3 * fs[i] + j];
+                if (u != c)
+                    for (k = 0; k < 3; k++)
+                        s[k] += S->col_dir[3 * u + k];
+            }
+        lay_vec3_unit(s);
+        /* nodes on folds keep their most normal direction (equal heights
+         * over every face); smooth regions are smoothed fully */
+        w = 0.5 * fmax(0.0, fmin(1.0, (opt[c] - 0.7) / 0.25));
+        for (k = 0; k < 3; k++)
+            s[k] = w * s[k] + (1 - w) * d[k];
+        lay_vec3_unit(s);
+        if (S->sym_axis >= 0 && S->border[S->col_node[c]]) {
+            s[S->sym_axis] = 0;
+            lay_vec3_unit(s);
+        }
+        if (lay_col_min_dot(S, fs, n, s) >= 0.5 * opt[c] && opt[c] > 0)
+            memcpy(d, s, 3 * sizeof(double));
+    }
+    memcpy(S->col_dir, nd, 3 * (size_t)S->ncol * sizeof(double));
+}
+
+static int lay_optimal(lay_state *S, const int32_t *start, const int32_t *faces, double *opt)
+{
+    int32_t c, i, maxn = 0;
+    double *nb;
+    for (c = 0; c < S->ncol; c++)
+        if (start[c + 1] - start[c] > maxn)
+            maxn = start[c + 1] - start[c];
+    nb = (double *)gr_alloc(S->ctx, 3 * (size_t)maxn + 3, sizeof(double));
+    if (!nb)
+        return GR_ENOMEM;
+    for (c = 0; c < S->ncol; c++) {
+        int32_t n = start[c + 1] - start[c];
+        if (S->col_free[c] || n == 0) {
+            opt[c] = 1;
+            continue;
+        }
+        for (i = 0; i < n; i++)
+            memcpy(nb + 3 * i, S->fn + 3 * faces[start[c] + i], 3 * sizeof(double));
+        lay_most_normal(nb, n, S->col_dir + 3 * c);
+        lay_sym_project(S, c);
+        opt[c] = lay_col_min_dot(S, faces + start[c], n, S->col_dir + 3 * c);
+    }
+    gr_free(S->ctx, nb);
+    return GR_OK;
+}
+
+/* The first prism's height over a face is the mean of its corners' steps
+ * projected on the face normal; Jacobi sweeps on the steps bring those
+ * means to the first height (least squares, the system has about two faces
+ * per column). */
+static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *faces)
+{
+    double *m = (double *)gr_alloc(S->ctx, (size_t)S->nf + 1, sizeof(double));
+    int32_t f, c, i;
+    int it, k;
+    if (!m)
+        return GR_ENOMEM;
+    for (it = 0; it < 30; it++) {
+        for (f = 0; f < S->nf; f++) {
+            double s = 0;
+            for (k = 0; k < 3; k++) {
+                int32_t cc = S->corner_col[3 * f + k];
+                s += S->col_scale[cc] * lay_dot(S->col_dir + 3 * cc, S->fn + 3 * f);
+            }
+            m[f] = s / 3;
+        }
+        for (c = 0; c < S->ncol; c++) {
+            int32_t n = start[c + 1] - start[c];
+            double num = 0, den = 0;
+            if (n == 0)
+                continue;
+            for (i = 0; i < n; i++) {
+                f = faces[start[c] + i];
+                num += lay_dot(S->col_dir + 3 * c, S->fn + 3 * f) / 3 * (1 - m[f]);
+                den += pow(lay_dot(S->col_dir + 3 * c, S->fn + 3 * f) / 3, 2);
+            }
+            if (den > 0)
+                S->col_scale[c] = fmin(3.0, fmax(0.5, S->col_scale[c] + 0.5 * num / den));
+        }
+    }
+    gr_free(S->ctx, m);
+    return GR_OK;
+}
+
+int lay_directions(lay_state *S)
+{
+    int32_t *start = NULL, *faces = NULL, c, it;
+    double *opt, *nd;
+    int rc = lay_col_faces(S, &start, &faces);
+    opt = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
+    nd = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
+    if (!rc && (!opt || !nd))
+        rc = GR_ENOMEM;
+    if (!rc)
+        rc = lay_optimal(S, start, faces, opt);
+    for (it = 0; !rc && it < S->nsmooth; it++)
+        lay_smooth_sweep(S, start, faces, opt, nd);
+    if (!rc) {
+        lay_update_fans(S);
+        /* step per unit height: 1 / the mean cosine to the column's faces */
+        for (c = 0; c < S->ncol; c++) {
+            int32_t n = start[c + 1] - start[c], i;
+            double s = 0;
+            if (n == 0) {
+                S->col_scale[c] = 1;
+                continue;
+            }
+            for (i = 0; i < n; i++)
+                s += lay_dot(S->fn + 3 * faces[start[c] + i], S->col_dir + 3 * c);
+            s /= (double)n;
+            S->col_scale[c] = s > 1.0 / 3.0 ? 1.0 / s : 3.0;
+            if (S->col_scale[c] < 1)
+                S->col_scale[c] = 1;
+        }
+        rc = lay_balance_scale(S, start, faces);
+    }
+    gr_free(S->ctx, start);
+    gr_free(S->ctx, faces);
+    gr_free(S->ctx, opt);
+    gr_free(S->ctx, nd);
+    return rc;
+}

@@ -1,0 +1,461 @@
+/* layers_height.c - layer heights: the geometric series of every column
+ * (first height kept, the growth ratio lowered when the stack must be
+ * thinner; only a stack thinner than `layers` first heights scales the
+ * first height too), the collision limits (facing walls hit by the marching
+ * ray, converging neighbour directions at concave corners), and the repair
+ * loop: columns of inverted cells or of top triangles that cross the wall or
+ * another top triangle are lowered, the lowering spread smoothly to the
+ * neighbours, until every cell is positive (exact) and the wall plus top
+ * surface does not intersect itself (exact). */
+#include "vol/layers.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "geom/measure.h"
+
+#define LAY_GAP_SHARE 0.45   /* of the gap to a facing wall */
+#define LAY_CONVERGE 0.7     /* neighbour top nodes keep 30% of their distance */
+#define LAY_SLOPE 0.3        /* total height change per unit wall distance */
+#define LAY_CUT 0.6          /* lowering factor of a failing column */
+#define LAY_MAXIT 60
+
+/* ---- series ---- */
+
+static double lay_sum(double h0, double r, int32_t n)
+{
+    return r == 1 ? h0 * n : h0 * (pow(r, n) - 1) / (r - 1);
+}
+
+/* First height and ratio of a stack of total height T. */
+static void lay_series(const lay_state *S, double T, double *h0, double *r)
+{
+    double lo = 1, hi = S->growth;
+    int it;
+    if (T >= S->total) {
+        *h0 = S->h0;
+        *r = S->growth;
+        return;
+    }
+    if (T <= S->h0 * S->L) {
+        *h0 = T / S->L;
+        *r = 1;
+        return;
+    }
+    for (it = 0; it < 100; it++) {
+        double m = 0.5 * (lo + hi);
+        if (lay_sum(S->h0, m, S->L) > T)
+            hi = m;
+        else
+            lo = m;
+    }
+    *h0 = S->h0;
+    *r = 0.5 * (lo + hi);
+}
+
+static void lay_positions(lay_state *S)
+{
+    int32_t c, k;
+    memcpy(S->xyz, S->x, 3 * (size_t)S->nn * sizeof(double));
+    for (c = 0; c < S->ncol; c++) {
+        const double *p = S->x + 3 * S->col_node[c], *d = S->col_dir + 3 * c;
+        double h0, r, s = 0, h;
+        int q;
+        lay_series(S, S->col_T[c], &h0, &r);
+        h = h0 * S->col_scale[c];
+        for (k = 1; k <= S->L; k++) {
+            double *y = S->xyz + 3 * (size_t)lay_node(S, c, k);
+            s += h;
+            h *= r;
+            for (q = 0; q < 3; q++)
+                y[q] = p[q] + s * d[q];
+            if (S->sym_axis >= 0 && S->border[S->col_node[c]])
+                y[S->sym_axis] = S->sym_value;
+        }
+    }
+}
+
+/* ---- limits ---- */
+
+typedef struct lay_ray {
+    const lay_state *S;
+    int32_t v;
+    const double *p;
+    double tmin;
+} lay_ray;
+
+static int lay_ray_visit(void *user, int32_t u)
+{
+    lay_ray *R = (lay_ray *)user;
+    const int32_t *t = R->S->tri + 3 * u;
+    double tr[9], q[3];
+    gr_seg_hit hit;
+    int k;
+    if (t[0] == R->v || t[1] == R->v || t[2] == R->v)
+        return 0;
+    for (k = 0; k < 3; k++)
+        memcpy(tr + 3 * k, R->S->x + 3 * t[k], 3 * sizeof(double));
+    (void)q;
+    if (gr_seg_tri(R->p, R->p + 3, tr, &hit) != GR_SEG_MISS) {
+        double d = 0;
+        for (k = 0; k < 3; k++)
+            d += (hit.xyz[k] - R->p[k]) * (hit.xyz[k] - R->p[k]);
+        d = sqrt(d);
+        if (d < R->tmin)
+            R->tmin = d;
+    }
+    return 0;
+}
+
+/* Facing walls: the marching ray of each column against the wall. */
+static int lay_gap_limits(lay_state *S)
+{
+    gr_octree *tree;
+    int32_t c;
+    GR_TRY(gr_octree_build_tris(S->ctx, S->x, S->tri, S->nf, &tree));
+    for (c = 0; c < S->ncol; c++) {
+        double pq[6], len = 2.5 * S->col_scale[c] * S->total;
+        lay_ray R;
+        int k;
+        R.S = S;
+        R.v = S->col_node[c];
+        R.p = pq;
+        R.tmin = HUGE_VAL;
+        for (k = 0; k < 3; k++) {
+            pq[k] = S->x[3 * R.v + k];
+            pq[3 + k] = pq[k] + len * S->col_dir[3 * c + k];
+        }
+        gr_octree_segment_tris(tree, pq, pq + 3, lay_ray_visit, &R);
+        if (R.tmin < HUGE_VAL) {
+            double lim = LAY_GAP_SHARE * R.tmin / S->col_scale[c];
+            if (lim < S->col_T[c])
+                S->col_T[c] = lim;
+        }
+    }
+    gr_octree_free(S->ctx, tree);
+    return GR_OK;
+}
+
+/* Concave corners: neighbour columns whose directions converge. */
+static void lay_converge_limits(lay_state *S)
+{
+    const int32_t *b = (const int32_t *)S->base.data;
+    size_t nb = S->base.n / 6, i;
+    int p, q, k;
+    for (i = 0; i < nb; i++)
+        for (p = 0; p < 6; p++)
+            for (q = p + 1; q < 6; q++) {
+                int32_t ci = b[6 * i + p], cj = b[6 * i + q];
+                double e[3], w[3], ee = 0, ew = 0;
+                if (ci < 0 || cj < 0 || S->col_node[ci] == S->col_node[cj])
+                    continue;
+                for (k = 0; k < 3; k++) {
+                    e[k] = S->x[3 * S->col_node[ci] + k] - S->x[3 * S->col_node[cj] + k];
+                    w[k] = S->col_scale[ci] * S->col_dir[3 * ci + k] -
+                           S->col_scale[cj] * S->col_dir[3 * cj + k];
+                    ee += e[k] * e[k];
+                    ew += e[k] * w[k];
+                }
+                if (ew < 0) {
+                    double smax = LAY_CONVERGE * ee / -ew;
+                    if (smax < S->col_T[ci])
+                        S->col_T[ci] = smax;
+                    if (smax < S->col_T[cj])
+                        S->col_T[cj] = smax;
+                }
+            }
+}
+
+/* T_i <= T_j + slope |x_i - x_j| over neighbour columns, relaxed. */
+static void lay_smooth_T(lay_state *S)
+{
+    const int32_t *b = (const int32_t *)S->base.data;
+    size_t nb = S->base.n / 6, i;
+    int pass, p, q, changed = 1;
+    for (pass = 0; pass < 100 && changed; pass++) {
+        changed = 0;
+        for (i = 0; i < nb; i++)
+            for (p = 0; p < 6; p++)
+                for (q = 0; q < 6; q++) {
+                    int32_t ci = b[6 * i + p], cj = b[6 * i + q];
+                    const double *xi, *xj;
+                    double d, lim;
+                    if (p == q || ci < 0 || cj < 0)
+                        continue;
+                    xi = S->x + 3 * S->col_node[ci];
+                    xj = S->x + 3 * S->col_node[cj];
+                    d = sqrt((xi[0] - xj[0]) * (xi[0] - xj[0]) +
+                             (xi[1] - xj[1]) * (xi[1] - xj[1]) +
+                             (xi[2] - xj[2]) * (xi[2] - xj[2]));
+                    lim = S->col_T[cj] + LAY_SLOPE * d;
+                    if (lim < S->col_T[ci] * (1 - 1e-12)) {
+                        S->col_T[ci] = lim;
+                        changed = 1;
+                    }
+                }
+    }
+}
+
+/* ---- validity ---- */
+
+/* Do triangles A and B (node ids into xyz) meet other than at shared nodes
+ * or a shared edge?  The same cases as gr_surface_intersections
+ * (mesh/selfisect.c): no shared node: exact overlap; one: each opposite
+ * edge against the other triangle; two: a coplanar fold. */
+static int lay_improper(const double *xyz, const int32_t *A, const int32_t *B)
+{
+    double ta[9], tb[9];
+    int ia = -1, ib = -1, shared = 0, i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            if (A[i] == B[j]) {
+                shared++;
+                ia = i;
+                ib = j;
+            }
+    for (i = 0; i < 3; i++) {
+        memcpy(ta + 3 * i, xyz + 3 * A[i], 3 * sizeof(double));
+        memcpy(tb + 3 * i, xyz + 3 * B[i], 3 * sizeof(double));
+    }
+    if (shared == 0)
+        return gr_tri_tri_overlap(ta, tb);
+    if (shared == 3)
+        return 1;
+    if (shared == 1) {
+        gr_seg_hit h;
+        if (gr_seg_tri(xyz + 3 * A[(ia + 1) % 3], xyz + 3 * A[(ia + 2) % 3], tb, &h) !=
+            GR_SEG_MISS)
+            return 1;
+        return gr_seg_tri(xyz + 3 * B[(ib + 1) % 3], xyz + 3 * B[(ib + 2) % 3], ta, &h) !=
+               GR_SEG_MISS;
+    }
+    {
+        /* shared edge: B's apex in A's plane and on A's side of the edge */
+        int32_t pa = -1, pb = -1;
+        for (i = 0; i < 3; i++) {
+            if (A[i] != B[0] && A[i] != B[1] && A[i] != B[2])
+                pa = A[i];
+            if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
+                pb = B[i];
+        }
+        if (gr_orient3d(ta, ta + 3, ta + 6, xyz + 3 * pb) != 0.0)
+            return 0;
+        /* coplanar: a fold when pb and pa lie on the same side of the edge,
+         * i.e. the segment pa-pb misses the line's other side: use the
+         * triangle test on B's apex against A */
+        {
+            gr_seg_hit h;
+            return gr_seg_tri(xyz + 3 * pb, xyz + 3 * pb, ta, &h) != GR_SEG_MISS ||
+                   gr_seg_tri(xyz + 3 * pa, xyz + 3 * pa, tb, &h) != GR_SEG_MISS;
+        }
+    }
+}
+
+typedef struct lay_isect {
+    lay_state *S;
+    const int32_t *tri;  /* wall then top */
+    int32_t t;
+    uint8_t *bad;
+    int32_t nbad;
+} lay_isect;
+
+static void lay_mark_tri(lay_isect *I, int32_t u)
+{
+    lay_state *S = I->S;
+    int k;
+    for (k = 0; k < 3; k++) {
+        int32_t c = u < S->nf ? S->corner_col[3 * u + k] : lay_col_of(S, I->tri[3 * u + k]);
+        if (c >= 0 && !I->bad[c]) {
+            I->bad[c] = 1;
+            I->nbad++;
+        }
+    }
+}
+
+static int lay_isect_visit(void *user, int32_t u)
+{
+    lay_isect *I = (lay_isect *)user;
+    if (u == I->t || (u >= I->S->nf && u < I->t))
+        return 0;
+    if (lay_improper(I->S->xyz, I->tri + 3 * I->t, I->tri + 3 * u)) {
+        lay_mark_tri(I, I->t);
+        lay_mark_tri(I, u);
+    }
+    return 0;
+}
+
+static int lay_check_surface(lay_state *S, uint8_t *bad, int32_t *nbad)
+{
+    int32_t ntop = (int32_t)(S->top.n / 3), nt = S->nf + ntop, t;
+    int32_t *tri = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)nt, sizeof(int32_t));
+    gr_octree *tree;
+    lay_isect I;
+    int rc;
+    if (!tri)
+        return GR_ENOMEM;
+    memcpy(tri, S->tri, 3 * (size_t)S->nf * sizeof(int32_t));
+    memcpy(tri + 3 * (size_t)S->nf, S->top.data, 3 * (size_t)ntop * sizeof(int32_t));
+    rc = gr_octree_build_tris(S->ctx, S->xyz, tri, nt, &tree);
+    if (rc) {
+        gr_free(S->ctx, tri);
+        return rc;
+    }
+    I.S = S;
+    I.tri = tri;
+    I.bad = bad;
+    I.nbad = 0;
+    for (t = S->nf; t < nt; t++) {
+        double lo[3], hi[3];
+        int k, j;
+        for (j = 0; j < 3; j++) {
+            lo[j] = hi[j] = S->xyz[3 * tri[3 * t] + j];
+            for (k = 1; k < 3; k++) {
+                double x = S->xyz[3 * tri[3 * t + k] + j];
+                lo[j] = fmin(lo[j], x);
+                hi[j] = fmax(hi[j], x);
+            }
+        }
+        I.t = t;
+        gr_octree_box_tris(tree, lo, hi, lay_isect_visit, &I);
+    }
+    gr_octree_free(S->ctx, tree);
+    gr_free(S->ctx, tri);
+    *nbad += I.nbad;
+    return GR_OK;
+}
+
+static void lay_check_kind(lay_state *S, int kind, const gr_vec *cells, uint8_t *bad,
+                           int32_t *nbad, int32_t *ninv)
+{
+    int nv = kind == GR_TET ? 4 : kind == GR_PYR ? 5 : 6;
+    size_t n = cells->n / (size_t)nv, i;
+    const int32_t *c = (const int32_t *)cells->data;
+    int k;
+    for (i = 0; i < n; i++) {
+        if (gr_elem_positive(kind, S->xyz, c + nv * i))
+            continue;
+        (*ninv)++;
+        for (k = 0; k < nv; k++) {
+            int32_t col = lay_col_of(S, c[nv * i + k]);
+            if (col >= 0 && !bad[col]) {
+                bad[col] = 1;
+                (*nbad)++;
+            }
+        }
+    }
+}
+
+/* ---- figures ---- */
+
+static double lay_det(const double *v, const double *a, const double *b, const double *c)
+{
+    double u[3], w[3], z[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = a[k] - v[k];
+        w[k] = b[k] - v[k];
+        z[k] = c[k] - v[k];
+    }
+    return u[0] * (w[1] * z[2] - w[2] * z[1]) - u[1] * (w[0] * z[2] - w[2] * z[0]) +
+           u[2] * (w[0] * z[1] - w[1] * z[0]);
+}
+
+static double lay_jac_ratio(const lay_state *S)
+{
+    const int32_t *p = (const int32_t *)S->pri.data;
+    size_t n = S->pri.n / 6, i;
+    double worst = 1;
+    int k;
+    for (i = 0; i < n; i++) {
+        double j[6], mean = 0, mn = HUGE_VAL;
+        for (k = 0; k < 6; k++) {
+            const int8_t *t = gr_elem_corner_tab[GR_PRI][k];
+            j[k] = lay_det(S->xyz + 3 * p[6 * i + t[0]], S->xyz + 3 * p[6 * i + t[1]],
+                           S->xyz + 3 * p[6 * i + t[2]], S->xyz + 3 * p[6 * i + t[3]]);
+            mean += j[k] / 6;
+            mn = fmin(mn, j[k]);
+        }
+        if (mean > 0 && mn / mean < worst)
+            worst = mn / mean;
+        else if (!(mean > 0))
+            worst = fmin(worst, 0);
+    }
+    return worst;
+}
+
+static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
+{
+    int32_t f, nred = 0, nok = 0;
+    int k;
+    for (f = 0; f < S->nf; f++) {
+        const int32_t *cc = S->corner_col + 3 * f;
+        const double *a = S->x + 3 * S->tri[3 * f], *n = S->fn + 3 * f;
+        double cen[3] = {0, 0, 0}, h;
+        int red = 0;
+        for (k = 0; k < 3; k++) {
+            const double *y = S->xyz + 3 * (size_t)lay_node(S, cc[k], 1);
+            cen[0] += y[0] / 3;
+            cen[1] += y[1] / 3;
+            cen[2] += y[2] / 3;
+            if (S->col_T[cc[k]] < S->total * (1 - 1e-9))
+                red = 1;
+        }
+        h = fabs((cen[0] - a[0]) * n[0] + (cen[1] - a[1]) * n[1] + (cen[2] - a[2]) * n[2]);
+        nred += red;
+        nok += fabs(h - S->h0) <= 0.01 * S->h0;
+    }
+    *nreduced = nred;
+    *fh_ok = S->nf ? (double)nok / (double)S->nf : 1;
+}
+
+int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
+{
+    uint8_t *bad;
+    int32_t it, nbad = 1, ninv = 0, c;
+    int rc = GR_OK;
+    S->ntot = S->nn + S->ncol * S->L;
+    S->xyz = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ntot, sizeof(double));
+    bad = (uint8_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, 1);
+    if (!S->xyz || !bad) {
+        gr_free(S->ctx, bad);
+        return GR_ENOMEM;
+    }
+    rc = lay_gap_limits(S);
+    if (!rc) {
+        lay_converge_limits(S);
+        lay_smooth_T(S);
+    }
+    for (it = 0; !rc && it < LAY_MAXIT; it++) {
+        lay_positions(S);
+        memset(bad, 0, (size_t)S->ncol);
+        nbad = ninv = 0;
+        lay_check_kind(S, GR_PRI, &S->pri, bad, &nbad, &ninv);
+        lay_check_kind(S, GR_PYR, &S->pyr, bad, &nbad, &ninv);
+        lay_check_kind(S, GR_TET, &S->tet, bad, &nbad, &ninv);
+        rc = lay_check_surface(S, bad, &nbad);
+        if (rc || nbad == 0)
+            break;
+        for (c = 0; c < S->ncol; c++)
+            if (bad[c])
+                S->col_T[c] *= LAY_CUT;
+        lay_smooth_T(S);
+        gr_log(S->ctx, GR_LOG_DEBUG, "layers: repair %d: %d columns lowered (%d inverted cells)",
+               (int)it, (int)nbad, (int)ninv);
+    }
+    if (!rc && nbad) {
+        for (c = 0; c < S->ncol && !bad[c]; c++)
+            ;
+        rc = gr_error(S->ctx, GR_EFAIL,
+                      "layers: %d columns still fold or cross after %d repairs, e.g. at wall "
+                      "node %d (%g,%g,%g)",
+                      (int)nbad, LAY_MAXIT, (int)S->col_node[c], S->x[3 * S->col_node[c]],
+                      S->x[3 * S->col_node[c] + 1], S->x[3 * S->col_node[c] + 2]);
+    }
+    if (!rc) {
+        lay_figures(S, nreduced, fh_ok);
+        *jac_ratio = lay_jac_ratio(S);
+    }
+    gr_free(S->ctx, bad);
+    return rc;
+}
