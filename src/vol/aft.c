@@ -1,0 +1,264 @@
+/* aft.c - gr_tet_fill: advancing-front tetrahedra inside a closed
+ * triangulated boundary that is never changed (Lohner and Parikh 1988;
+ * Lohner 1996; George and Seveno 1994 for the closing of stuck fronts).
+ *
+ * The smallest front face goes first.  Its candidates are the front nodes
+ * near the ideal point (at the height of the local size along the inward
+ * normal) ranked by the quality of the tetrahedron they make, and the ideal
+ * point and shrunk copies of it when they keep away from the front.  The
+ * first candidate whose tetrahedron is valid (aft_valid.c, exact) is taken.
+ * A face that finds none is postponed with a lower quality bar; faces that
+ * went through every bar are stuck, and when only stuck faces remain the
+ * tetrahedra around them are removed and the front tries again
+ * (aft_repair.c), a bounded number of times, with star-shaped cavities
+ * filled directly as the last resort.
+ *
+ * Sizes: opts->size, else h(p) = min over the nearest boundary nodes of
+ * h_i + (gradation - 1) |p - x_i| (h_i: the mean length of the boundary
+ * edges at node i), at most max_size. */
+#include "vol/aft.h"
+
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "geom/measure.h"
+
+#define AFT_KNN 8
+#define AFT_MAXCAND 64
+
+/* quality bar per attempt level (mean ratio) */
+static const double aft_qmin[AFT_MAXTRIES] = {0.30, 0.15, 0.05, 1e-3, 0};
+
+double gr_aft_size(gr_aft *a, const double p[3])
+{
+    double h = HUGE_VAL;
+    if (a->size_fn) {
+        h = a->size_fn(a->size_user, p);
+    } else {
+        int32_t idx[AFT_KNN], n, i;
+        double dist[AFT_KNN];
+        n = gr_octree_knn_points(a->btree, p, AFT_KNN, idx, dist);
+        for (i = 0; i < n; i++) {
+            double hi = a->bh[idx[i]] + (a->grad - 1) * dist[i];
+            if (hi < h)
+                h = hi;
+        }
+    }
+    if (a->max_size > 0 && h > a->max_size)
+        h = a->max_size;
+    return h;
+}
+
+typedef struct aft_cand {
+    double score;
+    int32_t node;   /* >= 0: existing node; -1: the point xyz */
+    double xyz[3];
+} aft_cand;
+
+/* The geometry of one front face. */
+typedef struct aft_base {
+    int32_t v[3];
+    double g[3], n[3];  /* centroid, unit inward normal */
+    double h, d;        /* size used, ideal height */
+    double lo[3], hi[3]; /* query box */
+} aft_base;
+
+static void aft_sub(const double *x, const double *y, double *o)
+{
+    o[0] = x[0] - y[0];
+    o[1] = x[1] - y[1];
+    o[2] = x[2] - y[2];
+}
+
+static double aft_dot(const double *x, const double *y)
+{
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+}
+
+static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
+{
+    const double *x[3];
+    double u[3], w[3], len, emean = 0, r2 = 0, h, R;
+    int k, j;
+    memcpy(B->v, AFT_F(a, f)->v, sizeof B->v);
+    for (k = 0; k < 3; k++)
+        x[k] = AFT_X(a, B->v[k]);
+    aft_sub(x[1], x[0], u);
+    aft_sub(x[2], x[0], w);
+    B->n[0] = u[1] * w[2] - u[2] * w[1];
+    B->n[1] = u[2] * w[0] - u[0] * w[2];
+    B->n[2] = u[0] * w[1] - u[1] * w[0];
+    len = sqrt(aft_dot(B->n, B->n));
+    for (j = 0; j < 3; j++) {
+        B->n[j] /= len > 0 ? len : 1;
+        B->g[j] = (x[0][j] + x[1][j] + x[2][j]) / 3;
+    }
+    for (k = 0; k < 3; k++) {
+        double e[3], c[3];
+        aft_sub(x[(k + 1) % 3], x[k], e);
+        aft_sub(x[k], B->g, c);
+        emean += sqrt(aft_dot(e, e)) / 3;
+        r2 += aft_dot(c, c) / 3;
+    }
+    h = gr_aft_size(a, B->g);
+    if (!(h > 0.55 * emean))
+        h = 0.55 * emean;
+    if (h > 1.6 * emean)
+        h = 1.6 * emean;
+    B->h = h;
+    B->d = sqrt(h * h - r2 > 0.1 * h * h ? h * h - r2 : 0.1 * h * h);
+    R = 0.7 * h;
+    for (j = 0; j < 3; j++) {
+        double pj = B->g[j] + B->d * B->n[j];
+        B->lo[j] = B->hi[j] = pj;
+        for (k = 0; k < 3; k++) {
+            if (x[k][j] < B->lo[j]) B->lo[j] = x[k][j];
+            if (x[k][j] > B->hi[j]) B->hi[j] = x[k][j];
+        }
+        B->lo[j] -= R;
+        B->hi[j] += R;
+    }
+}
+
+static int aft_in_box(const aft_base *B, const double *x)
+{
+    return x[0] >= B->lo[0] && x[0] <= B->hi[0] && x[1] >= B->lo[1] && x[1] <= B->hi[1] &&
+           x[2] >= B->lo[2] && x[2] <= B->hi[2];
+}
+
+/* A new point must keep away from the front nodes and faces near it. */
+static int aft_point_clear(gr_aft *a, const aft_base *B, const double p[3], double dnode,
+                           double dface, int32_t base)
+{
+    size_t q;
+    for (q = 0; q < a->qnode.n; q++) {
+        double e[3];
+        aft_sub(AFT_X(a, GR_VEC_AT(&a->qnode, int32_t, q)), p, e);
+        if (aft_dot(e, e) < dnode * dnode)
+            return 0;
+    }
+    for (q = 0; q < a->qface.n; q++) {
+        int32_t f = GR_VEC_AT(&a->qface, int32_t, q);
+        const int32_t *v = AFT_F(a, f)->v;
+        double t[9], c[3];
+        int k;
+        if (f == base || v[0] < 0)
+            continue;
+        for (k = 0; k < 3; k++)
+            memcpy(t + 3 * k, AFT_X(a, v[k]), sizeof(double) * 3);
+        if (gr_closest_point_tri(p, t, c) < dface)
+            return 0;
+    }
+    GR_UNUSED(B);
+    return 1;
+}
+
+static int aft_cand_cmp(const aft_cand *x, const aft_cand *y)
+{
+    if (x->score != y->score)
+        return x->score > y->score ? -1 : 1;
+    return x->node < y->node ? -1 : x->node > y->node;
+}
+
+static void aft_cand_sort(aft_cand *c, int n)
+{
+    int i, j;
+    for (i = 1; i < n; i++) {
+        aft_cand x = c[i];
+        for (j = i - 1; j >= 0 && aft_cand_cmp(&x, &c[j]) < 0; j--)
+            c[j + 1] = c[j];
+        c[j + 1] = x;
+    }
+}
+
+static void aft_cand_add(aft_cand *c, int *n, double score, int32_t node, const double *p)
+{
+    int i, worst = 0;
+    if (*n < AFT_MAXCAND) {
+        i = (*n)++;
+    } else {
+        for (i = 1; i < AFT_MAXCAND; i++)
+            if (c[i].score < c[worst].score)
+                worst = i;
+        if (c[worst].score >= score)
+            return;
+        i = worst;
+    }
+    c[i].score = score;
+    c[i].node = node;
+    memcpy(c[i].xyz, p, sizeof c[i].xyz);
+}
+
+/* Existing front nodes and new points, best first. */
+static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level, aft_cand *c)
+{
+    static const double shrink[] = {1.0, 0.7, 0.45, 0.25};
+    static const double pref[] = {0.85, 0.6, 0.4, 0.2};
+    const double *x0 = AFT_X(a, B->v[0]), *x1 = AFT_X(a, B->v[1]), *x2 = AFT_X(a, B->v[2]);
+    double qmin = aft_qmin[level];
+    int n = 0, s;
+    size_t q;
+    for (q = 0; q < a->qnode.n; q++) {
+        int32_t m = GR_VEC_AT(&a->qnode, int32_t, q);
+        const double *p = AFT_X(a, m);
+        double qq;
+        if (m == B->v[0] || m == B->v[1] || m == B->v[2] || !aft_in_box(B, p))
+            continue;
+        qq = gr_aft_quality(x0, x1, x2, p);
+        if (qq > qmin || (level == AFT_MAXTRIES - 1 && qq >= 0))
+            aft_cand_add(c, &n, qq, m, p);
+    }
+    for (s = 0; s < 4; s++) {
+        double p[3], qq, fac = level >= 3 ? 0.5 : 1.0;
+        int j;
+        for (j = 0; j < 3; j++)
+            p[j] = B->g[j] + shrink[s] * B->d * B->n[j];
+        qq = gr_aft_quality(x0, x1, x2, p);
+        if (qq <= qmin)
+            continue;
+        if (!aft_point_clear(a, B, p, fac * 0.55 * shrink[s] * B->h,
+                             fac * 0.35 * shrink[s] * B->d, base))
+            continue;
+        aft_cand_add(c, &n, qq * pref[s], -1, p);
+    }
+    aft_cand_sort(c, n);
+    return n;
+}
+
+static int aft_try(gr_aft *a, const aft_base *B, int32_t base, const aft_cand *c, int *ok)
+{
+    int32_t t[4];
+    t[0] = B->v[0];
+    t[1] = B->v[1];
+    t[2] = B->v[2];
+    if (c->node >= 0) {
+        t[3] = c->node;
+        if (!gr_aft_tet_valid(a, t, base))
+            return GR_OK;
+    } else {
+        GR_TRY(gr_aft_add_node(a, c->xyz, &t[3]));
+        if (!gr_aft_tet_valid(a, t, base)) {
+            a->xyz.n -= 3;
+            a->node_mark.n -= 1;
+            return GR_OK;
+        }
+    }
+    *ok = 1;
+    return gr_aft_add_tet(a, t);
+}
+
+int gr_aft_advance(gr_aft *a, int32_t f, int *ok)
+{
+    aft_cand c[AFT_MAXCAND];
+    aft_base B;
+    int level = AFT_F(a, f)->tries, n, i;
+    *ok = 0;
+    if (level >= AFT_MAXTRIES)
+        level = AFT_MAXTRIES - 1;
+    aft_base_make(a, f, &B);
+    GR_TRY(gr_aft_query(a, B.lo, B.hi));
+    n = aft_candidates(a, &B, f, level, c);
+    for (i = 0; i < n && !*ok; i++)
+        GR_TRY(aft_try(a, &B, f, &c[i], ok));
+    return GR_OK;
+}

@@ -1,0 +1,127 @@
+/* aft.h - private: the advancing front of gr_tet_fill (Lohner and Parikh,
+ * "Generation of three-dimensional unstructured grids by the advancing-front
+ * method", 1988; Lohner, "Progress in grid generation via the advancing
+ * front technique", 1996).
+ *
+ * The front is a set of oriented triangles whose right-hand normals point
+ * into the part of the domain not yet filled.  A tetrahedron (a, b, c, p)
+ * built on the front face (a, b, c) with p on the normal side is positive
+ * (det(b-a, c-a, p-a) > 0, gr_orient3d(a, b, c, p) < 0); its three other
+ * faces, as front faces, are (b, c, p), (a, p, c) and (a, b, p).
+ * Adding or removing a tetrahedron toggles its faces: a face already on the
+ * front (same nodes, opposite cycle) leaves it, any other face joins it.
+ *
+ * Spatial search: a hierarchical hash grid over the front faces.  A face
+ * lives at the level whose cell size is at least its bounding-box extent,
+ * in the (at most 8) cells its box meets; entries of dead faces stay in the
+ * cells and are skipped (a face never comes back to life with its id).
+ */
+#ifndef GR_VOL_AFT_H
+#define GR_VOL_AFT_H
+
+#include <stdint.h>
+#include "graft.h"
+#include "core/hash.h"
+#include "core/array.h"
+
+#define AFT_NLEV 48       /* grid levels: cell size s0 * 2^level */
+#define AFT_MAXTRIES 5    /* quality levels a face goes through before it is stuck */
+
+typedef struct gr_aft_face {
+    int32_t v[3];   /* v[0] < 0: no longer on the front */
+    int32_t tries;  /* failed attempts (sets the quality level) */
+    int32_t gen;    /* heap entries with another gen are stale */
+    int32_t mark;   /* query stamp */
+} gr_aft_face;
+
+typedef struct gr_aft_heap_item {
+    int32_t tries, face, gen;
+    double key;     /* face size: smallest first within a tries level */
+} gr_aft_heap_item;
+
+typedef struct gr_aft_cell {
+    int32_t lev, i, j, k;  /* lev < 0: empty slot */
+    int32_t head;          /* first entry */
+} gr_aft_cell;
+
+typedef struct gr_aft_grid {
+    double s0;
+    gr_aft_cell *cell;
+    size_t cap, n;          /* slots (power of two), used */
+    gr_vec ent;             /* int32 pairs (face, next) */
+    gr_vec lev_face[AFT_NLEV]; /* every face ever put on each level */
+    double lev_lo[AFT_NLEV][3], lev_hi[AFT_NLEV][3];
+} gr_aft_grid;
+
+typedef struct gr_aft {
+    gr_ctx *ctx;
+    int32_t nin;            /* input nodes (never moved, ids kept) */
+    gr_vec xyz;             /* double, 3 per node */
+    gr_vec face;            /* gr_aft_face */
+    gr_vec tet;             /* int32, 4 per tet; t[0] < 0: removed */
+    gr_vec heap;            /* gr_aft_heap_item, binary min-heap */
+    gr_vec stuck;           /* int32 face ids that went through every level */
+    gr_hash fhash;          /* sorted face nodes -> face id, -1 when gone */
+    gr_aft_grid grid;
+    int32_t nalive;         /* faces on the front */
+    int32_t stamp;
+    gr_vec node_mark;       /* int32 per node */
+    int32_t nstamp;
+    /* query results */
+    gr_vec qface, qnode;    /* int32 */
+    /* sizes */
+    gr_size_fn size_fn;
+    void *size_user;
+    double grad, max_size;
+    gr_octree *btree;       /* over the boundary nodes (bxyz) */
+    double *bxyz, *bh;      /* boundary node coordinates and sizes */
+    int32_t nb;
+    int32_t nretries;
+} gr_aft;
+
+#define AFT_X(a, i) (&GR_VEC_AT(&(a)->xyz, double, 3 * (size_t)(i)))
+#define AFT_F(a, i) (&GR_VEC_AT(&(a)->face, gr_aft_face, (size_t)(i)))
+#define AFT_T(a, i) (&GR_VEC_AT(&(a)->tet, int32_t, 4 * (size_t)(i)))
+
+/* aft_front.c: storage, face hash, heap, grid, toggles. */
+int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, double s0,
+                size_t nface_hint);
+void gr_aft_free(gr_aft *a);
+int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id);
+/* The front face with these nodes (any order), or -1. */
+int32_t gr_aft_find(const gr_aft *a, const int32_t v[3]);
+/* Add a face to the front (it is queued with tries 0). */
+int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id);
+void gr_aft_kill_face(gr_aft *a, int32_t f);
+/* Queue face f (again) with its current tries. */
+int gr_aft_push(gr_aft *a, int32_t f);
+/* Next live face, or -1 when the queue is empty. */
+int32_t gr_aft_pop(gr_aft *a);
+/* Add tetrahedron t (positive) and toggle its faces on the front. */
+int gr_aft_add_tet(gr_aft *a, const int32_t t[4]);
+/* Remove tetrahedron id and toggle its faces back. */
+int gr_aft_remove_tet(gr_aft *a, int32_t id);
+/* Live faces whose bounding box meets [lo, hi] into a->qface, their nodes
+ * into a->qnode (each once). */
+int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3]);
+
+/* aft_valid.c: exact validity of a candidate tetrahedron against the faces
+ * and nodes of the last query (which must cover the tetrahedron's box). */
+int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base);
+/* 1 if the triangles (node ids) meet other than in their shared nodes and
+ * the hull of those. */
+int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w);
+double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3);
+
+/* aft_repair.c: a front where every face is stuck. */
+int gr_aft_repair(gr_aft *a, int32_t round);
+/* Fill each front component that is star-shaped from one of its nodes or
+ * from a kernel point; *nfilled counts components closed. */
+int gr_aft_star_fill(gr_aft *a, int32_t *nfilled);
+
+/* aft.c */
+double gr_aft_size(gr_aft *a, const double p[3]);
+/* Try to build a tetrahedron on face f; *ok = 1 when one was added. */
+int gr_aft_advance(gr_aft *a, int32_t f, int *ok);
+
+#endif

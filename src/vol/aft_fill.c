@@ -1,0 +1,430 @@
+/* aft_fill.c - gr_tet_fill: boundary checks (closed, consistently oriented
+ * inwards, no zero-area face, no self-crossing), the boundary size field,
+ * the front loop with its repairs, the output (input nodes first and
+ * unchanged, then the new nodes in use) and the improvement and report. */
+#include "vol/aft.h"
+
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "geom/measure.h"
+
+#define AFT_ROUNDS 40      /* repair rounds before giving up */
+#define AFT_STAR_ROUND 6   /* star fill tried from this round on */
+
+static int aft_tri_degenerate(const double *xyz, const int32_t *t)
+{
+    int axis;
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        return 1;
+    for (axis = 0; axis < 3; axis++) {
+        double p[3][2];
+        int k;
+        for (k = 0; k < 3; k++) {
+            const double *x = xyz + 3 * (size_t)t[k];
+            p[k][0] = x[axis == 0 ? 1 : 0];
+            p[k][1] = x[axis == 2 ? 1 : 2];
+        }
+        if (gr_orient2d(p[0], p[1], p[2]) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+static int aft_check_faces(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tri,
+                           int32_t ntri)
+{
+    int32_t t;
+    for (t = 0; t < ntri; t++) {
+        int k, j;
+        for (k = 0; k < 3; k++) {
+            int32_t v = tri[3 * (size_t)t + k];
+            if (v < 0 || v >= nnode)
+                return gr_error(ctx, GR_ERANGE, "gr_tet_fill: triangle %d: node %d out of 0..%d",
+                                (int)t, (int)v, (int)nnode - 1);
+            for (j = 0; j < 3; j++)
+                if (!isfinite(xyz[3 * (size_t)v + j]))
+                    return gr_error(ctx, GR_EGEOM, "gr_tet_fill: node %d: coordinate not finite",
+                                    (int)v);
+        }
+        if (aft_tri_degenerate(xyz, tri + 3 * (size_t)t))
+            return gr_error(ctx, GR_EGEOM, "gr_tet_fill: triangle %d (%d %d %d) has zero area",
+                            (int)t, (int)tri[3 * t], (int)tri[3 * t + 1], (int)tri[3 * t + 2]);
+    }
+    return GR_OK;
+}
+
+/* Every edge in exactly two faces, run through in opposite directions. */
+static int aft_check_closed(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri)
+{
+    gr_hash eh;
+    gr_vec cnt;
+    int32_t t;
+    int rc;
+    gr_vec_init(&cnt, sizeof(int32_t));
+    GR_TRY(gr_hash_init(ctx, &eh, 2, 3 * (size_t)ntri / 2 + 1));
+    rc = gr_vec_reserve(ctx, &cnt, 3 * (size_t)ntri / 2 + 1);
+    for (t = 0; t < ntri && rc == GR_OK; t++) {
+        int k;
+        for (k = 0; k < 3 && rc == GR_OK; k++) {
+            int32_t e[2], old, fwd;
+            e[0] = tri[3 * (size_t)t + k];
+            e[1] = tri[3 * (size_t)t + (k + 1) % 3];
+            fwd = e[0] < e[1];
+            rc = gr_hash_put(ctx, &eh, e, (int32_t)cnt.n, &old);
+            if (rc != GR_OK)
+                break;
+            if (old < 0) {
+                rc = gr_vec_push_i32(ctx, &cnt, 1 + 2 * fwd); /* count 1, direction */
+                continue;
+            }
+            {
+                int32_t *c = &GR_VEC_AT(&cnt, int32_t, old);
+                if ((*c & 1) == 0 || (*c >> 1) == fwd) {
+                    const double *x = xyz + 3 * (size_t)e[0];
+                    rc = gr_error(ctx, GR_EGEOM,
+                                  "gr_tet_fill: boundary edge %d-%d at (%g, %g, %g) %s", (int)e[0],
+                                  (int)e[1], x[0], x[1], x[2],
+                                  (*c & 1) == 0 ? "is in more than two triangles"
+                                                : "runs the same way in two triangles");
+                }
+                *c &= ~1;
+            }
+        }
+    }
+    for (t = 0; rc == GR_OK && (size_t)t < cnt.n; t++)
+        if (GR_VEC_AT(&cnt, int32_t, t) & 1) {
+            size_t s;
+            int32_t v = -1, w = -1;
+            for (s = 0; s < eh.cap; s++)
+                if (eh.vals[s] == t && eh.keys[2 * s] >= 0) {
+                    v = eh.keys[2 * s];
+                    w = eh.keys[2 * s + 1];
+                }
+            rc = gr_error(ctx, GR_EGEOM,
+                          "gr_tet_fill: the boundary is not closed: edge %d-%d at (%g, %g, %g) "
+                          "is in one triangle only",
+                          (int)v, (int)w, v >= 0 ? xyz[3 * (size_t)v] : 0.0,
+                          v >= 0 ? xyz[3 * (size_t)v + 1] : 0.0,
+                          v >= 0 ? xyz[3 * (size_t)v + 2] : 0.0);
+        }
+    gr_hash_free(ctx, &eh);
+    gr_vec_free(ctx, &cnt);
+    return rc;
+}
+
+static int aft_check_crossing(gr_ctx *ctx, const double *xyz, int32_t nnode,
+                              const int32_t *tri, int32_t ntri)
+{
+    gr_mesh m;
+    int64_t count;
+    int32_t fa, fb;
+    gr_mesh_init(&m);
+    m.nnode = nnode;
+    m.xyz = (double *)(size_t)xyz; /* read only */
+    m.ntri = ntri;
+    m.tri = (int32_t *)(size_t)tri;
+    GR_TRY(gr_surface_intersections(ctx, &m, &count, &fa, &fb));
+    if (count > 0) {
+        const double *x = xyz + 3 * (size_t)tri[3 * (size_t)fa];
+        return gr_error(ctx, GR_EGEOM,
+                        "gr_tet_fill: the boundary crosses itself: %lld pairs, the first "
+                        "triangles %d and %d near (%g, %g, %g)",
+                        (long long)count, (int)fa, (int)fb, x[0], x[1], x[2]);
+    }
+    return GR_OK;
+}
+
+/* Enclosed volume from the inward faces (divergence theorem). */
+static double aft_enclosed_volume(const double *xyz, const int32_t *tri, int32_t ntri)
+{
+    double s = 0;
+    int32_t t;
+    for (t = 0; t < ntri; t++) {
+        const double *a = xyz + 3 * (size_t)tri[3 * t], *b = xyz + 3 * (size_t)tri[3 * t + 1],
+                     *c = xyz + 3 * (size_t)tri[3 * t + 2];
+        s -= a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+             a[2] * (b[0] * c[1] - b[1] * c[0]);
+    }
+    return s / 6;
+}
+
+static int aft_check_boundary(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tri,
+                              int32_t ntri, double *vol)
+{
+    if (ntri < 4)
+        return gr_error(ctx, GR_EGEOM, "gr_tet_fill: %d boundary triangles cannot close a volume",
+                        (int)ntri);
+    GR_TRY(aft_check_faces(ctx, xyz, nnode, tri, ntri));
+    GR_TRY(aft_check_closed(ctx, xyz, tri, ntri));
+    GR_TRY(aft_check_crossing(ctx, xyz, nnode, tri, ntri));
+    *vol = aft_enclosed_volume(xyz, tri, ntri);
+    if (!(*vol > 0))
+        return gr_error(ctx, GR_EGEOM,
+                        "gr_tet_fill: the boundary normals point out of the volume (enclosed "
+                        "volume %g): reverse the triangles",
+                        *vol);
+    return GR_OK;
+}
+
+/* Boundary nodes, their sizes (mean incident edge length) and a point
+ * octree over them; s0: the smallest boundary edge. */
+static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
+                           int32_t ntri, double *s0)
+{
+    int32_t *map = (int32_t *)gr_alloc(a->ctx, (size_t)nnode, sizeof(int32_t));
+    double *cnt = NULL;
+    int32_t t, nb = 0, i;
+    if (!map)
+        return GR_ENOMEM;
+    for (i = 0; i < nnode; i++)
+        map[i] = -1;
+    for (t = 0; t < 3 * ntri; t++)
+        if (map[tri[t]] < 0)
+            map[tri[t]] = nb++;
+    a->nb = nb;
+    a->bxyz = (double *)gr_alloc(a->ctx, 3 * (size_t)nb, sizeof(double));
+    a->bh = (double *)gr_calloc(a->ctx, (size_t)nb, sizeof(double));
+    cnt = (double *)gr_calloc(a->ctx, (size_t)nb, sizeof(double));
+    if (!a->bxyz || !a->bh || !cnt) {
+        gr_free(a->ctx, map);
+        gr_free(a->ctx, cnt);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < nnode; i++)
+        if (map[i] >= 0)
+            memcpy(a->bxyz + 3 * (size_t)map[i], xyz + 3 * (size_t)i, 3 * sizeof(double));
+    *s0 = HUGE_VAL;
+    for (t = 0; t < ntri; t++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            int32_t u = tri[3 * t + k], w = tri[3 * t + (k + 1) % 3];
+            const double *x = xyz + 3 * (size_t)u, *y = xyz + 3 * (size_t)w;
+            double l = sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                            (x[2] - y[2]) * (x[2] - y[2]));
+            a->bh[map[u]] += l;
+            cnt[map[u]] += 1;
+            if (l < *s0)
+                *s0 = l;
+        }
+    }
+    for (i = 0; i < nb; i++)
+        a->bh[i] /= cnt[i];
+    gr_free(a->ctx, map);
+    gr_free(a->ctx, cnt);
+    if (a->size_fn)
+        return GR_OK;
+    return gr_octree_build_points(a->ctx, a->bxyz, nb, &a->btree);
+}
+
+static double aft_tet_volume(gr_aft *a, const int32_t *t)
+{
+    const double *p0 = AFT_X(a, t[0]), *p1 = AFT_X(a, t[1]), *p2 = AFT_X(a, t[2]),
+                 *p3 = AFT_X(a, t[3]);
+    double u[3], v[3], w[3];
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = p1[j] - p0[j];
+        v[j] = p2[j] - p0[j];
+        w[j] = p3[j] - p0[j];
+    }
+    return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+            u[2] * (v[0] * w[1] - v[1] * w[0])) / 6;
+}
+
+static int aft_stuck_message(gr_aft *a)
+{
+    size_t i;
+    int32_t n = 0, f0 = -1;
+    for (i = 0; i < a->face.n; i++)
+        if (AFT_F(a, i)->v[0] >= 0) {
+            if (f0 < 0)
+                f0 = (int32_t)i;
+            n++;
+        }
+    if (f0 < 0)
+        return GR_OK;
+    {
+        const int32_t *v = AFT_F(a, f0)->v;
+        const double *x = AFT_X(a, v[0]);
+        return gr_error(a->ctx, GR_EFAIL,
+                        "gr_tet_fill: the front could not be closed after %d repairs: %d faces "
+                        "left, the first (%d %d %d) at (%g, %g, %g)",
+                        (int)a->nretries, (int)n, (int)v[0], (int)v[1], (int)v[2], x[0], x[1],
+                        x[2]);
+    }
+}
+
+/* Run the front until it is empty, repairing when it is stuck. */
+static int aft_run(gr_aft *a, double vol)
+{
+    double filled = 0, next = 0.02;
+    int32_t round = 0;
+    for (;;) {
+        int32_t f = gr_aft_pop(a);
+        int ok;
+        if (f < 0) {
+            int32_t nfill = 0;
+            if (a->nalive == 0)
+                return GR_OK;
+            if (round >= AFT_STAR_ROUND)
+                GR_TRY(gr_aft_star_fill(a, &nfill));
+            if (a->nalive == 0)
+                return GR_OK;
+            if (round >= AFT_ROUNDS)
+                return aft_stuck_message(a);
+            GR_TRY(gr_aft_repair(a, round++));
+            continue;
+        }
+        GR_TRY(gr_aft_advance(a, f, &ok));
+        if (ok) {
+            filled += aft_tet_volume(a, AFT_T(a, a->tet.n / 4 - 1));
+            if (filled > next * vol) {
+                gr_progress(a->ctx, "tets", filled / vol < 1 ? filled / vol : 1);
+                next += 0.02;
+            }
+            continue;
+        }
+        if (++AFT_F(a, f)->tries >= AFT_MAXTRIES)
+            GR_TRY(gr_vec_push_i32(a->ctx, &a->stuck, f));
+        else
+            GR_TRY(gr_aft_push(a, f));
+    }
+}
+
+/* Live tetrahedra and the nodes they use into out. */
+static int aft_output(gr_aft *a, gr_mesh *out)
+{
+    size_t nall = a->xyz.n / 3, ntet = a->tet.n / 4, t;
+    int32_t *map = (int32_t *)gr_alloc(a->ctx, nall + 1, sizeof(int32_t));
+    int32_t nn = a->nin, nt = 0, i;
+    if (!map)
+        return GR_ENOMEM;
+    for (i = 0; i < (int32_t)nall; i++)
+        map[i] = i < a->nin ? i : -1;
+    for (t = 0; t < ntet; t++) {
+        const int32_t *v = AFT_T(a, t);
+        int k;
+        if (v[0] < 0)
+            continue;
+        nt++;
+        for (k = 0; k < 4; k++)
+            if (map[v[k]] < 0)
+                map[v[k]] = nn++;
+    }
+    out->xyz = (double *)gr_alloc(a->ctx, 3 * (size_t)nn, sizeof(double));
+    out->tet = (int32_t *)gr_alloc(a->ctx, 4 * (size_t)nt + 4, sizeof(int32_t));
+    if (!out->xyz || !out->tet) {
+        gr_free(a->ctx, map);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < (int32_t)nall; i++)
+        if (map[i] >= 0)
+            memcpy(out->xyz + 3 * (size_t)map[i], AFT_X(a, i), 3 * sizeof(double));
+    out->nnode = nn;
+    nt = 0;
+    for (t = 0; t < ntet; t++) {
+        const int32_t *v = AFT_T(a, t);
+        int k;
+        if (v[0] < 0)
+            continue;
+        for (k = 0; k < 4; k++)
+            out->tet[4 * (size_t)nt + k] = map[v[k]];
+        nt++;
+    }
+    out->ntet = nt;
+    gr_free(a->ctx, map);
+    return GR_OK;
+}
+
+static void aft_report(const gr_mesh *m, gr_tet_report *rep)
+{
+    int32_t t, good = 0;
+    rep->min_dihedral = 180;
+    rep->max_dihedral = 0;
+    for (t = 0; t < m->ntet; t++) {
+        double lo, hi;
+        gr_elem_dihedral(GR_TET, m->xyz, m->tet + 4 * (size_t)t, &lo, &hi);
+        if (lo < rep->min_dihedral)
+            rep->min_dihedral = lo;
+        if (hi > rep->max_dihedral)
+            rep->max_dihedral = hi;
+        good += lo >= 10 && hi <= 160;
+    }
+    rep->ntet = m->ntet;
+    rep->frac_10_160 = m->ntet > 0 ? (double)good / m->ntet : 1;
+}
+
+static int aft_improve(gr_ctx *ctx, gr_mesh *m, int32_t nfixed, int32_t sweeps,
+                       gr_tet_report *rep)
+{
+    return gr_tet_improve(ctx, m->xyz, m->nnode, nfixed, &m->tet, &m->ntet, sweeps, rep);
+}
+
+static int aft_fill(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
+                    int32_t ntri, double vol)
+{
+    double s0;
+    int32_t t;
+    GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0));
+    a->grid.s0 = s0 > 0 ? s0 : 1;
+    for (t = 0; t < ntri; t++) {
+        if (gr_aft_find(a, tri + 3 * (size_t)t) >= 0)
+            return gr_error(a->ctx, GR_EGEOM, "gr_tet_fill: triangle %d is given twice",
+                            (int)t);
+        GR_TRY(gr_aft_add_face(a, tri + 3 * (size_t)t, NULL));
+    }
+    return aft_run(a, vol);
+}
+
+int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tri,
+                int32_t ntri, const gr_tet_opts *opts, gr_mesh *out, gr_tet_report *rep)
+{
+    gr_tet_opts o;
+    gr_tet_report r;
+    gr_aft a;
+    double t0 = gr_time_now(), vol = 0;
+    int rc;
+    if (!ctx || !out || !xyz || !tri || nnode <= 0 || ntri <= 0)
+        return ctx ? gr_error(ctx, GR_EINVAL, "gr_tet_fill: empty or NULL input") : GR_EINVAL;
+    memset(&o, 0, sizeof o);
+    if (opts)
+        o = *opts;
+    if (o.gradation == 0)
+        o.gradation = 1.2;
+    if (!(o.gradation >= 1) || !(o.max_size >= 0))
+        return gr_error(ctx, GR_EINVAL, "gr_tet_fill: gradation %g (>= 1) or max_size %g (>= 0)",
+                        o.gradation, o.max_size);
+    memset(&r, 0, sizeof r);
+    gr_mesh_init(out);
+    GR_TRY(aft_check_boundary(ctx, xyz, nnode, tri, ntri, &vol));
+    rc = gr_aft_init(&a, ctx, xyz, nnode, 1, (size_t)ntri);
+    a.size_fn = o.size;
+    a.size_user = o.size_user;
+    a.grad = o.gradation;
+    a.max_size = o.max_size;
+    if (rc == GR_OK)
+        rc = aft_fill(&a, xyz, nnode, tri, ntri, vol);
+    if (rc == GR_OK)
+        rc = aft_output(&a, out);
+    r.nretries = a.nretries;
+    gr_octree_free(ctx, a.btree);
+    gr_free(ctx, a.bxyz);
+    gr_free(ctx, a.bh);
+    gr_aft_free(&a);
+    r.seconds_front = gr_time_now() - t0;
+    if (rc == GR_OK && o.improve >= 0) {
+        double t1 = gr_time_now();
+        rc = aft_improve(ctx, out, nnode, o.improve == 0 ? 3 : o.improve, &r);
+        r.seconds_improve = gr_time_now() - t1;
+    }
+    if (rc != GR_OK) {
+        gr_mesh_free(ctx, out);
+        return rc;
+    }
+    r.nnew_nodes = out->nnode - nnode;
+    aft_report(out, &r);
+    if (rep)
+        *rep = r;
+    return GR_OK;
+}

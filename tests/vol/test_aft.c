@@ -1,0 +1,260 @@
+/* test_aft.c - gr_tet_fill: tetrahedra inside a sphere and a box, and
+ * between an outer box and an inner sphere or NACA wing (coarse surfaces
+ * from gr_shape_make + gr_surf_mesh).  Every tet positive (exact), the mesh
+ * conforming (interior faces in two tets, boundary faces in one and equal
+ * to the input faces, reversed), the volumes summing to the enclosed
+ * volume, the input nodes unchanged, gr_mesh_check valid; open and
+ * self-crossing boundaries give GR_EGEOM. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "graft.h"
+#include "harness.h"
+#include "core/hash.h"
+
+static gr_ctx *ctx;
+
+/* Surface of a shape at size h; reverse = 1 turns its normals inwards. */
+static int ta_surface(const char *kind, double scale, double h, int reverse, gr_mesh *m)
+{
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_mesh bg;
+    int32_t t, rc;
+    memset(&so, 0, sizeof so);
+    so.scale = scale;
+    so.size = h;
+    if (strcmp(kind, "naca") == 0) {
+        so.span = 1.0;
+        so.at[0] = -0.5;
+    }
+    rc = gr_shape_make(ctx, kind, &so, &bg);
+    if (rc != GR_OK)
+        return rc;
+    memset(&o, 0, sizeof o);
+    o.size = h;
+    rc = gr_surf_mesh(ctx, &bg, &o, m, NULL);
+    gr_mesh_free(ctx, &bg);
+    if (rc != GR_OK)
+        return rc;
+    if (reverse)
+        for (t = 0; t < m->ntri; t++) {
+            int32_t x = m->tri[3 * t + 1];
+            m->tri[3 * t + 1] = m->tri[3 * t + 2];
+            m->tri[3 * t + 2] = x;
+        }
+    return GR_OK;
+}
+
+/* Append surface b to a (nodes renumbered). */
+static void ta_merge(gr_mesh *a, const gr_mesh *b)
+{
+    int32_t n = a->nnode, t;
+    double *x = (double *)gr_alloc(ctx, 3 * (size_t)(a->nnode + b->nnode), sizeof(double));
+    int32_t *tr = (int32_t *)gr_alloc(ctx, 3 * (size_t)(a->ntri + b->ntri), sizeof(int32_t));
+    memcpy(x, a->xyz, 3 * sizeof(double) * (size_t)n);
+    memcpy(x + 3 * n, b->xyz, 3 * sizeof(double) * (size_t)b->nnode);
+    memcpy(tr, a->tri, 3 * sizeof(int32_t) * (size_t)a->ntri);
+    for (t = 0; t < 3 * b->ntri; t++)
+        tr[3 * a->ntri + t] = b->tri[t] + n;
+    gr_free(ctx, a->xyz);
+    gr_free(ctx, a->tri);
+    a->xyz = x;
+    a->tri = tr;
+    a->nnode += b->nnode;
+    a->ntri += b->ntri;
+}
+
+static double ta_enclosed(const gr_mesh *s)
+{
+    double v = 0;
+    int32_t t;
+    for (t = 0; t < s->ntri; t++) {
+        const double *a = s->xyz + 3 * s->tri[3 * t], *b = s->xyz + 3 * s->tri[3 * t + 1],
+                     *c = s->xyz + 3 * s->tri[3 * t + 2];
+        v -= a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+             a[2] * (b[0] * c[1] - b[1] * c[0]);
+    }
+    return v / 6;
+}
+
+/* Every tet face: in two tets with opposite cycles, or in one tet and then
+ * a boundary face (reversed).  Returns the number of violations. */
+static long ta_conforming(const gr_mesh *s, const gr_mesh *m)
+{
+    static const int fc[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    gr_hash h;
+    int32_t *cnt = (int32_t *)calloc((size_t)m->ntet * 4 + 1, sizeof(int32_t));
+    int32_t t, nf = 0, nb = 0;
+    long bad = 0;
+    gr_hash_init(ctx, &h, 3, 4 * (size_t)m->ntet);
+    for (t = 0; t < m->ntet; t++) {
+        int k;
+        for (k = 0; k < 4; k++) {
+            int32_t v[3], old;
+            v[0] = m->tet[4 * t + fc[k][0]];
+            v[1] = m->tet[4 * t + fc[k][1]];
+            v[2] = m->tet[4 * t + fc[k][2]];
+            gr_hash_put(ctx, &h, v, nf, &old);
+            if (old < 0)
+                cnt[nf++] = 1;
+            else
+                cnt[old]++;
+        }
+    }
+    for (t = 0; t < nf; t++) {
+        bad += cnt[t] < 1 || cnt[t] > 2;
+        nb += cnt[t] == 1;
+    }
+    for (t = 0; t < s->ntri; t++) {
+        int32_t f = gr_hash_get(&h, s->tri + 3 * t);
+        bad += f < 0 || cnt[f] != 1;
+    }
+    bad += nb != s->ntri;
+    gr_hash_free(ctx, &h);
+    free(cnt);
+    return bad;
+}
+
+static void ta_fill_check(const gr_mesh *s, int improve)
+{
+    gr_tet_opts o;
+    gr_tet_report r;
+    gr_mesh m, full;
+    gr_check_report cr;
+    double vol = 0, enc = ta_enclosed(s);
+    int32_t t, npos = 0;
+    memset(&o, 0, sizeof o);
+    o.improve = improve;
+    GR_CHECK_OK(ctx, gr_tet_fill(ctx, s->xyz, s->nnode, s->tri, s->ntri, &o, &m, &r));
+    if (m.ntet == 0)
+        return;
+    GR_CHECK(m.nnode >= s->nnode);
+    GR_CHECK(memcmp(m.xyz, s->xyz, 3 * sizeof(double) * (size_t)s->nnode) == 0);
+    for (t = 0; t < m.ntet; t++) {
+        npos += gr_elem_positive(GR_TET, m.xyz, m.tet + 4 * t);
+        vol += gr_elem_volume(GR_TET, m.xyz, m.tet + 4 * t);
+    }
+    GR_CHECK_EQ(npos, m.ntet);
+    GR_CHECK_NEAR(vol / enc, 1.0, 1e-9);
+    GR_CHECK_EQ(ta_conforming(s, &m), 0);
+    GR_CHECK_EQ(r.ntet, m.ntet);
+    GR_CHECK_EQ(r.nnew_nodes, m.nnode - s->nnode);
+    /* global check with the boundary added */
+    gr_mesh_init(&full);
+    full.nnode = m.nnode;
+    full.xyz = m.xyz;
+    full.ntet = m.ntet;
+    full.tet = m.tet;
+    full.ntri = s->ntri;
+    full.tri = s->tri;
+    full.tri_zone = (int32_t *)calloc((size_t)s->ntri, sizeof(int32_t));
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &full, NULL, &cr));
+    GR_CHECK(cr.valid);
+    if (!cr.valid)
+        printf("  check: %d listed, first issue %s\n", (int)cr.nlisted,
+               cr.nlisted ? gr_check_issue_name(cr.listed[0].issue) : "-");
+    free(full.tri_zone);
+    printf("  %d boundary triangles -> %d tets, %d new nodes, %d repairs, dihedral %.1f..%.1f, "
+           "in [10,160] %.2f%%, %.2f s + %.2f s\n",
+           (int)s->ntri, (int)m.ntet, (int)r.nnew_nodes, (int)r.nretries, r.min_dihedral,
+           r.max_dihedral, 100 * r.frac_10_160, r.seconds_front, r.seconds_improve);
+    gr_mesh_free(ctx, &m);
+}
+
+static void test_sphere(void)
+{
+    gr_mesh s;
+    GR_CHECK_OK(ctx, ta_surface("sphere", 1, 0.15, 1, &s));
+    ta_fill_check(&s, -1);
+    ta_fill_check(&s, 0);
+    gr_mesh_free(ctx, &s);
+}
+
+static void test_box(void)
+{
+    gr_mesh s;
+    GR_CHECK_OK(ctx, ta_surface("box", 1, 0.2, 1, &s));
+    ta_fill_check(&s, -1);
+    ta_fill_check(&s, 0);
+    gr_mesh_free(ctx, &s);
+}
+
+static void test_box_sphere(void)
+{
+    gr_mesh s, in;
+    GR_CHECK_OK(ctx, ta_surface("box", 3, 0.5, 1, &s));
+    GR_CHECK_OK(ctx, ta_surface("sphere", 1, 0.15, 0, &in));
+    ta_merge(&s, &in);
+    ta_fill_check(&s, 0);
+    gr_mesh_free(ctx, &s);
+    gr_mesh_free(ctx, &in);
+}
+
+static void test_box_wing(void)
+{
+    gr_mesh s, in;
+    GR_CHECK_OK(ctx, ta_surface("box", 3, 0.5, 1, &s));
+    GR_CHECK_OK(ctx, ta_surface("naca", 1, 0.08, 0, &in));
+    ta_merge(&s, &in);
+    ta_fill_check(&s, 0);
+    gr_mesh_free(ctx, &s);
+    gr_mesh_free(ctx, &in);
+}
+
+static void test_bad_boundaries(void)
+{
+    gr_mesh s, m, in;
+    gr_tet_opts o;
+    memset(&o, 0, sizeof o);
+    GR_CHECK_OK(ctx, ta_surface("box", 1, 0.5, 1, &s));
+    /* open: drop the last triangle */
+    GR_CHECK_EQ(gr_tet_fill(ctx, s.xyz, s.nnode, s.tri, s.ntri - 1, &o, &m, NULL), GR_EGEOM);
+    /* outward normals */
+    {
+        gr_mesh t;
+        GR_CHECK_OK(ctx, ta_surface("box", 1, 0.5, 0, &t));
+        GR_CHECK_EQ(gr_tet_fill(ctx, t.xyz, t.nnode, t.tri, t.ntri, &o, &m, NULL), GR_EGEOM);
+        gr_mesh_free(ctx, &t);
+    }
+    /* self-crossing: a second box that pokes out of the first */
+    {
+        gr_shape_opts so;
+        gr_mesh bg;
+        int32_t t;
+        memset(&so, 0, sizeof so);
+        so.n = 2;
+        so.at[0] = 0.7;
+        GR_CHECK_OK(ctx, gr_shape_make(ctx, "box", &so, &bg));
+        for (t = 0; t < bg.ntri; t++) {
+            int32_t x = bg.tri[3 * t + 1];
+            bg.tri[3 * t + 1] = bg.tri[3 * t + 2];
+            bg.tri[3 * t + 2] = x;
+        }
+        in = s;
+        in.xyz = (double *)gr_alloc(ctx, 3 * (size_t)s.nnode, sizeof(double));
+        in.tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)s.ntri, sizeof(int32_t));
+        memcpy(in.xyz, s.xyz, 3 * sizeof(double) * (size_t)s.nnode);
+        memcpy(in.tri, s.tri, 3 * sizeof(int32_t) * (size_t)s.ntri);
+        ta_merge(&in, &bg);
+        GR_CHECK_EQ(gr_tet_fill(ctx, in.xyz, in.nnode, in.tri, in.ntri, &o, &m, NULL),
+                    GR_EGEOM);
+        gr_free(ctx, in.xyz);
+        gr_free(ctx, in.tri);
+        gr_mesh_free(ctx, &bg);
+    }
+    gr_mesh_free(ctx, &s);
+}
+
+int main(void)
+{
+    gr_ctx_create(&ctx);
+    GR_RUN(test_sphere);
+    GR_RUN(test_box);
+    GR_RUN(test_box_sphere);
+    GR_RUN(test_box_wing);
+    GR_RUN(test_bad_boundaries);
+    gr_ctx_destroy(ctx);
+    return gr_test_end("test_aft");
+}
