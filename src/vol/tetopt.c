@@ -101,6 +101,7 @@ static int topt_grow(gr_topt *m, int32_t need)
     GR_TRY(gr_realloc(m->ctx, (void **)&m->q, (size_t)cap, sizeof(double)));
     GR_TRY(gr_realloc(m->ctx, (void **)&m->freel, (size_t)cap, sizeof(int32_t)));
     GR_TRY(gr_realloc(m->ctx, (void **)&m->mark, (size_t)cap, sizeof(uint32_t)));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->dirty, (size_t)cap, 1));
     memset(m->mark + m->cap, 0, (size_t)(cap - m->cap) * sizeof(uint32_t));
     m->cap = cap;
     return GR_OK;
@@ -186,7 +187,11 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
             if (g != i && nkey[g][0] == k[0] && nkey[g][1] == k[1] && nkey[g][2] == k[2])
                 link = 4 * ids[g / 4] + g % 4;
         m->nb[self] = link == -2 ? -1 : link;
+        if (link >= 0)
+            m->dirty[link >> 2] = 1;
     }
+    for (i = 0; i < nnew; i++)
+        m->dirty[ids[i]] = 1;
     return GR_OK;
 }
 
@@ -260,8 +265,10 @@ static int topt_setup(gr_topt *m, int32_t nfixed)
     m->q = (double *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(double));
     m->freel = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(int32_t));
     m->mark = (uint32_t *)gr_calloc(m->ctx, (size_t)m->cap, sizeof(uint32_t));
-    if (!m->vt || !m->movable || !m->nb || !m->q || !m->freel || !m->mark)
+    m->dirty = (uint8_t *)gr_alloc(m->ctx, (size_t)m->cap, 1);
+    if (!m->vt || !m->movable || !m->nb || !m->q || !m->freel || !m->mark || !m->dirty)
         return GR_ENOMEM;
+    memset(m->dirty, 1, (size_t)m->cap);
     GR_TRY(topt_build_adjacency(m));
     for (v = 0; v < m->nnode; v++) {
         m->vt[v] = -1;
@@ -307,9 +314,11 @@ static int topt_flip_pass(gr_topt *m, int64_t *nchange)
     int32_t t, n = m->nslot;
     for (t = 0; t < n; t++) {
         int done = 0;
-        if (m->tet[4 * (size_t)t] < 0 || m->q[t] >= m->q_topo)
+        if (m->tet[4 * (size_t)t] < 0 || m->q[t] >= m->q_topo || !m->dirty[t])
             continue;
         GR_TRY(gr_topt_flip_tet(m, t, &done));
+        if (!done)
+            m->dirty[t] = 0;
         *nchange += done;
     }
     return GR_OK;
@@ -365,6 +374,7 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->nb);
     gr_free(m->ctx, m->q);
     gr_free(m->ctx, m->mark);
+    gr_free(m->ctx, m->dirty);
     gr_free(m->ctx, m->freel);
     gr_free(m->ctx, m->vt);
     gr_free(m->ctx, m->movable);
@@ -403,8 +413,8 @@ int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int3
     m.tet = *tet; /* taken over, handed back below */
     m.nslot = *ntet;
     m.cap = *ntet > 0 ? *ntet : 1;
-    m.q_topo = -cos(40.0 * TOPT_DEG);
-    m.q_smooth = -cos(40.0 * TOPT_DEG);
+    m.q_topo = -cos(20.0 * TOPT_DEG);
+    m.q_smooth = -cos(20.0 * TOPT_DEG);
     if (sweeps == 0)
         sweeps = 3;
     if (*ntet == 0)

@@ -28,6 +28,7 @@ typedef struct gr_topt {
     int32_t *tet, *nb;
     double *q;
     uint32_t *mark;        /* per slot: == stamp when visited */
+    uint8_t *dirty;        /* per slot: changed since its last failed flip try */
     uint32_t stamp;
     int32_t *freel;        /* free slots, used last in first out */
     int32_t nslot, cap, nfree;

@@ -143,15 +143,18 @@ static int topt_ring(const gr_topt *m, int32_t t, int lo, int hi, int32_t *a, in
     return n;
 }
 
-/* Quality of the two tets over triangle (ri, rj, rk) of the ring. */
+/* Quality of the two tets over triangle (ri, rj, rk) of the ring, or
+ * anything <= cut when it cannot beat cut. */
 static double topt_tri_q(const gr_topt *m, int32_t a, int32_t b, int32_t ri, int32_t rj,
-                         int32_t rk)
+                         int32_t rk, double cut)
 {
     int32_t t1[4], t2[4];
     double q1, q2;
     topt_set4(t1, ri, rj, rk, b);
-    topt_set4(t2, ri, rk, rj, a);
     q1 = gr_topt_quality_ids(m, t1);
+    if (q1 <= cut)
+        return q1;
+    topt_set4(t2, ri, rk, rj, a);
     q2 = gr_topt_quality_ids(m, t2);
     return q1 < q2 ? q1 : q2;
 }
@@ -192,11 +195,15 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, topt_move *mv)
             Q[i][j] = -4.0;
             K[i][j] = (int8_t)(i + 1);
             for (k = i + 1; k < j; k++) {
-                double q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j]);
-                if (Q[i][k] < q)
-                    q = Q[i][k];
-                if (Q[k][j] < q)
-                    q = Q[k][j];
+                /* sub-polygons no better than the old ring or the best
+                 * split so far cannot help: skip their triangle */
+                double lim = Q[i][k] < Q[k][j] ? Q[i][k] : Q[k][j], cut, q;
+                cut = Q[i][j] > mv->qold ? Q[i][j] : mv->qold;
+                if (lim <= cut)
+                    continue;
+                q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j], cut);
+                if (lim < q)
+                    q = lim;
                 if (q > Q[i][j]) {
                     Q[i][j] = q;
                     K[i][j] = (int8_t)k;

@@ -76,16 +76,26 @@ static double topt_star_q(const gr_topt *m, int32_t k, const double *x)
     return gr_topt_quality(p[0], p[1], p[2], p[3]);
 }
 
-/* Worst quality of the star with the centre at x; *worst its tet. */
-static double topt_star_min(const gr_topt *m, int32_t n, const double *x, int32_t *worst)
+/* Worst quality of the star with the centre at x, *worst its tet; tet
+ * *worst is tried first and the scan stops at a quality <= cut (which
+ * is then returned: the position cannot be accepted). */
+static double topt_star_min(const gr_topt *m, int32_t n, const double *x, double cut,
+                            int32_t *worst)
 {
-    double qmin = 2.0;
-    int32_t k;
+    double qmin = topt_star_q(m, *worst, x);
+    int32_t k, w = *worst;
+    if (qmin <= cut)
+        return qmin;
     for (k = 0; k < n; k++) {
-        double q = topt_star_q(m, k, x);
+        double q;
+        if (k == w)
+            continue;
+        q = topt_star_q(m, k, x);
         if (q < qmin) {
             qmin = q;
             *worst = k;
+            if (q <= cut)
+                return q;
         }
     }
     return qmin;
@@ -146,7 +156,7 @@ static int topt_grad_step(const gr_topt *m, int32_t n, double *x, double *qx, in
         int32_t wy = *w;
         for (d = 0; d < 3; d++)
             y[d] = x[d] + s * gn * (g[d] / gn);
-        q = topt_star_min(m, n, y, &wy);
+        q = topt_star_min(m, n, y, *qx + TOPT_SGAIN, &wy);
         if (q > *qx + TOPT_SGAIN) {
             memcpy(x, y, sizeof y);
             *qx = q;
@@ -165,8 +175,10 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
     *done = 0;
     GR_TRY(gr_topt_star(m, v, &n));
     for (k = 0; k < n; k++)
-        if (m->q[m->star[k]] < q0)
+        if (m->q[m->star[k]] < q0) {
             q0 = m->q[m->star[k]];
+            w = k;
+        }
     if (n == 0 || q0 >= m->q_smooth)
         return GR_OK;
     memcpy(x0, xv, sizeof x0);
@@ -175,10 +187,10 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
     topt_laplace(m, n, v, c, &len);
     for (it = 0; it < 3; it++) {
         double y[3], a = 1.0 / (1 << it), q;
-        int32_t wy = 0;
+        int32_t wy = w;
         for (d = 0; d < 3; d++)
             y[d] = x0[d] + a * (c[d] - x0[d]);
-        q = topt_star_min(m, n, y, &wy);
+        q = topt_star_min(m, n, y, q0 + TOPT_SGAIN, &wy);
         if (q > qx + TOPT_SGAIN) {
             memcpy(x, y, sizeof y);
             qx = q;
@@ -186,8 +198,6 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
             break;
         }
     }
-    if (qx == q0)
-        topt_star_min(m, n, x, &w);
     for (it = 0; it < TOPT_SITER; it++)
         if (!topt_grad_step(m, n, x, &qx, &w, len))
             break;
@@ -198,8 +208,10 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
         memcpy(xv, x0, sizeof x0);
         return GR_OK;
     }
-    for (k = 0; k < n; k++)
+    for (k = 0; k < n; k++) {
         m->q[m->star[k]] = topt_star_q(m, k, xv);
+        m->dirty[m->star[k]] = 1;
+    }
     m->nsmoothed++;
     *done = 1;
     return GR_OK;
