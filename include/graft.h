@@ -664,6 +664,23 @@ int gr_ridge_table_parse(gr_ctx *ctx, const char *buf, size_t len, const char *n
 /* Normalised triangle quality 4 sqrt(3) area / sum of squared edges. */
 double gr_tri_quality(const double a[3], const double b[3], const double c[3]);
 
+/* Surface Boolean union of the solids of surf (src/surf/boolean.c): its
+ * connected components (triangles sharing nodes), each closed or open
+ * only on the plane coordinate[sym_axis] = sym_value (sym_axis -1: none;
+ * a half model).  The parts of each component's surface inside another
+ * component are removed and triangles are split along the intersection
+ * curves (exact predicates decide, new points are floating point); zones
+ * are kept.  out: a watertight, consistently oriented surface, closed or
+ * bordered by the symmetry plane, whose nodes on the intersection curves
+ * are shared, checked free of self-intersections.  Slivers remain at the
+ * curves: remesh with gr_surf_mesh.  nisect (may be NULL): triangle pairs
+ * that cross.  Coplanar overlaps, touching contacts (a node on another
+ * solid's node, an edge in another solid's face) and three solids meeting
+ * inside one triangle are GR_EGEOM; a result that fails its check is
+ * GR_EFAIL.  Both with a message. */
+int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym_value,
+                  gr_mesh *out, int64_t *nisect);
+
 
 /* ===================================================================== */
 /* volume mesher (vol)                                                    */
