@@ -12,6 +12,7 @@
 #include <string.h>
 #include "core/ctx.h"
 #include "core/hash.h"
+#include "mesh/adjacency.h"
 #include "mesh/mesh.h"
 
 void lay_vec3_unit(double v[3])
@@ -193,7 +194,8 @@ static int lay_fans(lay_state *S)
     S->vf = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
     cnt = (int32_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
     tmp = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)S->nf, sizeof(int32_t));
-    if (!S->vf_start || !S->vf || !cnt || !tmp) {
+    S->fan_kind = (uint8_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, 1);
+    if (!S->vf_start || !S->vf || !cnt || !tmp || !S->fan_kind) {
         gr_free(S->ctx, cnt);
         gr_free(S->ctx, tmp);
         return GR_ENOMEM;
@@ -240,6 +242,12 @@ static int lay_fans(lay_state *S)
         if (j < n - 1) {
             /* not one fan (a pinched node): keep the plain list */
             memcpy(S->vf + s, tmp + s, (size_t)n * sizeof(int32_t));
+        } else {
+            f = S->vf[s];
+            for (k = 0; k < 3; k++)
+                if (S->tri[3 * f + k] == v)
+                    break;
+            S->fan_kind[v] = S->edge_face[2 * S->fedge[3 * f + (k + 2) % 3] + 1] < 0 ? 2 : 1;
         }
     }
     gr_free(S->ctx, cnt);
@@ -254,8 +262,7 @@ static int lay_push_cell(lay_state *S, gr_vec *v, const int32_t *nodes, int n)
     return gr_vec_append(S->ctx, v, nodes, (size_t)n);
 }
 
-/* The prism stack of every wall face and the symmetry quads of its border
- * edges. */
+/* The prism stack of every wall face. */
 static int lay_face_cells(lay_state *S)
 {
     int32_t f, k;
@@ -274,25 +281,77 @@ static int lay_face_cells(lay_state *S)
             }
             GR_TRY(lay_push_cell(S, &S->pri, p, 6));
         }
-        for (i = 0; i < 3; i++)
-            base[i] = lay_node(S, cc[i], S->L);
-        GR_TRY(lay_push_cell(S, &S->top, base, 3));
-        for (i = 0; i < 3; i++) {
-            int32_t e = S->fedge[3 * f + i];
-            if (S->edge_face[2 * e + 1] >= 0)
-                continue;
-            for (k = 0; k < S->L; k++) {
-                int32_t q[4];
-                int32_t a = cc[i], b = cc[(i + 1) % 3];
-                q[0] = lay_node(S, a, k);
-                q[1] = lay_node(S, a, k + 1);
-                q[2] = lay_node(S, b, k + 1);
-                q[3] = lay_node(S, b, k);
-                GR_TRY(lay_push_cell(S, &S->symq, q, 4));
-            }
-        }
     }
     return GR_OK;
+}
+
+/* Sort the open faces of the cells (adjacency: normals into the cells):
+ * the wall, the top (all nodes at layer L; turned to point away from the
+ * wall), the symmetry plane (all nodes on it).  Anything else is a hole. */
+static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
+{
+    int32_t i, t;
+    int k;
+    for (i = 0; i < b->ntri; i++) {
+        int32_t *v = b->tri + 3 * i, ntop = 0, nw = 0, nsym = 0;
+        for (k = 0; k < 3; k++) {
+            nw += v[k] < S->nn;
+            ntop += v[k] >= S->nn && (v[k] - S->nn) % S->L == S->L - 1;
+            nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
+        }
+        if (nw == 3) {
+            (*nwall)++;
+        } else if (ntop == 3) {
+            t = v[1];
+            v[1] = v[2];
+            v[2] = t;
+            GR_TRY(gr_vec_append(S->ctx, &S->top, v, 3));
+        } else if (nsym == 3) {
+            GR_TRY(gr_vec_append(S->ctx, &S->symt, v, 3));
+        } else {
+            const double *p = S->xyz + 3 * (size_t)v[0];
+            return gr_error(S->ctx, GR_EFAIL, "layers: open cell face %d %d %d near %g,%g,%g",
+                            (int)v[0], (int)v[1], (int)v[2], p[0], p[1], p[2]);
+        }
+    }
+    for (i = 0; i < b->nquad; i++) {
+        int32_t *v = b->quad + 4 * i, nsym = 0;
+        for (k = 0; k < 4; k++)
+            nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
+        if (nsym != 4) {
+            const double *p = S->xyz + 3 * (size_t)v[0];
+            return gr_error(S->ctx, GR_EFAIL, "layers: open cell quad near %g,%g,%g", p[0],
+                            p[1], p[2]);
+        }
+        GR_TRY(gr_vec_append(S->ctx, &S->symq, v, 4));
+    }
+    return GR_OK;
+}
+
+/* The open faces of the cell complex, at the probe positions (the border
+ * columns are on the plane there already). */
+static int lay_boundary(lay_state *S)
+{
+    gr_mesh m;
+    gr_bfaces b;
+    int32_t nwall = 0;
+    int rc;
+    gr_mesh_init(&m);
+    m.nnode = S->ntot;
+    m.xyz = S->xyz;
+    m.npri = (int32_t)(S->pri.n / 6);
+    m.pri = (int32_t *)S->pri.data;
+    m.npyr = (int32_t)(S->pyr.n / 5);
+    m.pyr = (int32_t *)S->pyr.data;
+    m.ntet = (int32_t)(S->tet.n / 4);
+    m.tet = (int32_t *)S->tet.data;
+    GR_TRY(gr_adj_boundary(S->ctx, &m, &b));
+    rc = lay_classify(S, &b, &nwall);
+    if (!rc && nwall != S->nf)
+        rc = gr_error(S->ctx, GR_EFAIL, "layers: %d open wall faces for %d wall triangles",
+                      (int)nwall, (int)S->nf);
+    gr_bfaces_free(S->ctx, &b);
+    return rc;
 }
 
 /* ---- output ---- */
@@ -380,6 +439,11 @@ static void lay_free(lay_state *S)
     gr_free(c, S->fedge);
     gr_free(c, S->border);
     gr_free(c, S->sharp);
+    gr_free(c, S->fan_kind);
+    gr_free(c, S->efan_off);
+    gr_free(c, S->efan_n);
+    gr_vec_free(c, &S->efan);
+    gr_vec_free(c, &S->caps);
     gr_free(c, S->col_node);
     gr_free(c, S->col_dir);
     gr_free(c, S->col_scale);
@@ -446,6 +510,8 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     gr_vec_init(&S.symq, sizeof(int32_t));
     gr_vec_init(&S.symt, sizeof(int32_t));
     gr_vec_init(&S.top, sizeof(int32_t));
+    gr_vec_init(&S.efan, sizeof(int32_t));
+    gr_vec_init(&S.caps, sizeof(int32_t));
     rc = lay_options(&S, opts);
     if (!rc)
         rc = lay_check_wall(&S, wall, top_zone, sym_zone);
@@ -470,6 +536,10 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_directions(&S);
     if (!rc)
         rc = lay_face_cells(&S);
+    if (!rc)
+        rc = lay_multi_cells(&S);
+    if (!rc)
+        rc = lay_boundary(&S);
     if (!rc)
         rc = lay_heights(&S, &nred, &fh_ok, &jr);
     if (!rc)

@@ -29,6 +29,13 @@ typedef struct lay_state {
     int32_t *fedge;       /* 3*nf: edge of face side k (nodes k, k+1) */
     uint8_t *border;      /* nn: 1 on an open (symmetry) border */
     uint8_t *sharp;       /* ne: 1 on a sharp convex ridge (multi-direction) */
+    uint8_t *fan_kind;    /* nn: 0 no fan (pinched or unused), 1 closed, 2 open */
+    int32_t *efan_off;    /* 2*ne: fan columns of edge e at its end a (2e) or b
+                             (2e+1), ordered from the left face's column to
+                             the right face's: efan[off .. off + efan_n[e]] */
+    int32_t *efan_n;      /* ne: fan steps across a sharp edge */
+    gr_vec efan;          /* int32 pool */
+    gr_vec caps;          /* int32 records: node, centre column, m, m columns */
     /* options */
     int32_t L;
     double h0, growth, total;
@@ -43,7 +50,9 @@ typedef struct lay_state {
     double *col_scale;    /* step length per unit normal height */
     double *col_T;        /* total height of the column's stack */
     uint8_t *col_free;    /* 1: a fan column (direction from its ends) */
-    int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp) */
+    int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp);
+                             a = -2: a corner's centre (most normal of all
+                             the node's faces) */
     int32_t *corner_col;  /* 3*nf: column of each face corner */
     /* cells, as node ids (fixed once built) */
     gr_vec pri, pyr, tet; /* int32 */
@@ -77,8 +86,11 @@ int lay_directions(lay_state *S);
 
 /* layers_multi.c */
 int lay_multi(lay_state *S);
+int lay_multi_cells(lay_state *S);
+int lay_orient_push(lay_state *S, int kind, int32_t *nodes);
 
 /* layers_height.c */
+int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
 
 /* layers.c */

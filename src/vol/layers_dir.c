@@ -267,11 +267,25 @@ static int lay_optimal(lay_state *S, const int32_t *start, const int32_t *faces,
     for (c = 0; c < S->ncol; c++)
         if (start[c + 1] - start[c] > maxn)
             maxn = start[c + 1] - start[c];
+    for (c = 0; c < S->nn; c++)
+        if (S->vf_start[c + 1] - S->vf_start[c] > maxn)
+            maxn = S->vf_start[c + 1] - S->vf_start[c];
     nb = (double *)gr_alloc(S->ctx, 3 * (size_t)maxn + 3, sizeof(double));
     if (!nb)
         return GR_ENOMEM;
     for (c = 0; c < S->ncol; c++) {
         int32_t n = start[c + 1] - start[c];
+        if (S->col_free[c] && S->col_fan[4 * c] == -2) {
+            /* a corner's centre: most normal of all the node's faces */
+            int32_t v = S->col_node[c], s = S->vf_start[v];
+            n = S->vf_start[v + 1] - s;
+            for (i = 0; i < n && i <= maxn; i++)
+                memcpy(nb + 3 * i, S->fn + 3 * S->vf[s + i], 3 * sizeof(double));
+            lay_most_normal(nb, i, S->col_dir + 3 * c);
+            lay_sym_project(S, c);
+            opt[c] = 1;
+            continue;
+        }
         if (S->col_free[c] || n == 0) {
             opt[c] = 1;
             continue;

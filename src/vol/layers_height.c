@@ -18,6 +18,7 @@
 #define LAY_GAP_SHARE 0.45   /* of the gap to a facing wall */
 #define LAY_CONVERGE 0.7     /* neighbour top nodes keep 30% of their distance */
 #define LAY_SLOPE 0.3        /* total height change per unit wall distance */
+#define LAY_NBR_RATIO 2.0   /* at most between neighbour columns' totals */
 #define LAY_CUT 0.6          /* lowering factor of a failing column */
 #define LAY_MAXIT 60
 
@@ -74,6 +75,32 @@ static void lay_positions(lay_state *S)
                 y[S->sym_axis] = S->sym_value;
         }
     }
+}
+
+/* Probe positions: every column at uniform steps of the first height, for
+ * orienting new cells and finding the open faces. */
+int lay_probe(lay_state *S)
+{
+    int32_t c, k;
+    int q;
+    if (!S->xyz) {
+        S->ntot = S->nn + S->ncol * S->L;
+        S->xyz = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ntot, sizeof(double));
+        if (!S->xyz)
+            return GR_ENOMEM;
+    }
+    memcpy(S->xyz, S->x, 3 * (size_t)S->nn * sizeof(double));
+    for (c = 0; c < S->ncol; c++) {
+        const double *p = S->x + 3 * S->col_node[c], *d = S->col_dir + 3 * c;
+        for (k = 1; k <= S->L; k++) {
+            double *y = S->xyz + 3 * (size_t)lay_node(S, c, k);
+            for (q = 0; q < 3; q++)
+                y[q] = p[q] + k * S->h0 * d[q];
+            if (S->sym_axis >= 0 && S->border[S->col_node[c]])
+                y[S->sym_axis] = S->sym_value;
+        }
+    }
+    return GR_OK;
 }
 
 /* ---- limits ---- */
@@ -167,7 +194,8 @@ static void lay_converge_limits(lay_state *S)
             }
 }
 
-/* T_i <= T_j + slope |x_i - x_j| over neighbour columns, relaxed. */
+/* T_i <= min(T_j + slope |x_i - x_j|, ratio T_j) over neighbour columns,
+ * relaxed. */
 static void lay_smooth_T(lay_state *S)
 {
     const int32_t *b = (const int32_t *)S->base.data;
@@ -188,7 +216,7 @@ static void lay_smooth_T(lay_state *S)
                     d = sqrt((xi[0] - xj[0]) * (xi[0] - xj[0]) +
                              (xi[1] - xj[1]) * (xi[1] - xj[1]) +
                              (xi[2] - xj[2]) * (xi[2] - xj[2]));
-                    lim = S->col_T[cj] + LAY_SLOPE * d;
+                    lim = fmin(S->col_T[cj] + LAY_SLOPE * d, LAY_NBR_RATIO * S->col_T[cj]);
                     if (lim < S->col_T[ci] * (1 - 1e-12)) {
                         S->col_T[ci] = lim;
                         changed = 1;
@@ -414,10 +442,8 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
     uint8_t *bad;
     int32_t it, nbad = 1, ninv = 0, c;
     int rc = GR_OK;
-    S->ntot = S->nn + S->ncol * S->L;
-    S->xyz = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ntot, sizeof(double));
     bad = (uint8_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, 1);
-    if (!S->xyz || !bad) {
+    if (!bad) {
         gr_free(S->ctx, bad);
         return GR_ENOMEM;
     }

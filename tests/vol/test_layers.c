@@ -3,7 +3,8 @@
  * surface free of self-intersection, first heights kept where the stacks
  * were not reduced, symmetry quads exactly on the plane, stacks reduced in
  * narrow gaps, multiple marching directions on sharp trailing edges only,
- * bad input refused.  GRAFT_LAYERS_DUMP=dir writes each result there. */
+ * bad input refused.  GRAFT_LAYERS_DUMP=dir writes each result there,
+ * GRAFT_LAYERS_LOG=1 prints the log. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -203,6 +204,9 @@ static void test_naca(void)
     so.span = 1;
     lt_opts(&o, 0.002, 6);
     lt_run("naca", "naca", &so, 0.12, &o, &r, &w, &m);
+    GR_CHECK(r.nmulti_nodes > 0);
+    GR_CHECK(r.nmulti_dirs > 2 * r.nmulti_nodes);
+    GR_CHECK(m.npyr > 0);
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);
 }
@@ -273,7 +277,7 @@ static void lt_merge(gr_mesh *a, const gr_mesh *b)
 }
 
 /* Two unit boxes 0.02 apart, layers of total height ~0.066: the stacks in
- * the gap are lowered, the others not. */
+ * the gap are lowered (each to under half the gap), most others not. */
 static void test_gap(void)
 {
     gr_mesh w, w2, m;
@@ -291,15 +295,24 @@ static void test_gap(void)
     if (m.nnode) {
         int32_t i, ngap = 0, nmax = 0;
         lt_check_all("gap", &w, &m, &o, &r);
+        int32_t nfar = 0;
         GR_CHECK(r.nreduced > 0);
-        GR_CHECK(r.nreduced < r.nwall_faces / 2);
+        GR_CHECK(r.nreduced < r.nwall_faces);
+        /* the far sides keep the full total height (0.0660) */
+        for (i = 0; i < m.ntri; i++)
+            if (m.tri_zone[i] == LT_TOP) {
+                int k;
+                for (k = 0; k < 3; k++)
+                    nfar += m.xyz[3 * m.tri[3 * i + k]] < -0.5 - 0.0659;
+            }
+        GR_CHECK(nfar > 0);
         /* no top node inside the gap's other half: x in (0.5, 0.52) from the
          * left box's side x = 0.5 stays below 0.51 */
         for (i = w.nnode; i < m.nnode; i++) {
             const double *p = m.xyz + 3 * i;
             if (fabs(p[1]) < 0.4 && fabs(p[2]) < 0.4 && p[0] > 0.5 && p[0] < 0.52) {
                 ngap++;
-                nmax += p[0] > 0.51 - 1e-12 && w.xyz[0] < 1e9 && 0;
+                nmax += p[0] > 0.5095 && p[0] < 0.5105;
             }
         }
         GR_CHECK(ngap > 0);
@@ -340,10 +353,19 @@ static void test_bad_input(void)
     gr_mesh_free(lt_ctx, &w);
 }
 
+static void lt_log(void *user, int level, const char *msg)
+{
+    (void)user;
+    (void)level;
+    printf("  log: %s\n", msg);
+}
+
 int main(void)
 {
     if (gr_ctx_create(&lt_ctx) != GR_OK)
         return 1;
+    if (getenv("GRAFT_LAYERS_LOG"))
+        gr_ctx_set_log(lt_ctx, lt_log, NULL);
     GR_RUN(test_box);
     GR_RUN(test_sphere);
     GR_RUN(test_naca);
