@@ -48,6 +48,11 @@
 #define OCT_LEAF_TRIS 8
 #endif
 #define OCT_LEAF_POINTS 12
+/* Nearest-triangle queries scan a subtree of at most this many triangles
+ * as one leaf (sequential coordinates are cheaper than a node visit). */
+#ifndef OCT_NEAR_LEAF
+#define OCT_NEAR_LEAF 16
+#endif
 /* Far field when |p - c| > OCT_BETA * node radius (Barill et al. use 2). */
 #ifndef OCT_BETA
 #define OCT_BETA 2.0
@@ -445,6 +450,120 @@ static void oct_winding_data(gr_octree *t, double *tmp)
     }
 }
 
+/* ---- nearest-triangle layout ---- */
+
+/* One node in one cache line.  The boxes of the children are 8-bit
+ * offsets in the node's frame F (the node's own decoded box, given by its
+ * parent; the root's is its float box):
+ *   lo = F.lo + q * s,  hi = F.hi - r * s,  s = (F.hi - F.lo) / 255
+ * so q = r = 0 decode to the frame's ends exactly.  The build evaluates
+ * the same expressions as the query and widens q until the decoded box
+ * holds the child's float box, so pruning stays conservative whatever
+ * the rounding. */
+struct gr_octree_qnode {
+    uint8_t q[6][8];   /* q of lo x, y, z and r of hi x, y, z of each child */
+    int32_t child;     /* first child (children contiguous), as in node[] */
+    int32_t begin;     /* own items: item[begin .. begin + nown) */
+    int32_t nown;
+    uint8_t nchild;
+    uint8_t pad[3];
+};
+
+typedef struct gr_octree_qnode oct_qnode;
+
+#if defined(__GNUC__) || defined(__clang__)
+#define OCT_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define OCT_PREFETCH(p) ((void)(p))
+#endif
+
+static double oct_q_step(double lo, double hi)
+{
+    double d = hi - lo;
+    if (d <= DBL_MAX)
+        return d * (1.0 / 255.0);
+    return hi * (1.0 / 255.0) - lo * (1.0 / 255.0); /* the span overflows */
+}
+
+static unsigned oct_q_floor(double f)
+{
+    return f >= 255.0 ? 255u : f > 0.0 ? (unsigned)f : 0u;
+}
+
+/* Quantise [lo, hi] (inside the frame [flo, fhi], step s) outwards:
+ * flo + q s <= lo and fhi - r s >= hi as the query evaluates them. */
+static void oct_q_encode(double flo, double fhi, double s, double lo, double hi, uint8_t *q,
+                         uint8_t *r)
+{
+    unsigned a = 0, b = 0;
+    if (s > 0.0) {
+        a = oct_q_floor((lo - flo) / s);
+        b = oct_q_floor((fhi - hi) / s);
+    }
+    while (a > 0 && flo + (double)a * s > lo)
+        a--;
+    while (b > 0 && fhi - (double)b * s < hi)
+        b--;
+    *q = (uint8_t)a;
+    *r = (uint8_t)b;
+}
+
+/* Frames of every node (top-down: a parent precedes its children), the
+ * quantised child boxes and the coordinate copy. */
+static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
+{
+    double *fr;
+    oct_qnode *qn;
+    uintptr_t at;
+    int32_t i, j, k;
+    int a;
+    t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
+    t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
+    fr = (double *)gr_alloc(ctx, (size_t)t->nnode, 6 * sizeof *fr);
+    if (!t->qn_mem || !t->tv || !fr) {
+        gr_free(ctx, fr);
+        return GR_ENOMEM;
+    }
+    at = (uintptr_t)t->qn_mem;
+    at = (at + 63u) & ~(uintptr_t)63u;
+    qn = (oct_qnode *)at;
+    for (k = 0; k < t->nitem; k++)
+        gr_octree_tri_xyz(t, t->item[k], t->tv + 9 * (size_t)k);
+    for (a = 0; a < 3; a++) {
+        fr[a] = t->qlo[a] = (double)t->node[0].lo[a];
+        fr[3 + a] = t->qhi[a] = (double)t->node[0].hi[a];
+    }
+    for (i = 0; i < t->nnode; i++) {
+        const gr_octree_node *nd = &t->node[i];
+        oct_qnode *q = &qn[i];
+        const double *f = fr + 6 * (size_t)i;
+        memset(q, 0, sizeof *q);
+        q->child = nd->child;
+        q->begin = nd->begin;
+        q->nown = nd->own_end - nd->begin;
+        q->nchild = nd->nchild;
+        if (nd->end - nd->begin <= OCT_NEAR_LEAF) { /* the whole subtree, one scan */
+            q->nown = nd->end - nd->begin;
+            q->nchild = 0;
+            q->child = -1;
+        }
+        for (j = 0; j < q->nchild; j++) {
+            const gr_octree_node *c = &t->node[nd->child + j];
+            double *cf = fr + 6 * (size_t)(nd->child + j);
+            for (a = 0; a < 3; a++) {
+                double s = oct_q_step(f[a], f[3 + a]);
+                oct_q_encode(f[a], f[3 + a], s, (double)c->lo[a], (double)c->hi[a], &q->q[a][j],
+                             &q->q[3 + a][j]);
+                cf[a] = f[a] + (double)q->q[a][j] * s;
+                cf[3 + a] = f[3 + a] - (double)q->q[3 + a][j] * s;
+            }
+        }
+    }
+    gr_free(ctx, fr);
+    t->qn = qn;
+    return GR_OK;
+}
+
 static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tri,
                      int32_t n, gr_octree **out)
 {
@@ -588,6 +707,7 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
             goto done;
         }
         oct_winding_data(t, tmp);
+        rc = oct_nearest_layout(ctx, t);
     }
 done:
     gr_free(ctx, tmp);
@@ -622,6 +742,8 @@ void gr_octree_free(gr_ctx *ctx, gr_octree *t)
     gr_free(ctx, t->node);
     gr_free(ctx, t->item);
     gr_free(ctx, t->wn);
+    gr_free(ctx, t->qn_mem);
+    gr_free(ctx, t->tv);
     gr_free(ctx, t);
 }
 
@@ -655,60 +777,160 @@ static int oct_push_children(const gr_octree *t, const gr_octree_node *nd, const
     return sp;
 }
 
+/* A node to visit: its frame (decoded box) and the squared distance. */
+typedef struct oct_qentry {
+    double lo[3], hi[3];
+    double d2;
+    int32_t node;
+} oct_qentry;
+
+typedef struct oct_best {
+    int32_t id;
+    double d, lim, cp[3];
+} oct_best;
+
+/* Squared distance from p to the box [lo, hi]. */
+static double oct_d2(const double lo[3], const double hi[3], const double p[3])
+{
+    double d2 = 0.0;
+    int a;
+    for (a = 0; a < 3; a++) {
+        double u = lo[a] - p[a], w = p[a] - hi[a];
+        u = u > w ? u : w;
+        u = 0.5 * (u + fabs(u));
+        d2 += u * u;
+    }
+    return d2;
+}
+
+/* Own triangles of a node against the best so far. */
+static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p[3],
+                          oct_best *b)
+{
+    const double *v = t->tv + 9 * (size_t)q->begin;
+    int32_t k;
+    for (k = 0; k < q->nown; k++, v += 9) {
+        double s = 0.0, d, cp[3];
+        int a;
+        for (a = 0; a < 3; a++) { /* triangle box distance first */
+            double l = v[a], h = v[a], u, w;
+            if (v[3 + a] < l) l = v[3 + a];
+            if (v[3 + a] > h) h = v[3 + a];
+            if (v[6 + a] < l) l = v[6 + a];
+            if (v[6 + a] > h) h = v[6 + a];
+            u = l - p[a];
+            w = p[a] - h;
+            u = u > w ? u : w;
+            u = 0.5 * (u + fabs(u));
+            s += u * u;
+        }
+        if (s > b->lim)
+            continue;
+        d = gr_closest_point_tri(p, v, cp);
+        if (d <= b->d) {
+            int32_t id = t->item[q->begin + k];
+            if (d < b->d || id < b->id) {
+                b->d = d;
+                b->id = id;
+                b->lim = oct_limit(t, d * d);
+                b->cp[0] = cp[0];
+                b->cp[1] = cp[1];
+                b->cp[2] = cp[2];
+            }
+        }
+    }
+}
+
+/* Push the children of node e within lim, the nearest last so that it is
+ * popped next; each decoded box becomes the child's frame.  The distance
+ * loop runs over all 8 slots (unused ones are ignored) so that it has no
+ * branches. */
+static int oct_push_qchildren(const gr_octree *t, const oct_qentry *e, const double p[3],
+                              double lim, oct_qentry *stack, int sp)
+{
+    const oct_qnode *q = &t->qn[e->node];
+    double d2[8], s[3];
+    int j, a, top = -1;
+    for (j = 0; j < 8; j++)
+        d2[j] = 0.0;
+    for (a = 0; a < 3; a++) {
+        const double flo = e->lo[a], fhi = e->hi[a], pa = p[a];
+        const double sa = s[a] = oct_q_step(flo, fhi);
+        for (j = 0; j < 8; j++) {
+            double u = flo + (double)q->q[a][j] * sa - pa;
+            double w = pa - (fhi - (double)q->q[3 + a][j] * sa);
+            u = u > w ? u : w;
+            u = 0.5 * (u + fabs(u)); /* max(u, 0) without a branch */
+            d2[j] += u * u;
+        }
+    }
+    for (j = 0; j < q->nchild; j++) {
+        oct_qentry *x;
+        if (d2[j] > lim)
+            continue;
+        x = &stack[sp];
+        for (a = 0; a < 3; a++) {
+            x->lo[a] = e->lo[a] + (double)q->q[a][j] * s[a];
+            x->hi[a] = e->hi[a] - (double)q->q[3 + a][j] * s[a];
+        }
+        x->d2 = d2[j];
+        x->node = q->child + j;
+        OCT_PREFETCH(&t->qn[x->node]);
+        if (top < 0 || d2[j] < stack[top].d2)
+            top = sp;
+        sp++;
+    }
+    if (top >= 0 && top != sp - 1) {
+        oct_qentry x = stack[top];
+        stack[top] = stack[sp - 1];
+        stack[sp - 1] = x;
+    }
+    return sp;
+}
+
 int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
                               double *dist)
 {
-    oct_entry stack[GR_OCTREE_STACK];
-    int sp = 0;
-    int32_t best = -1, k;
-    double bestd = HUGE_VAL, best2 = HUGE_VAL, lim = HUGE_VAL, cp[3];
+    oct_qentry stack[GR_OCTREE_STACK];
+    oct_best b;
+    int sp = 0, a;
     if (dist)
         *dist = HUGE_VAL;
     if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
         return -1;
-    stack[sp].node = 0;
-    stack[sp++].d2 = oct_box_d2(&t->node[0], p);
+    if (!(p[0] - p[0] + p[1] - p[1] + p[2] - p[2] == 0.0))
+        return -1; /* NaN or infinite: no triangle is nearer than another */
+    b.id = -1;
+    b.d = b.lim = HUGE_VAL;
+    b.cp[0] = b.cp[1] = b.cp[2] = 0.0;
+    for (a = 0; a < 3; a++) {
+        stack[0].lo[a] = t->qlo[a];
+        stack[0].hi[a] = t->qhi[a];
+    }
+    stack[0].node = 0;
+    stack[0].d2 = oct_d2(stack[0].lo, stack[0].hi, p);
+    sp = 1;
     while (sp > 0) {
-        const oct_entry e = stack[--sp];
-        const gr_octree_node *nd = &t->node[e.node];
-        if (e.d2 > lim)
+        const oct_qentry *e = &stack[--sp];
+        const oct_qnode *q;
+        if (e->d2 > b.lim)
             continue;
-        for (k = nd->begin; k < nd->own_end; k++) {
-            int32_t id = t->item[k];
-            double v[9], s = 0.0, d;
-            int a;
-            gr_octree_tri_xyz(t, id, v);
-            for (a = 0; a < 3; a++) { /* triangle box distance first */
-                double l = v[a], h = v[a];
-                if (v[3 + a] < l) l = v[3 + a];
-                if (v[3 + a] > h) h = v[3 + a];
-                if (v[6 + a] < l) l = v[6 + a];
-                if (v[6 + a] > h) h = v[6 + a];
-                if (p[a] < l)
-                    s += (l - p[a]) * (l - p[a]);
-                else if (p[a] > h)
-                    s += (p[a] - h) * (p[a] - h);
-            }
-            if (s > lim)
-                continue;
-            d = gr_closest_point_tri(p, v, cp);
-            if (d < bestd || (d == bestd && id < best)) {
-                bestd = d;
-                best = id;
-                best2 = d * d;
-                lim = oct_limit(t, best2);
-                if (closest) {
-                    closest[0] = cp[0];
-                    closest[1] = cp[1];
-                    closest[2] = cp[2];
-                }
-            }
+        q = &t->qn[e->node];
+        if (q->nown > 0)
+            oct_scan_tris(t, q, p, &b);
+        if (q->nchild > 0) {
+            oct_qentry cur = *e;
+            sp = oct_push_qchildren(t, &cur, p, b.lim, stack, sp);
         }
-        sp = oct_push_children(t, nd, p, lim, stack, sp);
+    }
+    if (closest && b.id >= 0) {
+        closest[0] = b.cp[0];
+        closest[1] = b.cp[1];
+        closest[2] = b.cp[2];
     }
     if (dist)
-        *dist = bestd;
-    return best;
+        *dist = b.d;
+    return b.id;
 }
 
 /* Max-heap on (d2, id) in d2[0..m), id[0..m). */

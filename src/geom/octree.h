@@ -43,6 +43,11 @@ typedef struct gr_octree_wn {
     float h[18];
 } gr_octree_wn;
 
+/* Nearest-triangle layout (triangle trees; defined in octree.c): one
+ * 64-byte line per node with the children's boxes quantised to 8 bits in
+ * the node's frame, and the triangles' coordinates copied in item order. */
+struct gr_octree_qnode;
+
 struct gr_octree {
     int32_t kind;           /* GR_OCTREE_TRIS or GR_OCTREE_POINTS */
     int32_t nitem;
@@ -53,6 +58,10 @@ struct gr_octree {
     int32_t *item;          /* nitem item ids in tree order */
     gr_octree_wn *wn;       /* nnode, triangles only */
     double lo[3], hi[3];    /* exact bounding box of all items */
+    const struct gr_octree_qnode *qn; /* nnode, 64-byte aligned; NULL for points */
+    void *qn_mem;           /* the allocation qn lies in */
+    double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
+    double qlo[3], qhi[3];  /* the root's frame (its float box) */
 };
 
 /* Segment walk for the ray tests: fn receives each triangle the closed
