@@ -8,7 +8,15 @@
  * of the three edges (a zero-area triangle is the union of its edges), so
  * the answer is always a point of the triangle.  Floating point only: no
  * decision here needs to be exact, the distance is a construction.
+ *
+ * The region tests multiply four coordinates (vc = d1 d4 - d3 d2), which
+ * underflow below about 2^-250 and overflow above 2^+250.  Inputs whose
+ * largest magnitude lies outside [2^-100, 2^+100] are therefore scaled by
+ * the power of two that brings it to [1/2, 1) (exact: IEEE operations
+ * commute with it, so the answer is the unit-scale answer times 2^e bit
+ * for bit) and the result scaled back.
  */
+#include <float.h>
 #include <math.h>
 
 #include "graft.h"
@@ -70,7 +78,7 @@ static double closest_edges(const double p[3], const double *t, double out[3])
     return sqrt(best);
 }
 
-double gr_closest_point_tri(const double p[3], const double tri[9], double out[3])
+static double closest_tri(const double p[3], const double tri[9], double out[3])
 {
     const double *a = tri, *b = tri + 3, *c = tri + 6;
     double ab[3], ac[3], ap[3], bp[3], cp[3];
@@ -159,4 +167,26 @@ double gr_closest_point_tri(const double p[3], const double tri[9], double out[3
             out[k] = e[k];
         return de;
     }
+}
+
+double gr_closest_point_tri(const double p[3], const double tri[9], double out[3])
+{
+    double m = fabs(p[0]), ts[9], ps[3], d;
+    int k, e;
+    if (fabs(p[1]) > m) m = fabs(p[1]);
+    if (fabs(p[2]) > m) m = fabs(p[2]);
+    for (k = 0; k < 9; k++)
+        if (fabs(tri[k]) > m)
+            m = fabs(tri[k]);
+    if ((m >= 0x1p-100 && m <= 0x1p+100) || m == 0.0 || !(m <= DBL_MAX))
+        return closest_tri(p, tri, out); /* safe range, zero, or not finite */
+    (void)frexp(m, &e);
+    for (k = 0; k < 9; k++)
+        ts[k] = ldexp(tri[k], -e);
+    for (k = 0; k < 3; k++)
+        ps[k] = ldexp(p[k], -e);
+    d = closest_tri(ps, ts, out);
+    for (k = 0; k < 3; k++)
+        out[k] = ldexp(out[k], e);
+    return ldexp(d, e);
 }

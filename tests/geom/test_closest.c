@@ -1,6 +1,7 @@
 /* test_closest.c - gr_closest_point_tri: hand cases for each Voronoi
  * region, and random, sliver and degenerate triangles against dense
- * brute-force sampling of the triangle. */
+ * brute-force sampling of the triangle; coordinates near 2^-1000 and
+ * 2^+1000 against a long double reference. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -147,11 +148,117 @@ static void test_degenerate(void)
     GR_CHECK_EQ(bad, 0);
 }
 
+/* Reference distance in long double, by another method: the projection
+ * on the plane (normal equations) if it falls inside, else the nearest of
+ * the three edges. */
+static long double cl_ref_seg(const double *p, const double *a, const double *b)
+{
+    long double ab[3], ap[3], l2 = 0, w = 0, d2 = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        ab[k] = (long double)b[k] - a[k];
+        ap[k] = (long double)p[k] - a[k];
+        l2 += ab[k] * ab[k];
+        w += ap[k] * ab[k];
+    }
+    w = l2 > 0 ? w / l2 : 0;
+    w = w < 0 ? 0 : w > 1 ? 1 : w;
+    for (k = 0; k < 3; k++) {
+        long double x = ap[k] - w * ab[k];
+        d2 += x * x;
+    }
+    return sqrtl(d2);
+}
+
+static long double cl_ref(const double *p, const double *t)
+{
+    long double e1[3], e2[3], r[3], a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0, det, u, v,
+                best, d;
+    int k;
+    for (k = 0; k < 3; k++) {
+        e1[k] = (long double)t[3 + k] - t[k];
+        e2[k] = (long double)t[6 + k] - t[k];
+        r[k] = (long double)p[k] - t[k];
+        a11 += e1[k] * e1[k];
+        a12 += e1[k] * e2[k];
+        a22 += e2[k] * e2[k];
+        b1 += e1[k] * r[k];
+        b2 += e2[k] * r[k];
+    }
+    best = cl_ref_seg(p, t, t + 3);
+    d = cl_ref_seg(p, t + 3, t + 6);
+    best = d < best ? d : best;
+    d = cl_ref_seg(p, t + 6, t);
+    best = d < best ? d : best;
+    det = a11 * a22 - a12 * a12;
+    if (det > 1e-12L * a11 * a22) {
+        u = (a22 * b1 - a12 * b2) / det;
+        v = (a11 * b2 - a12 * b1) / det;
+        if (u >= 0 && v >= 0 && u + v <= 1) {
+            long double d2 = 0;
+            for (k = 0; k < 3; k++) {
+                long double x = r[k] - u * e1[k] - v * e2[k];
+                d2 += x * x;
+            }
+            d = sqrtl(d2);
+            best = d < best ? d : best;
+        }
+    }
+    return best;
+}
+
+/* Coordinates near 2^-1000 ... 2^+1000: the region tests multiply four
+ * coordinates, which underflowed or overflowed before the inputs were
+ * scaled by a power of two.  Scaling by 2^k is exact, so the answer must
+ * be the unit-scale answer times 2^k bit for bit, and match the long
+ * double reference (computed at unit scale) to rounding. */
+static void test_extreme_scale(void)
+{
+    static const int ks[] = {-1000, -600, -400, 256, 300, 600, 1000};
+    int it, k, j, bad_ref = 0, bad_equi = 0;
+    for (it = 0; it < 3000; it++) {
+        double t[9], p[3], o[3], d, ts[9], ps[3], os[3], ds;
+        long double ref;
+        for (k = 0; k < 9; k++)
+            t[k] = cl_unif();
+        if (it % 3 == 1) /* a sliver */
+            for (k = 0; k < 3; k++)
+                t[6 + k] = t[k] + 0.5 * (t[3 + k] - t[k]) + 1e-7 * (cl_unif() - 0.5);
+        for (k = 0; k < 3; k++)
+            p[k] = it % 2 ? t[k] + 0.3 * (t[3 + k] - t[k]) + 0.3 * (t[6 + k] - t[k]) +
+                                0.1 * (cl_unif() - 0.5)
+                          : 3 * cl_unif() - 1;
+        d = gr_closest_point_tri(p, t, o);
+        ref = cl_ref(p, t);
+        if (fabsl((long double)d - ref) > 1e-13L)
+            bad_ref++;
+        for (j = 0; j < (int)(sizeof ks / sizeof *ks); j++) {
+            for (k = 0; k < 9; k++)
+                ts[k] = ldexp(t[k], ks[j]);
+            for (k = 0; k < 3; k++)
+                ps[k] = ldexp(p[k], ks[j]);
+            ds = gr_closest_point_tri(ps, ts, os);
+            if (fabsl((long double)ldexp(ds, -ks[j]) - ref) > 1e-13L) {
+                if (bad_ref + bad_equi < 5)
+                    printf("  scale 2^%d: d %.17g, reference %.17Lg\n", ks[j], ldexp(ds, -ks[j]),
+                           ref);
+                bad_ref++;
+            }
+            if (ds != ldexp(d, ks[j]) || os[0] != ldexp(o[0], ks[j]) ||
+                os[1] != ldexp(o[1], ks[j]) || os[2] != ldexp(o[2], ks[j]))
+                bad_equi++;
+        }
+    }
+    GR_CHECK_EQ(bad_ref, 0);
+    GR_CHECK_EQ(bad_equi, 0);
+}
+
 int main(void)
 {
     GR_RUN(test_regions);
     GR_RUN(test_random);
     GR_RUN(test_slivers);
     GR_RUN(test_degenerate);
+    GR_RUN(test_extreme_scale);
     return gr_test_end("test_closest");
 }
