@@ -19,10 +19,13 @@
 /* Faces opposite node i, outward (geom/measure.h). */
 static const int8_t topt_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-double gr_topt_quality(const double *a, const double *b, const double *c, const double *d)
+/* The smallest and largest cosine of the six dihedral angles of a b c d;
+ * 0 when the tet is flat or inverted in floating point. */
+static int topt_cos_range(const double *a, const double *b, const double *c, const double *d,
+                          double *cmin, double *cmax)
 {
-    double e1[3], e2[3], e3[3], n[4][3], len[4], cmin = 2.0, cmax = -2.0, k, vol;
-    int i, j;
+    double e1[3], e2[3], e3[3], n[4][3], len[4], r, lo = 2.0, hi = -2.0, cs;
+    int i;
     for (i = 0; i < 3; i++) {
         e1[i] = b[i] - a[i];
         e2[i] = c[i] - a[i];
@@ -38,26 +41,37 @@ double gr_topt_quality(const double *a, const double *b, const double *c, const 
     n[3][0] = e2[1] * e1[2] - e2[2] * e1[1];
     n[3][1] = e2[2] * e1[0] - e2[0] * e1[2];
     n[3][2] = e2[0] * e1[1] - e2[1] * e1[0];
-    vol = -(n[3][0] * e3[0] + n[3][1] * e3[1] + n[3][2] * e3[2]);
-    if (!(vol > 0))
-        return -2.0;
+    if (!(-(n[3][0] * e3[0] + n[3][1] * e3[1] + n[3][2] * e3[2]) > 0))
+        return 0;
     for (i = 0; i < 3; i++)
         n[0][i] = -(n[1][i] + n[2][i] + n[3][i]);
-    for (i = 0; i < 4; i++) {
-        len[i] = sqrt(n[i][0] * n[i][0] + n[i][1] * n[i][1] + n[i][2] * n[i][2]);
-        if (!(len[i] > 0))
-            return -2.0;
-        len[i] = 1.0 / len[i];
-    }
     for (i = 0; i < 4; i++)
-        for (j = i + 1; j < 4; j++) {
-            double cs = -(n[i][0] * n[j][0] + n[i][1] * n[j][1] + n[i][2] * n[j][2]) *
-                        len[i] * len[j];
-            if (cs < cmin)
-                cmin = cs;
-            if (cs > cmax)
-                cmax = cs;
-        }
+        len[i] = sqrt(n[i][0] * n[i][0] + n[i][1] * n[i][1] + n[i][2] * n[i][2]);
+    r = len[0] * len[1] * len[2] * len[3];
+    if (!(r > 0) || !(r < HUGE_VAL))
+        return 0;
+    r = -1.0 / r; /* 1 / (len_i len_j) = len_k len_l / prod */
+#define TOPT_COS(i, j, k, l)                                                              \
+    cs = (n[i][0] * n[j][0] + n[i][1] * n[j][1] + n[i][2] * n[j][2]) * (len[k] * len[l] * r); \
+    lo = cs < lo ? cs : lo;                                                               \
+    hi = cs > hi ? cs : hi
+    TOPT_COS(0, 1, 2, 3);
+    TOPT_COS(0, 2, 1, 3);
+    TOPT_COS(0, 3, 1, 2);
+    TOPT_COS(1, 2, 0, 3);
+    TOPT_COS(1, 3, 0, 2);
+    TOPT_COS(2, 3, 0, 1);
+#undef TOPT_COS
+    *cmin = lo;
+    *cmax = hi;
+    return 1;
+}
+
+double gr_topt_quality(const double *a, const double *b, const double *c, const double *d)
+{
+    double cmin, cmax, k;
+    if (!topt_cos_range(a, b, c, d, &cmin, &cmax))
+        return -2.0;
     /* cos of half the supplement of theta_max: acos(x)/2 = acos(sqrt((1+x)/2)) */
     k = sqrt(0.5 * (1.0 - cmin > 0 ? 1.0 - cmin : 0.0));
     return -(cmax > k ? cmax : k);
@@ -198,60 +212,60 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
 /* ---- setup ---- */
 
 /* Face neighbours: faces bucketed by their smallest node, matched inside
- * each bucket.  A face in three or more tets is GR_EMESH. */
+ * each bucket on the other two.  A face in three or more tets is GR_EMESH. */
 static int topt_build_adjacency(gr_topt *m)
 {
-    int32_t *start = NULL, *code = NULL;
+    int32_t *start, *code, *key;
     int32_t t, v, nt = m->nslot;
-    int f, rc = GR_OK;
+    int rc = GR_OK;
     start = (int32_t *)gr_calloc(m->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
     code = (int32_t *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, sizeof(int32_t));
-    if (!start || !code) {
+    key = (int32_t *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, 2 * sizeof(int32_t));
+    if (!start || !code || !key) {
         rc = GR_ENOMEM;
         goto out;
     }
-    for (t = 0; t < nt; t++)
-        for (f = 0; f < 4; f++) {
-            int32_t k[3];
-            topt_face_key(m->tet + 4 * (size_t)t, f, k);
-            start[k[0] + 1]++;
-            m->nb[4 * (size_t)t + f] = -1;
-        }
+    for (t = 0; t < 4 * nt; t++) {
+        int32_t k[3];
+        topt_face_key(m->tet + 4 * (size_t)(t >> 2), t & 3, k);
+        start[k[0] + 1]++;
+        m->nb[t] = -1;
+    }
     for (v = 0; v < m->nnode; v++)
         start[v + 1] += start[v];
-    for (t = 0; t < nt; t++)
-        for (f = 0; f < 4; f++) {
-            int32_t k[3];
-            topt_face_key(m->tet + 4 * (size_t)t, f, k);
-            code[start[k[0]]++] = 4 * t + f;
-        }
+    for (t = 0; t < 4 * nt; t++) {
+        int32_t k[3], at;
+        topt_face_key(m->tet + 4 * (size_t)(t >> 2), t & 3, k);
+        at = start[k[0]]++;
+        code[at] = t;
+        key[2 * (size_t)at] = k[1];
+        key[2 * (size_t)at + 1] = k[2];
+    }
     for (v = m->nnode; v > 0; v--)
         start[v] = start[v - 1];
     start[0] = 0;
     for (v = 0; v < m->nnode && rc == GR_OK; v++) {
         int32_t a, b;
-        for (a = start[v]; a < start[v + 1]; a++) {
-            int32_t ka[3], ca = code[a];
-            topt_face_key(m->tet + 4 * (size_t)(ca >> 2), ca & 3, ka);
+        for (a = start[v]; a < start[v + 1]; a++)
             for (b = a + 1; b < start[v + 1]; b++) {
-                int32_t kb[3], cb = code[b];
-                topt_face_key(m->tet + 4 * (size_t)(cb >> 2), cb & 3, kb);
-                if (ka[1] != kb[1] || ka[2] != kb[2])
+                int32_t ca = code[a], cb = code[b];
+                if (key[2 * (size_t)a] != key[2 * (size_t)b] ||
+                    key[2 * (size_t)a + 1] != key[2 * (size_t)b + 1])
                     continue;
                 if (m->nb[ca] >= 0 || m->nb[cb] >= 0) {
                     rc = gr_error(m->ctx, GR_EMESH,
-                                  "tet improve: face %d %d %d in three or more tets", ka[0],
-                                  ka[1], ka[2]);
+                                  "tet improve: face %d %d %d in three or more tets", (int)v,
+                                  (int)key[2 * (size_t)a], (int)key[2 * (size_t)a + 1]);
                     break;
                 }
                 m->nb[ca] = cb;
                 m->nb[cb] = ca;
             }
-        }
     }
 out:
     gr_free(m->ctx, start);
     gr_free(m->ctx, code);
+    gr_free(m->ctx, key);
     return rc;
 }
 
@@ -261,12 +275,13 @@ static int topt_setup(gr_topt *m, int32_t nfixed)
     int f;
     m->vt = (int32_t *)gr_alloc(m->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
     m->movable = (uint8_t *)gr_alloc(m->ctx, (size_t)m->nnode + 1, 1);
+    m->node_seen = (uint32_t *)gr_calloc(m->ctx, (size_t)m->nnode + 1, sizeof(uint32_t));
     m->nb = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, 4 * sizeof(int32_t));
     m->q = (double *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(double));
     m->freel = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(int32_t));
     m->mark = (uint32_t *)gr_calloc(m->ctx, (size_t)m->cap, sizeof(uint32_t));
     m->dirty = (uint8_t *)gr_alloc(m->ctx, (size_t)m->cap, 1);
-    if (!m->vt || !m->movable || !m->nb || !m->q || !m->freel || !m->mark || !m->dirty)
+    if (!m->vt || !m->movable || !m->node_seen || !m->nb || !m->q || !m->freel || !m->mark || !m->dirty)
         return GR_ENOMEM;
     memset(m->dirty, 1, (size_t)m->cap);
     GR_TRY(topt_build_adjacency(m));
@@ -324,15 +339,26 @@ static int topt_flip_pass(gr_topt *m, int64_t *nchange)
     return GR_OK;
 }
 
+/* Smooth the movable nodes of the tets below q_smooth, each once. */
 static int topt_smooth_pass(gr_topt *m, int64_t *nchange)
 {
-    int32_t v;
-    for (v = 0; v < m->nnode; v++) {
-        int done = 0;
-        if (!m->movable[v] || m->vt[v] < 0)
+    int32_t t, n = m->nslot;
+    uint32_t pass = ++m->node_pass;
+    for (t = 0; t < n; t++) {
+        int i;
+        if (m->tet[4 * (size_t)t] < 0 || m->q[t] >= m->q_smooth)
             continue;
-        GR_TRY(gr_topt_smooth_node(m, v, &done));
-        *nchange += done;
+        for (i = 0; i < 4; i++) {
+            int32_t v = m->tet[4 * (size_t)t + i];
+            int done = 0;
+            if (!m->movable[v] || m->node_seen[v] == pass)
+                continue;
+            m->node_seen[v] = pass;
+            GR_TRY(gr_topt_smooth_node(m, v, &done));
+            *nchange += done;
+            if (m->tet[4 * (size_t)t] < 0 || m->q[t] >= m->q_smooth)
+                break;
+        }
     }
     return GR_OK;
 }
@@ -350,22 +376,24 @@ static int32_t topt_compact(gr_topt *m)
     return n;
 }
 
+/* Dihedral figures from the cosines: acos only for the two extremes. */
 static void topt_report(const double *xyz, const int32_t *tet, int32_t ntet,
                         gr_tet_report *rep)
 {
+    const double c10 = cos(10.0 * TOPT_DEG), c160 = cos(160.0 * TOPT_DEG);
+    double lo = 1.0, hi = -1.0;
     int32_t t, good = 0;
-    double dmin = 180.0, dmax = 0.0;
     for (t = 0; t < ntet; t++) {
-        double a, b;
-        gr_elem_dihedral(GR_TET, xyz, tet + 4 * (size_t)t, &a, &b);
-        if (a < dmin)
-            dmin = a;
-        if (b > dmax)
-            dmax = b;
-        good += a >= 10.0 && b <= 160.0;
+        const int32_t *v = tet + 4 * (size_t)t;
+        double cmin = -1.0, cmax = 1.0;
+        topt_cos_range(xyz + 3 * (size_t)v[0], xyz + 3 * (size_t)v[1], xyz + 3 * (size_t)v[2],
+                       xyz + 3 * (size_t)v[3], &cmin, &cmax);
+        lo = cmin < lo ? cmin : lo;
+        hi = cmax > hi ? cmax : hi;
+        good += cmax <= c10 && cmin >= c160;
     }
-    rep->min_dihedral = ntet ? dmin : 0.0;
-    rep->max_dihedral = ntet ? dmax : 0.0;
+    rep->min_dihedral = ntet ? acos(hi > 1.0 ? 1.0 : hi) / TOPT_DEG : 0.0;
+    rep->max_dihedral = ntet ? acos(lo < -1.0 ? -1.0 : lo) / TOPT_DEG : 0.0;
     rep->frac_10_160 = ntet ? (double)good / ntet : 1.0;
 }
 
@@ -378,6 +406,7 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->freel);
     gr_free(m->ctx, m->vt);
     gr_free(m->ctx, m->movable);
+    gr_free(m->ctx, m->node_seen);
     gr_free(m->ctx, m->star);
     gr_free(m->ctx, m->star_loc);
 }

@@ -34,6 +34,8 @@ typedef struct gr_topt {
     int32_t nslot, cap, nfree;
     int32_t *vt;
     uint8_t *movable;      /* 1: interior node with id >= nfixed */
+    uint32_t *node_seen;   /* == node_pass: smoothed in this pass */
+    uint32_t node_pass;
     /* scratch for stars: star tets, local index of the centre node */
     int32_t *star, *star_loc;
     int32_t star_cap;

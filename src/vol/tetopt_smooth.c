@@ -11,7 +11,7 @@
 #include "vol/tetopt.h"
 
 #define TOPT_SGAIN 1e-9  /* least quality gain accepted */
-#define TOPT_SITER 6     /* gradient steps per node */
+#define TOPT_SITER 2     /* gradient steps per node */
 #define TOPT_SHALF 6     /* halvings per line search */
 
 static int topt_star_push(gr_topt *m, int32_t n, int32_t t, int loc)
@@ -150,7 +150,7 @@ static int topt_grad_step(const gr_topt *m, int32_t n, double *x, double *qx, in
     gn = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     if (!(gn > 0))
         return 0;
-    s = 0.1 * len / gn;
+    s = 0.05 * len / gn;
     for (it = 0; it < TOPT_SHALF; it++, s *= 0.5) {
         double y[3], q;
         int32_t wy = *w;

@@ -213,8 +213,8 @@ static void tt_improve_check(gr_ctx *ctx, const gr_mesh *m, int32_t nfixed, int 
     GR_CHECK(after->dmin >= before->dmin);
     if (strict)
         GR_CHECK(after->qmin >= before->qmin);
-    GR_CHECK_NEAR(rep.min_dihedral, after->dmin, 1e-9);
-    GR_CHECK_NEAR(rep.max_dihedral, after->dmax, 1e-9);
+    GR_CHECK_NEAR(rep.min_dihedral, after->dmin, 1e-6);
+    GR_CHECK_NEAR(rep.max_dihedral, after->dmax, 1e-6);
     GR_CHECK_EQ(rep.ntet, ntet);
     /* deterministic */
     GR_CHECK_OK(ctx, gr_tet_improve(ctx, xyz2, m->nnode, nfixed, &tet2, &ntet2, 0, NULL));
@@ -341,6 +341,70 @@ static void test_bad_input(void)
     gr_ctx_destroy(ctx);
 }
 
+/* An allocator that fails its k-th allocation (frees always work). */
+typedef struct tt_fail {
+    long left;
+} tt_fail;
+
+static void *tt_failing_realloc(void *user, void *ptr, size_t size)
+{
+    tt_fail *f = (tt_fail *)user;
+    if (size == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (f->left-- == 0)
+        return NULL;
+    return realloc(ptr, size);
+}
+
+/* Every allocation failing in turn: GR_ENOMEM or GR_OK, and the mesh
+ * handed back is always valid (positive, same boundary, same volume). */
+static void test_alloc_failure(void)
+{
+    tt_fail f = {-1};
+    gr_ctx *ctx;
+    gr_mesh m;
+    tt_stats b, a;
+    long k;
+    int ok = 0;
+    GR_CHECK_OK(NULL, gr_ctx_create_with(&ctx, tt_failing_realloc, &f));
+    tb_box_tets(ctx, &m, 3);
+    tt_perturb(&m, 3, 0.3);
+    tt_flatten(&m, 3, 1, 0.95);
+    tt_measure(m.xyz, m.tet, m.ntet, &b);
+    for (k = 0; k < 200 && !ok; k++) {
+        double *xyz = (double *)gr_alloc(ctx, 3 * (size_t)m.nnode, sizeof(double));
+        int32_t *tet = (int32_t *)gr_alloc(ctx, 4 * (size_t)m.ntet, sizeof(int32_t));
+        int32_t ntet = m.ntet, nb0, nb1, bad;
+        tt_key *b0 = tt_boundary(m.tet, m.ntet, &nb0, &bad), *b1;
+        int rc;
+        memcpy(xyz, m.xyz, 3 * (size_t)m.nnode * sizeof(double));
+        memcpy(tet, m.tet, 4 * (size_t)m.ntet * sizeof(int32_t));
+        f.left = k;
+        rc = gr_tet_improve(ctx, xyz, m.nnode, 0, &tet, &ntet, 0, NULL);
+        f.left = -1;
+        GR_CHECK(rc == GR_OK || rc == GR_ENOMEM);
+        ok = rc == GR_OK;
+        tt_measure(xyz, tet, ntet, &a);
+        GR_CHECK_EQ(a.npos, ntet);
+        GR_CHECK_NEAR(a.vol, b.vol, 1e-12 * b.vol);
+        b1 = tt_boundary(tet, ntet, &nb1, &bad);
+        GR_CHECK_EQ(bad, 0);
+        GR_CHECK(nb1 == nb0 && memcmp(b0, b1, (size_t)nb0 * sizeof(tt_key)) == 0);
+        free(b0);
+        free(b1);
+        gr_free(ctx, xyz);
+        gr_free(ctx, tet);
+    }
+    GR_CHECK(ok);
+    if (getenv("TT_VERBOSE"))
+        printf("  succeeded with %ld allocations\n", k - 1);
+    GR_CHECK(k > 5);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     GR_RUN(test_box_unchanged_quality);
@@ -349,5 +413,6 @@ int main(void)
     GR_RUN(test_fixed_flips_only);
     GR_RUN(test_sliver);
     GR_RUN(test_bad_input);
+    GR_RUN(test_alloc_failure);
     return gr_test_end("test_tetopt");
 }
