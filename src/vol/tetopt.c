@@ -409,6 +409,8 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->node_seen);
     gr_free(m->ctx, m->star);
     gr_free(m->ctx, m->star_loc);
+    gr_free(m->ctx, m->star_qt);
+    gr_free(m->ctx, m->star_qb);
 }
 
 static int topt_run(gr_topt *m, int32_t sweeps)

@@ -38,6 +38,7 @@ typedef struct gr_topt {
     uint32_t node_pass;
     /* scratch for stars: star tets, local index of the centre node */
     int32_t *star, *star_loc;
+    double *star_qt, *star_qb; /* star qualities: last scan, last accepted */
     int32_t star_cap;
     double q_topo, q_smooth; /* work on tets below these qualities */
     int64_t nflips, nsmoothed;

@@ -20,6 +20,8 @@ static int topt_star_push(gr_topt *m, int32_t n, int32_t t, int loc)
         int32_t cap = m->star_cap ? 2 * m->star_cap : 64;
         GR_TRY(gr_realloc(m->ctx, (void **)&m->star, (size_t)cap, sizeof(int32_t)));
         GR_TRY(gr_realloc(m->ctx, (void **)&m->star_loc, (size_t)cap, sizeof(int32_t)));
+        GR_TRY(gr_realloc(m->ctx, (void **)&m->star_qt, (size_t)cap, sizeof(double)));
+        GR_TRY(gr_realloc(m->ctx, (void **)&m->star_qb, (size_t)cap, sizeof(double)));
         m->star_cap = cap;
     }
     m->star[n] = t;
@@ -79,18 +81,19 @@ static double topt_star_q(const gr_topt *m, int32_t k, const double *x)
 /* Worst quality of the star with the centre at x, *worst its tet; tet
  * *worst is tried first and the scan stops at a quality <= cut (which
  * is then returned: the position cannot be accepted). */
-static double topt_star_min(const gr_topt *m, int32_t n, const double *x, double cut,
+static double topt_star_min(gr_topt *m, int32_t n, const double *x, double cut,
                             int32_t *worst)
 {
     double qmin = topt_star_q(m, *worst, x);
     int32_t k, w = *worst;
+    m->star_qt[w] = qmin;
     if (qmin <= cut)
         return qmin;
     for (k = 0; k < n; k++) {
         double q;
         if (k == w)
             continue;
-        q = topt_star_q(m, k, x);
+        q = m->star_qt[k] = topt_star_q(m, k, x);
         if (q < qmin) {
             qmin = q;
             *worst = k;
@@ -99,6 +102,14 @@ static double topt_star_min(const gr_topt *m, int32_t n, const double *x, double
         }
     }
     return qmin;
+}
+
+/* The last scan was accepted: keep its qualities. */
+static void topt_star_keep(gr_topt *m)
+{
+    double *s = m->star_qb;
+    m->star_qb = m->star_qt;
+    m->star_qt = s;
 }
 
 static int topt_star_positive(const gr_topt *m, int32_t n)
@@ -136,7 +147,7 @@ static void topt_laplace(const gr_topt *m, int32_t n, int32_t v, double *c, doub
 }
 
 /* One gradient step from x (quality qx, worst tet w); 1 if it improved. */
-static int topt_grad_step(const gr_topt *m, int32_t n, double *x, double *qx, int32_t *w,
+static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t *w,
                           double len)
 {
     double g[3], h = 1e-7 * len, q0 = topt_star_q(m, *w, x), gn, s;
@@ -158,6 +169,7 @@ static int topt_grad_step(const gr_topt *m, int32_t n, double *x, double *qx, in
             y[d] = x[d] + s * gn * (g[d] / gn);
         q = topt_star_min(m, n, y, *qx + TOPT_SGAIN, &wy);
         if (q > *qx + TOPT_SGAIN) {
+            topt_star_keep(m);
             memcpy(x, y, sizeof y);
             *qx = q;
             *w = wy;
@@ -192,6 +204,7 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
             y[d] = x0[d] + a * (c[d] - x0[d]);
         q = topt_star_min(m, n, y, q0 + TOPT_SGAIN, &wy);
         if (q > qx + TOPT_SGAIN) {
+            topt_star_keep(m);
             memcpy(x, y, sizeof y);
             qx = q;
             w = wy;
@@ -209,7 +222,7 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
         return GR_OK;
     }
     for (k = 0; k < n; k++) {
-        m->q[m->star[k]] = topt_star_q(m, k, xv);
+        m->q[m->star[k]] = m->star_qb[k];
         m->dirty[m->star[k]] = 1;
     }
     m->nsmoothed++;
