@@ -129,6 +129,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     if (o.original)
         GR_TRY(gr_mesh_validate(ctx, o.original, "original geometry"));
     rc = gr_bg_build(ctx, &bg, bgm, fa);
+    gr_log(ctx, GR_LOG_DEBUG, "surf: background analysed in %.3f s", gr_time_now() - t0);
     if (rc != GR_OK) {
         gr_bg_free(ctx, &bg);
         return rc;
@@ -145,6 +146,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
                    (long long)nx, (int)a + 1, (int)b + 1, p[0], p[1], p[2]);
         }
     }
+    gr_log(ctx, GR_LOG_DEBUG, "surf: self-intersection check done at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK && o.size > bg.diag)
         rc = gr_error(ctx, GR_EINVAL, "size %g is larger than the model (bounding-box diagonal %g)",
                       o.size, bg.diag);
@@ -152,6 +154,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         rc = gr_sizef_build(ctx, &sf, &bg, &o);
     if (rc == GR_OK)
         rc = gr_ridges_build(ctx, &rd, &bg, &sf, &o);
+    gr_log(ctx, GR_LOG_DEBUG, "surf: size field and ridges done at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK)
         rc = gr_trimesh_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
                             &nleft);

@@ -5,14 +5,19 @@
  * along it fanned from a projected centroid) and the old background ridge
  * nodes are marked for removal ("doomed").  Then sweeps in the manner of
  * Botsch and Kobbelt's isotropic remeshing, with the size field as target:
- * split edges longer than 4/3 h, collapse edges shorter than 4/5 h (and
- * every doomed node along its ridge), swap edges toward the Delaunay
- * property when the smallest angle improves, and move smooth nodes to the
- * area-weighted centroid of their ring in the tangent plane, re-projected
- * onto their background patch.  Ridge edges are never split, swapped or
- * crossed; corners never move; each operation is undone when it would fold
- * a facet.  Topology (edges, node-to-facet lists) is rebuilt between
- * passes, and a pass touches each neighbourhood once. */
+ * split edges longer than 4/3 h (longest side first), collapse edges
+ * shorter than 4/5 h (and every doomed node along its ridge), swap edges
+ * toward the Delaunay property when the smallest angle improves, and move
+ * smooth nodes to the area-weighted centroid of their ring in the tangent
+ * plane, re-projected onto their background patch.  Ridge edges are never
+ * split, swapped or crossed; corners never move; an operation is refused
+ * when it would fold a facet.
+ *
+ * Topology is kept up to date by every operation: each facet knows its
+ * three neighbours (side k, nodes k -> k+1, glued to a side of the facet
+ * across) and which of its sides are ridges, each node one facet around
+ * it, so rings are walked, not rebuilt.  Smoothing visits only nodes whose
+ * ring changed or moved since their last visit. */
 #include "surf/trimesh.h"
 
 #include <math.h>
@@ -24,11 +29,16 @@
 
 typedef struct tm_vert {
     double x[3];
+    double h;       /* size wanted at x */
     int32_t curve;  /* ridge node: its curve; else -1 */
     int32_t bgtri;  /* background facet it lies on */
+    int32_t tri;    /* one facet around it (-1: none) */
+    int32_t stamp;  /* scratch marks of ring walks */
     int8_t kind;    /* GR_BG_SMOOTH, GR_BG_RIDGE, GR_BG_CORNER */
     int8_t doomed;  /* old background ridge node, to be removed */
     int8_t dead;
+    int8_t pinned;  /* its facets do not form one fan: never moved or removed */
+    int8_t calm;    /* smoothing would not move it until its ring changes */
 } tm_vert;
 
 typedef struct tm_ridge {
@@ -41,17 +51,19 @@ typedef struct tm_mesh {
     const gr_sizef *sf;
     gr_vec v;    /* tm_vert */
     gr_vec t;    /* 4 int32 per facet: nodes, patch; node 0 < 0: removed */
-    gr_vec r;    /* tm_ridge */
-    /* topology */
-    int32_t nedge;
-    int32_t *edge, *etri, *ent, *tedge, *eridge;
-    int32_t *vt_ptr, *vt;
-    uint8_t *lock;
-    double *vh;
+    gr_vec adj;  /* 3 int32 per facet: side 3u+j across side k, -1 open */
+    gr_vec rf;   /* 3 uint8 per facet: side k is a ridge */
+    gr_vec r;    /* tm_ridge, only while the initial mesh is made */
+    gr_vec fan[2]; /* scratch: facets around a node */
+    int32_t stamp;
+    int oom;     /* a fan walk ran out of memory */
 } tm_mesh;
 
 #define TM_V(m, i) (&GR_VEC_AT(&(m)->v, tm_vert, i))
 #define TM_T(m, i) (&GR_VEC_AT(&(m)->t, int32_t, 4 * (size_t)(i)))
+#define TM_A(m, s) GR_VEC_AT(&(m)->adj, int32_t, s)
+#define TM_R(m, s) GR_VEC_AT(&(m)->rf, uint8_t, s)
+#define TM_NT(m) ((int32_t)((m)->t.n / 4))
 
 /* ---- small geometry ---- */
 
@@ -141,6 +153,7 @@ static int tm_add_vert(tm_mesh *m, const double *x, int kind, int32_t curve, int
     nv.kind = (int8_t)kind;
     nv.curve = curve;
     nv.bgtri = bgtri;
+    nv.tri = -1;
     *id = (int32_t)m->v.n;
     return gr_vec_push(m->ctx, &m->v, &nv);
 }
@@ -182,174 +195,236 @@ static int tm_has(const int32_t *T, int32_t v)
     return T[0] == v || T[1] == v || T[2] == v;
 }
 
-
-static void tm_topo_free(tm_mesh *m)
+/* Position of v in facet T (-1: absent). */
+static int tm_local(const int32_t *T, int32_t v)
 {
-    gr_ctx *ctx = m->ctx;
-    gr_free(ctx, m->edge);
-    gr_free(ctx, m->etri);
-    gr_free(ctx, m->ent);
-    gr_free(ctx, m->tedge);
-    gr_free(ctx, m->eridge);
-    gr_free(ctx, m->vt_ptr);
-    gr_free(ctx, m->vt);
-    gr_free(ctx, m->lock);
-    gr_free(ctx, m->vh);
-    m->edge = m->etri = m->ent = m->tedge = m->eridge = m->vt_ptr = m->vt = NULL;
-    m->lock = NULL;
-    m->vh = NULL;
-    m->nedge = 0;
+    return T[0] == v ? 0 : T[1] == v ? 1 : T[2] == v ? 2 : -1;
 }
 
-/* Node-to-facet lists (CSR) of the live facets. */
-static int tm_build_vt(tm_mesh *m, size_t nt, size_t nv)
+/* Glue sides s and o (either may be -1: open) with ridge flag r. */
+static void tm_glue(tm_mesh *m, int32_t s, int32_t o, uint8_t r)
 {
-    const int32_t *T = (const int32_t *)m->t.data;
-    int32_t *fill;
-    size_t i;
-    int k;
-    for (i = 0; i < nt; i++)
-        for (k = 0; k < 3; k++)
-            m->vt_ptr[T[4 * i + k] + 1]++;
-    for (i = 0; i < nv; i++)
-        m->vt_ptr[i + 1] += m->vt_ptr[i];
-    fill = (int32_t *)gr_alloc(m->ctx, nv + 1, sizeof(int32_t));
-    if (!fill)
-        return GR_ENOMEM;
-    memcpy(fill, m->vt_ptr, nv * sizeof(int32_t));
-    for (i = 0; i < nt; i++)
-        for (k = 0; k < 3; k++)
-            m->vt[fill[T[4 * i + k]]++] = (int32_t)i;
-    gr_free(m->ctx, fill);
+    if (s >= 0) {
+        TM_A(m, s) = o;
+        TM_R(m, s) = r;
+    }
+    if (o >= 0) {
+        TM_A(m, o) = s;
+        TM_R(m, o) = r;
+    }
+}
+
+/* A new facet (nodes unset, sides open); the arrays may move. */
+static int tm_new_tri(tm_mesh *m, int32_t patch, int32_t *id)
+{
+    int32_t T[4] = {-1, -1, -1, 0}, A[3] = {-1, -1, -1};
+    uint8_t R[3] = {0, 0, 0};
+    T[3] = patch;
+    *id = TM_NT(m);
+    GR_TRY(gr_vec_reserve(m->ctx, &m->adj, m->adj.n + 3));
+    GR_TRY(gr_vec_reserve(m->ctx, &m->rf, m->rf.n + 3));
+    GR_TRY(gr_vec_append(m->ctx, &m->t, T, 4));
+    gr_vec_append(m->ctx, &m->adj, A, 3); /* reserved above: cannot fail */
+    gr_vec_append(m->ctx, &m->rf, R, 3);
     return GR_OK;
 }
 
-/* Edges numbered from the node-to-facet lists: node v owns the edges to
- * its higher-numbered neighbours, found in its own short list (no hash). */
-static int tm_build_edges(tm_mesh *m, size_t nv)
+static void tm_set_tri(tm_mesh *m, int32_t t, int32_t a, int32_t b, int32_t c)
 {
-    const int32_t *T = (const int32_t *)m->t.data;
-    int32_t v, maxdeg = 0, *other, *id;
-    for (v = 0; v < (int32_t)nv; v++)
-        if (m->vt_ptr[v + 1] - m->vt_ptr[v] > maxdeg)
-            maxdeg = m->vt_ptr[v + 1] - m->vt_ptr[v];
-    other = (int32_t *)gr_alloc(m->ctx, 2 * (size_t)maxdeg + 1, sizeof(int32_t));
-    id = (int32_t *)gr_alloc(m->ctx, 2 * (size_t)maxdeg + 1, sizeof(int32_t));
-    if (!other || !id) {
-        gr_free(m->ctx, other);
-        gr_free(m->ctx, id);
-        return GR_ENOMEM;
+    int32_t *T = TM_T(m, t);
+    T[0] = a;
+    T[1] = b;
+    T[2] = c;
+}
+
+/* Facets around v into m->fan[w], in walking order (one way round, then
+ * the other way from the start when the fan is open); returns their
+ * number, -1 when out of memory or v is not on a proper fan. */
+static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
+{
+    gr_vec *f = &m->fan[w];
+    int32_t t0 = TM_V(m, v)->tri, t = t0, s, guard = TM_NT(m);
+    f->n = 0;
+    if (t0 < 0)
+        return 0;
+    for (;;) {
+        int i = tm_local(TM_T(m, t), v);
+        if (i < 0 || --guard < 0)
+            return -1;
+        if (gr_vec_push_i32(m->ctx, f, t) != GR_OK) {
+            m->oom = 1;
+            return -1;
+        }
+        s = TM_A(m, 3 * t + (i + 2) % 3);
+        if (s < 0)
+            break;
+        t = s / 3;
+        if (t == t0)
+            return (int32_t)f->n;
     }
-    for (v = 0; v < (int32_t)nv; v++) {
-        int32_t i, n = 0;
-        for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
-            int32_t t = m->vt[i];
-            int k;
-            for (k = 0; k < 3; k++) {
-                int32_t a = T[4 * t + k], b = T[4 * t + (k + 1) % 3], w, j, e;
-                if ((a != v || b < v) && (b != v || a < v))
-                    continue;
-                w = a == v ? b : a;
-                for (j = 0; j < n && other[j] != w; j++)
-                    ;
-                if (j == n) {
-                    e = m->nedge++;
-                    other[n] = w;
-                    id[n++] = e;
-                    m->edge[2 * e] = a;
-                    m->edge[2 * e + 1] = b;
-                    m->etri[2 * e] = m->etri[2 * e + 1] = -1;
-                } else {
-                    e = id[j];
-                }
-                if (m->ent[e] < 2)
-                    m->etri[2 * e + m->ent[e]] = t;
-                m->ent[e]++;
-                m->tedge[3 * t + k] = e;
-            }
+    for (t = t0;;) {
+        int i = tm_local(TM_T(m, t), v);
+        if (i < 0)
+            return -1;
+        s = TM_A(m, 3 * t + i);
+        if (s < 0)
+            return (int32_t)f->n;
+        t = s / 3;
+        if (--guard < 0)
+            return -1;
+        if (gr_vec_push_i32(m->ctx, f, t) != GR_OK) {
+            m->oom = 1;
+            return -1;
         }
     }
-    gr_free(m->ctx, other);
-    gr_free(m->ctx, id);
-    return GR_OK;
 }
 
-/* The edge a-b, or -1. */
-static int32_t tm_edge_id(const tm_mesh *m, int32_t a, int32_t b)
+#define TM_FAN(m, w, i) GR_VEC_AT(&(m)->fan[w], int32_t, i)
+
+/* Mark the nodes adjacent to v (its fan in m->fan[w]) with a new stamp. */
+static int32_t tm_mark_ring(tm_mesh *m, int32_t v, int w, int32_t n)
 {
-    int32_t i;
-    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++) {
-        int32_t t = m->vt[i];
-        const int32_t *T = TM_T(m, t);
+    int32_t i, s = ++m->stamp;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
         int k;
         for (k = 0; k < 3; k++)
-            if ((T[k] == a && T[(k + 1) % 3] == b) || (T[k] == b && T[(k + 1) % 3] == a))
-                return m->tedge[3 * t + k];
+            if (T[k] != v)
+                TM_V(m, T[k])->stamp = s;
     }
-    return -1;
+    return s;
 }
 
-/* Are a and b neighbours in the facets as they are now?  Both nodes' lists
- * are scanned, so facets rewritten by swaps earlier in the same pass are
- * seen from at least one side. */
-static int tm_adjacent(const tm_mesh *m, int32_t a, int32_t b)
+/* Is there an edge a-b?  (Uses m->fan[1].) */
+static int tm_adjacent(tm_mesh *m, int32_t a, int32_t b)
 {
-    int32_t i;
-    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++)
-        if (tm_has(TM_T(m, m->vt[i]), a) && tm_has(TM_T(m, m->vt[i]), b))
-            return 1;
-    for (i = m->vt_ptr[b]; i < m->vt_ptr[b + 1]; i++)
-        if (tm_has(TM_T(m, m->vt[i]), a) && tm_has(TM_T(m, m->vt[i]), b))
+    int32_t n = tm_fan(m, a, 1), i;
+    if (n < 0)
+        return 1; /* unknown: say yes, so nothing is done */
+    for (i = 0; i < n; i++)
+        if (tm_has(TM_T(m, TM_FAN(m, 1, i)), b))
             return 1;
     return 0;
 }
 
-/* Drop removed facets and ridge entries, then rebuild edges and lists. */
-static int tm_topo(tm_mesh *m)
+/* Let every node of the facets around v be smoothed again. */
+static void tm_wake(tm_mesh *m, int32_t v, int w, int32_t n)
+{
+    int32_t i;
+    TM_V(m, v)->calm = 0;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
+        TM_V(m, T[0])->calm = TM_V(m, T[1])->calm = TM_V(m, T[2])->calm = 0;
+    }
+}
+
+/* Node-to-facet lists (CSR) of the facets, for the one-time gluing. */
+static int tm_build_vt(tm_mesh *m, int32_t **ptr, int32_t **vt)
+{
+    const int32_t *T = (const int32_t *)m->t.data;
+    size_t nt = m->t.n / 4, nv = m->v.n, i;
+    int32_t *fill;
+    int k;
+    *ptr = (int32_t *)gr_calloc(m->ctx, nv + 2, sizeof(int32_t));
+    *vt = (int32_t *)gr_alloc(m->ctx, 3 * nt + 1, sizeof(int32_t));
+    fill = (int32_t *)gr_alloc(m->ctx, nv + 1, sizeof(int32_t));
+    if (!*ptr || !*vt || !fill) {
+        gr_free(m->ctx, fill);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < nt; i++)
+        for (k = 0; k < 3; k++)
+            (*ptr)[T[4 * i + k] + 1]++;
+    for (i = 0; i < nv; i++)
+        (*ptr)[i + 1] += (*ptr)[i];
+    memcpy(fill, *ptr, nv * sizeof(int32_t));
+    for (i = 0; i < nt; i++)
+        for (k = 0; k < 3; k++)
+            (*vt)[fill[T[4 * i + k]]++] = (int32_t)i;
+    gr_free(m->ctx, fill);
+    return GR_OK;
+}
+
+/* Glue side k of facet t (a -> b) to the side b -> a of a facet of b's
+ * list.  A third facet on an edge (never in a checked background) is
+ * left open, and its nodes pinned. */
+static void tm_glue_side(tm_mesh *m, const int32_t *ptr, const int32_t *vt, int32_t t, int k)
+{
+    const int32_t *T = TM_T(m, t);
+    int32_t a = T[k], b = T[(k + 1) % 3], i;
+    if (TM_A(m, 3 * t + k) >= 0)
+        return;
+    for (i = ptr[b]; i < ptr[b + 1]; i++) {
+        int32_t u = vt[i];
+        const int32_t *U = TM_T(m, u);
+        int j = tm_local(U, b);
+        if (u != t && U[(j + 1) % 3] == a) {
+            if (TM_A(m, 3 * u + j) < 0) {
+                tm_glue(m, 3 * t + k, 3 * u + j, 0);
+                return;
+            }
+            TM_V(m, a)->pinned = TM_V(m, b)->pinned = 1;
+        }
+    }
+}
+
+/* Drop the facets removed while fanning the ridges, glue the rest, mark
+ * ridge and open sides, pin the nodes whose facets are not one fan. */
+static int tm_build_topo(tm_mesh *m)
 {
     gr_ctx *ctx = m->ctx;
-    size_t nt0 = m->t.n / 4, nt = 0, i, nv = m->v.n, nr = 0;
-    int32_t *T = (int32_t *)m->t.data;
-    tm_topo_free(m);
-    for (i = 0; i < nt0; i++)
-        if (T[4 * i] >= 0) {
-            memmove(T + 4 * nt, T + 4 * i, 4 * sizeof(int32_t));
+    int32_t *T = (int32_t *)m->t.data, *ptr = NULL, *vt = NULL, nt = 0, t, v, nv = (int32_t)m->v.n;
+    size_t i;
+    gr_hash rh;
+    int rc, k;
+    for (t = 0; t < TM_NT(m); t++)
+        if (T[4 * t] >= 0) {
+            memmove(T + 4 * nt, T + 4 * t, 4 * sizeof(int32_t));
             nt++;
         }
-    m->t.n = 4 * nt;
-    for (i = 0; i < m->r.n; i++) {
-        tm_ridge *r = &GR_VEC_AT(&m->r, tm_ridge, i);
-        if (r->a >= 0)
-            GR_VEC_AT(&m->r, tm_ridge, nr++) = *r;
+    m->t.n = 4 * (size_t)nt;
+    GR_TRY(gr_vec_resize(ctx, &m->adj, 3 * (size_t)nt));
+    GR_TRY(gr_vec_resize(ctx, &m->rf, 3 * (size_t)nt));
+    for (i = 0; i < 3 * (size_t)nt; i++) {
+        TM_A(m, i) = -1;
+        TM_R(m, i) = 0;
     }
-    m->r.n = nr;
-    m->edge = (int32_t *)gr_alloc(ctx, 6 * nt + 2, sizeof(int32_t));
-    m->etri = (int32_t *)gr_alloc(ctx, 6 * nt + 2, sizeof(int32_t));
-    m->ent = (int32_t *)gr_calloc(ctx, 3 * nt + 1, sizeof(int32_t));
-    m->tedge = (int32_t *)gr_alloc(ctx, 3 * nt + 1, sizeof(int32_t));
-    m->eridge = (int32_t *)gr_alloc(ctx, 3 * nt + 1, sizeof(int32_t));
-    m->vt_ptr = (int32_t *)gr_calloc(ctx, nv + 2, sizeof(int32_t));
-    m->vt = (int32_t *)gr_alloc(ctx, 3 * nt + 1, sizeof(int32_t));
-    m->lock = (uint8_t *)gr_calloc(ctx, nv + 1, 1);
-    m->vh = (double *)gr_alloc(ctx, nv + 1, sizeof(double));
-    if (!m->edge || !m->etri || !m->ent || !m->tedge || !m->eridge || !m->vt_ptr || !m->vt ||
-        !m->lock || !m->vh)
-        return GR_ENOMEM;
-    GR_TRY(tm_build_vt(m, nt, nv));
-    GR_TRY(tm_build_edges(m, nv));
-    for (i = 0; i < (size_t)m->nedge; i++)
-        m->eridge[i] = -1;
-    for (i = 0; i < m->r.n; i++) {
-        tm_ridge *r = &GR_VEC_AT(&m->r, tm_ridge, i);
-        int32_t id = tm_edge_id(m, r->a, r->b);
-        if (id >= 0)
-            m->eridge[id] = (int32_t)i;
+    rc = tm_build_vt(m, &ptr, &vt);
+    for (t = 0; t < nt && rc == GR_OK; t++)
+        for (k = 0; k < 3; k++)
+            tm_glue_side(m, ptr, vt, t, k);
+    if (rc == GR_OK)
+        rc = gr_hash_init(ctx, &rh, 2, m->r.n + 1);
+    if (rc == GR_OK) {
+        for (i = 0; i < m->r.n && rc == GR_OK; i++) {
+            const tm_ridge *r = &GR_VEC_AT(&m->r, tm_ridge, i);
+            int32_t e[2] = {r->a, r->b};
+            rc = gr_hash_put(ctx, &rh, e, 1, NULL);
+        }
+        for (t = 0; t < nt && rc == GR_OK; t++)
+            for (k = 0; k < 3; k++) {
+                const int32_t *U = TM_T(m, t);
+                int32_t e[2] = {U[k], U[(k + 1) % 3]};
+                if (TM_A(m, 3 * t + k) < 0 || gr_hash_get(&rh, e) >= 0)
+                    TM_R(m, 3 * t + k) = 1;
+            }
+        gr_hash_free(ctx, &rh);
     }
-    for (i = 0; i < nv; i++) {
-        tm_vert *v = TM_V(m, i);
-        m->vh[i] = gr_sizef_at(m->sf, m->bg, v->bgtri, v->x);
+    for (v = 0; v < nv && rc == GR_OK; v++) {
+        tm_vert *tv = TM_V(m, v);
+        int32_t n;
+        tv->tri = ptr[v + 1] > ptr[v] ? vt[ptr[v]] : -1;
+        tv->dead = tv->tri < 0;
+        tv->h = gr_sizef_at(m->sf, m->bg, tv->bgtri, tv->x);
+        n = tm_fan(m, v, 0);
+        if (n != ptr[v + 1] - ptr[v])
+            tv->pinned = 1;
     }
-    return GR_OK;
+    if (rc == GR_OK && m->oom)
+        rc = GR_ENOMEM;
+    gr_free(ctx, ptr);
+    gr_free(ctx, vt);
+    return rc;
 }
 
 /* ---- initial mesh: background with redistributed ridges ---- */
@@ -527,146 +602,190 @@ static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
 
 /* ---- split ---- */
 
-static double tm_target(const tm_mesh *m, int32_t a, int32_t b)
-{
-    return 0.5 * (m->vh[a] + m->vh[b]);
-}
-
-static int tm_split_pass(tm_mesh *m, int32_t *count)
-{
-    gr_ctx *ctx = m->ctx;
-    int32_t e, t, nt, *mark;
-    int rc = GR_OK;
-    GR_TRY(tm_topo(m));
-    nt = (int32_t)(m->t.n / 4);
-    mark = (int32_t *)gr_alloc(ctx, (size_t)m->nedge + 1, sizeof(int32_t));
-    if (!mark)
-        return GR_ENOMEM;
-    *count = 0;
-    for (e = 0; e < m->nedge && rc == GR_OK; e++) {
-        int32_t a = m->edge[2 * e], b = m->edge[2 * e + 1];
-        double len, mid[3], x[3];
-        int k;
-        mark[e] = -1;
-        if (m->eridge[e] >= 0 || m->ent[e] != 2)
-            continue;
-        len = tm_dist(TM_V(m, a)->x, TM_V(m, b)->x);
-        if (len <= 4.0 / 3.0 * tm_target(m, a, b))
-            continue;
-        for (k = 0; k < 3; k++)
-            mid[k] = 0.5 * (TM_V(m, a)->x[k] + TM_V(m, b)->x[k]);
-        k = tm_project(m, TM_T(m, m->etri[2 * e])[3], TM_V(m, a)->bgtri, mid, x);
-        rc = tm_add_vert(m, x, GR_BG_SMOOTH, -1, k, &mark[e]);
-        (*count)++;
-    }
-    for (t = 0; t < nt && rc == GR_OK; t++) {
-        int32_t T[4], p[3], n = 0, k;
-        memcpy(T, TM_T(m, t), sizeof T);
-        for (k = 0; k < 3; k++) {
-            p[k] = mark[m->tedge[3 * t + k]];
-            n += p[k] >= 0;
-        }
-        if (n == 0)
-            continue;
-        TM_T(m, t)[0] = -1;
-        if (n == 1) {
-            for (k = 0; p[k] < 0; k++)
-                ;
-            rc = tm_add_tri(m, T[k], p[k], T[(k + 2) % 3], T[3]);
-            if (rc == GR_OK)
-                rc = tm_add_tri(m, p[k], T[(k + 1) % 3], T[(k + 2) % 3], T[3]);
-        } else if (n == 2) {
-            int32_t a, b, c, pb, pc;
-            for (k = 0; p[k] >= 0; k++)
-                ; /* side k (a -> b) is not split */
-            a = T[k];
-            b = T[(k + 1) % 3];
-            c = T[(k + 2) % 3];
-            pb = p[(k + 1) % 3]; /* on b -> c */
-            pc = p[(k + 2) % 3]; /* on c -> a */
-            rc = tm_add_tri(m, pb, c, pc, T[3]);
-            if (rc == GR_OK) {
-                if (tm_dist(TM_V(m, a)->x, TM_V(m, pb)->x) <= tm_dist(TM_V(m, b)->x, TM_V(m, pc)->x)) {
-                    rc = tm_add_tri(m, a, b, pb, T[3]);
-                    if (rc == GR_OK)
-                        rc = tm_add_tri(m, a, pb, pc, T[3]);
-                } else {
-                    rc = tm_add_tri(m, a, b, pc, T[3]);
-                    if (rc == GR_OK)
-                        rc = tm_add_tri(m, b, pb, pc, T[3]);
-                }
-            }
-        } else {
-            rc = tm_add_tri(m, T[0], p[0], p[2], T[3]);
-            if (rc == GR_OK) rc = tm_add_tri(m, p[0], T[1], p[1], T[3]);
-            if (rc == GR_OK) rc = tm_add_tri(m, p[2], p[1], T[2], T[3]);
-            if (rc == GR_OK) rc = tm_add_tri(m, p[0], p[1], p[2], T[3]);
-        }
-    }
-    gr_free(ctx, mark);
-    return rc;
-}
-
-/* ---- collapse ---- */
-
 typedef struct tm_cand {
     double len;
-    int32_t e;
+    int32_t a, b;
 } tm_cand;
 
 static int tm_cand_cmp(const void *x, const void *y)
 {
     const tm_cand *a = (const tm_cand *)x, *b = (const tm_cand *)y;
-    return a->len < b->len ? -1 : a->len > b->len ? 1 : (a->e > b->e) - (a->e < b->e);
+    if (a->len != b->len)
+        return a->len < b->len ? -1 : 1;
+    return a->a != b->a ? (a->a > b->a) - (a->a < b->a) : (a->b > b->b) - (a->b < b->b);
 }
 
-/* Nodes adjacent to v (at most cap; -1 if more). */
-static int32_t tm_ring(const tm_mesh *m, int32_t v, int32_t *ring, int32_t cap)
+/* The side of a's fan (m->fan[0], n facets) on edge a-b, -1 if none. */
+static int32_t tm_find_side(const tm_mesh *m, int32_t a, int32_t b, int32_t n)
 {
-    int32_t i, n = 0, j;
-    for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
-        const int32_t *T = TM_T(m, m->vt[i]);
-        int k;
-        for (k = 0; k < 3; k++) {
-            int32_t w = T[k];
-            if (w == v)
-                continue;
-            for (j = 0; j < n && ring[j] != w; j++)
-                ;
-            if (j < n)
-                continue;
-            if (n == cap)
-                return -1;
-            ring[n++] = w;
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        int32_t t = TM_FAN(m, 0, i);
+        const int32_t *T = TM_T(m, t);
+        int l = tm_local(T, a);
+        if (T[(l + 1) % 3] == b)
+            return 3 * t + l;
+        if (T[(l + 2) % 3] == b)
+            return 3 * t + (l + 2) % 3;
+    }
+    return -1;
+}
+
+
+static double tm_target(const tm_mesh *m, int32_t a, int32_t b)
+{
+    return 0.5 * (TM_V(m, a)->h + TM_V(m, b)->h);
+}
+
+static int tm_new_vert(tm_mesh *m, const double *x, int32_t bgtri, int32_t *id)
+{
+    GR_TRY(tm_add_vert(m, x, GR_BG_SMOOTH, -1, bgtri, id));
+    TM_V(m, *id)->h = gr_sizef_at(m->sf, m->bg, bgtri, x);
+    return GR_OK;
+}
+
+/* Split side k of facet t (a -> b, not a ridge) at its midpoint projected
+ * onto the patch:
+ *
+ *          c                 c
+ *         / \               /|\
+ *        / t \             / | \      t = (a w c)   t2 = (w b c)
+ *       a-----b    ->     a--w--b
+ *        \ u /             \ | /      u = (b w d)   u2 = (w a d)
+ *         \ /               \|/
+ *          d                 d
+ */
+static int tm_split(tm_mesh *m, int32_t t, int k)
+{
+    const int32_t *T = TM_T(m, t);
+    int32_t a = T[k], b = T[(k + 1) % 3], c = T[(k + 2) % 3], patch = T[3];
+    int32_t s = TM_A(m, 3 * t + k), u = s / 3, j = s % 3, d = TM_T(m, u)[(j + 2) % 3];
+    int32_t s_bc = TM_A(m, 3 * t + (k + 1) % 3), s_ca = TM_A(m, 3 * t + (k + 2) % 3);
+    int32_t s_ad = TM_A(m, 3 * u + (j + 1) % 3), s_db = TM_A(m, 3 * u + (j + 2) % 3);
+    uint8_t r_bc = TM_R(m, 3 * t + (k + 1) % 3), r_ca = TM_R(m, 3 * t + (k + 2) % 3);
+    uint8_t r_ad = TM_R(m, 3 * u + (j + 1) % 3), r_db = TM_R(m, 3 * u + (j + 2) % 3);
+    int32_t w, t2, u2, bt, q;
+    double mid[3], x[3];
+    for (q = 0; q < 3; q++)
+        mid[q] = 0.5 * (TM_V(m, a)->x[q] + TM_V(m, b)->x[q]);
+    bt = tm_project(m, patch, TM_V(m, a)->bgtri, mid, x);
+    GR_TRY(tm_new_vert(m, x, bt, &w));
+    GR_TRY(tm_new_tri(m, patch, &t2));
+    GR_TRY(tm_new_tri(m, TM_T(m, u)[3], &u2));
+    tm_set_tri(m, t, a, w, c);
+    tm_set_tri(m, t2, w, b, c);
+    tm_set_tri(m, u, b, w, d);
+    tm_set_tri(m, u2, w, a, d);
+    tm_glue(m, 3 * t, 3 * u2, 0);
+    tm_glue(m, 3 * t + 1, 3 * t2 + 2, 0);
+    tm_glue(m, 3 * t + 2, s_ca, r_ca);
+    tm_glue(m, 3 * t2, 3 * u, 0);
+    tm_glue(m, 3 * t2 + 1, s_bc, r_bc);
+    tm_glue(m, 3 * u + 1, 3 * u2 + 2, 0);
+    tm_glue(m, 3 * u + 2, s_db, r_db);
+    tm_glue(m, 3 * u2 + 1, s_ad, r_ad);
+    TM_V(m, a)->tri = TM_V(m, c)->tri = TM_V(m, w)->tri = t;
+    TM_V(m, b)->tri = t2;
+    TM_V(m, d)->tri = u;
+    TM_V(m, a)->calm = TM_V(m, b)->calm = TM_V(m, c)->calm = TM_V(m, d)->calm = 0;
+    return GR_OK;
+}
+
+/* Split every side longer than 4/3 h, longest first, each at most once
+ * per pass (the sides made by splits wait for the next sweep, after the
+ * swaps and smoothing have evened them out). */
+static int tm_split_pass(tm_mesh *m, int32_t *count)
+{
+    gr_vec cand;
+    int32_t t, nt = TM_NT(m);
+    size_t i;
+    int rc = GR_OK, k;
+    gr_vec_init(&cand, sizeof(tm_cand));
+    *count = 0;
+    for (t = 0; t < nt && rc == GR_OK; t++) {
+        const int32_t *T = TM_T(m, t);
+        if (T[0] < 0)
+            continue;
+        for (k = 0; k < 3 && rc == GR_OK; k++) {
+            int32_t s = TM_A(m, 3 * t + k);
+            tm_cand c;
+            if (s < t * 3 || TM_R(m, 3 * t + k))
+                continue; /* open, a ridge, or seen from the other side */
+            c.a = T[k];
+            c.b = T[(k + 1) % 3];
+            c.len = tm_dist(TM_V(m, c.a)->x, TM_V(m, c.b)->x);
+            if (c.len > 4.0 / 3.0 * tm_target(m, c.a, c.b)) {
+                c.len = -c.len;
+                rc = gr_vec_push(m->ctx, &cand, &c);
+            }
         }
     }
-    return n;
+    if (rc == GR_OK && cand.n > 1)
+        qsort(cand.data, cand.n, sizeof(tm_cand), tm_cand_cmp);
+    for (i = 0; i < cand.n && rc == GR_OK; i++) {
+        const tm_cand *c = &GR_VEC_AT(&cand, tm_cand, i);
+        int32_t n = tm_fan(m, c->a, 0), s = n > 0 ? tm_find_side(m, c->a, c->b, n) : -1;
+        if (s < 0 || TM_A(m, s) < 0 || TM_T(m, TM_A(m, s) / 3)[(TM_A(m, s) % 3 + 2) % 3] ==
+                                           TM_T(m, s / 3)[(s % 3 + 2) % 3])
+            continue;
+        rc = tm_split(m, s / 3, s % 3);
+        (*count)++;
+    }
+    gr_vec_free(m->ctx, &cand);
+    return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
-/* Link condition: the nodes adjacent to both a and b are exactly the
- * apexes of the facets on edge a-b, so the collapse keeps a manifold. */
-static int tm_link_ok(const tm_mesh *m, int32_t a, int32_t b)
+/* ---- collapse ---- */
+
+/* Sides a-x and x-b of a facet (a, b, x) around a, in some rotation. */
+static void tm_wing(const tm_mesh *m, int32_t t, int32_t a, int32_t b, int32_t *sax, int32_t *sbx)
 {
-    int32_t ra[128], rb[128], na = tm_ring(m, a, ra, 128), nb = tm_ring(m, b, rb, 128);
-    int32_t i, j, common = 0, apex = 0;
-    if (na < 0 || nb < 0)
-        return 0;
-    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++)
-        apex += tm_has(TM_T(m, m->vt[i]), b);
-    for (i = 0; i < na; i++)
-        for (j = 0; j < nb; j++)
-            common += ra[i] == rb[j];
+    const int32_t *T = TM_T(m, t);
+    int l = tm_local(T, a);
+    *sax = T[(l + 1) % 3] == b ? 3 * t + (l + 2) % 3 : 3 * t + l;
+    *sbx = 3 * t + (l + 1) % 3;
+    (void)b;
+}
+
+/* Link condition (fans of a and b in m->fan[wa], m->fan[wb]): the nodes
+ * adjacent to both are exactly the apexes of the facets on edge a-b, and
+ * each of those facets leaves two distinct facets to glue. */
+static int tm_link_ok(tm_mesh *m, int32_t a, int32_t b, int wa, int32_t na, int wb, int32_t nb)
+{
+    int32_t s1 = tm_mark_ring(m, a, wa, na), s2, i, common = 0, apex = 0;
+    for (i = 0; i < na; i++) {
+        int32_t t = TM_FAN(m, wa, i), sax, sbx, o1, o2;
+        if (!tm_has(TM_T(m, t), b))
+            continue;
+        apex++;
+        tm_wing(m, t, a, b, &sax, &sbx);
+        o1 = TM_A(m, sax);
+        o2 = TM_A(m, sbx);
+        if ((o1 < 0 && o2 < 0) || (o1 >= 0 && o2 >= 0 && o1 / 3 == o2 / 3))
+            return 0;
+    }
+    s2 = ++m->stamp;
+    for (i = 0; i < nb; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, wb, i));
+        int k;
+        for (k = 0; k < 3; k++)
+            if (T[k] != a && T[k] != b && TM_V(m, T[k])->stamp == s1) {
+                common++;
+                TM_V(m, T[k])->stamp = s2;
+            }
+    }
     return common == apex;
 }
 
-/* Facets of v's ring (except those on edge a-b) checked with a and b both
- * at xn: no fold, quality, and (strict) no edge longer than lmax. */
-static int tm_ring_ok(const tm_mesh *m, int32_t v, int32_t a, int32_t b, const double *xn,
-                      int strict, double lmax, double *qold, double *qnew)
+/* Facets of v's fan m->fan[w] (except those on edge a-b) checked with a
+ * and b both at xn: no fold, quality, and (strict) no edge longer than
+ * lmax. */
+static int tm_ring_ok(const tm_mesh *m, int w, int32_t n, int32_t a, int32_t b,
+                      const double *xn, int strict, double lmax, double *qold, double *qnew)
 {
     int32_t i;
-    for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
-        const int32_t *T = TM_T(m, m->vt[i]);
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
         const double *p[3], *q[3];
         double no[3], nn[3], qo, qn;
         int k;
@@ -692,220 +811,279 @@ static int tm_ring_ok(const tm_mesh *m, int32_t v, int32_t a, int32_t b, const d
     return 1;
 }
 
-/* May a and b merge into one node at xn (a removed, b kept)?  strict:
- * quality and length limits; otherwise only no fold (doomed ridge nodes). */
-static int tm_collapse_ok(const tm_mesh *m, int32_t a, int32_t b, const double *xn, int strict)
+/* May x (fan wx) and y (fan wy) merge into one node at xn, y kept?
+ * strict: quality and length limits; otherwise only no fold (doomed
+ * ridge nodes). */
+static int tm_collapse_ok(const tm_mesh *m, int32_t x, int wx, int32_t nx, int32_t y, int wy,
+                          int32_t ny, const double *xn, int strict)
 {
-    double qold = 1.0, qnew = 1.0, lmax = 4.0 / 3.0 * m->vh[b];
-    if (!tm_ring_ok(m, a, a, b, xn, strict, lmax, &qold, &qnew) ||
-        !tm_ring_ok(m, b, a, b, xn, strict, lmax, &qold, &qnew))
+    double qold = 1.0, qnew = 1.0, lmax = 4.0 / 3.0 * TM_V(m, y)->h;
+    if (!tm_ring_ok(m, wx, nx, x, y, xn, strict, lmax, &qold, &qnew) ||
+        !tm_ring_ok(m, wy, ny, x, y, xn, strict, lmax, &qold, &qnew))
         return 0;
     if (strict)
         return qnew >= 0.3 || qnew >= qold;
     return qnew > 0.02 || qnew >= qold;
 }
 
-static void tm_lock_ring(tm_mesh *m, int32_t a)
+/* Remove a (fan m->fan[w], n facets) onto b placed at xn: the facets on
+ * a-b go, the two other sides of each are glued together (a ridge if
+ * either was), a becomes b in the rest. */
+static void tm_do_collapse(tm_mesh *m, int32_t a, int32_t b, int w, int32_t n, const double *xn,
+                           int32_t bgtri)
 {
+    tm_vert *vb = TM_V(m, b);
     int32_t i;
-    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++) {
-        const int32_t *T = TM_T(m, m->vt[i]);
-        m->lock[T[0]] = m->lock[T[1]] = m->lock[T[2]] = 1;
+    memcpy(vb->x, xn, 3 * sizeof(double));
+    if (bgtri >= 0) {
+        vb->bgtri = bgtri;
+        vb->h = gr_sizef_at(m->sf, m->bg, bgtri, xn);
     }
-}
-
-static void tm_do_collapse(tm_mesh *m, int32_t a, int32_t b, const double *xn, int32_t bgtri)
-{
-    int32_t i;
-    memcpy(TM_V(m, b)->x, xn, 3 * sizeof(double));
-    if (bgtri >= 0)
-        TM_V(m, b)->bgtri = bgtri;
-    tm_lock_ring(m, a);
-    tm_lock_ring(m, b);
-    for (i = m->vt_ptr[a]; i < m->vt_ptr[a + 1]; i++) {
-        int32_t t = m->vt[i], *T = TM_T(m, t);
-        int k;
-        for (k = 0; k < 3; k++) {
-            int32_t e = m->tedge[3 * t + k];
-            if (m->eridge[e] >= 0) {
-                tm_ridge *r = &GR_VEC_AT(&m->r, tm_ridge, m->eridge[e]);
-                if ((r->a == a && r->b == b) || (r->a == b && r->b == a))
-                    r->a = r->b = -1;
-                else if (r->a == a)
-                    r->a = b;
-                else if (r->b == a)
-                    r->b = b;
-            }
+    tm_wake(m, a, w, n);
+    for (i = 0; i < n; i++) {
+        int32_t t = TM_FAN(m, w, i), *T = TM_T(m, t);
+        if (tm_has(T, b)) {
+            int32_t sax, sbx, o1, o2, x = T[0], keep;
+            uint8_t r;
+            int k;
+            for (k = 1; k < 3; k++)
+                if (x == a || x == b)
+                    x = T[k];
+            tm_wing(m, t, a, b, &sax, &sbx);
+            o1 = TM_A(m, sax);
+            o2 = TM_A(m, sbx);
+            r = (uint8_t)(TM_R(m, sax) | TM_R(m, sbx));
+            tm_glue(m, o1, o2, r);
+            keep = o2 >= 0 ? o2 / 3 : o1 / 3;
+            TM_V(m, x)->tri = keep;
+            vb->tri = keep;
+            T[0] = T[1] = T[2] = -1;
+        } else {
+            T[tm_local(T, a)] = b;
         }
-        if (tm_has(T, b))
-            T[0] = -1;
-        else
-            for (k = 0; k < 3; k++)
-                if (T[k] == a)
-                    T[k] = b;
     }
     TM_V(m, a)->dead = 1;
+    TM_V(m, a)->tri = -1;
 }
 
-/* Which end of edge e may move onto the other: 0 = a, 1 = b, -1 none. */
-static int tm_movable(const tm_mesh *m, int32_t e, int32_t a)
+/* May node x move onto its neighbour across an edge (ridge or not)? */
+static int tm_movable(const tm_mesh *m, int ridge, int32_t x)
 {
-    const tm_vert *v = TM_V(m, a);
-    if (m->eridge[e] >= 0)
+    const tm_vert *v = TM_V(m, x);
+    if (v->pinned)
+        return 0;
+    if (ridge)
         return v->kind == GR_BG_RIDGE && v->doomed;
     return v->kind == GR_BG_SMOOTH;
 }
 
+static int tm_collapse_cands(const tm_mesh *m, gr_vec *cand)
+{
+    int32_t t, nt = TM_NT(m);
+    for (t = 0; t < nt; t++) {
+        const int32_t *T = TM_T(m, t);
+        int k;
+        if (T[0] < 0)
+            continue;
+        for (k = 0; k < 3; k++) {
+            int32_t a = T[k], b = T[(k + 1) % 3], s = TM_A(m, 3 * t + k);
+            int ridge = TM_R(m, 3 * t + k);
+            int doomed = ridge && (TM_V(m, a)->doomed || TM_V(m, b)->doomed);
+            tm_cand c;
+            if (s >= 0 && s / 3 < t)
+                continue; /* each edge once */
+            c.len = tm_dist(TM_V(m, a)->x, TM_V(m, b)->x);
+            if (!doomed && (ridge || c.len >= 0.8 * tm_target(m, a, b)))
+                continue;
+            if (doomed)
+                c.len = -1.0 / (1.0 + c.len); /* doomed first */
+            c.a = a;
+            c.b = b;
+            GR_TRY(gr_vec_push(m->ctx, cand, &c));
+        }
+    }
+    return GR_OK;
+}
+
+/* Try to collapse edge a-b: 1 when done. */
+static int tm_try_collapse(tm_mesh *m, int32_t a, int32_t b)
+{
+    int32_t na, nb, s, from = -1, to = -1, bt = -1, side;
+    double xn[3];
+    int ridge, strict;
+    if (TM_V(m, a)->dead || TM_V(m, b)->dead)
+        return 0;
+    na = tm_fan(m, a, 0);
+    s = na > 0 ? tm_find_side(m, a, b, na) : -1;
+    if (s < 0)
+        return 0;
+    ridge = TM_R(m, s);
+    if (ridge ? !(TM_V(m, a)->doomed || TM_V(m, b)->doomed)
+              : tm_dist(TM_V(m, a)->x, TM_V(m, b)->x) >= 0.8 * tm_target(m, a, b))
+        return 0;
+    nb = tm_fan(m, b, 1);
+    if (nb <= 0 || !tm_link_ok(m, a, b, 0, na, 1, nb))
+        return 0;
+    strict = !ridge;
+    if (!ridge && tm_movable(m, 0, a) && tm_movable(m, 0, b)) {
+        /* both free: merge at the projected midpoint */
+        double mid[3];
+        int k;
+        for (k = 0; k < 3; k++)
+            mid[k] = 0.5 * (TM_V(m, a)->x[k] + TM_V(m, b)->x[k]);
+        /* the unprojected midpoint first: most refusals cost no projection */
+        if (tm_collapse_ok(m, a, 0, na, b, 1, nb, mid, strict)) {
+            bt = tm_project(m, TM_T(m, s / 3)[3], TM_V(m, a)->bgtri, mid, xn);
+            if (!tm_collapse_ok(m, a, 0, na, b, 1, nb, xn, strict))
+                bt = -1;
+        }
+        if (bt >= 0) {
+            from = a;
+            to = b;
+        }
+    }
+    for (side = 0; side < 2 && from < 0; side++) {
+        int32_t x = side ? b : a, y = side ? a : b;
+        int wx = side, wy = !side;
+        int32_t nx = side ? nb : na, ny = side ? na : nb;
+        if (tm_movable(m, ridge, x) && !TM_V(m, y)->pinned &&
+            tm_collapse_ok(m, x, wx, nx, y, wy, ny, TM_V(m, y)->x, strict)) {
+            from = x;
+            to = y;
+            memcpy(xn, TM_V(m, y)->x, sizeof xn);
+            bt = -1;
+        }
+    }
+    if (from < 0)
+        return 0;
+    tm_do_collapse(m, from, to, from == a ? 0 : 1, from == a ? na : nb, xn, bt);
+    return 1;
+}
+
+/* Collapse the short edges (and doomed ridge nodes) shortest first; each
+ * is checked again when its turn comes, so collapses cascade. */
 static int tm_collapse_pass(tm_mesh *m, int32_t *count)
 {
-    gr_ctx *ctx = m->ctx;
-    tm_cand *cand;
-    int32_t e, nc = 0, i;
-    GR_TRY(tm_topo(m));
-    cand = (tm_cand *)gr_alloc(ctx, (size_t)m->nedge + 1, sizeof *cand);
-    if (!cand)
-        return GR_ENOMEM;
-    for (e = 0; e < m->nedge; e++) {
-        int32_t a = m->edge[2 * e], b = m->edge[2 * e + 1];
-        double len = tm_dist(TM_V(m, a)->x, TM_V(m, b)->x);
-        int doomed = m->eridge[e] >= 0 && (TM_V(m, a)->doomed || TM_V(m, b)->doomed);
-        if (m->ent[e] > 2)
-            continue;
-        if (doomed || (m->eridge[e] < 0 && len < 0.8 * tm_target(m, a, b))) {
-            cand[nc].len = doomed ? -1.0 / (1.0 + len) : len; /* doomed first */
-            cand[nc++].e = e;
-        }
-    }
-    qsort(cand, (size_t)nc, sizeof *cand, tm_cand_cmp);
+    gr_vec cand;
+    size_t i;
+    int rc;
+    gr_vec_init(&cand, sizeof(tm_cand));
     *count = 0;
-    for (i = 0; i < nc; i++) {
-        int32_t a, b, from = -1, to = -1, side, bt = -1;
-        double mid[3], xn[3];
-        int strict;
-        e = cand[i].e;
-        a = m->edge[2 * e];
-        b = m->edge[2 * e + 1];
-        if (m->lock[a] || m->lock[b] || TM_V(m, a)->dead || TM_V(m, b)->dead)
-            continue;
-        if (!tm_link_ok(m, a, b))
-            continue;
-        strict = m->eridge[e] < 0;
-        if (TM_V(m, a)->kind == GR_BG_SMOOTH && TM_V(m, b)->kind == GR_BG_SMOOTH) {
-            /* both free: merge at the projected midpoint */
-            int k;
-            for (k = 0; k < 3; k++)
-                mid[k] = 0.5 * (TM_V(m, a)->x[k] + TM_V(m, b)->x[k]);
-            bt = tm_project(m, TM_T(m, m->etri[2 * e])[3], TM_V(m, a)->bgtri, mid, xn);
-            if (tm_collapse_ok(m, a, b, xn, strict)) {
-                from = a;
-                to = b;
-            }
+    rc = tm_collapse_cands(m, &cand);
+    if (rc == GR_OK && cand.n > 1)
+        qsort(cand.data, cand.n, sizeof(tm_cand), tm_cand_cmp);
+    if (rc == GR_OK) {
+        for (i = 0; i < cand.n; i++) {
+            const tm_cand *c = &GR_VEC_AT(&cand, tm_cand, i);
+            *count += tm_try_collapse(m, c->a, c->b);
         }
-        for (side = 0; side < 2 && from < 0; side++) {
-            int32_t x = side ? b : a, y = side ? a : b;
-            if (tm_movable(m, e, x) && tm_collapse_ok(m, x, y, TM_V(m, y)->x, strict)) {
-                from = x;
-                to = y;
-                memcpy(xn, TM_V(m, y)->x, sizeof xn);
-                bt = -1;
-            }
-        }
-        if (from < 0)
-            continue;
-        tm_do_collapse(m, from, to, xn, bt);
-        (*count)++;
     }
-    gr_free(ctx, cand);
-    return GR_OK;
+    gr_vec_free(m->ctx, &cand);
+    return rc;
 }
 
 /* ---- swaps ---- */
 
+/* Would swapping a-b for c-d (facets (a b c), (b a d)) move toward
+ * Delaunay, raise the smallest angle and fold nothing? */
+static int tm_flip_wanted(const double *pa, const double *pb, const double *pc, const double *pd)
+{
+    double n0[3], n1[3], m0[3], m1[3], u[3], w[3], cc, cd;
+    /* Delaunay: angles at c and d sum beyond pi */
+    tm_sub(pa, pc, u);
+    tm_sub(pb, pc, w);
+    tm_cross(u, w, n0);
+    cc = tm_dot(u, w) / sqrt(tm_dot(n0, n0) + 1e-300);
+    tm_sub(pa, pd, u);
+    tm_sub(pb, pd, w);
+    tm_cross(u, w, n1);
+    cd = tm_dot(u, w) / sqrt(tm_dot(n1, n1) + 1e-300);
+    if (cc + cd >= 0)
+        return 0;
+    if (!(fmin(tm_min_angle(pa, pd, pc), tm_min_angle(pd, pb, pc)) >
+          fmin(tm_min_angle(pa, pb, pc), tm_min_angle(pb, pa, pd))))
+        return 0;
+    tm_normal(pa, pb, pc, n0);
+    tm_normal(pb, pa, pd, n1);
+    tm_normal(pa, pd, pc, m0);
+    tm_normal(pd, pb, pc, m1);
+    return tm_same_side(m0, n0, 0.0) && tm_same_side(m0, n1, 0.0) &&
+           tm_same_side(m1, n0, 0.0) && tm_same_side(m1, n1, 0.0) &&
+           tm_same_side(m0, m1, 0.5);
+}
+
+/* Swap side k of t (a -> b) with the facet u across (b a d):
+ *
+ *          c               c
+ *         / \             /|\
+ *        / t \           / | \      t = (a d c)
+ *       a-----b   ->    a  |  b
+ *        \ u /           \ | /      u = (d b c)
+ *         \ /             \|/
+ *          d               d
+ */
+static void tm_flip(tm_mesh *m, int32_t t, int k)
+{
+    const int32_t *T = TM_T(m, t);
+    int32_t a = T[k], b = T[(k + 1) % 3], c = T[(k + 2) % 3];
+    int32_t s = TM_A(m, 3 * t + k), u = s / 3, j = s % 3, d = TM_T(m, u)[(j + 2) % 3];
+    int32_t s_bc = TM_A(m, 3 * t + (k + 1) % 3), s_ca = TM_A(m, 3 * t + (k + 2) % 3);
+    int32_t s_ad = TM_A(m, 3 * u + (j + 1) % 3), s_db = TM_A(m, 3 * u + (j + 2) % 3);
+    uint8_t r_bc = TM_R(m, 3 * t + (k + 1) % 3), r_ca = TM_R(m, 3 * t + (k + 2) % 3);
+    uint8_t r_ad = TM_R(m, 3 * u + (j + 1) % 3), r_db = TM_R(m, 3 * u + (j + 2) % 3);
+    tm_set_tri(m, t, a, d, c);
+    tm_set_tri(m, u, d, b, c);
+    tm_glue(m, 3 * t, s_ad, r_ad);
+    tm_glue(m, 3 * t + 1, 3 * u + 2, 0);
+    tm_glue(m, 3 * t + 2, s_ca, r_ca);
+    tm_glue(m, 3 * u, s_db, r_db);
+    tm_glue(m, 3 * u + 1, s_bc, r_bc);
+    TM_V(m, a)->tri = TM_V(m, c)->tri = TM_V(m, d)->tri = t;
+    TM_V(m, b)->tri = u;
+    TM_V(m, a)->calm = TM_V(m, b)->calm = TM_V(m, c)->calm = TM_V(m, d)->calm = 0;
+}
+
 static int tm_flip_pass(tm_mesh *m, int32_t *count)
 {
-    gr_ctx *ctx = m->ctx;
-    int32_t e, nt;
-    uint8_t *tlock;
-    GR_TRY(tm_topo(m));
-    nt = (int32_t)(m->t.n / 4);
-    tlock = (uint8_t *)gr_calloc(ctx, (size_t)nt + 1, 1);
-    if (!tlock)
-        return GR_ENOMEM;
+    int32_t t, nt = TM_NT(m);
     *count = 0;
-    for (e = 0; e < m->nedge; e++) {
-        int32_t t0 = m->etri[2 * e], t1 = m->etri[2 * e + 1], *A, *B, a = -1, b = -1, c = -1, d = -1;
-        const double *pa, *pb, *pc, *pd;
-        double n0[3], n1[3], m0[3], m1[3], old_min, new_min, u[3], w[3], cc, cd;
+    for (t = 0; t < nt; t++) {
         int k;
-        if (m->eridge[e] >= 0 || m->ent[e] != 2 || tlock[t0] || tlock[t1])
+        if (TM_T(m, t)[0] < 0)
             continue;
-        A = TM_T(m, t0);
-        B = TM_T(m, t1);
-        if (A[3] != B[3])
-            continue;
-        for (k = 0; k < 3; k++)
-            if (!tm_has(B, A[k])) {
-                c = A[k];
-                a = A[(k + 1) % 3];
-                b = A[(k + 2) % 3];
-            }
-        /* A = (a, b, c) rotated: A runs a -> b; B must run b -> a */
-        for (k = 0; k < 3; k++)
-            if (!tm_has(A, B[k])) {
-                d = B[k];
-                if (B[(k + 1) % 3] != b)
-                    d = -1;
-            }
-        if (c < 0 || d < 0 || c == d || tm_adjacent(m, c, d))
-            continue;
-        pa = TM_V(m, a)->x;
-        pb = TM_V(m, b)->x;
-        pc = TM_V(m, c)->x;
-        pd = TM_V(m, d)->x;
-        /* Delaunay: angles at c and d sum beyond pi */
-        tm_sub(pa, pc, u);
-        tm_sub(pb, pc, w);
-        tm_cross(u, w, n0);
-        cc = tm_dot(u, w) / sqrt(tm_dot(n0, n0) + 1e-300);
-        tm_sub(pa, pd, u);
-        tm_sub(pb, pd, w);
-        tm_cross(u, w, n1);
-        cd = tm_dot(u, w) / sqrt(tm_dot(n1, n1) + 1e-300);
-        if (cc + cd >= 0)
-            continue;
-        old_min = fmin(tm_min_angle(pa, pb, pc), tm_min_angle(pb, pa, pd));
-        new_min = fmin(tm_min_angle(pa, pd, pc), tm_min_angle(pd, pb, pc));
-        if (!(new_min > old_min))
-            continue;
-        tm_normal(pa, pb, pc, n0);
-        tm_normal(pb, pa, pd, n1);
-        tm_normal(pa, pd, pc, m0);
-        tm_normal(pd, pb, pc, m1);
-        if (!tm_same_side(m0, n0, 0.0) || !tm_same_side(m0, n1, 0.0) ||
-            !tm_same_side(m1, n0, 0.0) || !tm_same_side(m1, n1, 0.0) ||
-            !tm_same_side(m0, m1, 0.5))
-            continue;
-        A[0] = a; A[1] = d; A[2] = c;
-        B[0] = d; B[1] = b; B[2] = c;
-        tlock[t0] = tlock[t1] = 1;
-        (*count)++;
+        for (k = 0; k < 3; k++) {
+            const int32_t *T = TM_T(m, t), *U;
+            int32_t s = TM_A(m, 3 * t + k), c = T[(k + 2) % 3], d;
+            if (s < 0 || TM_R(m, 3 * t + k))
+                continue;
+            U = TM_T(m, s / 3);
+            d = U[(s % 3 + 2) % 3];
+            if (U[3] != T[3] || c == d ||
+                !tm_flip_wanted(TM_V(m, T[k])->x, TM_V(m, T[(k + 1) % 3])->x, TM_V(m, c)->x,
+                                TM_V(m, d)->x) ||
+                tm_adjacent(m, c, d))
+                continue;
+            tm_flip(m, t, k);
+            (*count)++;
+        }
     }
-    gr_free(ctx, tlock);
-    return GR_OK;
+    return m->oom ? GR_ENOMEM : GR_OK;
 }
 
 /* ---- smoothing ---- */
 
-static void tm_ring_quality(const tm_mesh *m, int32_t v, const double *xv, double *qmin, int *folded,
-                            const double *oldn)
+/* Smallest quality of v's fan (m->fan[0], n facets) with v at xv, and
+ * whether a facet turns by more than 60 degrees from oldn. */
+static void tm_ring_quality(const tm_mesh *m, int32_t v, int32_t n, const double *xv, double *qmin,
+                            int *folded, const double *oldn)
 {
     int32_t i;
     *qmin = 1.0;
     *folded = 0;
-    for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
-        const int32_t *T = TM_T(m, m->vt[i]);
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
         const double *p[3];
-        double n[3], q;
+        double nrm[3], q;
         int k;
         for (k = 0; k < 3; k++)
             p[k] = T[k] == v ? xv : TM_V(m, T[k])->x;
@@ -913,71 +1091,107 @@ static void tm_ring_quality(const tm_mesh *m, int32_t v, const double *xv, doubl
         if (q < *qmin)
             *qmin = q;
         if (oldn) {
-            tm_normal(p[0], p[1], p[2], n);
-            if (!tm_same_side(n, oldn + 3 * (i - m->vt_ptr[v]), 0.5))
+            tm_normal(p[0], p[1], p[2], nrm);
+            if (!tm_same_side(nrm, oldn + 3 * i, 0.5))
                 *folded = 1;
         }
     }
 }
 
+/* The tangential move of v toward the area-weighted centroid of its fan
+ * (normals of the fan into oldn); 0 when the fan has no area. */
+static int tm_smooth_move(const tm_mesh *m, int32_t v, int32_t n, double *oldn, double *d)
+{
+    double g[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, area = 0, nl, dn;
+    int32_t i;
+    int k;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
+        const double *a = TM_V(m, T[0])->x, *b = TM_V(m, T[1])->x, *c = TM_V(m, T[2])->x;
+        double *nrm = oldn + 3 * i, A;
+        tm_normal(a, b, c, nrm);
+        A = 0.5 * sqrt(tm_dot(nrm, nrm));
+        for (k = 0; k < 3; k++) {
+            g[k] += A * (a[k] + b[k] + c[k]) / 3.0;
+            nsum[k] += nrm[k];
+        }
+        area += A;
+    }
+    nl = sqrt(tm_dot(nsum, nsum));
+    if (!(area > 0) || !(nl > 0))
+        return 0;
+    for (k = 0; k < 3; k++) {
+        g[k] /= area;
+        nsum[k] /= nl;
+    }
+    tm_sub(g, TM_V(m, v)->x, d);
+    dn = tm_dot(d, nsum);
+    for (k = 0; k < 3; k++)
+        d[k] -= dn * nsum[k];
+    return 1;
+}
+
+/* Move v (fan in m->fan[0]) if its ring improves: 1 when it moved by
+ * more than 2% of its size. */
+static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
+{
+    tm_vert *tv = TM_V(m, v);
+    double d[3], x[3], p[3], qold, qnew;
+    int32_t bt, patch = TM_T(m, TM_FAN(m, 0, 0))[3];
+    int k, folded, step;
+    if (!tm_smooth_move(m, v, n, oldn, d))
+        return 0;
+    if (tm_dot(d, d) < 1e-8 * tv->h * tv->h) /* already in place */
+        return 0;
+    tm_ring_quality(m, v, n, tv->x, &qold, &folded, NULL);
+    for (step = 0; step < 3; step++) {
+        double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
+        for (k = 0; k < 3; k++)
+            x[k] = tv->x[k] + f * d[k];
+        bt = tm_project(m, patch, tv->bgtri, x, p);
+        tm_ring_quality(m, v, n, p, &qnew, &folded, oldn);
+        if (!folded && (qnew >= qold || qnew >= 0.5)) {
+            int moved = tm_dist(p, tv->x) > 0.02 * tv->h;
+            memcpy(tv->x, p, sizeof p);
+            if (bt >= 0) {
+                tv->bgtri = bt;
+                tv->h = gr_sizef_at(m->sf, m->bg, bt, p);
+            }
+            return moved;
+        }
+    }
+    return 0;
+}
+
+/* Smooth every node whose ring changed or moved since it was last
+ * found in place. */
 static int tm_smooth_pass(tm_mesh *m, int32_t *count)
 {
     int32_t v, nv = (int32_t)m->v.n;
-    double oldn[3 * 64];
+    gr_vec nrm;
+    int rc = GR_OK;
+    gr_vec_init(&nrm, 3 * sizeof(double));
     *count = 0;
-    for (v = 0; v < nv; v++) {
+    for (v = 0; v < nv && rc == GR_OK; v++) {
         tm_vert *tv = TM_V(m, v);
-        double g[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, area = 0, d[3], x[3], p[3], qold, qnew;
-        int32_t i, deg = m->vt_ptr[v + 1] - m->vt_ptr[v], bt, patch;
-        int k, folded, step;
-        if (tv->dead || tv->kind != GR_BG_SMOOTH || deg == 0 || deg > 64)
+        int32_t n;
+        if (tv->dead || tv->calm || tv->pinned || tv->kind != GR_BG_SMOOTH)
             continue;
-        patch = TM_T(m, m->vt[m->vt_ptr[v]])[3];
-        for (i = m->vt_ptr[v]; i < m->vt_ptr[v + 1]; i++) {
-            const int32_t *T = TM_T(m, m->vt[i]);
-            const double *a = TM_V(m, T[0])->x, *b = TM_V(m, T[1])->x, *c = TM_V(m, T[2])->x;
-            double n[3], A;
-            tm_normal(a, b, c, n);
-            memcpy(oldn + 3 * (i - m->vt_ptr[v]), n, sizeof n);
-            A = 0.5 * sqrt(tm_dot(n, n));
-            for (k = 0; k < 3; k++) {
-                g[k] += A * (a[k] + b[k] + c[k]) / 3.0;
-                nsum[k] += n[k];
-            }
-            area += A;
-        }
-        if (!(area > 0))
+        n = tm_fan(m, v, 0);
+        if (n <= 0)
             continue;
-        for (k = 0; k < 3; k++)
-            g[k] /= area;
-        {
-            double nl = sqrt(tm_dot(nsum, nsum)), dn;
-            if (!(nl > 0))
-                continue;
-            for (k = 0; k < 3; k++)
-                nsum[k] /= nl;
-            tm_sub(g, tv->x, d);
-            dn = tm_dot(d, nsum);
-            for (k = 0; k < 3; k++)
-                d[k] -= dn * nsum[k];
-        }
-        tm_ring_quality(m, v, tv->x, &qold, &folded, NULL);
-        for (step = 0; step < 3; step++) {
-            double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
-            for (k = 0; k < 3; k++)
-                x[k] = tv->x[k] + f * d[k];
-            bt = tm_project(m, patch, tv->bgtri, x, p);
-            tm_ring_quality(m, v, p, &qnew, &folded, oldn);
-            if (!folded && (qnew >= qold || qnew >= 0.5)) {
-                memcpy(tv->x, p, sizeof p);
-                if (bt >= 0)
-                    tv->bgtri = bt;
-                (*count)++;
-                break;
-            }
+        rc = gr_vec_reserve(m->ctx, &nrm, (size_t)n);
+        if (rc != GR_OK)
+            break;
+        if (tm_smooth_node(m, v, n, (double *)nrm.data)) {
+            tm_wake(m, v, 0, n);
+            (*count)++;
+        } else {
+            tv->calm = 1;
         }
     }
-    return GR_OK;
+    gr_vec_free(m->ctx, &nrm);
+    return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
 /* ---- driver ---- */
@@ -986,22 +1200,29 @@ static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
 {
     gr_ctx *ctx = m->ctx;
     const gr_mesh *g = m->bg->m;
-    int32_t nv = (int32_t)m->v.n, nt, i, n = 0, *map;
+    int32_t nv = (int32_t)m->v.n, nt0 = TM_NT(m), nt = 0, i, n = 0, *map;
     int rc;
-    GR_TRY(tm_topo(m));
-    nt = (int32_t)(m->t.n / 4);
     map = (int32_t *)gr_alloc(ctx, (size_t)nv + 1, sizeof(int32_t));
     if (!map)
         return GR_ENOMEM;
-    *nleft = 0;
-    for (i = 0; i < nv; i++) {
+    for (i = 0; i < nv; i++)
         map[i] = -1;
-        if (m->vt_ptr[i + 1] > m->vt_ptr[i]) {
+    for (i = 0; i < nt0; i++) {
+        const int32_t *T = TM_T(m, i);
+        int k;
+        if (T[0] < 0)
+            continue;
+        nt++;
+        for (k = 0; k < 3; k++)
+            map[T[k]] = 0;
+    }
+    *nleft = 0;
+    for (i = 0; i < nv; i++)
+        if (map[i] >= 0) {
             map[i] = n++;
             if (TM_V(m, i)->doomed)
                 (*nleft)++;
         }
-    }
     gr_mesh_init(out);
     out->nnode = n;
     out->ntri = nt;
@@ -1014,12 +1235,14 @@ static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
         for (i = 0; i < nv; i++)
             if (map[i] >= 0)
                 memcpy(out->xyz + 3 * map[i], TM_V(m, i)->x, 3 * sizeof(double));
-        for (i = 0; i < nt; i++) {
+        for (i = 0, nt = 0; i < nt0; i++) {
             const int32_t *T = TM_T(m, i);
-            out->tri[3 * i] = map[T[0]];
-            out->tri[3 * i + 1] = map[T[1]];
-            out->tri[3 * i + 2] = map[T[2]];
-            out->tri_zone[i] = m->bg->patch_zone[T[3]];
+            if (T[0] < 0)
+                continue;
+            out->tri[3 * nt] = map[T[0]];
+            out->tri[3 * nt + 1] = map[T[1]];
+            out->tri[3 * nt + 2] = map[T[2]];
+            out->tri_zone[nt++] = m->bg->patch_zone[T[3]];
         }
         out->nzone = g->nzone;
         if (g->nzone)
@@ -1031,11 +1254,34 @@ static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
     return rc;
 }
 
+/* One sweep: splits and collapses (unless polishing), swaps, smoothing;
+ * *changes counts what was done. */
+static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
+{
+    int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, m2 = 0, k;
+    if (!polish) {
+        GR_TRY(tm_split_pass(m, &ns));
+        for (k = 0; k < 4; k++) {
+            GR_TRY(tm_collapse_pass(m, &c));
+            nc += c;
+            if (c * 100 < TM_NT(m))
+                break;
+        }
+    }
+    GR_TRY(tm_flip_pass(m, &nf));
+    GR_TRY(tm_smooth_pass(m, &nm));
+    GR_TRY(tm_smooth_pass(m, &m2));
+    gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d + %d moves",
+           (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm, (int)m2);
+    *changes = ns + nc + nf + nm + m2;
+    return GR_OK;
+}
+
 int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
                    int32_t iterations, gr_mesh *out, int32_t *nleft)
 {
     tm_mesh m;
-    int32_t it, ns = 0, nc = 0, nf = 0, nm = 0;
+    int32_t it, changes = 1;
     int rc;
     memset(&m, 0, sizeof m);
     m.ctx = ctx;
@@ -1043,38 +1289,29 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     m.sf = sf;
     gr_vec_init(&m.v, sizeof(tm_vert));
     gr_vec_init(&m.t, sizeof(int32_t));
+    gr_vec_init(&m.adj, sizeof(int32_t));
+    gr_vec_init(&m.rf, sizeof(uint8_t));
     gr_vec_init(&m.r, sizeof(tm_ridge));
+    gr_vec_init(&m.fan[0], sizeof(int32_t));
+    gr_vec_init(&m.fan[1], sizeof(int32_t));
     rc = tm_init_verts(&m);
     if (rc == GR_OK)
         rc = tm_init_ridges(&m, rd);
-    for (it = 0; it < iterations && rc == GR_OK; it++) {
-        int last = it >= iterations - 3, k;
-        if (!last) {
-            rc = tm_split_pass(&m, &ns);
-            /* coarsening needs several independent sets per sweep */
-            for (k = 0; k < 8 && rc == GR_OK; k++) {
-                rc = tm_collapse_pass(&m, &nc);
-                if (nc * 100 < (int32_t)(m.t.n / 4))
-                    break;
-            }
-        }
-        if (rc == GR_OK)
-            rc = tm_flip_pass(&m, &nf);
-        if (rc == GR_OK)
-            rc = tm_topo(&m);
-        if (rc == GR_OK)
-            rc = tm_smooth_pass(&m, &nm);
-        if (rc == GR_OK)
-            rc = tm_smooth_pass(&m, &nm);
-        gr_log(ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d moves",
-               (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm);
+    if (rc == GR_OK)
+        rc = tm_build_topo(&m);
+    /* stop early once a sweep changes nothing: the rest would not either */
+    for (it = 0; it < iterations && rc == GR_OK && changes > 0; it++) {
+        rc = tm_sweep(&m, it >= iterations - 3, it, &changes);
         gr_progress(ctx, "surface", (double)(it + 1) / iterations);
     }
     if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);
-    tm_topo_free(&m);
     gr_vec_free(ctx, &m.v);
     gr_vec_free(ctx, &m.t);
+    gr_vec_free(ctx, &m.adj);
+    gr_vec_free(ctx, &m.rf);
     gr_vec_free(ctx, &m.r);
+    gr_vec_free(ctx, &m.fan[0]);
+    gr_vec_free(ctx, &m.fan[1]);
     return rc;
 }
