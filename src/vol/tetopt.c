@@ -145,8 +145,8 @@ static void topt_face_key(const int32_t *v, int f, int32_t *k)
 }
 
 #define TOPT_DEG 0.017453292519943295 /* radians per degree */
-#define TOPT_MAXNEW 16
-#define TOPT_MAXOLD 16
+#define TOPT_MAXNEW GR_TOPT_MAXNEW
+#define TOPT_MAXOLD GR_TOPT_MAXOLD
 
 int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew)
 {

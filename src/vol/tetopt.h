@@ -44,6 +44,17 @@ typedef struct gr_topt {
     int64_t nflips, nsmoothed;
 } gr_topt;
 
+/* The largest cavities a move may replace (gr_topt_replace). */
+#define GR_TOPT_MAXOLD 32
+#define GR_TOPT_MAXNEW 32
+
+/* One candidate move: old tets out, new tets in. */
+typedef struct gr_topt_move {
+    int32_t old[GR_TOPT_MAXOLD], nw[4 * GR_TOPT_MAXNEW];
+    int nold, nnew;
+    double qold, qnew; /* worst quality of the old and of the new tets */
+} gr_topt_move;
+
 /* Quality of the tetrahedron a b c d (see above). */
 double gr_topt_quality(const double *a, const double *b, const double *c, const double *d);
 double gr_topt_quality_ids(const gr_topt *m, const int32_t *v);
@@ -56,6 +67,13 @@ int gr_topt_positive(const gr_topt *m, const int32_t *v);
 int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew);
 /* A fresh stamp for m->mark. */
 uint32_t gr_topt_stamp(gr_topt *m);
+
+/* Multi-face removal (Shewchuk) from face f of slot t: the triangles
+ * sandwiched between the two apexes u, w of that face, chosen by a
+ * dynamic programme over their tree, give way to the tets around the new
+ * edge u-w (2m tets -> m+2; m = 1 is the 2-3 flip).  0 if face f is on
+ * the boundary; mv->nnew = 0 when nothing beats the old tets. */
+int gr_topt_eval_faces(const gr_topt *m, int32_t t, int f, gr_topt_move *mv);
 
 /* Try the best of the 2-3 flips on its faces and the removals of its
  * edges for slot t; *done = 1 when one was made. */

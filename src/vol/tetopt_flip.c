@@ -1,5 +1,6 @@
-/* tetopt_flip.c - topological moves of the tet improver: the 2-3 flip of
- * an interior face and the removal of an interior edge whose ring holds
+/* tetopt_flip.c - topological moves of the tet improver: multi-face
+ * removal from the faces of a bad tet (tetopt_face.c; includes the 2-3
+ * flip) and the removal of an interior edge whose ring holds
  * 3..7 tets (3-2, 4-4, 5-6, 6-8, 7-10), the ring polygon being
  * retriangulated by the max-min dynamic programme of Klincsek as used by
  * Shewchuk ("Two discrete optimization algorithms for the topological
@@ -23,15 +24,7 @@
 #define TOPT_RING 7           /* the largest ring removed */
 #define TOPT_GAIN 1e-9        /* least quality gain accepted (q units) */
 
-static const int8_t topt_fface[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 static const int8_t topt_edge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-
-/* One candidate move: old tets out, new tets in. */
-typedef struct topt_move {
-    int32_t old[TOPT_RING], nw[4 * (2 * TOPT_RING - 4)];
-    int nold, nnew;
-    double qold, qnew;
-} topt_move;
 
 static void topt_set4(int32_t *v, int32_t a, int32_t b, int32_t c, int32_t d)
 {
@@ -39,43 +32,6 @@ static void topt_set4(int32_t *v, int32_t a, int32_t b, int32_t c, int32_t d)
     v[1] = b;
     v[2] = c;
     v[3] = d;
-}
-
-static double topt_min_new(const gr_topt *m, const topt_move *mv)
-{
-    double qmin = 1.0;
-    int i;
-    for (i = 0; i < mv->nnew; i++) {
-        double q = gr_topt_quality_ids(m, mv->nw + 4 * i);
-        if (q < qmin)
-            qmin = q;
-    }
-    return qmin;
-}
-
-/* 2-3 flip of face f of t (shared with u): edge d-e replaces the face. */
-static int topt_eval23(const gr_topt *m, int32_t t, int f, topt_move *mv)
-{
-    const int32_t *v = m->tet + 4 * (size_t)t;
-    int32_t o = m->nb[4 * (size_t)t + f], u, d, e, p, q, r;
-    if (o < 0)
-        return 0;
-    u = o >> 2;
-    d = v[f];
-    e = m->tet[4 * (size_t)u + (o & 3)];
-    p = v[topt_fface[f][0]];
-    q = v[topt_fface[f][1]];
-    r = v[topt_fface[f][2]];
-    mv->nold = 2;
-    mv->old[0] = t;
-    mv->old[1] = u;
-    mv->qold = m->q[t] < m->q[u] ? m->q[t] : m->q[u];
-    mv->nnew = 3;
-    topt_set4(mv->nw + 0, p, q, d, e);
-    topt_set4(mv->nw + 4, q, r, d, e);
-    topt_set4(mv->nw + 8, r, p, d, e);
-    mv->qnew = topt_min_new(m, mv);
-    return 1;
 }
 
 static int topt_local(const int32_t *v, int32_t x)
@@ -160,7 +116,7 @@ static double topt_tri_q(const gr_topt *m, int32_t a, int32_t b, int32_t ri, int
 }
 
 static void topt_emit(const int8_t (*K)[TOPT_RING], const int32_t *ring, int32_t a, int32_t b,
-                      int i, int j, topt_move *mv)
+                      int i, int j, gr_topt_move *mv)
 {
     int k;
     if (j - i < 2)
@@ -173,7 +129,7 @@ static void topt_emit(const int8_t (*K)[TOPT_RING], const int32_t *ring, int32_t
 }
 
 /* Removal of edge e of t: the best triangulation of its ring. */
-static int topt_eval_edge(const gr_topt *m, int32_t t, int e, topt_move *mv)
+static int topt_eval_edge(const gr_topt *m, int32_t t, int e, gr_topt_move *mv)
 {
     int32_t a, b, ring[TOPT_RING + 1];
     double Q[TOPT_RING][TOPT_RING];
@@ -217,7 +173,7 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, topt_move *mv)
     return 1;
 }
 
-static int topt_all_positive(const gr_topt *m, const topt_move *mv)
+static int topt_all_positive(const gr_topt *m, const gr_topt_move *mv)
 {
     int i;
     for (i = 0; i < mv->nnew; i++)
@@ -228,11 +184,12 @@ static int topt_all_positive(const gr_topt *m, const topt_move *mv)
 
 int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done)
 {
-    topt_move mv[10];
+    gr_topt_move mv[10];
     int nmv = 0, i, f, e;
     *done = 0;
     for (f = 0; f < 4; f++)
-        if (topt_eval23(m, t, f, &mv[nmv]) && mv[nmv].qnew > mv[nmv].qold + TOPT_GAIN)
+        if (gr_topt_eval_faces(m, t, f, &mv[nmv]) && mv[nmv].nnew > 0 &&
+            mv[nmv].qnew > mv[nmv].qold + TOPT_GAIN)
             nmv++;
     for (e = 0; e < 6; e++)
         if (topt_eval_edge(m, t, e, &mv[nmv]) && mv[nmv].nnew > 0)
