@@ -739,11 +739,16 @@ typedef struct gr_layer_opts {
     double first_height, growth_ratio;
     int32_t layers;
     double total_height;   /* used when layers = 0 */
-    double convex_angle;   /* degrees (0: 100) */
+    double convex_angle;   /* degrees (0: 100, so 90-degree box edges get
+                              fans too); a fan step is at most 35 degrees */
     int32_t sym_axis;      /* -1: none */
     double sym_value;
     int32_t smooth_iterations; /* marching vector smoothing (0: 20) */
 } gr_layer_opts;
+/* Errors: GR_EINVAL (options, zone tags already used by the wall),
+ * GR_EGEOM (open border off the symmetry plane, non-manifold or
+ * inconsistently oriented edges, a wall that crosses itself, degenerate
+ * triangles), GR_EFAIL (cells still invalid after the height repairs). */
 
 typedef struct gr_layer_report {
     int32_t nwall_faces;     /* wall triangles */
@@ -754,8 +759,10 @@ typedef struct gr_layer_report {
     int32_t nsym_quads;      /* quads on the symmetry plane */
     double first_height_ok;  /* fraction of wall faces whose first layer is
                                 within 1% of first_height */
-    double min_jac_ratio;    /* min over prisms of corner Jacobian / the
-                                mean of its stack */
+    double min_jac_ratio;    /* min over prisms of the smallest corner
+                                Jacobian / the mean of the prism's six (1 for
+                                a right prism; the fan prisms wrapped round a
+                                ridge are about 0.34) */
     double seconds;
 } gr_layer_report;
 

@@ -461,6 +461,29 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->top);
 }
 
+/* Layers on a wall that crosses itself (interpenetrating parts not yet
+ * joined by a Boolean) can never be valid: say so up front. */
+static int lay_check_crossing(lay_state *S, const gr_mesh *wall)
+{
+    gr_mesh t;
+    int64_t cnt;
+    int32_t a, b;
+    gr_mesh_init(&t);
+    t.nnode = wall->nnode;
+    t.xyz = wall->xyz;
+    t.ntri = wall->ntri;
+    t.tri = wall->tri;
+    GR_TRY(gr_surface_intersections(S->ctx, &t, &cnt, &a, &b));
+    if (cnt > 0) {
+        const double *p = wall->xyz + 3 * wall->tri[3 * a];
+        return gr_error(S->ctx, GR_EGEOM,
+                        "layers: the wall surface crosses itself (%lld triangle pairs, e.g. %d "
+                        "and %d near %g,%g,%g)",
+                        (long long)cnt, (int)a, (int)b, p[0], p[1], p[2]);
+    }
+    return GR_OK;
+}
+
 static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
                           int32_t sym_zone)
 {
@@ -483,7 +506,7 @@ static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
             return gr_error(S->ctx, GR_EGEOM, "layers: wall node %d is not finite", (int)(i / 3));
     if ((int64_t)wall->nnode + 3 * (int64_t)wall->ntri * (S->L + 2) > INT32_MAX / 2)
         return gr_error(S->ctx, GR_ERANGE, "layers: too many layer nodes for int32 ids");
-    return GR_OK;
+    return lay_check_crossing(S, wall);
 }
 
 int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,

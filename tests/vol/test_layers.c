@@ -323,6 +323,113 @@ static void test_gap(void)
     gr_mesh_free(lt_ctx, &m);
 }
 
+/* An L-shaped block (two concave edges of 270 degrees, concave corners),
+ * refined by the surface mesher. */
+static void lt_lblock(gr_mesh *bg)
+{
+    static const double P[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+    static const int32_t cap[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}};
+    int32_t i, t = 0;
+    gr_mesh_init(bg);
+    bg->nnode = 12;
+    bg->ntri = 20;
+    bg->xyz = (double *)gr_alloc(lt_ctx, 36, sizeof(double));
+    bg->tri = (int32_t *)gr_alloc(lt_ctx, 60, sizeof(int32_t));
+    bg->tri_zone = (int32_t *)gr_alloc(lt_ctx, 20, sizeof(int32_t));
+    for (i = 0; i < 6; i++) {
+        bg->xyz[3 * i] = bg->xyz[3 * (i + 6)] = P[i][0];
+        bg->xyz[3 * i + 1] = bg->xyz[3 * (i + 6) + 1] = P[i][1];
+        bg->xyz[3 * i + 2] = 0;
+        bg->xyz[3 * (i + 6) + 2] = 1;
+    }
+    for (i = 0; i < 4; i++, t += 2) {
+        /* bottom (outward = -z: clockwise seen from above), top */
+        bg->tri[3 * t] = cap[i][0];
+        bg->tri[3 * t + 1] = cap[i][2];
+        bg->tri[3 * t + 2] = cap[i][1];
+        bg->tri[3 * t + 3] = cap[i][0] + 6;
+        bg->tri[3 * t + 4] = cap[i][1] + 6;
+        bg->tri[3 * t + 5] = cap[i][2] + 6;
+    }
+    for (i = 0; i < 6; i++, t += 2) {
+        int32_t a = i, b = (i + 1) % 6;
+        bg->tri[3 * t] = a;
+        bg->tri[3 * t + 1] = b;
+        bg->tri[3 * t + 2] = b + 6;
+        bg->tri[3 * t + 3] = a;
+        bg->tri[3 * t + 4] = b + 6;
+        bg->tri[3 * t + 5] = a + 6;
+    }
+    for (i = 0; i < 20; i++)
+        bg->tri_zone[i] = 1;
+    GR_CHECK_OK(lt_ctx, gr_mesh_add_zone(lt_ctx, bg, 1, GR_BC_WALL, "lblock"));
+}
+
+/* Concave edges: converging directions; thick layers (total 0.79 on a
+ * 0.25 mesh, arms 1 wide) are lowered there. */
+static void test_concave(void)
+{
+    gr_mesh bg, w, m;
+    gr_surf_opts so;
+    gr_layer_opts o;
+    gr_layer_report r;
+    lt_lblock(&bg);
+    memset(&so, 0, sizeof so);
+    so.size = 0.25;
+    gr_mesh_init(&w);
+    GR_CHECK_OK(lt_ctx, gr_surf_mesh(lt_ctx, &bg, &so, &w, NULL));
+    lt_opts(&o, 0.02, 12);
+    gr_mesh_init(&m);
+    GR_CHECK_OK(lt_ctx, gr_layers_make(lt_ctx, &w, &o, LT_TOP, LT_SYM, &m, &r));
+    if (m.nnode) {
+        lt_check_all("concave", &w, &m, &o, &r);
+        GR_CHECK(r.nreduced > 0);
+        GR_CHECK(r.nmulti_nodes > 0);
+    }
+    gr_mesh_free(lt_ctx, &bg);
+    gr_mesh_free(lt_ctx, &w);
+    gr_mesh_free(lt_ctx, &m);
+}
+
+/* Thin devices without their plate: sharp edges all round, corners. */
+static void test_devices(void)
+{
+    static const char *kinds[2] = {"vg", "chine"};
+    int i;
+    for (i = 0; i < 2; i++) {
+        gr_mesh w, m;
+        gr_layer_opts o;
+        gr_layer_report r;
+        gr_shape_opts so;
+        memset(&so, 0, sizeof so);
+        so.n = 8;
+        lt_opts(&o, 0.001, 5);
+        lt_run(kinds[i], kinds[i], &so, 0.08, &o, &r, &w, &m);
+        GR_CHECK(r.nmulti_nodes > 0);
+        gr_mesh_free(lt_ctx, &w);
+        gr_mesh_free(lt_ctx, &m);
+    }
+}
+
+/* A wall that crosses itself (two overlapping boxes) is refused. */
+static void test_crossing(void)
+{
+    gr_mesh w, w2, m;
+    gr_layer_opts o;
+    gr_shape_opts so;
+    memset(&so, 0, sizeof so);
+    so.at[0] = 0.5;
+    GR_CHECK_OK(lt_ctx, gr_shape_make(lt_ctx, "box", NULL, &w));
+    GR_CHECK_OK(lt_ctx, gr_shape_make(lt_ctx, "box", &so, &w2));
+    lt_merge(&w, &w2);
+    lt_opts(&o, 0.01, 3);
+    gr_mesh_init(&m);
+    GR_CHECK_EQ(gr_layers_make(lt_ctx, &w, &o, LT_TOP, LT_SYM, &m, NULL), GR_EGEOM);
+    GR_CHECK(strstr(gr_ctx_message(lt_ctx), "crosses itself") != NULL);
+    gr_mesh_free(lt_ctx, &w);
+    gr_mesh_free(lt_ctx, &w2);
+}
+
 static void test_bad_input(void)
 {
     gr_mesh w, m;
@@ -372,6 +479,9 @@ int main(void)
     GR_RUN(test_naca_half);
     GR_RUN(test_nacelle);
     GR_RUN(test_gap);
+    GR_RUN(test_concave);
+    GR_RUN(test_devices);
+    GR_RUN(test_crossing);
     GR_RUN(test_bad_input);
     gr_ctx_destroy(lt_ctx);
     return gr_test_end("test_layers");
