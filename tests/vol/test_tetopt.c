@@ -289,6 +289,28 @@ static void test_fixed_flips_only(void)
     gr_ctx_destroy(ctx);
 }
 
+/* Many small random cases (seeds, amplitudes, nfixed): the invariants
+ * hold on each. */
+static void test_random_cases(void)
+{
+    gr_ctx *ctx;
+    int c;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    for (c = 0; c < 12; c++) {
+        gr_mesh m;
+        tt_stats b, a;
+        int n = 3 + c % 3;
+        tt_rng = 0x9E3779B97F4A7C15ull * (uint64_t)(c + 1);
+        tb_box_tets(ctx, &m, n);
+        tt_perturb(&m, n, 0.1 + 0.05 * (c % 7));
+        if (c % 2)
+            tt_flatten(&m, n, 1 + c % 4, 0.9 + 0.01 * c);
+        tt_improve_check(ctx, &m, c % 4 == 3 ? m.nnode / 2 : 0, 0, &b, &a);
+        gr_mesh_free(ctx, &m);
+    }
+    gr_ctx_destroy(ctx);
+}
+
 /* A sliver p0 p1 p2 p3 (p2 raised by eps) capped by T above and B below:
  * removing its top diagonal p0-p2 (a 3-2 flip) leaves four good tets. */
 static void test_sliver(void)
@@ -411,6 +433,7 @@ int main(void)
     GR_RUN(test_perturbed);
     GR_RUN(test_flattened);
     GR_RUN(test_fixed_flips_only);
+    GR_RUN(test_random_cases);
     GR_RUN(test_sliver);
     GR_RUN(test_bad_input);
     GR_RUN(test_alloc_failure);
