@@ -128,9 +128,11 @@ static void topt_emit(const int8_t (*K)[TOPT_RING], const int32_t *ring, int32_t
     topt_emit(K, ring, a, b, k, j, mv);
 }
 
-/* Removal of edge e of t: the best triangulation of its ring. */
-static int topt_eval_edge(const gr_topt *m, int32_t t, int e, gr_topt_move *mv)
+/* Removal of edge e of t: the best triangulation of its ring, if it beats
+ * both the ring's tets and `floor` (the best other move so far). */
+static int topt_eval_edge(const gr_topt *m, int32_t t, int e, double floor, gr_topt_move *mv)
 {
+    double low;
     int32_t a, b, ring[TOPT_RING + 1];
     double Q[TOPT_RING][TOPT_RING];
     int8_t K[TOPT_RING][TOPT_RING];
@@ -143,6 +145,7 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, gr_topt_move *mv)
     for (i = 0; i < n; i++)
         if (m->q[mv->old[i]] < mv->qold)
             mv->qold = m->q[mv->old[i]];
+    low = mv->qold > floor ? mv->qold : floor;
     for (i = 0; i + 1 < n; i++)
         Q[i][i + 1] = 1.0;
     for (len = 2; len < n; len++)
@@ -154,7 +157,7 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, gr_topt_move *mv)
                 /* sub-polygons no better than the old ring or the best
                  * split so far cannot help: skip their triangle */
                 double lim = Q[i][k] < Q[k][j] ? Q[i][k] : Q[k][j], cut, q;
-                cut = Q[i][j] > mv->qold ? Q[i][j] : mv->qold;
+                cut = Q[i][j] > low ? Q[i][j] : low;
                 if (lim <= cut)
                     continue;
                 q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j], cut);
@@ -168,7 +171,7 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, gr_topt_move *mv)
         }
     mv->qnew = Q[0][n - 1];
     mv->nnew = 0;
-    if (mv->qnew > mv->qold + TOPT_GAIN)
+    if (mv->qnew > low && mv->qnew > mv->qold + TOPT_GAIN)
         topt_emit((const int8_t(*)[TOPT_RING])K, ring, a, b, 0, n - 1, mv);
     return 1;
 }
@@ -185,15 +188,20 @@ static int topt_all_positive(const gr_topt *m, const gr_topt_move *mv)
 int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done)
 {
     gr_topt_move mv[10];
+    double floor = -4.0;
     int nmv = 0, i, f, e;
     *done = 0;
     for (f = 0; f < 4; f++)
         if (gr_topt_eval_faces(m, t, f, &mv[nmv]) && mv[nmv].nnew > 0 &&
-            mv[nmv].qnew > mv[nmv].qold + TOPT_GAIN)
+            mv[nmv].qnew > mv[nmv].qold + TOPT_GAIN) {
+            floor = mv[nmv].qnew > floor ? mv[nmv].qnew : floor;
             nmv++;
+        }
     for (e = 0; e < 6; e++)
-        if (topt_eval_edge(m, t, e, &mv[nmv]) && mv[nmv].nnew > 0)
+        if (topt_eval_edge(m, t, e, floor, &mv[nmv]) && mv[nmv].nnew > 0) {
+            floor = mv[nmv].qnew > floor ? mv[nmv].qnew : floor;
             nmv++;
+        }
     while (nmv > 0) {
         int best = 0;
         for (i = 1; i < nmv; i++)
