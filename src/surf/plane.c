@@ -17,6 +17,8 @@
 #define PL_PI 3.14159265358979323846
 /* A triangle is too large when its circumradius exceeds PL_RSIZE * h. */
 #define PL_RSIZE 0.75
+/* A fallback point keeps PL_GAP times the local size from other vertices. */
+#define PL_GAP 0.4
 /* A point sees an encroached segment at more than 120 degrees. */
 #define PL_LENS_COS (-0.5)
 
@@ -42,6 +44,7 @@ typedef struct pl_mesh {
     gr_vec bnd;   /* pl_bedge */
     gr_vec queue; /* int32 */
     uint32_t stamp, rng;
+    double lens_cos, base_cos; /* encroachment (see pl_encroaches) */
     int32_t last, npt;
     const int32_t *pid;
 } pl_mesh;
@@ -220,12 +223,18 @@ static int32_t pl_walk(pl_mesh *m, int32_t t, const double o[2], const double p[
     }
 }
 
-/* p inside the diametral lens of a-b (sees it at more than 120 degrees). */
-static int pl_encroaches(const double a[2], const double b[2], const double p[2])
+/* Would the new triangle a, b, p on segment a-b be beyond repair?  When
+ * p sees a-b at more than the lens angle, or one of its base angles is
+ * below the quality bound. */
+static int pl_encroaches(const pl_mesh *m, const double a[2], const double b[2],
+                         const double p[2])
 {
     double ax = a[0] - p[0], ay = a[1] - p[1], bx = b[0] - p[0], by = b[1] - p[1];
-    double dot = ax * bx + ay * by;
-    return dot <= PL_LENS_COS * sqrt((ax * ax + ay * ay) * (bx * bx + by * by));
+    double ex = b[0] - a[0], ey = b[1] - a[1];
+    double la = sqrt(ax * ax + ay * ay), lb = sqrt(bx * bx + by * by), le = hypot(ex, ey);
+    if (ax * bx + ay * by <= m->lens_cos * la * lb)
+        return 1;
+    return -(ax * ex + ay * ey) > m->base_cos * la * le || (bx * ex + by * ey) > m->base_cos * lb * le;
 }
 
 /* The boundary edges form one cycle: link[a] = edge index (kept on OK). */
@@ -299,7 +308,7 @@ static int pl_cavity(pl_mesh *m, const double p[2], int32_t t0, int check_enc, p
     }
     for (k = 0; k < m->bnd.n; k++) {
         const pl_bedge *e = &GR_VEC_AT(&m->bnd, pl_bedge, k);
-        if (check_enc && e->cons && pl_encroaches(PL_P(m, e->a), PL_P(m, e->b), p)) {
+        if (check_enc && e->cons && pl_encroaches(m, PL_P(m, e->a), PL_P(m, e->b), p)) {
             *enc = *e;
             return PL_CAV_ENC;
         }
@@ -682,13 +691,14 @@ static void pl_apex(pl_mesh *m, const pl_bedge *e, double p[2])
     p[1] = 0.5 * (a[1] + b[1]) + h * (b[0] - a[0]);
 }
 
-/* Is t too large or too skinny?  *use_off: a quality-only case (insert
- * the off-centre rather than the circumcentre).  p: the point to insert. */
-static int pl_bad(pl_mesh *m, const pl_ref *r, int32_t t, double p[2])
+/* Is t too large or too skinny?  p: the point to insert (circumcentre,
+ * or the off-centre when t is only skinny); g: the centroid; *gap: how
+ * near other vertices a fallback point may come. */
+static int pl_bad(pl_mesh *m, const pl_ref *r, int32_t t, double p[2], double g[2], double *gap)
 {
     const pl_tri *tr = PL_T(m, t);
     const double *v[3];
-    double len[3], c[2], g[2], R, s;
+    double len[3], c[2], R, s, hg = HUGE_VAL;
     int i, imin = 0, bad_size = 0, bad_q = 0;
     for (i = 0; i < 3; i++)
         v[i] = PL_P(m, tr->v[i]);
@@ -700,15 +710,17 @@ static int pl_bad(pl_mesh *m, const pl_ref *r, int32_t t, double p[2])
     pl_circumcenter(v[0], v[1], v[2], c);
     R = pl_dist(c, v[0]);
     s = len[imin];
+    g[0] = (v[0][0] + v[1][0] + v[2][0]) / 3.0;
+    g[1] = (v[0][1] + v[1][1] + v[2][1]) / 3.0;
     if (r->size) {
-        g[0] = (v[0][0] + v[1][0] + v[2][0]) / 3.0;
-        g[1] = (v[0][1] + v[1][1] + v[2][1]) / 3.0;
-        bad_size = R > PL_RSIZE * r->size(r->user, g);
+        hg = r->size(r->user, g);
+        bad_size = R > PL_RSIZE * hg;
     }
     if (r->beta > 0 && s >= r->min_edge)
         bad_q = R > r->beta * s;
     if (!bad_size && !bad_q)
         return 0;
+    *gap = PL_GAP * (bad_size ? hg : s);
     p[0] = c[0], p[1] = c[1];
     if (!bad_size) {
         const double *a = v[(imin + 1) % 3], *b = v[(imin + 2) % 3];
@@ -732,20 +744,29 @@ static int pl_queue_new(pl_mesh *m)
     return GR_OK;
 }
 
-/* Refine one bad triangle: 1 if a point went in, 0 if t is left as is. */
+/* Refine one bad triangle: 1 if a point went in, 0 if t is left as is.
+ * The circumcentre (or off-centre) first; if it encroaches a segment, the
+ * apex of that segment's equilateral triangle; then points on the way from
+ * the centroid to the circumcentre, kept apart from other vertices. */
 static int pl_refine_tri(pl_mesh *m, pl_ref *r, int32_t t)
 {
-    double p[2];
+    static const double way[2] = {0.5, 0.2};
+    double p[2], g[2], q[2], gap = 0;
     pl_bedge enc;
-    int rc;
-    if (!pl_bad(m, r, t, p))
+    int rc, k;
+    if (!pl_bad(m, r, t, p, g, &gap))
         return 0;
     if (r->nnew >= r->max_new)
         return gr_error(m->ctx, GR_EFAIL, "plane: more than %zu new points", r->max_new);
     rc = pl_try(m, t, p, 0.0, &enc);
     if (rc == PL_CAV_ENC) {
-        pl_apex(m, &enc, p);
-        rc = pl_try(m, t, p, 0.5 * pl_dist(PL_P(m, enc.a), PL_P(m, enc.b)), &enc);
+        pl_apex(m, &enc, q);
+        rc = pl_try(m, t, q, 0.5 * pl_dist(PL_P(m, enc.a), PL_P(m, enc.b)), &enc);
+    }
+    for (k = 0; k < 2 && rc > 0; k++) {
+        q[0] = g[0] + way[k] * (p[0] - g[0]);
+        q[1] = g[1] + way[k] * (p[1] - g[1]);
+        rc = pl_try(m, t, q, gap, &enc);
     }
     if (rc < 0)
         return rc;
@@ -971,6 +992,9 @@ int gr_plane_mesh(gr_ctx *ctx, const double *xy, int32_t npt, const int32_t *seg
     GR_TRY(pl_check_input(ctx, xy, npt, seg, nseg, &o));
     pl_init(&m, ctx, npt, o.point_id);
     pl_ref_init(&r, &o, xy, seg, nseg);
+    m.lens_cos = PL_LENS_COS;
+    /* a little below the bound: measured best on random domains */
+    m.base_cos = r.beta > 0 ? cos((r.angle - 3.5) * PL_PI / 180.0) : 2.0;
     rc = pl_delaunay(&m, xy, npt);
     if (rc == GR_OK)
         rc = pl_segments(&m, seg, nseg);

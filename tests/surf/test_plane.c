@@ -7,6 +7,7 @@
  * directions, constrained Delaunay (no flip would help), input points
  * kept. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -148,14 +149,18 @@ static double tp_hole_area(double r, int32_t n)
 typedef struct tp_grade {
     double h, g;
     double cx, cy, r, s;
+    double side;  /* segments of the unit square's border (0: none) */
 } tp_grade;
 
-/* h growing from s at the circle r around (cx, cy) with gradation g. */
+/* h growing from s at the circle r around (cx, cy) with gradation g; at
+ * least the border segments' length near the border (never split). */
 static double tp_size(void *user, const double p[2])
 {
     const tp_grade *z = (const tp_grade *)user;
     double d = fabs(hypot(p[0] - z->cx, p[1] - z->cy) - z->r);
-    return fmin(z->h, z->s + (z->g - 1) * d);
+    double db = fmin(fmin(p[0], 1 - p[0]), fmin(p[1], 1 - p[1]));
+    double h = fmin(z->h, z->s + (z->g - 1) * d);
+    return z->side > 0 ? fmax(h, z->side - (z->g - 1) * db) : h;
 }
 
 static double tp_uniform(void *user, const double p[2])
@@ -254,7 +259,7 @@ static void test_grading(void)
     memset(in, 0, sizeof *in);
     tp_square(in, 4.0, 8);
     tp_circle(in, 2.0, 2.0, r, n, 1);
-    z.h = 0.5, z.g = 1.2, z.cx = 2, z.cy = 2, z.r = r, z.s = 2 * TP_PI * r / n;
+    z.h = 0.5, z.g = 1.2, z.cx = 2, z.cy = 2, z.r = r, z.s = 2 * TP_PI * r / n, z.side = 0;
     memset(&opt, 0, sizeof opt);
     opt.size = tp_size;
     opt.size_user = &z;
@@ -344,6 +349,109 @@ static void test_small_angle(void)
     gr_ctx_destroy(ctx);
 }
 
+static uint32_t tp_rng = 1;
+static double tp_rand(void)
+{
+    tp_rng = tp_rng * 1664525u + 1013904223u;
+    return (double)(tp_rng >> 8) / 16777216.0;
+}
+
+/* Random squares with random holes (sizes, node counts, orientations),
+ * random uniform or graded sizes, and free points on a lattice (exactly
+ * collinear with the square's sides), segments no longer than the size
+ * and gaps no narrower: every invariant.  Segments are never split, so a
+ * few triangles stay below 25 degrees next to coarse segments in steep
+ * gradings (measured: 80 of 167209 triangles in 400 cases, worst 15.8). */
+static void test_random(void)
+{
+    gr_ctx *ctx;
+    tp_in *in = &tp_buf;
+    int it, failures = 0, nfew = 0;
+    long nbad = 0, ntri = 0;
+    double worst = 180;
+    GR_CHECK_OK(ctx, gr_ctx_create(&ctx));
+    for (it = 0; it < 40; it++) {
+        gr_plane_out o;
+        gr_plane_opts opt;
+        tp_grade z;
+        double cx[4], cy[4], r[4], area = 1.0, h = 0.03 + 0.3 * tp_rand(), s0;
+        int32_t nh = (int32_t)(tp_rand() * 4), k, j, nside = (int32_t)ceil(1.0 / h);
+        int rc, graded = tp_rand() < 0.5;
+        s0 = 0.005 + 0.02 * tp_rand();
+        memset(in, 0, sizeof *in);
+        tp_square(in, 1.0, nside);
+        for (k = 0; k < nh; k++) {
+            int ok = 0, tries;
+            for (tries = 0; tries < 50 && !ok; tries++) {
+                /* gaps at least the segment length: segments are never split */
+                double gap = 1.0 / nside;
+                r[k] = 0.03 + 0.15 * tp_rand();
+                cx[k] = r[k] + gap + (1 - 2 * r[k] - 2 * gap) * tp_rand();
+                cy[k] = r[k] + gap + (1 - 2 * r[k] - 2 * gap) * tp_rand();
+                ok = 2 * (r[k] + gap) < 1.0;
+                for (j = 0; j < k; j++)
+                    if (hypot(cx[k] - cx[j], cy[k] - cy[j]) < r[k] + r[j] + h)
+                        ok = 0;
+            }
+            if (!ok)
+                break;
+            {
+                /* segments no longer than the size there (never split) */
+                double sp = k == 0 && graded ? s0 : fmin(h, 0.5 * r[k]);
+                int32_t n = 3 + (int32_t)ceil(2 * TP_PI * r[k] / sp * (0.7 + 0.6 * tp_rand()));
+                tp_circle(in, cx[k], cy[k], r[k], n, tp_rand() < 0.5);
+                area -= tp_hole_area(r[k], n);
+            }
+        }
+        nh = k;
+        /* free points on a lattice, outside the holes' discs */
+        for (k = 0; k < 12; k++) {
+            double x = (1 + (int)(tp_rand() * 7)) / 8.0, y = (1 + (int)(tp_rand() * 7)) / 8.0;
+            int inside = 0;
+            for (j = 0; j < nh; j++)
+                inside |= hypot(x - cx[j], y - cy[j]) < r[j] + 0.5 * h;
+            for (j = 0; j < in->npt; j++)
+                inside |= in->xy[2 * j] == x && in->xy[2 * j + 1] == y;
+            if (inside)
+                continue;
+            in->xy[2 * in->npt] = x, in->xy[2 * in->npt + 1] = y;
+            in->npt++;
+        }
+        memset(&opt, 0, sizeof opt);
+        if (nh > 0 && graded) {
+            z.h = h, z.g = 1.1 + 0.4 * tp_rand(), z.cx = cx[0], z.cy = cy[0], z.r = r[0];
+            z.s = s0;
+            z.side = 1.0 / nside;
+            opt.size = tp_size;
+            opt.size_user = &z;
+        } else if (tp_rand() < 0.8) {
+            opt.size = tp_uniform;
+            opt.size_user = &h;
+        }
+        rc = gr_plane_mesh(ctx, in->xy, in->npt, in->seg, in->nseg, &opt, &o);
+        if (rc != GR_OK) {
+            printf("  case %d: %s\n", it, gr_ctx_message(ctx));
+            failures++;
+            continue;
+        }
+        if (tp_check(in, &o, area) != 0) {
+            printf("  case %d: invariants broken\n", it);
+            failures++;
+        }
+        worst = fmin(worst, o.min_angle);
+        nfew += o.min_angle < 25.0;
+        nbad += o.nbad;
+        ntri += o.ntri;
+        gr_plane_out_free(ctx, &o);
+    }
+    printf("  %d random cases: %d failed, %d with triangles below 25 degrees (%ld of %ld "
+           "triangles), worst min angle %.1f\n", it, failures, nfew, nbad, ntri, worst);
+    GR_CHECK_EQ(failures, 0);
+    GR_CHECK(worst >= 12.0);
+    GR_CHECK(nbad <= ntri / 500);
+    gr_ctx_destroy(ctx);
+}
+
 static void test_bad_input(void)
 {
     gr_ctx *ctx;
@@ -421,6 +529,7 @@ int main(void)
     GR_RUN(test_holes);
     GR_RUN(test_grading);
     GR_RUN(test_small_angle);
+    GR_RUN(test_random);
     GR_RUN(test_bad_input);
     return gr_test_end("test_plane");
 }
