@@ -101,6 +101,32 @@ static int surf_project_original(gr_ctx *ctx, const gr_mesh *orig, gr_mesh *m)
     return GR_OK;
 }
 
+/* A warning when the surface intersects itself.  The exact check costs
+ * about as much as the meshing, so it runs on whichever of the background
+ * and the result has fewer facets: either way an interpenetrating input
+ * shows, and the result is what the user gets. */
+static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *out)
+{
+    int use_out = out->ntri < bgm->ntri;
+    const gr_mesh *m = use_out ? out : bgm;
+    const double *p;
+    int64_t nx;
+    int32_t a, b;
+    GR_TRY(gr_surface_intersections(ctx, m, &nx, &a, &b));
+    if (nx <= 0)
+        return GR_OK;
+    p = m->xyz + 3 * m->tri[3 * a];
+    if (use_out)
+        gr_log(ctx, GR_LOG_WARN, "the surface mesh intersects itself: %lld triangle pairs, the "
+               "first triangles %d and %d near (%g, %g, %g)", (long long)nx, (int)a + 1,
+               (int)b + 1, p[0], p[1], p[2]);
+    else
+        gr_log(ctx, GR_LOG_WARN, "the surface intersects itself: %lld facet pairs, the first "
+               "facets %d and %d near (%g, %g, %g); the mesh will intersect too",
+               (long long)nx, (int)a + 1, (int)b + 1, p[0], p[1], p[2]);
+    return GR_OK;
+}
+
 int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_mesh *out,
                  gr_surf_report *rep)
 {
@@ -135,18 +161,6 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         return rc;
     }
     rc = surf_refuse(ctx, &bg);
-    if (rc == GR_OK) {
-        int64_t nx;
-        int32_t a, b;
-        rc = gr_surface_intersections(ctx, bgm, &nx, &a, &b);
-        if (rc == GR_OK && nx > 0) {
-            const double *p = bgm->xyz + 3 * bgm->tri[3 * a];
-            gr_log(ctx, GR_LOG_WARN, "the surface intersects itself: %lld facet pairs, the "
-                   "first facets %d and %d near (%g, %g, %g); the mesh will intersect too",
-                   (long long)nx, (int)a + 1, (int)b + 1, p[0], p[1], p[2]);
-        }
-    }
-    gr_log(ctx, GR_LOG_DEBUG, "surf: self-intersection check done at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK && o.size > bg.diag)
         rc = gr_error(ctx, GR_EINVAL, "size %g is larger than the model (bounding-box diagonal %g)",
                       o.size, bg.diag);
@@ -160,6 +174,10 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
                             &nleft);
     if (rc == GR_OK && o.original)
         rc = surf_project_original(ctx, o.original, out);
+    gr_log(ctx, GR_LOG_DEBUG, "surf: triangulated at %.3f s", gr_time_now() - t0);
+    if (rc == GR_OK)
+        rc = surf_warn_intersections(ctx, bgm, out);
+    gr_log(ctx, GR_LOG_DEBUG, "surf: self-intersection check done at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK) {
         r.ncurve = bg.ncurve;
         r.npatch = bg.npatch;

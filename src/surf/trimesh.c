@@ -102,6 +102,19 @@ static void tm_normal(const double *a, const double *b, const double *c, double 
     tm_cross(u, w, n);
 }
 
+/* Quality of (a b c) whose area A is known. */
+static double tm_quality_n(const double *a, const double *b, const double *c, double A)
+{
+    double l = 0, d[3];
+    tm_sub(a, b, d);
+    l += tm_dot(d, d);
+    tm_sub(b, c, d);
+    l += tm_dot(d, d);
+    tm_sub(c, a, d);
+    l += tm_dot(d, d);
+    return l > 0 ? 4.0 * sqrt(3.0) * A / l : 0.0;
+}
+
 double gr_tri_quality(const double a[3], const double b[3], const double c[3])
 {
     double n[3], l = 0, d[3];
@@ -237,25 +250,33 @@ static void tm_set_tri(tm_mesh *m, int32_t t, int32_t a, int32_t b, int32_t c)
     T[2] = c;
 }
 
+/* Append t to fan f (m->oom when memory runs out). */
+static int tm_fan_push(tm_mesh *m, gr_vec *f, int32_t t)
+{
+    if (f->n == f->cap && gr_vec_reserve(m->ctx, f, 2 * f->cap + 64) != GR_OK) {
+        m->oom = 1;
+        return 0;
+    }
+    ((int32_t *)f->data)[f->n++] = t;
+    return 1;
+}
+
 /* Facets around v into m->fan[w], in walking order (one way round, then
  * the other way from the start when the fan is open); returns their
- * number, -1 when out of memory or v is not on a proper fan. */
+ * number, -1 when v is not on a proper fan or memory ran out (m->oom). */
 static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
 {
     gr_vec *f = &m->fan[w];
+    const int32_t *tri = (const int32_t *)m->t.data, *adj = (const int32_t *)m->adj.data;
     int32_t t0 = TM_V(m, v)->tri, t = t0, s, guard = TM_NT(m);
     f->n = 0;
     if (t0 < 0)
         return 0;
     for (;;) {
-        int i = tm_local(TM_T(m, t), v);
-        if (i < 0 || --guard < 0)
+        int i = tm_local(tri + 4 * t, v);
+        if (i < 0 || --guard < 0 || !tm_fan_push(m, f, t))
             return -1;
-        if (gr_vec_push_i32(m->ctx, f, t) != GR_OK) {
-            m->oom = 1;
-            return -1;
-        }
-        s = TM_A(m, 3 * t + (i + 2) % 3);
+        s = adj[3 * t + (i + 2) % 3];
         if (s < 0)
             break;
         t = s / 3;
@@ -263,19 +284,15 @@ static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
             return (int32_t)f->n;
     }
     for (t = t0;;) {
-        int i = tm_local(TM_T(m, t), v);
+        int i = tm_local(tri + 4 * t, v);
         if (i < 0)
             return -1;
-        s = TM_A(m, 3 * t + i);
+        s = adj[3 * t + i];
         if (s < 0)
             return (int32_t)f->n;
         t = s / 3;
-        if (--guard < 0)
+        if (--guard < 0 || !tm_fan_push(m, f, t))
             return -1;
-        if (gr_vec_push_i32(m->ctx, f, t) != GR_OK) {
-            m->oom = 1;
-            return -1;
-        }
     }
 }
 
@@ -1072,14 +1089,13 @@ static int tm_flip_pass(tm_mesh *m, int32_t *count)
 
 /* ---- smoothing ---- */
 
-/* Smallest quality of v's fan (m->fan[0], n facets) with v at xv, and
- * whether a facet turns by more than 60 degrees from oldn. */
-static void tm_ring_quality(const tm_mesh *m, int32_t v, int32_t n, const double *xv, double *qmin,
-                            int *folded, const double *oldn)
+/* Smallest quality of v's fan (m->fan[0], n facets) with v at xv; 0
+ * when a facet turns by more than 60 degrees from its normal in oldn. */
+static double tm_ring_quality(const tm_mesh *m, int32_t v, int32_t n, const double *xv,
+                              const double *oldn)
 {
+    double qmin = 1.0;
     int32_t i;
-    *qmin = 1.0;
-    *folded = 0;
     for (i = 0; i < n; i++) {
         const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
         const double *p[3];
@@ -1087,30 +1103,35 @@ static void tm_ring_quality(const tm_mesh *m, int32_t v, int32_t n, const double
         int k;
         for (k = 0; k < 3; k++)
             p[k] = T[k] == v ? xv : TM_V(m, T[k])->x;
-        q = gr_tri_quality(p[0], p[1], p[2]);
-        if (q < *qmin)
-            *qmin = q;
-        if (oldn) {
-            tm_normal(p[0], p[1], p[2], nrm);
-            if (!tm_same_side(nrm, oldn + 3 * i, 0.5))
-                *folded = 1;
-        }
+        tm_normal(p[0], p[1], p[2], nrm);
+        if (!tm_same_side(nrm, oldn + 3 * i, 0.5))
+            return 0.0;
+        q = tm_quality_n(p[0], p[1], p[2], 0.5 * sqrt(tm_dot(nrm, nrm)));
+        if (q < qmin)
+            qmin = q;
     }
+    return qmin;
 }
 
 /* The tangential move of v toward the area-weighted centroid of its fan
- * (normals of the fan into oldn); 0 when the fan has no area. */
-static int tm_smooth_move(const tm_mesh *m, int32_t v, int32_t n, double *oldn, double *d)
+ * (normals of the fan into oldn, its smallest quality into qmin); 0 when
+ * the fan has no area. */
+static int tm_smooth_move(const tm_mesh *m, int32_t v, int32_t n, double *oldn, double *d,
+                          double *qmin)
 {
     double g[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, area = 0, nl, dn;
     int32_t i;
     int k;
+    *qmin = 1.0;
     for (i = 0; i < n; i++) {
         const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
         const double *a = TM_V(m, T[0])->x, *b = TM_V(m, T[1])->x, *c = TM_V(m, T[2])->x;
-        double *nrm = oldn + 3 * i, A;
+        double *nrm = oldn + 3 * i, A, q;
         tm_normal(a, b, c, nrm);
         A = 0.5 * sqrt(tm_dot(nrm, nrm));
+        q = tm_quality_n(a, b, c, A);
+        if (q < *qmin)
+            *qmin = q;
         for (k = 0; k < 3; k++) {
             g[k] += A * (a[k] + b[k] + c[k]) / 3.0;
             nsum[k] += nrm[k];
@@ -1138,19 +1159,18 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
     tm_vert *tv = TM_V(m, v);
     double d[3], x[3], p[3], qold, qnew;
     int32_t bt, patch = TM_T(m, TM_FAN(m, 0, 0))[3];
-    int k, folded, step;
-    if (!tm_smooth_move(m, v, n, oldn, d))
+    int k, step;
+    if (!tm_smooth_move(m, v, n, oldn, d, &qold))
         return 0;
     if (tm_dot(d, d) < 1e-8 * tv->h * tv->h) /* already in place */
         return 0;
-    tm_ring_quality(m, v, n, tv->x, &qold, &folded, NULL);
     for (step = 0; step < 3; step++) {
         double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
         for (k = 0; k < 3; k++)
             x[k] = tv->x[k] + f * d[k];
         bt = tm_project(m, patch, tv->bgtri, x, p);
-        tm_ring_quality(m, v, n, p, &qnew, &folded, oldn);
-        if (!folded && (qnew >= qold || qnew >= 0.5)) {
+        qnew = tm_ring_quality(m, v, n, p, oldn);
+        if (qnew > 0 && (qnew >= qold || qnew >= 0.5)) {
             int moved = tm_dist(p, tv->x) > 0.02 * tv->h;
             memcpy(tv->x, p, sizeof p);
             if (bt >= 0) {
@@ -1258,7 +1278,7 @@ static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
  * *changes counts what was done. */
 static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
 {
-    int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, m2 = 0, k;
+    int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, k;
     if (!polish) {
         GR_TRY(tm_split_pass(m, &ns));
         for (k = 0; k < 4; k++) {
@@ -1270,10 +1290,9 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
     }
     GR_TRY(tm_flip_pass(m, &nf));
     GR_TRY(tm_smooth_pass(m, &nm));
-    GR_TRY(tm_smooth_pass(m, &m2));
-    gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d + %d moves",
-           (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm, (int)m2);
-    *changes = ns + nc + nf + nm + m2;
+    gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d moves",
+           (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm);
+    *changes = ns + nc + nf + nm;
     return GR_OK;
 }
 
