@@ -93,6 +93,36 @@ double lay_most_normal(const double *n, int32_t m, double d[3])
     return best;
 }
 
+/* The same inside the plane coordinate[axis] = const (a border node on the
+ * symmetry plane): the normals' components in the plane m_i, candidates
+ * each m_i and, for each pair, the in-plane direction where d.m_i = d.m_j. */
+static double lay_most_normal_plane(const double *n, int32_t m, int axis, double d[3])
+{
+    double best = -3, c[3];
+    int32_t i, j;
+    int x = (axis + 1) % 3, y = (axis + 2) % 3;
+    d[0] = d[1] = d[2] = 0;
+    d[x] = 1;
+    for (i = 0; i < m; i++) {
+        c[axis] = 0;
+        c[x] = n[3 * i + x];
+        c[y] = n[3 * i + y];
+        lay_try(n, m, c, &best, d);
+        for (j = i + 1; j < m; j++) {
+            double u = n[3 * i + x] - n[3 * j + x], w = n[3 * i + y] - n[3 * j + y];
+            c[axis] = 0;
+            c[x] = -w;
+            c[y] = u;
+            lay_try(n, m, c, &best, d);
+            c[axis] = 0;
+            c[x] = w;
+            c[y] = -u;
+            lay_try(n, m, c, &best, d);
+        }
+    }
+    return best;
+}
+
 int lay_add_col(lay_state *S, int32_t node)
 {
     int32_t c;
@@ -281,8 +311,10 @@ static int lay_optimal(lay_state *S, const int32_t *start, const int32_t *faces,
             n = S->vf_start[v + 1] - s;
             for (i = 0; i < n && i <= maxn; i++)
                 memcpy(nb + 3 * i, S->fn + 3 * S->vf[s + i], 3 * sizeof(double));
-            lay_most_normal(nb, i, S->col_dir + 3 * c);
-            lay_sym_project(S, c);
+            if (S->sym_axis >= 0 && S->border[v])
+                lay_most_normal_plane(nb, i, S->sym_axis, S->col_dir + 3 * c);
+            else
+                lay_most_normal(nb, i, S->col_dir + 3 * c);
             opt[c] = 1;
             continue;
         }
@@ -292,8 +324,10 @@ static int lay_optimal(lay_state *S, const int32_t *start, const int32_t *faces,
         }
         for (i = 0; i < n; i++)
             memcpy(nb + 3 * i, S->fn + 3 * faces[start[c] + i], 3 * sizeof(double));
-        lay_most_normal(nb, n, S->col_dir + 3 * c);
-        lay_sym_project(S, c);
+        if (S->sym_axis >= 0 && S->border[S->col_node[c]])
+            lay_most_normal_plane(nb, n, S->sym_axis, S->col_dir + 3 * c);
+        else
+            lay_most_normal(nb, n, S->col_dir + 3 * c);
         opt[c] = lay_col_min_dot(S, faces + start[c], n, S->col_dir + 3 * c);
     }
     gr_free(S->ctx, nb);
@@ -349,6 +383,17 @@ int lay_directions(lay_state *S)
         rc = GR_ENOMEM;
     if (!rc)
         rc = lay_optimal(S, start, faces, opt);
+    for (c = 0; !rc && c < S->ncol; c++)
+        if (!(opt[c] > 1e-3)) {
+            const double *p = S->x + 3 * S->col_node[c];
+            rc = gr_error(S->ctx, GR_EGEOM,
+                          "layers: no marching direction at wall node %d (%g,%g,%g) is seen "
+                          "by all its faces (a cusp%s)",
+                          (int)S->col_node[c], p[0], p[1], p[2],
+                          S->sym_axis >= 0 && S->border[S->col_node[c]]
+                              ? ", or a face lying in the symmetry plane"
+                              : "");
+        }
     for (it = 0; !rc && it < S->nsmooth; it++)
         lay_smooth_sweep(S, start, faces, opt, nd);
     if (!rc) {

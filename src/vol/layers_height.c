@@ -3,7 +3,8 @@
  * thinner; only a stack thinner than `layers` first heights scales the
  * first height too), the collision limits (facing walls hit by the marching
  * ray, converging neighbour directions at concave corners), and the repair
- * loop: columns of inverted cells or of top triangles that cross the wall or
+ * loop: columns of inverted cells, of prisms distorted below a corner
+ * Jacobian ratio of LAY_JAC_MIN, or of top triangles that cross the wall or
  * another top triangle are lowered, the lowering spread smoothly to the
  * neighbours, until every cell is positive (exact) and the wall plus top
  * surface does not intersect itself (exact). */
@@ -21,6 +22,7 @@
 #define LAY_NBR_RATIO 2.0   /* at most between neighbour columns' totals */
 #define LAY_CUT 0.6          /* lowering factor of a failing column */
 #define LAY_MAXIT 60
+#define LAY_JAC_MIN 0.1      /* prism corner Jacobian over the prism's mean */
 
 /* ---- series ---- */
 
@@ -353,6 +355,11 @@ static int lay_check_surface(lay_state *S, uint8_t *bad, int32_t *nbad)
     return GR_OK;
 }
 
+static int32_t lay_wall_node(const lay_state *S, int32_t v)
+{
+    return v < S->nn ? v : S->col_node[lay_col_of(S, v)];
+}
+
 static void lay_check_kind(lay_state *S, int kind, const gr_vec *cells, uint8_t *bad,
                            int32_t *nbad, int32_t *ninv)
 {
@@ -363,7 +370,17 @@ static void lay_check_kind(lay_state *S, int kind, const gr_vec *cells, uint8_t 
     for (i = 0; i < n; i++) {
         if (gr_elem_positive(kind, S->xyz, c + nv * i))
             continue;
-        (*ninv)++;
+        if ((*ninv)++ == 0) {
+            const int32_t *q = c + nv * i;
+            gr_log(S->ctx, GR_LOG_DEBUG,
+                   "layers: inverted %s (%d %d %d %d %d %d) on wall nodes %d %d %d %d %d %d",
+                   kind == GR_TET ? "tetrahedron" : kind == GR_PYR ? "pyramid" : "prism",
+                   (int)q[0], (int)q[1], (int)q[2], (int)q[3], nv > 4 ? (int)q[4] : -1,
+                   nv > 5 ? (int)q[5] : -1, (int)lay_wall_node(S, q[0]),
+                   (int)lay_wall_node(S, q[1]), (int)lay_wall_node(S, q[2]),
+                   (int)lay_wall_node(S, q[3]), nv > 4 ? (int)lay_wall_node(S, q[4]) : -1,
+                   nv > 5 ? (int)lay_wall_node(S, q[5]) : -1);
+        }
         for (k = 0; k < nv; k++) {
             int32_t col = lay_col_of(S, c[nv * i + k]);
             if (col >= 0 && !bad[col]) {
@@ -374,7 +391,7 @@ static void lay_check_kind(lay_state *S, int kind, const gr_vec *cells, uint8_t 
     }
 }
 
-/* ---- figures ---- */
+/* ---- prism shape ---- */
 
 static double lay_det(const double *v, const double *a, const double *b, const double *c)
 {
@@ -389,28 +406,68 @@ static double lay_det(const double *v, const double *a, const double *b, const d
            u[2] * (w[0] * z[1] - w[1] * z[0]);
 }
 
+/* Smallest corner Jacobian of a prism over the mean of its six. */
+static double lay_prism_ratio(const double *xyz, const int32_t *p)
+{
+    double mean = 0, mn = HUGE_VAL;
+    int k;
+    for (k = 0; k < 6; k++) {
+        const int8_t *t = gr_elem_corner_tab[GR_PRI][k];
+        double j = lay_det(xyz + 3 * (size_t)p[t[0]], xyz + 3 * (size_t)p[t[1]],
+                           xyz + 3 * (size_t)p[t[2]], xyz + 3 * (size_t)p[t[3]]);
+        mean += j / 6;
+        mn = fmin(mn, j);
+    }
+    return mean > 0 ? mn / mean : 0;
+}
+
 static double lay_jac_ratio(const lay_state *S)
 {
     const int32_t *p = (const int32_t *)S->pri.data;
-    size_t n = S->pri.n / 6, i;
+    size_t n = S->pri.n / 6, i, wi = 0;
     double worst = 1;
-    int k;
     for (i = 0; i < n; i++) {
-        double j[6], mean = 0, mn = HUGE_VAL;
-        for (k = 0; k < 6; k++) {
-            const int8_t *t = gr_elem_corner_tab[GR_PRI][k];
-            j[k] = lay_det(S->xyz + 3 * p[6 * i + t[0]], S->xyz + 3 * p[6 * i + t[1]],
-                           S->xyz + 3 * p[6 * i + t[2]], S->xyz + 3 * p[6 * i + t[3]]);
-            mean += j[k] / 6;
-            mn = fmin(mn, j[k]);
+        double r = lay_prism_ratio(S->xyz, p + 6 * i);
+        if (r < worst) {
+            worst = r;
+            wi = i;
         }
-        if (mean > 0 && mn / mean < worst)
-            worst = mn / mean;
-        else if (!(mean > 0))
-            worst = fmin(worst, 0);
+    }
+    if (n) {
+        const double *x = S->xyz + 3 * (size_t)p[6 * wi];
+        gr_log(S->ctx, GR_LOG_DEBUG, "layers: worst prism %d (Jacobian ratio %.3f) at %g,%g,%g",
+               (int)wi, worst, x[0], x[1], x[2]);
     }
     return worst;
 }
+
+/* Prisms distorted below LAY_JAC_MIN whose shape depends on the heights
+ * (not all at one wall node, where lowering cannot help). */
+static void lay_check_shape(lay_state *S, uint8_t *bad, int32_t *nbad, int32_t *nshape)
+{
+    const int32_t *p = (const int32_t *)S->pri.data;
+    size_t n = S->pri.n / 6, i;
+    int k;
+    for (i = 0; i < n; i++) {
+        const int32_t *q = p + 6 * i;
+        int32_t w0 = lay_wall_node(S, q[0]);
+        int one = 1;
+        for (k = 1; k < 6; k++)
+            one &= lay_wall_node(S, q[k]) == w0;
+        if (one || lay_prism_ratio(S->xyz, q) >= LAY_JAC_MIN)
+            continue;
+        (*nshape)++;
+        for (k = 0; k < 6; k++) {
+            int32_t col = lay_col_of(S, q[k]);
+            if (col >= 0 && !bad[col]) {
+                bad[col] = 1;
+                (*nbad)++;
+            }
+        }
+    }
+}
+
+/* ---- figures ---- */
 
 static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
 {
@@ -440,7 +497,7 @@ static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
 {
     uint8_t *bad;
-    int32_t it, nbad = 1, ninv = 0, c;
+    int32_t it, nbad = 1, ninv = 0, nshape = 0, c;
     int rc = GR_OK;
     bad = (uint8_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, 1);
     if (!bad) {
@@ -455,10 +512,11 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
     for (it = 0; !rc && it < LAY_MAXIT; it++) {
         lay_positions(S);
         memset(bad, 0, (size_t)S->ncol);
-        nbad = ninv = 0;
+        nbad = ninv = nshape = 0;
         lay_check_kind(S, GR_PRI, &S->pri, bad, &nbad, &ninv);
         lay_check_kind(S, GR_PYR, &S->pyr, bad, &nbad, &ninv);
         lay_check_kind(S, GR_TET, &S->tet, bad, &nbad, &ninv);
+        lay_check_shape(S, bad, &nbad, &nshape);
         rc = lay_check_surface(S, bad, &nbad);
         if (rc || nbad == 0)
             break;
@@ -466,8 +524,9 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
             if (bad[c])
                 S->col_T[c] *= LAY_CUT;
         lay_smooth_T(S);
-        gr_log(S->ctx, GR_LOG_DEBUG, "layers: repair %d: %d columns lowered (%d inverted cells)",
-               (int)it, (int)nbad, (int)ninv);
+        gr_log(S->ctx, GR_LOG_DEBUG,
+               "layers: repair %d: %d columns lowered (%d inverted cells, %d distorted prisms)",
+               (int)it, (int)nbad, (int)ninv, (int)nshape);
     }
     if (!rc && nbad) {
         for (c = 0; c < S->ncol && !bad[c]; c++)
