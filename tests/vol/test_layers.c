@@ -88,26 +88,52 @@ static void lt_check_valid(const gr_mesh *m)
     gr_mesh_free(lt_ctx, &c);
 }
 
-/* Top + wall triangles as one surface: no pair crosses. */
-static void lt_check_top(const gr_mesh *m)
+/* The top triangles alone: a consistently oriented two-manifold, closed
+ * unless open on the symmetry plane, with no pair crossing. */
+static void lt_check_top(const gr_mesh *m, int open)
 {
     gr_mesh s;
+    gr_check_report r;
+    gr_check_opts co;
     int64_t cnt;
-    int32_t a, b, i, n = 0;
+    int32_t a, b, i, n = 0, nn = 0, *map = (int32_t *)malloc(sizeof(int32_t) * (size_t)m->nnode);
+    int k;
     gr_mesh_init(&s);
-    s.nnode = m->nnode;
-    s.xyz = m->xyz;
     s.tri = (int32_t *)malloc(3 * sizeof(int32_t) * (size_t)m->ntri);
+    s.tri_zone = (int32_t *)malloc(sizeof(int32_t) * (size_t)m->ntri);
+    s.xyz = (double *)malloc(3 * sizeof(double) * (size_t)m->nnode);
+    for (i = 0; i < m->nnode; i++)
+        map[i] = -1;
     for (i = 0; i < m->ntri; i++)
         if (m->tri_zone[i] == LT_TOP) {
-            memcpy(s.tri + 3 * n, m->tri + 3 * i, 3 * sizeof(int32_t));
-            n++;
+            for (k = 0; k < 3; k++) {
+                int32_t v = m->tri[3 * i + k];
+                if (map[v] < 0) {
+                    memcpy(s.xyz + 3 * nn, m->xyz + 3 * v, 3 * sizeof(double));
+                    map[v] = nn++;
+                }
+                s.tri[3 * n + k] = map[v];
+            }
+            s.tri_zone[n++] = LT_TOP;
         }
     s.ntri = n;
+    s.nnode = nn;
     GR_CHECK(n > 0);
     GR_CHECK_OK(lt_ctx, gr_surface_intersections(lt_ctx, &s, &cnt, &a, &b));
     GR_CHECK_EQ(cnt, 0);
+    memset(&co, 0, sizeof co);
+    co.allow_open = open;
+    co.no_quality = 1;
+    GR_CHECK_OK(lt_ctx, gr_mesh_check(lt_ctx, &s, &co, &r));
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_ORIENT], 0);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_MULTI_EDGE], 0);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_DEGENERATE], 0);
+    if (!open)
+        GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_OPEN_EDGE], 0);
     free(s.tri);
+    free(s.tri_zone);
+    free(s.xyz);
+    free(map);
 }
 
 static void lt_check_all(const char *name, const gr_mesh *wall, const gr_mesh *m,
@@ -128,7 +154,7 @@ static void lt_check_all(const char *name, const gr_mesh *wall, const gr_mesh *m
     GR_CHECK(m->npri >= wall->ntri * r->nlayers);
     GR_CHECK_EQ(r->nwall_faces, wall->ntri);
     lt_check_valid(m);
-    lt_check_top(m);
+    lt_check_top(m, o->sym_axis >= 0);
     GR_CHECK(r->min_jac_ratio >= 0.1);
     (void)o;
     printf("  %s: %d faces, %d prisms, %d pyr, %d tet, reduced %d, multi %d/%d, sym quads %d, "
@@ -191,6 +217,37 @@ static void lt_check_sym(const gr_mesh *m, int axis, double value)
             for (k = 0; k < 3; k++)
                 off += m->xyz[3 * m->tri[3 * i + k] + axis] != value;
     GR_CHECK_EQ(off, 0);
+}
+
+/* layers = 0: the count from total_height, the top near that height. */
+static void test_total_height(void)
+{
+    gr_mesh w, m;
+    gr_layer_opts o;
+    gr_layer_report r;
+    lt_opts(&o, 0.002, 0);
+    o.total_height = 0.05;
+    lt_run("total", "sphere", NULL, 0.2, &o, &r, &w, &m);
+    GR_CHECK_EQ(r.nlayers, 10); /* 0.002 (1.2^10 - 1) / 0.2 = 0.0519, nearest to 0.05 */
+    if (m.nnode) {
+        double hmin = 1, hmax = 0;
+        int32_t i;
+        int k;
+        for (i = 0; i < m.ntri; i++)
+            if (m.tri_zone[i] == LT_TOP)
+                for (k = 0; k < 3; k++) {
+                    const double *p = m.xyz + 3 * m.tri[3 * i + k];
+                    double h = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) - 0.5;
+                    hmin = fmin(hmin, h);
+                    hmax = fmax(hmax, h);
+                }
+        /* steps are scaled per node to keep the first height on every
+         * face of this coarse sphere: the total varies by a few % */
+        GR_CHECK_NEAR(hmin, 0.05, 0.006);
+        GR_CHECK_NEAR(hmax, 0.05, 0.006);
+    }
+    gr_mesh_free(lt_ctx, &w);
+    gr_mesh_free(lt_ctx, &m);
 }
 
 static void test_naca(void)
@@ -475,6 +532,7 @@ int main(void)
         gr_ctx_set_log(lt_ctx, lt_log, NULL);
     GR_RUN(test_box);
     GR_RUN(test_sphere);
+    GR_RUN(test_total_height);
     GR_RUN(test_naca);
     GR_RUN(test_naca_half);
     GR_RUN(test_nacelle);
