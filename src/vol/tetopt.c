@@ -148,20 +148,50 @@ static void topt_face_key(const int32_t *v, int f, int32_t *k)
 #define TOPT_MAXNEW GR_TOPT_MAXNEW
 #define TOPT_MAXOLD GR_TOPT_MAXOLD
 
+static int topt_same_key(const int32_t *a, const int32_t *b)
+{
+    return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+/* Pair every new face with an outer face of the cavity (each used once)
+ * or with exactly one other new face; 0 if that fails. */
+static int topt_match(const int32_t (*ekey)[3], int ne, const int32_t (*nkey)[3], int nf,
+                      int16_t *mext, int16_t *mnew)
+{
+    int8_t used[4 * TOPT_MAXOLD];
+    int i, j, nused = 0;
+    memset(used, 0, (size_t)ne);
+    for (i = 0; i < nf; i++) {
+        int partners = 0;
+        mext[i] = mnew[i] = -1;
+        for (j = 0; j < ne && mext[i] < 0; j++)
+            if (!used[j] && topt_same_key(ekey[j], nkey[i])) {
+                used[j] = 1;
+                mext[i] = (int16_t)j;
+                nused++;
+            }
+        if (mext[i] >= 0)
+            continue;
+        for (j = 0; j < nf; j++)
+            if (j != i && topt_same_key(nkey[j], nkey[i])) {
+                mnew[i] = (int16_t)j;
+                partners++;
+            }
+        if (partners != 1)
+            return 0;
+    }
+    return nused == ne;
+}
+
 int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew)
 {
     int32_t ekey[4 * TOPT_MAXOLD][3], enb[4 * TOPT_MAXOLD], nkey[4 * TOPT_MAXNEW][3];
     int32_t ids[TOPT_MAXNEW];
-    int ne = 0, i, j, f, g;
+    int16_t mext[4 * TOPT_MAXNEW], mnew[4 * TOPT_MAXNEW];
+    int ne = 0, i, f;
     uint32_t st;
     if (nold > TOPT_MAXOLD || nnew > TOPT_MAXNEW)
         return gr_error(m->ctx, GR_EINVAL, "tet improve: cavity too large");
-    if (nnew > nold && m->nfree < nnew - nold) {
-        int64_t need = (int64_t)m->nslot + (nnew - nold - m->nfree);
-        if (need > INT32_MAX)
-            return gr_error(m->ctx, GR_ERANGE, "tet improve: more than 2^31 tetrahedra");
-        GR_TRY(topt_grow(m, (int32_t)need));
-    }
     st = gr_topt_stamp(m);
     for (i = 0; i < nold; i++)
         m->mark[old[i]] = st;
@@ -173,6 +203,17 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
             topt_face_key(m->tet + 4 * (size_t)old[i], f, ekey[ne]);
             enb[ne++] = o;
         }
+    for (i = 0; i < 4 * nnew; i++)
+        topt_face_key(nw + 4 * (i / 4), i % 4, nkey[i]);
+    if (!topt_match((const int32_t(*)[3])ekey, ne, (const int32_t(*)[3])nkey, 4 * nnew, mext,
+                    mnew))
+        return 1; /* the new tets do not close the cavity: refused */
+    if (nnew > nold && m->nfree < nnew - nold) {
+        int64_t need = (int64_t)m->nslot + (nnew - nold - m->nfree);
+        if (need > INT32_MAX)
+            return gr_error(m->ctx, GR_ERANGE, "tet improve: more than 2^31 tetrahedra");
+        GR_TRY(topt_grow(m, (int32_t)need));
+    }
     for (i = 0; i < nnew; i++)
         ids[i] = i < nold ? old[i] : topt_new_slot(m);
     for (i = nnew; i < nold; i++) {
@@ -183,29 +224,23 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
         int32_t *v = m->tet + 4 * (size_t)ids[i];
         memcpy(v, nw + 4 * i, 4 * sizeof(int32_t));
         m->q[ids[i]] = gr_topt_quality_ids(m, v);
-        for (f = 0; f < 4; f++) {
-            topt_face_key(v, f, nkey[4 * i + f]);
+        m->dirty[ids[i]] = 1;
+        for (f = 0; f < 4; f++)
             m->vt[v[f]] = ids[i];
-        }
     }
     for (i = 0; i < 4 * nnew; i++) {
-        int32_t self = 4 * ids[i / 4] + i % 4, link = -2;
-        const int32_t *k = nkey[i];
-        for (j = 0; j < ne && link == -2; j++)
-            if (ekey[j][0] == k[0] && ekey[j][1] == k[1] && ekey[j][2] == k[2]) {
-                link = enb[j];
-                if (link >= 0)
-                    m->nb[link] = self;
+        int32_t self = 4 * ids[i / 4] + i % 4, link;
+        if (mext[i] >= 0) {
+            link = enb[mext[i]];
+            if (link >= 0) {
+                m->nb[link] = self;
+                m->dirty[link >> 2] = 1;
             }
-        for (g = 0; g < 4 * nnew && link == -2; g++)
-            if (g != i && nkey[g][0] == k[0] && nkey[g][1] == k[1] && nkey[g][2] == k[2])
-                link = 4 * ids[g / 4] + g % 4;
-        m->nb[self] = link == -2 ? -1 : link;
-        if (link >= 0)
-            m->dirty[link >> 2] = 1;
+        } else {
+            link = 4 * ids[mnew[i] / 4] + mnew[i] % 4;
+        }
+        m->nb[self] = link;
     }
-    for (i = 0; i < nnew; i++)
-        m->dirty[ids[i]] = 1;
     return GR_OK;
 }
 

@@ -63,7 +63,9 @@ int gr_topt_positive(const gr_topt *m, const int32_t *v);
 
 /* Replace the nold live tets old[] by the nnew tets nw[4*nnew] (which
  * must fill the same region, every one positive); faces and node links
- * are updated.  GR_ENOMEM leaves the mesh unchanged. */
+ * are updated.  Returns 1, changing nothing, when the new tets' faces do
+ * not pair up with each other and the cavity's outer faces; GR_ENOMEM
+ * leaves the mesh unchanged. */
 int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew);
 /* A fresh stamp for m->mark. */
 uint32_t gr_topt_stamp(gr_topt *m);

@@ -208,10 +208,15 @@ int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done)
             if (mv[i].qnew > mv[best].qnew)
                 best = i;
         if (topt_all_positive(m, &mv[best])) {
-            GR_TRY(gr_topt_replace(m, mv[best].old, mv[best].nold, mv[best].nw, mv[best].nnew));
-            m->nflips++;
-            *done = 1;
-            return GR_OK;
+            int rc = gr_topt_replace(m, mv[best].old, mv[best].nold, mv[best].nw,
+                                     mv[best].nnew);
+            if (rc < 0)
+                return rc;
+            if (rc == GR_OK) {
+                m->nflips++;
+                *done = 1;
+                return GR_OK;
+            }
         }
         mv[best] = mv[--nmv];
     }
