@@ -1,14 +1,23 @@
 /* tetopt.c - in-place improvement of a tetrahedral mesh (gr_tet_improve):
- * sweeps of topological flips (2-3, and edge removal, which includes 3-2
- * and 4-4; Shewchuk, "Two discrete optimization algorithms for the
- * topological improvement of tetrahedral meshes", 2002) and
- * optimisation-based smoothing of interior nodes (Freitag and
- * Ollivier-Gooch, "Tetrahedral mesh improvement using swapping and
- * smoothing", 1997), toward larger minimum dihedral angles.
+ * sweeps of topological moves - multi-face removal (2-3 flip and its
+ * generalisation, tetopt_face.c) and edge removal (3-2, 4-4, ... up to
+ * rings of 7, tetopt_flip.c), after Shewchuk, "Two discrete optimization
+ * algorithms for the topological improvement of tetrahedral meshes"
+ * (2002) - and optimisation-based smoothing of interior nodes
+ * (tetopt_smooth.c; Freitag and Ollivier-Gooch, "Tetrahedral mesh
+ * improvement using swapping and smoothing", 1997), toward larger minimum
+ * dihedral angles.
+ *
+ * One sweep: moves on the tets below 20 degrees of effective angle
+ * (tetopt.h), smoothing of the nodes of those tets, moves again.  A move
+ * is made only when the worst quality of the tets it replaces rises, so
+ * the worst effective angle of the mesh never falls; every new or moved
+ * tet is checked positive exactly.  A tet whose moves all failed is tried
+ * again only once something around it changed (dirty flags).
  *
  * Face adjacency is built once (counting sort on the smallest node) and
- * every flip updates it locally (gr_topt_replace).  Boundary faces of the
- * tetrahedra are never touched: a flip only retriangulates a cavity whose
+ * every move updates it locally (gr_topt_replace).  Boundary faces of the
+ * tetrahedra are never touched: a move only retriangulates a cavity whose
  * outer faces all stay, and nodes on the boundary never move. */
 #include <math.h>
 #include <string.h>
@@ -462,7 +471,10 @@ static int topt_run(gr_topt *m, int32_t sweeps)
     return GR_OK;
 }
 
-/* sweeps: 0 means 3; negative: no change (the report is still filled). */
+/* sweeps: 0 means 3, negative none (the report is still filled); the
+ * sweeps stop early when one changes nothing.  On an error part-way
+ * (GR_ENOMEM) the mesh handed back holds the changes made so far and is
+ * valid.  rep->nsmoothed counts node moves. */
 int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
                    int32_t *ntet, int32_t sweeps, gr_tet_report *rep)
 {
