@@ -20,7 +20,7 @@ static void fp_ranges(const gr_vol_params *p)
         abort();
     if (p->has_box && !(p->box[0] < p->box[3] && p->box[1] < p->box[4] && p->box[2] < p->box[5]))
         abort();
-    if (!p->has_box && !(p->farfield > 1))
+    if (!p->has_box && !(p->farfield > 0.5))
         abort();
 }
 

@@ -12,6 +12,7 @@ static const struct {
     {"check", gr_cmd_check, "MESH [--json]       validity and quality of a mesh"},
     {"stretch", gr_cmd_stretch, "--length L --nodes N --s0 A [--s1 B]  Vinokur node distribution"},
     {"surf", gr_cmd_surf, "IN.stl -o OUT [--size h] ...  surface mesh on an STL"},
+    {"mesh", gr_cmd_mesh, "GEOM.stl -o MESH [--params E.txt] ...  baseline hybrid mesh"},
     {"shape", gr_cmd_shape, "KIND [options] -o OUT.stl  parametric test geometries"},
 };
 

@@ -73,7 +73,7 @@ static int par_farfield(gr_ctx *ctx, const char *v, const char *where, gr_vol_pa
 {
     if (strchr(v, ','))
         return par_box(ctx, v, where, p);
-    GR_TRY(par_double(ctx, "farfield", v, where, 1.0, 1e6, 1, &p->farfield));
+    GR_TRY(par_double(ctx, "farfield", v, where, 0.5, 1e6, 1, &p->farfield));
     p->has_box = 0;
     return GR_OK;
 }

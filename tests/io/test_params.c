@@ -94,6 +94,7 @@ static void test_errors_name_the_line(void)
     prt_bad(ctx, "farfield = 1,2,3\n", "E.txt:1: farfield");
     prt_bad(ctx, "farfield = 0,0,0,1,-1,1\n", "not below max");
     prt_bad(ctx, "farfield = 0.5\n", "E.txt:1: farfield");
+    prt_bad(ctx, "farfield = 0.2\n", "out of range");
     prt_bad(ctx, "symmetry = w=0\n", "E.txt:1: symmetry");
     prt_bad(ctx, "symmetry = y=\n", "E.txt:1: symmetry");
     prt_bad(ctx, "alpha =\n", "E.txt:1: alpha needs a value");
