@@ -9,7 +9,8 @@
  * dihedral angles.
  *
  * One sweep: moves on the tets below 20 degrees of effective angle
- * (tetopt.h), smoothing of the nodes of those tets, moves again.  A move
+ * (tetopt.h), smoothing of the nodes of those tets, moves again; the
+ * last of three or more sweeps raises the bar to 25 degrees.  A move
  * is made only when the worst quality of the tets it replaces rises, so
  * the worst effective angle of the mesh never falls; every new or moved
  * tet is checked positive exactly.  A tet whose moves all failed is tried
@@ -154,6 +155,8 @@ static void topt_face_key(const int32_t *v, int f, int32_t *k)
 }
 
 #define TOPT_DEG 0.017453292519943295 /* radians per degree */
+#define TOPT_Q_FIRST 20.0 /* degrees of effective angle: the sweeps' bar */
+#define TOPT_Q_LAST 25.0  /* the last sweep's bar */
 #define TOPT_MAXNEW GR_TOPT_MAXNEW
 #define TOPT_MAXOLD GR_TOPT_MAXOLD
 
@@ -457,22 +460,30 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->star_qb);
 }
 
+/* All sweeps but the last work below 20 degrees and stop early when one
+ * changes nothing; with three sweeps or more the last one works below
+ * 25 degrees, on every tet again (raising the bar from the start does
+ * worse: more tets compete for the same nodes). */
 static int topt_run(gr_topt *m, int32_t sweeps)
 {
-    int32_t s;
+    int32_t s, nfirst = sweeps >= 3 ? sweeps - 1 : sweeps;
     for (s = 0; s < sweeps; s++) {
         int64_t nchange = 0;
+        if (s == nfirst) {
+            m->q_topo = m->q_smooth = -cos(TOPT_Q_LAST * TOPT_DEG);
+            memset(m->dirty, 1, (size_t)m->cap);
+        }
         GR_TRY(topt_flip_pass(m, &nchange));
         GR_TRY(topt_smooth_pass(m, &nchange));
         GR_TRY(topt_flip_pass(m, &nchange));
-        if (nchange == 0)
-            break;
+        if (nchange == 0 && s < nfirst)
+            s = nfirst - 1;
     }
     return GR_OK;
 }
 
-/* sweeps: 0 means 3, negative none (the report is still filled); the
- * sweeps stop early when one changes nothing.  On an error part-way
+/* sweeps: 0 means 3, negative none (the report is still filled); 1 or 2
+ * is the fast mode (no 25-degree sweep).  On an error part-way
  * (GR_ENOMEM) the mesh handed back holds the changes made so far and is
  * valid.  rep->nsmoothed counts node moves. */
 int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
@@ -491,8 +502,8 @@ int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int3
     m.tet = *tet; /* taken over, handed back below */
     m.nslot = *ntet;
     m.cap = *ntet > 0 ? *ntet : 1;
-    m.q_topo = -cos(20.0 * TOPT_DEG);
-    m.q_smooth = -cos(20.0 * TOPT_DEG);
+    m.q_topo = -cos(TOPT_Q_FIRST * TOPT_DEG);
+    m.q_smooth = -cos(TOPT_Q_FIRST * TOPT_DEG);
     if (sweeps == 0)
         sweeps = 3;
     if (*ntet == 0)

@@ -3,7 +3,8 @@
  * sizes, each move kept only when its star stays positive), default
  * sweeps.  The reference, measured in the same run, is one pass computing
  * the dihedral angles of every tet (gr_elem_dihedral).
- *   build/bench/bench_tetopt [n [amp]]   (default n = 55: 998 k tets, amp 0.35) */
+ *   build/bench/bench_tetopt [n [amp [sweeps]]]
+ *   (default n = 55: 998 k tets, amp 0.35, sweeps 0 = the default 3) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,9 +123,10 @@ int main(int argc, char **argv)
     int32_t *tet, nnode, ntet, ntet0;
     int n = argc > 1 ? atoi(argv[1]) : 55;
     double amp = argc > 2 ? atof(argv[2]) : 0.35;
+    int sweeps = argc > 3 ? atoi(argv[3]) : 0;
     gr_tet_report rep;
     if (n < 2 || n > 200 || !(amp >= 0 && amp < 1)) {
-        fprintf(stderr, "usage: bench_tetopt [n in 2..200 [amp in 0..1]]\n");
+        fprintf(stderr, "usage: bench_tetopt [n in 2..200 [amp in 0..1 [sweeps]]]\n");
         return 2;
     }
     if (gr_ctx_create(&ctx) != GR_OK || bt_box(ctx, &xyz, &nnode, &tet, &ntet, n) != GR_OK ||
@@ -140,7 +142,7 @@ int main(int argc, char **argv)
     memset(&rep, 0, sizeof rep);
     c0 = clock();
     t0 = gr_time_now();
-    if (gr_tet_improve(ctx, xyz, nnode, 0, &tet, &ntet, 0, &rep) != GR_OK) {
+    if (gr_tet_improve(ctx, xyz, nnode, 0, &tet, &ntet, sweeps, &rep) != GR_OK) {
         fprintf(stderr, "bench_tetopt: %s\n", gr_ctx_message(ctx));
         return 1;
     }
