@@ -118,14 +118,13 @@ static int lay_ray_visit(void *user, int32_t u)
 {
     lay_ray *R = (lay_ray *)user;
     const int32_t *t = R->S->tri + 3 * u;
-    double tr[9], q[3];
+    double tr[9];
     gr_seg_hit hit;
     int k;
     if (t[0] == R->v || t[1] == R->v || t[2] == R->v)
         return 0;
     for (k = 0; k < 3; k++)
         memcpy(tr + 3 * k, R->S->x + 3 * t[k], 3 * sizeof(double));
-    (void)q;
     if (gr_seg_tri(R->p, R->p + 3, tr, &hit) != GR_SEG_MISS) {
         double d = 0;
         for (k = 0; k < 3; k++)
@@ -261,24 +260,45 @@ static int lay_improper(const double *xyz, const int32_t *A, const int32_t *B)
                GR_SEG_MISS;
     }
     {
-        /* shared edge: B's apex in A's plane and on A's side of the edge */
-        int32_t pa = -1, pb = -1;
+        /* shared edge: a fold when B's apex lies in A's plane on the same
+         * side of the edge as A's apex (orient2d on the dominant plane) */
+        int32_t e0 = -1, e1 = -1, pa = -1, pb = -1;
+        double n[3], u[3], w[3], p0[2], p1[2], qa[2], qb[2], sa, sb;
+        int ax, k, x, y;
         for (i = 0; i < 3; i++) {
-            if (A[i] != B[0] && A[i] != B[1] && A[i] != B[2])
+            int on_b = A[i] == B[0] || A[i] == B[1] || A[i] == B[2];
+            if (!on_b)
                 pa = A[i];
+            else if (e0 < 0)
+                e0 = A[i];
+            else
+                e1 = A[i];
             if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
                 pb = B[i];
         }
-        if (gr_orient3d(ta, ta + 3, ta + 6, xyz + 3 * pb) != 0.0)
+        if (gr_orient3d(ta, ta + 3, ta + 6, xyz + 3 * (size_t)pb) != 0.0)
             return 0;
-        /* coplanar: a fold when pb and pa lie on the same side of the edge,
-         * i.e. the segment pa-pb misses the line's other side: use the
-         * triangle test on B's apex against A */
-        {
-            gr_seg_hit h;
-            return gr_seg_tri(xyz + 3 * pb, xyz + 3 * pb, ta, &h) != GR_SEG_MISS ||
-                   gr_seg_tri(xyz + 3 * pa, xyz + 3 * pa, tb, &h) != GR_SEG_MISS;
+        for (k = 0; k < 3; k++) {
+            u[k] = ta[3 + k] - ta[k];
+            w[k] = ta[6 + k] - ta[k];
         }
+        n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
+        n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
+        n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
+        ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
+        x = (ax + 1) % 3;
+        y = (ax + 2) % 3;
+        p0[0] = xyz[3 * (size_t)e0 + x];
+        p0[1] = xyz[3 * (size_t)e0 + y];
+        p1[0] = xyz[3 * (size_t)e1 + x];
+        p1[1] = xyz[3 * (size_t)e1 + y];
+        qa[0] = xyz[3 * (size_t)pa + x];
+        qa[1] = xyz[3 * (size_t)pa + y];
+        qb[0] = xyz[3 * (size_t)pb + x];
+        qb[1] = xyz[3 * (size_t)pb + y];
+        sa = gr_orient2d(p0, p1, qa);
+        sb = gr_orient2d(p0, p1, qb);
+        return (sa > 0 && sb > 0) || (sa < 0 && sb < 0);
     }
 }
 

@@ -524,6 +524,78 @@ static void lt_log(void *user, int level, const char *msg)
     printf("  log: %s\n", msg);
 }
 
+static long lt_fail_at, lt_calls;
+
+static void *lt_failing_realloc(void *user, void *ptr, size_t size)
+{
+    (void)user;
+    if (size == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (++lt_calls == lt_fail_at)
+        return NULL;
+    return realloc(ptr, size);
+}
+
+/* Every allocation failing in turn: GR_ENOMEM (or GR_OK when only a
+ * shrink-to-fit failed), nothing leaked (ASan), the output untouched.  A box (ridges, corners) and a half wing (symmetry). */
+static void test_alloc_failures(void)
+{
+    gr_mesh w[2];
+    gr_shape_opts so;
+    gr_layer_opts o[2];
+    int which;
+    memset(&so, 0, sizeof so);
+    so.n = 1;
+    GR_CHECK_OK(lt_ctx, gr_shape_make(lt_ctx, "box", &so, &w[0]));
+    so.n = 4;
+    so.half = 1;
+    so.span = 1;
+    GR_CHECK_OK(lt_ctx, gr_shape_make(lt_ctx, "naca", &so, &w[1]));
+    lt_opts(&o[0], 0.01, 3);
+    lt_opts(&o[1], 0.002, 3);
+    o[1].sym_axis = 1;
+    for (which = 0; which < 2; which++) {
+        gr_ctx *ctx;
+        gr_mesh m;
+        long k, n, nok = 0;
+        lt_fail_at = -1;
+        lt_calls = 0;
+        gr_ctx_create_with(&ctx, lt_failing_realloc, NULL);
+        gr_mesh_init(&m);
+        GR_CHECK_OK(ctx, gr_layers_make(ctx, &w[which], &o[which], LT_TOP, LT_SYM, &m, NULL));
+        GR_CHECK(m.npri > 0);
+        gr_mesh_free(ctx, &m);
+        gr_ctx_destroy(ctx);
+        n = lt_calls;
+        GR_CHECK(n > 10);
+        if (getenv("GRAFT_LAYERS_LOG"))
+            printf("  alloc failures: %ld allocations\n", n);
+        for (k = 2; k <= n; k++) {
+            int rc;
+            lt_fail_at = k;
+            lt_calls = 0;
+            gr_ctx_create_with(&ctx, lt_failing_realloc, NULL);
+            rc = gr_layers_make(ctx, &w[which], &o[which], LT_TOP, LT_SYM, &m, NULL);
+            /* a failed shrink-to-fit is not an error */
+            if (rc == GR_OK) {
+                nok++;
+                GR_CHECK(m.npri > 0);
+                gr_mesh_free(ctx, &m);
+            } else {
+                GR_CHECK_EQ(rc, GR_ENOMEM);
+                GR_CHECK_EQ(m.nnode, 0);
+            }
+            gr_ctx_destroy(ctx);
+            if (rc != GR_OK && rc != GR_ENOMEM)
+                break;
+        }
+        GR_CHECK(nok < n / 4);
+        gr_mesh_free(lt_ctx, &w[which]);
+    }
+}
+
 int main(void)
 {
     if (gr_ctx_create(&lt_ctx) != GR_OK)
@@ -541,6 +613,7 @@ int main(void)
     GR_RUN(test_devices);
     GR_RUN(test_crossing);
     GR_RUN(test_bad_input);
+    GR_RUN(test_alloc_failures);
     gr_ctx_destroy(lt_ctx);
     return gr_test_end("test_layers");
 }
