@@ -51,8 +51,8 @@ typedef struct lay_state {
     double *col_T;        /* total height of the column's stack */
     uint8_t *col_free;    /* 1: a fan column (direction from its ends) */
     int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp);
-                             a = -2: a corner's centre (most normal of all
-                             the node's faces) */
+                             a = -2: a corner's centre (mean of its cap
+                             polygon's directions) */
     int32_t *corner_col;  /* 3*nf: column of each face corner */
     /* cells, as node ids (fixed once built) */
     gr_vec pri, pyr, tet; /* int32 */

@@ -209,6 +209,26 @@ static void lay_sym_project(const lay_state *S, int32_t c)
     }
 }
 
+/* Corner centres: the normalised mean of the cap polygon's directions,
+ * inside the (convex) spherical polygon and on none of its vertices. */
+static void lay_update_caps(lay_state *S)
+{
+    size_t at = 0;
+    while (at < S->caps.n) {
+        const int32_t *rec = (const int32_t *)S->caps.data + at;
+        double *d = S->col_dir + 3 * rec[1];
+        int32_t i;
+        d[0] = d[1] = d[2] = 0;
+        for (i = 0; i < rec[2]; i++) {
+            d[0] += S->col_dir[3 * rec[3 + i]];
+            d[1] += S->col_dir[3 * rec[3 + i] + 1];
+            d[2] += S->col_dir[3 * rec[3 + i] + 2];
+        }
+        lay_vec3_unit(d);
+        at += 3 + (size_t)rec[2];
+    }
+}
+
 /* Fan columns: slerp between their end columns. */
 static void lay_update_fans(lay_state *S)
 {
@@ -237,6 +257,7 @@ static void lay_update_fans(lay_state *S)
         lay_vec3_unit(d);
         lay_sym_project(S, c);
     }
+    lay_update_caps(S);
 }
 
 static double lay_col_min_dot(const lay_state *S, const int32_t *fs, int32_t n, const double *d)
@@ -297,27 +318,11 @@ static int lay_optimal(lay_state *S, const int32_t *start, const int32_t *faces,
     for (c = 0; c < S->ncol; c++)
         if (start[c + 1] - start[c] > maxn)
             maxn = start[c + 1] - start[c];
-    for (c = 0; c < S->nn; c++)
-        if (S->vf_start[c + 1] - S->vf_start[c] > maxn)
-            maxn = S->vf_start[c + 1] - S->vf_start[c];
     nb = (double *)gr_alloc(S->ctx, 3 * (size_t)maxn + 3, sizeof(double));
     if (!nb)
         return GR_ENOMEM;
     for (c = 0; c < S->ncol; c++) {
         int32_t n = start[c + 1] - start[c];
-        if (S->col_free[c] && S->col_fan[4 * c] == -2) {
-            /* a corner's centre: most normal of all the node's faces */
-            int32_t v = S->col_node[c], s = S->vf_start[v];
-            n = S->vf_start[v + 1] - s;
-            for (i = 0; i < n && i <= maxn; i++)
-                memcpy(nb + 3 * i, S->fn + 3 * S->vf[s + i], 3 * sizeof(double));
-            if (S->sym_axis >= 0 && S->border[v])
-                lay_most_normal_plane(nb, i, S->sym_axis, S->col_dir + 3 * c);
-            else
-                lay_most_normal(nb, i, S->col_dir + 3 * c);
-            opt[c] = 1;
-            continue;
-        }
         if (S->col_free[c] || n == 0) {
             opt[c] = 1;
             continue;
