@@ -19,6 +19,7 @@
 #include <float.h>
 #include <math.h>
 
+#include "geom/closest.h"
 #include "graft.h"
 
 static double closest_dot(const double a[3], const double b[3])
@@ -78,7 +79,7 @@ static double closest_edges(const double p[3], const double *t, double out[3])
     return sqrt(best);
 }
 
-static double closest_tri(const double p[3], const double tri[9], double out[3])
+double gr_closest_point_tri_unscaled(const double p[3], const double tri[9], double out[3])
 {
     const double *a = tri, *b = tri + 3, *c = tri + 6;
     double ab[3], ac[3], ap[3], bp[3], cp[3];
@@ -178,14 +179,14 @@ double gr_closest_point_tri(const double p[3], const double tri[9], double out[3
     for (k = 0; k < 9; k++)
         if (fabs(tri[k]) > m)
             m = fabs(tri[k]);
-    if ((m >= 0x1p-100 && m <= 0x1p+100) || m == 0.0 || !(m <= DBL_MAX))
-        return closest_tri(p, tri, out); /* safe range, zero, or not finite */
+    if ((m >= GR_CLOSEST_SAFE_LO && m <= GR_CLOSEST_SAFE_HI) || m == 0.0 || !(m <= DBL_MAX))
+        return gr_closest_point_tri_unscaled(p, tri, out); /* safe range, zero, or not finite */
     (void)frexp(m, &e);
     for (k = 0; k < 9; k++)
         ts[k] = ldexp(tri[k], -e);
     for (k = 0; k < 3; k++)
         ps[k] = ldexp(p[k], -e);
-    d = closest_tri(ps, ts, out);
+    d = gr_closest_point_tri_unscaled(ps, ts, out);
     for (k = 0; k < 3; k++)
         out[k] = ldexp(out[k], e);
     return ldexp(d, e);

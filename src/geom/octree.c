@@ -43,6 +43,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "geom/closest.h"
 
 #ifndef OCT_LEAF_TRIS
 #define OCT_LEAF_TRIS 8
@@ -519,16 +520,29 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     int a;
     t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
     t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
+    t->tb = (float *)gr_alloc(ctx, (size_t)t->nitem, 6 * sizeof *t->tb);
     fr = (double *)gr_alloc(ctx, (size_t)t->nnode, 6 * sizeof *fr);
-    if (!t->qn_mem || !t->tv || !fr) {
+    if (!t->qn_mem || !t->tv || !t->tb || !fr) {
         gr_free(ctx, fr);
         return GR_ENOMEM;
     }
     at = (uintptr_t)t->qn_mem;
     at = (at + 63u) & ~(uintptr_t)63u;
     qn = (oct_qnode *)at;
-    for (k = 0; k < t->nitem; k++)
+    for (k = 0; k < t->nitem; k++) {
+        double lo[3], hi[3];
+        float *tb = t->tb + 6 * (size_t)k;
         gr_octree_tri_xyz(t, t->item[k], t->tv + 9 * (size_t)k);
+        oct_item_box(t, t->item[k], lo, hi);
+        for (a = 0; a < 3; a++) {
+            tb[a] = oct_down(lo[a]);
+            tb[3 + a] = oct_up(hi[a]);
+        }
+    }
+    t->unscaled = 1;
+    for (a = 0; a < 3; a++)
+        if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
+            t->unscaled = 0;
     for (a = 0; a < 3; a++) {
         fr[a] = t->qlo[a] = (double)t->node[0].lo[a];
         fr[3 + a] = t->qhi[a] = (double)t->node[0].hi[a];
@@ -744,6 +758,7 @@ void gr_octree_free(gr_ctx *ctx, gr_octree *t)
     gr_free(ctx, t->wn);
     gr_free(ctx, t->qn_mem);
     gr_free(ctx, t->tv);
+    gr_free(ctx, t->tb);
     gr_free(ctx, t);
 }
 
@@ -777,56 +792,45 @@ static int oct_push_children(const gr_octree *t, const gr_octree_node *nd, const
     return sp;
 }
 
-/* A node to visit: its frame (decoded box) and the squared distance. */
+/* A node to visit: child j of node parent, at level (root 0) of the
+ * walk, with the squared distance to its box.  Its frame is decoded only
+ * when it is visited (most entries are pruned when popped), from the
+ * parent's frame, which stays in frame[level - 1] until every child has
+ * been popped (depth-first order). */
 typedef struct oct_qentry {
-    double lo[3], hi[3];
     double d2;
-    int32_t node;
+    int32_t parent;
+    uint8_t j, level;
 } oct_qentry;
 
 typedef struct oct_best {
     int32_t id;
+    int unscaled; /* gr_closest_point_tri needs no scaling (closest.h) */
     double d, lim, cp[3];
 } oct_best;
 
-/* Squared distance from p to the box [lo, hi]. */
-static double oct_d2(const double lo[3], const double hi[3], const double p[3])
-{
-    double d2 = 0.0;
-    int a;
-    for (a = 0; a < 3; a++) {
-        double u = lo[a] - p[a], w = p[a] - hi[a];
-        u = u > w ? u : w;
-        u = 0.5 * (u + fabs(u));
-        d2 += u * u;
-    }
-    return d2;
-}
-
-/* Own triangles of a node against the best so far. */
+/* Own triangles of a node against the best so far: the float box first
+ * (rounded outwards, so the bound is a lower one), then the exact
+ * distance from the coordinate copy. */
 static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p[3],
                           oct_best *b)
 {
-    const double *v = t->tv + 9 * (size_t)q->begin;
+    const float *bx = t->tb + 6 * (size_t)q->begin;
     int32_t k;
-    for (k = 0; k < q->nown; k++, v += 9) {
+    for (k = 0; k < q->nown; k++, bx += 6) {
         double s = 0.0, d, cp[3];
+        const double *v;
         int a;
-        for (a = 0; a < 3; a++) { /* triangle box distance first */
-            double l = v[a], h = v[a], u, w;
-            if (v[3 + a] < l) l = v[3 + a];
-            if (v[3 + a] > h) h = v[3 + a];
-            if (v[6 + a] < l) l = v[6 + a];
-            if (v[6 + a] > h) h = v[6 + a];
-            u = l - p[a];
-            w = p[a] - h;
+        for (a = 0; a < 3; a++) {
+            double u = (double)bx[a] - p[a], w = p[a] - (double)bx[3 + a];
             u = u > w ? u : w;
-            u = 0.5 * (u + fabs(u));
+            u = u + fabs(u); /* 2 max(u, 0) */
             s += u * u;
         }
-        if (s > b->lim)
+        if (0.25 * s > b->lim)
             continue;
-        d = gr_closest_point_tri(p, v, cp);
+        v = t->tv + 9 * (size_t)(q->begin + k);
+        d = b->unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
         if (d <= b->d) {
             int32_t id = t->item[q->begin + k];
             if (d < b->d || id < b->id) {
@@ -841,41 +845,41 @@ static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p
     }
 }
 
-/* Push the children of node e within lim, the nearest last so that it is
- * popped next; each decoded box becomes the child's frame.  The distance
- * loop runs over all 8 slots (unused ones are ignored) so that it has no
- * branches. */
-static int oct_push_qchildren(const gr_octree *t, const oct_qentry *e, const double p[3],
-                              double lim, oct_qentry *stack, int sp)
+/* Push the children of node i (frame f, at level) within lim, the
+ * nearest last so that it is popped next. */
+static int oct_push_qchildren(const gr_octree *t, int32_t i, const double *f, int level,
+                              const double p[3], double lim, oct_qentry *stack, int sp)
 {
-    const oct_qnode *q = &t->qn[e->node];
-    double d2[8], s[3];
-    int j, a, top = -1;
-    for (j = 0; j < 8; j++)
+    const oct_qnode *q = &t->qn[i];
+    double d2[8];
+    int j, a, top = -1, n = q->nchild;
+    for (j = 0; j < n; j++)
         d2[j] = 0.0;
     for (a = 0; a < 3; a++) {
-        const double flo = e->lo[a], fhi = e->hi[a], pa = p[a];
-        const double sa = s[a] = oct_q_step(flo, fhi);
-        for (j = 0; j < 8; j++) {
-            double u = flo + (double)q->q[a][j] * sa - pa;
-            double w = pa - (fhi - (double)q->q[3 + a][j] * sa);
-            u = u > w ? u : w;
-            u = 0.5 * (u + fabs(u)); /* max(u, 0) without a branch */
+        /* u = (lo - p) and w = (p - hi) of the decoded box, evaluated as
+         * A + q s and B + r s: cheaper, rounded differently, so err (three
+         * roundings of magnitudes below |flo| + |fhi| + |p|) is taken off
+         * and the result stays a lower bound. */
+        const double flo = f[a], fhi = f[3 + a], pa = p[a];
+        const double sa = oct_q_step(flo, fhi), A = flo - pa, B = pa - fhi;
+        const double err = 0x1p-50 * (fabs(flo) + fabs(fhi) + fabs(pa));
+        for (j = 0; j < n; j++) {
+            double u = A + (double)q->q[a][j] * sa;
+            double w = B + (double)q->q[3 + a][j] * sa;
+            u = (u > w ? u : w) - err;
+            u = u + fabs(u); /* 2 max(u, 0) without a branch */
             d2[j] += u * u;
         }
     }
-    for (j = 0; j < q->nchild; j++) {
-        oct_qentry *x;
+    for (j = 0; j < n; j++) {
+        d2[j] *= 0.25;
         if (d2[j] > lim)
             continue;
-        x = &stack[sp];
-        for (a = 0; a < 3; a++) {
-            x->lo[a] = e->lo[a] + (double)q->q[a][j] * s[a];
-            x->hi[a] = e->hi[a] - (double)q->q[3 + a][j] * s[a];
-        }
-        x->d2 = d2[j];
-        x->node = q->child + j;
-        OCT_PREFETCH(&t->qn[x->node]);
+        stack[sp].d2 = d2[j];
+        stack[sp].parent = i;
+        stack[sp].j = (uint8_t)j;
+        stack[sp].level = (uint8_t)level;
+        OCT_PREFETCH(&t->qn[q->child + j]);
         if (top < 0 || d2[j] < stack[top].d2)
             top = sp;
         sp++;
@@ -888,12 +892,24 @@ static int oct_push_qchildren(const gr_octree *t, const oct_qentry *e, const dou
     return sp;
 }
 
+/* Frame of child j of node i (frame f) into cf, as the build decoded it. */
+static void oct_child_frame(const oct_qnode *q, int j, const double *f, double *cf)
+{
+    int a;
+    for (a = 0; a < 3; a++) {
+        double s = oct_q_step(f[a], f[3 + a]);
+        cf[a] = f[a] + (double)q->q[a][j] * s;
+        cf[3 + a] = f[3 + a] - (double)q->q[3 + a][j] * s;
+    }
+}
+
 int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
                               double *dist)
 {
     oct_qentry stack[GR_OCTREE_STACK];
+    double frame[GR_OCTREE_MAXDEPTH + 2][6], pm;
     oct_best b;
-    int sp = 0, a;
+    int sp, a;
     if (dist)
         *dist = HUGE_VAL;
     if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
@@ -903,24 +919,30 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
     b.id = -1;
     b.d = b.lim = HUGE_VAL;
     b.cp[0] = b.cp[1] = b.cp[2] = 0.0;
+    pm = fabs(p[0]) > fabs(p[1]) ? fabs(p[0]) : fabs(p[1]);
+    pm = pm > fabs(p[2]) ? pm : fabs(p[2]);
+    b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
     for (a = 0; a < 3; a++) {
-        stack[0].lo[a] = t->qlo[a];
-        stack[0].hi[a] = t->qhi[a];
+        frame[0][a] = t->qlo[a];
+        frame[0][3 + a] = t->qhi[a];
     }
-    stack[0].node = 0;
-    stack[0].d2 = oct_d2(stack[0].lo, stack[0].hi, p);
-    sp = 1;
+    if (t->qn[0].nown > 0)
+        oct_scan_tris(t, &t->qn[0], p, &b);
+    sp = oct_push_qchildren(t, 0, frame[0], 1, p, b.lim, stack, 0);
     while (sp > 0) {
-        const oct_qentry *e = &stack[--sp];
-        const oct_qnode *q;
-        if (e->d2 > b.lim)
+        const oct_qentry e = stack[--sp];
+        const oct_qnode *pq, *q;
+        int32_t i;
+        if (e.d2 > b.lim)
             continue;
-        q = &t->qn[e->node];
+        pq = &t->qn[e.parent];
+        i = pq->child + e.j;
+        q = &t->qn[i];
         if (q->nown > 0)
             oct_scan_tris(t, q, p, &b);
         if (q->nchild > 0) {
-            oct_qentry cur = *e;
-            sp = oct_push_qchildren(t, &cur, p, b.lim, stack, sp);
+            oct_child_frame(pq, e.j, frame[e.level - 1], frame[e.level]);
+            sp = oct_push_qchildren(t, i, frame[e.level], e.level + 1, p, b.lim, stack, sp);
         }
     }
     if (closest && b.id >= 0) {

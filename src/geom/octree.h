@@ -61,6 +61,8 @@ struct gr_octree {
     const struct gr_octree_qnode *qn; /* nnode, 64-byte aligned; NULL for points */
     void *qn_mem;           /* the allocation qn lies in */
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
+    float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
+    int32_t unscaled;       /* every |coordinate| <= GR_CLOSEST_SAFE_HI */
     double qlo[3], qhi[3];  /* the root's frame (its float box) */
 };
 
