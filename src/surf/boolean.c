@@ -37,7 +37,8 @@
 
 typedef struct bln_ep { int32_t u, v, pt; } bln_ep;   /* point on edge u < v */
 typedef struct bln_tp { int32_t tri, pt; } bln_tp;    /* point inside a triangle */
-typedef struct bln_sg { int32_t tri, a, b; } bln_sg;  /* cut segment, a < b */
+typedef struct bln_sg { int32_t tri, a, b, oth; } bln_sg; /* cut segment a < b, with oth */
+typedef struct bln_cut { int32_t a, b, pt; } bln_cut;       /* triple point on segment a-b */
 
 typedef struct bln {
     gr_ctx *ctx;
@@ -50,6 +51,10 @@ typedef struct bln {
     gr_hash ee;     /* (edge, edge) -> point */
     gr_vec pts;     /* double[3] of the new points, ids nnode + i */
     gr_vec ep, tp, sg;
+    gr_hash pair;   /* (t1, t2) -> index in psg */
+    gr_hash triple; /* (t1, t2, t3) -> point */
+    gr_vec psg;     /* int32[2]: the segment of each crossing pair */
+    gr_vec cuts;    /* bln_cut */
     int64_t npair;
     int32_t cur;
     int rc;
@@ -182,25 +187,87 @@ static int bln_node_on(bln *b, int32_t node, int32_t oth)
     return bln_push_tp(b, oth, node);
 }
 
-/* The edge of t1 that holds the point also lies on edge j of t2: its
- * index, or -1; GR_EGEOM when the edge lies in t2's plane. */
-static int bln_edge_on_edge(bln *b, const int32_t *e, int32_t t2, int *j)
+/* Edge p-q lies in the plane of t2 and holds the point near xyz where it
+ * crosses an edge of t2: which one (exact crossings, the nearest). */
+static int bln_coplanar_cross(bln *b, const double *p, const double *q, int32_t t2,
+                              const double *xyz, int *j)
+{
+    double x[9], c[6], pp[2], qq[2], best = HUGE_VAL;
+    int ax, flip, k;
+    bln_corners(b->m, t2, x);
+    bln_axis(x, &ax, &flip);
+    for (k = 0; k < 3; k++)
+        bln_proj(x + 3 * k, ax, flip, c + 2 * k);
+    bln_proj(p, ax, flip, pp);
+    bln_proj(q, ax, flip, qq);
+    *j = -1;
+    for (k = 0; k < 3; k++) {
+        const double *f0 = c + 2 * k, *f1 = c + 2 * ((k + 1) % 3);
+        double s1 = gr_orient2d(pp, qq, f0), s2 = gr_orient2d(pp, qq, f1);
+        double s3 = gr_orient2d(f0, f1, pp), s4 = gr_orient2d(f0, f1, qq), s, d = 0.0;
+        int i;
+        if (!(((s1 > 0.0 && s2 < 0.0) || (s1 < 0.0 && s2 > 0.0)) &&
+              ((s3 > 0.0 && s4 < 0.0) || (s3 < 0.0 && s4 > 0.0))))
+            continue;
+        s = s3 / (s3 - s4);
+        for (i = 0; i < 3; i++) {
+            double y = p[i] + s * (q[i] - p[i]) - xyz[i];
+            d += y * y;
+        }
+        if (d < best) {
+            best = d;
+            *j = k;
+        }
+    }
+    if (*j < 0)
+        return gr_error(b->ctx, GR_EGEOM,
+                        "boolean: edge of a triangle lies in the plane of triangle %d of "
+                        "another component without crossing its edges", (int)t2);
+    return GR_OK;
+}
+
+/* The edge e of t1 that holds the point also lies on edge j of t2: its
+ * index, or -1. */
+static int bln_edge_on_edge(bln *b, const int32_t *e, int32_t t2, const double *xyz, int *j)
 {
     const int32_t *T = b->m->tri + 3 * (size_t)t2;
     const double *p = b->m->xyz + 3 * (size_t)e[0], *q = b->m->xyz + 3 * (size_t)e[1];
     double x[9];
     bln_corners(b->m, t2, x);
     if (gr_orient3d(x, x + 3, x + 6, p) == 0.0 && gr_orient3d(x, x + 3, x + 6, q) == 0.0)
-        return gr_error(b->ctx, GR_EGEOM,
-                        "boolean: edge %d-%d lies in the plane of triangle %d of another "
-                        "component (touching solids are not supported)",
-                        (int)e[0], (int)e[1], (int)t2);
+        return bln_coplanar_cross(b, p, q, t2, xyz, j);
     for (*j = 0; *j < 3; (*j)++)
         if (gr_orient3d(p, q, b->m->xyz + 3 * (size_t)T[*j],
                         b->m->xyz + 3 * (size_t)T[(*j + 1) % 3]) == 0.0)
             return GR_OK;
     *j = -1;
     return GR_OK;
+}
+
+/* A point exactly inside triangle t whose rounded coordinates are not
+ * strictly inside (in t's projection): the edge it is taken to lie on,
+ * so that both triangles of that edge split it; -1 when inside. */
+static int bln_rounded_out(const bln *b, int32_t t, const double *xyz)
+{
+    double x[9], c[6], q[2], best = HUGE_VAL;
+    int ax, flip, k, kb = -1;
+    bln_corners(b->m, t, x);
+    bln_axis(x, &ax, &flip);
+    for (k = 0; k < 3; k++)
+        bln_proj(x + 3 * k, ax, flip, c + 2 * k);
+    bln_proj(xyz, ax, flip, q);
+    for (k = 0; k < 3; k++) {
+        const double *a = c + 2 * k, *e = c + 2 * ((k + 1) % 3);
+        double o = gr_orient2d(a, e, q), d;
+        if (o > 0.0)
+            continue;
+        d = o / sqrt((e[0] - a[0]) * (e[0] - a[0]) + (e[1] - a[1]) * (e[1] - a[1]));
+        if (d < best) {
+            best = d;
+            kb = k;
+        }
+    }
+    return kb;
 }
 
 /* Global id of one labelled intersection point of the pair (t1, t2). */
@@ -217,7 +284,7 @@ static int bln_point(bln *b, int32_t t1, int32_t t2, const gr_isect_point *ip, i
     key[0] = T[f] < T[(f + 1) % 3] ? T[f] : T[(f + 1) % 3];
     key[1] = T[f] < T[(f + 1) % 3] ? T[(f + 1) % 3] : T[f];
     if (ip->tri == 0)
-        GR_TRY(bln_edge_on_edge(b, key, oth, &j));
+        GR_TRY(bln_edge_on_edge(b, key, oth, ip->xyz, &j));
     if (j >= 0) {
         const int32_t *O = b->m->tri + 3 * (size_t)oth;
         key[2] = O[j];
@@ -242,6 +309,11 @@ static int bln_point(bln *b, int32_t t1, int32_t t2, const gr_isect_point *ip, i
     GR_TRY(bln_new_point(b, xyz, g));
     GR_TRY(gr_hash_put(b->ctx, &b->et, key, *g, &old));
     GR_TRY(bln_push_ep(b, key[0], key[1], *g));
+    j = bln_rounded_out(b, oth, xyz);
+    if (j >= 0) {
+        const int32_t *O = b->m->tri + 3 * (size_t)oth;
+        return bln_push_ep(b, O[j], O[(j + 1) % 3], *g);
+    }
     return bln_push_tp(b, oth, *g);
 }
 
@@ -266,10 +338,19 @@ static int bln_pair(bln *b, int32_t t1, int32_t t2)
         bln_sg s;
         s.a = g[0] < g[1] ? g[0] : g[1];
         s.b = g[0] < g[1] ? g[1] : g[0];
+        int32_t key[2], old;
         s.tri = t1;
+        s.oth = t2;
         GR_TRY(gr_vec_push(b->ctx, &b->sg, &s));
         s.tri = t2;
+        s.oth = t1;
         GR_TRY(gr_vec_push(b->ctx, &b->sg, &s));
+        key[0] = t1;
+        key[1] = t2;
+        GR_TRY(gr_hash_put(b->ctx, &b->pair, key, (int32_t)b->psg.n, &old));
+        key[0] = s.a;
+        key[1] = s.b;
+        GR_TRY(gr_vec_push(b->ctx, &b->psg, key));
         b->npair++;
     }
     return GR_OK;
@@ -321,7 +402,16 @@ static int bln_cmp_sg(const void *pa, const void *pb)
     const bln_sg *a = (const bln_sg *)pa, *b = (const bln_sg *)pb;
     if (a->tri != b->tri) return a->tri < b->tri ? -1 : 1;
     if (a->a != b->a) return a->a < b->a ? -1 : 1;
-    return (a->b > b->b) - (a->b < b->b);
+    if (a->b != b->b) return a->b < b->b ? -1 : 1;
+    return (a->oth > b->oth) - (a->oth < b->oth);
+}
+
+static int bln_cmp_cut(const void *pa, const void *pb)
+{
+    const bln_cut *a = (const bln_cut *)pa, *b = (const bln_cut *)pb;
+    if (a->a != b->a) return a->a < b->a ? -1 : 1;
+    if (a->b != b->b) return a->b < b->b ? -1 : 1;
+    return (a->pt > b->pt) - (a->pt < b->pt);
 }
 
 /* Sort a vector and drop repeated entries. */
@@ -442,6 +532,285 @@ static int64_t bln_open_edges(gr_ctx *ctx, const double *xyz, const int32_t *tri
     return rc != GR_OK ? rc : nbad;
 }
 
+/* ---------------------------------------------- equal constructed points */
+
+/* Two keys can name one point in degenerate contacts (a curve through an
+ * edge of the other solid); when their constructed coordinates are equal
+ * bit for bit they become one node. */
+
+typedef struct bln_px { double x[3]; int32_t i; } bln_px;
+
+static int bln_cmp_px(const void *pa, const void *pb)
+{
+    const bln_px *a = (const bln_px *)pa, *b = (const bln_px *)pb;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (a->x[k] != b->x[k])
+            return a->x[k] < b->x[k] ? -1 : 1;
+    return (a->i > b->i) - (a->i < b->i);
+}
+
+static void bln_rename(const bln *b, const int32_t *alias, int32_t *g)
+{
+    if (*g >= b->m->nnode)
+        *g = b->m->nnode + alias[*g - b->m->nnode];
+}
+
+static void bln_apply_alias(bln *b, const int32_t *alias)
+{
+    size_t i, n = 0;
+    bln_sg *sg = (bln_sg *)b->sg.data;
+    int32_t *psg = (int32_t *)b->psg.data;
+    for (i = 0; i < b->ep.n; i++)
+        bln_rename(b, alias, &((bln_ep *)b->ep.data)[i].pt);
+    for (i = 0; i < b->tp.n; i++)
+        bln_rename(b, alias, &((bln_tp *)b->tp.data)[i].pt);
+    for (i = 0; i < 2 * b->psg.n; i++)
+        bln_rename(b, alias, &psg[i]);
+    for (i = 0; i < b->sg.n; i++) {
+        bln_sg e = sg[i];
+        bln_rename(b, alias, &e.a);
+        bln_rename(b, alias, &e.b);
+        if (e.a == e.b)
+            continue;
+        sg[n] = e;
+        if (e.a > e.b) {
+            sg[n].a = e.b;
+            sg[n].b = e.a;
+        }
+        n++;
+    }
+    b->sg.n = n;
+    bln_sort_unique(&b->ep, bln_cmp_ep);
+    bln_sort_unique(&b->tp, bln_cmp_tp);
+    bln_sort_unique(&b->sg, bln_cmp_sg);
+}
+
+static int bln_merge_equal(bln *b)
+{
+    size_t n = b->pts.n, i;
+    bln_px *px;
+    int32_t *alias;
+    int dup = 0;
+    if (n < 2)
+        return GR_OK;
+    px = (bln_px *)gr_alloc(b->ctx, n, sizeof *px);
+    alias = (int32_t *)gr_alloc(b->ctx, n, sizeof *alias);
+    if (!px || !alias) {
+        gr_free(b->ctx, px);
+        gr_free(b->ctx, alias);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < n; i++) {
+        memcpy(px[i].x, (const double *)b->pts.data + 3 * i, sizeof px[i].x);
+        px[i].i = (int32_t)i;
+    }
+    qsort(px, n, sizeof *px, bln_cmp_px);
+    for (i = 0; i < n; i++) {
+        int same = i > 0 && memcmp(px[i].x, px[i - 1].x, sizeof px[i].x) == 0;
+        alias[px[i].i] = same ? alias[px[i - 1].i] : px[i].i;
+        dup |= same;
+    }
+    if (dup)
+        bln_apply_alias(b, alias);
+    gr_free(b->ctx, px);
+    gr_free(b->ctx, alias);
+    return GR_OK;
+}
+
+/* ------------------------------------------------------- triple points */
+
+/* Where three solids meet inside three triangles, their pairwise curves
+ * cross: the point where the three planes meet is inserted in all three
+ * triangles and splits the three segments.  Found wherever two segments
+ * of one triangle cross properly (orient2d on the rounded ends). */
+
+static int bln_cross2(const double *p, const double *q, const double *a, const double *c)
+{
+    double s1 = gr_orient2d(p, q, a), s2 = gr_orient2d(p, q, c);
+    double s3 = gr_orient2d(a, c, p), s4 = gr_orient2d(a, c, q);
+    return ((s1 > 0.0 && s2 < 0.0) || (s1 < 0.0 && s2 > 0.0)) &&
+           ((s3 > 0.0 && s4 < 0.0) || (s3 < 0.0 && s4 > 0.0));
+}
+
+static void bln_plane(const gr_mesh *m, int32_t t, double *n, double *d)
+{
+    double x[9], u[3], w[3];
+    int k;
+    bln_corners(m, t, x);
+    for (k = 0; k < 3; k++) {
+        u[k] = x[3 + k] - x[k];
+        w[k] = x[6 + k] - x[k];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    *d = n[0] * x[0] + n[1] * x[1] + n[2] * x[2];
+}
+
+static double bln_det3(const double *a, const double *b, const double *c)
+{
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+           a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+/* The point of the three planes (Cramer). */
+static int bln_three_planes(bln *b, const int32_t *t, double *xyz)
+{
+    double n[9], d[3], det, c[9];
+    int k, i;
+    for (k = 0; k < 3; k++)
+        bln_plane(b->m, t[k], n + 3 * k, d + k);
+    det = bln_det3(n, n + 3, n + 6);
+    if (!(fabs(det) > 0.0))
+        return gr_error(b->ctx, GR_EGEOM, "boolean: triangles %d, %d, %d meet along a line",
+                        (int)t[0], (int)t[1], (int)t[2]);
+    for (i = 0; i < 3; i++) {
+        memcpy(c, n, sizeof c);
+        for (k = 0; k < 3; k++)
+            c[3 * k + i] = d[k];
+        xyz[i] = bln_det3(c, c + 3, c + 6) / det;
+    }
+    return GR_OK;
+}
+
+static int bln_push_cut_pt(bln *b, int32_t a, int32_t c, int32_t pt)
+{
+    bln_cut e;
+    e.a = a;
+    e.b = c;
+    e.pt = pt;
+    return gr_vec_push(b->ctx, &b->cuts, &e);
+}
+
+static int bln_triple(bln *b, int32_t x, const bln_sg *s1, const bln_sg *s2)
+{
+    int32_t t[3], key[2], old, g = -1, ip;
+    double xyz[3];
+    const int32_t *seg3;
+    int k;
+    t[0] = x;
+    t[1] = s1->oth;
+    t[2] = s2->oth;
+    if (gr_hash_get(&b->triple, t) >= 0)
+        return GR_OK;
+    key[0] = t[1];
+    key[1] = t[2];
+    ip = gr_hash_get(&b->pair, key);
+    if (ip < 0)
+        return gr_error(b->ctx, GR_EGEOM,
+                        "boolean: curves of three solids cross in triangle %d but triangles "
+                        "%d and %d do not cross (near-degenerate triple point)",
+                        (int)x, (int)t[1], (int)t[2]);
+    GR_TRY(bln_three_planes(b, t, xyz));
+    GR_TRY(bln_new_point(b, xyz, &g));
+    GR_TRY(gr_hash_put(b->ctx, &b->triple, t, g, &old));
+    for (k = 0; k < 3; k++)
+        GR_TRY(bln_push_tp(b, t[k], g));
+    seg3 = (const int32_t *)b->psg.data + 2 * ip;
+    GR_TRY(bln_push_cut_pt(b, s1->a, s1->b, g));
+    GR_TRY(bln_push_cut_pt(b, s2->a, s2->b, g));
+    return bln_push_cut_pt(b, seg3[0], seg3[1], g);
+}
+
+/* The segments s0..s1-1 of triangle t, pairwise. */
+static int bln_triples_of(bln *b, int32_t t, size_t s0, size_t s1)
+{
+    const bln_sg *sg = (const bln_sg *)b->sg.data;
+    double x[9], p[4][2];
+    int ax, flip;
+    size_t i, j;
+    bln_corners(b->m, t, x);
+    bln_axis(x, &ax, &flip);
+    for (i = s0; i < s1; i++)
+        for (j = i + 1; j < s1; j++) {
+            if (b->comp[sg[i].oth] == b->comp[sg[j].oth] || sg[i].a == sg[j].a ||
+                sg[i].a == sg[j].b || sg[i].b == sg[j].a || sg[i].b == sg[j].b)
+                continue;
+            bln_proj(bln_xyz(b, sg[i].a), ax, flip, p[0]);
+            bln_proj(bln_xyz(b, sg[i].b), ax, flip, p[1]);
+            bln_proj(bln_xyz(b, sg[j].a), ax, flip, p[2]);
+            bln_proj(bln_xyz(b, sg[j].b), ax, flip, p[3]);
+            if (bln_cross2(p[0], p[1], p[2], p[3]))
+                GR_TRY(bln_triple(b, t, &sg[i], &sg[j]));
+        }
+    return GR_OK;
+}
+
+static int bln_cmp_d2(const void *pa, const void *pb);
+
+/* Replace every segment holding triple points by its chain. */
+static int bln_split_segments(bln *b)
+{
+    const bln_cut *c;
+    gr_vec nsg, par;
+    size_t i;
+    int rc = GR_OK;
+    if (b->cuts.n == 0)
+        return GR_OK;
+    bln_sort_unique(&b->cuts, bln_cmp_cut);
+    c = (const bln_cut *)b->cuts.data;
+    gr_vec_init(&nsg, sizeof(bln_sg));
+    gr_vec_init(&par, 2 * sizeof(double));
+    for (i = 0; rc == GR_OK && i < b->sg.n; i++) {
+        bln_sg s = ((const bln_sg *)b->sg.data)[i], o;
+        size_t lo = 0, hi = b->cuts.n, k;
+        const double *pa = bln_xyz(b, s.a), *pb = bln_xyz(b, s.b);
+        int32_t prev = s.a;
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (c[mid].a < s.a || (c[mid].a == s.a && c[mid].b < s.b))
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        par.n = 0;
+        for (k = lo; rc == GR_OK && k < b->cuts.n && c[k].a == s.a && c[k].b == s.b; k++) {
+            const double *q = bln_xyz(b, c[k].pt);
+            double r[2];
+            r[0] = (q[0] - pa[0]) * (pb[0] - pa[0]) + (q[1] - pa[1]) * (pb[1] - pa[1]) +
+                   (q[2] - pa[2]) * (pb[2] - pa[2]);
+            r[1] = (double)c[k].pt;
+            rc = gr_vec_push(b->ctx, &par, r);
+        }
+        if (par.n > 1)
+            qsort(par.data, par.n, par.esz, bln_cmp_d2);
+        o = s;
+        for (k = 0; rc == GR_OK && k <= par.n; k++) {
+            int32_t nx = k < par.n ? (int32_t)((const double *)par.data)[2 * k + 1] : s.b;
+            o.a = prev < nx ? prev : nx;
+            o.b = prev < nx ? nx : prev;
+            rc = gr_vec_push(b->ctx, &nsg, &o);
+            prev = nx;
+        }
+    }
+    gr_vec_free(b->ctx, &par);
+    if (rc != GR_OK) {
+        gr_vec_free(b->ctx, &nsg);
+        return rc;
+    }
+    gr_vec_free(b->ctx, &b->sg);
+    b->sg = nsg;
+    bln_sort_unique(&b->sg, bln_cmp_sg);
+    return GR_OK;
+}
+
+static int bln_triples(bln *b)
+{
+    const bln_sg *sg = (const bln_sg *)b->sg.data;
+    size_t i = 0;
+    while (i < b->sg.n) {
+        size_t j = i;
+        while (j < b->sg.n && sg[j].tri == sg[i].tri)
+            j++;
+        if (j - i > 1)
+            GR_TRY(bln_triples_of(b, sg[i].tri, i, j));
+        sg = (const bln_sg *)b->sg.data;
+        i = j;
+    }
+    return bln_split_segments(b);
+}
+
 /* ------------------------------------------------------------ splitting */
 
 typedef struct bln_split {
@@ -514,7 +883,8 @@ static int bln_border(bln *b, bln_split *s, const int32_t *T, int k, int ax, int
         r[1] = (double)e[i].pt;
         GR_TRY(gr_vec_push(b->ctx, &s->sortv, r));
     }
-    qsort(s->sortv.data, s->sortv.n, s->sortv.esz, bln_cmp_d2);
+    if (s->sortv.n > 1)
+        qsort(s->sortv.data, s->sortv.n, s->sortv.esz, bln_cmp_d2);
     s->chain_at[k] = s->chain.n;
     GR_TRY(gr_vec_push_i32(b->ctx, &s->chain, k));
     for (n = 0; n < s->sortv.n; n++) {
@@ -1027,6 +1397,9 @@ static int bln_run(bln *b, bln_split *s, gr_mesh *out)
     bln_sort_unique(&b->ep, bln_cmp_ep);
     bln_sort_unique(&b->tp, bln_cmp_tp);
     bln_sort_unique(&b->sg, bln_cmp_sg);
+    GR_TRY(bln_merge_equal(b));
+    GR_TRY(bln_triples(b));
+    bln_sort_unique(&b->tp, bln_cmp_tp);
     GR_TRY(bln_split_all(b, s));
     keep = (char *)gr_calloc(b->ctx, s->src.n + 1, 1);
     if (!keep)
@@ -1065,6 +1438,8 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     gr_vec_init(&b.ep, sizeof(bln_ep));
     gr_vec_init(&b.tp, sizeof(bln_tp));
     gr_vec_init(&b.sg, sizeof(bln_sg));
+    gr_vec_init(&b.psg, 2 * sizeof(int32_t));
+    gr_vec_init(&b.cuts, sizeof(bln_cut));
     gr_bln_cdt_init(&s.cdt);
     gr_vec_init(&s.lg, sizeof(int32_t));
     gr_vec_init(&s.lab, sizeof(int32_t));
@@ -1078,6 +1453,10 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     rc = b.comp ? gr_hash_init(ctx, &b.et, 3, 1024) : GR_ENOMEM;
     if (rc == GR_OK)
         rc = gr_hash_init(ctx, &b.ee, 4, 64);
+    if (rc == GR_OK)
+        rc = gr_hash_init(ctx, &b.pair, 2, 1024);
+    if (rc == GR_OK)
+        rc = gr_hash_init(ctx, &b.triple, 3, 64);
     if (rc == GR_OK)
         rc = bln_run(&b, &s, out);
     if (rc != GR_OK)
@@ -1093,6 +1472,10 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     }
     gr_hash_free(ctx, &b.et);
     gr_hash_free(ctx, &b.ee);
+    gr_hash_free(ctx, &b.pair);
+    gr_hash_free(ctx, &b.triple);
+    gr_vec_free(ctx, &b.psg);
+    gr_vec_free(ctx, &b.cuts);
     gr_free(ctx, b.comp);
     gr_vec_free(ctx, &b.pts);
     gr_vec_free(ctx, &b.ep);

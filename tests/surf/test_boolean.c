@@ -1,5 +1,6 @@
 /* test_boolean.c - surface Boolean union (gr_surf_union): two overlapping
- * cubes (volume by the divergence theorem against the analytic value), a
+ * cubes and three boxes with triple points (volume by the divergence
+ * theorem against the analytic value), a
  * sphere through a box, a cube inside a cube, disjoint cubes (unchanged),
  * the wbn half model (open only on y = 0) and gr_surf_mesh on its union.
  * Every result is checked watertight (each edge in two triangles running
@@ -158,6 +159,32 @@ static void tb_two_cubes(void)
     gr_ctx_destroy(ctx);
 }
 
+/* Three boxes: the curves of each pair cross at triple points. */
+static void tb_three_boxes(void)
+{
+    gr_ctx *ctx;
+    gr_mesh in, out;
+    int64_t nis = 0;
+    /* A = [-.5,.5]^3, B = A + (.31,.22,.13), C = A + (-.23,.37,.17):
+     * inclusion-exclusion over the box overlaps */
+    double ab = 0.69 * 0.78 * 0.87, ac = 0.77 * 0.63 * 0.83, bc = 0.46 * 0.85 * 0.96;
+    double abc = 0.46 * 0.63 * 0.83, want = 3.0 - ab - ac - bc + abc;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    gr_mesh_init(&in);
+    gr_mesh_init(&out);
+    GR_CHECK_OK(ctx, tb_shape(ctx, &in, "box", 3, 0, 0.0, 0.0, 0.0, 0));
+    GR_CHECK_OK(ctx, tb_shape(ctx, &in, "box", 3, 0, 0.31, 0.22, 0.13, 100));
+    GR_CHECK_OK(ctx, tb_shape(ctx, &in, "box", 4, 0, -0.23, 0.37, 0.17, 200));
+    GR_CHECK_OK(ctx, gr_surf_union(ctx, &in, -1, 0.0, &out, &nis));
+    GR_CHECK(nis > 0);
+    GR_CHECK_NEAR(tb_volume(&out), want, 1e-9 * want);
+    GR_CHECK_EQ(tb_bad_edges(ctx, &out, -1), 0);
+    GR_CHECK_EQ(tb_crossings(ctx, &out), 0);
+    gr_mesh_free(ctx, &in);
+    gr_mesh_free(ctx, &out);
+    gr_ctx_destroy(ctx);
+}
+
 static void tb_sphere_box(void)
 {
     gr_ctx *ctx;
@@ -283,6 +310,7 @@ static void tb_wbn(void)
 int main(void)
 {
     GR_RUN(tb_two_cubes);
+    GR_RUN(tb_three_boxes);
     GR_RUN(tb_sphere_box);
     GR_RUN(tb_disjoint_and_nested);
     GR_RUN(tb_bad_input);
