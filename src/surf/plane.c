@@ -627,7 +627,8 @@ typedef struct pl_ref {
 
 static double pl_dist(const double a[2], const double b[2])
 {
-    return hypot(a[0] - b[0], a[1] - b[1]);
+    double dx = a[0] - b[0], dy = a[1] - b[1];
+    return sqrt(dx * dx + dy * dy);
 }
 
 /* Circumcentre of a, b, c (counterclockwise, nondegenerate). */

@@ -9,7 +9,7 @@
  * and flipped on the high one.  On the symmetry face the hole loops are
  * segments too, never split, and the size grows from the loop spacing
  * with the gradation, h(p) = min(h, min_i s_i + (g - 1) |p - x_i|) over the
- * loop nodes x_i of spacing s_i (a bucket grid finds the nearest ones).
+ * loop nodes x_i of spacing s_i (a kd-tree bounds whole boxes of them).
  * The region to mesh is decided by parity (outer rectangle, holes, islands
  * in holes), so the loops may run either way. */
 #include <math.h>
@@ -23,106 +23,139 @@
 /* ---------------------------------------------------------------------- */
 /* size field around the loops                                             */
 
+/* A kd-tree box: nodes perm[lo..hi) inside box, smallest spacing smin. */
+typedef struct ff_kd {
+    double box[4];        /* umin vmin umax vmax */
+    double smin;
+    int32_t lo, hi, child; /* child, child + 1; -1: leaf */
+} ff_kd;
+
+typedef struct ff_key {
+    double key;
+    int32_t id;
+} ff_key;
+
 typedef struct ff_size {
     double h, slope, smin;
     int32_t n;            /* loop nodes */
     double *p;            /* 2*n, (u, v) */
     double *s;            /* n spacings */
-    int32_t nx, ny;       /* grid */
-    double lo[2], cell;
-    int32_t *start, *item; /* cell -> nodes (CSR) */
+    int32_t *perm;        /* node order of the tree */
+    ff_kd *kd;
+    int32_t nkd;
+    ff_key *key;          /* scratch for the build */
 } ff_size;
+
+#define FF_LEAF 8
 
 static void ff_size_free(gr_ctx *ctx, ff_size *z)
 {
     gr_free(ctx, z->p);
     gr_free(ctx, z->s);
-    gr_free(ctx, z->start);
-    gr_free(ctx, z->item);
+    gr_free(ctx, z->perm);
+    gr_free(ctx, z->kd);
+    gr_free(ctx, z->key);
     memset(z, 0, sizeof *z);
 }
 
-static int32_t ff_cell_of(const ff_size *z, const double p[2], int k)
+static int ff_key_cmp(const void *pa, const void *pb)
 {
-    double c = floor((p[k] - z->lo[k]) / z->cell);
-    int32_t nmax = k == 0 ? z->nx : z->ny;
-    if (!(c > 0))
-        return 0;
-    return c >= (double)nmax ? nmax - 1 : (int32_t)c;
+    double a = ((const ff_key *)pa)->key, b = ((const ff_key *)pb)->key;
+    return a < b ? -1 : a > b;
 }
 
-/* Nodes sorted into cells of about one node each (counting sort). */
-static int ff_size_grid(gr_ctx *ctx, ff_size *z)
+/* Box of perm[lo..hi); split at the median of the longer side. */
+static void ff_kd_build(ff_size *z, int32_t node, int32_t lo, int32_t hi, int depth)
 {
-    double hi[2], span;
-    int32_t i, k, ncell;
-    z->lo[0] = z->lo[1] = HUGE_VAL;
-    hi[0] = hi[1] = -HUGE_VAL;
-    for (i = 0; i < z->n; i++)
-        for (k = 0; k < 2; k++)
-            z->lo[k] = fmin(z->lo[k], z->p[2 * i + k]), hi[k] = fmax(hi[k], z->p[2 * i + k]);
-    span = fmax(hi[0] - z->lo[0], hi[1] - z->lo[1]);
-    z->cell = fmax(fmax(span / ceil(sqrt((double)z->n)), span / 4000.0), 1e-300);
-    z->nx = (int32_t)fmin(4096.0, floor((hi[0] - z->lo[0]) / z->cell) + 1);
-    z->ny = (int32_t)fmin(4096.0, floor((hi[1] - z->lo[1]) / z->cell) + 1);
-    ncell = z->nx * z->ny;
-    z->start = (int32_t *)gr_calloc(ctx, (size_t)ncell + 1, sizeof(int32_t));
-    z->item = (int32_t *)gr_alloc(ctx, (size_t)z->n, sizeof(int32_t));
-    if (!z->start || !z->item)
+    ff_kd *k = &z->kd[node];
+    int32_t i, mid;
+    int ax;
+    k->box[0] = k->box[1] = HUGE_VAL;
+    k->box[2] = k->box[3] = -HUGE_VAL;
+    k->smin = HUGE_VAL;
+    k->lo = lo, k->hi = hi, k->child = -1;
+    for (i = lo; i < hi; i++) {
+        const double *q = z->p + 2 * z->perm[i];
+        k->box[0] = fmin(k->box[0], q[0]), k->box[2] = fmax(k->box[2], q[0]);
+        k->box[1] = fmin(k->box[1], q[1]), k->box[3] = fmax(k->box[3], q[1]);
+        k->smin = fmin(k->smin, z->s[z->perm[i]]);
+    }
+    if (hi - lo <= FF_LEAF || depth > 60)
+        return;
+    ax = k->box[2] - k->box[0] >= k->box[3] - k->box[1] ? 0 : 1;
+    for (i = lo; i < hi; i++) {
+        z->key[i - lo].key = z->p[2 * z->perm[i] + ax];
+        z->key[i - lo].id = z->perm[i];
+    }
+    qsort(z->key, (size_t)(hi - lo), sizeof(ff_key), ff_key_cmp);
+    for (i = lo; i < hi; i++)
+        z->perm[i] = z->key[i - lo].id;
+    mid = lo + (hi - lo) / 2;
+    k->child = z->nkd;
+    z->nkd += 2;
+    ff_kd_build(z, k->child, lo, mid, depth + 1);
+    ff_kd_build(z, z->kd[node].child + 1, mid, hi, depth + 1);
+}
+
+static int ff_size_tree(gr_ctx *ctx, ff_size *z)
+{
+    int32_t i;
+    z->perm = (int32_t *)gr_alloc(ctx, (size_t)z->n, sizeof(int32_t));
+    z->kd = (ff_kd *)gr_alloc(ctx, 2 * (size_t)z->n + 1, sizeof(ff_kd));
+    z->key = (ff_key *)gr_alloc(ctx, (size_t)z->n, sizeof(ff_key));
+    if (!z->perm || !z->kd || !z->key)
         return GR_ENOMEM;
     for (i = 0; i < z->n; i++)
-        z->start[ff_cell_of(z, z->p + 2 * i, 1) * z->nx + ff_cell_of(z, z->p + 2 * i, 0) + 1]++;
-    for (i = 0; i < ncell; i++)
-        z->start[i + 1] += z->start[i];
-    for (i = 0; i < z->n; i++) {
-        int32_t c = ff_cell_of(z, z->p + 2 * i, 1) * z->nx + ff_cell_of(z, z->p + 2 * i, 0);
-        z->item[z->start[c]++] = i;
-    }
-    for (i = ncell; i > 0; i--)
-        z->start[i] = z->start[i - 1];
-    z->start[0] = 0;
+        z->perm[i] = i;
+    z->nkd = 1;
+    ff_kd_build(z, 0, 0, z->n, 0);
     return GR_OK;
 }
 
-/* min over the nodes of cell (cx, cy) */
-static double ff_size_cell(const ff_size *z, int32_t cx, int32_t cy, const double p[2],
-                           double best)
+static double ff_kd_bound(const ff_size *z, const ff_kd *k, const double p[2])
 {
-    int32_t c = cy * z->nx + cx, j;
-    for (j = z->start[c]; j < z->start[c + 1]; j++) {
-        int32_t i = z->item[j];
-        double dx = p[0] - z->p[2 * i], dy = p[1] - z->p[2 * i + 1];
-        best = fmin(best, z->s[i] + z->slope * sqrt(dx * dx + dy * dy));
+    double dx = fmax(0.0, fmax(k->box[0] - p[0], p[0] - k->box[2]));
+    double dy = fmax(0.0, fmax(k->box[1] - p[1], p[1] - k->box[3]));
+    return k->smin + z->slope * sqrt(dx * dx + dy * dy);
+}
+
+/* Branch and bound: nodes of the subtree can do no better than its box. */
+static double ff_kd_query(const ff_size *z, int32_t node, const double p[2], double best)
+{
+    const ff_kd *k = &z->kd[node];
+    int32_t i;
+    if (k->child < 0) {
+        for (i = k->lo; i < k->hi; i++) {
+            int32_t j = z->perm[i];
+            double dx = p[0] - z->p[2 * j], dy = p[1] - z->p[2 * j + 1];
+            double v = z->s[j] + z->slope * sqrt(dx * dx + dy * dy);
+            best = v < best ? v : best;
+        }
+        return best;
+    }
+    {
+        int32_t c0 = k->child, c1 = k->child + 1;
+        double b0 = ff_kd_bound(z, &z->kd[c0], p), b1 = ff_kd_bound(z, &z->kd[c1], p);
+        if (b1 < b0) {
+            int32_t tc = c0;
+            double tb = b0;
+            c0 = c1, c1 = tc, b0 = b1, b1 = tb;
+        }
+        if (b0 < best)
+            best = ff_kd_query(z, c0, p, best);
+        if (b1 < best)
+            best = ff_kd_query(z, c1, p, best);
     }
     return best;
 }
 
-/* h(p): rings of cells around p's cell until no node can do better. */
+/* h(p) = min(h, min_i s_i + slope |p - x_i|). */
 static double ff_size_at(void *user, const double p[2])
 {
     const ff_size *z = (const ff_size *)user;
-    int32_t cx = ff_cell_of(z, p, 0), cy = ff_cell_of(z, p, 1), r, rmax, x, y;
-    double best = z->h, ox, oy;
-    /* distance from p to the grid box: every node is at least that far */
-    ox = fmax(0.0, fmax(z->lo[0] - p[0], p[0] - (z->lo[0] + z->nx * z->cell)));
-    oy = fmax(0.0, fmax(z->lo[1] - p[1], p[1] - (z->lo[1] + z->ny * z->cell)));
-    rmax = z->nx > z->ny ? z->nx : z->ny;
-    for (r = 0; r <= rmax; r++) {
-        double reach = fmax((double)(r - 1) * z->cell, sqrt(ox * ox + oy * oy));
-        if (z->smin + z->slope * reach >= best)
-            break;
-        for (y = cy - r; y <= cy + r; y++) {
-            if (y < 0 || y >= z->ny)
-                continue;
-            for (x = cx - r; x <= cx + r; x += (y == cy - r || y == cy + r) ? 1 : 2 * r) {
-                if (x >= 0 && x < z->nx)
-                    best = ff_size_cell(z, x, y, p, best);
-                if (r == 0)
-                    break;
-            }
-        }
-    }
-    return best;
+    if (z->n == 0 || ff_kd_bound(z, &z->kd[0], p) >= z->h)
+        return z->h;
+    return ff_kd_query(z, 0, p, z->h);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -367,7 +400,7 @@ static int ff_size_build(gr_ctx *ctx, const double *xyz, const gr_farfield_opts 
             z->smin = fmin(z->smin, z->s[j]);
         }
     }
-    return ff_size_grid(ctx, z);
+    return ff_size_tree(ctx, z);
 }
 
 static double ff_uniform(void *user, const double p[2])
