@@ -55,6 +55,9 @@ typedef struct bln {
     gr_hash triple; /* (t1, t2, t3) -> point */
     gr_vec psg;     /* int32[2]: the segment of each crossing pair */
     gr_vec cuts;    /* bln_cut */
+    const int32_t *so_orig; /* while visiting a component's tree */
+    char *split_src; /* per input triangle: split */
+    char *near_out;  /* per output triangle: from a split triangle */
     int64_t npair;
     int32_t cur;
     int rc;
@@ -354,20 +357,6 @@ static int bln_pair(bln *b, int32_t t1, int32_t t2)
         b->npair++;
     }
     return GR_OK;
-}
-
-static int bln_visit(void *user, int32_t t)
-{
-    bln *b = (bln *)user;
-    int rc;
-    if (t <= b->cur || b->comp[t] == b->comp[b->cur])
-        return 0;
-    rc = bln_pair(b, b->cur, t);
-    if (rc != GR_OK) {
-        b->rc = rc;
-        return 1;
-    }
-    return 0;
 }
 
 static void bln_box(const double *x, int n, double *lo, double *hi)
@@ -1056,7 +1045,10 @@ static int bln_split_all(bln *b, bln_split *s)
         if (!any && ip == p0 && is == s0)
             GR_TRY(bln_emit(b->ctx, s, T, t));
         else
+        {
+            b->split_src[t] = 1;
             GR_TRY(bln_split_tri(b, s, t, p0, ip, s0, is));
+        }
     }
     return GR_OK;
 }
@@ -1066,6 +1058,7 @@ static int bln_split_all(bln *b, bln_split *s)
 typedef struct bln_solids {
     double *xyz;       /* the nodes, then their mirror images */
     int32_t *tri;      /* per component, mirrored triangles reversed */
+    int32_t *orig;     /* per entry of tri: the input triangle, -1 for a mirror */
     int32_t *start;    /* ncomp + 1 */
     double *box;       /* 6 per component */
     gr_octree **tree;
@@ -1081,6 +1074,7 @@ static void bln_solids_free(gr_ctx *ctx, bln_solids *so, int32_t ncomp)
     gr_free(ctx, so->tree);
     gr_free(ctx, so->xyz);
     gr_free(ctx, so->tri);
+    gr_free(ctx, so->orig);
     gr_free(ctx, so->start);
     gr_free(ctx, so->box);
     memset(so, 0, sizeof *so);
@@ -1095,10 +1089,11 @@ static int bln_solids_make(bln *b, bln_solids *so)
     memset(so, 0, sizeof *so);
     so->xyz = (double *)gr_alloc(b->ctx, (mirror ? 2 : 1) * nn, 3 * sizeof(double));
     so->tri = (int32_t *)gr_alloc(b->ctx, (mirror ? 2 : 1) * (size_t)m->ntri, 3 * sizeof(int32_t));
+    so->orig = (int32_t *)gr_alloc(b->ctx, (mirror ? 2 : 1) * (size_t)m->ntri + 1, sizeof(int32_t));
     so->start = (int32_t *)gr_calloc(b->ctx, (size_t)b->ncomp + 2, sizeof(int32_t));
     so->box = (double *)gr_alloc(b->ctx, (size_t)b->ncomp, 6 * sizeof(double));
     so->tree = (gr_octree **)gr_calloc(b->ctx, (size_t)b->ncomp, sizeof *so->tree);
-    if (!so->xyz || !so->tri || !so->start || !so->box || !so->tree)
+    if (!so->xyz || !so->tri || !so->orig || !so->start || !so->box || !so->tree)
         return GR_ENOMEM;
     memcpy(so->xyz, m->xyz, nn * 3 * sizeof(double));
     if (mirror)
@@ -1116,11 +1111,14 @@ static int bln_solids_make(bln *b, bln_solids *so)
     memcpy(fill, so->start, (size_t)b->ncomp * sizeof *fill);
     for (t = 0; t < m->ntri; t++) {
         const int32_t *T = m->tri + 3 * (size_t)t;
-        int32_t *o = so->tri + 3 * (size_t)fill[b->comp[t]]++;
+        int32_t *o;
+        so->orig[fill[b->comp[t]]] = t;
+        o = so->tri + 3 * (size_t)fill[b->comp[t]]++;
         o[0] = T[0];
         o[1] = T[1];
         o[2] = T[2];
         if (mirror) {
+            so->orig[fill[b->comp[t]]] = -1;
             o = so->tri + 3 * (size_t)fill[b->comp[t]]++;
             o[0] = T[0] + (int32_t)nn;
             o[1] = T[2] + (int32_t)nn;
@@ -1220,12 +1218,11 @@ static int bln_group(bln *b, const bln_split *s, int32_t *grp)
 }
 
 /* keep[i] = 1 for the pieces outside every other component. */
-static int bln_classify(bln *b, const bln_split *s, char *keep)
+static int bln_classify(bln *b, const bln_split *s, const bln_solids *so, char *keep)
 {
     int32_t np = (int32_t)s->src.n, i, *grp, *best;
     const int32_t *P = (const int32_t *)s->piece.data, *src = (const int32_t *)s->src.data;
     double *barea, cen[3];
-    bln_solids so;
     int rc;
     grp = (int32_t *)gr_alloc(b->ctx, (size_t)np + 1, 2 * sizeof *grp);
     barea = (double *)gr_alloc(b->ctx, (size_t)np + 1, sizeof *barea);
@@ -1248,23 +1245,18 @@ static int bln_classify(bln *b, const bln_split *s, char *keep)
             best[r] = i;
         }
     }
-    if (rc == GR_OK)
-        rc = bln_solids_make(b, &so);
-    else
-        memset(&so, 0, sizeof so);
     for (i = 0; rc == GR_OK && i < np; i++) {
         int r;
         if (best[i] < 0)
             continue;
         bln_area2(b, P + 3 * (size_t)best[i], cen);
-        r = bln_inside_other(b, &so, b->comp[src[best[i]]], cen);
+        r = bln_inside_other(b, so, b->comp[src[best[i]]], cen);
         if (r < 0)
             rc = r;
         keep[i] = (char)(r == 0);
     }
     for (i = 0; rc == GR_OK && i < np; i++)
         keep[i] = keep[bln_find(grp, i)];
-    bln_solids_free(b->ctx, &so, b->ncomp);
     gr_free(b->ctx, grp);
     gr_free(b->ctx, barea);
     return rc;
@@ -1299,7 +1291,8 @@ static int bln_output(bln *b, const bln_split *s, const char *keep, gr_mesh *out
     out->tri = (int32_t *)gr_alloc(b->ctx, (size_t)nk + 1, 3 * sizeof(int32_t));
     out->tri_zone = (int32_t *)gr_alloc(b->ctx, (size_t)nk + 1, sizeof(int32_t));
     out->zone = (gr_zone *)gr_alloc(b->ctx, (size_t)m->nzone + 1, sizeof(gr_zone));
-    if (!out->xyz || !out->tri || !out->tri_zone || !out->zone) {
+    b->near_out = (char *)gr_alloc(b->ctx, (size_t)nk + 1, 1);
+    if (!out->xyz || !out->tri || !out->tri_zone || !out->zone || !b->near_out) {
         gr_free(b->ctx, id);
         return GR_ENOMEM;
     }
@@ -1312,6 +1305,7 @@ static int bln_output(bln *b, const bln_split *s, const char *keep, gr_mesh *out
             int k;
             for (k = 0; k < 3; k++)
                 out->tri[3 * (size_t)out->ntri + k] = id[P[3 * i + k]];
+            b->near_out[out->ntri] = b->split_src[src[i]];
             out->tri_zone[out->ntri++] = m->tri_zone ? m->tri_zone[src[i]] : 0;
         }
     if (m->nzone > 0)
@@ -1321,11 +1315,70 @@ static int bln_output(bln *b, const bln_split *s, const char *keep, gr_mesh *out
     return GR_OK;
 }
 
+typedef struct bln_mark { const gr_mesh *m; char *mark; } bln_mark;
+
+static int bln_mark_visit(void *user, int32_t t)
+{
+    ((bln_mark *)user)->mark[t] = 1;
+    return 0;
+}
+
+/* Self-intersections of the result: only pairs with a triangle from a
+ * split one can be new (uncut triangles of different solids do not
+ * meet, or they would have been cut), so the check runs on the split
+ * triangles and every triangle whose box meets one of theirs. */
+static int bln_verify_crossings(bln *b, const gr_mesh *out)
+{
+    gr_octree *tree;
+    gr_mesh sub;
+    bln_mark mk;
+    int32_t t, *map, fa, fb;
+    int64_t nx = 0;
+    int rc;
+    mk.m = out;
+    mk.mark = (char *)gr_calloc(b->ctx, (size_t)out->ntri + 1, 1);
+    map = (int32_t *)gr_alloc(b->ctx, (size_t)out->ntri + 1, 4 * sizeof(int32_t));
+    if (!mk.mark || !map) {
+        gr_free(b->ctx, mk.mark);
+        gr_free(b->ctx, map);
+        return GR_ENOMEM;
+    }
+    rc = gr_octree_build_tris(b->ctx, out->xyz, out->tri, out->ntri, &tree);
+    for (t = 0; rc == GR_OK && t < out->ntri; t++) {
+        double x[9], lo[3], hi[3];
+        if (!b->near_out[t])
+            continue;
+        bln_corners(out, t, x);
+        bln_box(x, 3, lo, hi);
+        gr_octree_box_tris(tree, lo, hi, bln_mark_visit, &mk);
+    }
+    if (rc == GR_OK)
+        gr_octree_free(b->ctx, tree);
+    gr_mesh_init(&sub);
+    sub.nnode = out->nnode;
+    sub.xyz = out->xyz;
+    sub.tri = map + out->ntri + 1;
+    for (t = 0; rc == GR_OK && t < out->ntri; t++)
+        if (mk.mark[t]) {
+            memcpy(sub.tri + 3 * (size_t)sub.ntri, out->tri + 3 * (size_t)t, 3 * sizeof(int32_t));
+            map[sub.ntri++] = t;
+        }
+    if (rc == GR_OK && sub.ntri > 0)
+        rc = gr_surface_intersections(b->ctx, &sub, &nx, &fa, &fb);
+    if (rc == GR_OK && nx > 0)
+        rc = gr_error(b->ctx, GR_EFAIL,
+                      "boolean: the union intersects itself: %lld triangle pairs, the "
+                      "first %d and %d", (long long)nx, (int)map[fa], (int)map[fb]);
+    gr_free(b->ctx, mk.mark);
+    gr_free(b->ctx, map);
+    return rc;
+}
+
 static int bln_verify(bln *b, const gr_mesh *out)
 {
-    int32_t ea, eb, fa, fb;
+    int32_t ea, eb;
     int64_t nbad = bln_open_edges(b->ctx, out->xyz, out->tri, out->ntri, b->sym_axis,
-                                  b->sym_value, &ea, &eb), nx;
+                                  b->sym_value, &ea, &eb);
     if (nbad < 0)
         return (int)nbad;
     if (nbad > 0)
@@ -1334,12 +1387,7 @@ static int bln_verify(bln *b, const gr_mesh *out)
                         "opposite triangles, the first %d-%d at (%g, %g, %g)",
                         (long long)nbad, (int)ea, (int)eb, out->xyz[3 * (size_t)ea],
                         out->xyz[3 * (size_t)ea + 1], out->xyz[3 * (size_t)ea + 2]);
-    GR_TRY(gr_surface_intersections(b->ctx, out, &nx, &fa, &fb));
-    if (nx > 0)
-        return gr_error(b->ctx, GR_EFAIL,
-                        "boolean: the union intersects itself: %lld triangle pairs, the "
-                        "first %d and %d", (long long)nx, (int)fa, (int)fb);
-    return GR_OK;
+    return bln_verify_crossings(b, out);
 }
 
 /* ----------------------------------------------------------------- driver */
@@ -1372,44 +1420,74 @@ static int bln_check_input(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis,
     return GR_OK;
 }
 
-static int bln_intersect_all(bln *b)
+/* Visitor over the tree of one component: item i of that component. */
+static int bln_visit(void *user, int32_t i)
 {
-    gr_octree *tree;
-    int32_t t;
-    GR_TRY(gr_octree_build_tris(b->ctx, b->m->xyz, b->m->tri, b->m->ntri, &tree));
+    bln *b = (bln *)user;
+    int32_t t = b->so_orig[i];
+    int rc;
+    if (t < 0)
+        return 0; /* a mirror image */
+    rc = bln_pair(b, b->cur, t);
+    if (rc != GR_OK) {
+        b->rc = rc;
+        return 1;
+    }
+    return 0;
+}
+
+/* Each triangle against the trees of the later components whose box it
+ * meets: every pair from different components once. */
+static int bln_intersect_all(bln *b, const bln_solids *so)
+{
+    int32_t t, o;
     for (t = 0; t < b->m->ntri && b->rc == GR_OK; t++) {
         double x[9], lo[3], hi[3];
         bln_corners(b->m, t, x);
         bln_box(x, 3, lo, hi);
         b->cur = t;
-        gr_octree_box_tris(tree, lo, hi, bln_visit, b);
+        for (o = b->comp[t] + 1; o < b->ncomp && b->rc == GR_OK; o++) {
+            const double *bl = so->box + 6 * o, *bh = bl + 3;
+            if (lo[0] > bh[0] || lo[1] > bh[1] || lo[2] > bh[2] || hi[0] < bl[0] ||
+                hi[1] < bl[1] || hi[2] < bl[2])
+                continue;
+            b->so_orig = so->orig + so->start[o];
+            gr_octree_box_tris(so->tree[o], lo, hi, bln_visit, b);
+        }
     }
-    gr_octree_free(b->ctx, tree);
     return b->rc;
 }
 
-static int bln_run(bln *b, bln_split *s, gr_mesh *out)
+static int bln_run(bln *b, bln_split *s, bln_solids *so, gr_mesh *out)
 {
     char *keep;
     int rc;
+    double t0 = gr_time_now(), t1, t2, t3;
     GR_TRY(bln_components(b));
-    GR_TRY(bln_intersect_all(b));
+    GR_TRY(bln_solids_make(b, so));
+    GR_TRY(bln_intersect_all(b, so));
     bln_sort_unique(&b->ep, bln_cmp_ep);
     bln_sort_unique(&b->tp, bln_cmp_tp);
     bln_sort_unique(&b->sg, bln_cmp_sg);
     GR_TRY(bln_merge_equal(b));
     GR_TRY(bln_triples(b));
     bln_sort_unique(&b->tp, bln_cmp_tp);
+    t1 = gr_time_now();
     GR_TRY(bln_split_all(b, s));
     keep = (char *)gr_calloc(b->ctx, s->src.n + 1, 1);
     if (!keep)
         return GR_ENOMEM;
-    rc = bln_classify(b, s, keep);
+    t2 = gr_time_now();
+    rc = bln_classify(b, s, so, keep);
     if (rc == GR_OK)
         rc = bln_output(b, s, keep, out);
     gr_free(b->ctx, keep);
+    t3 = gr_time_now();
     if (rc == GR_OK)
         rc = bln_verify(b, out);
+    gr_log(b->ctx, GR_LOG_DEBUG,
+           "boolean: intersect %.3f s, split %.3f s, classify %.3f s, verify %.3f s", t1 - t0,
+           t2 - t1, t3 - t2, gr_time_now() - t3);
     return rc;
 }
 
@@ -1418,6 +1496,7 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
 {
     bln b;
     bln_split s;
+    bln_solids so;
     double t0 = gr_time_now();
     int rc;
     if (!out)
@@ -1430,6 +1509,7 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
         return gr_error(ctx, GR_ENOMEM, "boolean: the surface is too large");
     memset(&b, 0, sizeof b);
     memset(&s, 0, sizeof s);
+    memset(&so, 0, sizeof so);
     b.ctx = ctx;
     b.m = surf;
     b.sym_axis = sym_axis;
@@ -1450,7 +1530,8 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     gr_vec_init(&s.src, sizeof(int32_t));
     gr_vec_init(&s.cut, 2 * sizeof(int32_t));
     b.comp = (int32_t *)gr_alloc(ctx, (size_t)surf->ntri + 1, sizeof *b.comp);
-    rc = b.comp ? gr_hash_init(ctx, &b.et, 3, 1024) : GR_ENOMEM;
+    b.split_src = (char *)gr_calloc(ctx, (size_t)surf->ntri + 1, 1);
+    rc = b.comp && b.split_src ? gr_hash_init(ctx, &b.et, 3, 1024) : GR_ENOMEM;
     if (rc == GR_OK)
         rc = gr_hash_init(ctx, &b.ee, 4, 64);
     if (rc == GR_OK)
@@ -1458,7 +1539,8 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     if (rc == GR_OK)
         rc = gr_hash_init(ctx, &b.triple, 3, 64);
     if (rc == GR_OK)
-        rc = bln_run(&b, &s, out);
+        rc = bln_run(&b, &s, &so, out);
+    bln_solids_free(ctx, &so, b.ncomp);
     if (rc != GR_OK)
         gr_mesh_free(ctx, out);
     else {
@@ -1477,6 +1559,8 @@ int gr_surf_union(gr_ctx *ctx, const gr_mesh *surf, int32_t sym_axis, double sym
     gr_vec_free(ctx, &b.psg);
     gr_vec_free(ctx, &b.cuts);
     gr_free(ctx, b.comp);
+    gr_free(ctx, b.split_src);
+    gr_free(ctx, b.near_out);
     gr_vec_free(ctx, &b.pts);
     gr_vec_free(ctx, &b.ep);
     gr_vec_free(ctx, &b.tp);
