@@ -84,6 +84,23 @@ static double tb_volume(const gr_mesh *m)
     return v / 6.0;
 }
 
+/* Volume of a half model open on y = 0: flux of (0, y, 0), which is zero
+ * through the plane; only triangles with zone tag `zone` (-1: all). */
+static double tb_half_volume(const gr_mesh *m, int32_t zone)
+{
+    double v = 0.0;
+    int32_t t;
+    for (t = 0; t < m->ntri; t++) {
+        const double *a = m->xyz + 3 * m->tri[3 * t], *b = m->xyz + 3 * m->tri[3 * t + 1],
+                     *c = m->xyz + 3 * m->tri[3 * t + 2];
+        double ny = (c[0] - a[0]) * (b[2] - a[2]) - (c[2] - a[2]) * (b[0] - a[0]);
+        if (zone >= 0 && m->tri_zone[t] != zone)
+            continue;
+        v += (a[1] + b[1] + c[1]) / 3.0 * ny / 2.0;
+    }
+    return v;
+}
+
 /* Edges not in exactly two opposite triangles, except open edges with
  * both ends on coordinate[sym_axis] = 0; zero-area triangles count too. */
 static long tb_bad_edges(gr_ctx *ctx, const gr_mesh *m, int sym_axis)
@@ -296,6 +313,19 @@ static void tb_wbn(void)
     GR_CHECK_EQ(out.nzone, in.nzone);
     GR_CHECK_EQ(tb_bad_edges(ctx, &out, 1), 0);
     GR_CHECK_EQ(tb_crossings(ctx, &out), 0);
+    {
+        const gr_zone *body = NULL;
+        int32_t z;
+        for (z = 0; z < in.nzone; z++)
+            if (strcmp(in.zone[z].name, "body") == 0)
+                body = &in.zone[z];
+        GR_CHECK(body != NULL);
+        if (body) {
+            double vb = tb_half_volume(&in, body->tag), vs = tb_half_volume(&in, -1),
+                   vu = tb_half_volume(&out, -1);
+            GR_CHECK(vb > 0.0 && vu > vb && vu < vs);
+        }
+    }
     memset(&so, 0, sizeof so);
     so.size = 0.25;
     GR_CHECK_OK(ctx, gr_surf_mesh(ctx, &out, &so, &sm, &rep));
