@@ -845,43 +845,54 @@ static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p
     }
 }
 
+/* 0 .. 255 as doubles: a load instead of a conversion. */
+#define OCT_U4(n) n, n + 1, n + 2, n + 3
+#define OCT_U16(n) OCT_U4(n), OCT_U4(n + 4), OCT_U4(n + 8), OCT_U4(n + 12)
+#define OCT_U64(n) OCT_U16(n), OCT_U16(n + 16), OCT_U16(n + 32), OCT_U16(n + 48)
+static const double oct_u8[256] = {OCT_U64(0), OCT_U64(64), OCT_U64(128), OCT_U64(192)};
+
+/* Lower bound on the box distance of p to one axis of a decoded child:
+ * max(lo - p, p - hi, 0) doubled, with lo - p and p - hi evaluated as
+ * A + q s and B + r s (cheaper than decoding, rounded differently: err,
+ * three roundings of magnitudes below |flo| + |fhi| + |p|, is taken off,
+ * so the result stays a lower bound). */
+static double oct_axis_gap(double A, double B, double s, double err, uint8_t q, uint8_t r)
+{
+    double u = A + oct_u8[q] * s, w = B + oct_u8[r] * s;
+    u = (u > w ? u : w) - err;
+    return u + fabs(u); /* 2 max(u, 0) without a branch */
+}
+
 /* Push the children of node i (frame f, at level) within lim, the
  * nearest last so that it is popped next. */
 static int oct_push_qchildren(const gr_octree *t, int32_t i, const double *f, int level,
                               const double p[3], double lim, oct_qentry *stack, int sp)
 {
     const oct_qnode *q = &t->qn[i];
-    double d2[8];
+    double A[3], B[3], S[3], E[3], best = HUGE_VAL;
     int j, a, top = -1, n = q->nchild;
-    for (j = 0; j < n; j++)
-        d2[j] = 0.0;
     for (a = 0; a < 3; a++) {
-        /* u = (lo - p) and w = (p - hi) of the decoded box, evaluated as
-         * A + q s and B + r s: cheaper, rounded differently, so err (three
-         * roundings of magnitudes below |flo| + |fhi| + |p|) is taken off
-         * and the result stays a lower bound. */
-        const double flo = f[a], fhi = f[3 + a], pa = p[a];
-        const double sa = oct_q_step(flo, fhi), A = flo - pa, B = pa - fhi;
-        const double err = 0x1p-50 * (fabs(flo) + fabs(fhi) + fabs(pa));
-        for (j = 0; j < n; j++) {
-            double u = A + (double)q->q[a][j] * sa;
-            double w = B + (double)q->q[3 + a][j] * sa;
-            u = (u > w ? u : w) - err;
-            u = u + fabs(u); /* 2 max(u, 0) without a branch */
-            d2[j] += u * u;
-        }
+        S[a] = oct_q_step(f[a], f[3 + a]);
+        A[a] = f[a] - p[a];
+        B[a] = p[a] - f[3 + a];
+        E[a] = 0x1p-50 * (fabs(f[a]) + fabs(f[3 + a]) + fabs(p[a]));
     }
     for (j = 0; j < n; j++) {
-        d2[j] *= 0.25;
-        if (d2[j] > lim)
+        double ux = oct_axis_gap(A[0], B[0], S[0], E[0], q->q[0][j], q->q[3][j]);
+        double uy = oct_axis_gap(A[1], B[1], S[1], E[1], q->q[1][j], q->q[4][j]);
+        double uz = oct_axis_gap(A[2], B[2], S[2], E[2], q->q[2][j], q->q[5][j]);
+        double d2 = 0.25 * (ux * ux + uy * uy + uz * uz);
+        if (d2 > lim)
             continue;
-        stack[sp].d2 = d2[j];
+        stack[sp].d2 = d2;
         stack[sp].parent = i;
         stack[sp].j = (uint8_t)j;
         stack[sp].level = (uint8_t)level;
         OCT_PREFETCH(&t->qn[q->child + j]);
-        if (top < 0 || d2[j] < stack[top].d2)
+        if (d2 < best) {
+            best = d2;
             top = sp;
+        }
         sp++;
     }
     if (top >= 0 && top != sp - 1) {
