@@ -262,7 +262,7 @@ static int lay_push_cell(lay_state *S, gr_vec *v, const int32_t *nodes, int n)
     return gr_vec_append(S->ctx, v, nodes, (size_t)n);
 }
 
-/* The prism stack of every wall face. */
+/* The prism stack of every wall face (the first one split at ridge ends). */
 static int lay_face_cells(lay_state *S)
 {
     int32_t f, k;
@@ -278,6 +278,30 @@ static int lay_face_cells(lay_state *S)
             for (i = 0; i < 3; i++) {
                 p[i] = lay_node(S, cc[i], k);
                 p[i + 3] = lay_node(S, cc[i], k + 1);
+            }
+            if (k == 0 && S->ridge_end)
+                for (i = 0; i < 3; i++)
+                    if (S->ridge_end[S->tri[3 * f + i]])
+                        break;
+            if (k == 0 && S->ridge_end && i < 3) {
+                /* at a ridge end b = corner i: the first prism is split into a
+                 * pyramid on the side quad away from b (apex b) and the
+                 * tetrahedron (b, B, X, Y), so that its two quads at b are
+                 * split along b-X, b-Y like the tapered wedge beside it */
+                int32_t b = p[i], x = p[(i + 1) % 3], y = p[(i + 2) % 3];
+                int32_t B = p[i + 3], X = p[3 + (i + 1) % 3], Y = p[3 + (i + 2) % 3], c[5];
+                c[0] = x;
+                c[1] = y;
+                c[2] = b;
+                c[3] = X;
+                c[4] = Y; /* base x, y, Y, X as UGRID (q0, q1, apex, q3, q2) */
+                GR_TRY(lay_orient_push(S, GR_PYR, c));
+                c[0] = b;
+                c[1] = B;
+                c[2] = X;
+                c[3] = Y;
+                GR_TRY(lay_orient_push(S, GR_TET, c));
+                continue;
             }
             GR_TRY(lay_push_cell(S, &S->pri, p, 6));
         }
@@ -440,6 +464,7 @@ static void lay_free(lay_state *S)
     gr_free(c, S->border);
     gr_free(c, S->sharp);
     gr_free(c, S->fan_kind);
+    gr_free(c, S->ridge_end);
     gr_free(c, S->efan_off);
     gr_free(c, S->efan_n);
     gr_vec_free(c, &S->efan);
@@ -557,6 +582,8 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_multi(&S);
     if (!rc)
         rc = lay_directions(&S);
+    if (!rc)
+        rc = lay_probe(&S);
     if (!rc)
         rc = lay_face_cells(&S);
     if (!rc)

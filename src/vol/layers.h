@@ -30,6 +30,7 @@ typedef struct lay_state {
     uint8_t *border;      /* nn: 1 on an open (symmetry) border */
     uint8_t *sharp;       /* ne: 1 on a sharp convex ridge (multi-direction) */
     uint8_t *fan_kind;    /* nn: 0 no fan (pinched or unused), 1 closed, 2 open */
+    uint8_t *ridge_end;   /* nn: 1 where a ridge ends at a smooth node */
     int32_t *efan_off;    /* 2*ne: fan columns of edge e at its end a (2e) or b
                              (2e+1), ordered from the left face's column to
                              the right face's: efan[off .. off + efan_n[e]] */

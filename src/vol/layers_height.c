@@ -23,6 +23,8 @@
 #define LAY_CUT 0.6          /* lowering factor of a failing column */
 #define LAY_MAXIT 60
 #define LAY_JAC_MIN 0.1      /* prism corner Jacobian over the prism's mean */
+#define LAY_SHAPE_IT 4       /* repairs that also lower distorted prisms (their
+                                limit shape may stay below LAY_JAC_MIN) */
 
 /* ---- series ---- */
 
@@ -536,7 +538,8 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         lay_check_kind(S, GR_PRI, &S->pri, bad, &nbad, &ninv);
         lay_check_kind(S, GR_PYR, &S->pyr, bad, &nbad, &ninv);
         lay_check_kind(S, GR_TET, &S->tet, bad, &nbad, &ninv);
-        lay_check_shape(S, bad, &nbad, &nshape);
+        if (it < LAY_SHAPE_IT)
+            lay_check_shape(S, bad, &nbad, &nshape);
         rc = lay_check_surface(S, bad, &nbad);
         if (rc || nbad == 0)
             break;

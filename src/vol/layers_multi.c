@@ -18,8 +18,8 @@
  * and the top of the wedge is triangles.  Where three or more ridges meet
  * (a corner) the fans around the node bound a spherical polygon of
  * directions, closed by a cap around a centre column: tetrahedra at layer 1
- * and prisms above.  Ridges that end at a smooth node (one ridge edge there)
- * are pruned back: a single direction cannot close a wedge. */
+ * and prisms above.  Where a ridge ends at a smooth node (one ridge edge
+ * there) that node keeps one direction and the last wedge tapers to it. */
 #include "vol/layers.h"
 
 #include <math.h>
@@ -92,29 +92,66 @@ static int32_t lay_count_sharp(const lay_state *S, const int32_t *E, int32_t n)
     return s;
 }
 
-/* A ridge that ends at a smooth node, or runs through a pinched one, is
- * pruned back edge by edge. */
-static void lay_prune(lay_state *S, int32_t *E)
+static void lay_mark_ends(lay_state *S, int32_t *ns)
 {
+    int32_t e, v;
+    memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
+    for (e = 0; e < S->ne; e++)
+        if (S->sharp[e]) {
+            ns[S->edge[2 * e]]++;
+            ns[S->edge[2 * e + 1]]++;
+        }
+    for (v = 0; v < S->nn; v++)
+        S->ridge_end[v] = S->fan_kind[v] == 1 && ns[v] == 1;
+}
+
+/* Ridges through pinched nodes are dropped, and so are ridge edges whose
+ * two ends both are ridge ends (one ridge edge at a closed fan), and ridges
+ * ending at two nodes of one face (their first prisms would be split two
+ * ways).  A ridge end keeps one direction; the last wedge tapers to it. */
+static int lay_prune(lay_state *S)
+{
+    int32_t *ns = (int32_t *)gr_alloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
     int changed = 1;
+    if (!ns)
+        return GR_ENOMEM;
     while (changed) {
-        int32_t v, j;
+        int32_t e, f;
         changed = 0;
-        for (v = 0; v < S->nn; v++) {
-            int32_t n, s;
-            if (S->vf_start[v + 1] == S->vf_start[v])
-                continue;
-            n = lay_fan_edges(S, v, E);
-            s = lay_count_sharp(S, E, n);
-            if (s == 0 || (S->fan_kind[v] != 0 && !(S->fan_kind[v] == 1 && s == 1)))
-                continue;
-            for (j = 0; j < n; j++)
-                if (E[j] >= 0 && S->sharp[E[j]]) {
-                    S->sharp[E[j]] = 0;
-                    changed = 1;
+        memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
+        for (e = 0; e < S->ne; e++)
+            if (S->sharp[e]) {
+                ns[S->edge[2 * e]]++;
+                ns[S->edge[2 * e + 1]]++;
+            }
+        for (f = 0; f < S->nf; f++) {
+            int k, nend = 0;
+            for (k = 0; k < 3; k++) {
+                int32_t v = S->tri[3 * f + k];
+                nend += S->fan_kind[v] == 1 && ns[v] == 1;
+            }
+            if (nend >= 2)
+                for (k = 0; k < 3; k++) {
+                    int32_t v = S->tri[3 * f + k];
+                    if (S->fan_kind[v] == 1 && ns[v] == 1)
+                        ns[v] = -1; /* drop its ridge edge below */
                 }
         }
+        for (e = 0; e < S->ne; e++) {
+            int32_t a = S->edge[2 * e], b = S->edge[2 * e + 1];
+            int enda = S->fan_kind[a] == 1 && ns[a] == 1, endb = S->fan_kind[b] == 1 && ns[b] == 1;
+            if (!S->sharp[e])
+                continue;
+            if (S->fan_kind[a] == 0 || S->fan_kind[b] == 0 || ns[a] < 0 || ns[b] < 0 ||
+                (enda && endb)) {
+                S->sharp[e] = 0;
+                changed = 1;
+            }
+        }
     }
+    lay_mark_ends(S, ns);
+    gr_free(S->ctx, ns);
+    return GR_OK;
 }
 
 static int32_t lay_find(int32_t *p, int32_t x)
@@ -279,7 +316,8 @@ int lay_multi(lay_state *S)
     S->sharp = (uint8_t *)gr_calloc(S->ctx, (size_t)S->ne + 1, 1);
     S->efan_n = (int32_t *)gr_calloc(S->ctx, (size_t)S->ne + 1, sizeof(int32_t));
     S->efan_off = (int32_t *)gr_alloc(S->ctx, 2 * (size_t)S->ne + 2, sizeof(int32_t));
-    if (!S->sharp || !S->efan_n || !S->efan_off)
+    S->ridge_end = (uint8_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, 1);
+    if (!S->sharp || !S->efan_n || !S->efan_off || !S->ridge_end)
         return GR_ENOMEM;
     for (v = 0; v < S->nn; v++)
         if (S->vf_start[v + 1] - S->vf_start[v] > maxn)
@@ -288,8 +326,9 @@ int lay_multi(lay_state *S)
     if (!E)
         return GR_ENOMEM;
     lay_sharp_edges(S);
-    lay_prune(S, E);
-    rc = lay_chains(S, E);
+    rc = lay_prune(S);
+    if (!rc)
+        rc = lay_chains(S, E);
     for (v = 0; !rc && v < S->nn; v++) {
         int32_t n, s;
         if (S->fan_kind[v] == 0)
@@ -365,11 +404,50 @@ static int lay_wedge_first(lay_state *S, int32_t a, int32_t b, const int32_t *A,
     return GR_OK;
 }
 
+/* The last edge a-b of a ridge that ends at b (one column B there): the
+ * wedge tapers to B's column.  Layer 1: the tetrahedra (a,b,A_j,A_j+1) and
+ * (b,B,A_j,A_j+1), the side quads split along b-A_j (the first prisms
+ * around b are split to match, lay_face_cells); layers 2+: prisms over the
+ * triangles (A_j,A_j+1,B). */
+static int lay_taper(lay_state *S, int32_t a, int32_t b, const int32_t *A, int32_t n,
+                     int32_t B)
+{
+    int32_t j, k, b1 = lay_node(S, B, 1);
+    for (j = 0; j < n; j++) {
+        int32_t aj = lay_node(S, A[j], 1), aj1 = lay_node(S, A[j + 1], 1);
+        int32_t base[6] = {-1, -1, -1, -1, -1, -1};
+        GR_TRY(lay_push4(S, GR_TET, a, b, aj, aj1, -1));
+        GR_TRY(lay_push4(S, GR_TET, b, b1, aj, aj1, -1));
+        for (k = 1; k < S->L; k++) {
+            int32_t c[6];
+            c[0] = lay_node(S, A[j], k);
+            c[1] = lay_node(S, A[j + 1], k);
+            c[2] = lay_node(S, B, k);
+            c[3] = lay_node(S, A[j], k + 1);
+            c[4] = lay_node(S, A[j + 1], k + 1);
+            c[5] = lay_node(S, B, k + 1);
+            GR_TRY(lay_orient_push(S, GR_PRI, c));
+        }
+        base[0] = A[j];
+        base[1] = A[j + 1];
+        base[2] = B;
+        GR_TRY(gr_vec_append(S->ctx, &S->base, base, 6));
+    }
+    return GR_OK;
+}
+
 static int lay_wedge(lay_state *S, int32_t e, uint8_t *flip)
 {
-    const int32_t *A = (const int32_t *)S->efan.data + S->efan_off[2 * e];
-    const int32_t *B = (const int32_t *)S->efan.data + S->efan_off[2 * e + 1];
-    int32_t n = S->efan_n[e], j, k;
+    const int32_t *A, *B;
+    int32_t n = S->efan_n[e], j, k, a = S->edge[2 * e], b = S->edge[2 * e + 1];
+    if (S->efan_off[2 * e] < 0)
+        return lay_taper(S, b, a, (const int32_t *)S->efan.data + S->efan_off[2 * e + 1], n,
+                         lay_face_col(S, S->edge_face[2 * e], a));
+    if (S->efan_off[2 * e + 1] < 0)
+        return lay_taper(S, a, b, (const int32_t *)S->efan.data + S->efan_off[2 * e], n,
+                         lay_face_col(S, S->edge_face[2 * e], b));
+    A = (const int32_t *)S->efan.data + S->efan_off[2 * e];
+    B = (const int32_t *)S->efan.data + S->efan_off[2 * e + 1];
     GR_TRY(lay_wedge_first(S, S->edge[2 * e], S->edge[2 * e + 1], A, B, n, flip));
     for (j = 0; j < n; j++) {
         int32_t base[6] = {-1, -1, -1, -1, -1, -1}, t[2][3];
@@ -434,7 +512,6 @@ int lay_multi_cells(lay_state *S)
     size_t at = 0;
     uint8_t *flip;
     int rc = GR_OK;
-    GR_TRY(lay_probe(S));
     for (e = 0; e < S->ne; e++)
         if (S->sharp[e] && S->efan_n[e] > nmax)
             nmax = S->efan_n[e];

@@ -268,6 +268,26 @@ static void test_naca(void)
     gr_mesh_free(lt_ctx, &m);
 }
 
+/* convex_angle 85: the flat tip's 90-degree edges are not ridges, so the
+ * trailing edge ends at smooth nodes: the wedges taper to one direction. */
+static void test_ridge_ends(void)
+{
+    gr_mesh w, m;
+    gr_layer_opts o;
+    gr_layer_report r;
+    gr_shape_opts so;
+    memset(&so, 0, sizeof so);
+    so.n = 12;
+    so.span = 1;
+    lt_opts(&o, 0.002, 6);
+    o.convex_angle = 85;
+    lt_run("ridge_ends", "naca", &so, 0.12, &o, &r, &w, &m);
+    GR_CHECK(r.nmulti_nodes > 0);
+    GR_CHECK(m.npyr > 0);
+    gr_mesh_free(lt_ctx, &w);
+    gr_mesh_free(lt_ctx, &m);
+}
+
 static void test_naca_half(void)
 {
     gr_mesh w, m;
@@ -606,6 +626,7 @@ int main(void)
     GR_RUN(test_sphere);
     GR_RUN(test_total_height);
     GR_RUN(test_naca);
+    GR_RUN(test_ridge_ends);
     GR_RUN(test_naca_half);
     GR_RUN(test_nacelle);
     GR_RUN(test_gap);
