@@ -107,7 +107,7 @@ static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
         h = 1.6 * emean;
     B->h = h;
     B->d = sqrt(h * h - r2 > 0.1 * h * h ? h * h - r2 : 0.1 * h * h);
-    R = 0.7 * h;
+    R = 0.5 * h;
     for (j = 0; j < 3; j++) {
         double pj = B->g[j] + B->d * B->n[j];
         B->lo[j] = B->hi[j] = pj;
@@ -124,6 +124,21 @@ static int aft_in_box(const aft_base *B, const double *x)
 {
     return x[0] >= B->lo[0] && x[0] <= B->hi[0] && x[1] >= B->lo[1] && x[1] <= B->hi[1] &&
            x[2] >= B->lo[2] && x[2] <= B->hi[2];
+}
+
+/* 1 when the bounding box of face v is farther than d from p. */
+static int aft_box_far(gr_aft *a, const int32_t *v, const double p[3], double d)
+{
+    double s = 0;
+    int j;
+    for (j = 0; j < 3; j++) {
+        double x0 = AFT_X(a, v[0])[j], x1 = AFT_X(a, v[1])[j], x2 = AFT_X(a, v[2])[j];
+        double lo = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+        double hi = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+        double g = p[j] < lo ? lo - p[j] : p[j] > hi ? p[j] - hi : 0;
+        s += g * g;
+    }
+    return s >= d * d;
 }
 
 /* A new point must keep away from the front nodes and faces near it. */
@@ -143,6 +158,8 @@ static int aft_point_clear(gr_aft *a, const aft_base *B, const double p[3], doub
         double t[9], c[3];
         int k;
         if (f == base || v[0] < 0)
+            continue;
+        if (aft_box_far(a, v, p, dface))
             continue;
         for (k = 0; k < 3; k++)
             memcpy(t + 3 * k, AFT_X(a, v[k]), sizeof(double) * 3);
@@ -208,7 +225,7 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
         if (qq > qmin || (level == AFT_MAXTRIES - 1 && qq >= 0))
             aft_cand_add(c, &n, qq, m, p);
     }
-    for (s = 0; s < 4; s++) {
+    for (s = 0; s < 4 && s <= level; s++) { /* shrunk points only when postponed */
         double p[3], qq, fac = level >= 3 ? 0.5 : 1.0;
         int j;
         for (j = 0; j < 3; j++)
@@ -258,7 +275,11 @@ int gr_aft_advance(gr_aft *a, int32_t f, int *ok)
     aft_base_make(a, f, &B);
     GR_TRY(gr_aft_query(a, B.lo, B.hi));
     n = aft_candidates(a, &B, f, level, c);
-    for (i = 0; i < n && !*ok; i++)
+    a->nadvance++;
+    a->nquery_face += (double)a->qface.n;
+    for (i = 0; i < n && !*ok; i++) {
+        a->ntry++;
         GR_TRY(aft_try(a, &B, f, &c[i], ok));
+    }
     return GR_OK;
 }

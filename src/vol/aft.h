@@ -11,10 +11,13 @@
  * Adding or removing a tetrahedron toggles its faces: a face already on the
  * front (same nodes, opposite cycle) leaves it, any other face joins it.
  *
- * Spatial search: a hierarchical hash grid over the front faces.  A face
- * lives at the level whose cell size is at least its bounding-box extent,
- * in the (at most 8) cells its box meets; entries of dead faces stay in the
- * cells and are skipped (a face never comes back to life with its id).
+ * Spatial search: a dynamic loose octree over the front faces (Ulrich,
+ * "Loose octrees", 2000).  A face lives in the deepest cell, found from the
+ * centre of its box, whose size is at least its box's half extent, so the
+ * cell's bounds grown by its size on each side contain it.  Cells keep the count of live faces
+ * below them: a query skips cells the front has left, and dead faces are
+ * unlinked from their cell's list on the next visit (a face never comes
+ * back to the front under its id).
  */
 #ifndef GR_VOL_AFT_H
 #define GR_VOL_AFT_H
@@ -24,7 +27,7 @@
 #include "core/hash.h"
 #include "core/array.h"
 
-#define AFT_NLEV 48       /* grid levels: cell size s0 * 2^level */
+#define AFT_MAXDEPTH 40   /* octree depth */
 #define AFT_MAXTRIES 5    /* quality levels a face goes through before it is stuck */
 
 typedef struct gr_aft_face {
@@ -40,18 +43,18 @@ typedef struct gr_aft_heap_item {
 } gr_aft_heap_item;
 
 typedef struct gr_aft_cell {
-    int32_t lev, i, j, k;  /* lev < 0: empty slot */
-    int32_t head;          /* first entry */
+    int32_t child[8];  /* -1: none */
+    int32_t parent;
+    int32_t head;      /* first face in this cell (list through face_next) */
+    int32_t live;      /* live faces in this cell and below */
 } gr_aft_cell;
 
-typedef struct gr_aft_grid {
-    double s0;
-    gr_aft_cell *cell;
-    size_t cap, n;          /* slots (power of two), used */
-    gr_vec ent;             /* int32 pairs (face, next) */
-    gr_vec lev_face[AFT_NLEV]; /* every face ever put on each level */
-    double lev_lo[AFT_NLEV][3], lev_hi[AFT_NLEV][3];
-} gr_aft_grid;
+typedef struct gr_aft_tree {
+    double lo[3], size;   /* root cube */
+    gr_vec cell;          /* gr_aft_cell */
+    gr_vec face_cell;     /* int32 per face: its cell */
+    gr_vec face_next;     /* int32 per face: next face in the cell */
+} gr_aft_tree;
 
 typedef struct gr_aft {
     gr_ctx *ctx;
@@ -62,7 +65,7 @@ typedef struct gr_aft {
     gr_vec heap;            /* gr_aft_heap_item, binary min-heap */
     gr_vec stuck;           /* int32 face ids that went through every level */
     gr_hash fhash;          /* sorted face nodes -> face id, -1 when gone */
-    gr_aft_grid grid;
+    gr_aft_tree tree;
     int32_t nalive;         /* faces on the front */
     int32_t stamp;
     gr_vec node_mark;       /* int32 per node */
@@ -77,15 +80,18 @@ typedef struct gr_aft {
     double *bxyz, *bh;      /* boundary node coordinates and sizes */
     int32_t nb;
     int32_t nretries;
+    double nadvance, nquery_face, ntry; /* statistics for the debug log */
+    double max_advance;     /* attempts before giving up (never hang) */
 } gr_aft;
 
 #define AFT_X(a, i) (&GR_VEC_AT(&(a)->xyz, double, 3 * (size_t)(i)))
 #define AFT_F(a, i) (&GR_VEC_AT(&(a)->face, gr_aft_face, (size_t)(i)))
 #define AFT_T(a, i) (&GR_VEC_AT(&(a)->tet, int32_t, 4 * (size_t)(i)))
 
-/* aft_front.c: storage, face hash, heap, grid, toggles. */
-int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, double s0,
-                size_t nface_hint);
+/* aft_front.c: storage, face hash, heap, octree, toggles. */
+/* lo, size: a cube that holds the whole domain. */
+int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const double lo[3],
+                double size, size_t nface_hint);
 void gr_aft_free(gr_aft *a);
 int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id);
 /* The front face with these nodes (any order), or -1. */

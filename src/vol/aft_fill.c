@@ -255,6 +255,14 @@ static int aft_stuck_message(gr_aft *a)
     }
 }
 
+static int aft_runaway(gr_aft *a)
+{
+    return gr_error(a->ctx, GR_EFAIL,
+                    "gr_tet_fill: %.0f face attempts for %d tets: the front keeps refining "
+                    "(sizes far below the size field?), stopped",
+                    a->nadvance, (int)(a->tet.n / 4));
+}
+
 /* Run the front until it is empty, repairing when it is stuck. */
 static int aft_run(gr_aft *a, double vol)
 {
@@ -276,6 +284,8 @@ static int aft_run(gr_aft *a, double vol)
             GR_TRY(gr_aft_repair(a, round++));
             continue;
         }
+        if (a->nadvance > a->max_advance)
+            return aft_runaway(a);
         GR_TRY(gr_aft_advance(a, f, &ok));
         if (ok) {
             filled += aft_tet_volume(a, AFT_T(a, a->tet.n / 4 - 1));
@@ -361,13 +371,40 @@ static int aft_improve(gr_ctx *ctx, gr_mesh *m, int32_t nfixed, int32_t sweeps,
     return gr_tet_improve(ctx, m->xyz, m->nnode, nfixed, &m->tet, &m->ntet, sweeps, rep);
 }
 
+/* A cube around the boundary with a margin (every node of the fill lies
+ * inside the boundary). */
+static void aft_root_cube(const double *xyz, const int32_t *tri, int32_t ntri, double lo[3],
+                          double *size)
+{
+    double hi[3], s = 0;
+    int32_t t;
+    int j;
+    for (j = 0; j < 3; j++)
+        lo[j] = hi[j] = xyz[3 * (size_t)tri[0] + j];
+    for (t = 0; t < 3 * ntri; t++)
+        for (j = 0; j < 3; j++) {
+            double x = xyz[3 * (size_t)tri[t] + j];
+            if (x < lo[j]) lo[j] = x;
+            if (x > hi[j]) hi[j] = x;
+        }
+    for (j = 0; j < 3; j++)
+        if (hi[j] - lo[j] > s)
+            s = hi[j] - lo[j];
+    s = s > 0 ? 1.25 * s : 1;
+    for (j = 0; j < 3; j++)
+        lo[j] = 0.5 * (lo[j] + hi[j]) - 0.5 * s;
+    *size = s;
+}
+
 static int aft_fill(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
                     int32_t ntri, double vol)
 {
     double s0;
     int32_t t;
     GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0));
-    a->grid.s0 = s0 > 0 ? s0 : 1;
+    /* a safety net against endless refinement: 50 attempts per expected tet
+     * at the smallest boundary size, plus a margin */
+    a->max_advance = 50.0 * (ntri + 8.5 * vol / (s0 * s0 * s0)) + 1e6;
     for (t = 0; t < ntri; t++) {
         if (gr_aft_find(a, tri + 3 * (size_t)t) >= 0)
             return gr_error(a->ctx, GR_EGEOM, "gr_tet_fill: triangle %d is given twice",
@@ -383,7 +420,7 @@ int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tr
     gr_tet_opts o;
     gr_tet_report r;
     gr_aft a;
-    double t0 = gr_time_now(), vol = 0;
+    double t0 = gr_time_now(), vol = 0, lo[3], size;
     int rc;
     if (!ctx || !out || !xyz || !tri || nnode <= 0 || ntri <= 0)
         return ctx ? gr_error(ctx, GR_EINVAL, "gr_tet_fill: empty or NULL input") : GR_EINVAL;
@@ -398,7 +435,8 @@ int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tr
     memset(&r, 0, sizeof r);
     gr_mesh_init(out);
     GR_TRY(aft_check_boundary(ctx, xyz, nnode, tri, ntri, &vol));
-    rc = gr_aft_init(&a, ctx, xyz, nnode, 1, (size_t)ntri);
+    aft_root_cube(xyz, tri, ntri, lo, &size);
+    rc = gr_aft_init(&a, ctx, xyz, nnode, lo, size, (size_t)ntri);
     a.size_fn = o.size;
     a.size_user = o.size_user;
     a.grad = o.gradation;
@@ -408,6 +446,11 @@ int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tr
     if (rc == GR_OK)
         rc = aft_output(&a, out);
     r.nretries = a.nretries;
+    gr_log(ctx, GR_LOG_DEBUG,
+           "gr_tet_fill: %.0f face attempts for %d tets, %.1f faces per query, %.2f candidates "
+           "per attempt, %d repairs",
+           a.nadvance, (int)(a.tet.n / 4), a.nquery_face / (a.nadvance + 1e-300),
+           a.ntry / (a.nadvance + 1e-300), (int)a.nretries);
     gr_octree_free(ctx, a.btree);
     gr_free(ctx, a.bxyz);
     gr_free(ctx, a.bh);

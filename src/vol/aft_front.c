@@ -8,58 +8,7 @@
 #include <string.h>
 #include "core/ctx.h"
 
-/* ---------------- grid ---------------- */
-
-static size_t aft_cell_hash(int32_t lev, int32_t i, int32_t j, int32_t k)
-{
-    uint64_t h = 0x9e3779b97f4a7c15u ^ (uint64_t)(uint32_t)lev;
-    h = (h ^ (uint64_t)(uint32_t)i) * 0xff51afd7ed558ccdu;
-    h = (h ^ (uint64_t)(uint32_t)j) * 0xc4ceb9fe1a85ec53u;
-    h = (h ^ (uint64_t)(uint32_t)k) * 0xff51afd7ed558ccdu;
-    return (size_t)(h ^ (h >> 29));
-}
-
-static gr_aft_cell *aft_cell_slot(gr_aft_cell *cell, size_t cap, int32_t lev, int32_t i,
-                                  int32_t j, int32_t k)
-{
-    size_t s = aft_cell_hash(lev, i, j, k) & (cap - 1);
-    for (;;) {
-        gr_aft_cell *c = &cell[s];
-        if (c->lev < 0 || (c->lev == lev && c->i == i && c->j == j && c->k == k))
-            return c;
-        s = (s + 1) & (cap - 1);
-    }
-}
-
-static int aft_grid_grow(gr_aft *a)
-{
-    gr_aft_grid *g = &a->grid;
-    size_t cap = g->cap ? 2 * g->cap : 1024, s;
-    gr_aft_cell *nc = (gr_aft_cell *)gr_alloc(a->ctx, cap, sizeof *nc);
-    if (!nc)
-        return GR_ENOMEM;
-    for (s = 0; s < cap; s++)
-        nc[s].lev = -1;
-    for (s = 0; s < g->cap; s++) {
-        gr_aft_cell *c = &g->cell[s];
-        if (c->lev >= 0)
-            *aft_cell_slot(nc, cap, c->lev, c->i, c->j, c->k) = *c;
-    }
-    gr_free(a->ctx, g->cell);
-    g->cell = nc;
-    g->cap = cap;
-    return GR_OK;
-}
-
-static int32_t aft_icoord(double x, double s)
-{
-    double q = floor(x / s);
-    if (q < -1e9)
-        return -1000000000;
-    if (q > 1e9)
-        return 1000000000;
-    return (int32_t)q;
-}
+/* ---------------- loose octree ---------------- */
 
 static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], double hi[3])
 {
@@ -74,56 +23,68 @@ static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], doub
     }
 }
 
-static int aft_grid_put(gr_aft *a, int32_t f)
+static int aft_new_cell(gr_aft *a, int32_t parent, int32_t *id)
 {
-    gr_aft_grid *g = &a->grid;
-    double lo[3], hi[3], e = 0, s;
-    int32_t il[3], ih[3], i, j, k, lev = 0;
+    gr_aft_cell c;
+    int k;
+    for (k = 0; k < 8; k++)
+        c.child[k] = -1;
+    c.parent = parent;
+    c.head = -1;
+    c.live = 0;
+    *id = (int32_t)a->tree.cell.n;
+    return gr_vec_push(a->ctx, &a->tree.cell, &c);
+}
+
+#define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
+
+static int aft_tree_put(gr_aft *a, int32_t f)
+{
+    gr_aft_tree *T = &a->tree;
+    double lo[3], hi[3], c[3], r = 0, clo[3], s = T->size;
+    int32_t cell = 0, depth = 0, zero = -1;
+    int j;
     aft_face_box(a, AFT_F(a, f)->v, lo, hi);
-    for (j = 0; j < 3; j++)
-        if (hi[j] - lo[j] > e)
-            e = hi[j] - lo[j];
-    s = g->s0;
-    while (s < e && lev < AFT_NLEV - 1) {
-        s *= 2;
-        lev++;
-    }
     for (j = 0; j < 3; j++) {
-        il[j] = aft_icoord(lo[j], s);
-        ih[j] = aft_icoord(hi[j], s);
-        if (ih[j] > il[j] + 1) /* only at the top level */
-            ih[j] = il[j] + 1;
+        c[j] = 0.5 * (lo[j] + hi[j]);
+        if (0.5 * (hi[j] - lo[j]) > r)
+            r = 0.5 * (hi[j] - lo[j]);
+        clo[j] = T->lo[j];
     }
-    for (i = il[0]; i <= ih[0]; i++)
-        for (j = il[1]; j <= ih[1]; j++)
-            for (k = il[2]; k <= ih[2]; k++) {
-                gr_aft_cell *c;
-                int32_t e2[2];
-                if (2 * (g->n + 1) > g->cap)
-                    GR_TRY(aft_grid_grow(a));
-                c = aft_cell_slot(g->cell, g->cap, lev, i, j, k);
-                if (c->lev < 0) {
-                    c->lev = lev;
-                    c->i = i;
-                    c->j = j;
-                    c->k = k;
-                    c->head = -1;
-                    g->n++;
-                }
-                e2[0] = f;
-                e2[1] = c->head;
-                c->head = (int32_t)(g->ent.n / 2);
-                GR_TRY(gr_vec_append(a->ctx, &g->ent, e2, 2));
+    while (depth < AFT_MAXDEPTH && 0.5 * s >= r) {
+        int oct = 0;
+        int32_t ch;
+        s *= 0.5;
+        for (j = 0; j < 3; j++)
+            if (c[j] >= clo[j] + s) {
+                oct |= 1 << j;
+                clo[j] += s;
             }
-    if (g->lev_face[lev].n == 0) {
-        memcpy(g->lev_lo[lev], lo, sizeof lo);
-        memcpy(g->lev_hi[lev], hi, sizeof hi);
+        ch = AFT_C(a, cell)->child[oct];
+        if (ch < 0) {
+            GR_TRY(aft_new_cell(a, cell, &ch));
+            AFT_C(a, cell)->child[oct] = ch;
+        }
+        cell = ch;
+        depth++;
     }
-    for (j = 0; j < 3; j++) {
-        if (lo[j] < g->lev_lo[lev][j]) g->lev_lo[lev][j] = lo[j];
-        if (hi[j] > g->lev_hi[lev][j]) g->lev_hi[lev][j] = hi[j];
+    while (T->face_cell.n <= (size_t)f) {
+        GR_TRY(gr_vec_push(a->ctx, &T->face_cell, &zero));
+        GR_TRY(gr_vec_push(a->ctx, &T->face_next, &zero));
     }
-    return gr_vec_push_i32(a->ctx, &g->lev_face[lev], f);
+    GR_VEC_AT(&T->face_cell, int32_t, f) = cell;
+    GR_VEC_AT(&T->face_next, int32_t, f) = AFT_C(a, cell)->head;
+    AFT_C(a, cell)->head = f;
+    for (; cell >= 0; cell = AFT_C(a, cell)->parent)
+        AFT_C(a, cell)->live++;
+    return GR_OK;
+}
+
+static void aft_tree_kill(gr_aft *a, int32_t f)
+{
+    int32_t cell = GR_VEC_AT(&a->tree.face_cell, int32_t, f);
+    for (; cell >= 0; cell = AFT_C(a, cell)->parent)
+        AFT_C(a, cell)->live--;
 }
 
 static int aft_box_meet(const double alo[3], const double ahi[3], const double blo[3],
@@ -133,15 +94,12 @@ static int aft_box_meet(const double alo[3], const double ahi[3], const double b
            alo[2] <= bhi[2] && blo[2] <= ahi[2];
 }
 
-/* Take face f into the query result if it is live, new and meets the box. */
+/* Take live face f into the query result if its box meets [lo, hi]. */
 static int aft_take(gr_aft *a, int32_t f, const double lo[3], const double hi[3])
 {
     gr_aft_face *F = AFT_F(a, f);
     double flo[3], fhi[3];
     int k;
-    if (F->v[0] < 0 || F->mark == a->stamp)
-        return GR_OK;
-    F->mark = a->stamp;
     aft_face_box(a, F->v, flo, fhi);
     if (!aft_box_meet(flo, fhi, lo, hi))
         return GR_OK;
@@ -156,55 +114,62 @@ static int aft_take(gr_aft *a, int32_t f, const double lo[3], const double hi[3]
     return GR_OK;
 }
 
-static int aft_query_level(gr_aft *a, int lev, const double lo[3], const double hi[3])
+/* The faces listed in a cell, unlinking the dead ones. */
+static int aft_query_cell(gr_aft *a, gr_aft_cell *c, const double lo[3], const double hi[3])
 {
-    gr_aft_grid *g = &a->grid;
-    double s = ldexp(g->s0, lev), clo[3], chi[3], ncell = 1;
-    int32_t il[3], ih[3], i, j, k;
-    size_t n = g->lev_face[lev].n, q;
-    if (n == 0 || !aft_box_meet(lo, hi, g->lev_lo[lev], g->lev_hi[lev]))
+    int32_t *next = (int32_t *)a->tree.face_next.data, f, prev = -1;
+    for (f = c->head; f >= 0; f = next[f]) {
+        if (AFT_F(a, f)->v[0] < 0) {
+            if (prev < 0)
+                c->head = next[f];
+            else
+                next[prev] = next[f];
+            continue;
+        }
+        prev = f;
+        GR_TRY(aft_take(a, f, lo, hi));
+    }
+    return GR_OK;
+}
+
+static int aft_query_rec(gr_aft *a, int32_t cell, const double clo[3], double s,
+                         const double lo[3], const double hi[3])
+{
+    gr_aft_cell *c = AFT_C(a, cell);
+    double llo[3], lhi[3];
+    int j, k;
+    if (c->live <= 0)
         return GR_OK;
     for (j = 0; j < 3; j++) {
-        clo[j] = lo[j] > g->lev_lo[lev][j] ? lo[j] : g->lev_lo[lev][j];
-        chi[j] = hi[j] < g->lev_hi[lev][j] ? hi[j] : g->lev_hi[lev][j];
-        il[j] = aft_icoord(clo[j], s);
-        ih[j] = aft_icoord(chi[j], s);
-        ncell *= (double)(ih[j] - il[j] + 1);
+        llo[j] = clo[j] - s;
+        lhi[j] = clo[j] + 2 * s;
     }
-    if (ncell > (double)n || lev == AFT_NLEV - 1) {
-        for (q = 0; q < n; q++)
-            GR_TRY(aft_take(a, GR_VEC_AT(&g->lev_face[lev], int32_t, q), lo, hi));
+    if (!aft_box_meet(llo, lhi, lo, hi))
         return GR_OK;
+    GR_TRY(aft_query_cell(a, c, lo, hi));
+    for (k = 0; k < 8; k++) {
+        int32_t ch = AFT_C(a, cell)->child[k];
+        double nlo[3];
+        if (ch < 0)
+            continue;
+        for (j = 0; j < 3; j++)
+            nlo[j] = clo[j] + ((k >> j) & 1 ? 0.5 * s : 0);
+        GR_TRY(aft_query_rec(a, ch, nlo, 0.5 * s, lo, hi));
     }
-    for (i = il[0]; i <= ih[0]; i++)
-        for (j = il[1]; j <= ih[1]; j++)
-            for (k = il[2]; k <= ih[2]; k++) {
-                gr_aft_cell *c = aft_cell_slot(g->cell, g->cap, lev, i, j, k);
-                int32_t e;
-                if (c->lev < 0)
-                    continue;
-                for (e = c->head; e >= 0; e = GR_VEC_AT(&g->ent, int32_t, 2 * (size_t)e + 1))
-                    GR_TRY(aft_take(a, GR_VEC_AT(&g->ent, int32_t, 2 * (size_t)e), lo, hi));
-            }
     return GR_OK;
 }
 
 int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
 {
-    int lev;
     a->qface.n = a->qnode.n = 0;
     a->stamp++;
     if (a->stamp == INT32_MAX) { /* restart the stamps */
         size_t i;
-        for (i = 0; i < a->face.n; i++)
-            AFT_F(a, i)->mark = 0;
         for (i = 0; i < a->node_mark.n; i++)
             GR_VEC_AT(&a->node_mark, int32_t, i) = 0;
         a->stamp = 1;
     }
-    for (lev = 0; lev < AFT_NLEV; lev++)
-        GR_TRY(aft_query_level(a, lev, lo, hi));
-    return GR_OK;
+    return aft_query_rec(a, 0, a->tree.lo, a->tree.size, lo, hi);
 }
 
 /* ---------------- heap ---------------- */
@@ -275,10 +240,10 @@ int32_t gr_aft_pop(gr_aft *a)
 
 /* ---------------- nodes, faces, tets ---------------- */
 
-int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, double s0,
-                size_t nface_hint)
+int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const double lo[3],
+                double size, size_t nface_hint)
 {
-    int l;
+    int32_t root;
     memset(a, 0, sizeof *a);
     a->ctx = ctx;
     a->nin = nnode;
@@ -290,22 +255,22 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, double
     gr_vec_init(&a->node_mark, sizeof(int32_t));
     gr_vec_init(&a->qface, sizeof(int32_t));
     gr_vec_init(&a->qnode, sizeof(int32_t));
-    gr_vec_init(&a->grid.ent, sizeof(int32_t));
-    for (l = 0; l < AFT_NLEV; l++)
-        gr_vec_init(&a->grid.lev_face[l], sizeof(int32_t));
-    a->grid.s0 = s0;
+    gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
+    gr_vec_init(&a->tree.face_cell, sizeof(int32_t));
+    gr_vec_init(&a->tree.face_next, sizeof(int32_t));
+    memcpy(a->tree.lo, lo, sizeof a->tree.lo);
+    a->tree.size = size;
     a->stamp = 1;
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
     GR_TRY(gr_vec_resize(ctx, &a->node_mark, (size_t)nnode));
     memset(a->node_mark.data, 0, (size_t)nnode * sizeof(int32_t));
     GR_TRY(gr_hash_init(ctx, &a->fhash, 3, 4 * nface_hint));
-    return aft_grid_grow(a);
+    return aft_new_cell(a, -1, &root);
 }
 
 void gr_aft_free(gr_aft *a)
 {
     gr_ctx *ctx = a->ctx;
-    int l;
     gr_vec_free(ctx, &a->xyz);
     gr_vec_free(ctx, &a->face);
     gr_vec_free(ctx, &a->tet);
@@ -314,10 +279,9 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->node_mark);
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
-    gr_vec_free(ctx, &a->grid.ent);
-    for (l = 0; l < AFT_NLEV; l++)
-        gr_vec_free(ctx, &a->grid.lev_face[l]);
-    gr_free(ctx, a->grid.cell);
+    gr_vec_free(ctx, &a->tree.cell);
+    gr_vec_free(ctx, &a->tree.face_cell);
+    gr_vec_free(ctx, &a->tree.face_next);
     gr_hash_free(ctx, &a->fhash);
 }
 
@@ -352,7 +316,7 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     if (old != -1 || gr_hash_get(&a->fhash, v) != f)
         GR_TRY(gr_hash_set(&a->fhash, v, f));
     a->nalive++;
-    GR_TRY(aft_grid_put(a, f));
+    GR_TRY(aft_tree_put(a, f));
     if (id)
         *id = f;
     return gr_aft_push(a, f);
@@ -364,6 +328,7 @@ void gr_aft_kill_face(gr_aft *a, int32_t f)
     if (F->v[0] < 0)
         return;
     gr_hash_set(&a->fhash, F->v, -1);
+    aft_tree_kill(a, f);
     F->v[0] = -1 - F->v[0]; /* keeps the node recoverable for messages */
     a->nalive--;
 }

@@ -90,9 +90,18 @@ int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w)
         return gr_tri_tri_overlap(tu, tw);
     if (s == 1) {
         /* they meet beyond the shared node iff an opposite edge meets the
-         * other triangle */
+         * other triangle; not when the other two nodes of one lie strictly
+         * on one side of the other's plane */
         int u1 = (iu[0] + 1) % 3, u2 = (iu[0] + 2) % 3;
         int w1 = (iw[0] + 1) % 3, w2 = (iw[0] + 2) % 3;
+        double s1 = gr_orient3d(tu, tu + 3, tu + 6, tw + 3 * w1);
+        double s2 = gr_orient3d(tu, tu + 3, tu + 6, tw + 3 * w2);
+        if ((s1 > 0 && s2 > 0) || (s1 < 0 && s2 < 0))
+            return 0;
+        s1 = gr_orient3d(tw, tw + 3, tw + 6, tu + 3 * u1);
+        s2 = gr_orient3d(tw, tw + 3, tw + 6, tu + 3 * u2);
+        if ((s1 > 0 && s2 > 0) || (s1 < 0 && s2 < 0))
+            return 0;
         if (gr_seg_tri(tu + 3 * u1, tu + 3 * u2, tw, &hit) != GR_SEG_MISS)
             return 1;
         return gr_seg_tri(tw + 3 * w1, tw + 3 * w2, tu, &hit) != GR_SEG_MISS;
@@ -149,7 +158,7 @@ static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
 static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
 {
     int32_t nf[3][3], match[3];
-    double lo[3], hi[3];
+    double lo[3][3], hi[3][3];
     size_t q;
     int i;
     for (i = 0; i < 3; i++) {
@@ -162,16 +171,21 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
     }
     if (match[0] >= 0 && match[1] >= 0 && match[2] >= 0)
         return 1;
-    aft_box4(a, t, lo, hi);
+    for (i = 0; i < 3; i++) {
+        int32_t b4[4];
+        b4[0] = b4[3] = nf[i][0];
+        b4[1] = nf[i][1];
+        b4[2] = nf[i][2];
+        aft_box4(a, b4, lo[i], hi[i]);
+    }
     for (q = 0; q < a->qface.n; q++) {
         int32_t f = GR_VEC_AT(&a->qface, int32_t, q);
         const int32_t *w = AFT_F(a, f)->v;
         if (f == base || f == match[0] || f == match[1] || f == match[2] || w[0] < 0)
             continue;
-        if (aft_face_off_box(a, w, lo, hi))
-            continue;
         for (i = 0; i < 3; i++)
-            if (match[i] < 0 && gr_aft_tri_clash(a, nf[i], w))
+            if (match[i] < 0 && !aft_face_off_box(a, w, lo[i], hi[i]) &&
+                gr_aft_tri_clash(a, nf[i], w))
                 return 0;
     }
     return 1;

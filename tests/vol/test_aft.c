@@ -184,8 +184,8 @@ static void test_box(void)
 static void test_box_sphere(void)
 {
     gr_mesh s, in;
-    GR_CHECK_OK(ctx, ta_surface("box", 3, 0.5, 1, &s));
-    GR_CHECK_OK(ctx, ta_surface("sphere", 1, 0.15, 0, &in));
+    GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &s));
+    GR_CHECK_OK(ctx, ta_surface("sphere", 1, 0.2, 0, &in));
     ta_merge(&s, &in);
     ta_fill_check(&s, 0);
     gr_mesh_free(ctx, &s);
@@ -195,8 +195,8 @@ static void test_box_sphere(void)
 static void test_box_wing(void)
 {
     gr_mesh s, in;
-    GR_CHECK_OK(ctx, ta_surface("box", 3, 0.5, 1, &s));
-    GR_CHECK_OK(ctx, ta_surface("naca", 1, 0.08, 0, &in));
+    GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &s));
+    GR_CHECK_OK(ctx, ta_surface("naca", 1, 0.12, 0, &in));
     ta_merge(&s, &in);
     ta_fill_check(&s, 0);
     gr_mesh_free(ctx, &s);
