@@ -1155,11 +1155,10 @@ static int bln_inside_other(const bln *b, const bln_solids *so, int32_t c, const
             p[1] > hi[1] || p[2] > hi[2])
             continue;
         r = gr_point_inside(so->tree[o], p);
+        if (r == -1)
+            return 2; /* on that surface */
         if (r < 0)
-            return gr_error(b->ctx, GR_EGEOM,
-                            "boolean: a piece of component %d lies on the surface of "
-                            "component %d (touching solids are not supported)",
-                            (int)c, (int)o);
+            return gr_error(b->ctx, r, "boolean: inside test failed");
         if (r == 1)
             return 1;
     }
@@ -1217,48 +1216,81 @@ static int bln_group(bln *b, const bln_split *s, int32_t *grp)
     return rc;
 }
 
+typedef struct bln_ga { int32_t root, i; double area; } bln_ga;
+
+static int bln_cmp_ga(const void *pa, const void *pb)
+{
+    const bln_ga *a = (const bln_ga *)pa, *b = (const bln_ga *)pb;
+    if (a->root != b->root) return a->root < b->root ? -1 : 1;
+    if (a->area != b->area) return a->area > b->area ? -1 : 1;
+    return (a->i > b->i) - (a->i < b->i);
+}
+
+/* The state of the group ga[g0..g1) (pieces by decreasing area): 1 keep,
+ * 0 drop, 2 undecided (the centroids of its 16 largest pieces all lie on
+ * another solid's surface: a touching or near-degenerate contact). */
+static int bln_decide(bln *b, const bln_split *s, const bln_solids *so, const bln_ga *ga,
+                      size_t g0, size_t g1, char *state)
+{
+    const int32_t *P = (const int32_t *)s->piece.data, *src = (const int32_t *)s->src.data;
+    size_t k;
+    double cen[3];
+    for (k = g0; k < g1 && k < g0 + 16; k++) {
+        int r;
+        bln_area2(b, P + 3 * (size_t)ga[k].i, cen);
+        r = bln_inside_other(b, so, b->comp[src[ga[k].i]], cen);
+        if (r < 0)
+            return r;
+        if (r < 2) {
+            *state = (char)(r == 0);
+            return GR_OK;
+        }
+    }
+    *state = 2;
+    return GR_OK;
+}
+
 /* keep[i] = 1 for the pieces outside every other component. */
 static int bln_classify(bln *b, const bln_split *s, const bln_solids *so, char *keep)
 {
-    int32_t np = (int32_t)s->src.n, i, *grp, *best;
-    const int32_t *P = (const int32_t *)s->piece.data, *src = (const int32_t *)s->src.data;
-    double *barea, cen[3];
+    int32_t np = (int32_t)s->src.n, i, *grp, nund = 0;
+    const int32_t *P = (const int32_t *)s->piece.data;
+    bln_ga *ga;
+    double cen[3];
+    size_t g0 = 0;
     int rc;
-    grp = (int32_t *)gr_alloc(b->ctx, (size_t)np + 1, 2 * sizeof *grp);
-    barea = (double *)gr_alloc(b->ctx, (size_t)np + 1, sizeof *barea);
-    if (!grp || !barea) {
+    grp = (int32_t *)gr_alloc(b->ctx, (size_t)np + 1, sizeof *grp);
+    ga = (bln_ga *)gr_alloc(b->ctx, (size_t)np + 1, sizeof *ga);
+    if (!grp || !ga) {
         gr_free(b->ctx, grp);
-        gr_free(b->ctx, barea);
+        gr_free(b->ctx, ga);
         return GR_ENOMEM;
     }
-    best = grp + np;
     rc = bln_group(b, s, grp);
     for (i = 0; rc == GR_OK && i < np; i++) {
-        best[i] = -1;
-        barea[i] = -1.0;
+        ga[i].root = bln_find(grp, i);
+        ga[i].i = i;
+        ga[i].area = bln_area2(b, P + 3 * (size_t)i, cen);
     }
-    for (i = 0; rc == GR_OK && i < np; i++) {
-        int32_t r = bln_find(grp, i);
-        double a = bln_area2(b, P + 3 * (size_t)i, cen);
-        if (a > barea[r]) {
-            barea[r] = a;
-            best[r] = i;
-        }
+    if (rc == GR_OK && np > 1)
+        qsort(ga, (size_t)np, sizeof *ga, bln_cmp_ga);
+    while (rc == GR_OK && g0 < (size_t)np) {
+        size_t g1 = g0, k;
+        char st = 0;
+        while (g1 < (size_t)np && ga[g1].root == ga[g0].root)
+            g1++;
+        rc = bln_decide(b, s, so, ga, g0, g1, &st);
+        for (k = g0; k < g1; k++)
+            keep[ga[k].i] = st;
+        nund += st == 2;
+        g0 = g1;
     }
-    for (i = 0; rc == GR_OK && i < np; i++) {
-        int r;
-        if (best[i] < 0)
-            continue;
-        bln_area2(b, P + 3 * (size_t)best[i], cen);
-        r = bln_inside_other(b, so, b->comp[src[best[i]]], cen);
-        if (r < 0)
-            rc = r;
-        keep[i] = (char)(r == 0);
-    }
-    for (i = 0; rc == GR_OK && i < np; i++)
-        keep[i] = keep[bln_find(grp, i)];
+    if (rc == GR_OK && nund > 0)
+        rc = gr_error(b->ctx, GR_EGEOM,
+                      "boolean: %d groups of pieces lie on another solid's surface (touching "
+                      "solids are not supported)", (int)nund);
     gr_free(b->ctx, grp);
-    gr_free(b->ctx, barea);
+    gr_free(b->ctx, ga);
     return rc;
 }
 
