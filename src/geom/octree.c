@@ -560,6 +560,8 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
             q->nown = nd->end - nd->begin;
             q->nchild = 0;
             q->child = -1;
+            for (j = 0; j < nd->nchild; j++) /* never visited; keep frames defined */
+                memcpy(fr + 6 * (size_t)(nd->child + j), f, 6 * sizeof *fr);
         }
         for (j = 0; j < q->nchild; j++) {
             const gr_octree_node *c = &t->node[nd->child + j];

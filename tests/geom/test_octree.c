@@ -333,6 +333,96 @@ static void test_nearest_random(void)
     gr_ctx_destroy(ctx);
 }
 
+/* Brute-force nearest: lowest index among the nearest. */
+static int32_t nearest_brute(const soup *s, const double p[3], double *dist)
+{
+    double best = HUGE_VAL, v[9], c2[3];
+    int32_t i, id = -1;
+    for (i = 0; i < s->ntri; i++) {
+        double e;
+        tri_xyz(s, i, v);
+        e = gr_closest_point_tri(p, v, c2);
+        if (e < best)
+            best = e, id = i;
+    }
+    *dist = best;
+    return id;
+}
+
+/* The soup scaled by 2^k (exact): tiny coordinates (float boxes underflow),
+ * huge ones (beyond float range: infinite boxes) and the scaled closest
+ * point path; and a gridded sheet whose vertices are shared by six
+ * triangles (ties go to the lowest index, as brute force finds). */
+static void test_nearest_scaled(void)
+{
+    static const int ks[] = {-400, -60, 60, 140, 256};
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    int j, q, bad = 0, badid = 0;
+    gr_ctx_create(&ctx);
+    soup_make(&s, 600);
+    for (j = 0; j < (int)(sizeof ks / sizeof *ks); j++) {
+        int32_t i;
+        for (i = 0; i < 3 * s.nnode; i++)
+            s.xyz[i] = ldexp(s.xyz[i], j == 0 ? ks[0] : ks[j] - ks[j - 1]);
+        GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+        for (q = 0; q < 200; q++) {
+            double p[3], d, best;
+            int a;
+            if (q % 4 == 0)
+                memcpy(p, s.xyz + 3 * irand(s.nnode), sizeof p);
+            else
+                for (a = 0; a < 3; a++)
+                    p[a] = ldexp(1.5 * urand() - 0.25, ks[j]);
+            (void)nearest_brute(&s, p, &best);
+            if (gr_octree_nearest_tri(t, p, NULL, &d) < 0 || d != best)
+                bad++;
+        }
+        gr_octree_free(ctx, t);
+    }
+    soup_free(&s);
+    { /* a 40 x 40 sheet, z = x y / 4, two triangles per square */
+        int n = 40, a, b;
+        s.nnode = (n + 1) * (n + 1);
+        s.ntri = 2 * n * n;
+        s.xyz = (double *)malloc(sizeof(double) * 3 * (size_t)s.nnode);
+        s.tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)s.ntri);
+        for (b = 0; b <= n; b++)
+            for (a = 0; a <= n; a++) {
+                double *x = s.xyz + 3 * (b * (n + 1) + a);
+                x[0] = (double)a / n, x[1] = (double)b / n, x[2] = 0.25 * x[0] * x[1];
+            }
+        for (b = 0; b < n; b++)
+            for (a = 0; a < n; a++) {
+                int32_t *tr = s.tri + 6 * (b * n + a), v0 = b * (n + 1) + a;
+                tr[0] = v0, tr[1] = v0 + 1, tr[2] = v0 + n + 2;
+                tr[3] = v0, tr[4] = v0 + n + 2, tr[5] = v0 + n + 1;
+            }
+        GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+        for (q = 0; q < 1000; q++) {
+            double p[3], d, best, o[3];
+            int32_t id, want;
+            if (q % 2 == 0) /* a vertex: up to six triangles at distance 0 */
+                memcpy(p, s.xyz + 3 * irand(s.nnode), sizeof p);
+            else
+                for (a = 0; a < 3; a++)
+                    p[a] = 1.2 * urand() - 0.1;
+            want = nearest_brute(&s, p, &best);
+            id = gr_octree_nearest_tri(t, p, o, &d);
+            if (d != best)
+                bad++;
+            if (id != want)
+                badid++;
+        }
+        gr_octree_free(ctx, t);
+        soup_free(&s);
+    }
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK_EQ(badid, 0);
+    gr_ctx_destroy(ctx);
+}
+
 /* ---- segment ---- */
 
 static void test_segment_random(void)
@@ -622,6 +712,7 @@ int main(void)
     GR_RUN(test_empty);
     GR_RUN(test_box_tris_random);
     GR_RUN(test_nearest_random);
+    GR_RUN(test_nearest_scaled);
     GR_RUN(test_segment_random);
     GR_RUN(test_knn_random);
     GR_RUN(test_identical_points);
