@@ -35,6 +35,7 @@ typedef struct gr_aft_face {
     int32_t tries;  /* failed attempts (sets the quality level) */
     int32_t gen;    /* heap entries with another gen are stale */
     int32_t mark;   /* query stamp */
+    float lo[3], hi[3]; /* bounding box, rounded outwards */
 } gr_aft_face;
 
 typedef struct gr_aft_heap_item {

@@ -98,10 +98,9 @@ static int aft_box_meet(const double alo[3], const double ahi[3], const double b
 static int aft_take(gr_aft *a, int32_t f, const double lo[3], const double hi[3])
 {
     gr_aft_face *F = AFT_F(a, f);
-    double flo[3], fhi[3];
     int k;
-    aft_face_box(a, F->v, flo, fhi);
-    if (!aft_box_meet(flo, fhi, lo, hi))
+    if ((double)F->lo[0] > hi[0] || (double)F->hi[0] < lo[0] || (double)F->lo[1] > hi[1] ||
+        (double)F->hi[1] < lo[1] || (double)F->lo[2] > hi[2] || (double)F->hi[2] < lo[2])
         return GR_OK;
     GR_TRY(gr_vec_push_i32(a->ctx, &a->qface, f));
     for (k = 0; k < 3; k++) {
@@ -311,6 +310,21 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     F.tries = 0;
     F.gen = 0;
     F.mark = 0;
+    {
+        double lo[3], hi[3];
+        int j;
+        for (j = 0; j < 3; j++) {
+            double x0 = AFT_X(a, v[0])[j], x1 = AFT_X(a, v[1])[j], x2 = AFT_X(a, v[2])[j];
+            lo[j] = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+            hi[j] = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+            F.lo[j] = lo[j] > -1e37 ? (float)lo[j] : -HUGE_VALF;
+            F.hi[j] = hi[j] < 1e37 ? (float)hi[j] : HUGE_VALF;
+            if ((double)F.lo[j] > lo[j])
+                F.lo[j] = nextafterf(F.lo[j], -HUGE_VALF);
+            if ((double)F.hi[j] < hi[j])
+                F.hi[j] = nextafterf(F.hi[j], HUGE_VALF);
+        }
+    }
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
     GR_TRY(gr_hash_put(a->ctx, &a->fhash, v, f, &old));
     if (old != -1 || gr_hash_get(&a->fhash, v) != f)

@@ -140,16 +140,11 @@ static void aft_box4(const gr_aft *a, const int32_t t[4], double lo[3], double h
     }
 }
 
-static int aft_face_off_box(const gr_aft *a, const int32_t *v, const double lo[3],
-                            const double hi[3])
+static int aft_face_off_box(const gr_aft *a, int32_t f, const double lo[3], const double hi[3])
 {
-    int j;
-    for (j = 0; j < 3; j++) {
-        double x0 = AFT_X(a, v[0])[j], x1 = AFT_X(a, v[1])[j], x2 = AFT_X(a, v[2])[j];
-        if ((x0 < lo[j] && x1 < lo[j] && x2 < lo[j]) || (x0 > hi[j] && x1 > hi[j] && x2 > hi[j]))
-            return 1;
-    }
-    return 0;
+    const gr_aft_face *F = AFT_F(a, f);
+    return (double)F->lo[0] > hi[0] || (double)F->hi[0] < lo[0] || (double)F->lo[1] > hi[1] ||
+           (double)F->hi[1] < lo[1] || (double)F->lo[2] > hi[2] || (double)F->hi[2] < lo[2];
 }
 
 static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
@@ -184,7 +179,7 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
         if (f == base || f == match[0] || f == match[1] || f == match[2] || w[0] < 0)
             continue;
         for (i = 0; i < 3; i++)
-            if (match[i] < 0 && !aft_face_off_box(a, w, lo[i], hi[i]) &&
+            if (match[i] < 0 && !aft_face_off_box(a, f, lo[i], hi[i]) &&
                 gr_aft_tri_clash(a, nf[i], w))
                 return 0;
     }
