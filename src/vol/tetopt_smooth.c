@@ -161,12 +161,12 @@ static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t 
     gn = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     if (!(gn > 0))
         return 0;
-    s = 0.05 * len / gn;
+    s = 0.05 * len / gn; /* the first step is 5% of the star's size */
     for (it = 0; it < TOPT_SHALF; it++, s *= 0.5) {
         double y[3], q;
         int32_t wy = *w;
         for (d = 0; d < 3; d++)
-            y[d] = x[d] + s * gn * (g[d] / gn);
+            y[d] = x[d] + s * g[d];
         q = topt_star_min(m, n, y, *qx + TOPT_SGAIN, &wy);
         if (q > *qx + TOPT_SGAIN) {
             topt_star_keep(m);
