@@ -292,6 +292,55 @@ static void tb_bad_input(void)
     gr_ctx_destroy(ctx);
 }
 
+/* Allocation failures: make the k-th allocation fail, for every k until
+ * the union succeeds; each failure is GR_ENOMEM with nothing leaked
+ * (LeakSanitizer under make check) and an empty output. */
+typedef struct tb_alloc { long left; } tb_alloc;
+
+static void *tb_realloc(void *user, void *p, size_t n)
+{
+    tb_alloc *a = (tb_alloc *)user;
+    if (n == 0) {
+        free(p);
+        return NULL;
+    }
+    if (a->left-- == 0)
+        return NULL;
+    return realloc(p, n);
+}
+
+static void tb_alloc_failures(void)
+{
+    gr_ctx *ctx, *base;
+    gr_mesh in, out;
+    tb_alloc a;
+    int64_t nis;
+    long k;
+    int rc = GR_ENOMEM, bad = 0;
+    GR_CHECK_OK(NULL, gr_ctx_create(&base));
+    gr_mesh_init(&in);
+    GR_CHECK_OK(base, tb_shape(base, &in, "box", 2, 0, 0.0, 0.0, 0.0, 0));
+    GR_CHECK_OK(base, tb_shape(base, &in, "box", 2, 0, 0.3137, 0.2219, 0.1313, 100));
+    GR_CHECK_OK(base, tb_shape(base, &in, "box", 2, 0, -0.2291, 0.3703, 0.1741, 200));
+    for (k = 0; rc == GR_ENOMEM && k < 100000; k++) {
+        a.left = 1;
+        if (gr_ctx_create_with(&ctx, tb_realloc, &a) != GR_OK)
+            break;
+        a.left = k;
+        gr_mesh_init(&out);
+        rc = gr_surf_union(ctx, &in, -1, 0.0, &out, &nis);
+        if (rc != GR_OK && (rc != GR_ENOMEM || out.ntri != 0 || out.xyz != NULL))
+            bad++;
+        gr_mesh_free(ctx, &out);
+        gr_ctx_destroy(ctx);
+    }
+    GR_CHECK_EQ(rc, GR_OK);
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK(k > 10);
+    gr_mesh_free(base, &in);
+    gr_ctx_destroy(base);
+}
+
 static void tb_wbn(void)
 {
     gr_ctx *ctx;
@@ -344,6 +393,7 @@ int main(void)
     GR_RUN(tb_sphere_box);
     GR_RUN(tb_disjoint_and_nested);
     GR_RUN(tb_bad_input);
+    GR_RUN(tb_alloc_failures);
     GR_RUN(tb_wbn);
     return gr_test_end("test_boolean");
 }
