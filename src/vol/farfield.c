@@ -9,7 +9,8 @@
  * and flipped on the high one.  On the symmetry face the hole loops are
  * segments too, never split, and the size grows from the loop spacing
  * with the gradation, h(p) = min(h, min_i s_i + (g - 1) |p - x_i|) over the
- * loop nodes x_i of spacing s_i (a kd-tree bounds whole boxes of them).
+ * loop nodes x_i of spacing s_i (a kd-tree bounds whole boxes of them),
+ * but near a loop segment never below its length (it cannot be split).
  * The region to mesh is decided by parity (outer rectangle, holes, islands
  * in holes), so the loops may run either way. */
 #include <math.h>
@@ -26,7 +27,7 @@
 /* A kd-tree box: nodes perm[lo..hi) inside box, smallest spacing smin. */
 typedef struct ff_kd {
     double box[4];        /* umin vmin umax vmax */
-    double smin;
+    double smin, smax;
     int32_t lo, hi, child; /* child, child + 1; -1: leaf */
 } ff_kd;
 
@@ -73,12 +74,14 @@ static void ff_kd_build(ff_size *z, int32_t node, int32_t lo, int32_t hi, int de
     k->box[0] = k->box[1] = HUGE_VAL;
     k->box[2] = k->box[3] = -HUGE_VAL;
     k->smin = HUGE_VAL;
+    k->smax = 0;
     k->lo = lo, k->hi = hi, k->child = -1;
     for (i = lo; i < hi; i++) {
         const double *q = z->p + 2 * z->perm[i];
         k->box[0] = fmin(k->box[0], q[0]), k->box[2] = fmax(k->box[2], q[0]);
         k->box[1] = fmin(k->box[1], q[1]), k->box[3] = fmax(k->box[3], q[1]);
         k->smin = fmin(k->smin, z->s[z->perm[i]]);
+        k->smax = fmax(k->smax, z->s[z->perm[i]]);
     }
     if (hi - lo <= FF_LEAF || depth > 60)
         return;
@@ -149,13 +152,55 @@ static double ff_kd_query(const ff_size *z, int32_t node, const double p[2], dou
     return best;
 }
 
-/* h(p) = min(h, min_i s_i + slope |p - x_i|). */
+/* The floor from the segments (midpoints x_j, lengths L_j): the size
+ * never asks for less than a segment that cannot be split, near it:
+ * max_j L_j - slope * max(0, |p - x_j| - L_j / 2). */
+static double ff_kd_floor(const ff_size *z, int32_t node, const double p[2], double best)
+{
+    const ff_kd *k = &z->kd[node];
+    double dx = fmax(0.0, fmax(k->box[0] - p[0], p[0] - k->box[2]));
+    double dy = fmax(0.0, fmax(k->box[1] - p[1], p[1] - k->box[3]));
+    int32_t i;
+    if (k->smax - z->slope * fmax(0.0, sqrt(dx * dx + dy * dy) - 0.5 * k->smax) <= best)
+        return best;
+    if (k->child >= 0) {
+        best = ff_kd_floor(z, k->child, p, best);
+        return ff_kd_floor(z, k->child + 1, p, best);
+    }
+    for (i = k->lo; i < k->hi; i++) {
+        int32_t j = z->perm[i];
+        double ex = p[0] - z->p[2 * j], ey = p[1] - z->p[2 * j + 1];
+        double v = z->s[j] - z->slope * fmax(0.0, sqrt(ex * ex + ey * ey) - 0.5 * z->s[j]);
+        best = v > best ? v : best;
+    }
+    return best;
+}
+
+/* The loops' size field: grown from the nodes' spacings, floored by the
+ * segments, at most h. */
+typedef struct ff_field {
+    ff_size grow, floor;
+} ff_field;
+
+static void ff_field_free(gr_ctx *ctx, ff_field *f)
+{
+    ff_size_free(ctx, &f->grow);
+    ff_size_free(ctx, &f->floor);
+}
+
+/* h(p) = min(h, max(floor(p), min_i s_i + slope |p - x_i|)). */
 static double ff_size_at(void *user, const double p[2])
 {
-    const ff_size *z = (const ff_size *)user;
-    if (z->n == 0 || ff_kd_bound(z, &z->kd[0], p) >= z->h)
+    const ff_field *f = (const ff_field *)user;
+    const ff_size *z = &f->grow;
+    double g = z->h;
+    if (z->n == 0)
         return z->h;
-    return ff_kd_query(z, 0, p, z->h);
+    if (ff_kd_bound(z, &z->kd[0], p) < z->h)
+        g = ff_kd_query(z, 0, p, z->h);
+    if (g >= z->h)
+        return z->h;
+    return fmin(z->h, fmax(g, ff_kd_floor(&f->floor, 0, p, 0.0)));
 }
 
 /* ---------------------------------------------------------------------- */
@@ -170,7 +215,7 @@ typedef struct ff_box {
     int32_t nseg[3];      /* uniform segments along each axis */
     int32_t *edge[12];    /* edge 4 * d + j: nodes from corner c to c + 2^d */
     int32_t edge_n[12];   /* its segments */
-    ff_size *sym;         /* the loops' size field (NULL: none) */
+    ff_field *sym;        /* the loops' size field (NULL: none) */
     gr_vec tri, zone;
 } ff_box;
 
@@ -372,35 +417,46 @@ static int ff_face_loops(ff_box *b, ff_face *f, const double *xyz)
     return GR_OK;
 }
 
+/* Room for n points and values in a tree. */
+static int ff_size_alloc(gr_ctx *ctx, ff_size *z, int32_t n, double h, double slope)
+{
+    z->h = h;
+    z->slope = slope;
+    z->smin = HUGE_VAL;
+    z->n = n;
+    z->p = (double *)gr_alloc(ctx, 2 * (size_t)n, sizeof(double));
+    z->s = (double *)gr_alloc(ctx, (size_t)n, sizeof(double));
+    return z->p && z->s ? GR_OK : GR_ENOMEM;
+}
+
 /* The size field of the loops, in the symmetry face's (u, v). */
 static int ff_size_build(gr_ctx *ctx, const double *xyz, const gr_farfield_opts *o, double grad,
-                         ff_size *z)
+                         ff_field *f)
 {
     int a1 = (o->sym_axis + 1) % 3, a2 = (o->sym_axis + 2) % 3;
-    int32_t k, i, j = 0;
-    memset(z, 0, sizeof *z);
-    z->h = o->h;
-    z->slope = grad - 1.0;
-    z->smin = HUGE_VAL;
+    int32_t k, i, j = 0, n = 0;
+    ff_size *z = &f->grow, *w = &f->floor;
+    memset(f, 0, sizeof *f);
     for (k = 0; k < o->nloop; k++)
-        z->n += ff_loop_len(o, k);
-    z->p = (double *)gr_alloc(ctx, 2 * (size_t)z->n, sizeof(double));
-    z->s = (double *)gr_alloc(ctx, (size_t)z->n, sizeof(double));
-    if (!z->p || !z->s)
-        return GR_ENOMEM;
+        n += ff_loop_len(o, k);
+    GR_TRY(ff_size_alloc(ctx, z, n, o->h, grad - 1.0));
+    GR_TRY(ff_size_alloc(ctx, w, n, o->h, grad - 1.0));
     for (k = 0; k < o->nloop; k++) {
-        int32_t n = ff_loop_len(o, k);
+        int32_t m = ff_loop_len(o, k);
         const int32_t *ln = o->loop_node + o->loop_start[k];
-        for (i = 0; i < n; i++, j++) {
-            const double *p = xyz + 3 * (size_t)ln[i], *q = xyz + 3 * (size_t)ln[(i + 1) % n];
-            const double *r = xyz + 3 * (size_t)ln[(i + n - 1) % n];
+        for (i = 0; i < m; i++, j++) {
+            const double *p = xyz + 3 * (size_t)ln[i], *q = xyz + 3 * (size_t)ln[(i + 1) % m];
+            const double *r = xyz + 3 * (size_t)ln[(i + m - 1) % m];
+            double lq = hypot(q[a1] - p[a1], q[a2] - p[a2]);
             z->p[2 * j] = p[a1], z->p[2 * j + 1] = p[a2];
-            z->s[j] = fmin(o->h, 0.5 * (hypot(q[a1] - p[a1], q[a2] - p[a2]) +
-                                        hypot(r[a1] - p[a1], r[a2] - p[a2])));
+            z->s[j] = fmin(o->h, 0.5 * (lq + hypot(r[a1] - p[a1], r[a2] - p[a2])));
             z->smin = fmin(z->smin, z->s[j]);
+            w->p[2 * j] = 0.5 * (p[a1] + q[a1]), w->p[2 * j + 1] = 0.5 * (p[a2] + q[a2]);
+            w->s[j] = fmin(o->h, lq);
         }
     }
-    return ff_size_tree(ctx, z);
+    GR_TRY(ff_size_tree(ctx, z));
+    return ff_size_tree(ctx, w);
 }
 
 static double ff_uniform(void *user, const double p[2])
@@ -643,7 +699,7 @@ int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfiel
                      int32_t **out_tri, int32_t **out_zone, int32_t *ntri)
 {
     ff_box b;
-    ff_size sym;
+    ff_field sym;
     int rc, a, side, k;
     if (!ctx || !xyz || !nnode || !opts || !out_tri || !out_zone || !ntri || *nnode < 0 ||
         (*nnode > 0 && !*xyz))
@@ -680,7 +736,7 @@ int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfiel
         rc = ff_finish(&b, xyz, nnode, out_tri, out_zone, ntri);
     for (k = 0; k < 12; k++)
         gr_free(ctx, b.edge[k]);
-    ff_size_free(ctx, &sym);
+    ff_field_free(ctx, &sym);
     gr_vec_free(ctx, &b.xyz);
     gr_vec_free(ctx, &b.tri);
     gr_vec_free(ctx, &b.zone);
