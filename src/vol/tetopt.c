@@ -195,7 +195,8 @@ static int topt_match(const int32_t (*ekey)[3], int ne, const int32_t (*nkey)[3]
     return nused == ne;
 }
 
-int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew)
+int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew,
+                    const double *qnew)
 {
     int32_t ekey[4 * TOPT_MAXOLD][3], enb[4 * TOPT_MAXOLD], nkey[4 * TOPT_MAXNEW][3];
     int32_t ids[TOPT_MAXNEW];
@@ -235,7 +236,7 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
     for (i = 0; i < nnew; i++) {
         int32_t *v = m->tet + 4 * (size_t)ids[i];
         memcpy(v, nw + 4 * i, 4 * sizeof(int32_t));
-        m->q[ids[i]] = gr_topt_quality_ids(m, v);
+        m->q[ids[i]] = qnew ? qnew[i] : gr_topt_quality_ids(m, v);
         m->dirty[ids[i]] = 1;
         for (f = 0; f < 4; f++)
             m->vt[v[f]] = ids[i];

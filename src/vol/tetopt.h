@@ -51,6 +51,7 @@ typedef struct gr_topt {
 /* One candidate move: old tets out, new tets in. */
 typedef struct gr_topt_move {
     int32_t old[GR_TOPT_MAXOLD], nw[4 * GR_TOPT_MAXNEW];
+    double qnw[GR_TOPT_MAXNEW]; /* the new tets' qualities */
     int nold, nnew;
     double qold, qnew; /* worst quality of the old and of the new tets */
 } gr_topt_move;
@@ -63,10 +64,12 @@ int gr_topt_positive(const gr_topt *m, const int32_t *v);
 
 /* Replace the nold live tets old[] by the nnew tets nw[4*nnew] (which
  * must fill the same region, every one positive); faces and node links
- * are updated.  Returns 1, changing nothing, when the new tets' faces do
+ * are updated; qnew: their qualities, or NULL to compute them.  Returns 1,
+ * changing nothing, when the new tets' faces do
  * not pair up with each other and the cavity's outer faces; GR_ENOMEM
  * leaves the mesh unchanged. */
-int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew);
+int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw, int nnew,
+                    const double *qnew);
 /* A fresh stamp for m->mark. */
 uint32_t gr_topt_stamp(gr_topt *m);
 

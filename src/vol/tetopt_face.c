@@ -133,8 +133,10 @@ static void topt_mf_collect(const gr_topt *m, const topt_mfnode *nd, int k, int3
             continue;
         if (nd[k].go[i])
             topt_mf_collect(m, nd, nd[k].child[i], w, mv, verts, nverts);
-        else
+        else if (mv->nnew < GR_TOPT_MAXNEW) {
+            mv->qnw[mv->nnew] = nd[k].stop[i];
             topt_mf_newtet(m, nd[k].tu, nd[k].v[i], w, mv->nw + 4 * mv->nnew++);
+        }
     }
 }
 

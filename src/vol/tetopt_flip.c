@@ -99,43 +99,49 @@ static int topt_ring(const gr_topt *m, int32_t t, int lo, int hi, int32_t *a, in
     return n;
 }
 
-/* Quality of the two tets over triangle (ri, rj, rk) of the ring, or
- * anything <= cut when it cannot beat cut. */
+/* Quality of the two tets over triangle (ri, rj, rk) of the ring (q[0]
+ * with b, q[1] with a), or anything <= cut when it cannot beat cut. */
 static double topt_tri_q(const gr_topt *m, int32_t a, int32_t b, int32_t ri, int32_t rj,
-                         int32_t rk, double cut)
+                         int32_t rk, double cut, double *q)
 {
     int32_t t1[4], t2[4];
-    double q1, q2;
     topt_set4(t1, ri, rj, rk, b);
-    q1 = gr_topt_quality_ids(m, t1);
-    if (q1 <= cut)
-        return q1;
+    q[0] = q[1] = gr_topt_quality_ids(m, t1);
+    if (q[0] <= cut)
+        return q[0];
     topt_set4(t2, ri, rk, rj, a);
-    q2 = gr_topt_quality_ids(m, t2);
-    return q1 < q2 ? q1 : q2;
+    q[1] = gr_topt_quality_ids(m, t2);
+    return q[0] < q[1] ? q[0] : q[1];
 }
 
-static void topt_emit(const int8_t (*K)[TOPT_RING], const int32_t *ring, int32_t a, int32_t b,
-                      int i, int j, gr_topt_move *mv)
+/* The ring's best triangulation: split vertex and tet qualities. */
+typedef struct topt_dp {
+    double Q[TOPT_RING][TOPT_RING], q2[TOPT_RING][TOPT_RING][2];
+    int8_t K[TOPT_RING][TOPT_RING];
+} topt_dp;
+
+static void topt_emit(const topt_dp *dp, const int32_t *ring, int32_t a, int32_t b, int i, int j,
+                      gr_topt_move *mv)
 {
     int k;
     if (j - i < 2)
         return;
-    k = K[i][j];
+    k = dp->K[i][j];
+    mv->qnw[mv->nnew] = dp->q2[i][j][0];
     topt_set4(mv->nw + 4 * mv->nnew++, ring[i], ring[k], ring[j], b);
+    mv->qnw[mv->nnew] = dp->q2[i][j][1];
     topt_set4(mv->nw + 4 * mv->nnew++, ring[i], ring[j], ring[k], a);
-    topt_emit(K, ring, a, b, i, k, mv);
-    topt_emit(K, ring, a, b, k, j, mv);
+    topt_emit(dp, ring, a, b, i, k, mv);
+    topt_emit(dp, ring, a, b, k, j, mv);
 }
 
 /* Removal of edge e of t: the best triangulation of its ring, if it beats
  * both the ring's tets and `floor` (the best other move so far). */
 static int topt_eval_edge(const gr_topt *m, int32_t t, int e, double floor, gr_topt_move *mv)
 {
-    double low;
     int32_t a, b, ring[TOPT_RING + 1];
-    double Q[TOPT_RING][TOPT_RING];
-    int8_t K[TOPT_RING][TOPT_RING];
+    topt_dp dp;
+    double low;
     int n, i, j, k, len;
     n = topt_ring(m, t, topt_edge[e][0], topt_edge[e][1], &a, &b, ring, mv->old);
     if (n == 0)
@@ -147,32 +153,34 @@ static int topt_eval_edge(const gr_topt *m, int32_t t, int e, double floor, gr_t
             mv->qold = m->q[mv->old[i]];
     low = mv->qold > floor ? mv->qold : floor;
     for (i = 0; i + 1 < n; i++)
-        Q[i][i + 1] = 1.0;
+        dp.Q[i][i + 1] = 1.0;
     for (len = 2; len < n; len++)
         for (i = 0; i + len < n; i++) {
             j = i + len;
-            Q[i][j] = -4.0;
-            K[i][j] = (int8_t)(i + 1);
+            dp.Q[i][j] = -4.0;
+            dp.K[i][j] = (int8_t)(i + 1);
             for (k = i + 1; k < j; k++) {
                 /* sub-polygons no better than the old ring or the best
                  * split so far cannot help: skip their triangle */
-                double lim = Q[i][k] < Q[k][j] ? Q[i][k] : Q[k][j], cut, q;
-                cut = Q[i][j] > low ? Q[i][j] : low;
+                double lim = dp.Q[i][k] < dp.Q[k][j] ? dp.Q[i][k] : dp.Q[k][j], cut, q, q2[2];
+                cut = dp.Q[i][j] > low ? dp.Q[i][j] : low;
                 if (lim <= cut)
                     continue;
-                q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j], cut);
+                q = topt_tri_q(m, a, b, ring[i], ring[k], ring[j], cut, q2);
                 if (lim < q)
                     q = lim;
-                if (q > Q[i][j]) {
-                    Q[i][j] = q;
-                    K[i][j] = (int8_t)k;
+                if (q > dp.Q[i][j]) {
+                    dp.Q[i][j] = q;
+                    dp.K[i][j] = (int8_t)k;
+                    dp.q2[i][j][0] = q2[0];
+                    dp.q2[i][j][1] = q2[1];
                 }
             }
         }
-    mv->qnew = Q[0][n - 1];
+    mv->qnew = dp.Q[0][n - 1];
     mv->nnew = 0;
     if (mv->qnew > low && mv->qnew > mv->qold + TOPT_GAIN)
-        topt_emit((const int8_t(*)[TOPT_RING])K, ring, a, b, 0, n - 1, mv);
+        topt_emit(&dp, ring, a, b, 0, n - 1, mv);
     return 1;
 }
 
@@ -209,7 +217,7 @@ int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done)
                 best = i;
         if (topt_all_positive(m, &mv[best])) {
             int rc = gr_topt_replace(m, mv[best].old, mv[best].nold, mv[best].nw,
-                                     mv[best].nnew);
+                                     mv[best].nnew, mv[best].qnw);
             if (rc < 0)
                 return rc;
             if (rc == GR_OK) {
