@@ -4,7 +4,8 @@
  * box around hole loops on the symmetry plane closed by a hole-side
  * surface (tents over the loops), loops either way round, every loop edge
  * used once by the symmetry face, loop node ids kept, grading from the
- * loop spacing; the symmetry face left open without loops; bad input. */
+ * loop spacing; the symmetry face left open without loops; bad input;
+ * every allocation failing in turn. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -415,10 +416,73 @@ static void test_bad_input(void)
     gr_ctx_destroy(ctx);
 }
 
+static long tf_fail_at, tf_calls;
+
+static void *tf_failing_realloc(void *user, void *ptr, size_t size)
+{
+    (void)user;
+    if (size == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (++tf_calls == tf_fail_at)
+        return NULL;
+    return realloc(ptr, size);
+}
+
+/* Every allocation failing in turn: GR_ENOMEM (or GR_OK after a failed
+ * shrink), the caller's nodes and counts untouched, nothing leaked (ASan). */
+static void test_alloc_failures(void)
+{
+    tf_model *m = &tf_buf;
+    gr_farfield_opts o;
+    long k, n = 0, nfail = 0;
+    memset(m, 0, sizeof *m);
+    tf_add_loop(m, 0.2, 0.3, 0.2, 0.1, 16, 1, 0.2);
+    tf_opts(&o, 0.5);
+    o.sym_axis = 1, o.sym_value = 0;
+    for (k = 1; k == 1 || k <= n + 1; k++) {
+        gr_ctx *ctx;
+        double *xyz;
+        int32_t nnode = m->nnode, *tri = NULL, *zone = NULL, ntri = -1;
+        int rc;
+        tf_fail_at = k == 1 ? -1 : k;
+        tf_calls = 0;
+        gr_ctx_create_with(&ctx, tf_failing_realloc, NULL);
+        xyz = (double *)gr_alloc(ctx, 3 * (size_t)m->nnode, sizeof(double));
+        if (!xyz) {
+            gr_ctx_destroy(ctx);
+            continue;
+        }
+        memcpy(xyz, m->xyz, sizeof(double) * 3 * (size_t)m->nnode);
+        o.nloop = m->nloop, o.loop_start = m->start, o.loop_node = m->node;
+        rc = gr_farfield_make(ctx, &xyz, &nnode, &o, &tri, &zone, &ntri);
+        if (k == 1)
+            n = tf_calls;
+        if (rc == GR_OK) {
+            GR_CHECK(ntri > 0 && nnode > m->nnode);
+        } else {
+            nfail++;
+            GR_CHECK_EQ(rc, GR_ENOMEM);
+            GR_CHECK_EQ(nnode, m->nnode);
+            GR_CHECK(tri == NULL && zone == NULL && ntri == 0);
+            GR_CHECK(memcmp(xyz, m->xyz, sizeof(double) * 3 * (size_t)m->nnode) == 0);
+        }
+        gr_free(ctx, xyz);
+        gr_free(ctx, tri);
+        gr_free(ctx, zone);
+        gr_ctx_destroy(ctx);
+    }
+    printf("  %ld allocations, %ld failed runs\n", n, nfail);
+    GR_CHECK(n > 20);
+    GR_CHECK(nfail > n / 2);
+}
+
 int main(void)
 {
     GR_RUN(test_box);
     GR_RUN(test_symmetry);
     GR_RUN(test_bad_input);
+    GR_RUN(test_alloc_failures);
     return gr_test_end("test_farfield");
 }
