@@ -691,12 +691,29 @@ static int bln_triple(bln *b, int32_t x, const bln_sg *s1, const bln_sg *s2)
                         "boolean: curves of three solids cross in triangle %d but triangles "
                         "%d and %d do not cross (near-degenerate triple point)",
                         (int)x, (int)t[1], (int)t[2]);
+    seg3 = (const int32_t *)b->psg.data + 2 * ip;
+    {
+        /* two of the segments end at one point: the triple point is that
+         * point (the third curve passes through an edge point of two) */
+        const int32_t sa[3][2] = {{s1->a, s1->b}, {s2->a, s2->b}, {seg3[0], seg3[1]}};
+        int i, j;
+        for (i = 0; i < 3; i++)
+            for (j = i + 1; j < 3; j++)
+                for (k = 0; k < 4; k++)
+                    if (sa[i][k / 2] == sa[j][k % 2]) {
+                        int o = 3 - i - j;
+                        g = sa[i][k / 2];
+                        GR_TRY(gr_hash_put(b->ctx, &b->triple, t, g, &old));
+                        if (sa[o][0] == g || sa[o][1] == g)
+                            return GR_OK;
+                        return bln_push_cut_pt(b, sa[o][0], sa[o][1], g);
+                    }
+    }
     GR_TRY(bln_three_planes(b, t, xyz));
     GR_TRY(bln_new_point(b, xyz, &g));
     GR_TRY(gr_hash_put(b->ctx, &b->triple, t, g, &old));
     for (k = 0; k < 3; k++)
         GR_TRY(bln_push_tp(b, t[k], g));
-    seg3 = (const int32_t *)b->psg.data + 2 * ip;
     GR_TRY(bln_push_cut_pt(b, s1->a, s1->b, g));
     GR_TRY(bln_push_cut_pt(b, s2->a, s2->b, g));
     return bln_push_cut_pt(b, seg3[0], seg3[1], g);
