@@ -424,6 +424,8 @@ int gr_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tr
     int rc;
     if (!ctx || !out || !xyz || !tri || nnode <= 0 || ntri <= 0)
         return ctx ? gr_error(ctx, GR_EINVAL, "gr_tet_fill: empty or NULL input") : GR_EINVAL;
+    if (rep)
+        memset(rep, 0, sizeof *rep);
     memset(&o, 0, sizeof o);
     if (opts)
         o = *opts;

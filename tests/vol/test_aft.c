@@ -203,6 +203,40 @@ static void test_box_wing(void)
     gr_mesh_free(ctx, &in);
 }
 
+/* Schonhardt's twisted prism: no tetrahedralization without new points. */
+static void test_schonhardt(void)
+{
+    gr_mesh s;
+    int32_t k, t = 0;
+    gr_mesh_init(&s);
+    s.nnode = 6;
+    s.ntri = 8;
+    s.xyz = (double *)gr_alloc(ctx, 18, sizeof(double));
+    s.tri = (int32_t *)gr_alloc(ctx, 24, sizeof(int32_t));
+    for (k = 0; k < 3; k++) {
+        double u = 2 * 3.14159265358979 * k / 3, w = u + 30 * 3.14159265358979 / 180;
+        s.xyz[3 * k] = cos(u);
+        s.xyz[3 * k + 1] = sin(u);
+        s.xyz[3 * k + 2] = 0;
+        s.xyz[9 + 3 * k] = cos(w);
+        s.xyz[9 + 3 * k + 1] = sin(w);
+        s.xyz[9 + 3 * k + 2] = 1;
+    }
+    /* inward faces: the outward cycles reversed */
+#define TA_TRI(x, y, z) (s.tri[3 * t] = (x), s.tri[3 * t + 1] = (z), s.tri[3 * t + 2] = (y), t++)
+    TA_TRI(0, 2, 1);
+    TA_TRI(3, 4, 5);
+    for (k = 0; k < 3; k++) {
+        int32_t k1 = (k + 1) % 3;
+        TA_TRI(k, k1, 3 + k1);
+        TA_TRI(k, 3 + k1, 3 + k);
+    }
+#undef TA_TRI
+    ta_fill_check(&s, -1);
+    ta_fill_check(&s, 0);
+    gr_mesh_free(ctx, &s);
+}
+
 static void test_bad_boundaries(void)
 {
     gr_mesh s, m, in;
@@ -254,6 +288,7 @@ int main(void)
     GR_RUN(test_box);
     GR_RUN(test_box_sphere);
     GR_RUN(test_box_wing);
+    GR_RUN(test_schonhardt);
     GR_RUN(test_bad_boundaries);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft");
