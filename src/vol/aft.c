@@ -49,6 +49,14 @@ double gr_aft_size(gr_aft *a, const double p[3])
     return h;
 }
 
+double gr_aft_node_size(gr_aft *a, int32_t i)
+{
+    double *h = &GR_VEC_AT(&a->node_h, double, i);
+    if (*h < 0)
+        *h = gr_aft_size(a, AFT_X(a, i));
+    return *h;
+}
+
 typedef struct aft_cand {
     double score;
     int32_t node;   /* >= 0: existing node; -1: the point xyz */
@@ -100,7 +108,8 @@ static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
         emean += sqrt(aft_dot(e, e)) / 3;
         r2 += aft_dot(c, c) / 3;
     }
-    h = gr_aft_size(a, B->g);
+    h = (gr_aft_node_size(a, B->v[0]) + gr_aft_node_size(a, B->v[1]) +
+         gr_aft_node_size(a, B->v[2])) / 3;
     if (!(h > 0.55 * emean))
         h = 0.55 * emean;
     if (h > 1.6 * emean)
@@ -257,6 +266,7 @@ static int aft_try(gr_aft *a, const aft_base *B, int32_t base, const aft_cand *c
         if (!gr_aft_tet_valid(a, t, base)) {
             a->xyz.n -= 3;
             a->node_mark.n -= 1;
+            a->node_h.n -= 1;
             return GR_OK;
         }
     }
