@@ -11,7 +11,8 @@
  *
  * Quality: the dihedral angles are folded into one "effective angle"
  *   a = min(theta_min, (180 deg - theta_max) / 2),
- * so that 10 and 160 degrees score the same; q = -cos(a) is monotone in a
+ * so that 10 and 160 degrees score the same (a >= 10 deg exactly when
+ * every dihedral angle is in [10, 160]); q = -cos(a) is monotone in a
  * and needs no acos (-2 for a tetrahedron that is flat or inverted in
  * floating point).  Exact positivity (gr_orient3d) is checked separately
  * before any change is accepted. */
