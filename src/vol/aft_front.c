@@ -151,6 +151,12 @@ static int aft_query_rec(gr_aft *a, int32_t cell, const double clo[3], double s,
         double nlo[3];
         if (ch < 0)
             continue;
+        if (AFT_C(a, ch)->live <= 0) {
+            /* the front has left it: detach it (a new face there gets a
+             * new cell; kills never reach it, all its faces are dead) */
+            AFT_C(a, cell)->child[k] = -1;
+            continue;
+        }
         for (j = 0; j < 3; j++)
             nlo[j] = clo[j] + ((k >> j) & 1 ? 0.5 * s : 0);
         GR_TRY(aft_query_rec(a, ch, nlo, 0.5 * s, lo, hi));
