@@ -845,10 +845,14 @@ int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfiel
                      int32_t **out_tri, int32_t **out_zone, int32_t *ntri);
 
 /* The whole baseline pipeline: surface, layers, far field, tetrahedra,
- * improvement.  geom: the wall STL (zones become wall zones).  out: the
+ * improvement.  geom: the wall STL (zones become wall zones); separate
+ * solids that interpenetrate are united first (gr_surf_union); a wall
+ * that still crosses itself is GR_EGEOM.  out: the
  * hybrid mesh with zones (walls, "symmetry" adjacent, "farfield" fixed). */
 typedef struct gr_mesh_report {
     gr_vol_params params;  /* the values used, defaults filled in */
+    int64_t nunion_pairs;  /* triangle pairs of different solids that crossed
+                              (the solids were united first) */
     gr_surf_report surf;
     gr_layer_report layers;
     gr_tet_report tets;

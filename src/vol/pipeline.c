@@ -111,11 +111,20 @@ static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p
     int64_t nx = 0;
     int32_t a = -1, b = -1, i;
     double t0 = gr_time_now();
+    gr_mesh u;
+    int rc;
     memset(&so, 0, sizeof so);
     so.size = p->surface_size;
     so.feature_angle = p->feature_angle;
     so.gradation = p->gradation;
-    GR_TRY(gr_surf_mesh(ctx, geom, &so, wall, &rep->surf));
+    gr_mesh_init(&u);
+    /* separate solids that interpenetrate (wing through body) become one */
+    GR_TRY(gr_surf_union(ctx, geom, p->sym_axis, p->sym_value, &u, &nx));
+    rep->nunion_pairs = nx;
+    rc = gr_surf_mesh(ctx, nx > 0 ? &u : geom, &so, wall, &rep->surf);
+    gr_mesh_free(ctx, &u);
+    GR_TRY(rc);
+    nx = 0;
     for (i = 0; i < wall->nzone; i++)
         wall->zone[i].type = GR_BC_WALL;
     GR_TRY(pipe_check_border(ctx, wall, p, L));
