@@ -530,13 +530,17 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     at = (at + 63u) & ~(uintptr_t)63u;
     qn = (oct_qnode *)at;
     for (k = 0; k < t->nitem; k++) {
-        double lo[3], hi[3];
         float *tb = t->tb + 6 * (size_t)k;
-        gr_octree_tri_xyz(t, t->item[k], t->tv + 9 * (size_t)k);
-        oct_item_box(t, t->item[k], lo, hi);
-        for (a = 0; a < 3; a++) {
-            tb[a] = oct_down(lo[a]);
-            tb[3 + a] = oct_up(hi[a]);
+        double *v = t->tv + 9 * (size_t)k;
+        gr_octree_tri_xyz(t, t->item[k], v);
+        for (a = 0; a < 3; a++) { /* the box from the copy: no second gather */
+            double l = v[a], h = v[a];
+            if (v[3 + a] < l) l = v[3 + a];
+            if (v[3 + a] > h) h = v[3 + a];
+            if (v[6 + a] < l) l = v[6 + a];
+            if (v[6 + a] > h) h = v[6 + a];
+            tb[a] = oct_down(l);
+            tb[3 + a] = oct_up(h);
         }
     }
     t->unscaled = 1;
