@@ -146,19 +146,25 @@ static void topt_laplace(const gr_topt *m, int32_t n, int32_t v, double *c, doub
     *len = sqrt(s2 / cnt);
 }
 
-/* One gradient step from x (quality qx, worst tet w); 1 if it improved. */
-static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t *w,
-                          double len)
+/* Forward-difference gradient of the quality of star tet k at x. */
+static void topt_grad(const gr_topt *m, int32_t k, const double *x, double qk, double h,
+                      double *g)
 {
-    double g[3], h = 1e-7 * len, q0 = topt_star_q(m, *w, x), gn, s;
-    int d, it;
+    int d;
     for (d = 0; d < 3; d++) {
         double y[3];
         memcpy(y, x, sizeof y);
         y[d] += h;
-        g[d] = (topt_star_q(m, *w, y) - q0) / h;
+        g[d] = (topt_star_q(m, k, y) - qk) / h;
     }
-    gn = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+}
+
+/* Halving line search along dir from x; 1 if the star's worst rose. */
+static int topt_line(gr_topt *m, int32_t n, double *x, double *qx, int32_t *w, const double *dir,
+                     double len)
+{
+    double gn = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]), s;
+    int d, it;
     if (!(gn > 0))
         return 0;
     s = 0.05 * len / gn; /* the first step is 5% of the star's size */
@@ -166,7 +172,7 @@ static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t 
         double y[3], q;
         int32_t wy = *w;
         for (d = 0; d < 3; d++)
-            y[d] = x[d] + s * g[d];
+            y[d] = x[d] + s * dir[d];
         q = topt_star_min(m, n, y, *qx + TOPT_SGAIN, &wy);
         if (q > *qx + TOPT_SGAIN) {
             topt_star_keep(m);
@@ -177,6 +183,35 @@ static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t 
         }
     }
     return 0;
+}
+
+/* One ascent step from x (quality qx, worst tet w, star qualities in
+ * star_qb): up the worst tet's gradient, else, when a second tet is
+ * nearly as bad, along the shortest combination of the two gradients
+ * (the steepest ascent of their minimum).  1 if it improved. */
+static int topt_grad_step(gr_topt *m, int32_t n, double *x, double *qx, int32_t *w,
+                          double len)
+{
+    double g1[3], g2[3], e[3], dir[3], h = 1e-7 * len, ee, t;
+    int32_t k, w2 = -1;
+    int d;
+    topt_grad(m, *w, x, *qx, h, g1);
+    if (topt_line(m, n, x, qx, w, g1, len))
+        return 1;
+    for (k = 0; k < n; k++)
+        if (k != *w && (w2 < 0 || m->star_qb[k] < m->star_qb[w2]))
+            w2 = k;
+    if (w2 < 0 || m->star_qb[w2] > *qx + 0.05)
+        return 0;
+    topt_grad(m, w2, x, m->star_qb[w2], h, g2);
+    for (d = 0; d < 3; d++)
+        e[d] = g2[d] - g1[d];
+    ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    t = ee > 0 ? -(g1[0] * e[0] + g1[1] * e[1] + g1[2] * e[2]) / ee : 0.0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    for (d = 0; d < 3; d++)
+        dir[d] = g1[d] + t * e[d];
+    return topt_line(m, n, x, qx, w, dir, len);
 }
 
 int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
@@ -193,6 +228,8 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
         }
     if (n == 0 || q0 >= m->q_smooth)
         return GR_OK;
+    for (k = 0; k < n; k++)
+        m->star_qb[k] = m->q[m->star[k]];
     memcpy(x0, xv, sizeof x0);
     memcpy(x, x0, sizeof x);
     qx = q0;
