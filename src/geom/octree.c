@@ -30,13 +30,21 @@
  *    first and second moments (gr_octree_wn, about 150 bytes per node).
  *    Measured: the dipole alone errs by 5% at beta = 2, with the first
  *    moment 1-3%, with both moments 0.2-1%.
- *  - Speed is bound by memory latency for queries in random order (a few
- *    dozen cache lines per query); queries in surface order run 3x faster.
+ *  - Triangle trees also keep a layout for nearest queries (about 96 bytes
+ *    per triangle plus 64 per node): one cache line per node holding the
+ *    children's boxes as 8-bit offsets in the node's frame (see
+ *    gr_octree_qnode), subtrees of up to OCT_NEAR_LEAF triangles scanned
+ *    as one leaf, and, in item order, each triangle's float box and a copy
+ *    of its coordinates, so a leaf scan reads memory sequentially.
  *
- * Nearest queries are depth-first, nearest child first, pruned by the box
- * distance against the best distance so far (with a tiny relative slack so
- * rounding never prunes the true answer).  Exact decisions (segment meets
- * triangle) go through gr_seg_tri; distances through gr_closest_point_tri. */
+ * Nearest queries are depth-first, nearest child first, pruned by lower
+ * bounds on the box distance against the best distance so far (with a tiny
+ * relative slack so rounding never prunes the true answer); ties go to the
+ * lowest index.  Measured (callgrind, bench_octree's surface): about 12k
+ * instructions per query, half of them in the child box bounds; the
+ * descent from the root (about 8 levels for 1 M triangles) dominates.
+ * Exact decisions (segment meets triangle) go through gr_seg_tri;
+ * distances through gr_closest_point_tri. */
 #include "geom/octree.h"
 
 #include <float.h>
