@@ -3,7 +3,8 @@
  * Curvature: across every non-ridge background edge the normals of its two
  * facets turn by an angle theta over roughly the distance d between the
  * facet centroids, so kappa ~ theta / d; with p points per radian the
- * size is at most 1 / (p kappa).  Gradation: h_i <= h_j + (g - 1) |x_i - x_j|
+ * size is at most 1 / (p kappa).  Thin parts (strips, tip caps) bound
+ * the size by their width, see size_thin.  Gradation: h_i <= h_j + (g - 1) |x_i - x_j|
  * along background edges, relaxed until nothing changes. */
 #include "surf/size.h"
 
@@ -69,6 +70,99 @@ static void size_gradation(gr_sizef *sf, const gr_bg *bg, double g)
     }
 }
 
+/* Arc length from node v (interior to curve c at s, or a corner: s < 0)
+ * to the end e of curve c, HUGE_VAL when e is not an end of c. */
+static double size_to_end(const gr_bg *bg, int32_t c, double s, int32_t e)
+{
+    double L = gr_bg_curve_length(bg, c), best = HUGE_VAL;
+    if (bg->curve_node[bg->curve_ptr[c]] == e)
+        best = s;
+    if (bg->curve_node[bg->curve_ptr[c + 1] - 1] == e && L - s < best)
+        best = L - s;
+    return best;
+}
+
+/* Length of the way from a to b along the ridges (a, b: interior to
+ * curves ca, cb at sa, sb, or corners with c = -1), through at most one
+ * corner; HUGE_VAL when there is no such way. */
+static double size_ridge_way(const gr_bg *bg, int32_t a, int32_t ca, double sa, int32_t b,
+                             int32_t cb, double sb)
+{
+    double best = HUGE_VAL;
+    int32_t c, k;
+    if (ca >= 0 && ca == cb)
+        return fabs(sa - sb);
+    if (ca >= 0 && cb < 0)
+        return size_to_end(bg, ca, sa, b);
+    if (cb >= 0 && ca < 0)
+        return size_to_end(bg, cb, sb, a);
+    if (ca >= 0) { /* two curves sharing an end */
+        for (k = 0; k < 2; k++) {
+            int32_t e = bg->curve_node[k ? bg->curve_ptr[ca + 1] - 1 : bg->curve_ptr[ca]];
+            double w = size_to_end(bg, ca, sa, e) + size_to_end(bg, cb, sb, e);
+            if (w < best)
+                best = w;
+        }
+        return best;
+    }
+    for (c = 0; c < bg->ncurve; c++) /* two corners: a curve between them */
+        if (size_to_end(bg, c, 0, a) == 0 && size_to_end(bg, c, 0, b) < best)
+            best = size_to_end(bg, c, 0, b);
+    return best;
+}
+
+/* Thin parts: a background edge off the ridges between two ridge nodes
+ * whose way along the ridges is over 3 times longer spans a strip, a
+ * wedge or a tip cap about as narrow as the edge, so the size there is at
+ * most the edge's length: triangles across the part are then not
+ * slivers.  Parts narrower than the smallest size, or than a quarter of
+ * the size around, are left as they are: the size is interpolated on the
+ * background facets, so a steeper drop than that would not be graded on a
+ * coarse background and would make slivers beside the part (the tips of
+ * sharp trailing edges), and a strip much thinner than the size would
+ * cost too many triangles. */
+#define SIZE_THIN_MAX_REFINE 0.25
+static int size_thin(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, double hmin)
+{
+    const double *x = bg->m->xyz;
+    int32_t n = bg->m->nnode, c, i, e, *nc = (int32_t *)gr_alloc(ctx, (size_t)n + 1, sizeof(int32_t));
+    double *ns = (double *)gr_alloc(ctx, (size_t)n + 1, sizeof(double));
+    if (!nc || !ns) {
+        gr_free(ctx, nc);
+        gr_free(ctx, ns);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < n; i++)
+        nc[i] = -1;
+    for (c = 0; c < bg->ncurve; c++)
+        for (i = bg->curve_ptr[c] + 1; i < bg->curve_ptr[c + 1] - 1; i++) {
+            nc[bg->curve_node[i]] = c;
+            ns[bg->curve_node[i]] = bg->curve_s[i];
+        }
+    for (e = 0; e < bg->nedge; e++) {
+        int32_t a = bg->edge[2 * e], b = bg->edge[2 * e + 1];
+        double d, way;
+        if (bg->edge_ridge[e] || bg->node_kind[a] == GR_BG_SMOOTH ||
+            bg->node_kind[b] == GR_BG_SMOOTH)
+            continue;
+        d = sqrt((x[3 * a] - x[3 * b]) * (x[3 * a] - x[3 * b]) +
+                 (x[3 * a + 1] - x[3 * b + 1]) * (x[3 * a + 1] - x[3 * b + 1]) +
+                 (x[3 * a + 2] - x[3 * b + 2]) * (x[3 * a + 2] - x[3 * b + 2]));
+        if (d < hmin || d < SIZE_THIN_MAX_REFINE * fmax(sf->h[a], sf->h[b]) ||
+            (d >= sf->h[a] && d >= sf->h[b]))
+            continue;
+        way = size_ridge_way(bg, a, nc[a], nc[a] >= 0 ? ns[a] : 0, b, nc[b],
+                             nc[b] >= 0 ? ns[b] : 0);
+        if (!(way > 3 * d))
+            continue;
+        if (d < sf->h[a]) sf->h[a] = d;
+        if (d < sf->h[b]) sf->h[b] = d;
+    }
+    gr_free(ctx, nc);
+    gr_free(ctx, ns);
+    return GR_OK;
+}
+
 int gr_sizef_build(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, const gr_surf_opts *o)
 {
     const gr_mesh *m = bg->m;
@@ -94,6 +188,7 @@ int gr_sizef_build(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, const gr_surf_opt
                 sf->h[v] = bx->h;
         }
     }
+    GR_TRY(size_thin(ctx, sf, bg, hmin));
     for (v = 0; v < m->nnode; v++)
         if (sf->h[v] < hmin)
             sf->h[v] = hmin;

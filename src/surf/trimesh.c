@@ -1289,7 +1289,11 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
         }
     }
     GR_TRY(tm_flip_pass(m, &nf));
+    /* two smoothing passes: with one (10% cheaper, as good by the angles)
+     * the wing of test_aft's box_wing made the volume front stall */
     GR_TRY(tm_smooth_pass(m, &nm));
+    GR_TRY(tm_smooth_pass(m, &c));
+    nm += c;
     gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d moves",
            (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm);
     *changes = ns + nc + nf + nm;

@@ -457,11 +457,12 @@ static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int c
 
 /* Every graft shape with its defaults.  The issue asks for 20 degrees and
  * 95% of facets at quality 0.7; where the geometry itself forbids it the
- * bound below says so: the tip caps of wings and pylons have a corner as
- * sharp as the section's trailing edge (about 15 degrees for 0012 at the
- * tip, 13 for the pylon), the chine's edge strips (thickness 0.01 against a
- * size of 0.03) are narrower than the facets, and wbn's parts interpenetrate
- * (cut facets at the seams). */
+ * bound below says so (each a little under what the mesher reaches today):
+ * the tip caps of wings and pylons are thinner than the size near the
+ * trailing edge, refined there by at most a factor 4 (16 and 13.7 degrees),
+ * the chine's edge strips (thickness 0.01 against a size of 0.03) are
+ * refined to their width (93.5% at q >= 0.7), and wbn's parts
+ * interpenetrate (cut facets at the seams). */
 static void test_shapes(void)
 {
     static const struct {
@@ -470,9 +471,9 @@ static void test_shapes(void)
         double min_angle, q07;
     } cases[] = {
         {"box", 1, 1, 20, 0.95},      {"plate", 1, 1, 20, 0.95},
-        {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 12, 0.95},
-        {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 12, 0.95},
-        {"wbn", 0, 0, 10, 0.95},      {"chine", 1, 1, 12, 0.85},
+        {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 15, 0.95},
+        {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 13, 0.95},
+        {"wbn", 0, 0, 11, 0.95},      {"chine", 1, 1, 19, 0.90},
         {"vg", 1, 1, 20, 0.95},       {"pitot", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -496,10 +497,11 @@ static void test_shapes(void)
  * achieves today, below the issue's targets where the files have parts
  * thinner than the facets: tcad-wing and ilmatar-wing have trailing-edge
  * strips 7e-5 and 5e-4 wide (slivers unless merged, see --merge-tol), the
- * shuttle's fin edges are 0.024 wide against a size of 0.3.  On the two
- * wings, facets of the two sides of the trailing-edge strip still cross
- * (48 and 5 pairs): known, not yet fixed, so their self-intersection
- * check is off (single = 0) and the count is printed.
+ * shuttle's fin edges are 0.024 wide against a size of 0.3 (refined by a
+ * factor 4 at most: 97% at q >= 0.7).  On the two wings, facets of the two
+ * sides of the trailing-edge strip may still cross (3 and 0 pairs today,
+ * 48 and 5 before the thin-part sizes): known, not yet fixed, so their
+ * self-intersection check is off (single = 0) and the count is printed.
  * The cape bullets interpenetrate. */
 static void test_real_stl(void)
 {
@@ -510,7 +512,7 @@ static void test_real_stl(void)
     } cases[] = {
         {"stl/tcad-wing.stl", 1, 0, 0, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
-        {"stl/tcad-shuttle.stl", 1, 1, 0, 0.90},
+        {"stl/tcad-shuttle.stl", 1, 1, 0, 0.95},
         {"stl/ilmatar-wing-binary.stl", 1, 0, 0, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
     };
