@@ -170,17 +170,18 @@ double gr_closest_point_tri_unscaled(const double p[3], const double tri[9], dou
     }
 }
 
-double gr_closest_point_tri(const double p[3], const double tri[9], double out[3])
+static double closest_max(double a, double b)
 {
-    double m = fabs(p[0]), ts[9], ps[3], d;
+    return a > b ? a : b;
+}
+
+/* Scaled by 2^-e, solved, scaled back: the rare path, external so that
+ * compilers keep it out of line (its stack frame would slow every call). */
+double gr_closest_point_tri_scaled(const double p[3], const double tri[9], double m,
+                                   double out[3])
+{
+    double ts[9], ps[3], d;
     int k, e;
-    if (fabs(p[1]) > m) m = fabs(p[1]);
-    if (fabs(p[2]) > m) m = fabs(p[2]);
-    for (k = 0; k < 9; k++)
-        if (fabs(tri[k]) > m)
-            m = fabs(tri[k]);
-    if ((m >= GR_CLOSEST_SAFE_LO && m <= GR_CLOSEST_SAFE_HI) || m == 0.0 || !(m <= DBL_MAX))
-        return gr_closest_point_tri_unscaled(p, tri, out); /* safe range, zero, or not finite */
     (void)frexp(m, &e);
     for (k = 0; k < 9; k++)
         ts[k] = ldexp(tri[k], -e);
@@ -190,4 +191,20 @@ double gr_closest_point_tri(const double p[3], const double tri[9], double out[3
     for (k = 0; k < 3; k++)
         out[k] = ldexp(out[k], e);
     return ldexp(d, e);
+}
+
+double gr_closest_point_tri(const double p[3], const double tri[9], double out[3])
+{
+    /* the largest magnitude as a tree of maxima (a short dependency chain:
+     * this runs on every call) */
+    double m = closest_max(
+        closest_max(closest_max(fabs(p[0]), fabs(p[1])), closest_max(fabs(p[2]), fabs(tri[0]))),
+        closest_max(
+            closest_max(closest_max(fabs(tri[1]), fabs(tri[2])),
+                        closest_max(fabs(tri[3]), fabs(tri[4]))),
+            closest_max(closest_max(fabs(tri[5]), fabs(tri[6])),
+                        closest_max(fabs(tri[7]), fabs(tri[8])))));
+    if ((m >= GR_CLOSEST_SAFE_LO && m <= GR_CLOSEST_SAFE_HI) || m == 0.0 || !(m <= DBL_MAX))
+        return gr_closest_point_tri_unscaled(p, tri, out); /* safe range, zero, or not finite */
+    return gr_closest_point_tri_scaled(p, tri, m, out);
 }

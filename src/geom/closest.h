@@ -9,5 +9,8 @@
 #define GR_CLOSEST_SAFE_LO 0x1p-100
 #define GR_CLOSEST_SAFE_HI 0x1p+100
 double gr_closest_point_tri_unscaled(const double p[3], const double tri[9], double out[3]);
+/* The scaled path of gr_closest_point_tri; m = the largest magnitude. */
+double gr_closest_point_tri_scaled(const double p[3], const double tri[9], double m,
+                                   double out[3]);
 
 #endif
