@@ -33,7 +33,7 @@ static int pipe_u64_cmp(const void *pa, const void *pb)
 /* Edges of triangles tri[0..ntri) used by exactly one of them, as keys
  * (sorted, allocated into *open, count *nopen). */
 static int pipe_open_edges(gr_ctx *ctx, const int32_t *tri, int32_t ntri, uint64_t **open,
-                           int32_t *nopen)
+                           int32_t *nopen, uint64_t *nonmanifold)
 {
     size_t n = 3 * (size_t)ntri, i, j, k = 0;
     uint64_t *e = (uint64_t *)gr_alloc(ctx, n ? n : 1, sizeof *e);
@@ -48,6 +48,8 @@ static int pipe_open_edges(gr_ctx *ctx, const int32_t *tri, int32_t ntri, uint64
             ;
         if (j - i == 1)
             e[k++] = e[i];
+        else if (j - i > 2 && nonmanifold)
+            *nonmanifold = e[i];
     }
     *open = e;
     *nopen = (int32_t)k;
@@ -60,7 +62,16 @@ static int pipe_check_border(gr_ctx *ctx, gr_mesh *wall, const gr_vol_params *p,
 {
     uint64_t *open;
     int32_t nopen, i, nbad = 0, first = -1;
-    GR_TRY(pipe_open_edges(ctx, wall->tri, wall->ntri, &open, &nopen));
+    uint64_t nm = UINT64_MAX;
+    GR_TRY(pipe_open_edges(ctx, wall->tri, wall->ntri, &open, &nopen, &nm));
+    if (nm != UINT64_MAX) {
+        int32_t a = (int32_t)(nm >> 32);
+        gr_free(ctx, open);
+        return gr_error(ctx, GR_EGEOM, "non-manifold wall: edge %d-%d is shared by more than "
+                        "two triangles, near (%g, %g, %g)", (int)a,
+                        (int)(nm & 0xffffffffu), wall->xyz[3 * a], wall->xyz[3 * a + 1],
+                        wall->xyz[3 * a + 2]);
+    }
     for (i = 0; i < nopen; i++) {
         int32_t v[2] = {(int32_t)(open[i] >> 32), (int32_t)(open[i] & 0xffffffffu)};
         int k, on = p->sym_axis >= 0;
@@ -103,6 +114,57 @@ static void pipe_bbox(const gr_mesh *m, double lo[3], double hi[3])
         }
 }
 
+static int32_t pipe_find(int32_t *up, int32_t v)
+{
+    while (up[v] != v) {
+        up[v] = up[up[v]];
+        v = up[v];
+    }
+    return v;
+}
+
+/* How many solids (triangles connected through nodes), stopping at 2. */
+static int pipe_two_solids(gr_ctx *ctx, const gr_mesh *g, int *two)
+{
+    int32_t *up = (int32_t *)gr_alloc(ctx, (size_t)g->nnode, sizeof *up), i, root = -1;
+    if (!up)
+        return GR_ENOMEM;
+    for (i = 0; i < g->nnode; i++)
+        up[i] = i;
+    for (i = 0; i < 3 * g->ntri; i++) {
+        int32_t a = pipe_find(up, g->tri[i - i % 3]), b = pipe_find(up, g->tri[i]);
+        up[a] = b;
+    }
+    *two = 0;
+    for (i = 0; i < g->ntri && !*two; i++) {
+        int32_t r = pipe_find(up, g->tri[3 * i]);
+        if (root < 0)
+            root = r;
+        *two = r != root;
+    }
+    gr_free(ctx, up);
+    return GR_OK;
+}
+
+/* The geometry's own open border (before any meshing), for a message
+ * naming the input rather than a later stage. */
+static int pipe_check_geom(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p, double L)
+{
+    gr_mesh c;
+    int rc;
+    gr_mesh_init(&c);
+    c.nnode = geom->nnode;
+    c.ntri = geom->ntri;
+    c.tri = geom->tri;
+    c.xyz = (double *)gr_alloc(ctx, 3 * (size_t)geom->nnode, sizeof(double));
+    if (!c.xyz)
+        return GR_ENOMEM;
+    memcpy(c.xyz, geom->xyz, 3 * (size_t)geom->nnode * sizeof(double));
+    rc = pipe_check_border(ctx, &c, p, L);
+    gr_free(ctx, c.xyz);
+    return rc;
+}
+
 /* Stage 1: the wall surface, with its zones made walls. */
 static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p, double L,
                         gr_mesh *wall, gr_mesh_report *rep)
@@ -112,14 +174,17 @@ static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p
     int32_t a = -1, b = -1, i;
     double t0 = gr_time_now();
     gr_mesh u;
-    int rc;
+    int rc, two;
     memset(&so, 0, sizeof so);
     so.size = p->surface_size;
     so.feature_angle = p->feature_angle;
     so.gradation = p->gradation;
     gr_mesh_init(&u);
+    GR_TRY(pipe_check_geom(ctx, geom, p, L));
+    GR_TRY(pipe_two_solids(ctx, geom, &two));
     /* separate solids that interpenetrate (wing through body) become one */
-    GR_TRY(gr_surf_union(ctx, geom, p->sym_axis, p->sym_value, &u, &nx));
+    if (two)
+        GR_TRY(gr_surf_union(ctx, geom, p->sym_axis, p->sym_value, &u, &nx));
     rep->nunion_pairs = nx;
     rc = gr_surf_mesh(ctx, nx > 0 ? &u : geom, &so, wall, &rep->surf);
     gr_mesh_free(ctx, &u);
@@ -185,7 +250,7 @@ static int pipe_sym_loops(gr_ctx *ctx, const gr_mesh *lay, int32_t top_zone, int
             (rc = gr_vec_append(ctx, &tri, &lay->tri[3 * i], 3)) != GR_OK)
             goto done;
     if ((rc = pipe_open_edges(ctx, (const int32_t *)tri.data, (int32_t)(tri.n / 3), &open,
-                              &nopen)) != GR_OK)
+                              &nopen, NULL)) != GR_OK)
         goto done;
     next = (int32_t *)gr_alloc(ctx, (size_t)lay->nnode, sizeof *next);
     used = (int32_t *)gr_alloc(ctx, (size_t)lay->nnode, sizeof *used);

@@ -821,6 +821,72 @@ static void test_surf_bad_geometry(void)
     CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s", o));
 }
 
+/* ---- graft mesh: usage, parameter files, bad geometry, a sound twin ---- */
+
+static void test_usage_mesh(void)
+{
+    const char *in = cli_in("tet.stl"), *o = cli_out("m.ugrid"), *e = cli_in("bad-e.txt");
+    CLI_NEED();
+    GR_CHECK(cli_write(e, "first_height = 1e-3\nlayers = 3\nwall_spacing = 2\n", 46));
+    CLI_USAGE(NULL, "mesh");
+    CLI_USAGE(NULL, cli_fmt("mesh %s", in));
+    CLI_USAGE(o, cli_fmt("mesh %s -o %s --bogus 1", in, o));
+    CLI_USAGE(o, cli_fmt("mesh %s %s -o %s", in, in, o));
+    CLI_USAGE(o, cli_fmt("mesh %s -o %s --layers", in, o));
+    CLI_EXPECT(2, "--layers", o, cli_fmt("mesh %s -o %s --first_height 1e-3 --layers 2.5", in, o));
+    CLI_EXPECT(2, "--first_height", o, cli_fmt("mesh %s -o %s --first_height abc", in, o));
+    CLI_EXPECT(2, "--farfield", o, cli_fmt("mesh %s -o %s --first_height 1e-3 --farfield 1,2", in, o));
+    CLI_EXPECT(2, "--symmetry", o, cli_fmt("mesh %s -o %s --first_height 1e-3 --symmetry w=0", in, o));
+    CLI_EXPECT(2, "bad-e.txt:3: unknown key 'wall_spacing'", o,
+               cli_fmt("mesh %s -o %s --params %s", in, o, e));
+    CLI_EXPECT(2, "no-such-e.txt", o, cli_fmt("mesh %s -o %s --params %s", in, o,
+                                               cli_in("no-such-e.txt")));
+    CLI_EXPECT(0, NULL, NULL, "mesh --help");
+}
+
+static void test_mesh_bad_geometry(void)
+{
+    static const cli_tri open3[3] = {{{CLI_A, CLI_C, CLI_B}}, {{CLI_A, CLI_B, CLI_D}},
+                                     {{CLI_A, CLI_D, CLI_C}}};
+    const char *o = cli_out("m.ugrid"), *op = cli_in("open3.stl");
+    CLI_NEED();
+    GR_CHECK(cli_stl(op, open3, 3));
+    CLI_EXPECT(1, "open wall surface", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3 --surface_size 0.3", op, o));
+    CLI_EXPECT(1, "open3.stl", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3 --surface_size 0.3", op, o));
+    CLI_EXPECT(1, "not on the symmetry plane", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3 --surface_size 0.3 --symmetry z=-1",
+                       op, o));
+    CLI_EXPECT(1, "first_height", o,
+               cli_fmt("mesh %s -o %s --first_height 0.5 --surface_size 0.3", cli_in("tet.stl"),
+                       o));
+    CLI_EXPECT(1, "first_height is required", o,
+               cli_fmt("mesh %s -o %s --surface_size 0.3", cli_in("tet.stl"), o));
+    CLI_EXPECT(-1, "orientation", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3", cli_in("flip.stl"), o));
+    CLI_EXPECT(-1, "non-manifold", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3", cli_in("nonmanifold.stl"), o));
+}
+
+/* A sphere meshes; its report reads back as a parameter file. */
+static void test_mesh_sound(void)
+{
+    const char *g = cli_out("sphere.stl"), *o = cli_out("sphere.ugrid"),
+               *r = cli_out("sphere.ugrid.report"), *o2 = cli_out("sphere2.vtu");
+    CLI_NEED();
+    GR_CHECK(CLI_OK(cli_fmt("shape sphere --size 0.3 -o %s", g)));
+    remove(r);
+    GR_CHECK(CLI_OK(cli_fmt("mesh %s -o %s --first_height 2e-3 --layers 3 --surface_size 0.3 "
+                            "--farfield 0.75 --gradation 1.5", g, o)));
+    GR_CHECK(cli_exists(o) && cli_exists(r) && !cli_tmp_left(cli_odir));
+    GR_CHECK(strstr(cli_err, "graft mesh: layers") != NULL);
+    GR_CHECK(strstr(cli_err, "graft mesh: tetrahedra") != NULL);
+    CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s", o));
+    GR_CHECK(CLI_OK(cli_fmt("mesh %s -o %s --params %s", g, o2, r)));
+    CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s", o2));
+}
+
 /* ---- graft stretch: impossible requests are usage errors ---- */
 
 static void test_stretch_impossible(void)
@@ -884,6 +950,9 @@ int main(void)
     GR_RUN(test_output_unwritable);
     GR_RUN(test_output_readonly_dir);
     GR_RUN(test_check_exit_codes);
+    GR_RUN(test_usage_mesh);
+    GR_RUN(test_mesh_bad_geometry);
+    GR_RUN(test_mesh_sound);
     GR_RUN(test_surf_bad_geometry);
     GR_RUN(test_stretch_impossible);
     return gr_test_end("test_cli");
