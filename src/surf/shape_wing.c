@@ -214,7 +214,8 @@ int gr_shape_pylon(gr_shape_b *b, const gr_shape_opts *o)
 }
 
 /* Half (or full) fuselage: elliptic nose over the first quarter, cylinder,
- * parabolic tail closing at x = L. */
+ * elliptic tail closing at x = L (both ends meet the axis at right angles,
+ * so no cusp stops the prism layers). */
 static int wing_body(gr_shape_b *b, double L, double R, double h, int half, int32_t tag)
 {
     int32_t np = gr_shape_count(L, 0.7 * h, 12) + 1, nt, k;
@@ -234,8 +235,8 @@ static int wing_body(gr_shape_b *b, double L, double R, double h, int half, int3
             r = R * sqrt(fmax(0.0, 1.0 - (1.0 - x / xn) * (1.0 - x / xn)));
         else if (x <= xt)
             r = R;
-        else
-            r = R * (1.0 - ((x - xt) / (L - xt)) * ((x - xt) / (L - xt)));
+        else /* elliptic: the tail closes smoothly, like the nose (no cusp) */
+            r = R * sqrt(fmax(0.0, 1.0 - ((x - xt) / (L - xt)) * ((x - xt) / (L - xt))));
         px[k] = x;
         pr[k] = r;
     }
