@@ -13,9 +13,10 @@
  * (aft_repair.c), a bounded number of times, with star-shaped cavities
  * filled directly as the last resort.
  *
- * Sizes: opts->size, else h(p) = min over the nearest boundary nodes of
+ * Sizes: opts->size, else h(p) = min over the 8 nearest boundary nodes of
  * h_i + (gradation - 1) |p - x_i| (h_i: the mean length of the boundary
- * edges at node i), at most max_size. */
+ * edges at node i), at most max_size, at the face's centroid, kept within
+ * 0.55..1.6 times its mean edge so that one layer never jumps in size. */
 #include "vol/aft.h"
 
 #include <math.h>
@@ -47,14 +48,6 @@ double gr_aft_size(gr_aft *a, const double p[3])
     if (a->max_size > 0 && h > a->max_size)
         h = a->max_size;
     return h;
-}
-
-double gr_aft_node_size(gr_aft *a, int32_t i)
-{
-    double *h = &GR_VEC_AT(&a->node_h, double, i);
-    if (*h < 0)
-        *h = gr_aft_size(a, AFT_X(a, i));
-    return *h;
 }
 
 typedef struct aft_cand {
@@ -108,8 +101,7 @@ static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
         emean += sqrt(aft_dot(e, e)) / 3;
         r2 += aft_dot(c, c) / 3;
     }
-    h = (gr_aft_node_size(a, B->v[0]) + gr_aft_node_size(a, B->v[1]) +
-         gr_aft_node_size(a, B->v[2])) / 3;
+    h = gr_aft_size(a, B->g);
     if (!(h > 0.55 * emean))
         h = 0.55 * emean;
     if (h > 1.6 * emean)
@@ -266,7 +258,6 @@ static int aft_try(gr_aft *a, const aft_base *B, int32_t base, const aft_cand *c
         if (!gr_aft_tet_valid(a, t, base)) {
             a->xyz.n -= 3;
             a->node_mark.n -= 1;
-            a->node_h.n -= 1;
             return GR_OK;
         }
     }

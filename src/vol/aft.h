@@ -70,7 +70,6 @@ typedef struct gr_aft {
     int32_t nalive;         /* faces on the front */
     int32_t stamp;
     gr_vec node_mark;       /* int32 per node */
-    gr_vec node_h;          /* double per node: size there, < 0 until asked */
     int32_t nstamp;
     /* query results */
     gr_vec qface, qnode;    /* int32 */
@@ -129,8 +128,6 @@ int gr_aft_star_fill(gr_aft *a, int32_t *nfilled);
 
 /* aft.c */
 double gr_aft_size(gr_aft *a, const double p[3]);
-/* The size at node i (evaluated once). */
-double gr_aft_node_size(gr_aft *a, int32_t i);
 /* Try to build a tetrahedron on face f; *ok = 1 when one was added. */
 int gr_aft_advance(gr_aft *a, int32_t f, int *ok);
 

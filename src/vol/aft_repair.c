@@ -322,7 +322,6 @@ static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int *done)
         }
         a->xyz.n -= 3;
         a->node_mark.n -= 1;
-        a->node_h.n -= 1;
     }
     return GR_OK;
 }
