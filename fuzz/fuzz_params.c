@@ -14,7 +14,7 @@ static void fp_ranges(const gr_vol_params *p)
 {
     if (!(p->first_height >= 0) || !(p->growth_ratio >= 1 && p->growth_ratio <= 3) ||
         p->layers < 0 || p->layers > 1000 || !(p->total_height >= 0) ||
-        !(p->convex_angle > 0 && p->convex_angle <= 180) || !(p->surface_size >= 0) ||
+        !(p->convex_angle >= 0 && p->convex_angle <= 180) || !(p->surface_size >= 0) ||
         !(p->gradation >= 1) || !(p->alpha > 0) || p->sym_axis < -1 || p->sym_axis > 2 ||
         !isfinite(p->sym_value))
         abort();

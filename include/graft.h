@@ -694,7 +694,9 @@ typedef struct gr_vol_params {
     int32_t layers;       /* layer count (0: from total_height, else 10) */
     double total_height;  /* sum of layer heights (with layers = 0) */
     double convex_angle;  /* degrees: convex ridges sharper than this get
-                             multiple marching directions (default 100) */
+                             multiple marching directions (default 0: off,
+                             see README: the tetrahedral front does not yet
+                             close reliably over their fans) */
     double surface_size;  /* target surface edge length (0: diagonal / 40) */
     double gradation;     /* size growth per unit size (default 1.2) */
     double farfield;      /* far-field box: this many model sizes around

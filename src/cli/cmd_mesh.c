@@ -25,7 +25,7 @@ static void cmesh_usage(FILE *f)
             "  --layers n            prism layers (default 10, or from total_height)\n"
             "  --total_height H      total layer height instead of --layers\n"
             "  --convex_angle deg    sharper convex ridges get multiple marching\n"
-            "                        directions (default 100)\n"
+            "                        directions (default 0: off)\n"
             "  --surface_size h      surface edge length (default model diagonal / 40)\n"
             "  --gradation g         size growth (default 1.2)\n"
             "  --farfield f|x0,y0,z0,x1,y1,z1  far-field box: f model sizes around the\n"

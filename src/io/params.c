@@ -15,7 +15,7 @@ void gr_vol_params_default(gr_vol_params *p)
     memset(p, 0, sizeof *p);
     p->growth_ratio = 1.2;
     p->layers = 0;
-    p->convex_angle = 100.0;
+    p->convex_angle = 0.0; /* off */
     p->gradation = 1.2;
     p->farfield = 10.0;
     p->sym_axis = -1;
@@ -130,7 +130,7 @@ int gr_vol_params_set(gr_ctx *ctx, gr_vol_params *p, const char *key, const char
     if (strcmp(key, "total_height") == 0)
         return par_double(ctx, key, value, where, 0.0, 1e30, 1, &p->total_height);
     if (strcmp(key, "convex_angle") == 0)
-        return par_double(ctx, key, value, where, 0.0, 180.0, 1, &p->convex_angle);
+        return par_double(ctx, key, value, where, 0.0, 180.0, 0, &p->convex_angle);
     if (strcmp(key, "surface_size") == 0)
         return par_double(ctx, key, value, where, 0.0, 1e30, 1, &p->surface_size);
     if (strcmp(key, "gradation") == 0)

@@ -225,7 +225,8 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
     lo.growth_ratio = p->growth_ratio;
     lo.layers = p->layers;
     lo.total_height = p->total_height;
-    lo.convex_angle = p->convex_angle;
+    /* 0: no multiple marching directions (the layers take 0 as their own default) */
+    lo.convex_angle = p->convex_angle > 0 ? p->convex_angle : 1e-9;
     lo.sym_axis = p->sym_axis;
     lo.sym_value = p->sym_value;
     GR_TRY(gr_layers_make(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers));
