@@ -34,6 +34,7 @@ done
 sh tests/layers.sh > "$out" 2>&1; rc=$?; grep FAIL "$out"; tally "$out" "$rc" layers
 sh tests/geom/predicates_consistency.sh "${BUILD:-build}" > "$out" 2>&1; rc=$?; grep -A3 FAIL "$out"; tally "$out" "$rc" predicates_consistency
 sh tests/fortran/run.sh "${BUILD:-build}" > "$out" 2>&1; rc=$?; grep -E 'FAIL|SKIP' "$out"; tally "$out" "$rc" test_fortran
+sh tests/vol/foam.sh "${BUILD:-build}" > "$out" 2>&1; rc=$?; grep -E "FAIL|SKIP" "$out"; tally "$out" "$rc" foam
 sh tests/amalgamation.sh "${BUILD:-build}" > "$out" 2>&1; rc=$?; grep -E 'FAIL|error' "$out" | head; tally "$out" "$rc" amalgamation
 echo "$pass passed, $fail failed, $skip skipped"
 [ "$fail" -eq 0 ]
