@@ -4,7 +4,9 @@
 #   1. convert the bundled tetrahedral box (data/box-tets.ugrid + .mapbc) to
 #      VTU, Gmsh MSH and SU2 and check each copy;
 #   2. make the wing + pylon + nacelle half model with `graft shape`, mesh its
-#      surface with `graft surf`, and check the surface.
+#      surface with `graft surf`, and check the surface;
+#   3. the baseline hybrid mesh of that half model with `graft mesh` (prism
+#      layers, tetrahedra, symmetry plane y = 0) and a VTU of it.
 set -e
 b=${1:-build}
 g="$b/graft"
@@ -20,5 +22,8 @@ echo "== 2. surface mesh of a wing + pylon + nacelle half model"
 "$g" surf "$d/wbn-half.stl" --size 0.08 -o "$d/wbn-surf.vtu"
 "$g" surf "$d/wbn-half.stl" --size 0.08 -o "$d/wbn-surf.stl" 2>/dev/null
 "$g" check --allow-open "$d/wbn-surf.stl"
-echo "== open $d/box-tets.vtu and $d/wbn-surf.vtu in ParaView (colour by 'zone'),"
+echo "== 3. baseline hybrid mesh of the half model (data/wbn-half.params)"
+"$g" mesh "$d/wbn-half.stl" -o "$d/wbn-mesh.ugrid" --params data/wbn-half.params
+"$g" convert "$d/wbn-mesh.ugrid" "$d/wbn-mesh.vtu"
+echo "== open $d/box-tets.vtu, $d/wbn-surf.vtu and $d/wbn-mesh.vtu in ParaView (colour by 'zone'),"
 echo "   or $d/box-tets.msh in Gmsh."
