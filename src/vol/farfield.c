@@ -567,7 +567,7 @@ static int ff_face_mesh(ff_box *b, const double *xyz, int a, int side, int with_
     snprintf(name, sizeof name, "farfield %s face %c = %g", with_loops ? "symmetry" : "box",
              "xyz"[a], side ? b->o->hi[a] : b->o->lo[a]);
     if (rc == GR_OK) {
-        gr_log(b->ctx, GR_LOG_INFO, "%s: %d triangles, %d new nodes, min angle %.1f", name,
+        gr_log(b->ctx, GR_LOG_DEBUG, "%s: %d triangles, %d new nodes, min angle %.1f", name,
                (int)out.ntri, (int)(out.npt - (int32_t)f.gid.n), out.min_angle);
         rc = ff_face_output(b, &f, &out, with_loops ? b->o->sym_zone : b->o->box_zone);
     } else {
