@@ -136,6 +136,32 @@ static void test_box(void)
     gr_ctx_destroy(ctx);
 }
 
+/* A real wing from ../shared/data (skipped when absent). */
+static void test_real_ilmatar(void)
+{
+    const char *path = gr_test_data("stl/ilmatar-wing-binary.stl");
+    gr_ctx *ctx;
+    gr_mesh g, m;
+    gr_vol_params p;
+    gr_mesh_report r;
+    if (!path) {
+        gr_test_skip("../shared/data/stl/ilmatar-wing-binary.stl absent");
+        return;
+    }
+    gr_ctx_create(&ctx);
+    gr_mesh_init(&g);
+    gr_mesh_init(&m);
+    GR_CHECK_OK(ctx, gr_mesh_read(ctx, path, &g));
+    tm_params(&p, 0.01, 1e-4, 5);
+    p.farfield = 1.0;
+    GR_CHECK_OK(ctx, gr_mesh_make(ctx, &g, &p, &m, &r));
+    if (m.nnode)
+        tm_verify(ctx, &m, &r, 5, 0.6); /* measured 71%: its thin trailing edge */
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
 static void tm_expect(gr_ctx *ctx, int rc, int want, const char *text)
 {
     GR_CHECK_EQ(rc, want);
@@ -190,6 +216,7 @@ int main(void)
     GR_RUN(test_naca_closed);
     GR_RUN(test_naca_half_symmetry);
     GR_RUN(test_box);
+    GR_RUN(test_real_ilmatar);
     GR_RUN(test_bad_input);
     return gr_test_end("test_mesh");
 }
