@@ -15,7 +15,8 @@
  *
  * Sizes: opts->size, else h(p) = min over the 8 nearest boundary nodes of
  * h_i + (gradation - 1) |p - x_i| (h_i: the mean length of the boundary
- * edges at node i), at most max_size, at the face's centroid, kept within
+ * edges at node i, at least 0.7 times the longest, so that the thin faces of
+ * layer fans do not shrink the field), at most max_size, at the face's centroid, kept within
  * 0.55..1.6 times its mean edge so that one layer never jumps in size. */
 #include "vol/aft.h"
 
@@ -26,6 +27,8 @@
 
 #define AFT_KNN 8
 #define AFT_MAXCAND 64
+#define AFT_QIDEAL 0.7   /* ideal-point quality of a face that is not thin */
+#define AFT_CLEAR_MIN 0.15 /* new points keep this many local sizes from the front */
 
 /* quality bar per attempt level (mean ratio) */
 static const double aft_qmin[AFT_MAXTRIES] = {0.30, 0.15, 0.05, 1e-3, 0};
@@ -61,6 +64,7 @@ typedef struct aft_base {
     int32_t v[3];
     double g[3], n[3];  /* centroid, unit inward normal */
     double h, d;        /* size used, ideal height */
+    double hf;          /* the size field at the centroid */
     double lo[3], hi[3]; /* query box */
 } aft_base;
 
@@ -76,7 +80,7 @@ static double aft_dot(const double *x, const double *y)
     return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
 }
 
-static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
+static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
 {
     const double *x[3];
     double u[3], w[3], len, emean = 0, r2 = 0, h, R;
@@ -101,7 +105,7 @@ static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
         emean += sqrt(aft_dot(e, e)) / 3;
         r2 += aft_dot(c, c) / 3;
     }
-    h = gr_aft_size(a, B->g);
+    h = B->hf = gr_aft_size(a, B->g);
     if (!(h > 0.55 * emean))
         h = 0.55 * emean;
     if (h > 1.6 * emean)
@@ -109,6 +113,8 @@ static void aft_base_make(gr_aft *a, int32_t f, aft_base *B)
     B->h = h;
     B->d = sqrt(h * h - r2 > 0.1 * h * h ? h * h - r2 : 0.1 * h * h);
     R = 0.5 * h;
+    for (k = 1; k < level; k++) /* postponed faces look farther for nodes */
+        R *= 3;
     for (j = 0; j < 3; j++) {
         double pj = B->g[j] + B->d * B->n[j];
         B->lo[j] = B->hi[j] = pj;
@@ -213,9 +219,14 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
     static const double shrink[] = {1.0, 0.7, 0.45, 0.25};
     static const double pref[] = {0.85, 0.6, 0.4, 0.2};
     const double *x0 = AFT_X(a, B->v[0]), *x1 = AFT_X(a, B->v[1]), *x2 = AFT_X(a, B->v[2]);
-    double qmin = aft_qmin[level];
+    double qmin = aft_qmin[level], p0[3], qi;
     int n = 0, s;
     size_t q;
+    for (s = 0; s < 3; s++)
+        p0[s] = B->g[s] + B->d * B->n[s];
+    qi = gr_aft_quality(x0, x1, x2, p0);
+    if (qi < AFT_QIDEAL) /* a thin face: the bar relative to what it can make */
+        qmin *= qi > 0 ? qi / AFT_QIDEAL : 0;
     for (q = 0; q < a->qnode.n; q++) {
         int32_t m = GR_VEC_AT(&a->qnode, int32_t, q);
         const double *p = AFT_X(a, m);
@@ -227,15 +238,20 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
             aft_cand_add(c, &n, qq, m, p);
     }
     for (s = 0; s < 4 && s <= level; s++) { /* shrunk points only when postponed */
-        double p[3], qq, fac = level >= 3 ? 0.5 : 1.0;
+        double p[3], qq, dn, df, fac = level >= 3 ? 0.5 : 1.0;
         int j;
         for (j = 0; j < 3; j++)
             p[j] = B->g[j] + shrink[s] * B->d * B->n[j];
         qq = gr_aft_quality(x0, x1, x2, p);
         if (qq <= qmin)
             continue;
-        if (!aft_point_clear(a, B, p, fac * 0.55 * shrink[s] * B->h,
-                             fac * 0.35 * shrink[s] * B->d, base))
+        dn = fac * 0.55 * shrink[s] * B->h;
+        df = fac * 0.35 * shrink[s] * B->d;
+        if (dn < AFT_CLEAR_MIN * B->hf) /* no cascade of ever smaller faces */
+            dn = AFT_CLEAR_MIN * B->hf;
+        if (df < 0.6 * AFT_CLEAR_MIN * B->hf)
+            df = 0.6 * AFT_CLEAR_MIN * B->hf;
+        if (!aft_point_clear(a, B, p, dn, df, base))
             continue;
         aft_cand_add(c, &n, qq * pref[s], -1, p);
     }
@@ -273,7 +289,7 @@ int gr_aft_advance(gr_aft *a, int32_t f, int *ok)
     *ok = 0;
     if (level >= AFT_MAXTRIES)
         level = AFT_MAXTRIES - 1;
-    aft_base_make(a, f, &B);
+    aft_base_make(a, f, level, &B);
     GR_TRY(gr_aft_query(a, B.lo, B.hi));
     n = aft_candidates(a, &B, f, level, c);
     a->nadvance++;

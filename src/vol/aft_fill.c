@@ -167,13 +167,14 @@ static int aft_check_boundary(gr_ctx *ctx, const double *xyz, int32_t nnode, con
     return GR_OK;
 }
 
-/* Boundary nodes, their sizes (mean incident edge length) and a point
+/* Boundary nodes, their sizes (mean incident edge length, at least 0.7 x
+ * the longest) and a point
  * octree over them; s0: the smallest boundary edge. */
 static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
                            int32_t ntri, double *s0)
 {
     int32_t *map = (int32_t *)gr_alloc(a->ctx, (size_t)nnode, sizeof(int32_t));
-    double *cnt = NULL;
+    double *cnt = NULL, *bmax = NULL;
     int32_t t, nb = 0, i;
     if (!map)
         return GR_ENOMEM;
@@ -186,7 +187,9 @@ static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const in
     a->bxyz = (double *)gr_alloc(a->ctx, 3 * (size_t)nb, sizeof(double));
     a->bh = (double *)gr_calloc(a->ctx, (size_t)nb, sizeof(double));
     cnt = (double *)gr_calloc(a->ctx, (size_t)nb, sizeof(double));
-    if (!a->bxyz || !a->bh || !cnt) {
+    bmax = (double *)gr_calloc(a->ctx, (size_t)nb, sizeof(double));
+    if (!a->bxyz || !a->bh || !cnt || !bmax) {
+        gr_free(a->ctx, bmax);
         gr_free(a->ctx, map);
         gr_free(a->ctx, cnt);
         return GR_ENOMEM;
@@ -204,14 +207,20 @@ static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const in
                             (x[2] - y[2]) * (x[2] - y[2]));
             a->bh[map[u]] += l;
             cnt[map[u]] += 1;
+            if (l > bmax[map[u]])
+                bmax[map[u]] = l;
             if (l < *s0)
                 *s0 = l;
         }
     }
-    for (i = 0; i < nb; i++)
+    for (i = 0; i < nb; i++) { /* thin faces (fans): not below 0.7 x the longest edge */
         a->bh[i] /= cnt[i];
+        if (a->bh[i] < 0.7 * bmax[i])
+            a->bh[i] = 0.7 * bmax[i];
+    }
     gr_free(a->ctx, map);
     gr_free(a->ctx, cnt);
+    gr_free(a->ctx, bmax);
     if (a->size_fn)
         return GR_OK;
     return gr_octree_build_points(a->ctx, a->bxyz, nb, &a->btree);
