@@ -1,6 +1,7 @@
 /* test_aft.c - gr_tet_fill: tetrahedra inside a sphere and a box, and
  * between an outer box and an inner sphere or NACA wing (coarse surfaces
- * from gr_shape_make + gr_surf_mesh).  Every tet positive (exact), the mesh
+ * from gr_shape_make + gr_surf_mesh) or the top of prism layers with fans
+ * round a wing's sharp edges (gr_layers_make, convex_angle 30).  Every tet positive (exact), the mesh
  * conforming (interior faces in two tets, boundary faces in one and equal
  * to the input faces, reversed), the volumes summing to the enclosed
  * volume, the input nodes unchanged, gr_mesh_check valid; open and
@@ -203,6 +204,56 @@ static void test_box_wing(void)
     gr_mesh_free(ctx, &in);
 }
 
+/* The top of prism layers with fans at the sharp edges of a closed wing
+ * (multiple marching directions: thin top faces, aspect 20-40) in a box. */
+static void test_fan_wing(void)
+{
+    gr_mesh w, lay, s, box;
+    gr_layer_opts lo;
+    int32_t *map, t, nn = 0, nt = 0;
+    GR_CHECK_OK(ctx, ta_surface("naca", 1, 0.2, 0, &w));
+    memset(&lo, 0, sizeof lo);
+    lo.first_height = 2e-3;
+    lo.growth_ratio = 1.2;
+    lo.layers = 4;
+    lo.convex_angle = 30;
+    lo.sym_axis = -1;
+    GR_CHECK_OK(ctx, gr_layers_make(ctx, &w, &lo, 100, 101, &lay, NULL));
+    map = (int32_t *)malloc(sizeof(int32_t) * (size_t)lay.nnode);
+    gr_mesh_init(&s);
+    s.xyz = (double *)malloc(3 * sizeof(double) * (size_t)lay.nnode);
+    s.tri = (int32_t *)malloc(3 * sizeof(int32_t) * (size_t)lay.ntri);
+    s.tri_zone = (int32_t *)calloc((size_t)lay.ntri, sizeof(int32_t));
+    for (t = 0; t < lay.nnode; t++)
+        map[t] = -1;
+    for (t = 0; t < lay.ntri; t++) {
+        int k;
+        if (lay.tri_zone[t] != 100)
+            continue;
+        for (k = 0; k < 3; k++) {
+            int32_t v = lay.tri[3 * t + k];
+            if (map[v] < 0) {
+                memcpy(s.xyz + 3 * nn, lay.xyz + 3 * v, 3 * sizeof(double));
+                map[v] = nn++;
+            }
+            s.tri[3 * nt + k] = map[v];
+        }
+        nt++;
+    }
+    s.nnode = nn;
+    s.ntri = nt;
+    GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &box));
+    ta_merge(&box, &s);
+    ta_fill_check(&box, 0);
+    free(map);
+    free(s.xyz);
+    free(s.tri);
+    free(s.tri_zone);
+    gr_mesh_free(ctx, &box);
+    gr_mesh_free(ctx, &lay);
+    gr_mesh_free(ctx, &w);
+}
+
 /* Schonhardt's twisted prism: no tetrahedralization without new points. */
 static void test_schonhardt(void)
 {
@@ -288,6 +339,7 @@ int main(void)
     GR_RUN(test_box);
     GR_RUN(test_box_sphere);
     GR_RUN(test_box_wing);
+    GR_RUN(test_fan_wing);
     GR_RUN(test_schonhardt);
     GR_RUN(test_bad_boundaries);
     gr_ctx_destroy(ctx);
