@@ -20,4 +20,9 @@ int gr_mesh_add_zone(gr_ctx *ctx, gr_mesh *m, int32_t tag, int type, const char 
 /* Ensure every tag used by a boundary face has a zone entry (GR_BC_NONE). */
 int gr_mesh_fill_zones(gr_ctx *ctx, gr_mesh *m);
 
+/* Do triangles A and B (node ids into xyz) meet other than at their shared
+ * nodes (exact; a shared edge counts only as a coplanar fold)?  The pair
+ * test of gr_surface_intersections (mesh/selfisect.c). */
+int gr_tri_pair_improper(const double *xyz, const int32_t A[3], const int32_t B[3]);
+
 #endif

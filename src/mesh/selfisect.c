@@ -20,19 +20,11 @@ typedef struct si_ctx {
     int32_t first_a, first_b;
 } si_ctx;
 
-static void si_corners(const gr_mesh *m, int32_t t, double *x)
+/* Do triangles A and B (node ids into xyz) meet anywhere but at their
+ * shared nodes?  Shared node count 1: the opposite edge of each against the
+ * other triangle; 2: a coplanar fold (apex of one inside the other). */
+int gr_tri_pair_improper(const double *xyz, const int32_t A[3], const int32_t B[3])
 {
-    int k;
-    for (k = 0; k < 3; k++)
-        memcpy(x + 3 * k, m->xyz + 3 * m->tri[3 * t + k], 3 * sizeof(double));
-}
-
-/* Do the triangles meet anywhere but at their shared nodes?  Shared node
- * count 1: the opposite edge of each against the other triangle; 2: a
- * coplanar fold (apex of one inside the other). */
-static int si_improper(const gr_mesh *m, int32_t a, int32_t b)
-{
-    const int32_t *A = m->tri + 3 * a, *B = m->tri + 3 * b;
     double ta[9], tb[9];
     int ia = -1, ib = -1, shared = 0, i, j;
     for (i = 0; i < 3; i++)
@@ -42,36 +34,41 @@ static int si_improper(const gr_mesh *m, int32_t a, int32_t b)
                 ia = i;
                 ib = j;
             }
-    si_corners(m, a, ta);
-    si_corners(m, b, tb);
+    for (i = 0; i < 3; i++) {
+        memcpy(ta + 3 * i, xyz + 3 * (size_t)A[i], 3 * sizeof(double));
+        memcpy(tb + 3 * i, xyz + 3 * (size_t)B[i], 3 * sizeof(double));
+    }
     if (shared == 0)
         return gr_tri_tri_overlap(ta, tb);
     if (shared == 3)
         return 1; /* duplicate facet */
     if (shared == 1) {
         /* the edge of A opposite the shared node against B, and of B against A */
-        const double *p = m->xyz + 3 * A[(ia + 1) % 3], *q = m->xyz + 3 * A[(ia + 2) % 3];
-        const double *r = m->xyz + 3 * B[(ib + 1) % 3], *s = m->xyz + 3 * B[(ib + 2) % 3];
         gr_seg_hit h;
-        if (gr_seg_tri(p, q, tb, &h) != GR_SEG_MISS)
+        if (gr_seg_tri(xyz + 3 * (size_t)A[(ia + 1) % 3], xyz + 3 * (size_t)A[(ia + 2) % 3], tb,
+                       &h) != GR_SEG_MISS)
             return 1;
-        if (gr_seg_tri(r, s, ta, &h) != GR_SEG_MISS)
-            return 1;
-        return 0;
+        return gr_seg_tri(xyz + 3 * (size_t)B[(ib + 1) % 3], xyz + 3 * (size_t)B[(ib + 2) % 3],
+                          ta, &h) != GR_SEG_MISS;
     }
-    /* shared edge: a fold (coplanar, both apexes on one side of the edge) */
+    /* shared edge: a fold when B's apex lies in A's plane on the same side
+     * of the edge as A's apex (orient2d on the dominant plane) */
     {
         int32_t e0 = -1, e1 = -1, pa = -1, pb = -1;
         double n[3], u[3], w[3], p0[2], p1[2], qa[2], qb[2], sa, sb;
         int ax, k, x, y;
         for (i = 0; i < 3; i++) {
             int on_b = A[i] == B[0] || A[i] == B[1] || A[i] == B[2];
-            if (!on_b) pa = A[i];
-            else if (e0 < 0) e0 = A[i];
-            else e1 = A[i];
-            if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2]) pb = B[i];
+            if (!on_b)
+                pa = A[i];
+            else if (e0 < 0)
+                e0 = A[i];
+            else
+                e1 = A[i];
+            if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
+                pb = B[i];
         }
-        if (gr_orient3d(ta, ta + 3, ta + 6, m->xyz + 3 * pb) != 0.0)
+        if (gr_orient3d(ta, ta + 3, ta + 6, xyz + 3 * (size_t)pb) != 0.0)
             return 0;
         for (k = 0; k < 3; k++) {
             u[k] = ta[3 + k] - ta[k];
@@ -83,10 +80,14 @@ static int si_improper(const gr_mesh *m, int32_t a, int32_t b)
         ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
         x = (ax + 1) % 3;
         y = (ax + 2) % 3;
-        p0[0] = m->xyz[3 * e0 + x]; p0[1] = m->xyz[3 * e0 + y];
-        p1[0] = m->xyz[3 * e1 + x]; p1[1] = m->xyz[3 * e1 + y];
-        qa[0] = m->xyz[3 * pa + x]; qa[1] = m->xyz[3 * pa + y];
-        qb[0] = m->xyz[3 * pb + x]; qb[1] = m->xyz[3 * pb + y];
+        p0[0] = xyz[3 * (size_t)e0 + x];
+        p0[1] = xyz[3 * (size_t)e0 + y];
+        p1[0] = xyz[3 * (size_t)e1 + x];
+        p1[1] = xyz[3 * (size_t)e1 + y];
+        qa[0] = xyz[3 * (size_t)pa + x];
+        qa[1] = xyz[3 * (size_t)pa + y];
+        qb[0] = xyz[3 * (size_t)pb + x];
+        qb[1] = xyz[3 * (size_t)pb + y];
         sa = gr_orient2d(p0, p1, qa);
         sb = gr_orient2d(p0, p1, qb);
         return (sa > 0 && sb > 0) || (sa < 0 && sb < 0);
@@ -98,7 +99,7 @@ static int si_visit(void *user, int32_t u)
     si_ctx *c = (si_ctx *)user;
     if (u <= c->t)
         return 0;
-    if (si_improper(c->m, c->t, u)) {
+    if (gr_tri_pair_improper(c->m->xyz, c->m->tri + 3 * c->t, c->m->tri + 3 * u)) {
         if (c->count++ == 0) {
             c->first_a = c->t;
             c->first_b = u;

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "mesh/mesh.h"
 #include "geom/measure.h"
 
 #define LAY_GAP_SHARE 0.45   /* of the gap to a facing wall */
@@ -230,80 +231,6 @@ static void lay_smooth_T(lay_state *S)
 
 /* ---- validity ---- */
 
-/* Do triangles A and B (node ids into xyz) meet other than at shared nodes
- * or a shared edge?  The same cases as gr_surface_intersections
- * (mesh/selfisect.c): no shared node: exact overlap; one: each opposite
- * edge against the other triangle; two: a coplanar fold. */
-static int lay_improper(const double *xyz, const int32_t *A, const int32_t *B)
-{
-    double ta[9], tb[9];
-    int ia = -1, ib = -1, shared = 0, i, j;
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            if (A[i] == B[j]) {
-                shared++;
-                ia = i;
-                ib = j;
-            }
-    for (i = 0; i < 3; i++) {
-        memcpy(ta + 3 * i, xyz + 3 * A[i], 3 * sizeof(double));
-        memcpy(tb + 3 * i, xyz + 3 * B[i], 3 * sizeof(double));
-    }
-    if (shared == 0)
-        return gr_tri_tri_overlap(ta, tb);
-    if (shared == 3)
-        return 1;
-    if (shared == 1) {
-        gr_seg_hit h;
-        if (gr_seg_tri(xyz + 3 * A[(ia + 1) % 3], xyz + 3 * A[(ia + 2) % 3], tb, &h) !=
-            GR_SEG_MISS)
-            return 1;
-        return gr_seg_tri(xyz + 3 * B[(ib + 1) % 3], xyz + 3 * B[(ib + 2) % 3], ta, &h) !=
-               GR_SEG_MISS;
-    }
-    {
-        /* shared edge: a fold when B's apex lies in A's plane on the same
-         * side of the edge as A's apex (orient2d on the dominant plane) */
-        int32_t e0 = -1, e1 = -1, pa = -1, pb = -1;
-        double n[3], u[3], w[3], p0[2], p1[2], qa[2], qb[2], sa, sb;
-        int ax, k, x, y;
-        for (i = 0; i < 3; i++) {
-            int on_b = A[i] == B[0] || A[i] == B[1] || A[i] == B[2];
-            if (!on_b)
-                pa = A[i];
-            else if (e0 < 0)
-                e0 = A[i];
-            else
-                e1 = A[i];
-            if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
-                pb = B[i];
-        }
-        if (gr_orient3d(ta, ta + 3, ta + 6, xyz + 3 * (size_t)pb) != 0.0)
-            return 0;
-        for (k = 0; k < 3; k++) {
-            u[k] = ta[3 + k] - ta[k];
-            w[k] = ta[6 + k] - ta[k];
-        }
-        n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
-        n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
-        n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
-        ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
-        x = (ax + 1) % 3;
-        y = (ax + 2) % 3;
-        p0[0] = xyz[3 * (size_t)e0 + x];
-        p0[1] = xyz[3 * (size_t)e0 + y];
-        p1[0] = xyz[3 * (size_t)e1 + x];
-        p1[1] = xyz[3 * (size_t)e1 + y];
-        qa[0] = xyz[3 * (size_t)pa + x];
-        qa[1] = xyz[3 * (size_t)pa + y];
-        qb[0] = xyz[3 * (size_t)pb + x];
-        qb[1] = xyz[3 * (size_t)pb + y];
-        sa = gr_orient2d(p0, p1, qa);
-        sb = gr_orient2d(p0, p1, qb);
-        return (sa > 0 && sb > 0) || (sa < 0 && sb < 0);
-    }
-}
-
 typedef struct lay_isect {
     lay_state *S;
     const int32_t *tri;  /* wall then top */
@@ -330,7 +257,7 @@ static int lay_isect_visit(void *user, int32_t u)
     lay_isect *I = (lay_isect *)user;
     if (u == I->t || (u >= I->S->nf && u < I->t))
         return 0;
-    if (lay_improper(I->S->xyz, I->tri + 3 * I->t, I->tri + 3 * u)) {
+    if (gr_tri_pair_improper(I->S->xyz, I->tri + 3 * I->t, I->tri + 3 * u)) {
         lay_mark_tri(I, I->t);
         lay_mark_tri(I, u);
     }
