@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "graft.h"
+#include "vol/surf_merge.h"
 
 static int bt_surface(gr_ctx *ctx, const char *kind, double scale, double h, int reverse,
                       gr_mesh *m)
@@ -35,27 +36,6 @@ static int bt_surface(gr_ctx *ctx, const char *kind, double scale, double h, int
             m->tri[3 * t + 2] = x;
         }
     return rc;
-}
-
-static int bt_merge(gr_ctx *ctx, gr_mesh *a, const gr_mesh *b)
-{
-    int32_t n = a->nnode, t;
-    double *x = (double *)gr_alloc(ctx, 3 * (size_t)(a->nnode + b->nnode), sizeof(double));
-    int32_t *tr = (int32_t *)gr_alloc(ctx, 3 * (size_t)(a->ntri + b->ntri), sizeof(int32_t));
-    if (!x || !tr)
-        return GR_ENOMEM;
-    memcpy(x, a->xyz, 3 * sizeof(double) * (size_t)n);
-    memcpy(x + 3 * n, b->xyz, 3 * sizeof(double) * (size_t)b->nnode);
-    memcpy(tr, a->tri, 3 * sizeof(int32_t) * (size_t)a->ntri);
-    for (t = 0; t < 3 * b->ntri; t++)
-        tr[3 * a->ntri + t] = b->tri[t] + n;
-    gr_free(ctx, a->xyz);
-    gr_free(ctx, a->tri);
-    a->xyz = x;
-    a->tri = tr;
-    a->nnode += b->nnode;
-    a->ntri += b->ntri;
-    return GR_OK;
 }
 
 /* tetgen on the same surface (.smesh, normals do not matter to it):
@@ -138,7 +118,7 @@ int main(int argc, char **argv)
         gr_mesh_free(ctx, &s);
     }
     if (bt_surface(ctx, "sphere", 1, h, 0, &s) == GR_OK &&
-        bt_surface(ctx, "box", 3, 4 * h, 1, &box) == GR_OK && bt_merge(ctx, &box, &s) == GR_OK) {
+        bt_surface(ctx, "box", 3, 4 * h, 1, &box) == GR_OK && tv_merge_surfaces(ctx, &box, &s) == GR_OK) {
         bt_case(ctx, "box-sphere", &box, "1\n1 0 0 0\n");
         gr_mesh_free(ctx, &box);
         gr_mesh_free(ctx, &s);

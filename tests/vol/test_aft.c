@@ -13,6 +13,7 @@
 #include "graft.h"
 #include "harness.h"
 #include "core/hash.h"
+#include "vol/surf_merge.h"
 
 static gr_ctx *ctx;
 
@@ -46,25 +47,6 @@ static int ta_surface(const char *kind, double scale, double h, int reverse, gr_
             m->tri[3 * t + 2] = x;
         }
     return GR_OK;
-}
-
-/* Append surface b to a (nodes renumbered). */
-static void ta_merge(gr_mesh *a, const gr_mesh *b)
-{
-    int32_t n = a->nnode, t;
-    double *x = (double *)gr_alloc(ctx, 3 * (size_t)(a->nnode + b->nnode), sizeof(double));
-    int32_t *tr = (int32_t *)gr_alloc(ctx, 3 * (size_t)(a->ntri + b->ntri), sizeof(int32_t));
-    memcpy(x, a->xyz, 3 * sizeof(double) * (size_t)n);
-    memcpy(x + 3 * n, b->xyz, 3 * sizeof(double) * (size_t)b->nnode);
-    memcpy(tr, a->tri, 3 * sizeof(int32_t) * (size_t)a->ntri);
-    for (t = 0; t < 3 * b->ntri; t++)
-        tr[3 * a->ntri + t] = b->tri[t] + n;
-    gr_free(ctx, a->xyz);
-    gr_free(ctx, a->tri);
-    a->xyz = x;
-    a->tri = tr;
-    a->nnode += b->nnode;
-    a->ntri += b->ntri;
 }
 
 static double ta_enclosed(const gr_mesh *s)
@@ -187,7 +169,7 @@ static void test_box_sphere(void)
     gr_mesh s, in;
     GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &s));
     GR_CHECK_OK(ctx, ta_surface("sphere", 1, 0.2, 0, &in));
-    ta_merge(&s, &in);
+    tv_merge_surfaces(ctx, &s, &in);
     ta_fill_check(&s, 0);
     gr_mesh_free(ctx, &s);
     gr_mesh_free(ctx, &in);
@@ -198,7 +180,7 @@ static void test_box_wing(void)
     gr_mesh s, in;
     GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &s));
     GR_CHECK_OK(ctx, ta_surface("naca", 1, 0.12, 0, &in));
-    ta_merge(&s, &in);
+    tv_merge_surfaces(ctx, &s, &in);
     ta_fill_check(&s, 0);
     gr_mesh_free(ctx, &s);
     gr_mesh_free(ctx, &in);
@@ -243,7 +225,7 @@ static void test_fan_wing(void)
     s.nnode = nn;
     s.ntri = nt;
     GR_CHECK_OK(ctx, ta_surface("box", 2, 0.5, 1, &box));
-    ta_merge(&box, &s);
+    tv_merge_surfaces(ctx, &box, &s);
     ta_fill_check(&box, 0);
     free(map);
     free(s.xyz);
@@ -322,7 +304,7 @@ static void test_bad_boundaries(void)
         in.tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)s.ntri, sizeof(int32_t));
         memcpy(in.xyz, s.xyz, 3 * sizeof(double) * (size_t)s.nnode);
         memcpy(in.tri, s.tri, 3 * sizeof(int32_t) * (size_t)s.ntri);
-        ta_merge(&in, &bg);
+        tv_merge_surfaces(ctx, &in, &bg);
         GR_CHECK_EQ(gr_tet_fill(ctx, in.xyz, in.nnode, in.tri, in.ntri, &o, &m, NULL),
                     GR_EGEOM);
         gr_free(ctx, in.xyz);
