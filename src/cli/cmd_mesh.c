@@ -207,11 +207,15 @@ int gr_cmd_mesh(int argc, char **argv)
         rc = GR_EXIT_FAIL;
         goto done;
     }
-    if ((rc = gr_mesh_write(ctx, a.out, &m, NULL)) != GR_OK)
-        goto fail;
     snprintf(rpath, sizeof rpath, "%s.report", a.out);
-    if ((rc = cmesh_report(ctx, a.report ? a.report : rpath, a.in, &rep.params, &rep, &cr)) != GR_OK)
+    /* the report first: a mesh is never left without it, nor it without the mesh */
+    if ((rc = cmesh_report(ctx, a.report ? a.report : rpath, a.in, &rep.params, &rep, &cr)) !=
+        GR_OK)
         goto fail;
+    if ((rc = gr_mesh_write(ctx, a.out, &m, NULL)) != GR_OK) {
+        remove(a.report ? a.report : rpath);
+        goto fail;
+    }
     gr_cli_check_table(a.out, &cr, 1);
     rc = GR_EXIT_OK;
     goto done;
