@@ -18,6 +18,8 @@ static void surf_usage(FILE *f)
             "  --ridges D.txt        ridge node table: lines 'zoneA zoneB [x1|y2|z3] nodes'\n"
             "  --original C.stl      project the final nodes onto this geometry\n"
             "  --iterations n        improvement sweeps (default 12)\n"
+            "  --method front|remesh advancing front from the ridges, or local operations\n"
+            "                        on the background (default remesh)\n"
             "  --merge-tol d         first merge background nodes closer than d (model units)\n"
             "  --progress            show progress on stderr even when not a terminal\n");
 }
@@ -138,6 +140,12 @@ int gr_cmd_surf(int argc, char **argv)
                 return GR_EXIT_USAGE;
             }
             o.iterations = (int32_t)it;
+        } else if (gr_cli_flag_value(argc, argv, &i, "--method", &val, &bad)) {
+            if (strcmp(val, "front") != 0 && strcmp(val, "remesh") != 0) {
+                fprintf(stderr, "graft surf: --method takes front or remesh, got '%s'\n", val);
+                return GR_EXIT_USAGE;
+            }
+            o.method = val[0] == 'f' ? GR_SURF_FRONT : GR_SURF_REMESH;
         } else if (bad) {
             return GR_EXIT_USAGE;
         } else if (strcmp(argv[i], "--progress") == 0) {

@@ -8,6 +8,7 @@
 #include "core/ctx.h"
 #include "mesh/validate.h"
 #include "surf/bg.h"
+#include "surf/front.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 #include "surf/trimesh.h"
@@ -147,9 +148,9 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     gr_mesh_init(out);
     fa = o.feature_angle > 0 ? o.feature_angle : 40.0;
     if (o.size < 0 || o.feature_angle < 0 || o.feature_angle >= 180 || o.curvature < 0 ||
-        (o.gradation != 0 && o.gradation < 1))
+        (o.gradation != 0 && o.gradation < 1) || o.method < 0 || o.method > GR_SURF_FRONT)
         return gr_error(ctx, GR_EINVAL, "surface options: size, curvature >= 0, feature angle in "
-                                        "(0, 180), gradation >= 1");
+                                        "(0, 180), gradation >= 1, a known method");
     /* indices and finite coordinates first: the analysis trusts them */
     GR_TRY(gr_mesh_validate(ctx, bgm, "background surface"));
     if (o.original)
@@ -169,7 +170,10 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     if (rc == GR_OK)
         rc = gr_ridges_build(ctx, &rd, &bg, &sf, &o);
     gr_log(ctx, GR_LOG_DEBUG, "surf: size field and ridges done at %.3f s", gr_time_now() - t0);
-    if (rc == GR_OK)
+    if (rc == GR_OK && o.method == GR_SURF_FRONT)
+        rc = gr_front_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
+                          &nleft);
+    else if (rc == GR_OK)
         rc = gr_trimesh_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
                             &nleft);
     if (rc == GR_OK && o.original)
