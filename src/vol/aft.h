@@ -13,10 +13,12 @@
  *
  * Spatial search: a dynamic loose octree over the front faces (Ulrich,
  * "Loose octrees", 2000).  A face lives in the deepest cell, found from the
- * centre of its box, whose size is at least its box's half extent, so the
- * cell's bounds grown by its size on each side contain it.  Cells keep the count of live faces
- * below them: a query skips cells the front has left, and dead faces are
- * unlinked from their cell's list on the next visit (a face never comes
+ * centre of its box, whose size is at least 8 times its box's half extent
+ * (fewer, fuller cells: a query visits about a third as many).  Each cell
+ * keeps the float box of the faces ever put in or below it (tighter than the
+ * loose bounds, never shrunk) and the count of live faces below it: a query
+ * (iterative, depth first) skips cells the front has left, and dead faces
+ * are unlinked from their cell's list on the next visit (a face never comes
  * back to the front under its id).
  */
 #ifndef GR_VOL_AFT_H
@@ -48,6 +50,7 @@ typedef struct gr_aft_cell {
     int32_t parent;
     int32_t head;      /* first face in this cell (list through face_next) */
     int32_t live;      /* live faces in this cell and below */
+    float lo[3], hi[3]; /* box of every face ever put in this cell or below */
 } gr_aft_cell;
 
 typedef struct gr_aft_tree {

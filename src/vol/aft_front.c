@@ -29,6 +29,10 @@ static int aft_new_cell(gr_aft *a, int32_t parent, int32_t *id)
     int k;
     for (k = 0; k < 8; k++)
         c.child[k] = -1;
+    for (k = 0; k < 3; k++) {
+        c.lo[k] = HUGE_VALF;
+        c.hi[k] = -HUGE_VALF;
+    }
     c.parent = parent;
     c.head = -1;
     c.live = 0;
@@ -41,17 +45,19 @@ static int aft_new_cell(gr_aft *a, int32_t parent, int32_t *id)
 static int aft_tree_put(gr_aft *a, int32_t f)
 {
     gr_aft_tree *T = &a->tree;
+    const gr_aft_face *F = AFT_F(a, f);
     double lo[3], hi[3], c[3], r = 0, clo[3], s = T->size;
     int32_t cell = 0, depth = 0, zero = -1;
     int j;
-    aft_face_box(a, AFT_F(a, f)->v, lo, hi);
+    aft_face_box(a, F->v, lo, hi);
     for (j = 0; j < 3; j++) {
         c[j] = 0.5 * (lo[j] + hi[j]);
         if (0.5 * (hi[j] - lo[j]) > r)
             r = 0.5 * (hi[j] - lo[j]);
         clo[j] = T->lo[j];
     }
-    while (depth < AFT_MAXDEPTH && 0.5 * s >= r) {
+    /* cells at least 8 half extents wide: fewer, fuller cells to visit */
+    while (depth < AFT_MAXDEPTH && 0.125 * s >= r) {
         int oct = 0;
         int32_t ch;
         s *= 0.5;
@@ -75,8 +81,15 @@ static int aft_tree_put(gr_aft *a, int32_t f)
     GR_VEC_AT(&T->face_cell, int32_t, f) = cell;
     GR_VEC_AT(&T->face_next, int32_t, f) = AFT_C(a, cell)->head;
     AFT_C(a, cell)->head = f;
-    for (; cell >= 0; cell = AFT_C(a, cell)->parent)
-        AFT_C(a, cell)->live++;
+    F = AFT_F(a, f);
+    for (; cell >= 0; cell = AFT_C(a, cell)->parent) {
+        gr_aft_cell *C = AFT_C(a, cell);
+        C->live++;
+        for (j = 0; j < 3; j++) { /* the box of every face put below */
+            if (F->lo[j] < C->lo[j]) C->lo[j] = F->lo[j];
+            if (F->hi[j] > C->hi[j]) C->hi[j] = F->hi[j];
+        }
+    }
     return GR_OK;
 }
 
@@ -87,36 +100,45 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
         AFT_C(a, cell)->live--;
 }
 
-static int aft_box_meet(const double alo[3], const double ahi[3], const double blo[3],
-                        const double bhi[3])
+/* Float box [flo, fhi] against the query box [lo, hi] (float, rounded
+ * outwards): 1 when apart. */
+static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
-    return alo[0] <= bhi[0] && blo[0] <= ahi[0] && alo[1] <= bhi[1] && blo[1] <= ahi[1] &&
-           alo[2] <= bhi[2] && blo[2] <= ahi[2];
+    return flo[0] > hi[0] || fhi[0] < lo[0] || flo[1] > hi[1] || fhi[1] < lo[1] ||
+           flo[2] > hi[2] || fhi[2] < lo[2];
 }
 
 /* Take live face f into the query result if its box meets [lo, hi]. */
-static int aft_take(gr_aft *a, int32_t f, const double lo[3], const double hi[3])
+static void aft_take(gr_aft *a, int32_t f, const float lo[3], const float hi[3])
 {
     gr_aft_face *F = AFT_F(a, f);
+    int32_t *mark = (int32_t *)a->node_mark.data, *qn = (int32_t *)a->qnode.data;
     int k;
-    if ((double)F->lo[0] > hi[0] || (double)F->hi[0] < lo[0] || (double)F->lo[1] > hi[1] ||
-        (double)F->hi[1] < lo[1] || (double)F->lo[2] > hi[2] || (double)F->hi[2] < lo[2])
-        return GR_OK;
-    GR_TRY(gr_vec_push_i32(a->ctx, &a->qface, f));
-    for (k = 0; k < 3; k++) {
-        int32_t *m = &GR_VEC_AT(&a->node_mark, int32_t, F->v[k]);
-        if (*m != a->stamp) {
-            *m = a->stamp;
-            GR_TRY(gr_vec_push_i32(a->ctx, &a->qnode, F->v[k]));
+    if (aft_fbox_apart(F->lo, F->hi, lo, hi))
+        return;
+    GR_VEC_AT(&a->qface, int32_t, a->qface.n++) = f;
+    for (k = 0; k < 3; k++)
+        if (mark[F->v[k]] != a->stamp) {
+            mark[F->v[k]] = a->stamp;
+            qn[a->qnode.n++] = F->v[k];
         }
-    }
+}
+
+/* Room for every face of a cell (and its nodes) in the result. */
+static int aft_query_room(gr_aft *a, int32_t more)
+{
+    if (a->qface.n + (size_t)more > a->qface.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (a->qface.n + (size_t)more)));
+    if (a->qnode.n + 3 * (size_t)more > a->qnode.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 2 * (a->qnode.n + 3 * (size_t)more)));
     return GR_OK;
 }
 
 /* The faces listed in a cell, unlinking the dead ones. */
-static int aft_query_cell(gr_aft *a, gr_aft_cell *c, const double lo[3], const double hi[3])
+static int aft_query_cell(gr_aft *a, gr_aft_cell *c, const float lo[3], const float hi[3])
 {
     int32_t *next = (int32_t *)a->tree.face_next.data, f, prev = -1;
+    GR_TRY(aft_query_room(a, c->live));
     for (f = c->head; f >= 0; f = next[f]) {
         if (AFT_F(a, f)->v[0] < 0) {
             if (prev < 0)
@@ -126,46 +148,57 @@ static int aft_query_cell(gr_aft *a, gr_aft_cell *c, const double lo[3], const d
             continue;
         }
         prev = f;
-        GR_TRY(aft_take(a, f, lo, hi));
+        aft_take(a, f, lo, hi);
     }
     return GR_OK;
 }
 
-static int aft_query_rec(gr_aft *a, int32_t cell, const double clo[3], double s,
-                         const double lo[3], const double hi[3])
+/* Depth-first over the cells whose face box meets [lo, hi]. */
+static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
 {
-    gr_aft_cell *c = AFT_C(a, cell);
-    double llo[3], lhi[3];
-    int j, k;
-    if (c->live <= 0)
-        return GR_OK;
-    for (j = 0; j < 3; j++) {
-        llo[j] = clo[j] - s;
-        lhi[j] = clo[j] + 2 * s;
-    }
-    if (!aft_box_meet(llo, lhi, lo, hi))
-        return GR_OK;
-    GR_TRY(aft_query_cell(a, c, lo, hi));
-    for (k = 0; k < 8; k++) {
-        int32_t ch = AFT_C(a, cell)->child[k];
-        double nlo[3];
-        if (ch < 0)
-            continue;
-        if (AFT_C(a, ch)->live <= 0) {
-            /* the front has left it: detach it (a new face there gets a
-             * new cell; kills never reach it, all its faces are dead) */
-            AFT_C(a, cell)->child[k] = -1;
-            continue;
+    int32_t stack[8 * AFT_MAXDEPTH + 8], top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        gr_aft_cell *c = AFT_C(a, stack[--top]);
+        int k;
+        if (c->head >= 0)
+            GR_TRY(aft_query_cell(a, c, lo, hi));
+        for (k = 0; k < 8; k++) {
+            int32_t ch = c->child[k];
+            const gr_aft_cell *C;
+            if (ch < 0)
+                continue;
+            C = AFT_C(a, ch);
+            if (C->live <= 0) {
+                /* the front has left it: detach it (a new face there gets a
+                 * new cell; kills never reach it, all its faces are dead) */
+                c->child[k] = -1;
+                continue;
+            }
+            if (!aft_fbox_apart(C->lo, C->hi, lo, hi))
+                stack[top++] = ch;
         }
-        for (j = 0; j < 3; j++)
-            nlo[j] = clo[j] + ((k >> j) & 1 ? 0.5 * s : 0);
-        GR_TRY(aft_query_rec(a, ch, nlo, 0.5 * s, lo, hi));
     }
     return GR_OK;
+}
+
+/* A float box holding the double box [lo, hi]. */
+static void aft_box_to_float(const double lo[3], const double hi[3], float flo[3], float fhi[3])
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        flo[j] = lo[j] > -1e37 ? (float)lo[j] : -HUGE_VALF;
+        fhi[j] = hi[j] < 1e37 ? (float)hi[j] : HUGE_VALF;
+        if ((double)flo[j] > lo[j])
+            flo[j] = nextafterf(flo[j], -HUGE_VALF);
+        if ((double)fhi[j] < hi[j])
+            fhi[j] = nextafterf(fhi[j], HUGE_VALF);
+    }
 }
 
 int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
 {
+    float flo[3], fhi[3];
     a->qface.n = a->qnode.n = 0;
     a->stamp++;
     if (a->stamp == INT32_MAX) { /* restart the stamps */
@@ -174,7 +207,10 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
             GR_VEC_AT(&a->node_mark, int32_t, i) = 0;
         a->stamp = 1;
     }
-    return aft_query_rec(a, 0, a->tree.lo, a->tree.size, lo, hi);
+    if (AFT_C(a, 0)->live <= 0)
+        return GR_OK;
+    aft_box_to_float(lo, hi, flo, fhi);
+    return aft_query_tree(a, flo, fhi);
 }
 
 /* ---------------- heap ---------------- */
@@ -318,18 +354,8 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     F.mark = 0;
     {
         double lo[3], hi[3];
-        int j;
-        for (j = 0; j < 3; j++) {
-            double x0 = AFT_X(a, v[0])[j], x1 = AFT_X(a, v[1])[j], x2 = AFT_X(a, v[2])[j];
-            lo[j] = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-            hi[j] = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-            F.lo[j] = lo[j] > -1e37 ? (float)lo[j] : -HUGE_VALF;
-            F.hi[j] = hi[j] < 1e37 ? (float)hi[j] : HUGE_VALF;
-            if ((double)F.lo[j] > lo[j])
-                F.lo[j] = nextafterf(F.lo[j], -HUGE_VALF);
-            if ((double)F.hi[j] < hi[j])
-                F.hi[j] = nextafterf(F.hi[j], HUGE_VALF);
-        }
+        aft_face_box(a, v, lo, hi);
+        aft_box_to_float(lo, hi, F.lo, F.hi);
     }
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
     GR_TRY(gr_hash_put(a->ctx, &a->fhash, v, f, &old));

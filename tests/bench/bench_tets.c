@@ -4,11 +4,17 @@
  * of tets with every dihedral in [10, 160]).  When `tetgen` is on PATH the
  * same closed surface is meshed with `tetgen -pq1.2 -Q` and the ratio of the
  * two rates is printed (tetgen's time includes its file I/O, measured in
- * this run); without tetgen the ratio is skipped.
- * Usage: bench_tets [h]   (sphere surface size, default 0.03) */
+ * this run); without tetgen the ratio is skipped.  Rates are CPU time
+ * (clock()): the machine may be shared.
+ * Usage: bench_tets [h [case [-v]]]   (h: sphere surface size, default 0.03;
+ * case: sphere, box-sphere or all; -v: the mesher's debug log on stderr) */
+#define _POSIX_C_SOURCE 200809L /* times(): tetgen's CPU time as a child */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/times.h>
+#include <time.h>
+#include <unistd.h>
 #include "graft.h"
 #include "vol/surf_merge.h"
 
@@ -38,6 +44,14 @@ static int bt_surface(gr_ctx *ctx, const char *kind, double scale, double h, int
     return rc;
 }
 
+/* CPU seconds of the children that have ended. */
+static double bt_child_cpu(void)
+{
+    struct tms t;
+    times(&t);
+    return (double)(t.tms_cutime + t.tms_cstime) / (double)sysconf(_SC_CLK_TCK);
+}
+
 /* tetgen on the same surface (.smesh, normals do not matter to it):
  * tets per second, or 0 when tetgen is absent or fails. */
 static double bt_tetgen(const gr_mesh *s, const char *holes)
@@ -62,10 +76,10 @@ static double bt_tetgen(const gr_mesh *s, const char *holes)
     fprintf(f, "%s0\n", holes);
     fclose(f);
     snprintf(cmd, sizeof cmd, "tetgen -pq1.2 -Q /tmp/graft_bench_tets.smesh > /dev/null 2>&1");
-    t0 = gr_time_now();
+    t0 = bt_child_cpu();
     if (system(cmd) != 0)
         return 0;
-    t1 = gr_time_now();
+    t1 = bt_child_cpu();
     f = fopen("/tmp/graft_bench_tets.1.ele", "r");
     if (f) {
         int n = 0;
@@ -81,19 +95,31 @@ static double bt_tetgen(const gr_mesh *s, const char *holes)
     return ntet / (t1 - t0);
 }
 
+static double bt_cpu(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+static void bt_log(void *user, int level, const char *msg)
+{
+    (void)user;
+    (void)level;
+    fprintf(stderr, "%s\n", msg);
+}
+
 static void bt_case(gr_ctx *ctx, const char *name, const gr_mesh *s, const char *holes)
 {
     gr_tet_report r;
     gr_mesh m;
     double t0, t1, rate, tg;
-    t0 = gr_time_now();
+    t0 = bt_cpu();
     if (gr_tet_fill(ctx, s->xyz, s->nnode, s->tri, s->ntri, NULL, &m, &r) != GR_OK) {
         printf("%s: %s\n", name, gr_ctx_message(ctx));
         return;
     }
-    t1 = gr_time_now();
+    t1 = bt_cpu();
     rate = m.ntet / (t1 - t0);
-    printf("tets %-10s %7d boundary triangles -> %8d tets in %6.2f s (front %.2f, improve %.2f): "
+    printf("tets %-10s %7d boundary triangles -> %8d tets in %6.2f s CPU (wall: front %.2f, improve %.2f): "
            "%7.0f tets/s (target >= 100000); %d repairs; dihedral %.1f..%.1f (target >= 5), "
            "in [10,160] %.2f%% (target >= 99%%)\n",
            name, (int)s->ntri, (int)m.ntet, t1 - t0, r.seconds_front, r.seconds_improve, rate,
@@ -112,12 +138,16 @@ int main(int argc, char **argv)
     gr_ctx *ctx;
     gr_mesh s, box;
     double h = argc > 1 ? atof(argv[1]) : 0.03;
+    const char *which = argc > 2 ? argv[2] : "all";
+    int all = strcmp(which, "all") == 0;
     gr_ctx_create(&ctx);
-    if (bt_surface(ctx, "sphere", 1, h, 1, &s) == GR_OK) {
+    if (argc > 3 && strcmp(argv[3], "-v") == 0)
+        gr_ctx_set_log(ctx, bt_log, NULL);
+    if ((all || strcmp(which, "sphere") == 0) && bt_surface(ctx, "sphere", 1, h, 1, &s) == GR_OK) {
         bt_case(ctx, "sphere", &s, "0\n");
         gr_mesh_free(ctx, &s);
     }
-    if (bt_surface(ctx, "sphere", 1, h, 0, &s) == GR_OK &&
+    if ((all || strcmp(which, "box-sphere") == 0) && bt_surface(ctx, "sphere", 1, h, 0, &s) == GR_OK &&
         bt_surface(ctx, "box", 3, 4 * h, 1, &box) == GR_OK && tv_merge_surfaces(ctx, &box, &s) == GR_OK) {
         bt_case(ctx, "box-sphere", &box, "1\n1 0 0 0\n");
         gr_mesh_free(ctx, &box);
