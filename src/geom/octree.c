@@ -31,18 +31,20 @@
  *    Measured: the dipole alone errs by 5% at beta = 2, with the first
  *    moment 1-3%, with both moments 0.2-1%.
  *  - Triangle trees also keep a layout for nearest queries (about 96 bytes
- *    per triangle plus 64 per node): one cache line per node holding the
- *    children's boxes as 8-bit offsets in the node's frame (see
- *    gr_octree_qnode), subtrees of up to OCT_NEAR_LEAF triangles scanned
- *    as one leaf, and, in item order, each triangle's float box and a copy
- *    of its coordinates, so a leaf scan reads memory sequentially.
+ *    per triangle plus 208 per node): per node the children's float boxes
+ *    axis-major (gr_octree_qnode), subtrees of up to OCT_NEAR_LEAF
+ *    triangles scanned as one leaf, and, in item order, each triangle's
+ *    float box and a copy of its coordinates, so a leaf scan reads memory
+ *    sequentially.
  *
  * Nearest queries are depth-first, nearest child first, pruned by lower
  * bounds on the box distance against the best distance so far (with a tiny
  * relative slack so rounding never prunes the true answer); ties go to the
- * lowest index.  Measured (callgrind, bench_octree's surface): about 12k
- * instructions per query, half of them in the child box bounds; the
- * descent from the root (about 8 levels for 1 M triangles) dominates.
+ * lowest index.  Measured (callgrind, bench_octree's surface, random
+ * order): about 9.4 k instructions per query, 14 nodes, 60 child boxes, 30
+ * triangle boxes and 12 exact distances; random order is bound by memory
+ * latency, so gr_octree_nearest_tris sorts a batch of queries along the
+ * Morton curve first (and may split it over threads).
  * Exact decisions (segment meets triangle) go through gr_seg_tri;
  * distances through gr_closest_point_tri. */
 #include "geom/octree.h"
@@ -461,21 +463,18 @@ static void oct_winding_data(gr_octree *t, double *tmp)
 
 /* ---- nearest-triangle layout ---- */
 
-/* One node in one cache line.  The boxes of the children are 8-bit
- * offsets in the node's frame F (the node's own decoded box, given by its
- * parent; the root's is its float box):
- *   lo = F.lo + q * s,  hi = F.hi - r * s,  s = (F.hi - F.lo) / 255
- * so q = r = 0 decode to the frame's ends exactly.  The build evaluates
- * the same expressions as the query and widens q until the decoded box
- * holds the child's float box, so pruning stays conservative whatever
- * the rounding. */
+/* A node for nearest queries: its children's float boxes (rounded
+ * outwards) axis-major, so the eight box distances are one vectorisable
+ * loop; empty slots hold lo = FLT_MAX > hi = -FLT_MAX and are never
+ * pushed.  208 bytes. */
 struct gr_octree_qnode {
-    uint8_t q[6][8];   /* q of lo x, y, z and r of hi x, y, z of each child */
     int32_t child;     /* first child (children contiguous), as in node[] */
     int32_t begin;     /* own items: item[begin .. begin + nown) */
     int32_t nown;
     uint8_t nchild;
     uint8_t pad[3];
+    float lo[3][8];    /* children's boxes, axis-major (empty slots: lo > hi) */
+    float hi[3][8];
 };
 
 typedef struct gr_octree_qnode oct_qnode;
@@ -486,42 +485,10 @@ typedef struct gr_octree_qnode oct_qnode;
 #define OCT_PREFETCH(p) ((void)(p))
 #endif
 
-static double oct_q_step(double lo, double hi)
-{
-    double d = hi - lo;
-    if (d <= DBL_MAX)
-        return d * (1.0 / 255.0);
-    return hi * (1.0 / 255.0) - lo * (1.0 / 255.0); /* the span overflows */
-}
-
-static unsigned oct_q_floor(double f)
-{
-    return f >= 255.0 ? 255u : f > 0.0 ? (unsigned)f : 0u;
-}
-
-/* Quantise [lo, hi] (inside the frame [flo, fhi], step s) outwards:
- * flo + q s <= lo and fhi - r s >= hi as the query evaluates them. */
-static void oct_q_encode(double flo, double fhi, double s, double lo, double hi, uint8_t *q,
-                         uint8_t *r)
-{
-    unsigned a = 0, b = 0;
-    if (s > 0.0) {
-        a = oct_q_floor((lo - flo) / s);
-        b = oct_q_floor((fhi - hi) / s);
-    }
-    while (a > 0 && flo + (double)a * s > lo)
-        a--;
-    while (b > 0 && fhi - (double)b * s < hi)
-        b--;
-    *q = (uint8_t)a;
-    *r = (uint8_t)b;
-}
-
-/* Frames of every node (top-down: a parent precedes its children), the
- * quantised child boxes and the coordinate copy. */
+/* The nearest-query nodes (the children's float boxes, axis-major) and
+ * the per-triangle boxes and coordinate copy in item order. */
 static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
 {
-    double *fr;
     oct_qnode *qn;
     uintptr_t at;
     int32_t i, j, k;
@@ -529,11 +496,8 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
     t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
     t->tb = (float *)gr_alloc(ctx, (size_t)t->nitem, 6 * sizeof *t->tb);
-    fr = (double *)gr_alloc(ctx, (size_t)t->nnode, 6 * sizeof *fr);
-    if (!t->qn_mem || !t->tv || !t->tb || !fr) {
-        gr_free(ctx, fr);
+    if (!t->qn_mem || !t->tv || !t->tb)
         return GR_ENOMEM;
-    }
     at = (uintptr_t)t->qn_mem;
     at = (at + 63u) & ~(uintptr_t)63u;
     qn = (oct_qnode *)at;
@@ -541,7 +505,7 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
         float *tb = t->tb + 6 * (size_t)k;
         double *v = t->tv + 9 * (size_t)k;
         gr_octree_tri_xyz(t, t->item[k], v);
-        for (a = 0; a < 3; a++) { /* the box from the copy: no second gather */
+        for (a = 0; a < 3; a++) {
             double l = v[a], h = v[a];
             if (v[3 + a] < l) l = v[3 + a];
             if (v[3 + a] > h) h = v[3 + a];
@@ -555,39 +519,25 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     for (a = 0; a < 3; a++)
         if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
             t->unscaled = 0;
-    for (a = 0; a < 3; a++) {
-        fr[a] = t->qlo[a] = (double)t->node[0].lo[a];
-        fr[3 + a] = t->qhi[a] = (double)t->node[0].hi[a];
-    }
     for (i = 0; i < t->nnode; i++) {
         const gr_octree_node *nd = &t->node[i];
         oct_qnode *q = &qn[i];
-        const double *f = fr + 6 * (size_t)i;
         memset(q, 0, sizeof *q);
         q->child = nd->child;
         q->begin = nd->begin;
         q->nown = nd->own_end - nd->begin;
         q->nchild = nd->nchild;
-        if (nd->end - nd->begin <= OCT_NEAR_LEAF) { /* the whole subtree, one scan */
+        if (nd->end - nd->begin <= OCT_NEAR_LEAF) {
             q->nown = nd->end - nd->begin;
             q->nchild = 0;
             q->child = -1;
-            for (j = 0; j < nd->nchild; j++) /* never visited; keep frames defined */
-                memcpy(fr + 6 * (size_t)(nd->child + j), f, 6 * sizeof *fr);
         }
-        for (j = 0; j < q->nchild; j++) {
-            const gr_octree_node *c = &t->node[nd->child + j];
-            double *cf = fr + 6 * (size_t)(nd->child + j);
+        for (j = 0; j < 8; j++)
             for (a = 0; a < 3; a++) {
-                double s = oct_q_step(f[a], f[3 + a]);
-                oct_q_encode(f[a], f[3 + a], s, (double)c->lo[a], (double)c->hi[a], &q->q[a][j],
-                             &q->q[3 + a][j]);
-                cf[a] = f[a] + (double)q->q[a][j] * s;
-                cf[3 + a] = f[3 + a] - (double)q->q[3 + a][j] * s;
+                q->lo[a][j] = j < q->nchild ? t->node[nd->child + j].lo[a] : FLT_MAX;
+                q->hi[a][j] = j < q->nchild ? t->node[nd->child + j].hi[a] : -FLT_MAX;
             }
-        }
     }
-    gr_free(ctx, fr);
     t->qn = qn;
     return GR_OK;
 }
@@ -806,15 +756,10 @@ static int oct_push_children(const gr_octree *t, const gr_octree_node *nd, const
     return sp;
 }
 
-/* A node to visit: child j of node parent, at level (root 0) of the
- * walk, with the squared distance to its box.  Its frame is decoded only
- * when it is visited (most entries are pruned when popped), from the
- * parent's frame, which stays in frame[level - 1] until every child has
- * been popped (depth-first order). */
+/* A node to visit, with the squared distance to its box. */
 typedef struct oct_qentry {
     double d2;
-    int32_t parent;
-    uint8_t j, level;
+    int32_t node;
 } oct_qentry;
 
 typedef struct oct_best {
@@ -859,49 +804,31 @@ static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p
     }
 }
 
-/* 0 .. 255 as doubles: a load instead of a conversion. */
-#define OCT_U4(n) n, n + 1, n + 2, n + 3
-#define OCT_U16(n) OCT_U4(n), OCT_U4(n + 4), OCT_U4(n + 8), OCT_U4(n + 12)
-#define OCT_U64(n) OCT_U16(n), OCT_U16(n + 16), OCT_U16(n + 32), OCT_U16(n + 48)
-static const double oct_u8[256] = {OCT_U64(0), OCT_U64(64), OCT_U64(128), OCT_U64(192)};
-
-/* Lower bound on the box distance of p to one axis of a decoded child:
- * max(lo - p, p - hi, 0) doubled, with lo - p and p - hi evaluated as
- * A + q s and B + r s (cheaper than decoding, rounded differently: err,
- * three roundings of magnitudes below |flo| + |fhi| + |p|, is taken off,
- * so the result stays a lower bound). */
-static double oct_axis_gap(double A, double B, double s, double err, uint8_t q, uint8_t r)
-{
-    double u = A + oct_u8[q] * s, w = B + oct_u8[r] * s;
-    u = (u > w ? u : w) - err;
-    return u + fabs(u); /* 2 max(u, 0) without a branch */
-}
-
-/* Push the children of node i (frame f, at level) within lim, the
- * nearest last so that it is popped next. */
-static int oct_push_qchildren(const gr_octree *t, int32_t i, const double *f, int level,
-                              const double p[3], double lim, oct_qentry *stack, int sp)
+/* Push the children of node i within lim, the nearest last so that it is
+ * popped next. */
+static int oct_push_qchildren(const gr_octree *t, int32_t i, const double p[3], double lim,
+                              oct_qentry *stack, int sp)
 {
     const oct_qnode *q = &t->qn[i];
-    double A[3], B[3], S[3], E[3], best = HUGE_VAL;
+    double g2[8], best = HUGE_VAL;
     int j, a, top = -1, n = q->nchild;
+    for (j = 0; j < 8; j++)
+        g2[j] = 0.0;
     for (a = 0; a < 3; a++) {
-        S[a] = oct_q_step(f[a], f[3 + a]);
-        A[a] = f[a] - p[a];
-        B[a] = p[a] - f[3 + a];
-        E[a] = 0x1p-50 * (fabs(f[a]) + fabs(f[3 + a]) + fabs(p[a]));
+        const float *lo = q->lo[a], *hi = q->hi[a];
+        double pa = p[a];
+        for (j = 0; j < 8; j++) {
+            double x = (double)lo[j] - pa, y = pa - (double)hi[j];
+            double u = (x + fabs(x)) + (y + fabs(y)); /* twice the gap, exactly */
+            g2[j] += u * u;
+        }
     }
     for (j = 0; j < n; j++) {
-        double ux = oct_axis_gap(A[0], B[0], S[0], E[0], q->q[0][j], q->q[3][j]);
-        double uy = oct_axis_gap(A[1], B[1], S[1], E[1], q->q[1][j], q->q[4][j]);
-        double uz = oct_axis_gap(A[2], B[2], S[2], E[2], q->q[2][j], q->q[5][j]);
-        double d2 = 0.25 * (ux * ux + uy * uy + uz * uz);
+        double d2 = 0.25 * g2[j];
         if (d2 > lim)
             continue;
         stack[sp].d2 = d2;
-        stack[sp].parent = i;
-        stack[sp].j = (uint8_t)j;
-        stack[sp].level = (uint8_t)level;
+        stack[sp].node = q->child + j;
         OCT_PREFETCH(&t->qn[q->child + j]);
         if (d2 < best) {
             best = d2;
@@ -917,24 +844,13 @@ static int oct_push_qchildren(const gr_octree *t, int32_t i, const double *f, in
     return sp;
 }
 
-/* Frame of child j of node i (frame f) into cf, as the build decoded it. */
-static void oct_child_frame(const oct_qnode *q, int j, const double *f, double *cf)
-{
-    int a;
-    for (a = 0; a < 3; a++) {
-        double s = oct_q_step(f[a], f[3 + a]);
-        cf[a] = f[a] + (double)q->q[a][j] * s;
-        cf[3 + a] = f[3 + a] - (double)q->q[3 + a][j] * s;
-    }
-}
-
 int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
                               double *dist)
 {
     oct_qentry stack[GR_OCTREE_STACK];
-    double frame[GR_OCTREE_MAXDEPTH + 2][6], pm;
+    double pm;
     oct_best b;
-    int sp, a;
+    int sp;
     if (dist)
         *dist = HUGE_VAL;
     if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
@@ -947,28 +863,19 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
     pm = fabs(p[0]) > fabs(p[1]) ? fabs(p[0]) : fabs(p[1]);
     pm = pm > fabs(p[2]) ? pm : fabs(p[2]);
     b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
-    for (a = 0; a < 3; a++) {
-        frame[0][a] = t->qlo[a];
-        frame[0][3 + a] = t->qhi[a];
-    }
     if (t->qn[0].nown > 0)
         oct_scan_tris(t, &t->qn[0], p, &b);
-    sp = oct_push_qchildren(t, 0, frame[0], 1, p, b.lim, stack, 0);
+    sp = oct_push_qchildren(t, 0, p, b.lim, stack, 0);
     while (sp > 0) {
         const oct_qentry e = stack[--sp];
-        const oct_qnode *pq, *q;
-        int32_t i;
+        const oct_qnode *q;
         if (e.d2 > b.lim)
             continue;
-        pq = &t->qn[e.parent];
-        i = pq->child + e.j;
-        q = &t->qn[i];
+        q = &t->qn[e.node];
         if (q->nown > 0)
             oct_scan_tris(t, q, p, &b);
-        if (q->nchild > 0) {
-            oct_child_frame(pq, e.j, frame[e.level - 1], frame[e.level]);
-            sp = oct_push_qchildren(t, i, frame[e.level], e.level + 1, p, b.lim, stack, sp);
-        }
+        if (q->nchild > 0)
+            sp = oct_push_qchildren(t, e.node, p, b.lim, stack, sp);
     }
     if (closest && b.id >= 0) {
         closest[0] = b.cp[0];

@@ -43,9 +43,9 @@ typedef struct gr_octree_wn {
     float h[18];
 } gr_octree_wn;
 
-/* Nearest-triangle layout (triangle trees; defined in octree.c): one
- * 64-byte line per node with the children's boxes quantised to 8 bits in
- * the node's frame, and the triangles' coordinates copied in item order. */
+/* Nearest-triangle layout (triangle trees; defined in octree.c): per node
+ * the children's float boxes axis-major, and the triangles' boxes and
+ * coordinates copied in item order. */
 struct gr_octree_qnode;
 
 struct gr_octree {
@@ -63,7 +63,6 @@ struct gr_octree {
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
     float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
     int32_t unscaled;       /* every |coordinate| <= GR_CLOSEST_SAFE_HI */
-    double qlo[3], qhi[3];  /* the root's frame (its float box) */
 };
 
 /* Segment walk for the ray tests: fn receives each triangle the closed
