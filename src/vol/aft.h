@@ -84,6 +84,7 @@ typedef struct gr_aft {
     double *bxyz, *bh;      /* boundary node coordinates and sizes */
     int32_t nb;
     int32_t nretries;
+    int32_t last_clash;     /* front face that refused the last candidate, or -1 */
     double nadvance, nquery_face, ntry; /* statistics for the debug log */
     double max_advance;     /* attempts before giving up (never hang) */
 } gr_aft;

@@ -302,6 +302,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     memcpy(a->tree.lo, lo, sizeof a->tree.lo);
     a->tree.size = size;
     a->stamp = 1;
+    a->last_clash = -1;
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
     GR_TRY(gr_vec_resize(ctx, &a->node_mark, (size_t)nnode));
     memset(a->node_mark.data, 0, (size_t)nnode * sizeof(int32_t));

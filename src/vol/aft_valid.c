@@ -117,6 +117,87 @@ int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w)
     }
 }
 
+/* A float filter in front of the exact tests: the plane of a new face,
+ * n = (b - a) x (c - a), with the bound of the rounding error of
+ * n . (x - a) as a multiple of |x - a| . perm (every term of the 3 x 3
+ * determinant counted in absolute value; about 9 roundings, bounded here by
+ * 1e-14, over 40 times more).  A sign beyond the bound is the exact sign. */
+typedef struct aft_plane {
+    const double *a;
+    double n[3], perm[3];
+} aft_plane;
+
+#define AFT_FILTER_EPS 1e-14
+#define AFT_FILTER_TINY 1e-200 /* below: products may underflow, go exact */
+
+static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
+{
+    const double *x0 = AFT_X(a, u[0]), *x1 = AFT_X(a, u[1]), *x2 = AFT_X(a, u[2]);
+    double b[3], c[3];
+    int j;
+    for (j = 0; j < 3; j++) {
+        b[j] = x1[j] - x0[j];
+        c[j] = x2[j] - x0[j];
+    }
+    P->a = x0;
+    P->n[0] = b[1] * c[2] - b[2] * c[1];
+    P->n[1] = b[2] * c[0] - b[0] * c[2];
+    P->n[2] = b[0] * c[1] - b[1] * c[0];
+    P->perm[0] = fabs(b[1] * c[2]) + fabs(b[2] * c[1]);
+    P->perm[1] = fabs(b[2] * c[0]) + fabs(b[0] * c[2]);
+    P->perm[2] = fabs(b[0] * c[1]) + fabs(b[1] * c[0]);
+}
+
+/* +1 / -1: x certainly on the side n points to / the other side; 0: not
+ * decided by the filter. */
+static int aft_plane_side(const aft_plane *P, const double *x)
+{
+    double d[3], v, bound;
+    d[0] = x[0] - P->a[0];
+    d[1] = x[1] - P->a[1];
+    d[2] = x[2] - P->a[2];
+    v = P->n[0] * d[0] + P->n[1] * d[1] + P->n[2] * d[2];
+    bound = P->perm[0] * fabs(d[0]) + P->perm[1] * fabs(d[1]) + P->perm[2] * fabs(d[2]);
+    if (!(bound > AFT_FILTER_TINY))
+        return 0;
+    bound *= AFT_FILTER_EPS;
+    return v > bound ? 1 : v < -bound ? -1 : 0;
+}
+
+/* 1 when the nodes of w that are not in u lie certainly on one side of
+ * plane P (of u). */
+static int aft_one_side(const gr_aft *a, const aft_plane *P, const int32_t *u, const int32_t *w)
+{
+    int k, side = 0;
+    for (k = 0; k < 3; k++) {
+        int o;
+        if (w[k] == u[0] || w[k] == u[1] || w[k] == u[2])
+            continue;
+        o = aft_plane_side(P, AFT_X(a, w[k]));
+        if (o == 0 || (side != 0 && o != side))
+            return 0;
+        side = o;
+    }
+    return 1;
+}
+
+/* gr_aft_tri_clash(u, w) with P the plane of u.  The nodes of one triangle
+ * that are not in the other strictly on one side of the other's plane give
+ * no clash whatever they share (disjoint: apart; one node: the exact test's
+ * first rejections; an edge: not coplanar); everything else goes to the
+ * exact test. */
+static int aft_tri_clash_fast(const gr_aft *a, const aft_plane *P, const int32_t *u,
+                              const int32_t *w)
+{
+    aft_plane Q;
+    if (aft_one_side(a, P, u, w))
+        return 0;
+    aft_plane_make(a, w, &Q);
+    if (aft_one_side(a, &Q, w, u))
+        return 0;
+    return gr_aft_tri_clash(a, u, w);
+}
+
 /* 1 if w is a rotation of the cycle u. */
 static int aft_same_cycle(const int32_t *u, const int32_t *w)
 {
@@ -140,20 +221,60 @@ static void aft_box4(const gr_aft *a, const int32_t t[4], double lo[3], double h
     }
 }
 
-static int aft_face_off_box(const gr_aft *a, int32_t f, const double lo[3], const double hi[3])
+/* A float box holding the double box of nodes t[0..n) (rounded outwards). */
+static void aft_fbox(const gr_aft *a, const int32_t *t, int n, float lo[3], float hi[3])
 {
-    const gr_aft_face *F = AFT_F(a, f);
-    return (double)F->lo[0] > hi[0] || (double)F->hi[0] < lo[0] || (double)F->lo[1] > hi[1] ||
-           (double)F->hi[1] < lo[1] || (double)F->lo[2] > hi[2] || (double)F->hi[2] < lo[2];
+    int j, k;
+    for (j = 0; j < 3; j++) {
+        double l = AFT_X(a, t[0])[j], h = l;
+        for (k = 1; k < n; k++) {
+            double x = AFT_X(a, t[k])[j];
+            if (x < l) l = x;
+            if (x > h) h = x;
+        }
+        lo[j] = (float)l;
+        hi[j] = (float)h;
+        if ((double)lo[j] > l)
+            lo[j] = nextafterf(lo[j], -HUGE_VALF);
+        if ((double)hi[j] < h)
+            hi[j] = nextafterf(hi[j], HUGE_VALF);
+    }
+}
+
+static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
+{
+    return flo[0] > hi[0] || fhi[0] < lo[0] || flo[1] > hi[1] || fhi[1] < lo[1] ||
+           flo[2] > hi[2] || fhi[2] < lo[2];
 }
 
 static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
+
+/* Does front face f clash with a new face of a candidate (nf, their front
+ * matches, boxes and planes; tlo, thi: the candidate's box)? */
+static int aft_face_clash(const gr_aft *a, int32_t nf[3][3],
+                          const int32_t match[3], float lo[3][3], float hi[3][3],
+                          const aft_plane P[3], const float tlo[3], const float thi[3],
+                          int32_t base, int32_t f)
+{
+    const gr_aft_face *F = AFT_F(a, f);
+    int i;
+    if (aft_fbox_off(F->lo, F->hi, tlo, thi))
+        return 0;
+    if (f == base || f == match[0] || f == match[1] || f == match[2] || F->v[0] < 0)
+        return 0;
+    for (i = 0; i < 3; i++)
+        if (match[i] < 0 && !aft_fbox_off(F->lo, F->hi, lo[i], hi[i]) &&
+            aft_tri_clash_fast(a, &P[i], nf[i], F->v))
+            return 1;
+    return 0;
+}
 
 /* New faces of t against the queried front faces. */
 static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
 {
     int32_t nf[3][3], match[3];
-    double lo[3][3], hi[3][3];
+    float lo[3][3], hi[3][3], tlo[3], thi[3];
+    aft_plane P[3];
     size_t q;
     int i;
     for (i = 0; i < 3; i++) {
@@ -167,21 +288,20 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
     if (match[0] >= 0 && match[1] >= 0 && match[2] >= 0)
         return 1;
     for (i = 0; i < 3; i++) {
-        int32_t b4[4];
-        b4[0] = b4[3] = nf[i][0];
-        b4[1] = nf[i][1];
-        b4[2] = nf[i][2];
-        aft_box4(a, b4, lo[i], hi[i]);
+        aft_fbox(a, nf[i], 3, lo[i], hi[i]);
+        aft_plane_make(a, nf[i], &P[i]);
     }
+    aft_fbox(a, t, 4, tlo, thi);
+    /* the face that stopped the last candidate often stops this one */
+    if (a->last_clash >= 0 && aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base,
+                                             a->last_clash))
+        return 0;
     for (q = 0; q < a->qface.n; q++) {
         int32_t f = GR_VEC_AT(&a->qface, int32_t, q);
-        const int32_t *w = AFT_F(a, f)->v;
-        if (f == base || f == match[0] || f == match[1] || f == match[2] || w[0] < 0)
-            continue;
-        for (i = 0; i < 3; i++)
-            if (match[i] < 0 && !aft_face_off_box(a, f, lo[i], hi[i]) &&
-                gr_aft_tri_clash(a, nf[i], w))
-                return 0;
+        if (aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, f)) {
+            a->last_clash = f;
+            return 0;
+        }
     }
     return 1;
 }
