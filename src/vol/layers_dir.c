@@ -4,14 +4,19 @@
  * normal: the optimum is one normal, the bisector of two, or the
  * equidistant direction of three, so the candidates are enumerated), then
  * Laplacian smoothing that keeps every direction visible from all of its
- * faces.  Fan columns at sharp ridges take spherical interpolations of
- * their end columns. */
+ * faces, then the step lengths and a least-change fit of the step vectors
+ * that brings every wall face's first layer to the first height.  Fan
+ * columns at sharp ridges take spherical interpolations of their end
+ * columns. */
 #include "vol/layers.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
+
+#define LAY_FIT_IT 200  /* Kaczmarz sweeps of the first-height fit at most */
+#define LAY_FIT_OPT 0.5  /* columns seen at less than this are not bent */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -377,6 +382,125 @@ static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *
     return GR_OK;
 }
 
+/* Kaczmarz sweeps over the faces on the step vectors v (3 per column);
+ * w: per-column weights (0 = stiff). */
+static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
+{
+    int32_t f, it;
+    int k, q;
+    for (it = 0; it < LAY_FIT_IT; it++) {
+        double worst = 0;
+        for (f = 0; f < S->nf; f++) {
+            const double *n = S->fn + 3 * f;
+            double m = 0, den = 0, pn[3][3], lam;
+            for (k = 0; k < 3; k++) {
+                int32_t cc = S->corner_col[3 * f + k];
+                m += lay_dot(v + 3 * cc, n) / 3;
+                memcpy(pn[k], n, 3 * sizeof(double));
+                if (S->sym_axis >= 0 && S->border[S->col_node[cc]])
+                    pn[k][S->sym_axis] = 0;
+                den += w[cc] * lay_dot(pn[k], pn[k]);
+                for (q = 0; q < 3; q++)
+                    pn[k][q] *= w[cc];
+            }
+            if (!(den > 1e-6))
+                continue;
+            worst = fmax(worst, fabs(1 - m));
+            lam = 3 * (1 - m) / den;
+            for (k = 0; k < 3; k++) {
+                double *u = v + 3 * S->corner_col[3 * f + k];
+                for (q = 0; q < 3; q++)
+                    u[q] += lam * pn[k][q];
+            }
+        }
+        if (worst < 1e-4)
+            break;
+    }
+}
+
+/* Columns the fit turned too far (a face sees them at under half of their
+ * best visibility) or stretched more than 2.5 times go back to their step
+ * and become stiff; returns how many. */
+static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *faces,
+                             const double *opt, const double *v0, double *v, double *w)
+{
+    int32_t c, nback = 0;
+    for (c = 0; c < S->ncol; c++) {
+        double d[3], d0[3], vis0, l = sqrt(lay_dot(v + 3 * c, v + 3 * c));
+        double l0 = sqrt(lay_dot(v0 + 3 * c, v0 + 3 * c));
+        int32_t n = start[c + 1] - start[c];
+        if (w[c] == 0 || n == 0)
+            continue;
+        memcpy(d, v + 3 * c, 3 * sizeof(double));
+        lay_vec3_unit(d);
+        memcpy(d0, v0 + 3 * c, 3 * sizeof(double));
+        lay_vec3_unit(d0);
+        vis0 = lay_col_min_dot(S, faces + start[c], n, d0);
+        if (l > 0 && l <= 2.5 * l0 && l >= 0.4 * l0 &&
+            lay_col_min_dot(S, faces + start[c], n, d) >= fmin(0.5 * opt[c], 0.9 * vis0))
+            continue;
+        memcpy(v + 3 * c, v0 + 3 * c, 3 * sizeof(double));
+        w[c] = 0;
+        nback++;
+    }
+    return nback;
+}
+
+/* First heights: each face wants the mean of its corners' first steps along
+ * its normal to be h0 (the first height graft check measures), one equation
+ * per face for three unknowns per column (the step vector).  Kaczmarz sweeps
+ * (each face's residual spread along its normal over its corners: the
+ * smallest change that satisfies it) move toward the least change of the
+ * smoothed steps that meets them; where the faces' normals barely differ
+ * the tangential freedom is weak and the change may be large, so columns
+ * the fit turns or stretches too far are put back (lay_fit_guard).  Border
+ * columns move in the symmetry plane only.  Columns on folds (their faces
+ * see them at under LAY_FIT_OPT) and the end columns of fans are stiff:
+ * bending them would tilt the prisms and fan cells beside the fold. */
+static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *faces,
+                         const double *opt)
+{
+    int32_t c, round;
+    int q;
+    double *w = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
+    double *v = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
+    double *v0 = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
+    if (!w || !v || !v0) {
+        gr_free(S->ctx, w);
+        gr_free(S->ctx, v);
+        gr_free(S->ctx, v0);
+        return GR_ENOMEM;
+    }
+    for (c = 0; c < S->ncol; c++) {
+        w[c] = fmax(0.0, fmin(1.0, (opt[c] - LAY_FIT_OPT) / 0.2));
+        for (q = 0; q < 3; q++)
+            v0[3 * c + q] = S->col_dir[3 * c + q] * S->col_scale[c];
+    }
+    /* the end columns of fans stay: the wedge cells between them and the
+     * first fan columns invert when they are bent toward the fan */
+    for (c = 0; c < S->ncol; c++)
+        if (S->col_free[c] && S->col_fan[4 * c] >= 0)
+            w[S->col_fan[4 * c]] = w[S->col_fan[4 * c + 1]] = 0;
+    for (round = 0; round < 4; round++) {
+        memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
+        lay_fit_sweeps(S, v, w);
+        if (lay_fit_guard(S, start, faces, opt, v0, v, w) == 0)
+            break;
+    }
+    for (c = 0; c < S->ncol; c++) {
+        double *d = S->col_dir + 3 * c, l = sqrt(lay_dot(v + 3 * c, v + 3 * c));
+        if (!(l > 0))
+            continue;
+        S->col_scale[c] = l;
+        for (q = 0; q < 3; q++)
+            d[q] = v[3 * c + q] / l;
+    }
+    gr_free(S->ctx, w);
+    gr_free(S->ctx, v);
+    gr_free(S->ctx, v0);
+    return GR_OK;
+}
+
 int lay_directions(lay_state *S)
 {
     int32_t *start = NULL, *faces = NULL, c, it;
@@ -419,6 +543,10 @@ int lay_directions(lay_state *S)
                 S->col_scale[c] = 1;
         }
         rc = lay_balance_scale(S, start, faces);
+    }
+    if (!rc) {
+        rc = lay_fit_first(S, start, faces, opt);
+        lay_update_fans(S);
     }
     gr_free(S->ctx, start);
     gr_free(S->ctx, faces);

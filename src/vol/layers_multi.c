@@ -53,34 +53,45 @@ static int32_t lay_fan_edges(const lay_state *S, int32_t v, int32_t *E)
     return n;
 }
 
+/* The turn of the normal across edge e in degrees (180 - the solid's
+ * interior angle) when e is convex, else -1. */
+static double lay_edge_turn(const lay_state *S, int32_t e)
+{
+    int32_t fl = S->edge_face[2 * e], fr = S->edge_face[2 * e + 1], apex;
+    const double *nl, *nr;
+    double c;
+    int k;
+    if (fr < 0)
+        return -1;
+    nl = S->fn + 3 * fl;
+    nr = S->fn + 3 * fr;
+    for (k = 0, apex = -1; k < 3; k++)
+        if (S->tri[3 * fr + k] != S->edge[2 * e] && S->tri[3 * fr + k] != S->edge[2 * e + 1])
+            apex = S->tri[3 * fr + k];
+    /* convex: the right face's apex lies below the left face's plane */
+    if (apex < 0 || !(gr_orient3d(S->x + 3 * S->tri[3 * fl], S->x + 3 * S->tri[3 * fl + 1],
+                                  S->x + 3 * S->tri[3 * fl + 2], S->x + 3 * apex) > 0))
+        return -1;
+    c = fmax(-1.0, fmin(1.0, nl[0] * nr[0] + nl[1] * nr[1] + nl[2] * nr[2]));
+    return acos(c) * 180 / LAY_PI;
+}
+
+static void lay_set_sharp(lay_state *S, int32_t e, double ang)
+{
+    S->sharp[e] = 1;
+    S->efan_n[e] = (int32_t)ceil(ang / LAY_FAN_STEP - 1e-9);
+    if (S->efan_n[e] < 2)
+        S->efan_n[e] = 2; /* one cell could not keep both side quads whole */
+}
+
 static void lay_sharp_edges(lay_state *S)
 {
     int32_t e;
     for (e = 0; e < S->ne; e++) {
-        int32_t fl = S->edge_face[2 * e], fr = S->edge_face[2 * e + 1], apex;
-        const double *nl, *nr;
-        double c, ang;
-        int k;
+        double ang = lay_edge_turn(S, e);
         S->efan_off[2 * e] = S->efan_off[2 * e + 1] = -1;
-        if (fr < 0)
-            continue;
-        nl = S->fn + 3 * fl;
-        nr = S->fn + 3 * fr;
-        for (k = 0, apex = -1; k < 3; k++)
-            if (S->tri[3 * fr + k] != S->edge[2 * e] && S->tri[3 * fr + k] != S->edge[2 * e + 1])
-                apex = S->tri[3 * fr + k];
-        /* convex: the right face's apex lies below the left face's plane */
-        if (apex < 0 || !(gr_orient3d(S->x + 3 * S->tri[3 * fl], S->x + 3 * S->tri[3 * fl + 1],
-                                      S->x + 3 * S->tri[3 * fl + 2], S->x + 3 * apex) > 0))
-            continue;
-        c = fmax(-1.0, fmin(1.0, nl[0] * nr[0] + nl[1] * nr[1] + nl[2] * nr[2]));
-        ang = acos(c) * 180 / LAY_PI; /* turn of the normal = 180 - interior angle */
-        if (180 - ang >= S->convex_angle)
-            continue;
-        S->sharp[e] = 1;
-        S->efan_n[e] = (int32_t)ceil(ang / LAY_FAN_STEP - 1e-9);
-        if (S->efan_n[e] < 2)
-            S->efan_n[e] = 2; /* one cell could not keep both side quads whole */
+        if (ang >= 0 && 180 - ang < S->convex_angle)
+            lay_set_sharp(S, e, ang);
     }
 }
 
