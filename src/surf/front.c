@@ -1,16 +1,461 @@
-/* front.c - direct advancing-front surface triangulation (stub). */
-#include "surf/front.h"
+/* front.c - direct advancing-front surface triangulation in 3-D physical
+ * space on the background triangulation, after Ito and Nakahashi (2002,
+ * "Direct surface triangulation using stereolithography data", AIAA J.
+ * 40(3)).
+ *
+ * The ridge curves get their nodes from the ridge distribution (size field
+ * or ridge table, Vinokur's stretching), corners shared between curves.
+ * Each patch (background facets connected across non-ridge edges) is then
+ * triangulated on its own: its front is the chain of ridge segments around
+ * it, oriented so that the patch lies on the left seen from the outward
+ * normal (a patch with no ridge at all starts from one seed triangle), and
+ * advances inward (front_adv.c).  Swaps and smoothing over the whole mesh
+ * follow (front_opt.c). */
+#include "surf/front_int.h"
 
+#include <math.h>
+#include <string.h>
 #include "core/ctx.h"
+
+/* ---- storage ---- */
+
+static int fr_link_push(fr_mesh *m, int32_t *head, int32_t item)
+{
+    fr_link l;
+    l.item = item;
+    l.next = *head;
+    *head = (int32_t)m->link.n;
+    return gr_vec_push(m->ctx, &m->link, &l);
+}
+
+int gr_front_add_node(fr_mesh *m, const double x[3], int32_t bgtri, int32_t curve, int32_t *id)
+{
+    fr_node nd;
+    memset(&nd, 0, sizeof nd);
+    memcpy(nd.x, x, sizeof nd.x);
+    nd.bgtri = bgtri;
+    nd.curve = curve;
+    nd.out = nd.in = nd.tris = -1;
+    nd.h = gr_sizef_at(m->sf, m->bg, bgtri, x);
+    *id = (int32_t)m->node.n;
+    return gr_vec_push(m->ctx, &m->node, &nd);
+}
+
+static double fr_dist(const double *a, const double *b)
+{
+    double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+/* Heap of edge ids: fewer tries first, then shorter. */
+static int fr_before(const fr_mesh *m, int32_t e, int32_t f)
+{
+    const fr_edge *x = FR_E(m, e), *y = FR_E(m, f);
+    if (x->tries != y->tries)
+        return x->tries < y->tries;
+    return x->len < y->len;
+}
+
+int gr_front_heap_push(fr_mesh *m, int32_t e)
+{
+    int32_t *h, i;
+    GR_TRY(gr_vec_push_i32(m->ctx, &m->heap, e));
+    h = (int32_t *)m->heap.data;
+    i = (int32_t)m->heap.n - 1;
+    while (i > 0) {
+        int32_t p = (i - 1) / 2;
+        if (!fr_before(m, h[i], h[p]))
+            break;
+        e = h[i];
+        h[i] = h[p];
+        h[p] = e;
+        i = p;
+    }
+    return GR_OK;
+}
+
+int32_t gr_front_heap_pop(fr_mesh *m)
+{
+    int32_t *h = (int32_t *)m->heap.data, top, n = (int32_t)m->heap.n, i = 0;
+    if (n == 0)
+        return -1;
+    top = h[0];
+    h[0] = h[--n];
+    m->heap.n = (size_t)n;
+    for (;;) {
+        int32_t l = 2 * i + 1, r = l + 1, s = i, t;
+        if (l < n && fr_before(m, h[l], h[s]))
+            s = l;
+        if (r < n && fr_before(m, h[r], h[s]))
+            s = r;
+        if (s == i)
+            break;
+        t = h[i];
+        h[i] = h[s];
+        h[s] = t;
+        i = s;
+    }
+    return top;
+}
+
+int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b)
+{
+    fr_edge e;
+    int32_t id = (int32_t)m->edge.n;
+    e.a = a;
+    e.b = b;
+    e.tries = 0;
+    e.len = fr_dist(FR_N(m, a)->x, FR_N(m, b)->x);
+    e.pos = (int32_t)m->live.n;
+    GR_TRY(gr_vec_push(m->ctx, &m->edge, &e));
+    GR_TRY(gr_vec_push_i32(m->ctx, &m->live, id));
+    GR_TRY(fr_link_push(m, &FR_N(m, a)->out, id));
+    GR_TRY(fr_link_push(m, &FR_N(m, b)->in, id));
+    return gr_front_heap_push(m, id);
+}
+
+void gr_front_kill_edge(fr_mesh *m, int32_t e)
+{
+    fr_edge *x = FR_E(m, e);
+    int32_t *live = (int32_t *)m->live.data, last;
+    if (x->pos < 0)
+        return;
+    last = live[m->live.n - 1];
+    live[x->pos] = last;
+    FR_E(m, last)->pos = x->pos;
+    m->live.n--;
+    x->pos = -1;
+}
+
+int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b)
+{
+    int32_t l;
+    for (l = FR_N(m, a)->out; l >= 0; l = FR_L(m, l)->next) {
+        const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+        if (e->pos >= 0 && e->b == b)
+            return FR_L(m, l)->item;
+    }
+    return -1;
+}
+
+int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
+{
+    int32_t t[4];
+    t[0] = a;
+    t[1] = b;
+    t[2] = c;
+    t[3] = m->patch;
+    *id = FR_NT(m);
+    GR_TRY(gr_vec_append(m->ctx, &m->tri, t, 4));
+    GR_TRY(fr_link_push(m, &FR_N(m, a)->tris, *id));
+    GR_TRY(fr_link_push(m, &FR_N(m, b)->tris, *id));
+    GR_TRY(fr_link_push(m, &FR_N(m, c)->tris, *id));
+    m->ntri_patch++;
+    return GR_OK;
+}
+
+int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b)
+{
+    int32_t l, n = 0;
+    for (l = FR_N(m, a)->tris; l >= 0; l = FR_L(m, l)->next) {
+        const int32_t *T = FR_T(m, FR_L(m, l)->item);
+        if (T[0] >= 0 && T[3] == m->patch && (T[0] == b || T[1] == b || T[2] == b))
+            n++;
+    }
+    return n;
+}
+
+const double *gr_front_bg_normal(const fr_mesh *m, int32_t t)
+{
+    static const double up[3] = {0, 0, 1};
+    return t >= 0 ? m->bg->tri_n + 3 * t : up;
+}
+
+int32_t gr_front_project(const fr_mesh *m, int32_t start, const double x[3], double out[3])
+{
+    int32_t t = gr_bg_project_near(m->bg, m->patch, start, x, out);
+    if (t < 0)
+        memcpy(out, x, 3 * sizeof(double));
+    return t;
+}
+
+/* ---- ridge nodes and patch borders ---- */
+
+typedef struct fr_border {
+    int32_t curve, patch, dir; /* dir +1: along the curve, -1: against */
+} fr_border;
+
+/* Mesh nodes of every curve (cptr/cnode), corners shared, and the ridge
+ * edge set. */
+static int fr_curve_nodes(fr_mesh *m, const gr_ridges *rd, gr_vec *cptr, gr_vec *cnode)
+{
+    const gr_bg *bg = m->bg;
+    int32_t *corner, c, nbn = bg->m->nnode;
+    int rc = GR_OK;
+    corner = (int32_t *)gr_alloc(m->ctx, (size_t)nbn + 1, sizeof(int32_t));
+    if (!corner)
+        return GR_ENOMEM;
+    for (c = 0; c < nbn; c++)
+        corner[c] = -1;
+    rc = gr_vec_push_i32(m->ctx, cptr, 0);
+    for (c = 0; c < bg->ncurve && rc == GR_OK; c++) {
+        const double *s = rd->s + rd->ptr[c];
+        int32_t ns = rd->ptr[c + 1] - rd->ptr[c], j, prev = -1;
+        for (j = 0; j < ns && rc == GR_OK; j++) {
+            int32_t id = -1, end = j == 0 ? bg->curve_ptr[c] : bg->curve_ptr[c + 1] - 1;
+            if (j == 0 || j == ns - 1) {
+                int32_t g = bg->curve_node[end];
+                if (corner[g] < 0)
+                    rc = gr_front_add_node(m, bg->m->xyz + 3 * g, -1, -2, &corner[g]);
+                id = corner[g];
+            } else {
+                double x[3];
+                gr_bg_curve_point(bg, c, s[j], x);
+                rc = gr_front_add_node(m, x, -1, c, &id);
+            }
+            if (rc == GR_OK)
+                rc = gr_vec_push_i32(m->ctx, cnode, id);
+            if (rc == GR_OK && prev >= 0) {
+                int32_t e[2] = {prev, id};
+                rc = gr_hash_put(m->ctx, &m->ridge, e, c, NULL);
+            }
+            prev = id;
+        }
+        if (rc == GR_OK)
+            rc = gr_vec_push_i32(m->ctx, cptr, (int32_t)cnode->n);
+    }
+    gr_free(m->ctx, corner);
+    return rc;
+}
+
+/* Which patches lie on each side of each curve, and which way round. */
+static int fr_borders(fr_mesh *m, gr_vec *borders)
+{
+    const gr_bg *bg = m->bg;
+    const gr_mesh *g = bg->m;
+    gr_hash eh;
+    int32_t e, c;
+    int rc;
+    GR_TRY(gr_hash_init(m->ctx, &eh, 2, (size_t)bg->nedge + 1));
+    rc = GR_OK;
+    for (e = 0; e < bg->nedge && rc == GR_OK; e++)
+        if (bg->edge_ridge[e])
+            rc = gr_hash_put(m->ctx, &eh, bg->edge + 2 * e, e, NULL);
+    for (c = 0; c < bg->ncurve && rc == GR_OK; c++) {
+        int32_t p = bg->curve_node[bg->curve_ptr[c]], q = bg->curve_node[bg->curve_ptr[c] + 1];
+        int32_t key[2] = {p, q}, k;
+        e = gr_hash_get(&eh, key);
+        if (e < 0)
+            continue;
+        for (k = 0; k < 2 && k < bg->edge_nt[e] && rc == GR_OK; k++) {
+            int32_t t = bg->edge_tri[2 * e + k], j;
+            fr_border b;
+            if (t < 0)
+                continue;
+            b.curve = c;
+            b.patch = bg->tri_patch[t];
+            b.dir = -1;
+            for (j = 0; j < 3; j++)
+                if (g->tri[3 * t + j] == p && g->tri[3 * t + (j + 1) % 3] == q)
+                    b.dir = 1;
+            rc = gr_vec_push(m->ctx, borders, &b);
+        }
+    }
+    gr_hash_free(m->ctx, &eh);
+    return rc;
+}
+
+/* One seed triangle for a patch without ridges: equilateral of the local
+ * size in the tangent plane at a facet centroid, projected. */
+static int fr_seed(fr_mesh *m)
+{
+    const gr_bg *bg = m->bg;
+    int32_t t0 = bg->patch_tri[bg->patch_ptr[m->patch]], id[3], tri, k;
+    const int32_t *T = bg->m->tri + 3 * t0;
+    const double *n = bg->tri_n + 3 * t0;
+    double g[3], u[3], w[3], h, len;
+    int j;
+    for (j = 0; j < 3; j++)
+        g[j] = (bg->m->xyz[3 * T[0] + j] + bg->m->xyz[3 * T[1] + j] + bg->m->xyz[3 * T[2] + j]) /
+               3.0;
+    h = gr_sizef_at(m->sf, bg, t0, g);
+    for (j = 0; j < 3; j++)
+        u[j] = bg->m->xyz[3 * T[1] + j] - bg->m->xyz[3 * T[0] + j];
+    len = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (j = 0; j < 3; j++)
+        u[j] /= len;
+    w[0] = n[1] * u[2] - n[2] * u[1];
+    w[1] = n[2] * u[0] - n[0] * u[2];
+    w[2] = n[0] * u[1] - n[1] * u[0];
+    for (k = 0; k < 3; k++) {
+        double a = 2.0 * 3.14159265358979323846 * k / 3.0, x[3], p[3];
+        int32_t bt;
+        for (j = 0; j < 3; j++)
+            x[j] = g[j] + h / sqrt(3.0) * (cos(a) * u[j] + sin(a) * w[j]);
+        bt = gr_front_project(m, t0, x, p);
+        GR_TRY(gr_front_add_node(m, p, bt, -1, &id[k]));
+    }
+    GR_TRY(gr_front_add_tri(m, id[0], id[1], id[2], &tri));
+    /* the unmeshed side is outside the triangle */
+    GR_TRY(gr_front_add_edge(m, id[1], id[0]));
+    GR_TRY(gr_front_add_edge(m, id[2], id[1]));
+    return gr_front_add_edge(m, id[0], id[2]);
+}
+
+/* Put the curves bordering the current patch into its front; border
+ * nodes get their facet in this patch. */
+static int fr_patch_front(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
+                          const gr_vec *cnode)
+{
+    size_t i;
+    int any = 0;
+    for (i = 0; i < borders->n; i++) {
+        const fr_border *b = &GR_VEC_AT(borders, fr_border, i);
+        int32_t lo = GR_VEC_AT(cptr, int32_t, b->curve), hi = GR_VEC_AT(cptr, int32_t, b->curve + 1);
+        int32_t j;
+        if (b->patch != m->patch)
+            continue;
+        any = 1;
+        for (j = lo; j < hi; j++) {
+            fr_node *nd = FR_N(m, GR_VEC_AT(cnode, int32_t, j));
+            double p[3];
+            nd->bgtri = gr_bg_project(m->bg, m->patch, nd->x, p);
+            nd->h = gr_sizef_at(m->sf, m->bg, nd->bgtri, nd->x);
+        }
+        for (j = lo; j + 1 < hi; j++) {
+            int32_t a = GR_VEC_AT(cnode, int32_t, j), c = GR_VEC_AT(cnode, int32_t, j + 1);
+            GR_TRY(b->dir > 0 ? gr_front_add_edge(m, a, c) : gr_front_add_edge(m, c, a));
+        }
+    }
+    return any ? GR_OK : fr_seed(m);
+}
+
+/* Forget the patch's front: dead edges only remain in the node lists. */
+static void fr_patch_reset(fr_mesh *m)
+{
+    size_t i;
+    for (i = 0; i < m->edge.n; i++) {
+        const fr_edge *e = FR_E(m, i);
+        FR_N(m, e->a)->out = FR_N(m, e->a)->in = -1;
+        FR_N(m, e->b)->out = FR_N(m, e->b)->in = -1;
+    }
+    m->edge.n = 0;
+    m->live.n = 0;
+    m->heap.n = 0;
+}
+
+/* ---- output ---- */
+
+static int fr_output(fr_mesh *m, gr_mesh *out)
+{
+    gr_ctx *ctx = m->ctx;
+    const gr_mesh *g = m->bg->m;
+    int32_t nv = (int32_t)m->node.n, nt0 = FR_NT(m), nt = 0, i, n = 0, *map;
+    int rc;
+    map = (int32_t *)gr_alloc(ctx, (size_t)nv + 1, sizeof(int32_t));
+    if (!map)
+        return GR_ENOMEM;
+    for (i = 0; i < nv; i++)
+        map[i] = -1;
+    for (i = 0; i < nt0; i++) {
+        const int32_t *T = FR_T(m, i);
+        if (T[0] < 0)
+            continue;
+        nt++;
+        map[T[0]] = map[T[1]] = map[T[2]] = 0;
+    }
+    for (i = 0; i < nv; i++)
+        if (map[i] >= 0)
+            map[i] = n++;
+    gr_mesh_init(out);
+    out->nnode = n;
+    out->ntri = nt;
+    out->xyz = (double *)gr_alloc(ctx, 3 * (size_t)n + 1, sizeof(double));
+    out->tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)nt + 1, sizeof(int32_t));
+    out->tri_zone = (int32_t *)gr_alloc(ctx, (size_t)nt + 1, sizeof(int32_t));
+    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)g->nzone + 1, sizeof(gr_zone));
+    rc = out->xyz && out->tri && out->tri_zone && out->zone ? GR_OK : GR_ENOMEM;
+    if (rc == GR_OK) {
+        for (i = 0; i < nv; i++)
+            if (map[i] >= 0)
+                memcpy(out->xyz + 3 * map[i], FR_N(m, i)->x, 3 * sizeof(double));
+        for (i = 0, nt = 0; i < nt0; i++) {
+            const int32_t *T = FR_T(m, i);
+            if (T[0] < 0)
+                continue;
+            out->tri[3 * nt] = map[T[0]];
+            out->tri[3 * nt + 1] = map[T[1]];
+            out->tri[3 * nt + 2] = map[T[2]];
+            out->tri_zone[nt++] = m->bg->patch_zone[T[3]];
+        }
+        out->nzone = g->nzone;
+        if (g->nzone)
+            memcpy(out->zone, g->zone, (size_t)g->nzone * sizeof(gr_zone));
+    }
+    gr_free(ctx, map);
+    if (rc != GR_OK)
+        gr_mesh_free(ctx, out);
+    return rc;
+}
+
+/* ---- driver ---- */
+
+static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
+{
+    gr_vec cptr, cnode, borders;
+    int rc;
+    gr_vec_init(&cptr, sizeof(int32_t));
+    gr_vec_init(&cnode, sizeof(int32_t));
+    gr_vec_init(&borders, sizeof(fr_border));
+    rc = fr_curve_nodes(m, rd, &cptr, &cnode);
+    if (rc == GR_OK)
+        rc = fr_borders(m, &borders);
+    for (m->patch = 0; m->patch < m->bg->npatch && rc == GR_OK; m->patch++) {
+        if (m->bg->patch_ptr[m->patch + 1] == m->bg->patch_ptr[m->patch])
+            continue;
+        m->ntri_patch = 0;
+        rc = fr_patch_front(m, &borders, &cptr, &cnode);
+        if (rc == GR_OK)
+            rc = gr_front_advance(m);
+        fr_patch_reset(m);
+        gr_progress(m->ctx, "surface front", (double)(m->patch + 1) / m->bg->npatch);
+    }
+    gr_vec_free(m->ctx, &cptr);
+    gr_vec_free(m->ctx, &cnode);
+    gr_vec_free(m->ctx, &borders);
+    return rc;
+}
 
 int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
                  int32_t iterations, gr_mesh *out, int32_t *nleft)
 {
-    (void)bg;
-    (void)sf;
-    (void)rd;
-    (void)iterations;
-    (void)out;
+    fr_mesh m;
+    int rc;
+    memset(&m, 0, sizeof m);
+    m.ctx = ctx;
+    m.bg = bg;
+    m.sf = sf;
     *nleft = 0;
-    return gr_error(ctx, GR_EINVAL, "surface method front: not implemented yet");
+    gr_vec_init(&m.node, sizeof(fr_node));
+    gr_vec_init(&m.tri, sizeof(int32_t));
+    gr_vec_init(&m.edge, sizeof(fr_edge));
+    gr_vec_init(&m.live, sizeof(int32_t));
+    gr_vec_init(&m.link, sizeof(fr_link));
+    gr_vec_init(&m.heap, sizeof(int32_t));
+    rc = gr_hash_init(ctx, &m.ridge, 2, 64);
+    if (rc == GR_OK)
+        rc = fr_run_patches(&m, rd);
+    gr_log(ctx, GR_LOG_DEBUG, "surf front: %d triangles before improvement", (int)FR_NT(&m));
+    if (rc == GR_OK)
+        rc = gr_front_improve(&m, iterations);
+    if (rc == GR_OK)
+        rc = fr_output(&m, out);
+    gr_hash_free(ctx, &m.ridge);
+    gr_vec_free(ctx, &m.node);
+    gr_vec_free(ctx, &m.tri);
+    gr_vec_free(ctx, &m.edge);
+    gr_vec_free(ctx, &m.live);
+    gr_vec_free(ctx, &m.link);
+    gr_vec_free(ctx, &m.heap);
+    return rc;
 }

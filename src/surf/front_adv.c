@@ -1,0 +1,562 @@
+/* front_adv.c - the advancing front of one patch (Ito and Nakahashi's
+ * direct triangulation; the front logic after Lohner and Parikh 1988).
+ *
+ * The shortest live front edge a -> b goes first.  In the tangent plane at
+ * its midpoint (normal from the background facets under it) the ideal
+ * point is the apex of a triangle on a -> b with sides from the local size
+ * (bounded by 0.75 and 1.5 times |ab|), projected onto the background
+ * patch.  Candidates, in order: front nodes near the ideal point, the
+ * point itself, the point pulled toward the edge, then every front node
+ * around by quality.  A candidate is valid when, in the tangent plane, the
+ * triangle is counter-clockwise, its new sides cross no front edge, no
+ * front node lies in it, and at each of its front nodes it fills a part of
+ * the unmeshed angle; in 3-D its normal agrees with the background and (in
+ * the first tries) it keeps away from the front.  An edge that fails is
+ * tried again later, then with every check of distance and quality
+ * dropped (the best valid triangle wins), and last the triangles around
+ * its two nodes are removed and the front there advances again. */
+#include "surf/front_int.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/ctx.h"
+
+#define FR_TWO_PI 6.28318530717958647692
+
+typedef struct fr_cand {
+    double x[3];
+    double key;
+    int32_t node; /* -1: a new point at x */
+    int32_t bt;
+} fr_cand;
+
+/* State of one try at one front edge. */
+typedef struct fr_try {
+    fr_mesh *m;
+    int32_t a, b;
+    const double *pa, *pb;
+    double o[3], n[3], e1[3], e2[3]; /* tangent frame at the midpoint */
+    double A[2], B[2];
+    double L, d, R;
+    int32_t tmid;
+    int strict;
+    gr_vec nodes; /* int32: front nodes within R */
+    gr_vec edges; /* int32: live edges with a node within R */
+    gr_vec cand;  /* fr_cand */
+} fr_try;
+
+/* ---- small geometry ---- */
+
+static double fr_dot(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void fr_cross(const double *a, const double *b, double *o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double fr_len(const double *a, const double *b)
+{
+    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return sqrt(fr_dot(d, d));
+}
+
+static void fr_unit(double *a)
+{
+    double l = sqrt(fr_dot(a, a));
+    if (l > 0) {
+        a[0] /= l;
+        a[1] /= l;
+        a[2] /= l;
+    }
+}
+
+static void fr_to2d(const fr_try *t, const double *x, double *p)
+{
+    double d[3] = {x[0] - t->o[0], x[1] - t->o[1], x[2] - t->o[2]};
+    p[0] = fr_dot(d, t->e1);
+    p[1] = fr_dot(d, t->e2);
+}
+
+/* Distance from p to the segment a-b. */
+static double fr_seg_dist(const double *p, const double *a, const double *b)
+{
+    double u[3], w[3], f, q[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        w[k] = p[k] - a[k];
+    }
+    f = fr_dot(u, u) > 0 ? fr_dot(w, u) / fr_dot(u, u) : 0.0;
+    f = f < 0 ? 0 : f > 1 ? 1 : f;
+    for (k = 0; k < 3; k++)
+        q[k] = a[k] + f * u[k];
+    return fr_len(p, q);
+}
+
+static int fr_sgn(double x)
+{
+    return (x > 0) - (x < 0);
+}
+
+/* Do the closed segments p1-p2 and q1-q2 meet (exact on the 2-D points)? */
+static int fr_seg_meet(const double *p1, const double *p2, const double *q1, const double *q2)
+{
+    int o1 = fr_sgn(gr_orient2d(p1, p2, q1)), o2 = fr_sgn(gr_orient2d(p1, p2, q2));
+    int o3, o4, k;
+    if (o1 * o2 > 0)
+        return 0;
+    o3 = fr_sgn(gr_orient2d(q1, q2, p1));
+    o4 = fr_sgn(gr_orient2d(q1, q2, p2));
+    if (o3 * o4 > 0)
+        return 0;
+    if (o1 || o2 || o3 || o4)
+        return 1;
+    for (k = 0; k < 2; k++) { /* collinear: overlapping boxes */
+        double plo = fmin(p1[k], p2[k]), phi = fmax(p1[k], p2[k]);
+        double qlo = fmin(q1[k], q2[k]), qhi = fmax(q1[k], q2[k]);
+        if (phi < qlo || qhi < plo)
+            return 0;
+    }
+    return 1;
+}
+
+/* ---- the frame and the neighbourhood ---- */
+
+static void fr_frame(fr_try *t)
+{
+    fr_mesh *m = t->m;
+    double mid[3], u[3], p[3];
+    const double *n0, *na, *nb;
+    int k;
+    for (k = 0; k < 3; k++)
+        mid[k] = 0.5 * (t->pa[k] + t->pb[k]);
+    t->tmid = gr_front_project(m, FR_N(m, t->a)->bgtri, mid, p);
+    memcpy(t->o, mid, sizeof mid);
+    n0 = gr_front_bg_normal(m, t->tmid);
+    na = gr_front_bg_normal(m, FR_N(m, t->a)->bgtri);
+    nb = gr_front_bg_normal(m, FR_N(m, t->b)->bgtri);
+    for (k = 0; k < 3; k++)
+        t->n[k] = 2 * n0[k] + na[k] + nb[k];
+    if (!(fr_dot(t->n, t->n) > 1e-12))
+        memcpy(t->n, n0, sizeof t->n);
+    fr_unit(t->n);
+    for (k = 0; k < 3; k++)
+        u[k] = t->pb[k] - t->pa[k];
+    t->L = sqrt(fr_dot(u, u));
+    for (k = 0; k < 3; k++)
+        t->e1[k] = u[k] - fr_dot(u, t->n) * t->n[k];
+    fr_unit(t->e1);
+    fr_cross(t->n, t->e1, t->e2);
+    fr_to2d(t, t->pa, t->A);
+    fr_to2d(t, t->pb, t->B);
+    t->d = gr_sizef_at(m->sf, m->bg, t->tmid, p);
+    t->d = fmin(fmax(t->d, 0.75 * t->L), 1.5 * t->L);
+}
+
+static int fr_gather(fr_try *t)
+{
+    fr_mesh *m = t->m;
+    const int32_t *live = (const int32_t *)m->live.data;
+    int32_t s = ++m->stamp;
+    size_t i;
+    t->nodes.n = t->edges.n = 0;
+    for (i = 0; i < m->live.n; i++) {
+        const fr_edge *e = FR_E(m, live[i]);
+        fr_node *p = FR_N(m, e->a), *q = FR_N(m, e->b);
+        int np = fr_len(p->x, t->o) < t->R, nq = fr_len(q->x, t->o) < t->R;
+        if (!np && !nq)
+            continue;
+        GR_TRY(gr_vec_push_i32(m->ctx, &t->edges, live[i]));
+        if (np && p->stamp != s) {
+            p->stamp = s;
+            GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->a));
+        }
+        if (nq && q->stamp != s) {
+            q->stamp = s;
+            GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->b));
+        }
+    }
+    return GR_OK;
+}
+
+/* Near enough the tangent plane to be compared in it. */
+static int fr_on_sheet(const fr_try *t, const double *x)
+{
+    double d[3] = {x[0] - t->o[0], x[1] - t->o[1], x[2] - t->o[2]};
+    return fabs(fr_dot(d, t->n)) < 0.5 * t->R;
+}
+
+/* ---- validity ---- */
+
+static double fr_angle(const fr_try *t, const double *from, const double *to)
+{
+    double p[2], q[2];
+    fr_to2d(t, from, p);
+    fr_to2d(t, to, q);
+    return atan2(q[1] - p[1], q[0] - p[0]);
+}
+
+static double fr_ccw(double from, double to)
+{
+    double a = to - from;
+    while (a < 0)
+        a += FR_TWO_PI;
+    while (a >= FR_TWO_PI)
+        a -= FR_TWO_PI;
+    return a;
+}
+
+/* Does the wedge at front node v from the direction toward x1
+ * counter-clockwise to x2 lie in one unmeshed angle of v: no front edge of
+ * v inside it, the first one clockwise from x1 leaving v, the first one
+ * counter-clockwise from x2 arriving? */
+static int fr_wedge_ok(const fr_try *t, int32_t v, const double *x1, const double *x2)
+{
+    const fr_mesh *m = t->m;
+    const double *xv = FR_N(m, v)->x;
+    double t1 = fr_angle(t, xv, x1), t2 = fr_angle(t, xv, x2), w = fr_ccw(t1, t2);
+    double best1 = 10, best2 = 10;
+    int out1 = 0, in2 = 0, pass, any = 0;
+    int32_t l;
+    if (!(w > 0) || w >= 0.5 * FR_TWO_PI)
+        return 0;
+    for (pass = 0; pass < 2; pass++)
+        for (l = pass ? FR_N(m, v)->in : FR_N(m, v)->out; l >= 0; l = FR_L(m, l)->next) {
+            const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+            double th, c1, c2;
+            if (e->pos < 0)
+                continue;
+            any = 1;
+            th = fr_angle(t, xv, FR_N(m, pass ? e->a : e->b)->x);
+            c1 = fr_ccw(th, t1);
+            c2 = fr_ccw(t2, th);
+            if (c1 > 1e-12 && fr_ccw(t1, th) < w - 1e-12)
+                return 0; /* strictly inside the wedge */
+            if (c1 < best1 || (c1 == best1 && !pass)) {
+                best1 = c1;
+                out1 = !pass;
+            }
+            if (c2 < best2 || (c2 == best2 && pass)) {
+                best2 = c2;
+                in2 = pass;
+            }
+        }
+    return any && out1 && in2;
+}
+
+/* May triangle side u -> v be made: it closes a front edge u -> v, or it
+ * is new (no edge of the patch, no ridge, no front edge the other way). */
+static int fr_side_ok(const fr_mesh *m, int32_t u, int32_t v)
+{
+    int32_t e[2] = {u, v};
+    if (gr_front_find_edge(m, u, v) >= 0)
+        return 1;
+    if (gr_front_find_edge(m, v, u) >= 0 || gr_hash_get(&m->ridge, e) >= 0)
+        return 0;
+    return gr_front_edge_tris(m, u, v) == 0;
+}
+
+/* The new sides b-c, c-a against the front near the edge. */
+static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C)
+{
+    const fr_mesh *m = t->m;
+    size_t i;
+    for (i = 0; i < t->edges.n; i++) {
+        const fr_edge *e = FR_E(m, GR_VEC_AT(&t->edges, int32_t, i));
+        const double *xp = FR_N(m, e->a)->x, *xq = FR_N(m, e->b)->x;
+        double P[2], Q[2];
+        if (!fr_on_sheet(t, xp) && !fr_on_sheet(t, xq))
+            continue;
+        fr_to2d(t, xp, P);
+        fr_to2d(t, xq, Q);
+        if (e->a != t->b && e->b != t->b && e->a != c && e->b != c && fr_seg_meet(t->B, C, P, Q))
+            return 0;
+        if (e->a != t->a && e->b != t->a && e->a != c && e->b != c && fr_seg_meet(C, t->A, P, Q))
+            return 0;
+        if (c < 0 && (e->a != t->a || e->b != t->b)) {
+            /* a new point keeps off the front (a projection may have put
+             * it onto the patch border) */
+            int touch = e->a == t->a || e->b == t->a || e->a == t->b || e->b == t->b;
+            double lim = !t->strict ? 0.03 : touch ? 0.2 : 0.35;
+            if (fr_seg_dist(x, xp, xq) < lim * t->d)
+                return 0;
+        } else if (c >= 0 && t->strict && e->a != t->a && e->b != t->a && e->a != t->b &&
+                   e->b != t->b && e->a != c && e->b != c &&
+                   fr_seg_dist(x, xp, xq) < 0.15 * t->d) {
+            return 0;
+        }
+    }
+    for (i = 0; i < t->nodes.n; i++) {
+        int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
+        const double *xv = FR_N(m, v)->x;
+        double P[2];
+        if (v == t->a || v == t->b || v == c || !fr_on_sheet(t, xv))
+            continue;
+        fr_to2d(t, xv, P);
+        if (gr_orient2d(t->A, t->B, P) >= 0 && gr_orient2d(t->B, C, P) >= 0 &&
+            gr_orient2d(C, t->A, P) >= 0)
+            return 0;
+        if (t->strict && c < 0 && fr_len(xv, x) < 0.5 * t->d)
+            return 0;
+        if (t->strict && (fr_seg_dist(xv, t->pa, x) < 0.2 * t->d ||
+                          fr_seg_dist(xv, t->pb, x) < 0.2 * t->d))
+            return 0;
+    }
+    return 1;
+}
+
+/* Quality of triangle (a, b, c at x) if valid, else -1. */
+static double fr_valid(const fr_try *t, int32_t c, const double *x, int32_t bt)
+{
+    const fr_mesh *m = t->m;
+    double C[2], u[3], w[3], nt[3], ln, q;
+    int k;
+    if (c == t->a || c == t->b)
+        return -1;
+    fr_to2d(t, x, C);
+    if (!(gr_orient2d(t->A, t->B, C) > 0))
+        return -1;
+    for (k = 0; k < 3; k++) {
+        u[k] = t->pb[k] - t->pa[k];
+        w[k] = x[k] - t->pa[k];
+    }
+    fr_cross(u, w, nt);
+    ln = sqrt(fr_dot(nt, nt));
+    if (!(ln > 0) || fr_dot(nt, t->n) < (t->strict ? 0.5 : 0.05) * ln ||
+        fr_dot(nt, gr_front_bg_normal(m, bt)) < (t->strict ? 0.3 : -0.2) * ln)
+        return -1;
+    q = gr_tri_quality(t->pa, t->pb, x);
+    if (q < (t->strict ? 0.3 : 1e-6))
+        return -1;
+    if (c >= 0 && (!fr_side_ok(m, t->b, c) || !fr_side_ok(m, c, t->a) ||
+                   !fr_wedge_ok(t, c, t->pa, t->pb)))
+        return -1;
+    if (!fr_wedge_ok(t, t->a, t->pb, x) || !fr_wedge_ok(t, t->b, x, t->pa))
+        return -1;
+    return fr_clear(t, c, x, C) ? q : -1;
+}
+
+/* ---- candidates ---- */
+
+static int fr_cand_cmp(const void *x, const void *y)
+{
+    const fr_cand *p = (const fr_cand *)x, *q = (const fr_cand *)y;
+    if (p->key != q->key)
+        return p->key < q->key ? -1 : 1;
+    return (p->node > q->node) - (p->node < q->node);
+}
+
+static int fr_push_node(fr_try *t, int32_t v, double key)
+{
+    fr_cand c;
+    const fr_node *nd = FR_N(t->m, v);
+    memcpy(c.x, nd->x, sizeof c.x);
+    c.key = key;
+    c.node = v;
+    c.bt = nd->bgtri;
+    return gr_vec_push(t->m->ctx, &t->cand, &c);
+}
+
+/* The ideal point at a fraction of the apex height, projected. */
+static int fr_push_point(fr_try *t, double f, double key)
+{
+    double ht = sqrt(fmax(t->d * t->d - 0.25 * t->L * t->L, 0.0)), x[3];
+    fr_cand c;
+    int k;
+    for (k = 0; k < 3; k++)
+        x[k] = t->o[k] + f * ht * t->e2[k];
+    c.bt = gr_front_project(t->m, t->tmid, x, c.x);
+    c.key = key;
+    c.node = -1;
+    return gr_vec_push(t->m->ctx, &t->cand, &c);
+}
+
+/* Candidates in the order they are tried (strict) or all of them
+ * (relaxed, the best wins). */
+static int fr_candidates(fr_try *t)
+{
+    const fr_mesh *m = t->m;
+    fr_cand *ideal;
+    double ip[3];
+    size_t i, n0;
+    t->cand.n = 0;
+    GR_TRY(fr_push_point(t, 1.0, 0));
+    ideal = &GR_VEC_AT(&t->cand, fr_cand, 0);
+    memcpy(ip, ideal->x, sizeof ip);
+    t->cand.n = 0;
+    for (i = 0; i < t->nodes.n; i++) {
+        int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
+        double dv = fr_len(FR_N(m, v)->x, ip);
+        if (v != t->a && v != t->b && dv < 0.7 * t->d)
+            GR_TRY(fr_push_node(t, v, dv / t->d));
+    }
+    GR_TRY(fr_push_point(t, 1.0, 0.7));
+    GR_TRY(fr_push_point(t, 0.6, 0.8));
+    GR_TRY(fr_push_point(t, 0.35, 0.9));
+    n0 = t->cand.n;
+    for (i = 0; i < t->nodes.n; i++) {
+        int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
+        const double *x = FR_N(m, v)->x;
+        if (v != t->a && v != t->b && fr_len(x, t->o) < 2.0 * t->d)
+            GR_TRY(fr_push_node(t, v, 2.0 - gr_tri_quality(t->pa, t->pb, x)));
+    }
+    (void)n0;
+    if (t->cand.n > 1)
+        qsort(t->cand.data, t->cand.n, sizeof(fr_cand), fr_cand_cmp);
+    return GR_OK;
+}
+
+/* ---- making and unmaking triangles ---- */
+
+static int fr_make(fr_mesh *m, int32_t e, const fr_cand *c, const fr_try *t)
+{
+    int32_t v = c->node, s[2][2], k, id;
+    if (v < 0)
+        GR_TRY(gr_front_add_node(m, c->x, c->bt, -1, &v));
+    gr_front_kill_edge(m, e);
+    s[0][0] = t->b;
+    s[0][1] = v;
+    s[1][0] = v;
+    s[1][1] = t->a;
+    for (k = 0; k < 2; k++) {
+        int32_t f = gr_front_find_edge(m, s[k][0], s[k][1]);
+        if (f >= 0)
+            gr_front_kill_edge(m, f);
+        else
+            GR_TRY(gr_front_add_edge(m, s[k][1], s[k][0]));
+    }
+    return gr_front_add_tri(m, t->a, t->b, v, &id);
+}
+
+/* Remove the patch's triangles around v, the front taking their place. */
+static int fr_unmesh(fr_mesh *m, int32_t v)
+{
+    int32_t l;
+    for (l = FR_N(m, v)->tris; l >= 0; l = FR_L(m, l)->next) {
+        int32_t *T = FR_T(m, FR_L(m, l)->item), k, n[3];
+        if (T[0] < 0 || T[3] != m->patch)
+            continue;
+        memcpy(n, T, sizeof n);
+        T[0] = -1;
+        m->ntri_patch--;
+        for (k = 0; k < 3; k++) {
+            int32_t u = n[k], w = n[(k + 1) % 3], f = gr_front_find_edge(m, w, u);
+            if (f >= 0)
+                gr_front_kill_edge(m, f);
+            else
+                GR_TRY(gr_front_add_edge(m, u, w));
+        }
+    }
+    return GR_OK;
+}
+
+/* One try at edge e: 1 when a triangle was made. */
+static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
+{
+    fr_mesh *m = t->m;
+    const fr_edge *fe = FR_E(m, e);
+    size_t i, best = 0;
+    double qbest = -1;
+    *made = 0;
+    t->a = fe->a;
+    t->b = fe->b;
+    t->pa = FR_N(m, t->a)->x;
+    t->pb = FR_N(m, t->b)->x;
+    t->strict = !relaxed;
+    fr_frame(t);
+    t->R = (relaxed ? 4.0 : 3.0) * t->d;
+    GR_TRY(fr_gather(t));
+    GR_TRY(fr_candidates(t));
+    for (i = 0; i < t->cand.n; i++) {
+        const fr_cand *c = &GR_VEC_AT(&t->cand, fr_cand, i);
+        double q = fr_valid(t, c->node, c->x, c->bt);
+        if (q > qbest) {
+            qbest = q;
+            best = i;
+            if (!relaxed)
+                break;
+        }
+    }
+    if (qbest < 0)
+        return GR_OK;
+    *made = 1;
+    return fr_make(m, e, &GR_VEC_AT(&t->cand, fr_cand, best), t);
+}
+
+/* Patch area over the smallest size: a bound on the work. */
+static double fr_budget(const fr_mesh *m)
+{
+    const gr_bg *bg = m->bg;
+    double area = 0, h = m->sf->hmin > 0 ? m->sf->hmin : 1;
+    int32_t i;
+    for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
+        const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
+        double u[3], w[3], c[3];
+        int k;
+        for (k = 0; k < 3; k++) {
+            u[k] = bg->m->xyz[3 * T[1] + k] - bg->m->xyz[3 * T[0] + k];
+            w[k] = bg->m->xyz[3 * T[2] + k] - bg->m->xyz[3 * T[0] + k];
+        }
+        fr_cross(u, w, c);
+        area += 0.5 * sqrt(fr_dot(c, c));
+    }
+    return fmin(50.0 * (area / (0.433 * h * h)) + 20.0 * (double)m->live.n + 1000.0, 2e8);
+}
+
+int gr_front_advance(fr_mesh *m)
+{
+    fr_try t;
+    double budget = fr_budget(m), steps = 0;
+    int32_t e, unmeshed = 0;
+    int rc = GR_OK;
+    memset(&t, 0, sizeof t);
+    t.m = m;
+    gr_vec_init(&t.nodes, sizeof(int32_t));
+    gr_vec_init(&t.edges, sizeof(int32_t));
+    gr_vec_init(&t.cand, sizeof(fr_cand));
+    while (rc == GR_OK && (e = gr_front_heap_pop(m)) >= 0) {
+        fr_edge *fe = FR_E(m, e);
+        int made;
+        if (fe->pos < 0)
+            continue;
+        if (++steps > budget || steps > 20.0 * (m->ntri_patch + (double)m->live.n) + 1e4 ||
+            unmeshed > 1000 + m->ntri_patch / 4) {
+            const double *x = FR_N(m, fe->a)->x;
+            rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d does not close near "
+                          "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
+            break;
+        }
+        rc = fr_try_edge(&t, e, fe->tries >= 2, &made);
+        if (rc != GR_OK || made)
+            continue;
+        fe = FR_E(m, e);
+        fe->tries++;
+        if (fe->tries >= 4) {
+            int32_t a = fe->a, b = fe->b;
+            unmeshed++;
+            rc = fr_unmesh(m, a);
+            if (rc == GR_OK)
+                rc = fr_unmesh(m, b);
+            fe = FR_E(m, e);
+            fe->tries = 2;
+        }
+        if (rc == GR_OK && fe->pos >= 0)
+            rc = gr_front_heap_push(m, e);
+    }
+    if (rc == GR_OK && m->live.n > 0)
+        rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d left %d front edges open",
+                      (int)m->patch + 1, (int)m->live.n);
+    if (unmeshed)
+        gr_log(m->ctx, GR_LOG_DEBUG, "surf front: patch %d: %d removals", (int)m->patch + 1,
+               (int)unmeshed);
+    gr_vec_free(m->ctx, &t.nodes);
+    gr_vec_free(m->ctx, &t.edges);
+    gr_vec_free(m->ctx, &t.cand);
+    return rc;
+}

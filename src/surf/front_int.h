@@ -1,0 +1,84 @@
+/* front_int.h - the working mesh shared by the advancing-front files
+ * (front.c: storage, patch borders, driver; front_adv.c: the front of one
+ * patch; front_opt.c: swaps and smoothing).
+ *
+ * Nodes keep a lazy list of their front edges (out and in) and of their
+ * triangles: dead entries are skipped, never unlinked, so removal is O(1)
+ * and walks stay short (a node has a handful of entries). */
+#ifndef GR_SURF_FRONT_INT_H
+#define GR_SURF_FRONT_INT_H
+
+#include <stdint.h>
+#include "core/array.h"
+#include "core/hash.h"
+#include "surf/front.h"
+
+typedef struct fr_node {
+    double x[3];
+    double h;        /* size wanted at x */
+    int32_t bgtri;   /* background facet under x in the current patch */
+    int32_t curve;   /* ridge node: its curve; corner: -2; else -1 */
+    int32_t out, in; /* heads of the front-edge lists (link ids, -1 none) */
+    int32_t tris;    /* head of the triangle list */
+    int32_t stamp;   /* scratch mark */
+} fr_node;
+
+typedef struct fr_edge {
+    int32_t a, b;    /* unmeshed side on the left of a -> b */
+    int32_t pos;     /* index in fr_mesh.live, -1 when dead */
+    int32_t tries;
+    double len;
+} fr_edge;
+
+typedef struct fr_link {
+    int32_t item, next;
+} fr_link;
+
+typedef struct fr_mesh {
+    gr_ctx *ctx;
+    const gr_bg *bg;
+    const gr_sizef *sf;
+    gr_vec node;     /* fr_node */
+    gr_vec tri;      /* 4 int32: nodes (counter-clockwise seen from the
+                        normal), patch; node 0 < 0: removed */
+    gr_vec edge;     /* fr_edge of the current patch */
+    gr_vec live;     /* int32 ids of the live front edges */
+    gr_vec link;     /* fr_link */
+    gr_vec heap;     /* int32 edge ids, shortest first */
+    gr_hash ridge;   /* ridge edges (node pairs): never swapped */
+    int32_t patch;   /* being triangulated */
+    int32_t ntri_patch;
+    int32_t stamp;
+} fr_mesh;
+
+#define FR_N(m, i) (&GR_VEC_AT(&(m)->node, fr_node, i))
+#define FR_E(m, i) (&GR_VEC_AT(&(m)->edge, fr_edge, i))
+#define FR_T(m, i) (&GR_VEC_AT(&(m)->tri, int32_t, 4 * (size_t)(i)))
+#define FR_L(m, i) (&GR_VEC_AT(&(m)->link, fr_link, i))
+#define FR_NT(m) ((int32_t)((m)->tri.n / 4))
+
+/* front.c */
+int gr_front_add_node(fr_mesh *m, const double x[3], int32_t bgtri, int32_t curve, int32_t *id);
+int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b);
+void gr_front_kill_edge(fr_mesh *m, int32_t e);
+/* The heap of edges to advance: fewer tries first, then shorter. */
+int gr_front_heap_push(fr_mesh *m, int32_t e);
+int32_t gr_front_heap_pop(fr_mesh *m);
+/* Live front edge a -> b, or -1. */
+int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b);
+int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id);
+/* Live triangles of the current patch on edge a-b. */
+int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b);
+/* Unit normal of the background facet t. */
+const double *gr_front_bg_normal(const fr_mesh *m, int32_t t);
+/* Project x onto the current patch (start: a facet near it, -1 none). */
+int32_t gr_front_project(const fr_mesh *m, int32_t start, const double x[3], double out[3]);
+
+/* front_adv.c: triangulate the current patch from the live front. */
+int gr_front_advance(fr_mesh *m);
+
+/* front_opt.c: swaps and smoothing over the whole mesh (ridge edges
+ * flagged by curve nodes), iterations sweeps. */
+int gr_front_improve(fr_mesh *m, int32_t iterations);
+
+#endif
