@@ -203,6 +203,57 @@ static void oct_radix_sort(uint64_t *key, int32_t *id, uint64_t *k2, int32_t *i2
     }
 }
 
+int gr_morton_order(gr_ctx *ctx, const double *p, int32_t n, int32_t *order)
+{
+    uint64_t *key, *k2;
+    int32_t *i2, i;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, side = 0.0, scale;
+    int a;
+    if (n <= 0)
+        return GR_OK;
+    key = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *key);
+    k2 = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *k2);
+    i2 = (int32_t *)gr_alloc(ctx, (size_t)n, sizeof *i2);
+    if (!key || !k2 || !i2) {
+        gr_free(ctx, key);
+        gr_free(ctx, k2);
+        gr_free(ctx, i2);
+        return GR_ENOMEM;
+    }
+    for (a = 0; a < 3; a++) {
+        double hi = -HUGE_VAL;
+        for (i = 0; i < n; i++) {
+            double x = p[3 * (size_t)i + a];
+            if (x - x == 0.0) { /* finite */
+                lo[a] = x < lo[a] ? x : lo[a];
+                hi = x > hi ? x : hi;
+            }
+        }
+        if (hi - lo[a] > side)
+            side = hi - lo[a];
+    }
+    scale = side > 0.0 && side < HUGE_VAL ? ldexp(1.0, GR_OCTREE_MAXDEPTH) / side : 0.0;
+    for (i = 0; i < n; i++) {
+        const double *x = p + 3 * (size_t)i;
+        uint64_t q[3];
+        order[i] = i;
+        if (!(x[0] - x[0] + x[1] - x[1] + x[2] - x[2] == 0.0)) {
+            key[i] = UINT64_MAX; /* not finite: last */
+            continue;
+        }
+        for (a = 0; a < 3; a++) {
+            double f = (x[a] - lo[a]) * scale;
+            q[a] = f <= 0.0 ? 0 : f >= 2097151.0 ? 2097151u : (uint64_t)f;
+        }
+        key[i] = oct_spread(q[0]) << 2 | oct_spread(q[1]) << 1 | oct_spread(q[2]);
+    }
+    oct_radix_sort(key, order, k2, i2, (size_t)n);
+    gr_free(ctx, key);
+    gr_free(ctx, k2);
+    gr_free(ctx, i2);
+    return GR_OK;
+}
+
 /* ---- build ---- */
 
 typedef struct oct_build {

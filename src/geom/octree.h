@@ -74,5 +74,8 @@ int gr_octree_segment_walk(const gr_octree *t, const double p[3], const double q
 
 /* The 9 coordinates of triangle i of a triangle tree. */
 void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9]);
+/* order[0..n) = the points p[3 n] along the Morton curve of their bounding
+ * cube (21 bits per axis, ties by index), non-finite points last. */
+int gr_morton_order(gr_ctx *ctx, const double *p, int32_t n, int32_t *order);
 
 #endif

@@ -8,6 +8,7 @@
  * Surfaces: a closed bumpy sphere (a cube's faces gridded and pushed onto
  * r = 1 + 0.1 sin 3x sin 4y cos 2z), outward, node order as a mesher would
  * write it. */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime, for the threaded batches */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,14 @@
 static double cpu_now(void)
 {
     return (double)clock() / CLOCKS_PER_SEC;
+}
+
+/* Wall-clock seconds: threaded batches spread CPU time over cores. */
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 typedef struct surf {
@@ -191,6 +200,26 @@ static void bench_nearest(gr_ctx *ctx)
            ">= 1 M/s); brute force %.2f ms/query: speed-up %.0fx (max diff %g, mean d %.2e)\n",
            (int)nq, (int)s.ntri, nq / tq * 1e-6, tbf * 1e3, tbf / (tq / nq), maxdiff,
            sum / nq);
+    { /* the same random points as one batch: Morton order, 1 and 2 threads */
+        int32_t *id = (int32_t *)malloc(sizeof(int32_t) * (size_t)nq);
+        double *dd = (double *)malloc(sizeof(double) * (size_t)nq), w0, tw, same = 0;
+        t0 = cpu_now();
+        (void)gr_octree_nearest_tris(ctx, t, nq, p, 1, id, NULL, dd);
+        tq = cpu_now() - t0;
+        w0 = wall_now();
+        t0 = cpu_now();
+        (void)gr_octree_nearest_tris(ctx, t, nq, p, 2, id, NULL, dd);
+        tw = wall_now() - w0;
+        for (i = 0; i < nq; i++)
+            same += dd[i];
+        printf("nearest: the same %d random queries as one batch (gr_octree_nearest_tris, sorted "
+               "along the Morton curve): 1 thread %.2f M/s (CPU); 2 threads %.2f M/s wall "
+               "(target >= 1 M/s; %.2f CPUs busy; answers %s)\n",
+               (int)nq, nq / tq * 1e-6, nq / tw * 1e-6, (cpu_now() - t0) / tw,
+               same == sum ? "identical" : "DIFFER");
+        free(id);
+        free(dd);
+    }
     { /* the same points in surface order (as a mesher walks a front) */
         double *r = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
         int32_t nper = nq / s.ntri + 1, at = 0;
@@ -277,6 +306,24 @@ static void bench_winding(gr_ctx *ctx)
                 maxnear = e;
         }
         free(q);
+    }
+    {
+        double *w = (double *)malloc(sizeof(double) * (size_t)nq), w0, t1, tw;
+        int32_t nin2 = 0;
+        t0 = cpu_now();
+        (void)gr_winding_numbers(ctx, t, nq, p, 1, w);
+        t1 = cpu_now() - t0;
+        w0 = wall_now();
+        t0 = cpu_now();
+        (void)gr_winding_numbers(ctx, t, nq, p, 2, w);
+        tw = wall_now() - w0;
+        for (i = 0; i < nq; i++)
+            nin2 += w[i] >= 0.5;
+        printf("winding: the same points as one batch (gr_winding_numbers, Morton order): 1 "
+               "thread %.2f s (CPU); 2 threads %.2f s wall (target < 5 s; %.2f CPUs busy; "
+               "inside counts %s)\n",
+               t1, tw, (cpu_now() - t0) / tw, nin2 == nin ? "identical" : "DIFFER");
+        free(w);
     }
     printf("winding: %d points against a %d-triangle closed surface in %.2f s (target < 5 s), "
            "%.0f%% inside; brute force %.2f ms/point: speed-up %.0fx; max |w - exact| %.1e "

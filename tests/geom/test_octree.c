@@ -657,6 +657,97 @@ static void test_read_only(void)
 
 /* Allocation failure at each call of a build leaks nothing and fails
  * cleanly. */
+/* ---- batches ---- */
+
+/* gr_morton_order is a permutation, non-finite points last, and sorted
+ * keys put near points near each other (a coarse check: consecutive
+ * points of a jittered grid are mostly one cell apart). */
+static void test_morton_order(void)
+{
+    gr_ctx *ctx;
+    int32_t n = 3000, i, *order, far = 0;
+    double *p = (double *)malloc(sizeof(double) * 3 * (size_t)n);
+    char *seen = (char *)calloc((size_t)n, 1);
+    order = (int32_t *)malloc(sizeof(int32_t) * (size_t)n);
+    GR_CHECK_EQ(gr_ctx_create(&ctx), GR_OK);
+    for (i = 0; i < n; i++)
+        rand_point(p + 3 * i, -1.0, 1.0);
+    p[3 * 17 + 1] = NAN;
+    p[3 * 99] = HUGE_VAL;
+    memcpy(p + 3 * 5, p + 3 * 6, 3 * sizeof *p); /* a duplicate */
+    GR_CHECK_EQ(gr_morton_order(ctx, p, n, order), GR_OK);
+    for (i = 0; i < n; i++) {
+        GR_CHECK(order[i] >= 0 && order[i] < n && !seen[order[i]]);
+        if (order[i] >= 0 && order[i] < n)
+            seen[order[i]] = 1;
+    }
+    GR_CHECK((order[n - 2] == 17 && order[n - 1] == 99) || (order[n - 2] == 99 && order[n - 1] == 17));
+    for (i = 1; i < n - 2; i++) {
+        const double *a = p + 3 * order[i - 1], *b = p + 3 * order[i];
+        double d2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                    (a[2] - b[2]) * (a[2] - b[2]);
+        far += d2 > 0.25; /* random pairs: about 60% that far apart */
+    }
+    GR_CHECK(far < n / 20);
+    GR_CHECK_EQ(gr_morton_order(ctx, p, 0, order), GR_OK);
+    gr_ctx_destroy(ctx);
+    free(p);
+    free(seen);
+    free(order);
+}
+
+/* Batches answer exactly as single queries, for 1, 2 and all threads,
+ * with NaN points among them; bad arguments are refused. */
+static void test_batches(void)
+{
+    gr_ctx *ctx;
+    soup s;
+    gr_octree *t, *pt;
+    int32_t n = 5000, i, *id = (int32_t *)malloc(sizeof(int32_t) * 5000);
+    double *p = (double *)malloc(sizeof(double) * 3 * 5000);
+    double *cp = (double *)malloc(sizeof(double) * 3 * 5000);
+    double *d = (double *)malloc(sizeof(double) * 5000);
+    double *w = (double *)malloc(sizeof(double) * 5000);
+    int th, bad;
+    GR_CHECK_EQ(gr_ctx_create(&ctx), GR_OK);
+    soup_make(&s, 1500);
+    GR_CHECK_EQ(gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t), GR_OK);
+    for (i = 0; i < n; i++)
+        rand_point(p + 3 * i, -0.2, 1.2);
+    p[3 * 7 + 2] = NAN;
+    for (th = 0; th <= 2; th++) {
+        GR_CHECK_EQ(gr_octree_nearest_tris(ctx, t, n, p, th, id, cp, d), GR_OK);
+        GR_CHECK_EQ(gr_winding_numbers(ctx, t, n, p, th, w), GR_OK);
+        bad = 0;
+        for (i = 0; i < n; i++) {
+            double c1[3], d1, w1 = gr_winding_number(t, p + 3 * i);
+            int32_t r = gr_octree_nearest_tri(t, p + 3 * i, c1, &d1);
+            if (r != id[i] || !(d1 == d[i]) ||
+                (r >= 0 && memcmp(c1, cp + 3 * i, sizeof c1) != 0))
+                bad++;
+            if (!(w1 == w[i]) && !(w1 != w1 && w[i] != w[i]))
+                bad++;
+        }
+        GR_CHECK_EQ(bad, 0);
+    }
+    GR_CHECK_EQ(id[7], -1);
+    GR_CHECK_EQ(gr_octree_nearest_tris(ctx, t, n, p, 2, NULL, NULL, d), GR_OK); /* outputs optional */
+    GR_CHECK_EQ(gr_octree_nearest_tris(ctx, t, 0, NULL, 2, NULL, NULL, NULL), GR_OK);
+    GR_CHECK_EQ(gr_octree_nearest_tris(ctx, NULL, n, p, 2, id, NULL, NULL), GR_EINVAL);
+    GR_CHECK_EQ(gr_winding_numbers(ctx, t, n, p, 2, NULL), GR_EINVAL);
+    GR_CHECK_EQ(gr_octree_build_points(ctx, s.xyz, s.nnode, &pt), GR_OK);
+    GR_CHECK_EQ(gr_octree_nearest_tris(ctx, pt, n, p, 1, id, NULL, NULL), GR_EINVAL);
+    gr_octree_free(ctx, pt);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+    free(id);
+    free(p);
+    free(cp);
+    free(d);
+    free(w);
+}
+
 static long fail_at, calls, live;
 static void *failing_realloc(void *user, void *ptr, size_t size)
 {
@@ -717,6 +808,8 @@ int main(void)
     GR_RUN(test_knn_random);
     GR_RUN(test_identical_points);
     GR_RUN(test_read_only);
+    GR_RUN(test_morton_order);
+    GR_RUN(test_batches);
     GR_RUN(test_alloc_failure);
     return gr_test_end("test_octree");
 }
