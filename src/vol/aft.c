@@ -133,15 +133,13 @@ static int aft_in_box(const aft_base *B, const double *x)
            x[2] >= B->lo[2] && x[2] <= B->hi[2];
 }
 
-/* 1 when the bounding box of face v is farther than d from p. */
-static int aft_box_far(gr_aft *a, const int32_t *v, const double p[3], double d)
+/* 1 when the (float, outward) box of an entry is at least d from p. */
+static int aft_box_far(const gr_aft_ent *e, const double p[3], double d)
 {
     double s = 0;
     int j;
     for (j = 0; j < 3; j++) {
-        double x0 = AFT_X(a, v[0])[j], x1 = AFT_X(a, v[1])[j], x2 = AFT_X(a, v[2])[j];
-        double lo = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-        double hi = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+        double lo = (double)e->lo[j], hi = (double)e->hi[j];
         double g = p[j] < lo ? lo - p[j] : p[j] > hi ? p[j] - hi : 0;
         s += g * g;
     }
@@ -160,13 +158,13 @@ static int aft_point_clear(gr_aft *a, const aft_base *B, const double p[3], doub
             return 0;
     }
     for (q = 0; q < a->qface.n; q++) {
-        int32_t f = GR_VEC_AT(&a->qface, int32_t, q);
-        const int32_t *v = AFT_F(a, f)->v;
+        const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
+        const int32_t *v = e->v;
         double t[9], c[3];
         int k;
-        if (f == base || v[0] < 0)
+        if (e->f == base)
             continue;
-        if (aft_box_far(a, v, p, dface))
+        if (aft_box_far(e, p, dface))
             continue;
         for (k = 0; k < 3; k++)
             memcpy(t + 3 * k, AFT_X(a, v[k]), sizeof(double) * 3);

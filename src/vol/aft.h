@@ -13,13 +13,14 @@
  *
  * Spatial search: a dynamic loose octree over the front faces (Ulrich,
  * "Loose octrees", 2000).  A face lives in the deepest cell, found from the
- * centre of its box, whose size is at least 8 times its box's half extent
- * (fewer, fuller cells: a query visits about a third as many).  Each cell
+ * centre of its box, whose size is at least 4 times its box's half extent
+ * (fewer, fuller cells to visit).  Each cell
  * keeps the float box of the faces ever put in or below it (tighter than the
  * loose bounds, never shrunk) and the count of live faces below it: a query
- * (iterative, depth first) skips cells the front has left, and dead faces
- * are unlinked from their cell's list on the next visit (a face never comes
- * back to the front under its id).
+ * (iterative, depth first) skips cells the front has left.  A cell's live
+ * faces sit in one block of a pool (box, nodes and id: a query reads
+ * contiguous memory and copies what it finds); a dead face leaves its block
+ * at once (the last entry takes its place).
  */
 #ifndef GR_VOL_AFT_H
 #define GR_VOL_AFT_H
@@ -45,11 +46,20 @@ typedef struct gr_aft_heap_item {
     double key;     /* face size: smallest first within a tries level */
 } gr_aft_heap_item;
 
+/* A face as the octree and the query results keep it: its box and nodes
+ * beside its id, so that searching and checking read contiguous memory. */
+typedef struct gr_aft_ent {
+    float lo[3], hi[3];
+    int32_t f;      /* face id */
+    int32_t v[3];
+} gr_aft_ent;
+
 typedef struct gr_aft_cell {
     int32_t child[8];  /* -1: none */
     int32_t parent;
-    int32_t head;      /* first face in this cell (list through face_next) */
     int32_t live;      /* live faces in this cell and below */
+    int32_t first, n;  /* this cell's live faces: ent[first .. first + n) */
+    int32_t capk;      /* the block holds 2^capk entries; -1: no block */
     float lo[3], hi[3]; /* box of every face ever put in this cell or below */
 } gr_aft_cell;
 
@@ -57,7 +67,9 @@ typedef struct gr_aft_tree {
     double lo[3], size;   /* root cube */
     gr_vec cell;          /* gr_aft_cell */
     gr_vec face_cell;     /* int32 per face: its cell */
-    gr_vec face_next;     /* int32 per face: next face in the cell */
+    gr_vec face_slot;     /* int32 per face: its place in the cell's block */
+    gr_vec ent;           /* gr_aft_ent: the pool of cell blocks */
+    int32_t freeblk[32];  /* free blocks of 2^k entries, -1: none */
 } gr_aft_tree;
 
 typedef struct gr_aft {
@@ -75,7 +87,8 @@ typedef struct gr_aft {
     gr_vec node_mark;       /* int32 per node */
     int32_t nstamp;
     /* query results */
-    gr_vec qface, qnode;    /* int32 */
+    gr_vec qface;           /* gr_aft_ent */
+    gr_vec qnode;           /* int32 */
     /* sizes */
     gr_size_fn size_fn;
     void *size_user;
@@ -84,7 +97,7 @@ typedef struct gr_aft {
     double *bxyz, *bh;      /* boundary node coordinates and sizes */
     int32_t nb;
     int32_t nretries;
-    int32_t last_clash;     /* front face that refused the last candidate, or -1 */
+    gr_aft_ent last_clash;  /* front face that refused the last candidate (f -1: none) */
     double nadvance, nquery_face, ntry; /* statistics for the debug log */
     double max_advance;     /* attempts before giving up (never hang) */
 } gr_aft;
@@ -112,8 +125,8 @@ int32_t gr_aft_pop(gr_aft *a);
 int gr_aft_add_tet(gr_aft *a, const int32_t t[4]);
 /* Remove tetrahedron id and toggle its faces back. */
 int gr_aft_remove_tet(gr_aft *a, int32_t id);
-/* Live faces whose bounding box meets [lo, hi] into a->qface, their nodes
- * into a->qnode (each once). */
+/* Live faces whose bounding box meets [lo, hi] into a->qface (copies of
+ * their entries), their nodes into a->qnode (each once). */
 int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3]);
 
 /* aft_valid.c: exact validity of a candidate tetrahedron against the faces

@@ -1,7 +1,7 @@
 /* aft_front.c - the advancing front's storage: nodes, faces with a hash by
  * their nodes, a queue (binary heap, smallest face first within each
- * attempt level), tetrahedra with face toggling, and a hierarchical hash
- * grid over the faces for range queries (see aft.h). */
+ * attempt level), tetrahedra with face toggling, and a loose octree over
+ * the faces for range queries (see aft.h). */
 #include "vol/aft.h"
 
 #include <math.h>
@@ -34,18 +34,71 @@ static int aft_new_cell(gr_aft *a, int32_t parent, int32_t *id)
         c.hi[k] = -HUGE_VALF;
     }
     c.parent = parent;
-    c.head = -1;
     c.live = 0;
+    c.first = -1;
+    c.n = 0;
+    c.capk = -1;
     *id = (int32_t)a->tree.cell.n;
     return gr_vec_push(a->ctx, &a->tree.cell, &c);
 }
 
 #define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
+#define AFT_E(a, i) (&GR_VEC_AT(&(a)->tree.ent, gr_aft_ent, (size_t)(i)))
+
+/* A block of 2^k entries in the pool (reused from the free list of its
+ * size when there is one; a free block links on through its first f). */
+static int aft_block_get(gr_aft *a, int k, int32_t *first)
+{
+    gr_aft_tree *T = &a->tree;
+    size_t n = (size_t)1 << k;
+    if (T->freeblk[k] >= 0) {
+        *first = T->freeblk[k];
+        T->freeblk[k] = AFT_E(a, *first)->f;
+        return GR_OK;
+    }
+    if (T->ent.n + n >= (size_t)INT32_MAX)
+        return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search pool over 2^31 entries");
+    *first = (int32_t)T->ent.n;
+    return gr_vec_resize(a->ctx, &T->ent, T->ent.n + n);
+}
+
+static void aft_block_put(gr_aft *a, int32_t first, int k)
+{
+    AFT_E(a, first)->f = a->tree.freeblk[k];
+    a->tree.freeblk[k] = first;
+}
+
+/* Append entry e to the cell's block, doubling it when full. */
+static int aft_cell_append(gr_aft *a, int32_t cell, const gr_aft_ent *e)
+{
+    gr_aft_cell *c = AFT_C(a, cell);
+    int32_t slot;
+    if (c->capk < 0 || c->n == (int32_t)1 << c->capk) {
+        int k = c->capk < 0 ? 2 : c->capk + 1;
+        int32_t first = -1;
+        if (k > 30)
+            return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search cell too full");
+        GR_TRY(aft_block_get(a, k, &first));
+        c = AFT_C(a, cell);
+        if (c->n > 0)
+            memcpy(AFT_E(a, first), AFT_E(a, c->first), (size_t)c->n * sizeof(gr_aft_ent));
+        if (c->capk >= 0)
+            aft_block_put(a, c->first, c->capk);
+        c->first = first;
+        c->capk = k;
+    }
+    slot = c->n++;
+    *AFT_E(a, c->first + slot) = *e;
+    GR_VEC_AT(&a->tree.face_cell, int32_t, e->f) = cell;
+    GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
+    return GR_OK;
+}
 
 static int aft_tree_put(gr_aft *a, int32_t f)
 {
     gr_aft_tree *T = &a->tree;
     const gr_aft_face *F = AFT_F(a, f);
+    gr_aft_ent e;
     double lo[3], hi[3], c[3], r = 0, clo[3], s = T->size;
     int32_t cell = 0, depth = 0, zero = -1;
     int j;
@@ -56,8 +109,8 @@ static int aft_tree_put(gr_aft *a, int32_t f)
             r = 0.5 * (hi[j] - lo[j]);
         clo[j] = T->lo[j];
     }
-    /* cells at least 8 half extents wide: fewer, fuller cells to visit */
-    while (depth < AFT_MAXDEPTH && 0.125 * s >= r) {
+    /* cells at least 4 half extents wide: fewer, fuller cells to visit */
+    while (depth < AFT_MAXDEPTH && 0.25 * s >= r) {
         int oct = 0;
         int32_t ch;
         s *= 0.5;
@@ -76,26 +129,42 @@ static int aft_tree_put(gr_aft *a, int32_t f)
     }
     while (T->face_cell.n <= (size_t)f) {
         GR_TRY(gr_vec_push(a->ctx, &T->face_cell, &zero));
-        GR_TRY(gr_vec_push(a->ctx, &T->face_next, &zero));
+        GR_TRY(gr_vec_push(a->ctx, &T->face_slot, &zero));
     }
-    GR_VEC_AT(&T->face_cell, int32_t, f) = cell;
-    GR_VEC_AT(&T->face_next, int32_t, f) = AFT_C(a, cell)->head;
-    AFT_C(a, cell)->head = f;
     F = AFT_F(a, f);
+    memcpy(e.lo, F->lo, sizeof e.lo);
+    memcpy(e.hi, F->hi, sizeof e.hi);
+    memcpy(e.v, F->v, sizeof e.v);
+    e.f = f;
+    GR_TRY(aft_cell_append(a, cell, &e));
     for (; cell >= 0; cell = AFT_C(a, cell)->parent) {
         gr_aft_cell *C = AFT_C(a, cell);
         C->live++;
         for (j = 0; j < 3; j++) { /* the box of every face put below */
-            if (F->lo[j] < C->lo[j]) C->lo[j] = F->lo[j];
-            if (F->hi[j] > C->hi[j]) C->hi[j] = F->hi[j];
+            if (e.lo[j] < C->lo[j]) C->lo[j] = e.lo[j];
+            if (e.hi[j] > C->hi[j]) C->hi[j] = e.hi[j];
         }
     }
     return GR_OK;
 }
 
+/* Face f leaves its cell (the last entry takes its slot). */
 static void aft_tree_kill(gr_aft *a, int32_t f)
 {
     int32_t cell = GR_VEC_AT(&a->tree.face_cell, int32_t, f);
+    int32_t slot = GR_VEC_AT(&a->tree.face_slot, int32_t, f);
+    gr_aft_cell *c = AFT_C(a, cell);
+    int32_t last = --c->n;
+    if (slot != last) {
+        gr_aft_ent *e = AFT_E(a, c->first + slot);
+        *e = *AFT_E(a, c->first + last);
+        GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
+    }
+    if (c->n == 0) { /* the block goes back to the pool */
+        aft_block_put(a, c->first, c->capk);
+        c->first = -1;
+        c->capk = -1;
+    }
     for (; cell >= 0; cell = AFT_C(a, cell)->parent)
         AFT_C(a, cell)->live--;
 }
@@ -108,48 +177,32 @@ static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, c
            flo[2] > hi[2] || fhi[2] < lo[2];
 }
 
-/* Take live face f into the query result if its box meets [lo, hi]. */
-static void aft_take(gr_aft *a, int32_t f, const float lo[3], const float hi[3])
+/* The entries of a cell whose boxes meet [lo, hi], their nodes once. */
+static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], const float hi[3])
 {
-    gr_aft_face *F = AFT_F(a, f);
-    int32_t *mark = (int32_t *)a->node_mark.data, *qn = (int32_t *)a->qnode.data;
-    int k;
-    if (aft_fbox_apart(F->lo, F->hi, lo, hi))
-        return;
-    GR_VEC_AT(&a->qface, int32_t, a->qface.n++) = f;
-    for (k = 0; k < 3; k++)
-        if (mark[F->v[k]] != a->stamp) {
-            mark[F->v[k]] = a->stamp;
-            qn[a->qnode.n++] = F->v[k];
-        }
-}
-
-/* Room for every face of a cell (and its nodes) in the result. */
-static int aft_query_room(gr_aft *a, int32_t more)
-{
-    if (a->qface.n + (size_t)more > a->qface.cap)
-        GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (a->qface.n + (size_t)more)));
-    if (a->qnode.n + 3 * (size_t)more > a->qnode.cap)
-        GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 2 * (a->qnode.n + 3 * (size_t)more)));
-    return GR_OK;
-}
-
-/* The faces listed in a cell, unlinking the dead ones. */
-static int aft_query_cell(gr_aft *a, gr_aft_cell *c, const float lo[3], const float hi[3])
-{
-    int32_t *next = (int32_t *)a->tree.face_next.data, f, prev = -1;
-    GR_TRY(aft_query_room(a, c->live));
-    for (f = c->head; f >= 0; f = next[f]) {
-        if (AFT_F(a, f)->v[0] < 0) {
-            if (prev < 0)
-                c->head = next[f];
-            else
-                next[prev] = next[f];
+    const gr_aft_ent *e = AFT_E(a, c->first), *end = e + c->n;
+    gr_aft_ent *out;
+    int32_t *mark = (int32_t *)a->node_mark.data, *qn;
+    size_t nf = a->qface.n, nn = a->qnode.n;
+    if (nf + (size_t)c->n > a->qface.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (nf + (size_t)c->n)));
+    if (nn + 3 * (size_t)c->n > a->qnode.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 2 * (nn + 3 * (size_t)c->n)));
+    out = (gr_aft_ent *)a->qface.data;
+    qn = (int32_t *)a->qnode.data;
+    for (; e < end; e++) {
+        int k;
+        if (aft_fbox_apart(e->lo, e->hi, lo, hi))
             continue;
-        }
-        prev = f;
-        aft_take(a, f, lo, hi);
+        out[nf++] = *e;
+        for (k = 0; k < 3; k++)
+            if (mark[e->v[k]] != a->stamp) {
+                mark[e->v[k]] = a->stamp;
+                qn[nn++] = e->v[k];
+            }
     }
+    a->qface.n = nf;
+    a->qnode.n = nn;
     return GR_OK;
 }
 
@@ -161,7 +214,7 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
     while (top > 0) {
         gr_aft_cell *c = AFT_C(a, stack[--top]);
         int k;
-        if (c->head >= 0)
+        if (c->n > 0)
             GR_TRY(aft_query_cell(a, c, lo, hi));
         for (k = 0; k < 8; k++) {
             int32_t ch = c->child[k];
@@ -171,7 +224,7 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
             C = AFT_C(a, ch);
             if (C->live <= 0) {
                 /* the front has left it: detach it (a new face there gets a
-                 * new cell; kills never reach it, all its faces are dead) */
+                 * new cell; it holds no entries) */
                 c->child[k] = -1;
                 continue;
             }
@@ -294,15 +347,21 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->heap, sizeof(gr_aft_heap_item));
     gr_vec_init(&a->stuck, sizeof(int32_t));
     gr_vec_init(&a->node_mark, sizeof(int32_t));
-    gr_vec_init(&a->qface, sizeof(int32_t));
+    gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
     gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
     gr_vec_init(&a->tree.face_cell, sizeof(int32_t));
-    gr_vec_init(&a->tree.face_next, sizeof(int32_t));
+    gr_vec_init(&a->tree.face_slot, sizeof(int32_t));
+    gr_vec_init(&a->tree.ent, sizeof(gr_aft_ent));
+    {
+        int k;
+        for (k = 0; k < 32; k++)
+            a->tree.freeblk[k] = -1;
+    }
     memcpy(a->tree.lo, lo, sizeof a->tree.lo);
     a->tree.size = size;
     a->stamp = 1;
-    a->last_clash = -1;
+    a->last_clash.f = -1;
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
     GR_TRY(gr_vec_resize(ctx, &a->node_mark, (size_t)nnode));
     memset(a->node_mark.data, 0, (size_t)nnode * sizeof(int32_t));
@@ -323,7 +382,8 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->qnode);
     gr_vec_free(ctx, &a->tree.cell);
     gr_vec_free(ctx, &a->tree.face_cell);
-    gr_vec_free(ctx, &a->tree.face_next);
+    gr_vec_free(ctx, &a->tree.face_slot);
+    gr_vec_free(ctx, &a->tree.ent);
     gr_hash_free(ctx, &a->fhash);
 }
 

@@ -254,13 +254,13 @@ static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
 static int aft_face_clash(const gr_aft *a, int32_t nf[3][3],
                           const int32_t match[3], float lo[3][3], float hi[3][3],
                           const aft_plane P[3], const float tlo[3], const float thi[3],
-                          int32_t base, int32_t f)
+                          int32_t base, const gr_aft_ent *F)
 {
-    const gr_aft_face *F = AFT_F(a, f);
+    int32_t f = F->f;
     int i;
     if (aft_fbox_off(F->lo, F->hi, tlo, thi))
         return 0;
-    if (f == base || f == match[0] || f == match[1] || f == match[2] || F->v[0] < 0)
+    if (f == base || f == match[0] || f == match[1] || f == match[2])
         return 0;
     for (i = 0; i < 3; i++)
         if (match[i] < 0 && !aft_fbox_off(F->lo, F->hi, lo[i], hi[i]) &&
@@ -293,13 +293,13 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
     }
     aft_fbox(a, t, 4, tlo, thi);
     /* the face that stopped the last candidate often stops this one */
-    if (a->last_clash >= 0 && aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base,
-                                             a->last_clash))
+    if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
+        aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, &a->last_clash))
         return 0;
     for (q = 0; q < a->qface.n; q++) {
-        int32_t f = GR_VEC_AT(&a->qface, int32_t, q);
-        if (aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, f)) {
-            a->last_clash = f;
+        const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
+        if (aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, e)) {
+            a->last_clash = *e;
             return 0;
         }
     }
