@@ -262,7 +262,8 @@ static int lay_push_cell(lay_state *S, gr_vec *v, const int32_t *nodes, int n)
     return gr_vec_append(S->ctx, v, nodes, (size_t)n);
 }
 
-/* The prism stack of every wall face (the first one split at ridge ends). */
+/* The prism stack of every wall face; around a ridge end every layer's
+ * prism is split (see below). */
 static int lay_face_cells(lay_state *S)
 {
     int32_t f, k;
@@ -279,15 +280,17 @@ static int lay_face_cells(lay_state *S)
                 p[i] = lay_node(S, cc[i], k);
                 p[i + 3] = lay_node(S, cc[i], k + 1);
             }
-            if (k == 0 && S->ridge_end)
+            if (S->ridge_end)
                 for (i = 0; i < 3; i++)
                     if (S->ridge_end[S->tri[3 * f + i]])
                         break;
-            if (k == 0 && S->ridge_end && i < 3) {
-                /* at a ridge end b = corner i: the first prism is split into a
+            if (S->ridge_end && i < 3) {
+                /* at a ridge end b = corner i: the prism is split into a
                  * pyramid on the side quad away from b (apex b) and the
                  * tetrahedron (b, B, X, Y), so that its two quads at b are
-                 * split along b-X, b-Y like the tapered wedge beside it */
+                 * split along b-X, b-Y like the tapered wedge beside it (one
+                 * column at b serves the faces of both sides of the ridge:
+                 * those quads twist by half the fan angle) */
                 int32_t b = p[i], x = p[(i + 1) % 3], y = p[(i + 2) % 3];
                 int32_t B = p[i + 3], X = p[3 + (i + 1) % 3], Y = p[3 + (i + 2) % 3], c[5];
                 c[0] = x;

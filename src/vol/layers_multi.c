@@ -417,9 +417,14 @@ static int lay_wedge_first(lay_state *S, int32_t a, int32_t b, const int32_t *A,
 
 /* The last edge a-b of a ridge that ends at b (one column B there): the
  * wedge tapers to B's column.  Layer 1: the tetrahedra (a,b,A_j,A_j+1) and
- * (b,B,A_j,A_j+1), the side quads split along b-A_j (the first prisms
- * around b are split to match, lay_face_cells); layers 2+: prisms over the
- * triangles (A_j,A_j+1,B). */
+ * (b,B,A_j,A_j+1), the side quads split along b-A_j.  Above, the cell over
+ * (A_j, A_j+1, B) joins the narrow strip between two fan columns to B's
+ * column, so its side quads (A_j, B) twist by up to half the fan angle
+ * over a width of about one layer (warped enough to turn OpenFOAM's
+ * face-centre decomposition inside out): those quads are split along
+ * A_j^k+1 - B^k, the cell being the pyramid on the whole quad between
+ * A_j and A_j+1 (apex B^k) and the tetrahedron (A_j^k+1, A_j+1^k+1, B^k+1,
+ * B^k); the cells of the faces around b split to match (lay_face_cells). */
 static int lay_taper(lay_state *S, int32_t a, int32_t b, const int32_t *A, int32_t n,
                      int32_t B)
 {
@@ -430,14 +435,12 @@ static int lay_taper(lay_state *S, int32_t a, int32_t b, const int32_t *A, int32
         GR_TRY(lay_push4(S, GR_TET, a, b, aj, aj1, -1));
         GR_TRY(lay_push4(S, GR_TET, b, b1, aj, aj1, -1));
         for (k = 1; k < S->L; k++) {
-            int32_t c[6];
-            c[0] = lay_node(S, A[j], k);
-            c[1] = lay_node(S, A[j + 1], k);
-            c[2] = lay_node(S, B, k);
-            c[3] = lay_node(S, A[j], k + 1);
-            c[4] = lay_node(S, A[j + 1], k + 1);
-            c[5] = lay_node(S, B, k + 1);
-            GR_TRY(lay_orient_push(S, GR_PRI, c));
+            int32_t p0 = lay_node(S, A[j], k), p1 = lay_node(S, A[j + 1], k);
+            int32_t P0 = lay_node(S, A[j], k + 1), P1 = lay_node(S, A[j + 1], k + 1);
+            int32_t q = lay_node(S, B, k), Q = lay_node(S, B, k + 1);
+            /* pyramid: base p0 p1 P1 P0, apex q, as UGRID (q0, q1, apex, q3, q2) */
+            GR_TRY(lay_push4(S, GR_PYR, p0, p1, q, P0, P1));
+            GR_TRY(lay_push4(S, GR_TET, P0, P1, Q, q, -1));
         }
         base[0] = A[j];
         base[1] = A[j + 1];
