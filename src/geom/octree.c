@@ -68,6 +68,9 @@
 #ifndef OCT_BETA
 #define OCT_BETA 2.0
 #endif
+/* Float box distances when every coordinate lies within this (no float
+ * square overflows). */
+#define OCT_FLOAT_SAFE 0x1p+60
 /* Relative slack on squared distances before a box is pruned. */
 #define OCT_SLACK 1e-9
 
@@ -566,10 +569,13 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
             tb[3 + a] = oct_up(h);
         }
     }
-    t->unscaled = 1;
-    for (a = 0; a < 3; a++)
+    t->unscaled = t->fsafe = 1;
+    for (a = 0; a < 3; a++) {
         if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
             t->unscaled = 0;
+        if (!(fabs(t->lo[a]) <= OCT_FLOAT_SAFE && fabs(t->hi[a]) <= OCT_FLOAT_SAFE))
+            t->fsafe = 0;
+    }
     for (i = 0; i < t->nnode; i++) {
         const gr_octree_node *nd = &t->node[i];
         oct_qnode *q = &qn[i];
@@ -855,27 +861,67 @@ static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p
     }
 }
 
-/* Push the children of node i within lim, the nearest last so that it is
- * popped next. */
-static int oct_push_qchildren(const gr_octree *t, int32_t i, const double p[3], double lim,
-                              oct_qentry *stack, int sp)
+/* A nearest query's point, also rounded down and up to float when the
+ * float box distances are safe (fl): every coordinate of the tree and of p
+ * within 2^60, so no square overflows a float. */
+typedef struct oct_qpoint {
+    const double *p;
+    float pl[3], pu[3];
+    int fl;
+} oct_qpoint;
+
+/* Lower bounds on the squared distances of p to the children's boxes.
+ * Float path: gaps from the outward-rounded point, each of the six
+ * roundings errs by at most 2^-24 relative (and underflow only lowers a
+ * bound), so shrinking by 2^-20 keeps them lower bounds; twice 8 lanes of
+ * 4.  Double path: exact gaps, rounded squares (the query's relative
+ * slack covers them). */
+static void oct_child_gaps(const oct_qnode *q, const oct_qpoint *qp, double g2[8])
 {
-    const oct_qnode *q = &t->qn[i];
-    double g2[8], best = HUGE_VAL;
-    int j, a, top = -1, n = q->nchild;
+    int j, a;
+    if (qp->fl) {
+        float f2[8];
+        for (j = 0; j < 8; j++)
+            f2[j] = 0.0f;
+        for (a = 0; a < 3; a++) {
+            const float *lo = q->lo[a], *hi = q->hi[a];
+            float pu = qp->pu[a], pl = qp->pl[a];
+            for (j = 0; j < 8; j++) {
+                float x = lo[j] - pu, y = pl - hi[j];
+                float u = (x + fabsf(x)) + (y + fabsf(y)); /* twice the gap */
+                f2[j] += u * u;
+            }
+        }
+        for (j = 0; j < 8; j++)
+            g2[j] = (double)f2[j] * (0.25 - 0x1p-22);
+        return;
+    }
     for (j = 0; j < 8; j++)
         g2[j] = 0.0;
     for (a = 0; a < 3; a++) {
         const float *lo = q->lo[a], *hi = q->hi[a];
-        double pa = p[a];
+        double pa = qp->p[a];
         for (j = 0; j < 8; j++) {
             double x = (double)lo[j] - pa, y = pa - (double)hi[j];
             double u = (x + fabs(x)) + (y + fabs(y)); /* twice the gap, exactly */
             g2[j] += u * u;
         }
     }
+    for (j = 0; j < 8; j++)
+        g2[j] *= 0.25;
+}
+
+/* Push the children of node i within lim, the nearest last so that it is
+ * popped next. */
+static int oct_push_qchildren(const gr_octree *t, int32_t i, const oct_qpoint *qp, double lim,
+                              oct_qentry *stack, int sp)
+{
+    const oct_qnode *q = &t->qn[i];
+    double g2[8], best = HUGE_VAL;
+    int j, top = -1, n = q->nchild;
+    oct_child_gaps(q, qp, g2);
     for (j = 0; j < n; j++) {
-        double d2 = 0.25 * g2[j];
+        double d2 = g2[j];
         if (d2 > lim)
             continue;
         stack[sp].d2 = d2;
@@ -899,9 +945,10 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
                               double *dist)
 {
     oct_qentry stack[GR_OCTREE_STACK];
+    oct_qpoint qp;
     double pm;
     oct_best b;
-    int sp;
+    int sp, a;
     if (dist)
         *dist = HUGE_VAL;
     if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
@@ -916,7 +963,13 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
     b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
     if (t->qn[0].nown > 0)
         oct_scan_tris(t, &t->qn[0], p, &b);
-    sp = oct_push_qchildren(t, 0, p, b.lim, stack, 0);
+    qp.p = p;
+    qp.fl = t->fsafe && pm <= OCT_FLOAT_SAFE;
+    for (a = 0; a < 3; a++) {
+        qp.pl[a] = oct_down(p[a]);
+        qp.pu[a] = oct_up(p[a]);
+    }
+    sp = oct_push_qchildren(t, 0, &qp, b.lim, stack, 0);
     while (sp > 0) {
         const oct_qentry e = stack[--sp];
         const oct_qnode *q;
@@ -926,7 +979,7 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
         if (q->nown > 0)
             oct_scan_tris(t, q, p, &b);
         if (q->nchild > 0)
-            sp = oct_push_qchildren(t, e.node, p, b.lim, stack, sp);
+            sp = oct_push_qchildren(t, e.node, &qp, b.lim, stack, sp);
     }
     if (closest && b.id >= 0) {
         closest[0] = b.cp[0];

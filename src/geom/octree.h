@@ -63,6 +63,7 @@ struct gr_octree {
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
     float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
     int32_t unscaled;       /* every |coordinate| <= GR_CLOSEST_SAFE_HI */
+    int32_t fsafe;          /* every |coordinate| <= 2^60: float box distances */
 };
 
 /* Segment walk for the ray tests: fn receives each triangle the closed
