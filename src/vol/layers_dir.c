@@ -17,6 +17,8 @@
 
 #define LAY_FIT_IT 200  /* Kaczmarz sweeps of the first-height fit at most */
 #define LAY_FIT_OPT 0.5  /* columns seen at less than this are not bent */
+#define LAY_FIT_LEN 1.5  /* and change length by at most this factor, */
+#define LAY_FIT_LEN_FAN 2.5 /* this one at fans and ridge ends */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -383,7 +385,7 @@ static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *
 }
 
 /* Kaczmarz sweeps over the faces on the step vectors v (3 per column);
- * w: per-column weights (0 = stiff). */
+ * w: per-column weights (0: the length only, < 0: fixed). */
 static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
 {
     int32_t f, it;
@@ -395,13 +397,19 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
             double m = 0, den = 0, pn[3][3], lam;
             for (k = 0; k < 3; k++) {
                 int32_t cc = S->corner_col[3 * f + k];
-                m += lay_dot(v + 3 * cc, n) / 3;
+                const double *vc = v + 3 * cc;
+                double vv = lay_dot(vc, vc), t = lay_dot(vc, n);
+                m += t / 3;
                 memcpy(pn[k], n, 3 * sizeof(double));
                 if (S->sym_axis >= 0 && S->border[S->col_node[cc]])
                     pn[k][S->sym_axis] = 0;
-                den += w[cc] * lay_dot(pn[k], pn[k]);
-                for (q = 0; q < 3; q++)
-                    pn[k][q] *= w[cc];
+                if (w[cc] == 0 && vv > 0)
+                    for (q = 0; q < 3; q++) /* along the column: n.d d */
+                        pn[k][q] = t * vc[q] / vv;
+                else
+                    for (q = 0; q < 3; q++)
+                        pn[k][q] *= fmax(0.0, w[cc]);
+                den += lay_dot(pn[k], n);
             }
             if (!(den > 1e-6))
                 continue;
@@ -420,17 +428,27 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
 
 /* Columns the fit turned too far (a face sees them at under half of their
  * best visibility) or stretched more than 2.5 times go back to their step
- * and become stiff; returns how many. */
+ * and keep their direction (and length too when a length-only change went
+ * beyond LAY_FIT_LEN); returns how many. */
 static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *faces,
-                             const double *opt, const double *v0, double *v, double *w)
+                             const double *opt, const double *v0, const double *lmax, double *v,
+                             double *w)
 {
     int32_t c, nback = 0;
     for (c = 0; c < S->ncol; c++) {
         double d[3], d0[3], vis0, l = sqrt(lay_dot(v + 3 * c, v + 3 * c));
         double l0 = sqrt(lay_dot(v0 + 3 * c, v0 + 3 * c));
         int32_t n = start[c + 1] - start[c];
-        if (w[c] == 0 || n == 0)
+        if (w[c] < 0 || n == 0)
             continue;
+        if (w[c] == 0) {
+            if (!(l <= lmax[c] * l0 && l * lmax[c] >= l0)) {
+                memcpy(v + 3 * c, v0 + 3 * c, 3 * sizeof(double));
+                w[c] = -1;
+                nback++;
+            }
+            continue;
+        }
         memcpy(d, v + 3 * c, 3 * sizeof(double));
         lay_vec3_unit(d);
         memcpy(d0, v0 + 3 * c, 3 * sizeof(double));
@@ -455,8 +473,11 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
  * the tangential freedom is weak and the change may be large, so columns
  * the fit turns or stretches too far are put back (lay_fit_guard).  Border
  * columns move in the symmetry plane only.  Columns on folds (their faces
- * see them at under LAY_FIT_OPT) and the end columns of fans are stiff:
- * bending them would tilt the prisms and fan cells beside the fold. */
+ * see them at under LAY_FIT_OPT) and the end columns of fans only change
+ * length (bending them would tilt the prisms and fan cells beside the
+ * fold), by at most LAY_FIT_LEN at folds without fans (longer changes made
+ * the top of the layers too uneven for the tetrahedra at a coarse wing's
+ * leading edge). */
 static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *faces,
                          const double *opt)
 {
@@ -465,26 +486,30 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
     double *w = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
     double *v = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
     double *v0 = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
-    if (!w || !v || !v0) {
-        gr_free(S->ctx, w);
-        gr_free(S->ctx, v);
-        gr_free(S->ctx, v0);
-        return GR_ENOMEM;
+    double *lmax = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
+    int rc = GR_OK;
+    if (!w || !v || !v0 || !lmax) {
+        rc = GR_ENOMEM;
+        goto done;
     }
     for (c = 0; c < S->ncol; c++) {
         w[c] = fmax(0.0, fmin(1.0, (opt[c] - LAY_FIT_OPT) / 0.2));
+        /* at ridge ends one column serves the faces of both sides */
+        lmax[c] = S->ridge_end && S->ridge_end[S->col_node[c]] ? LAY_FIT_LEN_FAN : LAY_FIT_LEN;
         for (q = 0; q < 3; q++)
             v0[3 * c + q] = S->col_dir[3 * c + q] * S->col_scale[c];
     }
-    /* the end columns of fans stay: the wedge cells between them and the
-     * first fan columns invert when they are bent toward the fan */
+    /* the end columns of fans keep their direction: the wedge cells between
+     * them and the first fan columns invert when they are bent toward the fan */
     for (c = 0; c < S->ncol; c++)
-        if (S->col_free[c] && S->col_fan[4 * c] >= 0)
+        if (S->col_free[c] && S->col_fan[4 * c] >= 0) {
             w[S->col_fan[4 * c]] = w[S->col_fan[4 * c + 1]] = 0;
+            lmax[S->col_fan[4 * c]] = lmax[S->col_fan[4 * c + 1]] = LAY_FIT_LEN_FAN;
+        }
     for (round = 0; round < 4; round++) {
         memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
         lay_fit_sweeps(S, v, w);
-        if (lay_fit_guard(S, start, faces, opt, v0, v, w) == 0)
+        if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
     }
     for (c = 0; c < S->ncol; c++) {
@@ -495,10 +520,12 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         for (q = 0; q < 3; q++)
             d[q] = v[3 * c + q] / l;
     }
+done:
     gr_free(S->ctx, w);
     gr_free(S->ctx, v);
     gr_free(S->ctx, v0);
-    return GR_OK;
+    gr_free(S->ctx, lmax);
+    return rc;
 }
 
 int lay_directions(lay_state *S)

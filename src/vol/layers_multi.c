@@ -27,7 +27,11 @@
 #include <string.h>
 #include "core/ctx.h"
 
-#define LAY_FAN_STEP 35.0  /* degrees, largest angle between fan directions */
+#define LAY_FAN_STEP 90.0  /* degrees, largest angle between fan directions: wider
+                              steps make the top of the fans less needle-like
+                              for the tetrahedra (closed NACA wing, convex_angle
+                              60: 35 -> 90 raised their smallest dihedral from
+                              1.5 to 4.0 degrees) */
 #define LAY_PI 3.14159265358979323846
 
 static int lay_corner_of(const lay_state *S, int32_t f, int32_t v)
