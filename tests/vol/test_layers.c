@@ -264,12 +264,17 @@ static void test_naca(void)
     GR_CHECK(r.nmulti_nodes > 0);
     GR_CHECK(r.nmulti_dirs > 2 * r.nmulti_nodes);
     GR_CHECK(m.npyr > 0);
+    /* the step vectors are fitted to the first height on every face (fan
+     * ends in length only): measured 100% */
+    GR_CHECK(r.first_height_ok >= 0.99);
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);
 }
 
 /* convex_angle 85: the flat tip's 90-degree edges are not ridges, so the
- * trailing edge ends at smooth nodes: the wedges taper to one direction. */
+ * trailing edge ends at smooth nodes: the wedges taper to one direction,
+ * and every layer of the faces around those ends is a pyramid and a
+ * tetrahedron (no quad joins a fan column to the end's column). */
 static void test_ridge_ends(void)
 {
     gr_mesh w, m;
@@ -284,6 +289,7 @@ static void test_ridge_ends(void)
     lt_run("ridge_ends", "naca", &so, 0.12, &o, &r, &w, &m);
     GR_CHECK(r.nmulti_nodes > 0);
     GR_CHECK(m.npyr > 0);
+    GR_CHECK(r.first_height_ok >= 0.9); /* measured 97.4% */
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);
 }
