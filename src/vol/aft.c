@@ -105,7 +105,9 @@ static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
         emean += sqrt(aft_dot(e, e)) / 3;
         r2 += aft_dot(c, c) / 3;
     }
-    h = B->hf = gr_aft_size(a, B->g);
+    if (AFT_F(a, f)->hf < 0) /* asked once per face: postponed faces come back */
+        AFT_F(a, f)->hf = gr_aft_size(a, B->g);
+    h = B->hf = AFT_F(a, f)->hf;
     if (!(h > 0.55 * emean))
         h = 0.55 * emean;
     if (h > 1.6 * emean)

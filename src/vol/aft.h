@@ -39,6 +39,7 @@ typedef struct gr_aft_face {
     int32_t gen;    /* heap entries with another gen are stale */
     int32_t mark;   /* query stamp */
     float lo[3], hi[3]; /* bounding box, rounded outwards */
+    double hf;      /* the size field at the centroid; < 0: not yet asked */
 } gr_aft_face;
 
 typedef struct gr_aft_heap_item {
@@ -135,6 +136,8 @@ int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base);
 /* 1 if the triangles (node ids) meet other than in their shared nodes and
  * the hull of those. */
 int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w);
+/* Mean ratio of (p0, p1, p2, p3) in [0, 1] when positive; -1 when inverted
+ * or degenerate (floating point, for ranking only). */
 double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3);
 
 /* aft_repair.c: a front where every face is stuck. */

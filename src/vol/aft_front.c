@@ -413,6 +413,7 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     F.tries = 0;
     F.gen = 0;
     F.mark = 0;
+    F.hf = -1;
     {
         double lo[3], hi[3];
         aft_face_box(a, v, lo, hi);

@@ -20,20 +20,23 @@ double gr_aft_quality(const double *p0, const double *p1, const double *p2, cons
     for (i = 0; i < 4; i++)
         for (j = i + 1; j < 4; j++, n++) {
             int k;
-            for (k = 0; k < 3; k++) {
+            for (k = 0; k < 3; k++)
                 e[n][k] = p[j][k] - p[i][k];
-                l2 += e[n][k] * e[n][k];
-            }
         }
     /* e[0] = p1-p0, e[1] = p2-p0, e[2] = p3-p0 */
     v = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
     v /= 6;
+    if (v < 0)
+        return -1; /* inverted: callers only ask whether it passes a bar >= 0 */
+    for (n = 0; n < 6; n++)
+        for (i = 0; i < 3; i++) /* the order of the sum of the original loop */
+            l2 += e[n][i] * e[n][i];
     if (!(l2 > 0))
         return -1;
-    if (v <= 0)
-        return v < 0 ? -12 * cbrt(3 * -v) * cbrt(3 * -v) / l2 : 0;
+    if (v == 0)
+        return 0;
     return 12 * cbrt(3 * v) * cbrt(3 * v) / l2;
 }
 
