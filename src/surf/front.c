@@ -98,6 +98,113 @@ int32_t gr_front_heap_pop(fr_mesh *m)
     return top;
 }
 
+/* ---- a loose octree over the front edges of the patch ----
+ * An edge sits in the smallest cell at least as wide as it is that holds
+ * its midpoint; a query visits the cells whose box grown by half their
+ * width meets the query box, so its cost follows the local sizes, however
+ * much they vary over the patch.  Dead edges are unlinked when met. */
+
+typedef struct fr_onode {
+    int32_t child[8];
+    int32_t head; /* link list of edges */
+} fr_onode;
+
+#define FR_O(m, i) (&GR_VEC_AT(&(m)->oct, fr_onode, i))
+
+static int fr_oct_new(fr_mesh *m, int32_t *id)
+{
+    fr_onode o;
+    int k;
+    for (k = 0; k < 8; k++)
+        o.child[k] = -1;
+    o.head = -1;
+    *id = (int32_t)m->oct.n;
+    return gr_vec_push(m->ctx, &m->oct, &o);
+}
+
+static int fr_oct_put(fr_mesh *m, int32_t e)
+{
+    const fr_edge *x = FR_E(m, e);
+    const double *p = FR_N(m, x->a)->x, *q = FR_N(m, x->b)->x;
+    double mid[3], lo[3], s = m->osize;
+    int32_t node = 0, depth;
+    int k;
+    for (k = 0; k < 3; k++) {
+        mid[k] = 0.5 * (p[k] + q[k]);
+        lo[k] = m->lo[k];
+    }
+    for (depth = 0; depth < 48 && 0.5 * s >= x->len; depth++) {
+        int oct = 0;
+        int32_t c;
+        s *= 0.5;
+        for (k = 0; k < 3; k++)
+            if (mid[k] >= lo[k] + s) {
+                oct |= 1 << k;
+                lo[k] += s;
+            }
+        c = FR_O(m, node)->child[oct];
+        if (c < 0) {
+            GR_TRY(fr_oct_new(m, &c));
+            FR_O(m, node)->child[oct] = c;
+        }
+        node = c;
+    }
+    {
+        fr_link l;
+        l.item = e;
+        l.next = FR_O(m, node)->head;
+        FR_O(m, node)->head = (int32_t)m->link.n;
+        return gr_vec_push(m->ctx, &m->link, &l);
+    }
+}
+
+typedef struct fr_ostack {
+    int32_t node;
+    double lo[3], s;
+} fr_ostack;
+
+int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_visit fn,
+                        void *user)
+{
+    fr_ostack st[8 * 48 + 8];
+    int top = 0, k;
+    st[0].node = 0;
+    st[0].s = m->osize;
+    memcpy(st[0].lo, m->lo, sizeof st[0].lo);
+    top = 1;
+    while (top > 0) {
+        fr_ostack c = st[--top];
+        fr_onode *o = FR_O(m, c.node);
+        int32_t *prev = &o->head, l;
+        int out = 0;
+        for (k = 0; k < 3 && !out; k++)
+            out = x[k] + r < c.lo[k] - 0.5 * c.s || x[k] - r > c.lo[k] + 1.5 * c.s;
+        if (out)
+            continue;
+        for (l = *prev; l >= 0; l = *prev) {
+            fr_link *lk = FR_L(m, l);
+            if (FR_E(m, lk->item)->pos < 0) {
+                *prev = lk->next; /* dead: unlink */
+                continue;
+            }
+            GR_TRY(fn(user, lk->item));
+            prev = &FR_L(m, l)->next;
+        }
+        for (k = 0; k < 8; k++) {
+            int32_t ch = FR_O(m, c.node)->child[k];
+            int j;
+            if (ch < 0)
+                continue;
+            st[top].node = ch;
+            st[top].s = 0.5 * c.s;
+            for (j = 0; j < 3; j++)
+                st[top].lo[j] = c.lo[j] + ((k >> j) & 1 ? 0.5 * c.s : 0.0);
+            top++;
+        }
+    }
+    return GR_OK;
+}
+
 int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b)
 {
     fr_edge e;
@@ -106,11 +213,13 @@ int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b)
     e.b = b;
     e.tries = 0;
     e.len = fr_dist(FR_N(m, a)->x, FR_N(m, b)->x);
+    e.stamp = 0;
     e.pos = (int32_t)m->live.n;
     GR_TRY(gr_vec_push(m->ctx, &m->edge, &e));
     GR_TRY(gr_vec_push_i32(m->ctx, &m->live, id));
     GR_TRY(fr_link_push(m, &FR_N(m, a)->out, id));
     GR_TRY(fr_link_push(m, &FR_N(m, b)->in, id));
+    GR_TRY(fr_oct_put(m, id));
     return gr_front_heap_push(m, id);
 }
 
@@ -344,6 +453,22 @@ static void fr_patch_reset(fr_mesh *m)
     m->heap.n = 0;
 }
 
+/* An empty octree for the next patch, its root the background's box. */
+static int fr_oct_reset(fr_mesh *m)
+{
+    const double *b = m->bg->bbox;
+    int32_t root;
+    int k;
+    m->osize = 0;
+    for (k = 0; k < 3; k++)
+        m->osize = fmax(m->osize, b[3 + k] - b[k]);
+    m->osize = m->osize > 0 ? 1.01 * m->osize : 1.0;
+    for (k = 0; k < 3; k++)
+        m->lo[k] = 0.5 * (b[k] + b[3 + k]) - 0.5 * m->osize;
+    m->oct.n = 0;
+    return fr_oct_new(m, &root);
+}
+
 /* ---- output ---- */
 
 static int fr_output(fr_mesh *m, gr_mesh *out)
@@ -414,7 +539,12 @@ static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
         if (m->bg->patch_ptr[m->patch + 1] == m->bg->patch_ptr[m->patch])
             continue;
         m->ntri_patch = 0;
-        rc = fr_patch_front(m, &borders, &cptr, &cnode);
+        rc = fr_oct_reset(m);
+        if (rc == GR_OK)
+            rc = fr_patch_front(m, &borders, &cptr, &cnode);
+        gr_log(m->ctx, GR_LOG_DEBUG, "surf front: patch %d, %d facets, front of %d edges",
+               (int)m->patch + 1, (int)(m->bg->patch_ptr[m->patch + 1] - m->bg->patch_ptr[m->patch]),
+               (int)m->live.n);
         if (rc == GR_OK)
             rc = gr_front_advance(m);
         fr_patch_reset(m);
@@ -442,6 +572,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     gr_vec_init(&m.live, sizeof(int32_t));
     gr_vec_init(&m.link, sizeof(fr_link));
     gr_vec_init(&m.heap, sizeof(int32_t));
+    gr_vec_init(&m.oct, sizeof(fr_onode));
     rc = gr_hash_init(ctx, &m.ridge, 2, 64);
     if (rc == GR_OK)
         rc = fr_run_patches(&m, rd);
@@ -451,6 +582,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     if (rc == GR_OK)
         rc = fr_output(&m, out);
     gr_hash_free(ctx, &m.ridge);
+    gr_vec_free(ctx, &m.oct);
     gr_vec_free(ctx, &m.node);
     gr_vec_free(ctx, &m.tri);
     gr_vec_free(ctx, &m.edge);

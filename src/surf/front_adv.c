@@ -159,30 +159,40 @@ static void fr_frame(fr_try *t)
     t->d = fmin(fmax(t->d, 0.75 * t->L), 1.5 * t->L);
 }
 
-static int fr_gather(fr_try *t)
+static int fr_gather_one(void *user, int32_t id)
 {
+    fr_try *t = (fr_try *)user;
     fr_mesh *m = t->m;
-    const int32_t *live = (const int32_t *)m->live.data;
-    int32_t s = ++m->stamp;
-    size_t i;
-    t->nodes.n = t->edges.n = 0;
-    for (i = 0; i < m->live.n; i++) {
-        const fr_edge *e = FR_E(m, live[i]);
-        fr_node *p = FR_N(m, e->a), *q = FR_N(m, e->b);
-        int np = fr_len(p->x, t->o) < t->R, nq = fr_len(q->x, t->o) < t->R;
-        if (!np && !nq)
-            continue;
-        GR_TRY(gr_vec_push_i32(m->ctx, &t->edges, live[i]));
-        if (np && p->stamp != s) {
-            p->stamp = s;
-            GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->a));
-        }
-        if (nq && q->stamp != s) {
-            q->stamp = s;
-            GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->b));
-        }
+    fr_edge *e = FR_E(m, id);
+    fr_node *p, *q;
+    int np, nq;
+    if (e->pos < 0 || e->stamp == m->stamp)
+        return GR_OK;
+    e->stamp = m->stamp;
+    p = FR_N(m, e->a);
+    q = FR_N(m, e->b);
+    np = fr_len(p->x, t->o) < t->R;
+    nq = fr_len(q->x, t->o) < t->R;
+    if (!np && !nq)
+        return GR_OK;
+    GR_TRY(gr_vec_push_i32(m->ctx, &t->edges, id));
+    if (np && p->stamp != m->stamp) {
+        p->stamp = m->stamp;
+        GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->a));
+    }
+    if (nq && q->stamp != m->stamp) {
+        q->stamp = m->stamp;
+        GR_TRY(gr_vec_push_i32(m->ctx, &t->nodes, e->b));
     }
     return GR_OK;
+}
+
+/* The live edges with a node within R of the midpoint, and those nodes. */
+static int fr_gather(fr_try *t)
+{
+    t->nodes.n = t->edges.n = 0;
+    ++t->m->stamp;
+    return gr_front_near_edges(t->m, t->o, t->R, fr_gather_one, t);
 }
 
 /* Near enough the tangent plane to be compared in it. */
@@ -509,6 +519,21 @@ static double fr_budget(const fr_mesh *m)
     return fmin(50.0 * (area / (0.433 * h * h)) + 20.0 * (double)m->live.n + 1000.0, 2e8);
 }
 
+/* The first live edges of a front that did not close, at debug level. */
+static void fr_log_front(fr_mesh *m)
+{
+    size_t i;
+    for (i = 0; i < m->live.n && i < 20; i++) {
+        const fr_edge *e = FR_E(m, GR_VEC_AT(&m->live, int32_t, i));
+        const double *p = FR_N(m, e->a)->x, *q = FR_N(m, e->b)->x;
+        gr_log(m->ctx, GR_LOG_DEBUG, "surf front: open edge %d -> %d (%.9g %.9g %.9g) (%.9g "
+               "%.9g %.9g), %d tries", (int)e->a, (int)e->b, p[0], p[1], p[2], q[0], q[1], q[2],
+               (int)e->tries);
+    }
+    gr_log(m->ctx, GR_LOG_DEBUG, "surf front: %d live edges, %d triangles", (int)m->live.n,
+           (int)m->ntri_patch);
+}
+
 int gr_front_advance(fr_mesh *m)
 {
     fr_try t;
@@ -549,6 +574,8 @@ int gr_front_advance(fr_mesh *m)
         if (rc == GR_OK && fe->pos >= 0)
             rc = gr_front_heap_push(m, e);
     }
+    if (rc != GR_OK)
+        fr_log_front(m);
     if (rc == GR_OK && m->live.n > 0)
         rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d left %d front edges open",
                       (int)m->patch + 1, (int)m->live.n);

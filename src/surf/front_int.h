@@ -27,6 +27,7 @@ typedef struct fr_edge {
     int32_t a, b;    /* unmeshed side on the left of a -> b */
     int32_t pos;     /* index in fr_mesh.live, -1 when dead */
     int32_t tries;
+    int32_t stamp;   /* scratch mark */
     double len;
 } fr_edge;
 
@@ -46,6 +47,8 @@ typedef struct fr_mesh {
     gr_vec link;     /* fr_link */
     gr_vec heap;     /* int32 edge ids, shortest first */
     gr_hash ridge;   /* ridge edges (node pairs): never swapped */
+    gr_vec oct;      /* loose octree over the patch's front edges */
+    double lo[3], osize; /* its root cell */
     int32_t patch;   /* being triangulated */
     int32_t ntri_patch;
     int32_t stamp;
@@ -64,6 +67,11 @@ void gr_front_kill_edge(fr_mesh *m, int32_t e);
 /* The heap of edges to advance: fewer tries first, then shorter. */
 int gr_front_heap_push(fr_mesh *m, int32_t e);
 int32_t gr_front_heap_pop(fr_mesh *m);
+/* Visit the live front edges (a superset of those) within the box
+ * [x - r, x + r]. */
+typedef int (*gr_front_visit)(void *user, int32_t e);
+int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_visit fn,
+                        void *user);
 /* Live front edge a -> b, or -1. */
 int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b);
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id);
