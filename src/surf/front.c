@@ -263,12 +263,13 @@ int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
     return GR_OK;
 }
 
-int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b)
+int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b, int any_patch)
 {
     int32_t l, n = 0;
     for (l = FR_N(m, a)->tris; l >= 0; l = FR_L(m, l)->next) {
         const int32_t *T = FR_T(m, FR_L(m, l)->item);
-        if (T[0] >= 0 && T[3] == m->patch && (T[0] == b || T[1] == b || T[2] == b))
+        if (T[0] >= 0 && (any_patch || T[3] == m->patch) &&
+            (T[0] == b || T[1] == b || T[2] == b))
             n++;
     }
     return n;

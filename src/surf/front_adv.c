@@ -261,7 +261,8 @@ static int fr_wedge_ok(const fr_try *t, int32_t v, const double *x1, const doubl
 }
 
 /* May triangle side u -> v be made: it closes a front edge u -> v, or it
- * is new (no edge of the patch, no ridge, no front edge the other way). */
+ * is new (no edge of any patch, no ridge, no front edge the other way:
+ * two patches that share two border nodes must not both join them). */
 static int fr_side_ok(const fr_mesh *m, int32_t u, int32_t v)
 {
     int32_t e[2] = {u, v};
@@ -269,7 +270,7 @@ static int fr_side_ok(const fr_mesh *m, int32_t u, int32_t v)
         return 1;
     if (gr_front_find_edge(m, v, u) >= 0 || gr_hash_get(&m->ridge, e) >= 0)
         return 0;
-    return gr_front_edge_tris(m, u, v) == 0;
+    return gr_front_edge_tris(m, u, v, 1) == 0;
 }
 
 /* The new sides b-c, c-a against the front near the edge. */

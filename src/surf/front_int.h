@@ -75,8 +75,8 @@ int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_
 /* Live front edge a -> b, or -1. */
 int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b);
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id);
-/* Live triangles of the current patch on edge a-b. */
-int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b);
+/* Live triangles of the current patch (or of any) on edge a-b. */
+int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b, int any_patch);
 /* Unit normal of the background facet t. */
 const double *gr_front_bg_normal(const fr_mesh *m, int32_t t);
 /* Project x onto the current patch (start: a facet near it, -1 none). */
