@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <string.h>
+#include "core/array.h"
 #include "core/ctx.h"
 #include "core/hash.h"
 
@@ -34,6 +35,137 @@ static void ridge_equidistribute(const gr_bg *bg, int32_t c, const double *cum, 
         out[i] = bg->curve_s[i0 + j] + f * (bg->curve_s[i0 + j + 1] - bg->curve_s[i0 + j]);
     }
     out[n] = bg->curve_s[i0 + m - 1];
+}
+
+/* Angles (degrees) of the patches at the corners: sum of the facet angles
+ * at corner e in patch p, keyed (e, nnode + p) in h, values in *ang. */
+static int ridge_corner_angles(gr_ctx *ctx, const gr_bg *bg, gr_hash *h, gr_vec *ang)
+{
+    const gr_mesh *m = bg->m;
+    int32_t t;
+    GR_TRY(gr_hash_init(ctx, h, 2, 64));
+    for (t = 0; t < m->ntri; t++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            int32_t e = m->tri[3 * t + k], key[2], old;
+            const double *a = m->xyz + 3 * e, *b = m->xyz + 3 * m->tri[3 * t + (k + 1) % 3];
+            const double *c = m->xyz + 3 * m->tri[3 * t + (k + 2) % 3];
+            double u[3], w[3], n[3], x;
+            int j;
+            if (bg->node_kind[e] != GR_BG_CORNER)
+                continue;
+            key[0] = e;
+            key[1] = m->nnode + bg->tri_patch[t];
+            GR_TRY(gr_hash_put(ctx, h, key, (int32_t)ang->n, &old));
+            if (old < 0) {
+                double z = 0;
+                GR_TRY(gr_vec_push(ctx, ang, &z));
+                old = (int32_t)ang->n - 1;
+            }
+            for (j = 0; j < 3; j++) {
+                u[j] = b[j] - a[j];
+                w[j] = c[j] - a[j];
+            }
+            n[0] = u[1] * w[2] - u[2] * w[1];
+            n[1] = u[2] * w[0] - u[0] * w[2];
+            n[2] = u[0] * w[1] - u[1] * w[0];
+            x = atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
+                      u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+            GR_VEC_AT(ang, double, old) += x * 180.0 / 3.14159265358979323846;
+        }
+    }
+    return GR_OK;
+}
+
+/* Smallest angle (degrees) of the patches on both sides of the ridge edge
+ * e - n at corner e; 360 when unknown. */
+static double ridge_wedge_angle(const gr_bg *bg, const gr_hash *eh, const gr_hash *ch,
+                                const gr_vec *ang, int32_t e, int32_t n)
+{
+    int32_t key[2] = {e, n}, id = gr_hash_get(eh, key), k;
+    double best = 360;
+    if (id < 0)
+        return best;
+    for (k = 0; k < 2; k++) {
+        int32_t t = bg->edge_tri[2 * id + k], a;
+        if (t < 0)
+            continue;
+        key[0] = e;
+        key[1] = bg->m->nnode + bg->tri_patch[t];
+        a = gr_hash_get(ch, key);
+        if (a >= 0 && GR_VEC_AT(ang, double, a) < best)
+            best = GR_VEC_AT(ang, double, a);
+    }
+    return best;
+}
+
+/* Near a corner whose patch angle alpha is small the patch is a wedge of
+ * width k t at distance t from the corner (k = 2 tan(alpha / 2)): a ridge
+ * node at t whose next interval is longer than RIDGE_WEDGE_RATIO k t
+ * would make a sliver across the wedge, so the nodes next to the corner,
+ * up to the first one whose interval is short enough, are moved toward
+ * the corner in a geometric progression of ratio 1 + RIDGE_WEDGE_RATIO k
+ * (the corner facet then alone takes the corner's angle; beyond, the
+ * size field, bounded by the width, spaces the nodes).  t: distances
+ * from the corner of the n + 1 nodes, t[0] = 0, changed in place. */
+#define RIDGE_WEDGE_RATIO 2.0
+#define RIDGE_WEDGE_MAX_ANGLE 40.0
+static void ridge_wedge_fix(double *t, int32_t n, double alpha)
+{
+    double k = 2 * tan(0.5 * alpha * 3.14159265358979323846 / 180.0), q = 1 + RIDGE_WEDGE_RATIO * k;
+    int32_t j = 1;
+    while (j < n && t[j + 1] - t[j] > RIDGE_WEDGE_RATIO * k * t[j])
+        j++;
+    if (j >= n) /* no interval short enough: a wedge all along, leave it */
+        return;
+    for (j--; j >= 1; j--)
+        t[j] = t[j + 1] / q;
+}
+
+/* The wedge rule at both ends of every curve of the size field (not the
+ * table's: those counts are the user's). */
+static int ridge_wedges(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const int32_t *nodes)
+{
+    gr_hash eh, ch;
+    gr_vec ang, t;
+    int32_t c, e;
+    int rc;
+    gr_vec_init(&ang, sizeof(double));
+    gr_vec_init(&t, sizeof(double));
+    rc = ridge_corner_angles(ctx, bg, &ch, &ang);
+    if (rc == GR_OK)
+        rc = gr_hash_init(ctx, &eh, 2, 64);
+    for (e = 0; e < bg->nedge && rc == GR_OK; e++)
+        if (bg->edge_ridge[e] && (bg->node_kind[bg->edge[2 * e]] == GR_BG_CORNER ||
+                                  bg->node_kind[bg->edge[2 * e + 1]] == GR_BG_CORNER))
+            rc = gr_hash_put(ctx, &eh, bg->edge + 2 * e, e, NULL);
+    for (c = 0; c < bg->ncurve && rc == GR_OK; c++) {
+        int32_t i0 = bg->curve_ptr[c], i1 = bg->curve_ptr[c + 1] - 1, n, j;
+        double *s = r->s + r->ptr[c], L, a0, a1;
+        n = r->ptr[c + 1] - r->ptr[c] - 1;
+        L = s[n];
+        if (nodes[c] || n < 3)
+            continue;
+        a0 = ridge_wedge_angle(bg, &eh, &ch, &ang, bg->curve_node[i0], bg->curve_node[i0 + 1]);
+        a1 = ridge_wedge_angle(bg, &eh, &ch, &ang, bg->curve_node[i1], bg->curve_node[i1 - 1]);
+        if (a0 < RIDGE_WEDGE_MAX_ANGLE)
+            ridge_wedge_fix(s, n / 2, a0); /* each end fixes at most half the curve */
+        if (a1 < RIDGE_WEDGE_MAX_ANGLE) {
+            rc = gr_vec_resize(ctx, &t, (size_t)n + 1);
+            if (rc != GR_OK)
+                break;
+            for (j = 0; j <= n; j++)
+                GR_VEC_AT(&t, double, j) = L - s[n - j];
+            ridge_wedge_fix((double *)t.data, n / 2, a1);
+            for (j = 1; j <= n / 2; j++)
+                s[n - j] = L - GR_VEC_AT(&t, double, j);
+        }
+    }
+    gr_hash_free(ctx, &eh);
+    gr_hash_free(ctx, &ch);
+    gr_vec_free(ctx, &ang);
+    gr_vec_free(ctx, &t);
+    return rc;
 }
 
 static int32_t ridge_start(const gr_bg *bg, int32_t c)
@@ -192,6 +324,8 @@ int gr_ridges_build(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const gr_sizef *
         ridge_integral(bg, sf, c, cum);
         ridge_equidistribute(bg, c, cum, nint[c], r->s + r->ptr[c]);
     }
+    if ((rc = ridge_wedges(ctx, r, bg, nodes)) != GR_OK)
+        goto done;
     /* junction spacing: the smallest end interval of the curves meeting */
     for (c = 0; c < bg->m->nnode; c++)
         corner_h[c] = HUGE_VAL;

@@ -9,7 +9,11 @@
 #include "surf/size.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "core/array.h"
 #include "core/ctx.h"
+#include "core/hash.h"
 
 static void size_centroid(const gr_mesh *m, int32_t t, double c[3])
 {
@@ -70,8 +74,8 @@ static void size_gradation(gr_sizef *sf, const gr_bg *bg, double g)
     }
 }
 
-/* Arc length from node v (interior to curve c at s, or a corner: s < 0)
- * to the end e of curve c, HUGE_VAL when e is not an end of c. */
+/* Arc length from a point at s on curve c to its end e (HUGE_VAL when e
+ * is not an end of c). */
 static double size_to_end(const gr_bg *bg, int32_t c, double s, int32_t e)
 {
     double L = gr_bg_curve_length(bg, c), best = HUGE_VAL;
@@ -82,85 +86,221 @@ static double size_to_end(const gr_bg *bg, int32_t c, double s, int32_t e)
     return best;
 }
 
-/* Length of the way from a to b along the ridges (a, b: interior to
- * curves ca, cb at sa, sb, or corners with c = -1), through at most one
- * corner; HUGE_VAL when there is no such way. */
-static double size_ridge_way(const gr_bg *bg, int32_t a, int32_t ca, double sa, int32_t b,
-                             int32_t cb, double sb)
+/* Length of the way along the ridges from the point at sa on curve ca to
+ * node b (interior to curve cb at sb, or a corner: cb = -1), through at
+ * most one corner; HUGE_VAL when there is no such way.  *wedge: the way
+ * turns at a corner (or ends at b, a corner).  twin[e]: the other end of
+ * a ridge shorter than the smallest size from corner e (-1: none), taken
+ * as the same corner: a wedge cut off by a blunt edge stays a wedge. */
+static double size_way(const gr_bg *bg, const int32_t *twin, int32_t ca, double sa, int32_t b,
+                       int32_t cb, double sb, int *wedge)
 {
     double best = HUGE_VAL;
-    int32_t c, k;
-    if (ca >= 0 && ca == cb)
-        return fabs(sa - sb);
-    if (ca >= 0 && cb < 0)
-        return size_to_end(bg, ca, sa, b);
-    if (cb >= 0 && ca < 0)
-        return size_to_end(bg, cb, sb, a);
-    if (ca >= 0) { /* two curves sharing an end */
-        for (k = 0; k < 2; k++) {
-            int32_t e = bg->curve_node[k ? bg->curve_ptr[ca + 1] - 1 : bg->curve_ptr[ca]];
-            double w = size_to_end(bg, ca, sa, e) + size_to_end(bg, cb, sb, e);
-            if (w < best)
-                best = w;
+    int k;
+    *wedge = 0;
+    if (ca == cb) {
+        int32_t e = bg->curve_node[bg->curve_ptr[ca]];
+        double L = gr_bg_curve_length(bg, ca);
+        best = fabs(sa - sb);
+        /* a loop: the other way round, through its first node */
+        if (e == bg->curve_node[bg->curve_ptr[ca + 1] - 1] && L - best < best) {
+            best = L - best;
+            *wedge = bg->node_kind[e] == GR_BG_CORNER;
         }
         return best;
     }
-    for (c = 0; c < bg->ncurve; c++) /* two corners: a curve between them */
-        if (size_to_end(bg, c, 0, a) == 0 && size_to_end(bg, c, 0, b) < best)
-            best = size_to_end(bg, c, 0, b);
+    *wedge = 1;
+    if (cb < 0)
+        return fmin(size_to_end(bg, ca, sa, b),
+                    twin[b] >= 0 ? size_to_end(bg, ca, sa, twin[b]) : HUGE_VAL);
+    for (k = 0; k < 2; k++) { /* two curves sharing an end (or twin ends) */
+        int32_t e = bg->curve_node[k ? bg->curve_ptr[ca + 1] - 1 : bg->curve_ptr[ca]];
+        double w = size_to_end(bg, ca, sa, e) + size_to_end(bg, cb, sb, e);
+        if (twin[e] >= 0)
+            w = fmin(w, size_to_end(bg, ca, sa, e) + size_to_end(bg, cb, sb, twin[e]));
+        if (w < best)
+            best = w;
+    }
     return best;
 }
 
-/* Thin parts: a background edge off the ridges between two ridge nodes
- * whose way along the ridges is over 3 times longer spans a strip, a
- * wedge or a tip cap about as narrow as the edge, so the size there is at
- * most the edge's length: triangles across the part are then not
- * slivers.  Parts narrower than the smallest size, or than a quarter of
- * the size around, are left as they are: the size is interpolated on the
- * background facets, so a steeper drop than that would not be graded on a
- * coarse background and would make slivers beside the part (the tips of
- * sharp trailing edges), and a strip much thinner than the size would
- * cost too many triangles. */
-#define SIZE_THIN_MAX_REFINE 0.25
+/* Distance from p to segment a-b. */
+static double size_seg_dist(const double *p, const double *a, const double *b)
+{
+    double u[3], w[3], uu = 0, uw = 0, f, d = 0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        w[k] = p[k] - a[k];
+        uu += u[k] * u[k];
+        uw += u[k] * w[k];
+    }
+    f = uu > 0 ? uw / uu : 0;
+    f = f < 0 ? 0 : f > 1 ? 1 : f;
+    for (k = 0; k < 3; k++)
+        d += (w[k] - f * u[k]) * (w[k] - f * u[k]);
+    return sqrt(d);
+}
+
+/* A ridge segment of the background: its curve, the arc lengths at its
+ * two nodes and the lower x of its box (the sweep key). */
+typedef struct size_seg {
+    int32_t a, b, curve;
+    double sa, sb, lo;
+} size_seg;
+
+static int size_seg_cmp(const void *x, const void *y)
+{
+    double a = ((const size_seg *)x)->lo, b = ((const size_seg *)y)->lo;
+    return (a > b) - (a < b);
+}
+
+/* The width of the part at the midpoint x of segment A (on curve ca at
+ * sx): the distance to the nearest segment B of the same patch whose way
+ * along the ridges from x is over 3 times longer (a strip, a wedge, a tip
+ * cap), searched within r; HUGE_VAL if none.  *wedge: that way turns at a
+ * corner. */
+static double size_width_at(const gr_bg *bg, const int32_t *twin, const size_seg *sg,
+                            int32_t ns, double maxlen, const double *x, int32_t ca, double sx,
+                            double r, int *wedge)
+{
+    const double *X = bg->m->xyz;
+    double best = r;
+    int32_t lo = 0, hi = ns, i;
+    while (lo < hi) { /* first segment with box lower x >= x - r - maxlen */
+        int32_t mid = (lo + hi) / 2;
+        if (sg[mid].lo < x[0] - r - maxlen)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    *wedge = 0;
+    for (i = lo; i < ns && sg[i].lo <= x[0] + best; i++) {
+        const size_seg *B = &sg[i];
+        double d = size_seg_dist(x, X + 3 * B->a, X + 3 * B->b), wa, wb;
+        int32_t cb;
+        int ea, eb;
+        if (!(d < best) || !(d > 0)) /* farther, or segment A itself */
+            continue;
+        cb = bg->node_kind[B->a] == GR_BG_CORNER ? -1 : B->curve;
+        wa = size_way(bg, twin, ca, sx, B->a, cb, B->sa, &ea);
+        cb = bg->node_kind[B->b] == GR_BG_CORNER ? -1 : B->curve;
+        wb = size_way(bg, twin, ca, sx, B->b, cb, B->sb, &eb);
+        if (!(fmin(wa, wb) > 3 * d))
+            continue;
+        best = d;
+        *wedge = fmin(wa, wb) < HUGE_VAL && (wa < wb ? ea : eb);
+    }
+    return best < r ? best : HUGE_VAL;
+}
+
+/* Thin parts: the width at the middle of every ridge segment (see
+ * size_width_at) bounds the size at its two nodes, so that triangles
+ * across a strip are not slivers.  Strips narrower than the smallest size
+ * are left as they are (slivers: the geometry has no room for anything
+ * else at that size).  In a wedge the width goes to zero at the corner:
+ * where it is under SIZE_WEDGE_REFINE times the size the size is kept
+ * (graded from farther out; the ridge nodes next to the corner are then
+ * thinned out, see ridge.c, and the corner facet alone takes the
+ * corner's angle). */
+#define SIZE_WEDGE_REFINE 0.25
 static int size_thin(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, double hmin)
 {
-    const double *x = bg->m->xyz;
-    int32_t n = bg->m->nnode, c, i, e, *nc = (int32_t *)gr_alloc(ctx, (size_t)n + 1, sizeof(int32_t));
-    double *ns = (double *)gr_alloc(ctx, (size_t)n + 1, sizeof(double));
-    if (!nc || !ns) {
-        gr_free(ctx, nc);
-        gr_free(ctx, ns);
+    const double *X = bg->m->xyz;
+    int32_t p, c, i, *ep = (int32_t *)gr_alloc(ctx, (size_t)bg->nedge + 1, sizeof(int32_t));
+    int32_t *twin = (int32_t *)gr_alloc(ctx, (size_t)bg->m->nnode + 1, sizeof(int32_t));
+    double *hnew = (double *)gr_alloc(ctx, (size_t)bg->m->nnode + 1, sizeof(double));
+    gr_vec seg;
+    gr_hash eh;
+    int rc;
+    gr_vec_init(&seg, sizeof(size_seg));
+    if (!ep || !hnew || !twin) {
+        gr_free(ctx, ep);
+        gr_free(ctx, hnew);
+        gr_free(ctx, twin);
         return GR_ENOMEM;
     }
-    for (i = 0; i < n; i++)
-        nc[i] = -1;
+    for (i = 0; i < bg->m->nnode; i++)
+        twin[i] = -1;
     for (c = 0; c < bg->ncurve; c++)
-        for (i = bg->curve_ptr[c] + 1; i < bg->curve_ptr[c + 1] - 1; i++) {
-            nc[bg->curve_node[i]] = c;
-            ns[bg->curve_node[i]] = bg->curve_s[i];
+        if (gr_bg_curve_length(bg, c) < hmin) {
+            int32_t e0 = bg->curve_node[bg->curve_ptr[c]];
+            int32_t e1 = bg->curve_node[bg->curve_ptr[c + 1] - 1];
+            twin[e0] = e1;
+            twin[e1] = e0;
         }
-    for (e = 0; e < bg->nedge; e++) {
-        int32_t a = bg->edge[2 * e], b = bg->edge[2 * e + 1];
-        double d, way;
-        if (bg->edge_ridge[e] || bg->node_kind[a] == GR_BG_SMOOTH ||
-            bg->node_kind[b] == GR_BG_SMOOTH)
+    memcpy(hnew, sf->h, (size_t)bg->m->nnode * sizeof(double));
+    rc = gr_hash_init(ctx, &eh, 2, 64);
+    /* ridge edges -> their place on the curves */
+    for (c = 0; c < bg->ncurve && rc == GR_OK; c++)
+        for (i = bg->curve_ptr[c]; i < bg->curve_ptr[c + 1] - 1 && rc == GR_OK; i++) {
+            int32_t key[2] = {bg->curve_node[i], bg->curve_node[i + 1]};
+            rc = gr_hash_put(ctx, &eh, key, i, NULL);
+        }
+    for (i = 0; i < bg->nedge; i++)
+        ep[i] = -1;
+    for (p = 0; p < bg->npatch && rc == GR_OK; p++) {
+        int32_t j, ns;
+        double maxlen = 0;
+        size_seg *sg;
+        seg.n = 0;
+        for (j = bg->patch_ptr[p]; j < bg->patch_ptr[p + 1] && rc == GR_OK; j++) {
+            int32_t t = bg->patch_tri[j], k;
+            for (k = 0; k < 3 && rc == GR_OK; k++) {
+                int32_t e = bg->tri_edge[3 * t + k], key[2], ci, cc;
+                size_seg S;
+                const double *a, *b;
+                if (!bg->edge_ridge[e] || ep[e] == p)
+                    continue;
+                ep[e] = p;
+                key[0] = bg->edge[2 * e];
+                key[1] = bg->edge[2 * e + 1];
+                ci = gr_hash_get(&eh, key);
+                if (ci < 0)
+                    continue;
+                for (cc = 0; bg->curve_ptr[cc + 1] <= ci; cc++)
+                    ;
+                S.a = bg->curve_node[ci];
+                S.b = bg->curve_node[ci + 1];
+                S.curve = cc;
+                S.sa = bg->curve_s[ci];
+                S.sb = bg->curve_s[ci + 1];
+                a = X + 3 * S.a;
+                b = X + 3 * S.b;
+                S.lo = fmin(a[0], b[0]);
+                maxlen = fmax(maxlen, fabs(a[0] - b[0]));
+                rc = gr_vec_push(ctx, &seg, &S);
+            }
+        }
+        ns = (int32_t)seg.n;
+        sg = (size_seg *)seg.data;
+        if (rc != GR_OK || ns < 2)
             continue;
-        d = sqrt((x[3 * a] - x[3 * b]) * (x[3 * a] - x[3 * b]) +
-                 (x[3 * a + 1] - x[3 * b + 1]) * (x[3 * a + 1] - x[3 * b + 1]) +
-                 (x[3 * a + 2] - x[3 * b + 2]) * (x[3 * a + 2] - x[3 * b + 2]));
-        if (d < hmin || d < SIZE_THIN_MAX_REFINE * fmax(sf->h[a], sf->h[b]) ||
-            (d >= sf->h[a] && d >= sf->h[b]))
-            continue;
-        way = size_ridge_way(bg, a, nc[a], nc[a] >= 0 ? ns[a] : 0, b, nc[b],
-                             nc[b] >= 0 ? ns[b] : 0);
-        if (!(way > 3 * d))
-            continue;
-        if (d < sf->h[a]) sf->h[a] = d;
-        if (d < sf->h[b]) sf->h[b] = d;
+        qsort(sg, (size_t)ns, sizeof(size_seg), size_seg_cmp);
+        for (j = 0; j < ns; j++) {
+            const size_seg *A = &sg[j];
+            double x[3], r = fmax(sf->h[A->a], sf->h[A->b]), w;
+            int k, wedge;
+            for (k = 0; k < 3; k++)
+                x[k] = 0.5 * (X[3 * A->a + k] + X[3 * A->b + k]);
+            w = size_width_at(bg, twin, sg, ns, maxlen, x, A->curve, 0.5 * (A->sa + A->sb), r,
+                              &wedge);
+            if (w == HUGE_VAL || w < hmin)
+                continue;
+            if (wedge && w < SIZE_WEDGE_REFINE * r)
+                continue;
+            if (w < hnew[A->a]) hnew[A->a] = w;
+            if (w < hnew[A->b]) hnew[A->b] = w;
+        }
     }
-    gr_free(ctx, nc);
-    gr_free(ctx, ns);
-    return GR_OK;
+    if (rc == GR_OK)
+        memcpy(sf->h, hnew, (size_t)bg->m->nnode * sizeof(double));
+    gr_hash_free(ctx, &eh);
+    gr_vec_free(ctx, &seg);
+    gr_free(ctx, ep);
+    gr_free(ctx, hnew);
+    gr_free(ctx, twin);
+    return rc;
 }
 
 int gr_sizef_build(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, const gr_surf_opts *o)
@@ -170,6 +310,7 @@ int gr_sizef_build(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, const gr_surf_opt
     double hmin = o->min_size > 0 ? o->min_size : h / 100.0;
     double g = o->gradation > 1 ? o->gradation : 1.2;
     int32_t v, b;
+    sf->grad = g;
     sf->h = (double *)gr_alloc(ctx, (size_t)m->nnode + 1, sizeof(double));
     if (!sf->h)
         return GR_ENOMEM;

@@ -11,6 +11,7 @@
 typedef struct gr_sizef {
     double *h;    /* per background node */
     double hmin, hmax;
+    double grad;  /* gradation: sizes of points d apart differ by <= (grad - 1) d */
 } gr_sizef;
 
 int gr_sizef_build(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, const gr_surf_opts *o);

@@ -169,7 +169,8 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         rc = gr_sizef_build(ctx, &sf, &bg, &o);
     if (rc == GR_OK)
         rc = gr_ridges_build(ctx, &rd, &bg, &sf, &o);
-    gr_log(ctx, GR_LOG_DEBUG, "surf: size field and ridges done at %.3f s", gr_time_now() - t0);
+    gr_log(ctx, GR_LOG_DEBUG, "surf: size field (%g to %g) and ridges done at %.3f s",
+           rc == GR_OK ? sf.hmin : 0.0, rc == GR_OK ? sf.hmax : 0.0, gr_time_now() - t0);
     if (rc == GR_OK && o.method == GR_SURF_FRONT)
         rc = gr_front_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
                           &nleft);

@@ -1,9 +1,15 @@
 /* trimesh.c - surface triangulation on a background by local operations.
  *
  * The working mesh starts as the background itself.  Every ridge curve
- * gets its target nodes inserted at their exact arc lengths (the facets
- * along it fanned from a projected centroid) and the old background ridge
- * nodes are marked for removal ("doomed").  Then sweeps in the manner of
+ * gets its target nodes inserted at their exact arc lengths by splits of
+ * its edges, the middle pending target of every ridge edge per round,
+ * with swaps and splits of the sides of crowded nodes in between (so a
+ * coarse facet along a finely spaced ridge does not become a fan of
+ * slivers), and the old background ridge nodes are marked for removal
+ * ("doomed").  Sizes: the size field, at most the ridge spacing at ridge
+ * nodes, graded along the working mesh's edges (so a short ridge spacing
+ * is not left beside long edges where the background is coarse).  Then
+ * sweeps in the manner of
  * Botsch and Kobbelt's isotropic remeshing, with the size field as target:
  * split edges longer than 4/3 h (longest side first), collapse edges
  * shorter than 4/5 h (and every doomed node along its ridge), swap edges
@@ -11,7 +17,9 @@
  * smooth nodes to the area-weighted centroid of their ring in the tangent
  * plane, re-projected onto their background patch.  Ridge edges are never
  * split, swapped or crossed; corners never move; an operation is refused
- * when it would fold a facet.
+ * when it would fold a facet.  The last sweeps also repair the facets
+ * with small angles by the local operation that raises the smallest
+ * angle around most (see "angle repair").
  *
  * Topology is kept up to date by every operation: each facet knows its
  * three neighbours (side k, nodes k -> k+1, glued to a side of the facet
@@ -29,7 +37,9 @@
 
 typedef struct tm_vert {
     double x[3];
-    double h;       /* size wanted at x */
+    double h;       /* size wanted at x: hbg, graded from the ridge spacing */
+    double hbg;     /* size field at x */
+    double hr;      /* ridge and corner nodes: their spacing along the ridge */
     int32_t curve;  /* ridge node: its curve; else -1 */
     int32_t bgtri;  /* background facet it lies on */
     int32_t tri;    /* one facet around it (-1: none) */
@@ -167,8 +177,32 @@ static int tm_add_vert(tm_mesh *m, const double *x, int kind, int32_t curve, int
     nv.curve = curve;
     nv.bgtri = bgtri;
     nv.tri = -1;
+    nv.hr = HUGE_VAL;
     *id = (int32_t)m->v.n;
     return gr_vec_push(m->ctx, &m->v, &nv);
+}
+
+/* Size of v: the field at its place, at most its ridge spacing. */
+static void tm_size(const tm_mesh *m, tm_vert *v)
+{
+    v->hbg = gr_sizef_at(m->sf, m->bg, v->bgtri, v->x);
+    v->h = fmin(v->hbg, v->hr);
+}
+
+/* Limit h_b by h_a + (g - 1) |x_a - x_b| and the other way round. */
+static void tm_grade_edge(tm_vert *a, tm_vert *b, double g1)
+{
+    double d[3], l;
+    if (!(a->h > b->h * (1 + 1e-12)) && !(b->h > a->h * (1 + 1e-12)))
+        return;
+    d[0] = a->x[0] - b->x[0];
+    d[1] = a->x[1] - b->x[1];
+    d[2] = a->x[2] - b->x[2];
+    l = g1 * sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (a->h > b->h + l)
+        a->h = b->h + l;
+    else if (b->h > a->h + l)
+        b->h = a->h + l;
 }
 
 static int tm_add_tri(tm_mesh *m, int32_t a, int32_t b, int32_t c, int32_t patch)
@@ -335,6 +369,42 @@ static void tm_wake(tm_mesh *m, int32_t v, int w, int32_t n)
     }
 }
 
+/* Grade the size of v (fan in m->fan[w], n facets) from its neighbours:
+ * the size field alone would let a short ridge spacing sit beside long
+ * edges where the background facets are coarse. */
+static void tm_grade_ring(tm_mesh *m, int32_t v, int w, int32_t n)
+{
+    tm_vert *tv = TM_V(m, v);
+    double g1 = m->sf->grad - 1;
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
+        int k;
+        for (k = 0; k < 3; k++)
+            if (T[k] != v && TM_V(m, T[k])->h < tv->h) {
+                const tm_vert *u = TM_V(m, T[k]);
+                double l = u->h + g1 * tm_dist(u->x, tv->x);
+                if (l < tv->h)
+                    tv->h = l;
+            }
+    }
+}
+
+/* One Gauss-Seidel pass of the gradation over every edge. */
+static void tm_grade_pass(tm_mesh *m)
+{
+    int32_t t, nt = TM_NT(m);
+    double g1 = m->sf->grad - 1;
+    for (t = 0; t < nt; t++) {
+        const int32_t *T = TM_T(m, t);
+        int k;
+        if (T[0] < 0)
+            continue;
+        for (k = 0; k < 3; k++)
+            tm_grade_edge(TM_V(m, T[k]), TM_V(m, T[(k + 1) % 3]), g1);
+    }
+}
+
 /* Node-to-facet lists (CSR) of the facets, for the one-time gluing. */
 static int tm_build_vt(tm_mesh *m, int32_t **ptr, int32_t **vt)
 {
@@ -385,7 +455,7 @@ static void tm_glue_side(tm_mesh *m, const int32_t *ptr, const int32_t *vt, int3
     }
 }
 
-/* Drop the facets removed while fanning the ridges, glue the rest, mark
+/* Drop removed facets (none today), glue the rest, mark
  * ridge and open sides, pin the nodes whose facets are not one fan. */
 static int tm_build_topo(tm_mesh *m)
 {
@@ -432,7 +502,7 @@ static int tm_build_topo(tm_mesh *m)
         int32_t n;
         tv->tri = ptr[v + 1] > ptr[v] ? vt[ptr[v]] : -1;
         tv->dead = tv->tri < 0;
-        tv->h = gr_sizef_at(m->sf, m->bg, tv->bgtri, tv->x);
+        tm_size(m, tv);
         n = tm_fan(m, v, 0);
         if (n != ptr[v + 1] - ptr[v])
             tv->pinned = 1;
@@ -476,11 +546,11 @@ static int tm_init_verts(tm_mesh *m)
     return GR_OK;
 }
 
-/* Inserted ridge nodes per background ridge segment, in curve order. */
-typedef struct tm_ins {
-    int32_t a;           /* the segment's first node in curve order */
-    int32_t first, n;    /* range in the inserted-node list */
-} tm_ins;
+/* Ridge targets not yet inserted on the ridge edge a-b (a first along
+ * curve c, on its background segment seg): targets j0 <= j < j1. */
+typedef struct tm_pend {
+    int32_t a, b, c, seg, j0, j1;
+} tm_pend;
 
 /* How close a target may come to a background node and take it. */
 static double tm_snap(const double *s, int32_t j)
@@ -498,123 +568,44 @@ static void tm_curve_xyz(const gr_bg *bg, int32_t i, double s, double *out)
         out[k] = a[k] + f * (b[k] - a[k]);
 }
 
-/* Polygon of facet t with the inserted nodes on its sides. */
-static int32_t tm_polygon(const tm_mesh *m, const int32_t *T, gr_hash *seg, const gr_vec *ins,
-                          const int32_t *list, int32_t *poly, int32_t cap)
-{
-    int32_t n = 0;
-    int k;
-    for (k = 0; k < 3; k++) {
-        int32_t a = T[k], b = T[(k + 1) % 3], e[2] = {a, b}, s = gr_hash_get(seg, e), j;
-        if (n < cap)
-            poly[n++] = a;
-        if (s < 0)
-            continue;
-        {
-            const tm_ins *in = &GR_VEC_AT(ins, tm_ins, s);
-            for (j = 0; j < in->n && n < cap; j++)
-                poly[n++] = in->a == a ? list[in->first + j] : list[in->first + in->n - 1 - j];
-        }
-    }
-    (void)m;
-    return n;
-}
-
-static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd)
+/* The background ridge segments become the working mesh's ridges; a
+ * target within a fifth of its spacing of a background node takes the
+ * node (moved onto the target) rather than a near-duplicate beside it;
+ * the other targets wait in pend, per segment, for tm_insert_targets. */
+static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
 {
     const gr_bg *bg = m->bg;
-    gr_ctx *ctx = m->ctx;
-    gr_hash seg;
-    gr_vec ins, list;
-    int32_t c, i, nt0, t, *pbuf;
-    int rc;
-    gr_vec_init(&ins, sizeof(tm_ins));
-    gr_vec_init(&list, sizeof(int32_t));
-    GR_TRY(gr_hash_init(ctx, &seg, 2, 16));
-    rc = GR_OK;
-    for (c = 0; c < bg->ncurve && rc == GR_OK; c++) {
+    int32_t c, i;
+    for (c = 0; c < bg->ncurve; c++) {
         const double *s = rd->s + rd->ptr[c];
         int32_t ns = rd->ptr[c + 1] - rd->ptr[c], j = 1;
-        for (i = bg->curve_ptr[c]; i < bg->curve_ptr[c + 1] - 1 && rc == GR_OK; i++) {
+        for (i = bg->curve_ptr[c]; i < bg->curve_ptr[c + 1] - 1; i++) {
             double s0 = bg->curve_s[i], s1 = bg->curve_s[i + 1];
-            int32_t a = bg->curve_node[i], b = bg->curve_node[i + 1], prev = a;
-            tm_ins in;
-            in.a = a;
-            in.first = (int32_t)list.n;
-            in.n = 0;
-            /* a target within a fifth of its spacing of this background
-             * node takes the node (moved to the target) rather than a
-             * near-duplicate beside it */
+            int32_t a = bg->curve_node[i], b = bg->curve_node[i + 1];
+            tm_pend pd;
+            GR_TRY(tm_add_ridge(m, a, b, c));
             while (j < ns - 1 && s[j] <= s0 + tm_snap(s, j)) {
                 if (i > bg->curve_ptr[c] && TM_V(m, a)->doomed) {
                     TM_V(m, a)->doomed = 0;
+                    TM_V(m, a)->hr = 0.5 * (s[j + 1] - s[j - 1]);
                     gr_bg_curve_point(bg, c, s[j], TM_V(m, a)->x);
                 }
                 j++;
             }
-            while (j < ns - 1 && rc == GR_OK &&
-                   (s[j] < s1 - tm_snap(s, j) ||
-                    (i + 2 == bg->curve_ptr[c + 1] && s[j] < s1))) {
-                double x[3];
-                int32_t id;
-                tm_curve_xyz(bg, i, s[j], x);
-                rc = tm_add_vert(m, x, GR_BG_RIDGE, c, -1, &id);
-                if (rc == GR_OK)
-                    rc = gr_vec_push_i32(ctx, &list, id);
-                if (rc == GR_OK)
-                    rc = tm_add_ridge(m, prev, id, c);
-                prev = id;
-                in.n++;
+            pd.a = a;
+            pd.b = b;
+            pd.c = c;
+            pd.seg = i;
+            pd.j0 = j;
+            while (j < ns - 1 &&
+                   (s[j] < s1 - tm_snap(s, j) || (i + 2 == bg->curve_ptr[c + 1] && s[j] < s1)))
                 j++;
-            }
-            if (rc == GR_OK)
-                rc = tm_add_ridge(m, prev, b, c);
-            if (rc == GR_OK && in.n > 0) {
-                int32_t e[2] = {a, b};
-                rc = gr_hash_put(ctx, &seg, e, (int32_t)ins.n, NULL);
-                if (rc == GR_OK)
-                    rc = gr_vec_push(ctx, &ins, &in);
-            }
+            pd.j1 = j;
+            if (pd.j1 > pd.j0)
+                GR_TRY(gr_vec_push(m->ctx, pend, &pd));
         }
     }
-    /* inserted nodes take the facet of their segment */
-    for (i = 0; i < (int32_t)ins.n && rc == GR_OK; i++) {
-        const tm_ins *in = &GR_VEC_AT(&ins, tm_ins, i);
-        int32_t k;
-        for (k = 0; k < in->n; k++)
-            TM_V(m, GR_VEC_AT(&list, int32_t, in->first + k))->bgtri = TM_V(m, in->a)->bgtri;
-    }
-    /* fan every facet with inserted nodes from its projected centroid; a
-     * polygon holds at most its 3 corners and every inserted node */
-    nt0 = (int32_t)(m->t.n / 4);
-    pbuf = rc == GR_OK ? (int32_t *)gr_alloc(ctx, list.n + 3, sizeof(int32_t)) : NULL;
-    if (rc == GR_OK && !pbuf)
-        rc = GR_ENOMEM;
-    for (t = 0; t < nt0 && rc == GR_OK; t++) {
-        int32_t T[4], np, id, k;
-        double g[3] = {0, 0, 0}, x[3];
-        memcpy(T, TM_T(m, t), sizeof T);
-        np = tm_polygon(m, T, &seg, &ins, (const int32_t *)list.data, pbuf,
-                        (int32_t)list.n + 3);
-        if (np == 3)
-            continue;
-        for (k = 0; k < 3; k++) {
-            int j;
-            for (j = 0; j < 3; j++)
-                g[j] += TM_V(m, T[k])->x[j] / 3.0;
-        }
-        k = tm_project(m, T[3], TM_V(m, T[0])->bgtri, g, x);
-        rc = tm_add_vert(m, x, GR_BG_SMOOTH, -1, k, &id);
-        for (k = 0; k < np && rc == GR_OK; k++)
-            rc = tm_add_tri(m, pbuf[k], pbuf[(k + 1) % np], id, T[3]);
-        TM_T(m, t)[0] = -1;
-    }
-    gr_free(ctx, pbuf);
-    gr_hash_free(ctx, &seg);
-    gr_vec_free(ctx, &ins);
-    gr_vec_free(ctx, &list);
-    /* the original ridge segments are replaced by the chains above */
-    return rc;
+    return GR_OK;
 }
 
 /* ---- split ---- */
@@ -657,12 +648,11 @@ static double tm_target(const tm_mesh *m, int32_t a, int32_t b)
 static int tm_new_vert(tm_mesh *m, const double *x, int32_t bgtri, int32_t *id)
 {
     GR_TRY(tm_add_vert(m, x, GR_BG_SMOOTH, -1, bgtri, id));
-    TM_V(m, *id)->h = gr_sizef_at(m->sf, m->bg, bgtri, x);
+    tm_size(m, TM_V(m, *id));
     return GR_OK;
 }
 
-/* Split side k of facet t (a -> b, not a ridge) at its midpoint projected
- * onto the patch:
+/* Split side k of facet t (a -> b) at w:
  *
  *          c                 c
  *         / \               /|\
@@ -671,47 +661,76 @@ static int tm_new_vert(tm_mesh *m, const double *x, int32_t bgtri, int32_t *id)
  *        \ u /             \ | /      u = (b w d)   u2 = (w a d)
  *         \ /               \|/
  *          d                 d
- */
-static int tm_split(tm_mesh *m, int32_t t, int k)
+ *
+ * (no u, u2 on an open side).  The halves a-w, w-b keep the side's ridge
+ * flag.  id receives w. */
+static int tm_split_at(tm_mesh *m, int32_t t, int k, int32_t w)
 {
     const int32_t *T = TM_T(m, t);
     int32_t a = T[k], b = T[(k + 1) % 3], c = T[(k + 2) % 3], patch = T[3];
-    int32_t s = TM_A(m, 3 * t + k), u = s / 3, j = s % 3, d = TM_T(m, u)[(j + 2) % 3];
+    int32_t s = TM_A(m, 3 * t + k), u = s >= 0 ? s / 3 : -1, j = s >= 0 ? s % 3 : 0, d = -1;
     int32_t s_bc = TM_A(m, 3 * t + (k + 1) % 3), s_ca = TM_A(m, 3 * t + (k + 2) % 3);
-    int32_t s_ad = TM_A(m, 3 * u + (j + 1) % 3), s_db = TM_A(m, 3 * u + (j + 2) % 3);
+    int32_t s_ad = -1, s_db = -1, t2, u2 = -1;
     uint8_t r_bc = TM_R(m, 3 * t + (k + 1) % 3), r_ca = TM_R(m, 3 * t + (k + 2) % 3);
-    uint8_t r_ad = TM_R(m, 3 * u + (j + 1) % 3), r_db = TM_R(m, 3 * u + (j + 2) % 3);
-    int32_t w, t2, u2, bt, q;
-    double mid[3], x[3];
-    for (q = 0; q < 3; q++)
-        mid[q] = 0.5 * (TM_V(m, a)->x[q] + TM_V(m, b)->x[q]);
-    bt = tm_project(m, patch, TM_V(m, a)->bgtri, mid, x);
-    GR_TRY(tm_new_vert(m, x, bt, &w));
+    uint8_t r_ad = 0, r_db = 0, r = TM_R(m, 3 * t + k);
+    if (u >= 0) {
+        d = TM_T(m, u)[(j + 2) % 3];
+        s_ad = TM_A(m, 3 * u + (j + 1) % 3);
+        s_db = TM_A(m, 3 * u + (j + 2) % 3);
+        r_ad = TM_R(m, 3 * u + (j + 1) % 3);
+        r_db = TM_R(m, 3 * u + (j + 2) % 3);
+    }
     GR_TRY(tm_new_tri(m, patch, &t2));
-    GR_TRY(tm_new_tri(m, TM_T(m, u)[3], &u2));
+    if (u >= 0)
+        GR_TRY(tm_new_tri(m, TM_T(m, u)[3], &u2));
     tm_set_tri(m, t, a, w, c);
     tm_set_tri(m, t2, w, b, c);
-    tm_set_tri(m, u, b, w, d);
-    tm_set_tri(m, u2, w, a, d);
-    tm_glue(m, 3 * t, 3 * u2, 0);
     tm_glue(m, 3 * t + 1, 3 * t2 + 2, 0);
     tm_glue(m, 3 * t + 2, s_ca, r_ca);
-    tm_glue(m, 3 * t2, 3 * u, 0);
     tm_glue(m, 3 * t2 + 1, s_bc, r_bc);
-    tm_glue(m, 3 * u + 1, 3 * u2 + 2, 0);
-    tm_glue(m, 3 * u + 2, s_db, r_db);
-    tm_glue(m, 3 * u2 + 1, s_ad, r_ad);
+    if (u >= 0) {
+        tm_set_tri(m, u, b, w, d);
+        tm_set_tri(m, u2, w, a, d);
+        tm_glue(m, 3 * t, 3 * u2, r);
+        tm_glue(m, 3 * t2, 3 * u, r);
+        tm_glue(m, 3 * u + 1, 3 * u2 + 2, 0);
+        tm_glue(m, 3 * u + 2, s_db, r_db);
+        tm_glue(m, 3 * u2 + 1, s_ad, r_ad);
+        TM_V(m, d)->tri = u;
+        TM_V(m, d)->calm = 0;
+    } else {
+        tm_glue(m, 3 * t, -1, r);
+        tm_glue(m, 3 * t2, -1, r);
+    }
     TM_V(m, a)->tri = TM_V(m, c)->tri = TM_V(m, w)->tri = t;
     TM_V(m, b)->tri = t2;
-    TM_V(m, d)->tri = u;
-    TM_V(m, a)->calm = TM_V(m, b)->calm = TM_V(m, c)->calm = TM_V(m, d)->calm = 0;
+    TM_V(m, a)->calm = TM_V(m, b)->calm = TM_V(m, c)->calm = 0;
     return GR_OK;
+}
+
+/* Split side k of facet t (not a ridge) at its midpoint projected onto
+ * the patch. */
+static int tm_split(tm_mesh *m, int32_t t, int k)
+{
+    const int32_t *T = TM_T(m, t);
+    int32_t a = T[k], b = T[(k + 1) % 3], w, bt;
+    double mid[3], x[3];
+    int q;
+    for (q = 0; q < 3; q++)
+        mid[q] = 0.5 * (TM_V(m, a)->x[q] + TM_V(m, b)->x[q]);
+    bt = tm_project(m, T[3], TM_V(m, a)->bgtri, mid, x);
+    GR_TRY(tm_new_vert(m, x, bt, &w));
+    tm_grade_edge(TM_V(m, a), TM_V(m, w), m->sf->grad - 1);
+    tm_grade_edge(TM_V(m, b), TM_V(m, w), m->sf->grad - 1);
+    return tm_split_at(m, t, k, w);
 }
 
 /* Split every side longer than 4/3 h, longest first, each at most once
  * per pass (the sides made by splits wait for the next sweep, after the
- * swaps and smoothing have evened them out). */
-static int tm_split_pass(tm_mesh *m, int32_t *count)
+ * swaps and smoothing have evened them out); deg: only the sides of
+ * nodes in more than TM_HUB facets (NULL: all). */
+#define TM_HUB 8
+static int tm_split_pass(tm_mesh *m, const int32_t *deg, int32_t *count)
 {
     gr_vec cand;
     int32_t t, nt = TM_NT(m);
@@ -730,6 +749,8 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
                 continue; /* open, a ridge, or seen from the other side */
             c.a = T[k];
             c.b = T[(k + 1) % 3];
+            if (deg && deg[c.a] <= TM_HUB && deg[c.b] <= TM_HUB)
+                continue;
             c.len = tm_dist(TM_V(m, c.a)->x, TM_V(m, c.b)->x);
             if (c.len > 4.0 / 3.0 * tm_target(m, c.a, c.b)) {
                 c.len = -c.len;
@@ -749,6 +770,80 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
         (*count)++;
     }
     gr_vec_free(m->ctx, &cand);
+    return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
+}
+
+static int tm_flip_pass(tm_mesh *m, int32_t *count);
+
+/* Insert the pending ridge targets by splits of their ridge edges, the
+ * middle target of every edge per round, each round followed by a split
+ * pass: the facets along a ridge are refined in step with it, so no
+ * background facet becomes a fan of thousands of slivers around one
+ * node (which splits would then over-refine and collapses undo). */
+static int tm_insert_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
+{
+    gr_vec next, deg;
+    int rc = GR_OK;
+    gr_vec_init(&next, sizeof(tm_pend));
+    gr_vec_init(&deg, sizeof(int32_t));
+    while (pend->n > 0 && rc == GR_OK) {
+        size_t i;
+        int32_t cnt;
+        next.n = 0;
+        for (i = 0; i < pend->n && rc == GR_OK; i++) {
+            tm_pend pd = GR_VEC_AT(pend, tm_pend, i), ch;
+            const double *s = rd->s + rd->ptr[pd.c];
+            int32_t jm = (pd.j0 + pd.j1 - 1) / 2, n = tm_fan(m, pd.a, 0), side, w;
+            double x[3];
+            side = n > 0 ? tm_find_side(m, pd.a, pd.b, n) : -1;
+            if (side < 0)
+                continue; /* not expected: the ridge keeps fewer nodes */
+            tm_curve_xyz(m->bg, pd.seg, s[jm], x);
+            rc = tm_add_vert(m, x, GR_BG_RIDGE, pd.c, TM_V(m, pd.a)->bgtri, &w);
+            if (rc != GR_OK)
+                break;
+            TM_V(m, w)->hr = 0.5 * (s[jm + 1] - s[jm - 1]);
+            tm_size(m, TM_V(m, w));
+            rc = tm_split_at(m, side / 3, side % 3, w);
+            ch = pd;
+            ch.b = w;
+            ch.j1 = jm;
+            if (rc == GR_OK && ch.j1 > ch.j0)
+                rc = gr_vec_push(m->ctx, &next, &ch);
+            ch = pd;
+            ch.a = w;
+            ch.j0 = jm + 1;
+            if (rc == GR_OK && ch.j1 > ch.j0)
+                rc = gr_vec_push(m->ctx, &next, &ch);
+        }
+        /* swaps first (two fans facing each other across a strip turn
+         * into a zigzag), then relieve the hubs left: their long sides */
+        if (rc == GR_OK)
+            rc = tm_flip_pass(m, &cnt);
+        if (rc == GR_OK)
+            rc = tm_flip_pass(m, &cnt);
+        if (rc == GR_OK) {
+            int32_t t, nt = TM_NT(m);
+            rc = gr_vec_resize(m->ctx, &deg, m->v.n);
+            if (rc == GR_OK) {
+                memset(deg.data, 0, m->v.n * sizeof(int32_t));
+                for (t = 0; t < nt; t++)
+                    if (TM_T(m, t)[0] >= 0) {
+                        int k;
+                        for (k = 0; k < 3; k++)
+                            GR_VEC_AT(&deg, int32_t, TM_T(m, t)[k])++;
+                    }
+                rc = tm_split_pass(m, (const int32_t *)deg.data, &cnt);
+            }
+        }
+        {
+            gr_vec tmp = *pend;
+            *pend = next;
+            next = tmp;
+        }
+    }
+    gr_vec_free(m->ctx, &next);
+    gr_vec_free(m->ctx, &deg);
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
@@ -854,7 +949,7 @@ static void tm_do_collapse(tm_mesh *m, int32_t a, int32_t b, int w, int32_t n, c
     memcpy(vb->x, xn, 3 * sizeof(double));
     if (bgtri >= 0) {
         vb->bgtri = bgtri;
-        vb->h = gr_sizef_at(m->sf, m->bg, bgtri, xn);
+        tm_size(m, vb);
     }
     tm_wake(m, a, w, n);
     for (i = 0; i < n; i++) {
@@ -1001,11 +1096,14 @@ static int tm_collapse_pass(tm_mesh *m, int32_t *count)
 
 /* ---- swaps ---- */
 
+static int tm_flip_better(const double *pa, const double *pb, const double *pc,
+                          const double *pd);
+
 /* Would swapping a-b for c-d (facets (a b c), (b a d)) move toward
  * Delaunay, raise the smallest angle and fold nothing? */
 static int tm_flip_wanted(const double *pa, const double *pb, const double *pc, const double *pd)
 {
-    double n0[3], n1[3], m0[3], m1[3], u[3], w[3], cc, cd;
+    double n0[3], n1[3], u[3], w[3], cc, cd;
     /* Delaunay: angles at c and d sum beyond pi */
     tm_sub(pa, pc, u);
     tm_sub(pb, pc, w);
@@ -1017,6 +1115,13 @@ static int tm_flip_wanted(const double *pa, const double *pb, const double *pc, 
     cd = tm_dot(u, w) / sqrt(tm_dot(n1, n1) + 1e-300);
     if (cc + cd >= 0)
         return 0;
+    return tm_flip_better(pa, pb, pc, pd);
+}
+
+/* Would swapping a-b for c-d raise the smallest angle and fold nothing? */
+static int tm_flip_better(const double *pa, const double *pb, const double *pc, const double *pd)
+{
+    double n0[3], n1[3], m0[3], m1[3];
     if (!(fmin(tm_min_angle(pa, pd, pc), tm_min_angle(pd, pb, pc)) >
           fmin(tm_min_angle(pa, pb, pc), tm_min_angle(pb, pa, pd))))
         return 0;
@@ -1175,7 +1280,8 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
             memcpy(tv->x, p, sizeof p);
             if (bt >= 0) {
                 tv->bgtri = bt;
-                tv->h = gr_sizef_at(m->sf, m->bg, bt, p);
+                tm_size(m, tv);
+                tm_grade_ring(m, v, 0, n);
             }
             return moved;
         }
@@ -1209,6 +1315,294 @@ static int tm_smooth_pass(tm_mesh *m, int32_t *count)
         } else {
             tv->calm = 1;
         }
+    }
+    gr_vec_free(m->ctx, &nrm);
+    return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
+}
+
+
+/* ---- angle repair ----
+ *
+ * Splits, collapses and Delaunay swaps driven by lengths leave a few
+ * small angles where the size changes fast or the ridges are close (tip
+ * caps, strips, corners).  Each facet with an angle under TM_ANGLE_BAD is
+ * repaired by the first local operation that raises the smallest angle
+ * of the facets it touches: a swap of one of its sides (Delaunay or not),
+ * a collapse of its shortest side, or a move of one of its smooth nodes
+ * to the best of a few candidate places. */
+#define TM_ANGLE_BAD (22.0 * 3.14159265358979323846 / 180.0)
+
+/* Smallest angles over the facets of fan w (n facets) before and with a
+ * (and b, when b >= 0) at xn, skipping the facets on edge a-b; 0 when a
+ * facet would turn by more than 60 degrees or a new edge (to a node not
+ * marked with stamp old) be longer than lmax. */
+static int tm_ring_angles(const tm_mesh *m, int w, int32_t n, int32_t a, int32_t b,
+                          const double *xn, double lmax, int32_t old, double *aold,
+                          double *anew)
+{
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
+        const double *p[3], *q[3];
+        double no[3], nn[3], x;
+        int k;
+        if (b >= 0 && tm_has(T, a) && tm_has(T, b))
+            continue;
+        for (k = 0; k < 3; k++) {
+            p[k] = TM_V(m, T[k])->x;
+            q[k] = (T[k] == a || T[k] == b) ? xn : p[k];
+        }
+        tm_normal(p[0], p[1], p[2], no);
+        tm_normal(q[0], q[1], q[2], nn);
+        if (!tm_same_side(nn, no, 0.5))
+            return 0;
+        for (k = 0; k < 3; k++)
+            if (q[k] != xn && TM_V(m, T[k])->stamp != old && tm_dist(xn, q[k]) > lmax)
+                return 0;
+        x = tm_min_angle(p[0], p[1], p[2]);
+        if (x < *aold) *aold = x;
+        x = tm_min_angle(q[0], q[1], q[2]);
+        if (x < *anew) *anew = x;
+    }
+    return 1;
+}
+
+/* The smallest angle around after x (fan w, nx facets) merges into y
+ * (fan !w, ny facets) at y's place, 0 when not allowed (see
+ * tm_ring_angles; edges new to y at most lmax); *aold: the smallest
+ * angle around before. */
+static double tm_merge_angle(tm_mesh *m, int32_t x, int w, int32_t nx, int32_t y, int32_t ny,
+                             double *aold)
+{
+    double o = 4.0, nw = 4.0, lmax = 2.0 * TM_V(m, y)->h;
+    int32_t st, i;
+    for (i = 0; i < nx; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, w, i));
+        if (tm_has(T, y))
+            o = fmin(o, tm_min_angle(TM_V(m, T[0])->x, TM_V(m, T[1])->x, TM_V(m, T[2])->x));
+    }
+    st = tm_mark_ring(m, y, !w, ny);
+    if (!tm_ring_angles(m, w, nx, x, y, TM_V(m, y)->x, lmax, st, &o, &nw) ||
+        !tm_ring_angles(m, !w, ny, x, y, TM_V(m, y)->x, HUGE_VAL, st, &o, &nw))
+        return 0;
+    *aold = o;
+    return nw;
+}
+
+/* Remove smooth node x by a collapse onto the neighbour (across a side
+ * that is not a ridge) that raises the smallest angle around the most.
+ * 1 when done. */
+static int tm_angle_remove(tm_mesh *m, int32_t x)
+{
+    int32_t nx, i, best_y = -1;
+    double best = 0;
+    if (!tm_movable(m, 0, x))
+        return 0;
+    nx = tm_fan(m, x, 0);
+    if (nx <= 0)
+        return 0;
+    for (i = 0; i < nx; i++) {
+        int32_t t = TM_FAN(m, 0, i), l = tm_local(TM_T(m, t), x), y, ny, s;
+        double aold, anew;
+        /* each neighbour once: the one after x in each facet */
+        y = TM_T(m, t)[(l + 1) % 3];
+        s = 3 * t + l;
+        if (TM_R(m, s) || TM_V(m, y)->pinned)
+            continue;
+        ny = tm_fan(m, y, 1);
+        if (ny <= 0 || !tm_link_ok(m, x, y, 0, nx, 1, ny))
+            continue;
+        anew = tm_merge_angle(m, x, 0, nx, y, ny, &aold);
+        if (anew > aold + 1e-3 && anew > best) {
+            best = anew;
+            best_y = y;
+        }
+    }
+    if (best_y < 0)
+        return 0;
+    {
+        double xn[3];
+        memcpy(xn, TM_V(m, best_y)->x, sizeof xn);
+        tm_do_collapse(m, x, best_y, 0, nx, xn, -1);
+    }
+    return 1;
+}
+
+/* Collapse edge a-b (not a ridge) when that raises the smallest angle
+ * around: x onto y for whichever smooth x does better.  1 when done. */
+static int tm_angle_collapse(tm_mesh *m, int32_t a, int32_t b)
+{
+    int32_t na = tm_fan(m, a, 0), nb, s, from = -1;
+    double best = -1;
+    int side;
+    s = na > 0 ? tm_find_side(m, a, b, na) : -1;
+    if (s < 0 || TM_R(m, s))
+        return 0;
+    nb = tm_fan(m, b, 1);
+    if (nb <= 0 || !tm_link_ok(m, a, b, 0, na, 1, nb))
+        return 0;
+    for (side = 0; side < 2; side++) {
+        int32_t x = side ? b : a, y = side ? a : b;
+        double aold, anew;
+        if (!tm_movable(m, 0, x) || TM_V(m, y)->pinned)
+            continue;
+        anew = side ? tm_merge_angle(m, b, 1, nb, a, na, &aold)
+                    : tm_merge_angle(m, a, 0, na, b, nb, &aold);
+        if (anew > aold + 1e-3 && anew > best) {
+            best = anew;
+            from = x;
+        }
+    }
+    if (from < 0)
+        return 0;
+    {
+        double xn[3];
+        int32_t to = from == a ? b : a;
+        memcpy(xn, TM_V(m, to)->x, sizeof xn);
+        tm_do_collapse(m, from, to, from == a ? 0 : 1, from == a ? na : nb, xn, -1);
+    }
+    return 1;
+}
+
+/* Move smooth node v to the candidate place that most raises the
+ * smallest angle of its fan: toward the centroid of the fan, or toward
+ * the apex that would make its worst facet equilateral.  1 when moved. */
+static int tm_angle_smooth(tm_mesh *m, int32_t v, double *oldn)
+{
+    tm_vert *tv = TM_V(m, v);
+    int32_t n, i, worst = -1, patch, bt, bestbt = -1;
+    double d[3], q, aold = 4.0, anew, best, bestx[3], cand[3], nrm[3], wa = 4.0;
+    int c, k;
+    if (tv->dead || tv->pinned || tv->kind != GR_BG_SMOOTH)
+        return 0;
+    n = tm_fan(m, v, 0);
+    if (n <= 0 || !tm_smooth_move(m, v, n, oldn, d, &q))
+        return 0;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
+        double x = tm_min_angle(TM_V(m, T[0])->x, TM_V(m, T[1])->x, TM_V(m, T[2])->x);
+        if (x < wa) {
+            wa = x;
+            worst = i;
+        }
+    }
+    aold = wa;
+    best = aold + 1e-3;
+    patch = TM_T(m, TM_FAN(m, 0, 0))[3];
+    for (c = 0; c < 5; c++) {
+        double x[3], p[3];
+        if (c < 3) {
+            double f = c == 0 ? 1.0 : c == 1 ? 0.5 : 0.25;
+            for (k = 0; k < 3; k++)
+                x[k] = tv->x[k] + f * d[k];
+        } else {
+            /* apex of the equilateral facet on the side of the worst
+             * facet opposite v, in that facet's plane */
+            const int32_t *T = TM_T(m, TM_FAN(m, 0, worst));
+            int l = tm_local(T, v);
+            const double *pb = TM_V(m, T[(l + 1) % 3])->x, *pc = TM_V(m, T[(l + 2) % 3])->x;
+            double e[3], mid[3], u[3], len, nl;
+            tm_normal(tv->x, pb, pc, nrm);
+            tm_sub(pc, pb, e);
+            tm_cross(nrm, e, u); /* points from edge b-c toward v */
+            len = sqrt(tm_dot(e, e));
+            nl = sqrt(tm_dot(u, u));
+            if (!(nl > 0))
+                continue;
+            for (k = 0; k < 3; k++) {
+                mid[k] = 0.5 * (pb[k] + pc[k]);
+                cand[k] = mid[k] - u[k] / nl * len * 0.8660254037844386;
+            }
+            for (k = 0; k < 3; k++)
+                x[k] = c == 3 ? cand[k] : 0.5 * (tv->x[k] + cand[k]);
+        }
+        bt = tm_project(m, patch, tv->bgtri, x, p);
+        {
+            double o = 4.0;
+            anew = 4.0;
+            if (!tm_ring_angles(m, 0, n, v, -1, p, 2.0 * tv->h, -1, &o, &anew))
+                continue;
+        }
+        if (anew > best) {
+            best = anew;
+            memcpy(bestx, p, sizeof bestx);
+            bestbt = bt;
+        }
+    }
+    if (!(best > aold + 1e-3) || bestbt < 0)
+        return 0;
+    memcpy(tv->x, bestx, sizeof bestx);
+    tv->bgtri = bestbt;
+    tm_size(m, tv);
+    tm_grade_ring(m, v, 0, n);
+    tm_wake(m, v, 0, n);
+    return 1;
+}
+
+/* Repair the facets with an angle under TM_ANGLE_BAD; *count: done. */
+static int tm_angle_pass(tm_mesh *m, int32_t *count)
+{
+    int32_t t, nt = TM_NT(m);
+    gr_vec nrm;
+    int rc = GR_OK;
+    gr_vec_init(&nrm, 3 * sizeof(double));
+    *count = 0;
+    for (t = 0; t < nt && rc == GR_OK; t++) {
+        const int32_t *T = TM_T(m, t);
+        const double *p[3];
+        double ang[3];
+        int k, kmin = 0, done = 0;
+        if (T[0] < 0)
+            continue;
+        for (k = 0; k < 3; k++)
+            p[k] = TM_V(m, T[k])->x;
+        for (k = 0; k < 3; k++) {
+            double u[3], w[3], c[3];
+            tm_sub(p[(k + 1) % 3], p[k], u);
+            tm_sub(p[(k + 2) % 3], p[k], w);
+            tm_cross(u, w, c);
+            ang[k] = atan2(sqrt(tm_dot(c, c)), tm_dot(u, w));
+            if (ang[k] < ang[kmin])
+                kmin = k;
+        }
+        if (ang[kmin] >= TM_ANGLE_BAD)
+            continue;
+        /* swaps of its sides */
+        for (k = 0; k < 3 && !done; k++) {
+            int32_t s = TM_A(m, 3 * t + k), c = T[(k + 2) % 3], d;
+            const int32_t *U;
+            if (s < 0 || TM_R(m, 3 * t + k))
+                continue;
+            U = TM_T(m, s / 3);
+            d = U[(s % 3 + 2) % 3];
+            if (U[3] != T[3] || c == d ||
+                !tm_flip_better(p[k], p[(k + 1) % 3], TM_V(m, c)->x, TM_V(m, d)->x) ||
+                tm_adjacent(m, c, d))
+                continue;
+            tm_flip(m, t, k);
+            done = 1;
+        }
+        /* collapse of the side opposite the small angle, or of one of
+         * its smooth nodes onto any neighbour */
+        if (!done)
+            done = tm_angle_collapse(m, T[(kmin + 1) % 3], T[(kmin + 2) % 3]);
+        for (k = 0; k < 3 && !done; k++)
+            if (TM_T(m, t)[0] >= 0)
+                done = tm_angle_remove(m, TM_T(m, t)[k]);
+        /* moves of its smooth nodes, the small angle's node last */
+        for (k = 1; k <= 3 && !done; k++) {
+            int32_t v = TM_T(m, t)[(kmin + k) % 3], n;
+            if (TM_T(m, t)[0] < 0)
+                break;
+            n = tm_fan(m, v, 0);
+            if (n <= 0)
+                continue;
+            rc = gr_vec_reserve(m->ctx, &nrm, (size_t)n);
+            if (rc != GR_OK)
+                break;
+            done = tm_angle_smooth(m, v, (double *)nrm.data);
+        }
+        *count += done;
     }
     gr_vec_free(m->ctx, &nrm);
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
@@ -1278,9 +1672,11 @@ static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
  * *changes counts what was done. */
 static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
 {
-    int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, k;
+    int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, na = 0, k;
+    tm_grade_pass(m);
+    tm_grade_pass(m);
     if (!polish) {
-        GR_TRY(tm_split_pass(m, &ns));
+        GR_TRY(tm_split_pass(m, NULL, &ns));
         for (k = 0; k < 4; k++) {
             GR_TRY(tm_collapse_pass(m, &c));
             nc += c;
@@ -1288,15 +1684,22 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
                 break;
         }
     }
+    if (polish)
+        for (k = 0; k < 3; k++) {
+            GR_TRY(tm_angle_pass(m, &c));
+            na += c;
+            if (c == 0)
+                break;
+        }
     GR_TRY(tm_flip_pass(m, &nf));
     /* two smoothing passes: with one (10% cheaper, as good by the angles)
      * the wing of test_aft's box_wing made the volume front stall */
     GR_TRY(tm_smooth_pass(m, &nm));
     GR_TRY(tm_smooth_pass(m, &c));
     nm += c;
-    gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d moves",
-           (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm);
-    *changes = ns + nc + nf + nm;
+    gr_log(m->ctx, GR_LOG_DEBUG, "sweep %d: %d splits, %d collapses, %d swaps, %d moves, "
+           "%d angle repairs", (int)it + 1, (int)ns, (int)nc, (int)nf, (int)nm, (int)na);
+    *changes = ns + nc + nf + nm + na;
     return GR_OK;
 }
 
@@ -1304,6 +1707,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
                    int32_t iterations, gr_mesh *out, int32_t *nleft)
 {
     tm_mesh m;
+    gr_vec pend;
     int32_t it, changes = 1;
     int rc;
     memset(&m, 0, sizeof m);
@@ -1317,15 +1721,27 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     gr_vec_init(&m.r, sizeof(tm_ridge));
     gr_vec_init(&m.fan[0], sizeof(int32_t));
     gr_vec_init(&m.fan[1], sizeof(int32_t));
+    gr_vec_init(&pend, sizeof(tm_pend));
     rc = tm_init_verts(&m);
     if (rc == GR_OK)
-        rc = tm_init_ridges(&m, rd);
+        rc = tm_init_ridges(&m, rd, &pend);
     if (rc == GR_OK)
         rc = tm_build_topo(&m);
+    if (rc == GR_OK)
+        rc = tm_insert_targets(&m, rd, &pend);
+    gr_vec_free(ctx, &pend);
     /* stop early once a sweep changes nothing: the rest would not either */
-    for (it = 0; it < iterations && rc == GR_OK && changes > 0; it++) {
-        rc = tm_sweep(&m, it >= iterations - 3, it, &changes);
+    for (it = 0; it < iterations && rc == GR_OK; it++) {
+        int polish = it >= iterations - 3;
+        if (changes == 0 && !polish) {
+            it = iterations - 4; /* settled: on to the polishing sweeps */
+            continue;
+        }
+        changes = 1;
+        rc = tm_sweep(&m, polish, it, &changes);
         gr_progress(ctx, "surface", (double)(it + 1) / iterations);
+        if (polish && changes == 0)
+            break;
     }
     if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);

@@ -207,24 +207,59 @@ static double sm_to_curve(const gr_bg *bg, int32_t c, const double *p)
     return best;
 }
 
+/* Node-to-node adjacency of m (CSR, each edge both ways, repeats kept). */
+static void sm_adjacency(const gr_mesh *m, int32_t **ptr, int32_t **adj)
+{
+    int32_t i, *fill;
+    *ptr = (int32_t *)calloc((size_t)m->nnode + 2, sizeof(int32_t));
+    *adj = (int32_t *)malloc(sizeof(int32_t) * (6 * (size_t)m->ntri + 1));
+    fill = (int32_t *)malloc(sizeof(int32_t) * ((size_t)m->nnode + 1));
+    for (i = 0; i < 3 * m->ntri; i++) {
+        (*ptr)[m->tri[i] + 1]++;
+        (*ptr)[m->tri[i - i % 3 + (i % 3 + 1) % 3] + 1]++;
+    }
+    for (i = 0; i < m->nnode; i++)
+        (*ptr)[i + 1] += (*ptr)[i];
+    memcpy(fill, *ptr, sizeof(int32_t) * (size_t)m->nnode);
+    for (i = 0; i < 3 * m->ntri; i++) {
+        int32_t a = m->tri[i], b = m->tri[i - i % 3 + (i % 3 + 1) % 3];
+        (*adj)[fill[a]++] = b;
+        (*adj)[fill[b]++] = a;
+    }
+    free(fill);
+}
+
 /* Every background ridge curve is represented by output edges: a path of
  * output edges whose nodes all lie on the curve (to tol) joins its two
  * end corners.  Returns the number of curves without such a path. */
 static int32_t sm_ridges_missing(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, double tol)
 {
     gr_bg bg;
-    int32_t c, missing = 0;
+    int32_t c, missing = 0, *ptr, *adj;
     uint8_t *on = (uint8_t *)malloc((size_t)m->nnode + 1);
     int32_t *stack = (int32_t *)malloc(sizeof(int32_t) * ((size_t)m->nnode + 1));
     if (gr_bg_build(ctx, &bg, bgm, 40.0) != GR_OK)
         return -1;
+    sm_adjacency(m, &ptr, &adj);
     for (c = 0; c < bg.ncurve; c++) {
         const double *pa = bgm->xyz + 3 * bg.curve_node[bg.curve_ptr[c]];
         const double *pb = bgm->xyz + 3 * bg.curve_node[bg.curve_ptr[c + 1] - 1];
+        double lo[3], hi[3];
         int32_t i, start = -1, goal = -1, top = 0, found = 0;
+        int k;
+        for (k = 0; k < 3; k++) {
+            lo[k] = HUGE_VAL;
+            hi[k] = -HUGE_VAL;
+        }
+        for (i = bg.curve_ptr[c]; i < bg.curve_ptr[c + 1]; i++)
+            for (k = 0; k < 3; k++) {
+                lo[k] = fmin(lo[k], bgm->xyz[3 * bg.curve_node[i] + k] - tol);
+                hi[k] = fmax(hi[k], bgm->xyz[3 * bg.curve_node[i] + k] + tol);
+            }
         for (i = 0; i < m->nnode; i++) {
             const double *p = m->xyz + 3 * i;
-            on[i] = sm_to_curve(&bg, c, p) <= tol;
+            on[i] = p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] &&
+                    p[2] >= lo[2] && p[2] <= hi[2] && sm_to_curve(&bg, c, p) <= tol;
             if (p[0] == pa[0] && p[1] == pa[1] && p[2] == pa[2]) start = i;
             if (p[0] == pb[0] && p[1] == pb[1] && p[2] == pb[2]) goal = i;
         }
@@ -237,22 +272,16 @@ static int32_t sm_ridges_missing(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh 
         stack[top++] = start;
         on[start] = 2;
         while (top > 0 && !found) {
-            int32_t v = stack[--top], t;
-            for (t = 0; t < m->ntri && !found; t++) {
-                int k;
-                for (k = 0; k < 3; k++) {
-                    int32_t a = m->tri[3 * t + k], b = m->tri[3 * t + (k + 1) % 3], w;
-                    if (a != v && b != v)
-                        continue;
-                    w = a == v ? b : a;
-                    if (w == goal && (goal != start || v != start)) {
-                        found = 1;
-                        break;
-                    }
-                    if (on[w] == 1) {
-                        on[w] = 2;
-                        stack[top++] = w;
-                    }
+            int32_t v = stack[--top], j;
+            for (j = ptr[v]; j < ptr[v + 1]; j++) {
+                int32_t w = adj[j];
+                if (w == goal && (goal != start || v != start)) {
+                    found = 1;
+                    break;
+                }
+                if (on[w] == 1) {
+                    on[w] = 2;
+                    stack[top++] = w;
                 }
             }
         }
@@ -260,9 +289,163 @@ static int32_t sm_ridges_missing(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh 
             missing++;
     }
     gr_bg_free(ctx, &bg);
+    free(ptr);
+    free(adj);
     free(on);
     free(stack);
     return missing;
+}
+
+/* Angles the geometry bounds, left out of the angle measure: those at a
+ * background corner where a patch's angle is under 20 degrees (no facet
+ * there can do better), and, where the model has features smaller than
+ * the smallest size (min_size: the size / 100 by default), the facets on
+ * patches narrower than that (2 area / perimeter) and the facets with
+ * two nodes on the ends of ridges shorter than that (the facet across a
+ * blunt edge 7e-5 wide has an angle under 7e-5 / min_size radians). */
+typedef struct sm_excl {
+    double min_angle;     /* smallest angle elsewhere, degrees */
+    int32_t nsharp;       /* corners sharper than 20 degrees */
+    int32_t nthin;        /* facets left out on features under min_size */
+    double min_sharp;     /* smallest patch angle at a corner */
+} sm_excl;
+
+static double sm_angle(const double *a, const double *b, const double *c)
+{
+    double u[3], w[3], n[3];
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        w[j] = c[j] - a[j];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    return atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
+                 u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) * 180.0 / 3.14159265358979323846;
+}
+
+static void sm_excluded(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, double min_size,
+                        sm_excl *ex)
+{
+    gr_bg bg;
+    gr_octree *oc;
+    int32_t t, v, c, i, nmarked = 0, *marked;
+    double *ang, *parea, *pper;
+    uint8_t *mark, *thin;
+    memset(ex, 0, sizeof *ex);
+    ex->min_angle = 180;
+    ex->min_sharp = 360;
+    if (gr_bg_build(ctx, &bg, bgm, 40.0) != GR_OK)
+        return;
+    ang = (double *)calloc((size_t)bgm->nnode * bg.npatch + 1, sizeof(double));
+    parea = (double *)calloc((size_t)bg.npatch + 1, sizeof(double));
+    pper = (double *)calloc((size_t)bg.npatch + 1, sizeof(double));
+    mark = (uint8_t *)calloc((size_t)bgm->nnode + 1, 1); /* 1 sharp, 2 short ridge end */
+    thin = (uint8_t *)calloc((size_t)m->ntri + 1, 1);
+    for (t = 0; t < bgm->ntri; t++) {
+        const int32_t *T = bgm->tri + 3 * t;
+        int k;
+        for (k = 0; k < 3; k++) {
+            const double *a = bgm->xyz + 3 * T[k], *b = bgm->xyz + 3 * T[(k + 1) % 3];
+            int32_t e = bg.tri_edge[3 * t + k];
+            ang[(size_t)T[k] * bg.npatch + bg.tri_patch[t]] +=
+                sm_angle(a, b, bgm->xyz + 3 * T[(k + 2) % 3]);
+            if (bg.edge_ridge[e])
+                pper[bg.tri_patch[t]] += sqrt((a[0] - b[0]) * (a[0] - b[0]) +
+                                              (a[1] - b[1]) * (a[1] - b[1]) +
+                                              (a[2] - b[2]) * (a[2] - b[2]));
+        }
+        {
+            const double *a = bgm->xyz + 3 * T[0], *b = bgm->xyz + 3 * T[1],
+                         *cc = bgm->xyz + 3 * T[2];
+            double u[3], w[3], n[3];
+            int j;
+            for (j = 0; j < 3; j++) {
+                u[j] = b[j] - a[j];
+                w[j] = cc[j] - a[j];
+            }
+            n[0] = u[1] * w[2] - u[2] * w[1];
+            n[1] = u[2] * w[0] - u[0] * w[2];
+            n[2] = u[0] * w[1] - u[1] * w[0];
+            parea[bg.tri_patch[t]] += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        }
+    }
+    for (v = 0; v < bgm->nnode; v++)
+        if (bg.node_kind[v] == GR_BG_CORNER)
+            for (i = 0; i < bg.npatch; i++) {
+                double a = ang[(size_t)v * bg.npatch + i];
+                if (a > 0 && a < 20) {
+                    mark[v] |= 1;
+                    ex->nsharp++;
+                }
+                if (a > 0 && a < ex->min_sharp)
+                    ex->min_sharp = a;
+            }
+    for (c = 0; c < bg.ncurve; c++)
+        if (gr_bg_curve_length(&bg, c) < min_size) {
+            mark[bg.curve_node[bg.curve_ptr[c]]] |= 2;
+            mark[bg.curve_node[bg.curve_ptr[c + 1] - 1]] |= 2;
+        }
+    marked = (int32_t *)malloc(sizeof(int32_t) * ((size_t)bgm->nnode + 1));
+    for (v = 0; v < bgm->nnode; v++)
+        if (mark[v])
+            marked[nmarked++] = v;
+    gr_octree_build_tris(ctx, bgm->xyz, bgm->tri, bgm->ntri, &oc);
+    for (t = 0; t < m->ntri; t++) {
+        double g[3], cp[3], d;
+        int32_t f, k, on = 0, bn[3];
+        for (k = 0; k < 3; k++) {
+            g[k] = (m->xyz[3 * m->tri[3 * t] + k] + m->xyz[3 * m->tri[3 * t + 1] + k] +
+                    m->xyz[3 * m->tri[3 * t + 2] + k]) / 3.0;
+            bn[k] = -1;
+        }
+        f = gr_octree_nearest_tri(oc, g, cp, &d);
+        if (f >= 0 && pper[bg.tri_patch[f]] > 0 &&
+            2 * parea[bg.tri_patch[f]] / pper[bg.tri_patch[f]] < min_size)
+            thin[t] = 1;
+        for (k = 0; k < 3; k++) {
+            const double *q = m->xyz + 3 * m->tri[3 * t + k];
+            int j;
+            if (f < 0)
+                break;
+            /* the marked node at q: one of the nearest facet's, else any */
+            for (j = 0; j < 3; j++) {
+                int32_t b = bgm->tri[3 * f + j];
+                const double *p = bgm->xyz + 3 * b;
+                if (mark[b] && p[0] == q[0] && p[1] == q[1] && p[2] == q[2])
+                    bn[k] = b;
+            }
+            for (j = 0; j < nmarked && bn[k] < 0; j++) {
+                const double *p = bgm->xyz + 3 * marked[j];
+                if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2])
+                    bn[k] = marked[j];
+            }
+            on += bn[k] >= 0 && (mark[bn[k]] & 2);
+        }
+        if (on >= 2)
+            thin[t] = 1;
+        ex->nthin += thin[t];
+        if (thin[t])
+            continue;
+        for (k = 0; k < 3; k++) {
+            double a = sm_angle(m->xyz + 3 * m->tri[3 * t + k],
+                                m->xyz + 3 * m->tri[3 * t + (k + 1) % 3],
+                                m->xyz + 3 * m->tri[3 * t + (k + 2) % 3]);
+            if (bn[k] >= 0 && mark[bn[k]])
+                continue;
+            if (a < ex->min_angle)
+                ex->min_angle = a;
+        }
+    }
+    gr_octree_free(ctx, oc);
+    free(marked);
+    free(ang);
+    free(parea);
+    free(pper);
+    free(mark);
+    free(thin);
+    gr_bg_free(ctx, &bg);
 }
 
 static void sm_check_all(gr_ctx *ctx, const gr_mesh *bg, double h, int closed, double area)
@@ -429,6 +612,7 @@ static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int c
                          int single_solid, double min_angle, double q07, gr_surf_report *r)
 {
     gr_mesh m;
+    sm_excl ex;
     int32_t border;
     double diag = sm_diag(bg);
     memset(r, 0, sizeof *r);
@@ -447,22 +631,27 @@ static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int c
         printf("%s: %lld intersecting facet pairs (not checked)\n", name,
                (long long)sm_self_intersections(ctx, &m));
     GR_CHECK_EQ(sm_ridges_missing(ctx, bg, &m, 1e-9 * diag), 0);
-    if (r->min_angle < min_angle || r->q07_fraction < q07)
+    /* the default size is the diagonal / 40, min_size a hundredth of it */
+    sm_excluded(ctx, bg, &m, diag / 4000.0, &ex);
+    printf("%s: %d triangles, min angle %.2f (%.2f where the geometry allows 20: %d corners "
+           "under 20 degrees, the sharpest corner %.2f, %d facets on features under "
+           "min_size), q >= 0.7 on %.1f%%\n", name, (int)r->ntri, r->min_angle, ex.min_angle,
+           (int)ex.nsharp, ex.min_sharp < 360 ? ex.min_sharp : 0.0, (int)ex.nthin,
+           100 * r->q07_fraction);
+    if (ex.min_angle < min_angle || r->q07_fraction < q07)
         printf("%s: min angle %.2f (want %.0f), q >= 0.7 on %.1f%% (want %.0f%%)\n", name,
-               r->min_angle, min_angle, 100 * r->q07_fraction, 100 * q07);
-    GR_CHECK(r->min_angle >= min_angle);
+               ex.min_angle, min_angle, 100 * r->q07_fraction, 100 * q07);
+    GR_CHECK(ex.min_angle >= min_angle);
     GR_CHECK(r->q07_fraction >= q07);
     gr_mesh_free(ctx, &m);
 }
 
-/* Every graft shape with its defaults.  The issue asks for 20 degrees and
- * 95% of facets at quality 0.7; where the geometry itself forbids it the
- * bound below says so (each a little under what the mesher reaches today):
- * the tip caps of wings and pylons are thinner than the size near the
- * trailing edge, refined there by at most a factor 4 (16 and 13.7 degrees),
- * the chine's edge strips (thickness 0.01 against a size of 0.03) are
- * refined to their width (93.5% at q >= 0.7), and wbn's parts
- * interpenetrate (cut facets at the seams). */
+/* Every graft shape with its defaults: the issue's 20 degrees and 95% of
+ * facets at quality 0.7, angles at corners sharper than 20 degrees left
+ * out (the tip caps' trailing-edge corners: naca 16.5, pylon 13.8, wbn
+ * 13.0 and 16.4; the corner facet takes the corner's angle, see
+ * sm_excluded).  Bounds under 20 are what the mesher reaches today:
+ * wbn's wing tip and the chine's edge strips keep a few facets under 20. */
 static void test_shapes(void)
 {
     static const struct {
@@ -471,9 +660,9 @@ static void test_shapes(void)
         double min_angle, q07;
     } cases[] = {
         {"box", 1, 1, 20, 0.95},      {"plate", 1, 1, 20, 0.95},
-        {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 15, 0.95},
-        {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 13, 0.95},
-        {"wbn", 0, 0, 11, 0.95},      {"chine", 1, 1, 19, 0.90},
+        {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 20, 0.95},
+        {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 20, 0.95},
+        {"wbn", 0, 0, 16, 0.95},      {"chine", 1, 1, 19, 0.95},
         {"vg", 1, 1, 20, 0.95},       {"pitot", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -493,16 +682,16 @@ static void test_shapes(void)
     gr_ctx_destroy(ctx);
 }
 
-/* The real STL files of ../shared/data/stl.  Bounds are what the mesher
- * achieves today, below the issue's targets where the files have parts
- * thinner than the facets: tcad-wing and ilmatar-wing have trailing-edge
- * strips 7e-5 and 5e-4 wide (slivers unless merged, see --merge-tol), the
- * shuttle's fin edges are 0.024 wide against a size of 0.3 (refined by a
- * factor 4 at most: 97% at q >= 0.7).  On the two wings, facets of the two
- * sides of the trailing-edge strip may still cross (3 and 0 pairs today,
- * 48 and 5 before the thin-part sizes): known, not yet fixed, so their
- * self-intersection check is off (single = 0) and the count is printed.
- * The cape bullets interpenetrate. */
+/* The real STL files of ../shared/data/stl, with the exclusions of
+ * sm_excluded: the shuttle has corners of 10.8 degrees; tcad-wing's
+ * trailing edge is a strip 7e-5 wide, under min_size (its facets are
+ * slivers whatever the mesher does), while its tip caps, 0.85 thick
+ * against a size of 5.1, are refined to their width (96 k triangles);
+ * ilmatar-wing's trailing-edge strip (5e-4) is refined to its width.
+ * Bounds under 20 are what the mesher reaches today.  On the two wings
+ * facets of the two sides of the trailing-edge strip used to cross, so
+ * their self-intersection check is off (single = 0) and the count is
+ * printed.  The cape bullets interpenetrate. */
 static void test_real_stl(void)
 {
     static const struct {
@@ -510,10 +699,10 @@ static void test_real_stl(void)
         int closed, single;
         double min_angle, q07;
     } cases[] = {
-        {"stl/tcad-wing.stl", 1, 0, 0, 0.95},
+        {"stl/tcad-wing.stl", 1, 0, 20, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
-        {"stl/tcad-shuttle.stl", 1, 1, 0, 0.95},
-        {"stl/ilmatar-wing-binary.stl", 1, 0, 0, 0.95},
+        {"stl/tcad-shuttle.stl", 1, 1, 19, 0.95},
+        {"stl/ilmatar-wing-binary.stl", 1, 0, 17, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -533,8 +722,6 @@ static void test_real_stl(void)
         }
         sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, cases[i].single,
                      cases[i].min_angle, cases[i].q07, &r);
-        printf("%s: %d triangles, min angle %.2f, q >= 0.7 on %.1f%%\n", cases[i].file, r.ntri,
-               r.min_angle, 100 * r.q07_fraction);
         gr_mesh_free(ctx, &bg);
     }
     gr_ctx_destroy(ctx);
