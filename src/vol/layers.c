@@ -476,6 +476,7 @@ static void lay_free(lay_state *S)
     gr_free(c, S->col_dir);
     gr_free(c, S->col_scale);
     gr_free(c, S->col_T);
+    gr_free(c, S->col_fix);
     gr_free(c, S->col_free);
     gr_free(c, S->col_fan);
     gr_free(c, S->corner_col);
@@ -487,6 +488,27 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->symq);
     gr_vec_free(c, &S->symt);
     gr_vec_free(c, &S->top);
+}
+
+/* Directions, cells and heights (after the columns). */
+static int lay_build(lay_state *S, int32_t *nred, double *fh_ok, double *jr)
+{
+    GR_TRY(lay_directions(S));
+    GR_TRY(lay_probe(S));
+    GR_TRY(lay_face_cells(S));
+    GR_TRY(lay_multi_cells(S));
+    GR_TRY(lay_boundary(S));
+    return lay_heights(S, nred, fh_ok, jr);
+}
+
+/* Back to the state before lay_build. */
+static void lay_reset(lay_state *S)
+{
+    int32_t c;
+    S->pri.n = S->pyr.n = S->tet.n = S->base.n = 0;
+    S->symq.n = S->symt.n = S->top.n = 0;
+    for (c = 0; c < S->ncol; c++)
+        S->col_T[c] = S->total;
 }
 
 /* Layers on a wall that crosses itself (interpenetrating parts not yet
@@ -584,17 +606,17 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     if (!rc)
         rc = lay_multi(&S);
     if (!rc)
-        rc = lay_directions(&S);
-    if (!rc)
-        rc = lay_probe(&S);
-    if (!rc)
-        rc = lay_face_cells(&S);
-    if (!rc)
-        rc = lay_multi_cells(&S);
-    if (!rc)
-        rc = lay_boundary(&S);
-    if (!rc)
-        rc = lay_heights(&S, &nred, &fh_ok, &jr);
+        rc = lay_build(&S, &nred, &fh_ok, &jr);
+    if (rc == GR_EFAIL) {
+        /* the fitted directions may cross where the plain ones do not */
+        gr_log(ctx, GR_LOG_INFO, "layers: %s; again without the first-height fit",
+               gr_ctx_message(ctx));
+        lay_reset(&S);
+        S.no_fit = 1;
+        gr_free(ctx, S.col_fix);
+        S.col_fix = NULL;
+        rc = lay_build(&S, &nred, &fh_ok, &jr);
+    }
     if (!rc)
         rc = lay_output(&S, wall, top_zone, sym_zone, out);
     if (!rc && rep) {

@@ -44,12 +44,16 @@ typedef struct lay_state {
     int32_t sym_axis;
     double sym_value;
     int32_t nsmooth;
+    int no_fit;           /* 1: skip the first-height fit (the retry) */
     /* columns */
     int32_t ncol, ccap;
     int32_t *col_node;
     double *col_dir;      /* 3*ncol unit directions */
     double *col_scale;    /* step length per unit normal height */
     double *col_T;        /* total height of the column's stack */
+    double *col_fix;      /* 3*ncol or NULL: change of the first step (in
+                             first heights) that fits the faces' first
+                             heights, fading to 0 at the top layer */
     uint8_t *col_free;    /* 1: a fan column (direction from its ends) */
     int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp);
                              a = -2: a corner's centre (mean of its cap

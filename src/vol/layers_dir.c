@@ -19,6 +19,7 @@
 #define LAY_FIT_OPT 0.5  /* columns seen at less than this are not bent */
 #define LAY_FIT_LEN 1.5  /* and change length by at most this factor, */
 #define LAY_FIT_LEN_FAN 2.5 /* this one at fans and ridge ends */
+#define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -426,8 +427,9 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
     }
 }
 
-/* Columns the fit turned too far (a face sees them at under half of their
- * best visibility) or stretched more than 2.5 times go back to their step
+/* Columns the fit turned too far (by more than acos(LAY_FIT_COS), or a
+ * face sees them at under half of their best visibility) or stretched more
+ * than 2.5 times go back to their step
  * and keep their direction (and length too when a length-only change went
  * beyond LAY_FIT_LEN); returns how many. */
 static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *faces,
@@ -454,7 +456,7 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
         memcpy(d0, v0 + 3 * c, 3 * sizeof(double));
         lay_vec3_unit(d0);
         vis0 = lay_col_min_dot(S, faces + start[c], n, d0);
-        if (l > 0 && l <= 2.5 * l0 && l >= 0.4 * l0 &&
+        if (l > 0 && l <= 2.5 * l0 && l >= 0.4 * l0 && lay_dot(d, d0) >= LAY_FIT_COS &&
             lay_col_min_dot(S, faces + start[c], n, d) >= fmin(0.5 * opt[c], 0.9 * vis0))
             continue;
         memcpy(v + 3 * c, v0 + 3 * c, 3 * sizeof(double));
@@ -464,9 +466,12 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
     return nback;
 }
 
-/* First heights: each face wants the mean of its corners' first steps along
- * its normal to be h0 (the first height graft check measures), one equation
- * per face for three unknowns per column (the step vector).  Kaczmarz sweeps
+/* First heights (the result goes to col_fix, applied to the first layer
+ * and fading out above it, so that the top of the layers stays as smooth
+ * as the marching directions): each face wants the mean of its corners'
+ * first steps along its normal to be h0 (the first height graft check
+ * measures), one equation per face for three unknowns per column (the step
+ * vector).  Kaczmarz sweeps
  * (each face's residual spread along its normal over its corners: the
  * smallest change that satisfies it) move toward the least change of the
  * smoothed steps that meets them; where the faces' normals barely differ
@@ -512,14 +517,14 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
     }
-    for (c = 0; c < S->ncol; c++) {
-        double *d = S->col_dir + 3 * c, l = sqrt(lay_dot(v + 3 * c, v + 3 * c));
-        if (!(l > 0))
-            continue;
-        S->col_scale[c] = l;
-        for (q = 0; q < 3; q++)
-            d[q] = v[3 * c + q] / l;
+    gr_free(S->ctx, S->col_fix);
+    S->col_fix = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
+    if (!S->col_fix) {
+        rc = GR_ENOMEM;
+        goto done;
     }
+    for (c = 0; c < 3 * S->ncol; c++)
+        S->col_fix[c] = v[c] - v0[c];
 done:
     gr_free(S->ctx, w);
     gr_free(S->ctx, v);
@@ -571,10 +576,8 @@ int lay_directions(lay_state *S)
         }
         rc = lay_balance_scale(S, start, faces);
     }
-    if (!rc) {
+    if (!rc && !S->no_fit)
         rc = lay_fit_first(S, start, faces, opt);
-        lay_update_fans(S);
-    }
     gr_free(S->ctx, start);
     gr_free(S->ctx, faces);
     gr_free(S->ctx, opt);

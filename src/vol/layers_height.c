@@ -5,7 +5,8 @@
  * ray, converging neighbour directions at concave corners), and the repair
  * loop: columns of inverted cells, of prisms distorted below a corner
  * Jacobian ratio of LAY_JAC_MIN, or of top triangles that cross the wall or
- * another top triangle are lowered, the lowering spread smoothly to the
+ * another top triangle first lose their first-height correction (col_fix),
+ * then are lowered, the lowering spread smoothly to the
  * neighbours, until every cell is positive (exact) and the wall plus top
  * surface does not intersect itself (exact). */
 #include "vol/layers.h"
@@ -72,10 +73,12 @@ static void lay_positions(lay_state *S)
         h = h0 * S->col_scale[c];
         for (k = 1; k <= S->L; k++) {
             double *y = S->xyz + 3 * (size_t)lay_node(S, c, k);
+            /* the first-height correction, fading out toward the top */
+            double w = S->L > 1 ? h0 * (double)(S->L - k) / (double)(S->L - 1) : h0;
             s += h;
             h *= r;
             for (q = 0; q < 3; q++)
-                y[q] = p[q] + s * d[q];
+                y[q] = p[q] + s * d[q] + (S->col_fix ? w * S->col_fix[3 * c + q] : 0);
             if (S->sym_axis >= 0 && S->border[S->col_node[c]])
                 y[S->sym_axis] = S->sym_value;
         }
@@ -443,6 +446,16 @@ static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
     *fh_ok = S->nf ? (double)nok / (double)S->nf : 1;
 }
 
+/* Drops column c's first-height correction; 0 if it had none. */
+static int lay_unfix(lay_state *S, int32_t c)
+{
+    double *f = S->col_fix + 3 * c;
+    if (f[0] == 0 && f[1] == 0 && f[2] == 0)
+        return 0;
+    f[0] = f[1] = f[2] = 0;
+    return 1;
+}
+
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
 {
     uint8_t *bad;
@@ -471,7 +484,9 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         if (rc || nbad == 0)
             break;
         for (c = 0; c < S->ncol; c++)
-            if (bad[c])
+            if (bad[c] && S->col_fix && lay_unfix(S, c))
+                continue; /* first without its first-height correction */
+            else if (bad[c])
                 S->col_T[c] *= LAY_CUT;
         lay_smooth_T(S);
         gr_log(S->ctx, GR_LOG_DEBUG,
