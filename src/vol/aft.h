@@ -108,6 +108,8 @@ typedef struct gr_aft {
 #define AFT_T(a, i) (&GR_VEC_AT(&(a)->tet, int32_t, 4 * (size_t)(i)))
 
 /* aft_front.c: storage, face hash, heap, octree, toggles. */
+/* A float box holding the double box [lo, hi] (rounded outwards). */
+void gr_aft_fbox(const double lo[3], const double hi[3], float flo[3], float fhi[3]);
 /* lo, size: a cube that holds the whole domain. */
 int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const double lo[3],
                 double size, size_t nface_hint);

@@ -235,17 +235,20 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
     return GR_OK;
 }
 
-/* A float box holding the double box [lo, hi]. */
-static void aft_box_to_float(const double lo[3], const double hi[3], float flo[3], float fhi[3])
+/* Float rounding moves a value by at most 2^-24 of it (6e-8): widening by
+ * 2.4e-7 of it (plus a floor for tiny values) before rounding stays
+ * outside without nextafterf. */
+#define AFT_FWIDE 2.4e-7
+#define AFT_FBIG 1e37
+
+void gr_aft_fbox(const double lo[3], const double hi[3], float flo[3], float fhi[3])
 {
     int j;
     for (j = 0; j < 3; j++) {
-        flo[j] = lo[j] > -1e37 ? (float)lo[j] : -HUGE_VALF;
-        fhi[j] = hi[j] < 1e37 ? (float)hi[j] : HUGE_VALF;
-        if ((double)flo[j] > lo[j])
-            flo[j] = nextafterf(flo[j], -HUGE_VALF);
-        if ((double)fhi[j] < hi[j])
-            fhi[j] = nextafterf(fhi[j], HUGE_VALF);
+        double l = lo[j] - (fabs(lo[j]) * AFT_FWIDE + 1e-36);
+        double h = hi[j] + (fabs(hi[j]) * AFT_FWIDE + 1e-36);
+        flo[j] = l > -AFT_FBIG ? (float)l : -HUGE_VALF;
+        fhi[j] = h < AFT_FBIG ? (float)h : HUGE_VALF;
     }
 }
 
@@ -262,7 +265,7 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
     }
     if (AFT_C(a, 0)->live <= 0)
         return GR_OK;
-    aft_box_to_float(lo, hi, flo, fhi);
+    gr_aft_fbox(lo, hi, flo, fhi);
     return aft_query_tree(a, flo, fhi);
 }
 
@@ -417,7 +420,7 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     {
         double lo[3], hi[3];
         aft_face_box(a, v, lo, hi);
-        aft_box_to_float(lo, hi, F.lo, F.hi);
+        gr_aft_fbox(lo, hi, F.lo, F.hi);
     }
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
     GR_TRY(gr_hash_put(a->ctx, &a->fhash, v, f, &old));

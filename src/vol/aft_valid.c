@@ -184,19 +184,70 @@ static int aft_one_side(const gr_aft *a, const aft_plane *P, const int32_t *u, c
     return 1;
 }
 
+/* The sign of det(b - a, c - a, d - a) when the float filter is sure of it,
+ * else 0. */
+static int aft_orient_f(const double *a, const double *b, const double *c, const double *d)
+{
+    double u[3], w[3], x[3], n0, n1, n2, v, bound;
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        w[j] = c[j] - a[j];
+        x[j] = d[j] - a[j];
+    }
+    n0 = u[1] * w[2] - u[2] * w[1];
+    n1 = u[2] * w[0] - u[0] * w[2];
+    n2 = u[0] * w[1] - u[1] * w[0];
+    v = n0 * x[0] + n1 * x[1] + n2 * x[2];
+    bound = (fabs(u[1] * w[2]) + fabs(u[2] * w[1])) * fabs(x[0]) +
+            (fabs(u[2] * w[0]) + fabs(u[0] * w[2])) * fabs(x[1]) +
+            (fabs(u[0] * w[1]) + fabs(u[1] * w[0])) * fabs(x[2]);
+    if (!(bound > AFT_FILTER_TINY))
+        return 0;
+    bound *= AFT_FILTER_EPS;
+    return v > bound ? 1 : v < -bound ? -1 : 0;
+}
+
+/* 1 when segment pq certainly misses the closed triangle t: the signs of
+ * (p, q) against t's three edges are certainly mixed, so the line pq passes
+ * beside t (a line in t's plane would give zeros). */
+static int aft_seg_miss(const gr_aft *a, int32_t p, int32_t q, const int32_t *t)
+{
+    const double *xp = AFT_X(a, p), *xq = AFT_X(a, q);
+    int k, pos = 0, neg = 0;
+    for (k = 0; k < 3; k++) {
+        int o = aft_orient_f(xp, xq, AFT_X(a, t[k]), AFT_X(a, t[(k + 1) % 3]));
+        pos |= o > 0;
+        neg |= o < 0;
+    }
+    return pos && neg;
+}
+
 /* gr_aft_tri_clash(u, w) with P the plane of u.  The nodes of one triangle
  * that are not in the other strictly on one side of the other's plane give
  * no clash whatever they share (disjoint: apart; one node: the exact test's
- * first rejections; an edge: not coplanar); everything else goes to the
- * exact test. */
+ * first rejections; an edge: not coplanar).  Two triangles with one node in
+ * common clash only if an opposite edge meets the other triangle: both
+ * certain misses give no clash.  Everything else goes to the exact test. */
 static int aft_tri_clash_fast(const gr_aft *a, const aft_plane *P, const int32_t *u,
                               const int32_t *w)
 {
     aft_plane Q;
+    int iu = -1, iw = -1, s = 0, i, j;
     if (aft_one_side(a, P, u, w))
         return 0;
     aft_plane_make(a, w, &Q);
     if (aft_one_side(a, &Q, w, u))
+        return 0;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            if (u[i] == w[j]) {
+                iu = i;
+                iw = j;
+                s++;
+            }
+    if (s == 1 && aft_seg_miss(a, u[(iu + 1) % 3], u[(iu + 2) % 3], w) &&
+        aft_seg_miss(a, w[(iw + 1) % 3], w[(iw + 2) % 3], u))
         return 0;
     return gr_aft_tri_clash(a, u, w);
 }
@@ -224,24 +275,20 @@ static void aft_box4(const gr_aft *a, const int32_t t[4], double lo[3], double h
     }
 }
 
-/* A float box holding the double box of nodes t[0..n) (rounded outwards). */
+/* A float box holding the double box of nodes t[0..n). */
 static void aft_fbox(const gr_aft *a, const int32_t *t, int n, float lo[3], float hi[3])
 {
+    double l[3], h[3];
     int j, k;
     for (j = 0; j < 3; j++) {
-        double l = AFT_X(a, t[0])[j], h = l;
+        l[j] = h[j] = AFT_X(a, t[0])[j];
         for (k = 1; k < n; k++) {
             double x = AFT_X(a, t[k])[j];
-            if (x < l) l = x;
-            if (x > h) h = x;
+            if (x < l[j]) l[j] = x;
+            if (x > h[j]) h[j] = x;
         }
-        lo[j] = (float)l;
-        hi[j] = (float)h;
-        if ((double)lo[j] > l)
-            lo[j] = nextafterf(lo[j], -HUGE_VALF);
-        if ((double)hi[j] < h)
-            hi[j] = nextafterf(hi[j], HUGE_VALF);
     }
+    gr_aft_fbox(l, h, lo, hi);
 }
 
 static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
