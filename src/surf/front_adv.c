@@ -294,7 +294,7 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
             /* a new point keeps off the front (a projection may have put
              * it onto the patch border) */
             int touch = e->a == t->a || e->b == t->a || e->a == t->b || e->b == t->b;
-            double lim = !t->strict ? 0.03 : touch ? 0.2 : 0.35;
+            double lim = !t->strict ? 0.1 : touch ? 0.2 : 0.35;
             if (fr_seg_dist(x, xp, xq) < lim * t->d)
                 return 0;
         } else if (c >= 0 && t->strict && e->a != t->a && e->b != t->a && e->a != t->b &&
@@ -313,7 +313,7 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
         if (gr_orient2d(t->A, t->B, P) >= 0 && gr_orient2d(t->B, C, P) >= 0 &&
             gr_orient2d(C, t->A, P) >= 0)
             return 0;
-        if (t->strict && c < 0 && fr_len(xv, x) < 0.5 * t->d)
+        if (c < 0 && fr_len(xv, x) < (t->strict ? 0.5 : 0.3) * t->d)
             return 0;
         if (t->strict && (fr_seg_dist(xv, t->pa, x) < 0.2 * t->d ||
                           fr_seg_dist(xv, t->pb, x) < 0.2 * t->d))
@@ -395,7 +395,7 @@ static int fr_candidates(fr_try *t)
     const fr_mesh *m = t->m;
     fr_cand *ideal;
     double ip[3];
-    size_t i, n0;
+    size_t i;
     t->cand.n = 0;
     GR_TRY(fr_push_point(t, 1.0, 0));
     ideal = &GR_VEC_AT(&t->cand, fr_cand, 0);
@@ -410,14 +410,14 @@ static int fr_candidates(fr_try *t)
     GR_TRY(fr_push_point(t, 1.0, 0.7));
     GR_TRY(fr_push_point(t, 0.6, 0.8));
     GR_TRY(fr_push_point(t, 0.35, 0.9));
-    n0 = t->cand.n;
     for (i = 0; i < t->nodes.n; i++) {
         int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
         const double *x = FR_N(m, v)->x;
-        if (v != t->a && v != t->b && fr_len(x, t->o) < 2.0 * t->d)
+        if (v != t->a && v != t->b &&
+            (fr_len(x, t->o) < 2.0 * t->d || gr_front_find_edge(m, v, t->a) >= 0 ||
+             gr_front_find_edge(m, t->b, v) >= 0))
             GR_TRY(fr_push_node(t, v, 2.0 - gr_tri_quality(t->pa, t->pb, x)));
     }
-    (void)n0;
     if (t->cand.n > 1)
         qsort(t->cand.data, t->cand.n, sizeof(fr_cand), fr_cand_cmp);
     return GR_OK;
@@ -467,6 +467,26 @@ static int fr_unmesh(fr_mesh *m, int32_t v)
     return GR_OK;
 }
 
+/* How far the front neighbours of a and b are from the midpoint: they
+ * are always candidates (a thin wedge, a tiny edge between long ones). */
+static double fr_neighbour_reach(const fr_try *t)
+{
+    const fr_mesh *m = t->m;
+    double r = 0;
+    int32_t l;
+    for (l = FR_N(m, t->a)->in; l >= 0; l = FR_L(m, l)->next) {
+        const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+        if (e->pos >= 0)
+            r = fmax(r, fr_len(FR_N(m, e->a)->x, t->o));
+    }
+    for (l = FR_N(m, t->b)->out; l >= 0; l = FR_L(m, l)->next) {
+        const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+        if (e->pos >= 0)
+            r = fmax(r, fr_len(FR_N(m, e->b)->x, t->o));
+    }
+    return r;
+}
+
 /* One try at edge e: 1 when a triangle was made. */
 static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
 {
@@ -481,12 +501,16 @@ static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
     t->pb = FR_N(m, t->b)->x;
     t->strict = !relaxed;
     fr_frame(t);
-    t->R = (relaxed ? 4.0 : 3.0) * t->d;
+    t->R = fmax((relaxed ? 4.0 : 3.0) * t->d, 1.1 * fr_neighbour_reach(t));
     GR_TRY(fr_gather(t));
     GR_TRY(fr_candidates(t));
+    /* relaxed: the best triangle on an existing node, a new point only
+     * when there is none (new points there keep a stuck front going) */
     for (i = 0; i < t->cand.n; i++) {
         const fr_cand *c = &GR_VEC_AT(&t->cand, fr_cand, i);
         double q = fr_valid(t, c->node, c->x, c->bt);
+        if (q >= 0 && relaxed && c->node >= 0)
+            q += 2.0;
         if (q > qbest) {
             qbest = q;
             best = i;
