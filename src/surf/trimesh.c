@@ -63,6 +63,7 @@ typedef struct tm_mesh {
     gr_vec t;    /* 4 int32 per facet: nodes, patch; node 0 < 0: removed */
     gr_vec adj;  /* 3 int32 per facet: side 3u+j across side k, -1 open */
     gr_vec rf;   /* 3 uint8 per facet: side k is a ridge */
+    gr_vec dirty; /* uint8 per facet: changed since the last swap pass saw it */
     gr_vec r;    /* tm_ridge, only while the initial mesh is made */
     gr_vec fan[2]; /* scratch: facets around a node */
     int32_t stamp;
@@ -73,6 +74,7 @@ typedef struct tm_mesh {
 #define TM_T(m, i) (&GR_VEC_AT(&(m)->t, int32_t, 4 * (size_t)(i)))
 #define TM_A(m, s) GR_VEC_AT(&(m)->adj, int32_t, s)
 #define TM_R(m, s) GR_VEC_AT(&(m)->rf, uint8_t, s)
+#define TM_D(m, t) GR_VEC_AT(&(m)->dirty, uint8_t, t)
 #define TM_NT(m) ((int32_t)((m)->t.n / 4))
 
 /* ---- small geometry ---- */
@@ -156,6 +158,23 @@ static double tm_min_angle(const double *a, const double *b, const double *c)
     return best;
 }
 
+/* Cosine of the smallest angle of a triangle (the one opposite its
+ * shortest side): a larger value is a smaller angle. */
+static double tm_min_angle_cos(const double *a, const double *b, const double *c)
+{
+    double d[3], la, lb, lc, t;
+    tm_sub(b, c, d);
+    la = tm_dot(d, d);
+    tm_sub(c, a, d);
+    lb = tm_dot(d, d);
+    tm_sub(a, b, d);
+    lc = tm_dot(d, d);
+    if (la > lb) { t = la; la = lb; lb = t; }
+    if (la > lc) { t = la; la = lc; lc = t; }
+    t = lb * lc;
+    return t > 0 ? (lb + lc - la) / (2 * sqrt(t)) : 1.0;
+}
+
 /* Do unnormalised normals n and o agree to within acos(cosmin)? */
 static int tm_same_side(const double *n, const double *o, double cosmin)
 {
@@ -192,16 +211,17 @@ static void tm_size(const tm_mesh *m, tm_vert *v)
 /* Limit h_b by h_a + (g - 1) |x_a - x_b| and the other way round. */
 static void tm_grade_edge(tm_vert *a, tm_vert *b, double g1)
 {
-    double d[3], l;
-    if (!(a->h > b->h * (1 + 1e-12)) && !(b->h > a->h * (1 + 1e-12)))
-        return;
+    double d[3], l2, dh = a->h - b->h, l;
     d[0] = a->x[0] - b->x[0];
     d[1] = a->x[1] - b->x[1];
     d[2] = a->x[2] - b->x[2];
-    l = g1 * sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (a->h > b->h + l)
+    l2 = g1 * g1 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(dh * dh > l2)) /* within the gradation: most edges */
+        return;
+    l = sqrt(l2);
+    if (dh > 0)
         a->h = b->h + l;
-    else if (b->h > a->h + l)
+    else
         b->h = a->h + l;
 }
 
@@ -270,9 +290,12 @@ static int tm_new_tri(tm_mesh *m, int32_t patch, int32_t *id)
     *id = TM_NT(m);
     GR_TRY(gr_vec_reserve(m->ctx, &m->adj, m->adj.n + 3));
     GR_TRY(gr_vec_reserve(m->ctx, &m->rf, m->rf.n + 3));
+    GR_TRY(gr_vec_reserve(m->ctx, &m->dirty, m->dirty.n + 1));
     GR_TRY(gr_vec_append(m->ctx, &m->t, T, 4));
     gr_vec_append(m->ctx, &m->adj, A, 3); /* reserved above: cannot fail */
     gr_vec_append(m->ctx, &m->rf, R, 3);
+    R[0] = 1;
+    gr_vec_append(m->ctx, &m->dirty, R, 1);
     return GR_OK;
 }
 
@@ -282,6 +305,7 @@ static void tm_set_tri(tm_mesh *m, int32_t t, int32_t a, int32_t b, int32_t c)
     T[0] = a;
     T[1] = b;
     T[2] = c;
+    TM_D(m, t) = 1;
 }
 
 /* Append t to fan f (m->oom when memory runs out). */
@@ -358,13 +382,15 @@ static int tm_adjacent(tm_mesh *m, int32_t a, int32_t b)
     return 0;
 }
 
-/* Let every node of the facets around v be smoothed again. */
+/* Let every node of the facets around v be smoothed again, and the
+ * facets be looked at by the next swap pass. */
 static void tm_wake(tm_mesh *m, int32_t v, int w, int32_t n)
 {
     int32_t i;
     TM_V(m, v)->calm = 0;
     for (i = 0; i < n; i++) {
         const int32_t *T = TM_T(m, TM_FAN(m, w, i));
+        TM_D(m, TM_FAN(m, w, i)) = 1;
         TM_V(m, T[0])->calm = TM_V(m, T[1])->calm = TM_V(m, T[2])->calm = 0;
     }
 }
@@ -472,10 +498,12 @@ static int tm_build_topo(tm_mesh *m)
     m->t.n = 4 * (size_t)nt;
     GR_TRY(gr_vec_resize(ctx, &m->adj, 3 * (size_t)nt));
     GR_TRY(gr_vec_resize(ctx, &m->rf, 3 * (size_t)nt));
+    GR_TRY(gr_vec_resize(ctx, &m->dirty, (size_t)nt));
     for (i = 0; i < 3 * (size_t)nt; i++) {
         TM_A(m, i) = -1;
         TM_R(m, i) = 0;
     }
+    memset(m->dirty.data, 1, (size_t)nt);
     rc = tm_build_vt(m, &ptr, &vt);
     for (t = 0; t < nt && rc == GR_OK; t++)
         for (k = 0; k < 3; k++)
@@ -1069,6 +1097,8 @@ static int tm_try_collapse(tm_mesh *m, int32_t a, int32_t b)
     if (from < 0)
         return 0;
     tm_do_collapse(m, from, to, from == a ? 0 : 1, from == a ? na : nb, xn, bt);
+    if (bt >= 0) /* to moved: its own facets changed too */
+        tm_wake(m, to, from == a ? 1 : 0, from == a ? nb : na);
     return 1;
 }
 
@@ -1122,8 +1152,8 @@ static int tm_flip_wanted(const double *pa, const double *pb, const double *pc, 
 static int tm_flip_better(const double *pa, const double *pb, const double *pc, const double *pd)
 {
     double n0[3], n1[3], m0[3], m1[3];
-    if (!(fmin(tm_min_angle(pa, pd, pc), tm_min_angle(pd, pb, pc)) >
-          fmin(tm_min_angle(pa, pb, pc), tm_min_angle(pb, pa, pd))))
+    if (!(fmax(tm_min_angle_cos(pa, pd, pc), tm_min_angle_cos(pd, pb, pc)) <
+          fmax(tm_min_angle_cos(pa, pb, pc), tm_min_angle_cos(pb, pa, pd))))
         return 0;
     tm_normal(pa, pb, pc, n0);
     tm_normal(pb, pa, pd, n1);
@@ -1170,13 +1200,16 @@ static int tm_flip_pass(tm_mesh *m, int32_t *count)
     int32_t t, nt = TM_NT(m);
     *count = 0;
     for (t = 0; t < nt; t++) {
-        int k;
+        int k, dt;
         if (TM_T(m, t)[0] < 0)
             continue;
+        dt = TM_D(m, t);
+        TM_D(m, t) = 0;
         for (k = 0; k < 3; k++) {
             const int32_t *T = TM_T(m, t), *U;
             int32_t s = TM_A(m, 3 * t + k), c = T[(k + 2) % 3], d;
-            if (s < 0 || TM_R(m, 3 * t + k))
+            /* only sides of facets changed since the last pass */
+            if (s < 0 || TM_R(m, 3 * t + k) || (!dt && !TM_D(m, s / 3)))
                 continue;
             U = TM_T(m, s / 3);
             d = U[(s % 3 + 2) % 3];
@@ -1186,6 +1219,7 @@ static int tm_flip_pass(tm_mesh *m, int32_t *count)
                 tm_adjacent(m, c, d))
                 continue;
             tm_flip(m, t, k);
+            dt = 1;
             (*count)++;
         }
     }
@@ -1258,7 +1292,9 @@ static int tm_smooth_move(const tm_mesh *m, int32_t v, int32_t n, double *oldn, 
 }
 
 /* Move v (fan in m->fan[0]) if its ring improves: 1 when it moved by
- * more than 2% of its size. */
+ * more than TM_SMOOTH_TOL of its size (its neighbours are then smoothed
+ * again); a move shorter than that is not made. */
+#define TM_SMOOTH_TOL 0.03
 static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
 {
     tm_vert *tv = TM_V(m, v);
@@ -1267,7 +1303,7 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
     int k, step;
     if (!tm_smooth_move(m, v, n, oldn, d, &qold))
         return 0;
-    if (tm_dot(d, d) < 1e-8 * tv->h * tv->h) /* already in place */
+    if (tm_dot(d, d) < TM_SMOOTH_TOL * TM_SMOOTH_TOL * tv->h * tv->h) /* close enough */
         return 0;
     for (step = 0; step < 3; step++) {
         double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
@@ -1276,7 +1312,7 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
         bt = tm_project(m, patch, tv->bgtri, x, p);
         qnew = tm_ring_quality(m, v, n, p, oldn);
         if (qnew > 0 && (qnew >= qold || qnew >= 0.5)) {
-            int moved = tm_dist(p, tv->x) > 0.02 * tv->h;
+            int moved = tm_dist(p, tv->x) > TM_SMOOTH_TOL * tv->h;
             memcpy(tv->x, p, sizeof p);
             if (bt >= 0) {
                 tv->bgtri = bt;
@@ -1328,9 +1364,13 @@ static int tm_smooth_pass(tm_mesh *m, int32_t *count)
  * caps, strips, corners).  Each facet with an angle under TM_ANGLE_BAD is
  * repaired by the first local operation that raises the smallest angle
  * of the facets it touches: a swap of one of its sides (Delaunay or not),
- * a collapse of its shortest side, or a move of one of its smooth nodes
- * to the best of a few candidate places. */
+ * a collapse of its shortest side or of one of its smooth nodes, a split
+ * of its longest side when that is over TM_ANGLE_SPLIT times the size, or
+ * a move of one of its smooth nodes to the best of a few candidate
+ * places. */
 #define TM_ANGLE_BAD (22.0 * 3.14159265358979323846 / 180.0)
+#define TM_ANGLE_BAD_COS 0.92718385456678742 /* cos 22 degrees */
+#define TM_ANGLE_SPLIT 1.2
 
 /* Smallest angles over the facets of fan w (n facets) before and with a
  * (and b, when b >= 0) at xn, skipping the facets on edge a-b; 0 when a
@@ -1556,6 +1596,8 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
             continue;
         for (k = 0; k < 3; k++)
             p[k] = TM_V(m, T[k])->x;
+        if (tm_min_angle_cos(p[0], p[1], p[2]) < TM_ANGLE_BAD_COS)
+            continue; /* the common case, without arc tangents */
         for (k = 0; k < 3; k++) {
             double u[3], w[3], c[3];
             tm_sub(p[(k + 1) % 3], p[k], u);
@@ -1589,6 +1631,24 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
         for (k = 0; k < 3 && !done; k++)
             if (TM_T(m, t)[0] >= 0)
                 done = tm_angle_remove(m, TM_T(m, t)[k]);
+        /* a split of its longest side when that is long for the size
+         * (a fine ridge beside coarse facets: the point opposite the
+         * small angle the sizes ask for) */
+        if (!done) {
+            int kl = 0;
+            double l[3];
+            for (k = 0; k < 3; k++)
+                l[k] = tm_dist(p[k], p[(k + 1) % 3]);
+            for (k = 1; k < 3; k++)
+                if (l[k] > l[kl])
+                    kl = k;
+            if (TM_A(m, 3 * t + kl) >= 0 && !TM_R(m, 3 * t + kl) &&
+                l[kl] > TM_ANGLE_SPLIT * tm_target(m, T[kl], T[(kl + 1) % 3]) &&
+                TM_T(m, TM_A(m, 3 * t + kl) / 3)[3] == T[3]) {
+                rc = tm_split(m, t, kl);
+                done = rc == GR_OK;
+            }
+        }
         /* moves of its smooth nodes, the small angle's node last */
         for (k = 1; k <= 3 && !done; k++) {
             int32_t v = TM_T(m, t)[(kmin + k) % 3], n;
@@ -1674,7 +1734,6 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
 {
     int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, na = 0, k;
     tm_grade_pass(m);
-    tm_grade_pass(m);
     if (!polish) {
         GR_TRY(tm_split_pass(m, NULL, &ns));
         for (k = 0; k < 4; k++) {
@@ -1684,8 +1743,8 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
                 break;
         }
     }
-    if (polish)
-        for (k = 0; k < 3; k++) {
+    if (polish || it >= 2)
+        for (k = 0; k < (polish ? 3 : 1); k++) {
             GR_TRY(tm_angle_pass(m, &c));
             na += c;
             if (c == 0)
@@ -1718,6 +1777,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     gr_vec_init(&m.t, sizeof(int32_t));
     gr_vec_init(&m.adj, sizeof(int32_t));
     gr_vec_init(&m.rf, sizeof(uint8_t));
+    gr_vec_init(&m.dirty, sizeof(uint8_t));
     gr_vec_init(&m.r, sizeof(tm_ridge));
     gr_vec_init(&m.fan[0], sizeof(int32_t));
     gr_vec_init(&m.fan[1], sizeof(int32_t));
@@ -1749,6 +1809,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     gr_vec_free(ctx, &m.t);
     gr_vec_free(ctx, &m.adj);
     gr_vec_free(ctx, &m.rf);
+    gr_vec_free(ctx, &m.dirty);
     gr_vec_free(ctx, &m.r);
     gr_vec_free(ctx, &m.fan[0]);
     gr_vec_free(ctx, &m.fan[1]);

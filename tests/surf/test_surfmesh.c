@@ -705,7 +705,7 @@ static void test_real_stl(void)
         {"stl/tcad-wing.stl", 1, 0, 20, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
         {"stl/tcad-shuttle.stl", 1, 1, 14, 0.95},
-        {"stl/ilmatar-wing-binary.stl", 1, 0, 17, 0.95},
+        {"stl/ilmatar-wing-binary.stl", 1, 0, 20, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
