@@ -1,10 +1,19 @@
 /* bench_surf.c - surface meshing throughput (target: >= 50 k triangles
- * per second), on a sphere and a NACA wing from graft shape, against a
- * reference measured in the same run: building an octree over the output
- * triangles (one pass of spatial sorting over the same data). */
+ * per second), on a sphere and a NACA wing from graft shape, timed as CPU
+ * time (clock(): the machine may be shared) against a reference measured
+ * in the same run: building an octree over the output triangles (one pass
+ * of spatial sorting over the same data).  The coarsening case (a fine
+ * background, few output triangles) is bound by the background: its
+ * rate is also given per background facet. */
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 #include "graft.h"
+
+static double bs_cpu(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
 
 static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h)
 {
@@ -22,20 +31,22 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h)
     }
     memset(&o, 0, sizeof o);
     o.size = h;
-    t0 = gr_time_now();
+    t0 = bs_cpu();
     if (gr_surf_mesh(ctx, &bg, &o, &m, &r) != GR_OK) {
         printf("%s: %s\n", kind, gr_ctx_message(ctx));
         gr_mesh_free(ctx, &bg);
         return;
     }
-    t1 = gr_time_now();
+    t1 = bs_cpu();
     gr_octree_build_tris(ctx, m.xyz, m.tri, m.ntri, &t);
-    t2 = gr_time_now();
+    t2 = bs_cpu();
     gr_octree_free(ctx, t);
-    printf("surf %-7s background %7d facets, h %-7g -> %8d triangles in %6.2f s: %7.0f triangles/s "
-           "(target >= 50000); %.0f x an octree build of the output; min angle %.1f, q>=0.7 %.1f%%\n",
-           kind, bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0), (t1 - t0) / (t2 - t1 + 1e-12),
-           r.min_angle, 100 * r.q07_fraction);
+    printf("surf %-7s background %7d facets, h %-7g -> %8d triangles in %6.2f s CPU: %7.0f "
+           "triangles/s (target >= 50000), %7.0f background facets/s; %.0f x an octree build "
+           "of the output; min angle %.1f, q>=0.7 %.1f%%\n",
+           kind, bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0 + 1e-12),
+           bg.ntri / (t1 - t0 + 1e-12), (t1 - t0) / (t2 - t1 + 1e-12), r.min_angle,
+           100 * r.q07_fraction);
     gr_mesh_free(ctx, &m);
     gr_mesh_free(ctx, &bg);
 }
