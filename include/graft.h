@@ -343,7 +343,7 @@ typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
  * must index xyz (negative ids give GR_ERANGE; the node count is not known
  * here, so larger ids cannot be checked); a NaN or infinite coordinate gives
  * GR_EGEOM.  Zero-area and repeated triangles are allowed.  Memory: about
- * 225 bytes per triangle in all (225 MB for 1 M triangles: 0.3 nodes per
+ * 215 bytes per triangle in all (215 MB for 1 M triangles: 0.3 nodes per
  * triangle with the winding-number expansion and the children's boxes,
  * per-triangle boxes and a copy of the coordinates in leaf order for the
  * nearest queries). */

@@ -253,33 +253,24 @@ static double ins_solid_angle(const double v[9], const double p[3])
  * H_jkl = -3 (d_jk r_l + d_jl r_k + d_kl r_j) / d^5 + 15 r_j r_k r_l / d^7). */
 static double ins_far_field(const gr_octree_wn *w, const double r[3], double d2)
 {
-    const float *m = w->m, *h = w->h, *h0 = h, *h1 = h + 6, *h2 = h + 12;
+    const float *ms = w->ms, *hs = w->hs;
     const double x = r[0], y = r[1], z = r[2];
     const double xx = x * x, yy = y * y, zz = z * z, xy = 2 * x * y, yz = 2 * y * z,
                  zx = 2 * z * x;
     double inv2 = 1.0 / d2, inv3 = sqrt(inv2) * inv2, inv5 = inv3 * inv2;
-    double o0, rmr, tr2, rtr, rhr;
-    /* dipole and first moment */
-    o0 = (double)w->n[0] * x + (double)w->n[1] * y + (double)w->n[2] * z +
-         (double)m[0] + (double)m[4] + (double)m[8];
-    rmr = x * ((double)m[0] * x + (double)m[1] * y + (double)m[2] * z) +
-          y * ((double)m[3] * x + (double)m[4] * y + (double)m[5] * z) +
-          z * ((double)m[6] * x + (double)m[7] * y + (double)m[8] * z);
-    /* second moment, h_j = (xx yy zz xy yz zx) of C_j */
-    tr2 = (double)h0[0] * x + (double)h0[3] * y + (double)h0[5] * z +
-          (double)h1[3] * x + (double)h1[1] * y + (double)h1[4] * z +
-          (double)h2[5] * x + (double)h2[4] * y + (double)h2[2] * z;
-    rtr = x * ((double)h0[0] + (double)h0[1] + (double)h0[2]) +
-          y * ((double)h1[0] + (double)h1[1] + (double)h1[2]) +
-          z * ((double)h2[0] + (double)h2[1] + (double)h2[2]);
-    rhr = x * ((double)h0[0] * xx + (double)h0[1] * yy + (double)h0[2] * zz +
-               (double)h0[3] * xy + (double)h0[4] * yz + (double)h0[5] * zx) +
-          y * ((double)h1[0] * xx + (double)h1[1] * yy + (double)h1[2] * zz +
-               (double)h1[3] * xy + (double)h1[4] * yz + (double)h1[5] * zx) +
-          z * ((double)h2[0] * xx + (double)h2[1] * yy + (double)h2[2] * zz +
-               (double)h2[3] * xy + (double)h2[4] * yz + (double)h2[5] * zx);
-    return o0 * inv3 - 3.0 * rmr * inv5 - 1.5 * (2.0 * tr2 + rtr) * inv5 +
-           7.5 * rhr * inv5 * inv2;
+    double o0, rmr, lin, rhr;
+    /* dipole and first moment: n . r + trace m, r^T m r */
+    o0 = (double)w->n[0] * x + (double)w->n[1] * y + (double)w->n[2] * z + (double)w->mt;
+    rmr = (double)ms[0] * xx + (double)ms[1] * yy + (double)ms[2] * zz + (double)ms[3] * xy +
+          (double)ms[4] * yz + (double)ms[5] * zx;
+    /* second moment: its linear term 3/2 (2 tr2 + rtr) and its cubic term
+     * r . C r r (octree.h) */
+    lin = (double)w->hl[0] * x + (double)w->hl[1] * y + (double)w->hl[2] * z;
+    rhr = x * ((double)hs[0] * xx + (double)hs[5] * yy + (double)hs[7] * zz) +
+          y * ((double)hs[1] * yy + (double)hs[3] * xx + (double)hs[8] * zz) +
+          z * ((double)hs[2] * zz + (double)hs[4] * xx + (double)hs[6] * yy) +
+          (double)hs[9] * x * y * z;
+    return o0 * inv3 - (3.0 * rmr + lin) * inv5 + 7.5 * rhr * inv5 * inv2;
 }
 
 double gr_winding_number(const gr_octree *t, const double p[3])

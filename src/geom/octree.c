@@ -400,7 +400,40 @@ static int oct_sym(int k, int l)
     return idx[k][l];
 }
 
-/* Bottom-up far-field expansions (tmp: area and radius per node).  Own
+/* The parts of the expansion the query needs in a form it evaluates
+ * cheaply (see gr_octree_wn): trace and symmetric part of m, and the
+ * linear term of h. */
+/* First and second moments of a node in the build's scratch: 9 + 18. */
+#define OCT_MH 27
+
+static void oct_far_terms(gr_octree_wn *w, const double m[9], const double h[18])
+{
+    const double *h0 = h, *h1 = h + 6, *h2 = h + 12;
+    w->mt = (float)(m[0] + m[4] + m[8]);
+    w->ms[0] = (float)m[0];
+    w->ms[1] = (float)m[4];
+    w->ms[2] = (float)m[8];
+    w->ms[3] = (float)(0.5 * (m[1] + m[3]));
+    w->ms[4] = (float)(0.5 * (m[5] + m[7]));
+    w->ms[5] = (float)(0.5 * (m[2] + m[6]));
+    w->hl[0] = (float)(1.5 * (2.0 * (h0[0] + h1[3] + h2[5]) + (h0[0] + h0[1] + h0[2])));
+    w->hl[1] = (float)(1.5 * (2.0 * (h0[3] + h1[1] + h2[4]) + (h1[0] + h1[1] + h1[2])));
+    w->hl[2] = (float)(1.5 * (2.0 * (h0[5] + h1[4] + h2[2]) + (h2[0] + h2[1] + h2[2])));
+    /* r . C r r = sum_j r_j (r^T C_j r): only the symmetric part counts */
+    w->hs[0] = (float)h0[0];                                 /* x^3 */
+    w->hs[1] = (float)h1[1];                                 /* y^3 */
+    w->hs[2] = (float)h2[2];                                 /* z^3 */
+    w->hs[3] = (float)(2.0 * h0[3] + h1[0]);                 /* x^2 y */
+    w->hs[4] = (float)(2.0 * h0[5] + h2[0]);                 /* x^2 z */
+    w->hs[5] = (float)(2.0 * h1[3] + h0[1]);                 /* y^2 x */
+    w->hs[6] = (float)(2.0 * h1[4] + h2[1]);                 /* y^2 z */
+    w->hs[7] = (float)(2.0 * h2[5] + h0[2]);                 /* z^2 x */
+    w->hs[8] = (float)(2.0 * h2[4] + h1[2]);                 /* z^2 y */
+    w->hs[9] = (float)(2.0 * (h0[4] + h1[5] + h2[3]));       /* x y z */
+}
+
+/* Bottom-up far-field expansions (tmp: area and radius per node; mh: the
+ * full first and second moments per node, float, for the parent's shift).  Own
  * triangles enter exactly: on a triangle the area vector is constant and
  * int (x - c)(x - c)^T dA = A [(g - c)(g - c)^T + (1/12) sum_v (v - g)(v - g)^T]
  * with g its centroid; children are shifted from their centre to the
@@ -408,7 +441,7 @@ static int oct_sym(int k, int l)
  * approximation, and shifting from each child's own centre loses nothing
  * to cancellation).  Radius about c: own vertices exactly, children by the
  * triangle inequality, never more than the farthest box corner. */
-static void oct_winding_data(gr_octree *t, double *tmp)
+static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
 {
     int32_t i, j, k;
     int a, b, l;
@@ -470,6 +503,7 @@ static void oct_winding_data(gr_octree *t, double *tmp)
         }
         for (j = 0; j < nd->nchild; j++) {
             const gr_octree_wn *cw = &t->wn[nd->child + j];
+            const float *cm = mh + OCT_MH * (size_t)(nd->child + j), *ch = cm + 9;
             double sh[3], d2 = 0.0, d;
             for (a = 0; a < 3; a++) {
                 sh[a] = cw->c[a] - c[a];
@@ -478,12 +512,12 @@ static void oct_winding_data(gr_octree *t, double *tmp)
             for (a = 0; a < 3; a++) {
                 double cn = (double)cw->n[a];
                 for (b = 0; b < 3; b++)
-                    m[3 * a + b] += (double)cw->m[3 * a + b] + cn * sh[b];
+                    m[3 * a + b] += (double)cm[3 * a + b] + cn * sh[b];
                 for (b = 0; b < 3; b++)
                     for (l = b; l < 3; l++)
-                        h[6 * a + oct_sym(b, l)] += (double)cw->h[6 * a + oct_sym(b, l)] +
-                                                    (double)cw->m[3 * a + b] * sh[l] +
-                                                    (double)cw->m[3 * a + l] * sh[b] +
+                        h[6 * a + oct_sym(b, l)] += (double)ch[6 * a + oct_sym(b, l)] +
+                                                    (double)cm[3 * a + b] * sh[l] +
+                                                    (double)cm[3 * a + l] * sh[b] +
                                                     cn * sh[b] * sh[l];
             }
             d = sqrt(d2) + tmp[2 * (size_t)(nd->child + j) + 1];
@@ -508,9 +542,10 @@ static void oct_winding_data(gr_octree *t, double *tmp)
             w->n[a] = (float)n[a];
         }
         for (a = 0; a < 9; a++)
-            w->m[a] = (float)m[a];
+            mh[OCT_MH * (size_t)i + (size_t)a] = (float)m[a];
         for (a = 0; a < 18; a++)
-            w->h[a] = (float)h[a];
+            mh[OCT_MH * (size_t)i + 9 + (size_t)a] = (float)h[a];
+        oct_far_terms(w, m, h);
         w->far2 = oct_up(OCT_BETA * OCT_BETA * r2 * (1.0 + 1e-12));
     }
 }
@@ -605,6 +640,7 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
     oct_builder b;
     gr_octree *t;
     double clo[3], chi[3], side, scale, *tmp = NULL;
+    float *mh = NULL;
     int32_t i;
     int a, rc = GR_OK;
     const char *what = kind == GR_OCTREE_TRIS ? "triangles" : "points";
@@ -737,15 +773,19 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
     if (kind == GR_OCTREE_TRIS) {
         t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
         tmp = (double *)gr_alloc(ctx, (size_t)t->nnode, 2 * sizeof *tmp);
-        if (!t->wn || !tmp) {
+        mh = (float *)gr_alloc(ctx, (size_t)t->nnode, OCT_MH * sizeof *mh);
+        if (!t->wn || !tmp || !mh) {
             rc = GR_ENOMEM;
             goto done;
         }
-        oct_winding_data(t, tmp);
+        oct_winding_data(t, tmp, mh);
+        gr_free(ctx, mh);
+        mh = NULL;
         rc = oct_nearest_layout(ctx, t);
     }
 done:
     gr_free(ctx, tmp);
+    gr_free(ctx, mh);
     gr_free(ctx, b.key);
     gr_free(ctx, b.key2);
     gr_free(ctx, b.id2);

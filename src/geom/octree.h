@@ -31,16 +31,20 @@ typedef struct gr_octree_node {
  * 2018), a Taylor expansion about the area centroid c of the node's
  * triangles (a_i area vector = half the right-hand normal, A_i area):
  *   n[j]          = sum_i a_ij                              (dipole)
- *   m[3*j+k]      = sum_i a_ij (g_i - c)_k, g_i centroid      (first moment)
- *   h[6*j+s(k,l)] = sum_i a_ij/A_i int (x - c)_k (x - c)_l dA (second moment,
+ *   M[3*j+k]      = sum_i a_ij (g_i - c)_k, g_i centroid      (first moment)
+ *   H[6*j+s(k,l)] = sum_i a_ij/A_i int (x - c)_k (x - c)_l dA (second moment,
  *                   symmetric pairs in the order xx yy zz xy yz zx)
- * and far2 = (beta * radius)^2: the expansion is used when |p - c|^2 > far2. */
+ * and far2 = (beta * radius)^2: the expansion is used when |p - c|^2 > far2.
+ * M and H live only in the build's scratch; the query reads the terms it
+ * evaluates: mt = trace M, ms = symmetric part of M (xx yy zz, then halves
+ * of xy+yx, yz+zy, zx+xz), hl = the linear term 3/2 (2 tr2 + rtr) of H and
+ * hs = its cubic term r . H r r by monomial (x^3 y^3 z^3 x^2y x^2z y^2x
+ * y^2z z^2x z^2y xyz).  Query fields first: 120 bytes, two cache lines. */
 typedef struct gr_octree_wn {
     double c[3];
     float far2;
     float n[3];
-    float m[9];
-    float h[18];
+    float mt, ms[6], hl[3], hs[10];
 } gr_octree_wn;
 
 /* Nearest-triangle layout (triangle trees; defined in octree.c): per node
