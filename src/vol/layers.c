@@ -490,6 +490,37 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->top);
 }
 
+/* The fans in one line: ridge edges, fan columns, corners, ridge ends and
+ * the wall faces around those (pyramids and tetrahedra, no prism stack). */
+static void lay_log_fans(const lay_state *S, double fh_ok)
+{
+    int32_t e, c, v, f, nedge = 0, nfan = 0, nend = 0, nsplit = 0, ncap = 0;
+    size_t at = 0;
+    int k;
+    for (e = 0; S->sharp && e < S->ne; e++)
+        nedge += S->sharp[e];
+    for (c = 0; c < S->ncol; c++)
+        nfan += S->col_free[c] && S->col_fan[4 * c] >= 0;
+    for (v = 0; S->ridge_end && v < S->nn; v++)
+        nend += S->ridge_end[v];
+    for (f = 0; S->ridge_end && f < S->nf; f++)
+        for (k = 0; k < 3; k++)
+            if (S->ridge_end[S->tri[3 * f + k]]) {
+                nsplit++;
+                break;
+            }
+    while (at < S->caps.n) {
+        ncap++;
+        at += 3 + (size_t)((const int32_t *)S->caps.data)[at + 2];
+    }
+    gr_log(S->ctx, GR_LOG_INFO,
+           "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
+           "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
+           "faces%s",
+           (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok,
+           S->no_fit ? " (without the first-height fit)" : "");
+}
+
 /* Directions, cells and heights (after the columns). */
 static int lay_build(lay_state *S, int32_t *nred, double *fh_ok, double *jr)
 {
@@ -619,6 +650,8 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     }
     if (!rc)
         rc = lay_output(&S, wall, top_zone, sym_zone, out);
+    if (!rc)
+        lay_log_fans(&S, fh_ok);
     if (!rc && rep) {
         memset(rep, 0, sizeof *rep);
         rep->nwall_faces = S.nf;
