@@ -116,8 +116,7 @@ static void ridge_wedge_fix(double *t, int32_t n, double alpha)
     int32_t j = 1;
     while (j < n && t[j + 1] - t[j] > RIDGE_WEDGE_RATIO * k * t[j])
         j++;
-    if (j >= n) /* no interval short enough: a wedge all along, leave it */
-        return;
+    /* (none short enough: a wedge all along, from t[n] down) */
     for (j--; j >= 1; j--)
         t[j] = t[j + 1] / q;
 }

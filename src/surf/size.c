@@ -155,18 +155,17 @@ static int size_seg_cmp(const void *x, const void *y)
     return (a > b) - (a < b);
 }
 
-/* The width of the part at the midpoint x of segment A (on curve ca at
- * sx): the distance to the nearest segment B of the same patch whose way
- * along the ridges from x is over 3 times longer (a strip, a wedge, a tip
- * cap), searched within r; HUGE_VAL if none.  *wedge: that way turns at a
- * corner. */
+/* The width of the part at the midpoint x of segment self: the distance
+ * to the nearest segment B of the same patch whose way along the ridges
+ * from x is over 3 times longer (a strip, a wedge, a tip cap), searched
+ * within r; HUGE_VAL if none.  *wedge: that way turns at a corner. */
 static double size_width_at(const gr_bg *bg, const int32_t *twin, const size_seg *sg,
-                            int32_t ns, double maxlen, const double *x, int32_t ca, double sx,
+                            int32_t ns, double maxlen, const size_seg *self, const double *x,
                             double r, int *wedge)
 {
     const double *X = bg->m->xyz;
-    double best = r;
-    int32_t lo = 0, hi = ns, i;
+    double best = r, sx = 0.5 * (self->sa + self->sb);
+    int32_t lo = 0, hi = ns, i, ca = self->curve;
     while (lo < hi) { /* first segment with box lower x >= x - r - maxlen */
         int32_t mid = (lo + hi) / 2;
         if (sg[mid].lo < x[0] - r - maxlen)
@@ -180,8 +179,8 @@ static double size_width_at(const gr_bg *bg, const int32_t *twin, const size_seg
         double d = size_seg_dist(x, X + 3 * B->a, X + 3 * B->b), wa, wb;
         int32_t cb;
         int ea, eb;
-        if (!(d < best) || !(d > 0)) /* farther, or segment A itself */
-            continue;
+        if (!(d < best) || (B->a == self->a && B->b == self->b))
+            continue; /* farther, or segment A itself */
         cb = bg->node_kind[B->a] == GR_BG_CORNER ? -1 : B->curve;
         wa = size_way(bg, twin, ca, sx, B->a, cb, B->sa, &ea);
         cb = bg->node_kind[B->b] == GR_BG_CORNER ? -1 : B->curve;
@@ -283,8 +282,7 @@ static int size_thin(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, double hmin)
             int k, wedge;
             for (k = 0; k < 3; k++)
                 x[k] = 0.5 * (X[3 * A->a + k] + X[3 * A->b + k]);
-            w = size_width_at(bg, twin, sg, ns, maxlen, x, A->curve, 0.5 * (A->sa + A->sb), r,
-                              &wedge);
+            w = size_width_at(bg, twin, sg, ns, maxlen, A, x, r, &wedge);
             if (w == HUGE_VAL || w < hmin)
                 continue;
             if (wedge && w < SIZE_WEDGE_REFINE * r)

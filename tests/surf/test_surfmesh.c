@@ -652,8 +652,7 @@ static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int c
  * 13.0 and 16.4; the corner facet takes the corner's angle, see
  * sm_excluded).  Bounds under 20 are what the mesher reaches today:
  * wbn's pylon caps (a lens 0.05 thick, under a quarter of the size, left
- * unrefined as a wedge) and the chine's edge strips keep a few facets
- * under 20. */
+ * unrefined as a wedge) keep a few facets under 20. */
 static void test_shapes(void)
 {
     static const struct {
@@ -664,7 +663,7 @@ static void test_shapes(void)
         {"box", 1, 1, 20, 0.95},      {"plate", 1, 1, 20, 0.95},
         {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 20, 0.95},
         {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 20, 0.95},
-        {"wbn", 0, 0, 10.5, 0.95},      {"chine", 1, 1, 19, 0.95},
+        {"wbn", 0, 0, 10.5, 0.95},      {"chine", 1, 1, 20, 0.95},
         {"vg", 1, 1, 20, 0.95},       {"pitot", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -704,7 +703,7 @@ static void test_real_stl(void)
     } cases[] = {
         {"stl/tcad-wing.stl", 1, 0, 20, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
-        {"stl/tcad-shuttle.stl", 1, 1, 14, 0.95},
+        {"stl/tcad-shuttle.stl", 1, 1, 19, 0.95},
         {"stl/ilmatar-wing-binary.stl", 1, 0, 20, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
     };
