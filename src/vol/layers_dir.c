@@ -20,6 +20,7 @@
 #define LAY_FIT_LEN 1.5  /* and change length by at most this factor, */
 #define LAY_FIT_LEN_FAN 2.5 /* this one at fans and ridge ends */
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
+#define LAY_FIT_ROUNDS 6    /* sweeps then limits, each freezing columns */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -427,40 +428,54 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
     }
 }
 
-/* Columns the fit turned too far (by more than acos(LAY_FIT_COS), or a
- * face sees them at under half of their best visibility) or stretched more
- * than 2.5 times go back to their step
- * and keep their direction (and length too when a length-only change went
- * beyond LAY_FIT_LEN); returns how many. */
+/* Step v of column c within the fit's limits: turned by at most
+ * acos(LAY_FIT_COS), seen by its faces at half of their best view (or 0.9
+ * of the view of v0), 0.4 to 2.5 times as long; in length only (w = 0)
+ * within lmax. */
+static int lay_fit_ok(const lay_state *S, const int32_t *fs, int32_t n, double opt, double w,
+                      double lmax, const double *v0, const double *v)
+{
+    double d[3], d0[3], l = sqrt(lay_dot(v, v)), l0 = sqrt(lay_dot(v0, v0));
+    if (w == 0)
+        return l <= lmax * l0 && l * lmax >= l0;
+    if (!(l > 0 && l <= 2.5 * l0 && l >= 0.4 * l0))
+        return 0;
+    memcpy(d, v, sizeof d);
+    memcpy(d0, v0, sizeof d0);
+    lay_vec3_unit(d);
+    lay_vec3_unit(d0);
+    return lay_dot(d, d0) >= LAY_FIT_COS &&
+           lay_col_min_dot(S, fs, n, d) >= fmin(0.5 * opt, 0.9 * lay_col_min_dot(S, fs, n, d0));
+}
+
+/* Columns the fit took beyond its limits are brought back along the way
+ * from their step (bisection) to the last admissible point and frozen
+ * there; returns how many. */
 static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *faces,
                              const double *opt, const double *v0, const double *lmax, double *v,
                              double *w)
 {
     int32_t c, nback = 0;
     for (c = 0; c < S->ncol; c++) {
-        double d[3], d0[3], vis0, l = sqrt(lay_dot(v + 3 * c, v + 3 * c));
-        double l0 = sqrt(lay_dot(v0 + 3 * c, v0 + 3 * c));
+        const int32_t *fs = faces + start[c];
         int32_t n = start[c + 1] - start[c];
-        if (w[c] < 0 || n == 0)
+        double lo = 0, hi = 1, u[3];
+        int it, q;
+        if (w[c] < 0 || n == 0 ||
+            lay_fit_ok(S, fs, n, opt[c], w[c], lmax[c], v0 + 3 * c, v + 3 * c))
             continue;
-        if (w[c] == 0) {
-            if (!(l <= lmax[c] * l0 && l * lmax[c] >= l0)) {
-                memcpy(v + 3 * c, v0 + 3 * c, 3 * sizeof(double));
-                w[c] = -1;
-                nback++;
-            }
-            continue;
+        for (it = 0; it < 12; it++) {
+            double t = 0.5 * (lo + hi);
+            for (q = 0; q < 3; q++)
+                u[q] = v0[3 * c + q] + t * (v[3 * c + q] - v0[3 * c + q]);
+            if (lay_fit_ok(S, fs, n, opt[c], w[c], lmax[c], v0 + 3 * c, u))
+                lo = t;
+            else
+                hi = t;
         }
-        memcpy(d, v + 3 * c, 3 * sizeof(double));
-        lay_vec3_unit(d);
-        memcpy(d0, v0 + 3 * c, 3 * sizeof(double));
-        lay_vec3_unit(d0);
-        vis0 = lay_col_min_dot(S, faces + start[c], n, d0);
-        if (l > 0 && l <= 2.5 * l0 && l >= 0.4 * l0 && lay_dot(d, d0) >= LAY_FIT_COS &&
-            lay_col_min_dot(S, faces + start[c], n, d) >= fmin(0.5 * opt[c], 0.9 * vis0))
-            continue;
-        memcpy(v + 3 * c, v0 + 3 * c, 3 * sizeof(double));
-        w[c] = 0;
+        for (q = 0; q < 3; q++)
+            v[3 * c + q] = v0[3 * c + q] + lo * (v[3 * c + q] - v0[3 * c + q]);
+        w[c] = -1;
         nback++;
     }
     return nback;
@@ -476,7 +491,8 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
  * smallest change that satisfies it) move toward the least change of the
  * smoothed steps that meets them; where the faces' normals barely differ
  * the tangential freedom is weak and the change may be large, so columns
- * the fit turns or stretches too far are put back (lay_fit_guard).  Border
+ * the fit turns or stretches too far are brought back within the limits
+ * and frozen, and the sweeps go on with the others (lay_fit_guard).  Border
  * columns move in the symmetry plane only.  Columns on folds (their faces
  * see them at under LAY_FIT_OPT) and the end columns of fans only change
  * length (bending them would tilt the prisms and fan cells beside the
@@ -511,8 +527,8 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
             w[S->col_fan[4 * c]] = w[S->col_fan[4 * c + 1]] = 0;
             lmax[S->col_fan[4 * c]] = lmax[S->col_fan[4 * c + 1]] = LAY_FIT_LEN_FAN;
         }
-    for (round = 0; round < 4; round++) {
-        memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
+    memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
+    for (round = 0; round < LAY_FIT_ROUNDS; round++) {
         lay_fit_sweeps(S, v, w);
         if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
