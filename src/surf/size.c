@@ -285,8 +285,8 @@ static int size_thin(gr_ctx *ctx, gr_sizef *sf, const gr_bg *bg, double hmin)
             w = size_width_at(bg, twin, sg, ns, maxlen, A, x, r, &wedge);
             if (w == HUGE_VAL || w < hmin)
                 continue;
-            if (wedge && w < SIZE_WEDGE_REFINE * r)
-                continue;
+            if (wedge)
+                w = fmax(w, SIZE_WEDGE_REFINE * r);
             if (w < hnew[A->a]) hnew[A->a] = w;
             if (w < hnew[A->b]) hnew[A->b] = w;
         }

@@ -650,9 +650,7 @@ static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int c
  * facets at quality 0.7, angles at corners sharper than 20 degrees left
  * out (the tip caps' trailing-edge corners: naca 16.5, pylon 13.8, wbn
  * 13.0 and 16.4; the corner facet takes the corner's angle, see
- * sm_excluded).  Bounds under 20 are what the mesher reaches today:
- * wbn's pylon caps (a lens 0.05 thick, under a quarter of the size, left
- * unrefined as a wedge) keep a few facets under 20. */
+ * sm_excluded). */
 static void test_shapes(void)
 {
     static const struct {
@@ -663,7 +661,7 @@ static void test_shapes(void)
         {"box", 1, 1, 20, 0.95},      {"plate", 1, 1, 20, 0.95},
         {"sphere", 1, 1, 20, 0.95},   {"naca", 1, 1, 20, 0.95},
         {"nacelle", 1, 1, 20, 0.95},  {"pylon", 1, 1, 20, 0.95},
-        {"wbn", 0, 0, 10.5, 0.95},      {"chine", 1, 1, 20, 0.95},
+        {"wbn", 0, 0, 20, 0.95},      {"chine", 1, 1, 20, 0.95},
         {"vg", 1, 1, 20, 0.95},       {"pitot", 1, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -689,8 +687,7 @@ static void test_shapes(void)
  * slivers whatever the mesher does), while its tip caps, 0.85 thick
  * against a size of 5.1, are refined to their width (96 k triangles);
  * ilmatar-wing's trailing-edge strip (5e-4) is refined to its width.
- * Bounds under 20 are what the mesher reaches today (the shuttle's thin
- * fins next to its sharp corners).  On the two wings
+ * On the two wings
  * facets of the two sides of the trailing-edge strip used to cross, so
  * their self-intersection check is off (single = 0) and the count is
  * printed.  The cape bullets interpenetrate. */
@@ -703,7 +700,7 @@ static void test_real_stl(void)
     } cases[] = {
         {"stl/tcad-wing.stl", 1, 0, 20, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
-        {"stl/tcad-shuttle.stl", 1, 1, 19, 0.95},
+        {"stl/tcad-shuttle.stl", 1, 1, 20, 0.95},
         {"stl/ilmatar-wing-binary.stl", 1, 0, 20, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
     };
