@@ -195,11 +195,15 @@ static int fr_gather(fr_try *t)
     return gr_front_near_edges(t->m, t->o, t->R, fr_gather_one, t);
 }
 
-/* Near enough the tangent plane to be compared in it. */
-static int fr_on_sheet(const fr_try *t, const double *x)
+/* Is front node v near enough the tangent plane, and facing the same way,
+ * to be compared in it?  (The other side of a thin part, a trailing edge
+ * in the same patch, faces the other way.) */
+static int fr_on_sheet(const fr_try *t, int32_t v)
 {
-    double d[3] = {x[0] - t->o[0], x[1] - t->o[1], x[2] - t->o[2]};
-    return fabs(fr_dot(d, t->n)) < 0.5 * t->R;
+    const fr_node *nd = FR_N(t->m, v);
+    double d[3] = {nd->x[0] - t->o[0], nd->x[1] - t->o[1], nd->x[2] - t->o[2]};
+    return fabs(fr_dot(d, t->n)) < 0.5 * t->R &&
+           fr_dot(gr_front_bg_normal(t->m, nd->bgtri), t->n) > 0;
 }
 
 /* ---- validity ---- */
@@ -282,7 +286,7 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
         const fr_edge *e = FR_E(m, GR_VEC_AT(&t->edges, int32_t, i));
         const double *xp = FR_N(m, e->a)->x, *xq = FR_N(m, e->b)->x;
         double P[2], Q[2];
-        if (!fr_on_sheet(t, xp) && !fr_on_sheet(t, xq))
+        if (!fr_on_sheet(t, e->a) && !fr_on_sheet(t, e->b))
             continue;
         fr_to2d(t, xp, P);
         fr_to2d(t, xq, Q);
@@ -307,7 +311,7 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
         int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
         const double *xv = FR_N(m, v)->x;
         double P[2];
-        if (v == t->a || v == t->b || v == c || !fr_on_sheet(t, xv))
+        if (v == t->a || v == t->b || v == c || !fr_on_sheet(t, v))
             continue;
         fr_to2d(t, xv, P);
         if (gr_orient2d(t->A, t->B, P) >= 0 && gr_orient2d(t->B, C, P) >= 0 &&
@@ -374,15 +378,30 @@ static int fr_push_node(fr_try *t, int32_t v, double key)
     return gr_vec_push(t->m->ctx, &t->cand, &c);
 }
 
-/* The ideal point at a fraction of the apex height, projected. */
-static int fr_push_point(fr_try *t, double f, double key)
+/* The ideal point at a fraction f of the apex height, projected (out,
+ * facet returned); *moved: how far the projection took it. */
+static int32_t fr_ideal(const fr_try *t, double f, double *out, double *moved)
 {
     double ht = sqrt(fmax(t->d * t->d - 0.25 * t->L * t->L, 0.0)), x[3];
-    fr_cand c;
+    int32_t bt;
     int k;
     for (k = 0; k < 3; k++)
         x[k] = t->o[k] + f * ht * t->e2[k];
-    c.bt = gr_front_project(t->m, t->tmid, x, c.x);
+    bt = gr_front_project(t->m, t->tmid, x, out);
+    *moved = fr_len(x, out) / (f * ht > 0 ? f * ht : 1.0);
+    return bt;
+}
+
+/* The ideal point as a candidate, unless the projection moved it by half
+ * its height or more: then it fell off the patch (onto its border, where
+ * the mesh already is) or the surface turns too fast for this step. */
+static int fr_push_point(fr_try *t, double f, double key)
+{
+    fr_cand c;
+    double moved;
+    c.bt = fr_ideal(t, f, c.x, &moved);
+    if (!(moved < 0.5))
+        return GR_OK;
     c.key = key;
     c.node = -1;
     return gr_vec_push(t->m->ctx, &t->cand, &c);
@@ -393,14 +412,10 @@ static int fr_push_point(fr_try *t, double f, double key)
 static int fr_candidates(fr_try *t)
 {
     const fr_mesh *m = t->m;
-    fr_cand *ideal;
-    double ip[3];
+    double ip[3], moved;
     size_t i;
     t->cand.n = 0;
-    GR_TRY(fr_push_point(t, 1.0, 0));
-    ideal = &GR_VEC_AT(&t->cand, fr_cand, 0);
-    memcpy(ip, ideal->x, sizeof ip);
-    t->cand.n = 0;
+    fr_ideal(t, 1.0, ip, &moved);
     for (i = 0; i < t->nodes.n; i++) {
         int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
         double dv = fr_len(FR_N(m, v)->x, ip);
@@ -582,6 +597,9 @@ int gr_front_advance(fr_mesh *m)
                           "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
             break;
         }
+        if (fmod(steps, 20000.0) == 0)
+            gr_log(m->ctx, GR_LOG_DEBUG, "surf front: %.0f steps, %d live edges, %d triangles, "
+                   "%d removals", steps, (int)m->live.n, (int)m->ntri_patch, (int)unmeshed);
         rc = fr_try_edge(&t, e, fe->tries >= 2, &made);
         if (rc != GR_OK || made)
             continue;
