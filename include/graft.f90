@@ -209,6 +209,50 @@ module graft
        integer(c_int) :: gr_vinokur
      end function gr_vinokur
 
+     ! Octree over ntri triangles tri(3, ntri) (0-based ids into xyz(3, *)); the
+     ! tree keeps pointers to xyz and tri: keep them alive and unchanged
+     ! (declare them target).  Free with gr_octree_free.
+     function gr_octree_build_tris(ctx, xyz, tri, ntri, t) bind(C, name="gr_octree_build_tris")
+       import :: c_ptr, c_int, c_int32_t, c_double
+       type(c_ptr), value :: ctx
+       real(c_double), intent(in) :: xyz(*)
+       integer(c_int32_t), intent(in) :: tri(*)
+       integer(c_int32_t), value :: ntri
+       type(c_ptr), intent(out) :: t
+       integer(c_int) :: gr_octree_build_tris
+     end function gr_octree_build_tris
+
+     subroutine gr_octree_free(ctx, t) bind(C, name="gr_octree_free")
+       import :: c_ptr
+       type(c_ptr), value :: ctx, t
+     end subroutine gr_octree_free
+
+     ! Nearest triangle (0-based, -1 for a non-finite point) of each of n points
+     ! p(3, n), with the closest points and distances (wall distance); nthread 0
+     ! = every core.
+     function gr_octree_nearest_tris(ctx, t, n, p, nthread, id, closest, dist) &
+          bind(C, name="gr_octree_nearest_tris")
+       import :: c_ptr, c_int, c_int32_t, c_double
+       type(c_ptr), value :: ctx, t
+       integer(c_int32_t), value :: n
+       real(c_double), intent(in) :: p(*)
+       integer(c_int), value :: nthread
+       integer(c_int32_t), intent(out) :: id(*)
+       real(c_double), intent(out) :: closest(*), dist(*)
+       integer(c_int) :: gr_octree_nearest_tris
+     end function gr_octree_nearest_tris
+
+     ! Generalised winding numbers of n points p(3, n) (about 1 inside, 0 outside).
+     function gr_winding_numbers(ctx, t, n, p, nthread, w) bind(C, name="gr_winding_numbers")
+       import :: c_ptr, c_int, c_int32_t, c_double
+       type(c_ptr), value :: ctx, t
+       integer(c_int32_t), value :: n
+       real(c_double), intent(in) :: p(*)
+       integer(c_int), value :: nthread
+       real(c_double), intent(out) :: w(*)
+       integer(c_int) :: gr_winding_numbers
+     end function gr_winding_numbers
+
      function gr_c_strlen(s) bind(C, name="strlen")
        import :: c_ptr, c_size_t
        type(c_ptr), value :: s

@@ -71,11 +71,43 @@ program test_fortran
   call check(rc == GR_OK .and. par%sym_axis == 1 .and. par%feature_angle == 40d0, "params tail")
   rc = gr_vol_params_set(ctx, par, "colour"//c_null_char, "1"//c_null_char, "f"//c_null_char)
   call check(rc == GR_EINVAL .and. index(gr_message(ctx), "colour") > 0, "params unknown key")
+  call octree_checks(ctx)
   call gr_ctx_destroy(ctx)
 
   print '(a, i0, a, i0, a)', "test_fortran: ", npass, " passed, ", nfail, " failed, 0 skipped"
   if (nfail > 0) stop 1
 contains
+  ! wall distance and inside/outside of points against the unit cube's
+  ! surface (12 outward triangles), from Fortran arrays
+  subroutine octree_checks(ctx)
+    type(c_ptr), value :: ctx
+    real(c_double), target :: cx(3, 8)
+    integer(c_int32_t), target :: ct(3, 12)
+    real(c_double) :: q(3, 3), cl(3, 3), dd(3), w(3)
+    integer(c_int32_t) :: id(3)
+    type(c_ptr) :: t
+    integer :: k
+    do k = 0, 7
+       cx(:, k + 1) = [real(iand(k, 1), c_double), real(iand(k / 2, 1), c_double), &
+            real(iand(k / 4, 1), c_double)]
+    end do
+    ct = reshape([0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4, &
+         2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5], [3, 12])
+    rc = gr_octree_build_tris(ctx, cx, ct, 12, t)
+    call check(rc == GR_OK, "octree build")
+    q(:, 1) = [0.5d0, 0.5d0, 0.25d0]   ! inside, 0.25 from z = 0
+    q(:, 2) = [0.5d0, 2.0d0, 0.5d0]    ! outside, 1 from y = 1
+    q(:, 3) = [1.5d0, 1.5d0, 0.5d0]    ! outside, sqrt(0.5) from an edge
+    rc = gr_octree_nearest_tris(ctx, t, 3, q, 0, id, cl, dd)
+    call check(rc == GR_OK .and. abs(dd(1) - 0.25d0) < 1d-15 .and. abs(dd(2) - 1d0) < 1d-15 &
+         .and. abs(dd(3) - sqrt(0.5d0)) < 1d-15 .and. abs(cl(3, 1)) < 1d-15 .and. id(1) >= 0, &
+         "nearest triangles (wall distance)")
+    rc = gr_winding_numbers(ctx, t, 3, q, 1, w)
+    call check(rc == GR_OK .and. abs(w(1) - 1d0) < 1d-9 .and. abs(w(2)) < 1d-9, &
+         "winding numbers")
+    call gr_octree_free(ctx, t)
+  end subroutine octree_checks
+
   subroutine check(ok, what)
     logical, intent(in) :: ok
     character(len=*), intent(in) :: what
