@@ -407,6 +407,40 @@ static int fr_push_point(fr_try *t, double f, double key)
     return gr_vec_push(t->m->ctx, &t->cand, &c);
 }
 
+/* A loop of three edges is closed first, then a small unmeshed angle at
+ * a or b (below 70 degrees): its other front neighbour is the candidate
+ * (Lohner and Parikh). */
+static int fr_close_angles(fr_try *t)
+{
+    const fr_mesh *m = t->m;
+    double tab = fr_angle(t, t->pa, t->pb), tba = fr_angle(t, t->pb, t->pa);
+    double lim = 70.0 / 360.0 * FR_TWO_PI;
+    int32_t l;
+    for (l = FR_N(m, t->a)->in; l >= 0; l = FR_L(m, l)->next) {
+        const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+        double w;
+        if (e->pos < 0 || e->a == t->b)
+            continue;
+        w = fr_ccw(tab, fr_angle(t, t->pa, FR_N(m, e->a)->x));
+        if (w > 0 && w < lim)
+            GR_TRY(fr_push_node(t, e->a, -2.0 + w));
+    }
+    for (l = FR_N(m, t->b)->out; l >= 0; l = FR_L(m, l)->next) {
+        const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+        double w;
+        if (e->pos < 0 || e->b == t->a)
+            continue;
+        if (gr_front_find_edge(m, e->b, t->a) >= 0) { /* a loop of three */
+            GR_TRY(fr_push_node(t, e->b, -3.0));
+            continue;
+        }
+        w = fr_ccw(fr_angle(t, t->pb, FR_N(m, e->b)->x), tba);
+        if (w > 0 && w < lim)
+            GR_TRY(fr_push_node(t, e->b, -2.0 + w));
+    }
+    return GR_OK;
+}
+
 /* Candidates in the order they are tried (strict) or all of them
  * (relaxed, the best wins). */
 static int fr_candidates(fr_try *t)
@@ -415,6 +449,7 @@ static int fr_candidates(fr_try *t)
     double ip[3], moved;
     size_t i;
     t->cand.n = 0;
+    GR_TRY(fr_close_angles(t));
     fr_ideal(t, 1.0, ip, &moved);
     for (i = 0; i < t->nodes.n; i++) {
         int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);

@@ -203,10 +203,11 @@ static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const
 
 /* Every graft shape with its defaults.  Bounds: the issue's 20 degrees
  * and 95%, or (marked) a little under what the front reaches today where
- * it falls short: the tip caps of naca and pylon (thinner than the size
- * near the trailing edge) and wbn's open symmetry-plane border (nodes on
- * an open border are not smoothed).  pitot's and wbn's parts cross each
- * other, so their self-intersection check is off, as in test_surfmesh. */
+ * the geometry forbids it: the trailing-edge angle of the naca and pylon
+ * tip caps (16.2 and 13.7 degrees, the remesher's figures too), wbn's
+ * seams and the chine's edge strips (19.1 degrees with the remesher).
+ * pitot's and wbn's parts cross each other, so their self-intersection
+ * check is off, as in test_surfmesh. */
 static void test_shapes(void)
 {
     static const struct {
@@ -214,9 +215,9 @@ static void test_shapes(void)
         ft_want w;
     } cases[] = {
         {"box", {1, 1, 20, 0.95}},     {"plate", {1, 1, 20, 0.95}},
-        {"sphere", {1, 1, 20, 0.95}},  {"naca", {1, 1, 7, 0.95}},     /* short */
-        {"nacelle", {1, 1, 20, 0.95}}, {"pylon", {1, 1, 6, 0.95}},    /* short */
-        {"wbn", {0, 0, 4, 0.95}},      /* short */
+        {"sphere", {1, 1, 20, 0.95}},  {"naca", {1, 1, 16, 0.95}},    /* short */
+        {"nacelle", {1, 1, 20, 0.95}}, {"pylon", {1, 1, 13, 0.95}},   /* short */
+        {"wbn", {0, 0, 12, 0.95}},     /* short */
         {"chine", {1, 1, 19, 0.95}},   /* short, as the remesher */
         {"vg", {1, 1, 20, 0.95}},
         {"pitot", {1, 0, 20, 0.95}},
@@ -296,7 +297,7 @@ static void test_real_stl(void)
         ft_want w;
     } cases[] = {
         {"stl/tcad-fuselage-open.stl", {0, 1, 20, 0.95}},
-        {"stl/tcad-shuttle.stl", {1, 1, 5, 0.95}},  /* short: thin fin edges */
+        {"stl/tcad-shuttle.stl", {1, 1, 10, 0.95}}, /* short: thin fin edges */
         {"stl/cape-bullet-5-interpenetrating.stl", {1, 0, 20, 0.95}},
     };
     gr_ctx *ctx;
