@@ -551,7 +551,7 @@ static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
     t->pb = FR_N(m, t->b)->x;
     t->strict = !relaxed;
     fr_frame(t);
-    t->R = fmax((relaxed ? 4.0 : 3.0) * t->d, 1.1 * fr_neighbour_reach(t));
+    t->R = fmax((relaxed ? 3.0 : 2.2) * t->d, 1.1 * fr_neighbour_reach(t));
     GR_TRY(fr_gather(t));
     GR_TRY(fr_candidates(t));
     /* relaxed: the best triangle on an existing node, a new point only

@@ -22,6 +22,8 @@ typedef struct fr_opt {
     int32_t *adj;  /* 3 per triangle: side across, -1 open */
     uint8_t *rf;   /* 3 per triangle: side is a ridge or a border */
     int32_t *vtri; /* per node: one triangle, -1 none */
+    uint8_t *calm; /* per node: smoothing would not move it until its
+                      ring changes */
     gr_vec fan;
 } fr_opt;
 
@@ -92,7 +94,8 @@ static int fr_o_build(fr_opt *o)
     o->adj = (int32_t *)gr_alloc(ctx, 3 * (size_t)nt0 + 3, sizeof(int32_t));
     o->rf = (uint8_t *)gr_calloc(ctx, 3 * (size_t)nt0 + 3, 1);
     o->vtri = (int32_t *)gr_alloc(ctx, (size_t)nv + 1, sizeof(int32_t));
-    if (!o->T || !o->adj || !o->rf || !o->vtri)
+    o->calm = (uint8_t *)gr_calloc(ctx, (size_t)nv + 1, 1);
+    if (!o->T || !o->adj || !o->rf || !o->vtri || !o->calm)
         return GR_ENOMEM;
     for (t = 0; t < nv; t++)
         o->vtri[t] = -1;
@@ -218,6 +221,17 @@ static void fr_o_flip(fr_opt *o, int32_t t, int k)
     fr_o_glue(o, 3 * u + 1, s_bc, r_bc);
     o->vtri[a] = o->vtri[c] = o->vtri[d] = t;
     o->vtri[b] = u;
+    o->calm[a] = o->calm[b] = o->calm[c] = o->calm[d] = 0;
+}
+
+/* Let every node of the fan in o->fan (n triangles) be smoothed again. */
+static void fr_o_wake(fr_opt *o, int32_t n)
+{
+    int32_t i;
+    for (i = 0; i < n; i++) {
+        const int32_t *T = o->T + 4 * GR_VEC_AT(&o->fan, int32_t, i);
+        o->calm[T[0]] = o->calm[T[1]] = o->calm[T[2]] = 0;
+    }
 }
 
 /* Is there an edge c-d?  (Walks c's fan; unknown counts as yes.) */
@@ -347,14 +361,20 @@ static int fr_o_smooth_pass(fr_opt *o, int32_t *count)
     *count = 0;
     for (v = 0; v < nv && rc == GR_OK; v++) {
         int32_t n;
-        if (FR_N(o->m, v)->curve != -1 || o->vtri[v] < 0)
+        if (FR_N(o->m, v)->curve != -1 || o->vtri[v] < 0 || o->calm[v])
             continue;
         n = fr_o_fan(o, v);
         if (n <= 0)
             continue;
         rc = gr_vec_reserve(o->m->ctx, &nrm, (size_t)n);
-        if (rc == GR_OK)
-            *count += fr_o_smooth_node(o, v, n, (double *)nrm.data);
+        if (rc != GR_OK)
+            break;
+        if (fr_o_smooth_node(o, v, n, (double *)nrm.data)) {
+            fr_o_wake(o, n);
+            (*count)++;
+        } else {
+            o->calm[v] = 1;
+        }
     }
     gr_vec_free(o->m->ctx, &nrm);
     return rc;
@@ -387,6 +407,7 @@ int gr_front_improve(fr_mesh *m, int32_t iterations)
     gr_free(m->ctx, o.adj);
     gr_free(m->ctx, o.rf);
     gr_free(m->ctx, o.vtri);
+    gr_free(m->ctx, o.calm);
     gr_vec_free(m->ctx, &o.fan);
     return rc;
 }

@@ -287,9 +287,9 @@ static void test_bad_method(void)
     gr_ctx_destroy(ctx);
 }
 
-/* The shared STL files.  The two wings are not in the list: the front
- * does not close on tcad-wing's planar patches yet and is too slow on
- * ilmatar-wing (see bench_front); the cape bullets interpenetrate. */
+/* The shared STL files.  The two wings (35 k and 100 k triangles) are
+ * too large for a unit test under the sanitizers: bench_front meshes
+ * them with both methods.  The cape bullets interpenetrate. */
 static void test_real_stl(void)
 {
     static const struct {
