@@ -3,7 +3,9 @@
  * patch border, never folding) and tangential smoothing of the nodes
  * inside the patches (to the area-weighted centroid of their ring, then
  * projected onto the background patch; accepted when the ring's worst
- * quality does not drop below min(old, 0.5) and no facet turns over).
+ * quality does not drop below min(old, 0.8) and no facet turns over:
+ * trimesh's 0.5 let nodes beside finely spaced ridge nodes be pulled out
+ * into tall triangles, ilmatar-wing 17.6 deg against 25.0 with 0.8).
  * Ridge nodes keep the positions the ridge distribution gave them
  * (Vinokur's stretching or the ridge table); corners never move.
  *
@@ -339,7 +341,7 @@ static int fr_o_smooth_node(fr_opt *o, int32_t v, int32_t n, double *oldn)
         if (bt < 0)
             return 0;
         qnew = fr_o_ring_quality(o, v, n, p, oldn);
-        if (qnew > 0 && (qnew >= qold || qnew >= 0.5)) {
+        if (qnew > 0 && (qnew >= qold || qnew >= 0.8)) {
             int moved = sqrt((p[0] - nd->x[0]) * (p[0] - nd->x[0]) +
                              (p[1] - nd->x[1]) * (p[1] - nd->x[1]) +
                              (p[2] - nd->x[2]) * (p[2] - nd->x[2])) > 0.02 * nd->h;
