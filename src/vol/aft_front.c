@@ -173,8 +173,9 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
  * outwards): 1 when apart. */
 static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
-    return flo[0] > hi[0] || fhi[0] < lo[0] || flo[1] > hi[1] || fhi[1] < lo[1] ||
-           flo[2] > hi[2] || fhi[2] < lo[2];
+    /* | rather than ||: no branch to mispredict */
+    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
+           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
 
 /* The entries of a cell whose boxes meet [lo, hi], their nodes once. */

@@ -37,7 +37,10 @@ double gr_aft_quality(const double *p0, const double *p1, const double *p2, cons
         return -1;
     if (v == 0)
         return 0;
-    return 12 * cbrt(3 * v) * cbrt(3 * v) / l2;
+    {
+        double c = cbrt(3 * v); /* once: (12 c) c as before */
+        return 12 * c * c / l2;
+    }
 }
 
 static void aft_tri_xyz(const gr_aft *a, const int32_t *u, double t[9])
@@ -293,8 +296,9 @@ static void aft_fbox(const gr_aft *a, const int32_t *t, int n, float lo[3], floa
 
 static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
-    return flo[0] > hi[0] || fhi[0] < lo[0] || flo[1] > hi[1] || fhi[1] < lo[1] ||
-           flo[2] > hi[2] || fhi[2] < lo[2];
+    /* | rather than ||: no branch to mispredict */
+    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
+           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
 
 static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
