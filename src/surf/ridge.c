@@ -167,6 +167,37 @@ static int ridge_wedges(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const int32_
     return rc;
 }
 
+int gr_ridges_sharp_corners(gr_ctx *ctx, const gr_bg *bg, double below, int32_t *count,
+                            double *min_angle, int32_t *where)
+{
+    gr_hash ch;
+    gr_vec ang;
+    size_t s;
+    int rc;
+    *count = 0;
+    *min_angle = 360;
+    *where = -1;
+    gr_vec_init(&ang, sizeof(double));
+    rc = ridge_corner_angles(ctx, bg, &ch, &ang);
+    if (rc == GR_OK)
+        for (s = 0; s < ch.cap; s++) {
+            const int32_t *key = ch.keys + 2 * s;
+            double a;
+            if (key[0] == -1)
+                continue;
+            a = GR_VEC_AT(&ang, double, ch.vals[s]);
+            if (a < below)
+                (*count)++;
+            if (a < *min_angle) {
+                *min_angle = a;
+                *where = key[0]; /* keys are sorted: the node, then nnode + patch */
+            }
+        }
+    gr_hash_free(ctx, &ch);
+    gr_vec_free(ctx, &ang);
+    return rc;
+}
+
 static int32_t ridge_start(const gr_bg *bg, int32_t c)
 {
     return bg->curve_node[bg->curve_ptr[c]];

@@ -18,5 +18,11 @@ typedef struct gr_ridges {
 int gr_ridges_build(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const gr_sizef *sf,
                     const gr_surf_opts *o);
 void gr_ridges_free(gr_ctx *ctx, gr_ridges *r);
+/* Corners of bg where a patch's angle (sum of its facets' angles there)
+ * is under below degrees: their number, the smallest corner angle of all
+ * and its node (-1: no corner).  No facet at such a corner can have a
+ * larger angle there. */
+int gr_ridges_sharp_corners(gr_ctx *ctx, const gr_bg *bg, double below, int32_t *count,
+                            double *min_angle, int32_t *where);
 
 #endif

@@ -42,6 +42,22 @@ static int surf_refuse(gr_ctx *ctx, const gr_bg *bg)
     return GR_OK;
 }
 
+/* Say where the geometry bounds the angles: corners sharper than 20
+ * degrees keep their angle in the facet there. */
+static int surf_say_sharp(gr_ctx *ctx, const gr_bg *bg)
+{
+    int32_t n, v;
+    double amin;
+    GR_TRY(gr_ridges_sharp_corners(ctx, bg, 20.0, &n, &amin, &v));
+    if (n > 0) {
+        const double *x = bg->m->xyz + 3 * v;
+        gr_log(ctx, GR_LOG_INFO, "surf: %d corners sharper than 20 degrees, the sharpest %.1f "
+               "degrees at (%g, %g, %g): the facets there keep those angles", (int)n, amin,
+               x[0], x[1], x[2]);
+    }
+    return GR_OK;
+}
+
 static void surf_measure(const gr_mesh *m, gr_surf_report *r)
 {
     int32_t t, good = 0;
@@ -169,6 +185,8 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         rc = gr_sizef_build(ctx, &sf, &bg, &o);
     if (rc == GR_OK)
         rc = gr_ridges_build(ctx, &rd, &bg, &sf, &o);
+    if (rc == GR_OK)
+        rc = surf_say_sharp(ctx, &bg);
     gr_log(ctx, GR_LOG_DEBUG, "surf: size field (%g to %g) and ridges done at %.3f s",
            rc == GR_OK ? sf.hmin : 0.0, rc == GR_OK ? sf.hmax : 0.0, gr_time_now() - t0);
     if (rc == GR_OK && o.method == GR_SURF_FRONT)
