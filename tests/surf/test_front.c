@@ -204,8 +204,8 @@ static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const
 /* Every graft shape with its defaults.  Bounds: the issue's 20 degrees
  * and 95%, or (marked) a little under what the front reaches today where
  * the geometry forbids it: the trailing-edge angle of the naca and pylon
- * tip caps (16.2 and 13.7 degrees, the remesher's figures too), wbn's
- * seams and the chine's edge strips (19.1 degrees with the remesher).
+ * tip caps (16.2 and 13.7 degrees, the remesher's figures too) and wbn's
+ * seams (12.4, as the remesher).
  * pitot's and wbn's parts cross each other, so their self-intersection
  * check is off, as in test_surfmesh. */
 static void test_shapes(void)
@@ -218,7 +218,7 @@ static void test_shapes(void)
         {"sphere", {1, 1, 20, 0.95}},  {"naca", {1, 1, 16, 0.95}},    /* short */
         {"nacelle", {1, 1, 20, 0.95}}, {"pylon", {1, 1, 13, 0.95}},   /* short */
         {"wbn", {0, 0, 12, 0.95}},     /* short */
-        {"chine", {1, 1, 19, 0.95}},   /* short, as the remesher */
+        {"chine", {1, 1, 20, 0.95}},
         {"vg", {1, 1, 20, 0.95}},
         {"pitot", {1, 0, 20, 0.95}},
     };
