@@ -454,12 +454,22 @@ static void fr_patch_reset(fr_mesh *m)
     m->heap.n = 0;
 }
 
-/* An empty octree for the next patch, its root the background's box. */
+/* An empty octree for the next patch, its root the patch's box. */
 static int fr_oct_reset(fr_mesh *m)
 {
-    const double *b = m->bg->bbox;
-    int32_t root;
+    const gr_bg *bg = m->bg;
+    double b[6] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    int32_t root, i;
     int k;
+    for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
+        const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
+        int j;
+        for (j = 0; j < 3; j++)
+            for (k = 0; k < 3; k++) {
+                b[k] = fmin(b[k], bg->m->xyz[3 * T[j] + k]);
+                b[3 + k] = fmax(b[3 + k], bg->m->xyz[3 * T[j] + k]);
+            }
+    }
     m->osize = 0;
     for (k = 0; k < 3; k++)
         m->osize = fmax(m->osize, b[3 + k] - b[k]);
