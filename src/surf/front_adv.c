@@ -574,6 +574,85 @@ static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
     return fr_make(m, e, &GR_VEC_AT(&t->cand, fr_cand, best), t);
 }
 
+/* The loop of live edges through e (each node leaving by one edge only)
+ * into loop; its length, 0 when longer than cap or ambiguous. */
+static int32_t fr_loop(const fr_mesh *m, int32_t e, int32_t *loop, int32_t cap)
+{
+    int32_t n = 0, cur = e;
+    do {
+        int32_t l, next = -1, count = 0;
+        if (n == cap)
+            return 0;
+        loop[n++] = cur;
+        for (l = FR_N(m, FR_E(m, cur)->b)->out; l >= 0; l = FR_L(m, l)->next)
+            if (FR_E(m, FR_L(m, l)->item)->pos >= 0) {
+                next = FR_L(m, l)->item;
+                count++;
+            }
+        if (count != 1)
+            return 0;
+        cur = next;
+    } while (cur != e);
+    return n;
+}
+
+/* Last resort for a small loop (3 to 12 edges) the front could not close:
+ * a fan from its centroid projected onto the patch, when every triangle of
+ * the fan faces the way the background does at the centroid and turns by
+ * less than 120 degrees from it at its nodes (an end cap thinner than the
+ * size: a tube's rounded tip). */
+static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
+{
+    int32_t loop[12], n = fr_loop(m, e, loop, 12), i, bt, c, id;
+    double g[3] = {0, 0, 0}, ns[3] = {0, 0, 0}, p[3], r = 0;
+    int k;
+    *closed = 0;
+    if (n < 3)
+        return GR_OK;
+    for (i = 0; i < n; i++) {
+        const fr_node *nd = FR_N(m, FR_E(m, loop[i])->a);
+        const double *nn = gr_front_bg_normal(m, nd->bgtri);
+        for (k = 0; k < 3; k++) {
+            g[k] += nd->x[k] / n;
+            ns[k] += nn[k];
+        }
+    }
+    /* a loop round a tube: its centroid is inside, the cap lies along the
+     * nodes' mean normal */
+    for (i = 0; i < n; i++)
+        r += fr_len(FR_N(m, FR_E(m, loop[i])->a)->x, g) / n;
+    if (fr_dot(ns, ns) > 0.01 * n * n) {
+        fr_unit(ns);
+        for (k = 0; k < 3; k++)
+            g[k] += r * ns[k];
+    }
+    bt = gr_front_project(m, FR_N(m, FR_E(m, e)->a)->bgtri, g, p);
+    for (i = 0; i < n; i++) {
+        const fr_edge *f = FR_E(m, loop[i]);
+        const double *pa = FR_N(m, f->a)->x, *pb = FR_N(m, f->b)->x;
+        double u[3], w[3], nt[3], ln;
+        for (k = 0; k < 3; k++) {
+            u[k] = pb[k] - pa[k];
+            w[k] = p[k] - pa[k];
+        }
+        fr_cross(u, w, nt);
+        ln = sqrt(fr_dot(nt, nt));
+        if (!(ln > 0) || fr_dot(nt, gr_front_bg_normal(m, bt)) < 0.1 * ln ||
+            fr_dot(nt, gr_front_bg_normal(m, FR_N(m, f->a)->bgtri)) < -0.5 * ln ||
+            gr_tri_quality(pa, pb, p) < 0.05)
+            return GR_OK;
+    }
+    GR_TRY(gr_front_add_node(m, p, bt, -1, &c));
+    for (i = 0; i < n; i++) {
+        const fr_edge *f = FR_E(m, loop[i]);
+        int32_t a = f->a, b = f->b;
+        gr_front_kill_edge(m, loop[i]);
+        GR_TRY(gr_front_add_tri(m, a, b, c, &id));
+    }
+    *closed = 1;
+    return GR_OK;
+}
+
 /* Patch area over the smallest size: a bound on the work. */
 static double fr_budget(const fr_mesh *m)
 {
@@ -642,6 +721,11 @@ int gr_front_advance(fr_mesh *m)
         fe->tries++;
         if (fe->tries >= 4) {
             int32_t a = fe->a, b = fe->b;
+            int closed = 0;
+            rc = fr_close_loop(m, e, &closed);
+            if (rc != GR_OK || closed)
+                continue;
+            fe = FR_E(m, e);
             unmeshed++;
             rc = fr_unmesh(m, a);
             if (rc == GR_OK)

@@ -15,6 +15,26 @@
 #include "core/hash.h"
 #include "surf/bg.h"
 
+/* Warnings that the remesher took over from a front that did not close. */
+static int ft_fallbacks;
+
+static void ft_log(void *user, int level, const char *msg)
+{
+    (void)user;
+    if (level == GR_LOG_WARN && strstr(msg, "remesher takes over")) {
+        printf("  %s\n", msg);
+        ft_fallbacks++;
+    }
+}
+
+static gr_ctx *ft_ctx(void)
+{
+    gr_ctx *ctx;
+    gr_ctx_create(&ctx);
+    gr_ctx_set_log(ctx, ft_log, NULL);
+    return ctx;
+}
+
 /* ---- invariants ---- */
 
 /* Border edges (one triangle), or -1 when an edge has three or more
@@ -182,12 +202,14 @@ static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const
     int32_t border;
     memset(&o, 0, sizeof o);
     o.method = GR_SURF_FRONT;
+    ft_fallbacks = 0;
     if (gr_surf_mesh(ctx, bg, &o, &m, &r) != GR_OK) {
         gr_test_fail_s(__FILE__, __LINE__, name, "front failed", gr_ctx_message(ctx));
         return;
     }
     printf("%-26s front %6d triangles, min angle %5.2f, q>=0.7 %5.1f%%\n", name, r.ntri,
            r.min_angle, 100 * r.q07_fraction);
+    GR_CHECK_EQ(ft_fallbacks, 0);
     border = ft_edges(ctx, &m);
     GR_CHECK(border >= 0);
     if (w->closed)
@@ -222,9 +244,8 @@ static void test_shapes(void)
         {"vg", {1, 1, 20, 0.95}},
         {"pitot", {1, 0, 20, 0.95}},
     };
-    gr_ctx *ctx;
+    gr_ctx *ctx = ft_ctx();
     size_t i;
-    gr_ctx_create(&ctx);
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         gr_mesh bg;
         if (gr_shape_make(ctx, cases[i].kind, NULL, &bg) != GR_OK) {
@@ -251,7 +272,9 @@ static void ft_count(gr_ctx *ctx, const char *kind, double h)
     memset(&o, 0, sizeof o);
     o.method = GR_SURF_FRONT;
     o.size = h;
+    ft_fallbacks = 0;
     GR_CHECK_OK(ctx, gr_surf_mesh(ctx, &bg, &o, &m, &r));
+    GR_CHECK_EQ(ft_fallbacks, 0);
     expect = r.area / (0.433 * h * h);
     printf("%s h %g: %d triangles, area / (0.433 h^2) = %.0f (ratio %.3f), min angle %.2f\n",
            kind, h, r.ntri, expect, r.ntri / expect, r.min_angle);
@@ -264,11 +287,36 @@ static void ft_count(gr_ctx *ctx, const char *kind, double h)
 
 static void test_uniform_count(void)
 {
-    gr_ctx *ctx;
-    gr_ctx_create(&ctx);
+    gr_ctx *ctx = ft_ctx();
     ft_count(ctx, "sphere", 0.08);
     ft_count(ctx, "box", 0.1);
     ft_count(ctx, "nacelle", 0.15);
+    gr_ctx_destroy(ctx);
+}
+
+/* pitot --plate as an STL (float coordinates): the front does not close
+ * yet round the tube's rounded end (thinner than the size); the remesher
+ * takes over with a warning, so the user still gets a closed mesh. */
+static void test_fallback(void)
+{
+    gr_ctx *ctx = ft_ctx();
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_mesh bg, m;
+    int32_t i;
+    memset(&so, 0, sizeof so);
+    so.plate = 1;
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, "pitot", &so, &bg));
+    for (i = 0; i < 3 * bg.nnode; i++) /* as written to and read from an STL */
+        bg.xyz[i] = (double)(float)bg.xyz[i];
+    memset(&o, 0, sizeof o);
+    o.method = GR_SURF_FRONT;
+    ft_fallbacks = 0;
+    GR_CHECK_OK(ctx, gr_surf_mesh(ctx, &bg, &o, &m, NULL));
+    GR_CHECK_EQ(ft_fallbacks, 1);
+    GR_CHECK_EQ(ft_edges(ctx, &m), 0);
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &bg);
     gr_ctx_destroy(ctx);
 }
 
@@ -306,7 +354,7 @@ static void test_real_stl(void)
         gr_test_skip("../shared/data absent");
         return;
     }
-    gr_ctx_create(&ctx);
+    ctx = ft_ctx();
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const char *path = gr_test_data(cases[i].file);
         gr_mesh bg;
@@ -324,6 +372,7 @@ int main(void)
 {
     GR_RUN(test_shapes);
     GR_RUN(test_uniform_count);
+    GR_RUN(test_fallback);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
     return gr_test_end("test_front");
