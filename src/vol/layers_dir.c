@@ -15,12 +15,12 @@
 #include <string.h>
 #include "core/ctx.h"
 
-#define LAY_FIT_IT 200  /* Kaczmarz sweeps of the first-height fit at most */
+#define LAY_FIT_IT 500  /* Kaczmarz sweeps of the first-height fit at most */
 #define LAY_FIT_OPT 0.5  /* columns seen at less than this are not bent */
 #define LAY_FIT_LEN 1.5  /* and change length by at most this factor, */
 #define LAY_FIT_LEN_FAN 2.5 /* this one at fans and ridge ends */
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
-#define LAY_FIT_ROUNDS 6    /* sweeps then limits, each freezing columns */
+#define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
 #define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
 
 static double lay_dot(const double *a, const double *b)
@@ -533,6 +533,11 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         lay_fit_sweeps(S, v, w);
         if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
+    }
+    if (round == LAY_FIT_ROUNDS) {
+        /* the others once more around the last frozen columns */
+        lay_fit_sweeps(S, v, w);
+        lay_fit_guard(S, start, faces, opt, v0, lmax, v, w);
     }
     gr_free(S->ctx, S->col_fix);
     S->col_fix = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
