@@ -704,8 +704,8 @@ int gr_front_advance(fr_mesh *m)
         int made;
         if (fe->pos < 0)
             continue;
-        if (++steps > budget || steps > 20.0 * (m->ntri_patch + (double)m->live.n) + 1e4 ||
-            unmeshed > 1000 + m->ntri_patch / 4) {
+        if (++steps > budget || steps > 10.0 * (m->ntri_patch + (double)m->live.n) + 5e3 ||
+            unmeshed > 500 + m->ntri_patch / 4) {
             const double *x = FR_N(m, fe->a)->x;
             rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d does not close near "
                           "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
