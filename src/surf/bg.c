@@ -1,8 +1,9 @@
 /* bg.c - background surface analysis for the surface mesher.
  *
- * Edges come from a node-pair hash.  An edge is a ridge when it is open
- * (one facet), non-manifold (three or more), a zone border, or when the
- * normals of its two facets differ by more than the feature angle.  A
+ * Edges come from the facet sides grouped by their lower node.  An edge
+ * is a ridge when it is open (one facet), non-manifold (three or more), a
+ * zone border, or when the normals of its two facets differ by more than
+ * the feature angle.  A
  * corner is a node where other than two ridge edges meet, where the two
  * ridge edges turn by more than the feature angle, or where the zones on
  * the two sides change; a closed ridge loop without one gets its first node
@@ -14,7 +15,6 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
-#include "core/hash.h"
 
 static void bg_normal(const double *x, const int32_t *t, double n[3])
 {
@@ -49,39 +49,70 @@ static int bg_zero_area(const double *x, const int32_t *t)
     return 1;
 }
 
+/* Edges numbered in the order of their first side (facet t, side k),
+ * found by grouping the sides by their lower node (counting sort): no
+ * hash table, whose random probes dominated large backgrounds. */
 static int bg_edges(gr_ctx *ctx, gr_bg *bg)
 {
     const gr_mesh *m = bg->m;
-    gr_hash h;
-    int32_t t, k, cap = 3 * m->ntri;
-    int rc;
+    int32_t i, cap = 3 * m->ntri, nn = m->nnode;
+    int32_t *ptr, *side, *rep;
     bg->edge = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap, sizeof(int32_t));
     bg->edge_nt = (int32_t *)gr_calloc(ctx, (size_t)cap, sizeof(int32_t));
     bg->edge_tri = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap, sizeof(int32_t));
     bg->tri_edge = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(int32_t));
-    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->tri_edge)
+    ptr = (int32_t *)gr_calloc(ctx, (size_t)nn + 2, sizeof(int32_t));
+    side = (int32_t *)gr_alloc(ctx, (size_t)cap + 1, sizeof(int32_t));
+    rep = (int32_t *)gr_alloc(ctx, (size_t)cap + 1, sizeof(int32_t));
+    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->tri_edge || !ptr || !side || !rep) {
+        gr_free(ctx, ptr);
+        gr_free(ctx, side);
+        gr_free(ctx, rep);
         return GR_ENOMEM;
-    GR_TRY(gr_hash_init(ctx, &h, 2, (size_t)cap));
-    rc = GR_OK;
-    for (t = 0; t < m->ntri && rc == GR_OK; t++)
-        for (k = 0; k < 3; k++) {
-            int32_t e[2] = {m->tri[3 * t + k], m->tri[3 * t + (k + 1) % 3]}, old;
-            rc = gr_hash_put(ctx, &h, e, bg->nedge, &old);
-            if (rc != GR_OK)
-                break;
-            if (old < 0) {
-                old = bg->nedge++;
-                bg->edge[2 * old] = e[0] < e[1] ? e[0] : e[1];
-                bg->edge[2 * old + 1] = e[0] < e[1] ? e[1] : e[0];
-                bg->edge_tri[2 * old] = bg->edge_tri[2 * old + 1] = -1;
-            }
-            if (bg->edge_nt[old] < 2)
-                bg->edge_tri[2 * old + bg->edge_nt[old]] = t;
-            bg->edge_nt[old]++;
-            bg->tri_edge[3 * t + k] = old;
+    }
+#define BG_LO(i) (m->tri[i] < m->tri[(i) - (i) % 3 + ((i) % 3 + 1) % 3] ? m->tri[i] \
+                  : m->tri[(i) - (i) % 3 + ((i) % 3 + 1) % 3])
+#define BG_HI(i) (m->tri[i] < m->tri[(i) - (i) % 3 + ((i) % 3 + 1) % 3] \
+                  ? m->tri[(i) - (i) % 3 + ((i) % 3 + 1) % 3] : m->tri[i])
+    for (i = 0; i < cap; i++)
+        ptr[BG_LO(i) + 2]++;
+    for (i = 0; i < nn; i++)
+        ptr[i + 2] += ptr[i + 1];
+    for (i = 0; i < cap; i++) /* in side order: each group ascending */
+        side[ptr[BG_LO(i) + 1]++] = i;
+    for (i = 0; i < nn; i++) { /* first side of each (lo, hi) in its group */
+        int32_t j, l;
+        for (j = ptr[i]; j < ptr[i + 1]; j++) {
+            int32_t sj = side[j], hj = BG_HI(sj);
+            rep[sj] = sj;
+            for (l = ptr[i]; l < j; l++)
+                if (BG_HI(side[l]) == hj) {
+                    rep[sj] = rep[side[l]];
+                    break;
+                }
         }
-    gr_hash_free(ctx, &h);
-    return rc;
+    }
+    for (i = 0; i < cap; i++) {
+        int32_t e, t = i / 3;
+        if (rep[i] == i) {
+            e = bg->nedge++;
+            bg->edge[2 * e] = BG_LO(i);
+            bg->edge[2 * e + 1] = BG_HI(i);
+            bg->edge_tri[2 * e] = bg->edge_tri[2 * e + 1] = -1;
+        } else {
+            e = bg->tri_edge[rep[i]];
+        }
+        if (bg->edge_nt[e] < 2)
+            bg->edge_tri[2 * e + bg->edge_nt[e]] = t;
+        bg->edge_nt[e]++;
+        bg->tri_edge[i] = e;
+    }
+#undef BG_LO
+#undef BG_HI
+    gr_free(ctx, ptr);
+    gr_free(ctx, side);
+    gr_free(ctx, rep);
+    return GR_OK;
 }
 
 /* Does triangle t run along edge (a, b) from a to b? */
