@@ -345,9 +345,9 @@ static void test_bad_method(void)
     gr_ctx_destroy(ctx);
 }
 
-/* The shared STL files.  The two wings (35 k and 100 k triangles) are
- * too large for a unit test under the sanitizers: bench_front meshes
- * them with both methods.  The cape bullets interpenetrate. */
+/* The shared STL files.  The two wings (35 k and 100 k triangles) and
+ * the interpenetrating cape bullets would make this test slow under the
+ * sanitizers: bench_front meshes them with both methods. */
 static void test_real_stl(void)
 {
     static const struct {
@@ -356,7 +356,6 @@ static void test_real_stl(void)
     } cases[] = {
         {"stl/tcad-fuselage-open.stl", {0, 1, 20, 0.95}},
         {"stl/tcad-shuttle.stl", {1, 1, 10, 0.95}}, /* short: thin fin edges */
-        {"stl/cape-bullet-5-interpenetrating.stl", {1, 0, 20, 0.95}},
     };
     gr_ctx *ctx;
     size_t i;
