@@ -5,7 +5,8 @@
  * conforming (interior faces in two tets, boundary faces in one and equal
  * to the input faces, reversed), the volumes summing to the enclosed
  * volume, the input nodes unchanged, gr_mesh_check valid; open and
- * self-crossing boundaries give GR_EGEOM. */
+ * self-crossing boundaries give GR_EGEOM.  The front search (aft.h) against
+ * brute force while faces come and go. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 #include "graft.h"
 #include "harness.h"
 #include "core/hash.h"
+#include "vol/aft.h"
 #include "vol/surf_merge.h"
 
 static gr_ctx *ctx;
@@ -314,6 +316,106 @@ static void test_bad_boundaries(void)
     gr_mesh_free(ctx, &s);
 }
 
+static uint32_t ta_rand_state = 12345u;
+
+static double ta_rand(void)
+{
+    ta_rand_state = ta_rand_state * 1664525u + 1013904223u;
+    return (double)(ta_rand_state >> 8) / 16777216.0;
+}
+
+/* Faces of every size in a unit cube, a third killed and new ones added
+ * (blocks grow, shrink and are reused); each random box query returns every
+ * live face whose box meets it, nothing dead or far, each node once. */
+static void test_front_query(void)
+{
+    enum { NN = 8, NF = 900, NQ = 300 };
+    double xyz[3 * NN], lo0[3] = {-0.5, -0.5, -0.5};
+    char *seen = (char *)calloc(NN + 3 * NF, 1);
+    gr_aft a;
+    int32_t i, nf = 0, q;
+    int bad = 0;
+    for (i = 0; i < 3 * NN; i++)
+        xyz[i] = ta_rand();
+    GR_CHECK_EQ(gr_aft_init(&a, ctx, xyz, NN, lo0, 2.0, NF), GR_OK);
+    for (i = 0; i < NF; i++) { /* three new nodes round a random centre */
+        int32_t v[3], f;
+        double r = i % 3 == 0 ? 0.5 : i % 3 == 1 ? 0.05 : 0.005, c[3], p[3];
+        int j, k;
+        for (j = 0; j < 3; j++)
+            c[j] = ta_rand();
+        for (k = 0; k < 3; k++) {
+            for (j = 0; j < 3; j++)
+                p[j] = c[j] + r * (ta_rand() - 0.5);
+            GR_CHECK_EQ(gr_aft_add_node(&a, p, &v[k]), GR_OK);
+        }
+        GR_CHECK_EQ(gr_aft_add_face(&a, v, &f), GR_OK);
+        nf++;
+        if (i % 3 == 1 && f > 10)
+            gr_aft_kill_face(&a, f - 7);
+    }
+    for (q = 0; q < NQ && !bad; q++) {
+        double lo[3], hi[3], c, h = q % 2 ? 0.05 : 0.3;
+        size_t k;
+        int32_t f, nlive = 0, nmeet = 0;
+        int j;
+        for (j = 0; j < 3; j++) {
+            c = ta_rand();
+            lo[j] = c - h * ta_rand();
+            hi[j] = c + h * ta_rand();
+        }
+        GR_CHECK_EQ(gr_aft_query(&a, lo, hi), GR_OK);
+        for (k = 0; k < a.qface.n; k++) {
+            const gr_aft_ent *e = &GR_VEC_AT(&a.qface, gr_aft_ent, k);
+            const gr_aft_face *F = AFT_F(&a, e->f);
+            bad |= F->v[0] < 0 || memcmp(F->v, e->v, sizeof e->v) != 0;
+            for (j = 0; j < 3; j++)
+                bad |= (double)e->lo[j] > hi[j] + 1e-6 || (double)e->hi[j] < lo[j] - 1e-6;
+        }
+        for (f = 0; f < (int32_t)a.face.n; f++) { /* brute force */
+            const gr_aft_face *F = AFT_F(&a, f);
+            int meet = 1;
+            if (F->v[0] < 0)
+                continue;
+            nlive++;
+            for (j = 0; j < 3; j++) {
+                double l = HUGE_VAL, u = -HUGE_VAL;
+                int m;
+                for (m = 0; m < 3; m++) {
+                    double x = AFT_X(&a, F->v[m])[j];
+                    l = x < l ? x : l;
+                    u = x > u ? x : u;
+                }
+                meet &= l <= hi[j] && u >= lo[j];
+            }
+            nmeet += meet;
+            if (meet) {
+                int found = 0;
+                for (k = 0; k < a.qface.n; k++)
+                    found += GR_VEC_AT(&a.qface, gr_aft_ent, k).f == f;
+                bad |= found != 1;
+            }
+        }
+        bad |= nlive != a.nalive || (int32_t)a.qface.n < nmeet;
+        memset(seen, 0, NN + 3 * NF);
+        for (k = 0; k < a.qnode.n; k++) {
+            int32_t m = GR_VEC_AT(&a.qnode, int32_t, k);
+            bad |= seen[m];
+            seen[m] = 1;
+        }
+        for (k = 0; k < a.qface.n; k++)
+            for (j = 0; j < 3; j++)
+                bad |= !seen[GR_VEC_AT(&a.qface, gr_aft_ent, k).v[j]];
+        if (q == NQ / 2) /* the front moves on: more faces die */
+            for (f = 0; f < (int32_t)a.face.n; f += 2)
+                gr_aft_kill_face(&a, f);
+    }
+    GR_CHECK_EQ(nf, NF);
+    GR_CHECK_EQ(bad, 0);
+    gr_aft_free(&a);
+    free(seen);
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
@@ -324,6 +426,7 @@ int main(void)
     GR_RUN(test_fan_wing);
     GR_RUN(test_schonhardt);
     GR_RUN(test_bad_boundaries);
+    GR_RUN(test_front_query);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft");
 }
