@@ -714,9 +714,9 @@ typedef struct gr_vol_params {
     int32_t layers;       /* layer count (0: from total_height, else 10) */
     double total_height;  /* sum of layer heights (with layers = 0) */
     double convex_angle;  /* degrees: convex ridges sharper than this get
-                             multiple marching directions (default 0: off,
-                             see README: the tetrahedral front does not yet
-                             close reliably over their fans) */
+                             multiple marching directions (default 75:
+                             trailing edges and thin lips; 0: off; see
+                             README) */
     double surface_size;  /* target surface edge length (0: diagonal / 40) */
     double gradation;     /* size growth per unit size (default 1.2) */
     double farfield;      /* far-field box: this many model sizes around
@@ -762,7 +762,7 @@ typedef struct gr_layer_opts {
     int32_t layers;
     double total_height;   /* used when layers = 0 */
     double convex_angle;   /* degrees (0: 100, so 90-degree box edges get
-                              fans too); a fan step is at most 35 degrees */
+                              fans too); a fan step is at most 90 degrees */
     int32_t sym_axis;      /* -1: none */
     double sym_value;
     int32_t smooth_iterations; /* marching vector smoothing (0: 20) */

@@ -15,7 +15,7 @@ void gr_vol_params_default(gr_vol_params *p)
     memset(p, 0, sizeof *p);
     p->growth_ratio = 1.2;
     p->layers = 0;
-    p->convex_angle = 0.0; /* off */
+    p->convex_angle = 75.0; /* see README: trailing edges, not 90-degree edges */
     p->gradation = 1.2;
     p->farfield = 10.0;
     p->sym_axis = -1;

@@ -225,7 +225,7 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
     lo.growth_ratio = p->growth_ratio;
     lo.layers = p->layers;
     lo.total_height = p->total_height;
-    /* 0: no multiple marching directions (the layers take 0 as their own default) */
+    /* 0: no multiple marching directions (gr_layers_make reads 0 as 100) */
     lo.convex_angle = p->convex_angle > 0 ? p->convex_angle : 1e-9;
     lo.sym_axis = p->sym_axis;
     lo.sym_value = p->sym_value;

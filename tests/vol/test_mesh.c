@@ -43,7 +43,9 @@ static void tm_verify(gr_ctx *ctx, const gr_mesh *m, const gr_mesh_report *r, in
     GR_CHECK(m->ntet > 0);
     GR_CHECK(m->npri >= (int32_t)layers * r->layers.nwall_faces);
     GR_CHECK_EQ(r->layers.nlayers, layers);
-    GR_CHECK(cr.nstack == r->layers.nwall_faces);
+    /* the faces around a ridge end (a trailing edge at a flat tip) have
+     * pyramids and tetrahedra instead of prisms (18 of 550 on the NACA wing) */
+    GR_CHECK(cr.nstack >= 0.95 * r->layers.nwall_faces);
     GR_CHECK(cr.layers_min == layers);
     /* the issue asks 99% of wall faces with the first height within 1%:
      * met on flat walls; on these 5-chord-point wings with one marching
@@ -73,7 +75,7 @@ static void test_naca_closed(void)
     GR_CHECK_OK(ctx, gr_mesh_make(ctx, &g, &p, &m, &r));
     if (m.nnode) {
         tm_verify(ctx, &m, &r, 4, 0.15);
-        GR_CHECK_EQ(r.layers.nmulti_nodes, 0); /* off by default */
+        GR_CHECK(r.layers.nmulti_nodes > 0); /* trailing-edge fans by default */
         GR_CHECK_EQ(m.nquad, 0);
     }
     gr_mesh_free(ctx, &m);
