@@ -3,9 +3,9 @@
  * The working mesh starts as the background itself.  Every ridge curve
  * gets its target nodes inserted at their exact arc lengths by splits of
  * its edges, the middle pending target of every ridge edge per round,
- * with swaps and splits of the sides of crowded nodes in between (so a
- * coarse facet along a finely spaced ridge does not become a fan of
- * slivers), and the old background ridge nodes are marked for removal
+ * with swaps in between (so a coarse facet along a finely spaced ridge
+ * does not become one fan of slivers), and the old background ridge
+ * nodes are marked for removal
  * ("doomed").  Sizes: the size field, at most the ridge spacing at ridge
  * nodes, graded along the working mesh's edges (so a short ridge spacing
  * is not left beside long edges where the background is coarse).  Then
@@ -755,10 +755,8 @@ static int tm_split(tm_mesh *m, int32_t t, int k)
 
 /* Split every side longer than 4/3 h, longest first, each at most once
  * per pass (the sides made by splits wait for the next sweep, after the
- * swaps and smoothing have evened them out); deg: only the sides of
- * nodes in more than TM_HUB facets (NULL: all). */
-#define TM_HUB 8
-static int tm_split_pass(tm_mesh *m, const int32_t *deg, int32_t *count)
+ * swaps and smoothing have evened them out). */
+static int tm_split_pass(tm_mesh *m, int32_t *count)
 {
     gr_vec cand;
     int32_t t, nt = TM_NT(m);
@@ -777,8 +775,6 @@ static int tm_split_pass(tm_mesh *m, const int32_t *deg, int32_t *count)
                 continue; /* open, a ridge, or seen from the other side */
             c.a = T[k];
             c.b = T[(k + 1) % 3];
-            if (deg && deg[c.a] <= TM_HUB && deg[c.b] <= TM_HUB)
-                continue;
             c.len = tm_dist(TM_V(m, c.a)->x, TM_V(m, c.b)->x);
             if (c.len > 4.0 / 3.0 * tm_target(m, c.a, c.b)) {
                 c.len = -c.len;
@@ -804,16 +800,15 @@ static int tm_split_pass(tm_mesh *m, const int32_t *deg, int32_t *count)
 static int tm_flip_pass(tm_mesh *m, int32_t *count);
 
 /* Insert the pending ridge targets by splits of their ridge edges, the
- * middle target of every edge per round, each round followed by a split
- * pass: the facets along a ridge are refined in step with it, so no
- * background facet becomes a fan of thousands of slivers around one
- * node (which splits would then over-refine and collapses undo). */
+ * middle target of every edge per round, each round followed by swaps:
+ * the facets along a ridge are reshaped in step with it, so a strip's
+ * two sides zigzag rather than each fan out from one node (which the
+ * sweeps' splits would over-refine and collapses undo). */
 static int tm_insert_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
 {
-    gr_vec next, deg;
+    gr_vec next;
     int rc = GR_OK;
     gr_vec_init(&next, sizeof(tm_pend));
-    gr_vec_init(&deg, sizeof(int32_t));
     while (pend->n > 0 && rc == GR_OK) {
         size_t i;
         int32_t cnt;
@@ -844,26 +839,16 @@ static int tm_insert_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
             if (rc == GR_OK && ch.j1 > ch.j0)
                 rc = gr_vec_push(m->ctx, &next, &ch);
         }
-        /* swaps first (two fans facing each other across a strip turn
-         * into a zigzag), then relieve the hubs left: their long sides */
+        /* swaps (two fans facing each other across a strip turn into a
+         * zigzag).  Splitting the long sides of crowded nodes here too
+         * was faster, but it splits chords of the coarse background far
+         * longer than its curvature radius (ilmatar's 128 facets at size
+         * 0.01: the skin folded over itself); the sweeps' splits come
+         * after the swaps and smoothing instead. */
         if (rc == GR_OK)
             rc = tm_flip_pass(m, &cnt);
         if (rc == GR_OK)
             rc = tm_flip_pass(m, &cnt);
-        if (rc == GR_OK) {
-            int32_t t, nt = TM_NT(m);
-            rc = gr_vec_resize(m->ctx, &deg, m->v.n);
-            if (rc == GR_OK) {
-                memset(deg.data, 0, m->v.n * sizeof(int32_t));
-                for (t = 0; t < nt; t++)
-                    if (TM_T(m, t)[0] >= 0) {
-                        int k;
-                        for (k = 0; k < 3; k++)
-                            GR_VEC_AT(&deg, int32_t, TM_T(m, t)[k])++;
-                    }
-                rc = tm_split_pass(m, (const int32_t *)deg.data, &cnt);
-            }
-        }
         {
             gr_vec tmp = *pend;
             *pend = next;
@@ -871,7 +856,6 @@ static int tm_insert_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
         }
     }
     gr_vec_free(m->ctx, &next);
-    gr_vec_free(m->ctx, &deg);
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
@@ -1735,7 +1719,7 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
     int32_t ns = 0, nc = 0, c = 0, nf = 0, nm = 0, na = 0, k;
     tm_grade_pass(m);
     if (!polish) {
-        GR_TRY(tm_split_pass(m, NULL, &ns));
+        GR_TRY(tm_split_pass(m, &ns));
         for (k = 0; k < 4; k++) {
             GR_TRY(tm_collapse_pass(m, &c));
             nc += c;
