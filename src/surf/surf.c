@@ -122,6 +122,25 @@ static int surf_project_original(gr_ctx *ctx, const gr_mesh *orig, gr_mesh *m)
  * about as much as the meshing, so it runs on whichever of the background
  * and the result has fewer facets: either way an interpenetrating input
  * shows, and the result is what the user gets. */
+/* The triangulators' output contract: three distinct nodes per triangle.
+ * A breach is a mesher bug; it is reported (with the place) rather than
+ * handed out. */
+static int surf_check_output(gr_ctx *ctx, const gr_mesh *m)
+{
+    int32_t i;
+    for (i = 0; i < m->ntri; i++) {
+        const int32_t *t = m->tri + 3 * (size_t)i;
+        if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
+            const double *x = m->xyz + 3 * (size_t)t[0];
+            return gr_error(ctx, GR_EFAIL,
+                            "surface mesher: triangle %ld repeats node %ld at (%g, %g, %g) "
+                            "(a mesher bug: please report the input)",
+                            (long)i, (long)t[0], x[0], x[1], x[2]);
+        }
+    }
+    return GR_OK;
+}
+
 static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *out)
 {
     int use_out = out->ntri < bgm->ntri;
@@ -201,6 +220,8 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     if (rc == GR_OK && o.method != GR_SURF_FRONT)
         rc = gr_trimesh_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 12, out,
                             &nleft);
+    if (rc == GR_OK)
+        rc = surf_check_output(ctx, out);
     if (rc == GR_OK && o.original)
         rc = surf_project_original(ctx, o.original, out);
     gr_log(ctx, GR_LOG_DEBUG, "surf: triangulated at %.3f s", gr_time_now() - t0);
