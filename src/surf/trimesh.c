@@ -819,8 +819,13 @@ static int tm_insert_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
             int32_t jm = (pd.j0 + pd.j1 - 1) / 2, n = tm_fan(m, pd.a, 0), side, w;
             double x[3];
             side = n > 0 ? tm_find_side(m, pd.a, pd.b, n) : -1;
-            if (side < 0)
-                continue; /* not expected: the ridge keeps fewer nodes */
+            /* not expected, the ridge keeps fewer nodes: the edge is
+             * gone, or its two facets have the same apex (a pillow: the
+             * split would join its two sheets by two edges w-apex) */
+            if (side < 0 || (TM_A(m, side) >= 0 &&
+                             TM_T(m, TM_A(m, side) / 3)[(TM_A(m, side) % 3 + 2) % 3] ==
+                                 TM_T(m, side / 3)[(side % 3 + 2) % 3]))
+                continue;
             tm_curve_xyz(m->bg, pd.seg, s[jm], x);
             rc = tm_add_vert(m, x, GR_BG_RIDGE, pd.c, TM_V(m, pd.a)->bgtri, &w);
             if (rc != GR_OK)
@@ -1620,15 +1625,18 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
          * small angle the sizes ask for) */
         if (!done) {
             int kl = 0;
+            int32_t su;
             double l[3];
             for (k = 0; k < 3; k++)
                 l[k] = tm_dist(p[k], p[(k + 1) % 3]);
             for (k = 1; k < 3; k++)
                 if (l[k] > l[kl])
                     kl = k;
-            if (TM_A(m, 3 * t + kl) >= 0 && !TM_R(m, 3 * t + kl) &&
+            su = TM_A(m, 3 * t + kl);
+            if (su >= 0 && !TM_R(m, 3 * t + kl) &&
                 l[kl] > TM_ANGLE_SPLIT * tm_target(m, T[kl], T[(kl + 1) % 3]) &&
-                TM_T(m, TM_A(m, 3 * t + kl) / 3)[3] == T[3]) {
+                TM_T(m, su / 3)[3] == T[3] &&
+                TM_T(m, su / 3)[(su % 3 + 2) % 3] != T[(kl + 2) % 3]) {
                 rc = tm_split(m, t, kl);
                 done = rc == GR_OK;
             }
