@@ -401,6 +401,34 @@ static double meas_skew_from_cos(int nv, double cmin, double cmax)
     return fmax((amax - ae) / (180.0 - ae), (ae - amin) / ae);
 }
 
+/* u = b - a, w = c - a and n = u x w. */
+static void meas_sides(const double a[3], const double b[3], const double c[3], double u[3],
+                       double w[3], double n[3])
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        w[j] = c[j] - a[j];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+}
+
+double gr_corner_angle(const double a[3], const double b[3], const double c[3])
+{
+    double u[3], w[3], n[3];
+    meas_sides(a, b, c, u, w, n);
+    return atan2(sqrt(meas_dot(n, n)), meas_dot(u, w)) * 180.0 / 3.14159265358979323846;
+}
+
+double gr_tri_area(const double a[3], const double b[3], const double c[3])
+{
+    double u[3], w[3], n[3];
+    meas_sides(a, b, c, u, w, n);
+    return 0.5 * sqrt(meas_dot(n, n));
+}
+
 double gr_face_skew(int nv, const double *xyz, const int32_t *nodes, double *amin,
                     double *amax)
 {

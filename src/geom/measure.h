@@ -57,6 +57,12 @@ typedef struct gr_elem_meas {
 /* kind GR_TET..GR_HEX (anything else: all zeros). */
 void gr_elem_measure_all(int kind, const double *xyz, const int32_t *nodes, gr_elem_meas *out);
 
+/* Angle at a between a-b and a-c, in degrees (atan2 of |u x w| and u . w:
+ * accurate near 0 and 180; 0 when a side has zero length). */
+double gr_corner_angle(const double a[3], const double b[3], const double c[3]);
+/* Area of the triangle a, b, c. */
+double gr_tri_area(const double a[3], const double b[3], const double c[3]);
+
 /* Equiangle skewness of one polygon face (3 or 4 nodes) and the smallest
  * and largest corner angle in degrees (any of the outputs may be NULL). */
 double gr_face_skew(int nv, const double *xyz, const int32_t *nodes, double *amin,

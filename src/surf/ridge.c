@@ -6,6 +6,7 @@
 #include "core/array.h"
 #include "core/ctx.h"
 #include "core/hash.h"
+#include "geom/measure.h"
 
 /* Cumulative integral of 1/h at the curve's nodes. */
 static double ridge_integral(const gr_bg *bg, const gr_sizef *sf, int32_t c, double *cum)
@@ -50,8 +51,6 @@ static int ridge_corner_angles(gr_ctx *ctx, const gr_bg *bg, gr_hash *h, gr_vec 
             int32_t e = m->tri[3 * t + k], key[2], old;
             const double *a = m->xyz + 3 * e, *b = m->xyz + 3 * m->tri[3 * t + (k + 1) % 3];
             const double *c = m->xyz + 3 * m->tri[3 * t + (k + 2) % 3];
-            double u[3], w[3], n[3], x;
-            int j;
             if (bg->node_kind[e] != GR_BG_CORNER)
                 continue;
             key[0] = e;
@@ -62,16 +61,7 @@ static int ridge_corner_angles(gr_ctx *ctx, const gr_bg *bg, gr_hash *h, gr_vec 
                 GR_TRY(gr_vec_push(ctx, ang, &z));
                 old = (int32_t)ang->n - 1;
             }
-            for (j = 0; j < 3; j++) {
-                u[j] = b[j] - a[j];
-                w[j] = c[j] - a[j];
-            }
-            n[0] = u[1] * w[2] - u[2] * w[1];
-            n[1] = u[2] * w[0] - u[0] * w[2];
-            n[2] = u[0] * w[1] - u[1] * w[0];
-            x = atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
-                      u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
-            GR_VEC_AT(ang, double, old) += x * 180.0 / 3.14159265358979323846;
+            GR_VEC_AT(ang, double, old) += gr_corner_angle(a, b, c);
         }
     }
     return GR_OK;

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "geom/measure.h"
 #include "mesh/validate.h"
 #include "surf/bg.h"
 #include "surf/front.h"
@@ -80,23 +81,11 @@ static void surf_measure(const gr_mesh *m, gr_surf_report *r)
         if (q < r->q_min)
             r->q_min = q;
         for (k = 0; k < 3; k++) {
-            const double *a = p[k], *b = p[(k + 1) % 3], *c = p[(k + 2) % 3];
-            double u[3], w[3], n[3], ang;
-            int j;
-            for (j = 0; j < 3; j++) {
-                u[j] = b[j] - a[j];
-                w[j] = c[j] - a[j];
-            }
-            n[0] = u[1] * w[2] - u[2] * w[1];
-            n[1] = u[2] * w[0] - u[0] * w[2];
-            n[2] = u[0] * w[1] - u[1] * w[0];
-            ang = atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
-                        u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) * 180.0 / 3.14159265358979323846;
+            double ang = gr_corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
             if (ang < r->min_angle) r->min_angle = ang;
             if (ang > r->max_angle) r->max_angle = ang;
-            if (k == 0)
-                r->area += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         }
+        r->area += gr_tri_area(p[0], p[1], p[2]);
     }
     r->q_mean = m->ntri ? qsum / m->ntri : 0;
     r->q07_fraction = m->ntri ? (double)good / m->ntri : 0;

@@ -383,6 +383,24 @@ static void test_face_skew(void)
     GR_CHECK_NEAR(gr_face_skew(3, tet_reg, meas_iota, NULL, NULL), 0, 1e-7);
 }
 
+/* Corner angles and triangle areas: right, straight, tiny and zero-length
+ * sides; the three angles of a triangle sum to 180. */
+static void test_corner_angle(void)
+{
+    const double o[3] = {0, 0, 0}, x[3] = {1, 0, 0}, y[3] = {0, 2, 0}, mx[3] = {-3, 0, 0};
+    const double t[3] = {1, 1e-12, 0}, a[3] = {0.3, -1.2, 0.7}, b[3] = {2.5, 0.4, -1},
+                 c[3] = {-0.8, 1.9, 0.2};
+    GR_CHECK_NEAR(gr_corner_angle(o, x, y), 90.0, 1e-13);
+    GR_CHECK_NEAR(gr_corner_angle(o, x, mx), 180.0, 1e-13);
+    GR_CHECK_NEAR(gr_corner_angle(o, x, x), 0.0, 0.0);
+    GR_CHECK_NEAR(gr_corner_angle(o, o, y), 0.0, 0.0);
+    GR_CHECK_NEAR(gr_corner_angle(o, x, t), 1e-12 * 180.0 / 3.14159265358979323846, 1e-24);
+    GR_CHECK_NEAR(gr_corner_angle(a, b, c) + gr_corner_angle(b, c, a) + gr_corner_angle(c, a, b),
+                  180.0, 1e-12);
+    GR_CHECK_NEAR(gr_tri_area(o, x, y), 1.0, 0.0);
+    GR_CHECK_NEAR(gr_tri_area(o, x, mx), 0.0, 0.0);
+}
+
 int main(void)
 {
     GR_RUN(test_ideal_elements);
@@ -393,5 +411,6 @@ int main(void)
     GR_RUN(test_degenerate);
     GR_RUN(test_positive_random);
     GR_RUN(test_face_skew);
+    GR_RUN(test_corner_angle);
     return gr_test_end("test_measure");
 }
