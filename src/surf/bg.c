@@ -437,6 +437,54 @@ int gr_bg_build(gr_ctx *ctx, gr_bg *bg, const gr_mesh *m, double feature_deg)
     return bg_patches(ctx, bg);
 }
 
+int gr_bg_emit(gr_ctx *ctx, const gr_bg *bg, const int32_t *tri4, int32_t nt0,
+               const void *nodes, size_t stride, int32_t nv, int32_t *map, gr_mesh *out)
+{
+    const gr_mesh *g = bg->m;
+    int32_t nt = 0, n = 0, i;
+    int k;
+    for (i = 0; i < nv; i++)
+        map[i] = -1;
+    for (i = 0; i < nt0; i++) {
+        const int32_t *T = tri4 + 4 * (size_t)i;
+        if (T[0] < 0)
+            continue;
+        nt++;
+        for (k = 0; k < 3; k++)
+            map[T[k]] = 0;
+    }
+    for (i = 0; i < nv; i++)
+        if (map[i] >= 0)
+            map[i] = n++;
+    gr_mesh_init(out);
+    out->nnode = n;
+    out->ntri = nt;
+    out->xyz = (double *)gr_alloc(ctx, 3 * (size_t)n + 1, sizeof(double));
+    out->tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)nt + 1, sizeof(int32_t));
+    out->tri_zone = (int32_t *)gr_alloc(ctx, (size_t)nt + 1, sizeof(int32_t));
+    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)g->nzone + 1, sizeof(gr_zone));
+    if (!out->xyz || !out->tri || !out->tri_zone || !out->zone) {
+        gr_mesh_free(ctx, out);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < nv; i++)
+        if (map[i] >= 0)
+            memcpy(out->xyz + 3 * (size_t)map[i], (const char *)nodes + (size_t)i * stride,
+                   3 * sizeof(double));
+    for (i = 0, nt = 0; i < nt0; i++) {
+        const int32_t *T = tri4 + 4 * (size_t)i;
+        if (T[0] < 0)
+            continue;
+        for (k = 0; k < 3; k++)
+            out->tri[3 * (size_t)nt + k] = map[T[k]];
+        out->tri_zone[nt++] = bg->patch_zone[T[3]];
+    }
+    out->nzone = g->nzone;
+    if (g->nzone)
+        memcpy(out->zone, g->zone, (size_t)g->nzone * sizeof(gr_zone));
+    return GR_OK;
+}
+
 void gr_bg_free(gr_ctx *ctx, gr_bg *bg)
 {
     int32_t p;

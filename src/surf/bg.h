@@ -46,6 +46,13 @@ typedef struct gr_bg {
  * two neighbouring facets differ by more than this angle. */
 int gr_bg_build(gr_ctx *ctx, gr_bg *bg, const gr_mesh *m, double feature_deg);
 void gr_bg_free(gr_ctx *ctx, gr_bg *bg);
+/* The triangulators' output: the live triangles of tri4[4 k] (three nodes
+ * and a patch; a dead one has node -1) over nodes whose x, y, z open each
+ * record of `stride` bytes at `nodes`, unused nodes dropped, zones from
+ * the background.  map[nv] (the caller's) gets each node's new index or
+ * -1.  GR_ENOMEM leaves out empty. */
+int gr_bg_emit(gr_ctx *ctx, const gr_bg *bg, const int32_t *tri4, int32_t nt0,
+               const void *nodes, size_t stride, int32_t nv, int32_t *map, gr_mesh *out);
 /* Project p onto the patch: closest point (out) and its background
  * triangle (returned, -1 if the patch is empty). */
 int32_t gr_bg_project(const gr_bg *bg, int32_t patch, const double p[3], double out[3]);

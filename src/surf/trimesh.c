@@ -1664,59 +1664,18 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
 
 static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
 {
-    gr_ctx *ctx = m->ctx;
-    const gr_mesh *g = m->bg->m;
-    int32_t nv = (int32_t)m->v.n, nt0 = TM_NT(m), nt = 0, i, n = 0, *map;
+    int32_t nv = (int32_t)m->v.n, i, *map;
     int rc;
-    map = (int32_t *)gr_alloc(ctx, (size_t)nv + 1, sizeof(int32_t));
+    map = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
     if (!map)
         return GR_ENOMEM;
-    for (i = 0; i < nv; i++)
-        map[i] = -1;
-    for (i = 0; i < nt0; i++) {
-        const int32_t *T = TM_T(m, i);
-        int k;
-        if (T[0] < 0)
-            continue;
-        nt++;
-        for (k = 0; k < 3; k++)
-            map[T[k]] = 0;
-    }
+    rc = gr_bg_emit(m->ctx, m->bg, (const int32_t *)m->t.data, TM_NT(m), m->v.data,
+                    sizeof(tm_vert), nv, map, out);
     *nleft = 0;
-    for (i = 0; i < nv; i++)
-        if (map[i] >= 0) {
-            map[i] = n++;
-            if (TM_V(m, i)->doomed)
-                (*nleft)++;
-        }
-    gr_mesh_init(out);
-    out->nnode = n;
-    out->ntri = nt;
-    out->xyz = (double *)gr_alloc(ctx, 3 * (size_t)n + 1, sizeof(double));
-    out->tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)nt + 1, sizeof(int32_t));
-    out->tri_zone = (int32_t *)gr_alloc(ctx, (size_t)nt + 1, sizeof(int32_t));
-    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)g->nzone + 1, sizeof(gr_zone));
-    rc = out->xyz && out->tri && out->tri_zone && out->zone ? GR_OK : GR_ENOMEM;
-    if (rc == GR_OK) {
-        for (i = 0; i < nv; i++)
-            if (map[i] >= 0)
-                memcpy(out->xyz + 3 * map[i], TM_V(m, i)->x, 3 * sizeof(double));
-        for (i = 0, nt = 0; i < nt0; i++) {
-            const int32_t *T = TM_T(m, i);
-            if (T[0] < 0)
-                continue;
-            out->tri[3 * nt] = map[T[0]];
-            out->tri[3 * nt + 1] = map[T[1]];
-            out->tri[3 * nt + 2] = map[T[2]];
-            out->tri_zone[nt++] = m->bg->patch_zone[T[3]];
-        }
-        out->nzone = g->nzone;
-        if (g->nzone)
-            memcpy(out->zone, g->zone, (size_t)g->nzone * sizeof(gr_zone));
-    }
-    gr_free(ctx, map);
-    if (rc != GR_OK)
-        gr_mesh_free(ctx, out);
+    for (i = 0; i < nv && rc == GR_OK; i++)
+        if (map[i] >= 0 && TM_V(m, i)->doomed)
+            (*nleft)++;
+    gr_free(m->ctx, map);
     return rc;
 }
 
