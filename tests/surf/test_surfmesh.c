@@ -9,6 +9,7 @@
 #include "harness.h"
 #include "core/ctx.h"
 #include "core/hash.h"
+#include "geom/measure.h"
 #include "surf/bg.h"
 
 /* ---- builders ---- */
@@ -310,21 +311,6 @@ typedef struct sm_excl {
     double min_sharp;     /* smallest patch angle at a corner */
 } sm_excl;
 
-static double sm_angle(const double *a, const double *b, const double *c)
-{
-    double u[3], w[3], n[3];
-    int j;
-    for (j = 0; j < 3; j++) {
-        u[j] = b[j] - a[j];
-        w[j] = c[j] - a[j];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
-    return atan2(sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]),
-                 u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) * 180.0 / 3.14159265358979323846;
-}
-
 static void sm_excluded(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, double min_size,
                         sm_excl *ex)
 {
@@ -350,7 +336,7 @@ static void sm_excluded(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, doubl
             const double *a = bgm->xyz + 3 * T[k], *b = bgm->xyz + 3 * T[(k + 1) % 3];
             int32_t e = bg.tri_edge[3 * t + k];
             ang[(size_t)T[k] * bg.npatch + bg.tri_patch[t]] +=
-                sm_angle(a, b, bgm->xyz + 3 * T[(k + 2) % 3]);
+                gr_corner_angle(a, b, bgm->xyz + 3 * T[(k + 2) % 3]);
             if (bg.edge_ridge[e])
                 pper[bg.tri_patch[t]] += sqrt((a[0] - b[0]) * (a[0] - b[0]) +
                                               (a[1] - b[1]) * (a[1] - b[1]) +
@@ -429,7 +415,7 @@ static void sm_excluded(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *m, doubl
         if (thin[t])
             continue;
         for (k = 0; k < 3; k++) {
-            double a = sm_angle(m->xyz + 3 * m->tri[3 * t + k],
+            double a = gr_corner_angle(m->xyz + 3 * m->tri[3 * t + k],
                                 m->xyz + 3 * m->tri[3 * t + (k + 1) % 3],
                                 m->xyz + 3 * m->tri[3 * t + (k + 2) % 3]);
             if (bn[k] >= 0 && mark[bn[k]])
