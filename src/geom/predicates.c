@@ -388,7 +388,7 @@ static double pred_orient2d_adapt(const double *a, const double *b, const double
     n = pred_minor2(acx, acy, bcx, bcy, h);
     det = pred_value(n, h);
     bound = pred_o2_b * detsum;
-    if (det >= bound || -det >= bound)
+    if (fabs(det) >= bound)
         return det;
     acxt = pred_diff_tail(a[0], c[0], acx);
     bcxt = pred_diff_tail(b[0], c[0], bcx);
@@ -398,7 +398,7 @@ static double pred_orient2d_adapt(const double *a, const double *b, const double
         return det;
     bound = pred_o2_c * detsum + pred_res_err * fabs(det);
     det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
-    if (det >= bound || -det >= bound)
+    if (fabs(det) >= bound)
         return det;
     return pred_orient2d_exact(a, b, c);
 }
@@ -427,7 +427,7 @@ double gr_orient2d(const double a[2], const double b[2], const double c[2])
     double det = l - r;
     double detsum = fabs(l) + fabs(r);
     double bound = pred_o2_a * (detsum + 2.0 * PRED_TINY);
-    if (det > bound || -det > bound)
+    if (fabs(det) > bound) /* one predictable branch, not one per sign */
         return det;
     return pred_orient2d_slow(a, b, c, detsum);
 }
@@ -467,7 +467,7 @@ static double pred_orient3d_adapt(const double *a, const double *b, const double
     n = pred_det3_xyz(adz, bdz, cdz, m_ab, n_ab, m_ac, n_ac, m_bc, n_bc, h);
     det = pred_value(n, h);
     bound = pred_o3_b * perm;
-    if (det >= bound || -det >= bound)
+    if (fabs(det) >= bound)
         return det;
     adxt = pred_diff_tail(a[0], d[0], adx);
     bdxt = pred_diff_tail(b[0], d[0], bdx);
@@ -488,7 +488,7 @@ static double pred_orient3d_adapt(const double *a, const double *b, const double
             bdzt * (cdx * ady - cdy * adx)) +
            (cdz * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
             cdzt * (adx * bdy - ady * bdx));
-    if (det >= bound || -det >= bound)
+    if (fabs(det) >= bound)
         return det;
     return pred_orient3d_exact(a, b, c, d);
 }
@@ -526,7 +526,7 @@ double gr_orient3d(const double a[3], const double b[3], const double c[3],
                   (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
                   (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
     double bound = pred_o3_a * (perm + (fabs(adz) + fabs(bdz) + fabs(cdz) + 2.0) * PRED_TINY);
-    if (det > bound || -det > bound)
+    if (fabs(det) > bound) /* one predictable branch, not one per sign */
         return det;
     return pred_orient3d_slow(a, b, c, d, perm);
 }
@@ -599,7 +599,7 @@ static double pred_incircle_adapt(const double *a, const double *b, const double
     }
     det = pred_value(n, acc[cur]);
     bound = pred_ic_b * perm;
-    if (det >= bound || -det >= bound)
+    if (fabs(det) >= bound)
         return det;
     if (pred_diff_tail(a[0], d[0], adx) == 0.0 && pred_diff_tail(b[0], d[0], bdx) == 0.0 &&
         pred_diff_tail(c[0], d[0], cdx) == 0.0 && pred_diff_tail(a[1], d[1], ady) == 0.0 &&
@@ -644,7 +644,7 @@ double gr_incircle(const double a[2], const double b[2], const double c[2],
     double perm = pa * alift + pb * blift + pc * clift;
     double bound =
         pred_ic_a * (perm + (alift + blift + clift + pa + pb + pc + 4.0) * PRED_TINY);
-    if (det > bound || -det > bound)
+    if (fabs(det) > bound) /* one predictable branch, not one per sign */
         return det;
     return pred_incircle_slow(a, b, c, d, perm);
 }
@@ -798,7 +798,7 @@ double gr_insphere(const double a[3], const double b[3], const double c[3],
                    p_bcd + p_cda + p_dab + p_abc + 2.0) *
                   PRED_TINY;
     double bound = pred_is_a * (perm + tiny);
-    if (det > bound || -det > bound)
+    if (fabs(det) > bound) /* one predictable branch, not one per sign */
         return det;
     return pred_insphere_slow(a, b, c, d, e, perm);
 }
