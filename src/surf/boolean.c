@@ -26,6 +26,7 @@
  * Coplanar overlaps, coinciding nodes of different components, edges
  * lying in another component's triangle and curves of three solids
  * crossing inside a triangle are reported as GR_EGEOM. */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -273,6 +274,24 @@ static int bln_rounded_out(const bln *b, int32_t t, const double *xyz)
     return kb;
 }
 
+/* The key of the point where edge key[0] < key[1] crosses edge j of the
+ * triangle O: the two edges, each ordered, the smaller first, so that the
+ * point gets one id whichever triangle of a pair reports it. */
+static void bln_ee_key(int32_t *key, const int32_t *O, int j)
+{
+    int32_t u = O[j] < O[(j + 1) % 3] ? O[j] : O[(j + 1) % 3];
+    int32_t v = O[j] < O[(j + 1) % 3] ? O[(j + 1) % 3] : O[j];
+    if (u < key[0] || (u == key[0] && v < key[1])) {
+        key[2] = key[0];
+        key[3] = key[1];
+        key[0] = u;
+        key[1] = v;
+    } else {
+        key[2] = u;
+        key[3] = v;
+    }
+}
+
 /* Global id of one labelled intersection point of the pair (t1, t2). */
 static int bln_point(bln *b, int32_t t1, int32_t t2, const gr_isect_point *ip, int32_t *g)
 {
@@ -286,12 +305,9 @@ static int bln_point(bln *b, int32_t t1, int32_t t2, const gr_isect_point *ip, i
     }
     key[0] = T[f] < T[(f + 1) % 3] ? T[f] : T[(f + 1) % 3];
     key[1] = T[f] < T[(f + 1) % 3] ? T[(f + 1) % 3] : T[f];
-    if (ip->tri == 0)
-        GR_TRY(bln_edge_on_edge(b, key, oth, ip->xyz, &j));
+    GR_TRY(bln_edge_on_edge(b, key, oth, ip->xyz, &j));
     if (j >= 0) {
-        const int32_t *O = b->m->tri + 3 * (size_t)oth;
-        key[2] = O[j];
-        key[3] = O[(j + 1) % 3];
+        bln_ee_key(key, b->m->tri + 3 * (size_t)oth, j);
         *g = gr_hash_get(&b->ee, key);
         if (*g >= 0)
             return GR_OK;
@@ -524,19 +540,90 @@ static int64_t bln_open_edges(gr_ctx *ctx, const double *xyz, const int32_t *tri
 /* ---------------------------------------------- equal constructed points */
 
 /* Two keys can name one point in degenerate contacts (a curve through an
- * edge of the other solid); when their constructed coordinates are equal
- * bit for bit they become one node. */
+ * edge of the other solid, or an edge crossing an edge): constructed from
+ * different planes, the two copies differ by a few rounding errors.
+ * Points closer than BLN_MERGE_ULPS units in the last place of the
+ * model's largest coordinate, in every axis, become one node (the first
+ * made).  They are found through a grid of cells twice that size. */
 
-typedef struct bln_px { double x[3]; int32_t i; } bln_px;
+#define BLN_MERGE_ULPS 64.0
+
+typedef struct bln_px { int64_t q[3]; int32_t i; } bln_px;
 
 static int bln_cmp_px(const void *pa, const void *pb)
 {
     const bln_px *a = (const bln_px *)pa, *b = (const bln_px *)pb;
     int k;
     for (k = 0; k < 3; k++)
-        if (a->x[k] != b->x[k])
-            return a->x[k] < b->x[k] ? -1 : 1;
+        if (a->q[k] != b->q[k])
+            return a->q[k] < b->q[k] ? -1 : 1;
     return (a->i > b->i) - (a->i < b->i);
+}
+
+static double bln_merge_eps(const gr_mesh *m)
+{
+    double s = 0.0;
+    size_t i;
+    for (i = 0; i < 3 * (size_t)m->nnode; i++)
+        if (fabs(m->xyz[i]) > s)
+            s = fabs(m->xyz[i]);
+    return s > 0.0 ? BLN_MERGE_ULPS * DBL_EPSILON * s : DBL_MIN;
+}
+
+/* The first entry with cell q, or n. */
+static size_t bln_px_lower(const bln_px *px, size_t n, const int64_t *q)
+{
+    size_t lo = 0, hi = n;
+    bln_px key;
+    memcpy(key.q, q, sizeof key.q);
+    key.i = INT32_MIN;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (bln_cmp_px(&px[mid], &key) < 0)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+static int32_t bln_root(int32_t *up, int32_t i)
+{
+    while (up[i] != i)
+        i = up[i] = up[up[i]];
+    return i;
+}
+
+static int bln_close(const double *a, const double *c, double eps)
+{
+    return fabs(a[0] - c[0]) <= eps && fabs(a[1] - c[1]) <= eps && fabs(a[2] - c[2]) <= eps;
+}
+
+/* Join point i with the points of the 27 cells around its own. */
+static int bln_join_near(const bln_px *px, size_t n, const double *x, size_t i, double eps,
+                         int32_t *up)
+{
+    int d, dup = 0;
+    for (d = 0; d < 27; d++) {
+        int64_t q[3];
+        size_t j;
+        q[0] = px[i].q[0] + d % 3 - 1;
+        q[1] = px[i].q[1] + d / 3 % 3 - 1;
+        q[2] = px[i].q[2] + d / 9 - 1;
+        for (j = bln_px_lower(px, n, q); j < n && px[j].q[0] == q[0] && px[j].q[1] == q[1] &&
+                                          px[j].q[2] == q[2]; j++) {
+            int32_t a = px[i].i, c = px[j].i, ra, rc;
+            if (c >= a || !bln_close(x + 3 * (size_t)a, x + 3 * (size_t)c, eps))
+                continue;
+            ra = bln_root(up, a);
+            rc = bln_root(up, c);
+            if (ra != rc) {
+                up[ra > rc ? ra : rc] = ra < rc ? ra : rc;
+                dup = 1;
+            }
+        }
+    }
+    return dup;
 }
 
 static void bln_rename(const bln *b, const int32_t *alias, int32_t *g)
@@ -578,32 +665,37 @@ static void bln_apply_alias(bln *b, const int32_t *alias)
 static int bln_merge_equal(bln *b)
 {
     size_t n = b->pts.n, i;
+    const double *x = (const double *)b->pts.data;
+    double eps = bln_merge_eps(b->m), cell;
     bln_px *px;
-    int32_t *alias;
-    int dup = 0;
+    int32_t *up;
+    int dup = 0, k;
     if (n < 2)
         return GR_OK;
     px = (bln_px *)gr_alloc(b->ctx, n, sizeof *px);
-    alias = (int32_t *)gr_alloc(b->ctx, n, sizeof *alias);
-    if (!px || !alias) {
+    up = (int32_t *)gr_alloc(b->ctx, n, sizeof *up);
+    if (!px || !up) {
         gr_free(b->ctx, px);
-        gr_free(b->ctx, alias);
+        gr_free(b->ctx, up);
         return GR_ENOMEM;
     }
+    cell = 2.0 * eps;
     for (i = 0; i < n; i++) {
-        memcpy(px[i].x, (const double *)b->pts.data + 3 * i, sizeof px[i].x);
+        for (k = 0; k < 3; k++)
+            px[i].q[k] = (int64_t)floor(x[3 * i + (size_t)k] / cell);
         px[i].i = (int32_t)i;
+        up[i] = (int32_t)i;
     }
     qsort(px, n, sizeof *px, bln_cmp_px);
-    for (i = 0; i < n; i++) {
-        int same = i > 0 && memcmp(px[i].x, px[i - 1].x, sizeof px[i].x) == 0;
-        alias[px[i].i] = same ? alias[px[i - 1].i] : px[i].i;
-        dup |= same;
+    for (i = 0; i < n; i++)
+        dup |= bln_join_near(px, n, x, i, eps, up);
+    if (dup) {
+        for (i = 0; i < n; i++)
+            up[i] = bln_root(up, (int32_t)i);
+        bln_apply_alias(b, up);
     }
-    if (dup)
-        bln_apply_alias(b, alias);
     gr_free(b->ctx, px);
-    gr_free(b->ctx, alias);
+    gr_free(b->ctx, up);
     return GR_OK;
 }
 
@@ -996,6 +1088,23 @@ static int bln_emit(gr_ctx *ctx, bln_split *s, const int32_t *v, int32_t t)
     return gr_vec_push_i32(ctx, &s->src, t);
 }
 
+/* Point g is already on an edge of T: two points that were merged
+ * because their rounded coordinates are equal, one found inside the
+ * triangle and one on its edge. */
+static int bln_on_border(const bln *b, const int32_t *T, int32_t g)
+{
+    const bln_ep *e = (const bln_ep *)b->ep.data;
+    int k;
+    for (k = 0; k < 3; k++) {
+        int32_t u = T[k], v = T[(k + 1) % 3], lo = u < v ? u : v, hi = u < v ? v : u;
+        size_t i = bln_ep_lower(&b->ep, lo, hi);
+        for (; i < b->ep.n && e[i].u == lo && e[i].v == hi; i++)
+            if (e[i].pt == g)
+                return 1;
+    }
+    return 0;
+}
+
 /* Split triangle t by its points and segments. */
 static int bln_split_tri(bln *b, bln_split *s, int32_t t, size_t p0, size_t p1, size_t s0,
                          size_t s1)
@@ -1022,6 +1131,8 @@ static int bln_split_tri(bln *b, bln_split *s, int32_t t, size_t p0, size_t p1, 
         GR_TRY(bln_border(b, s, T, k, ax, flip));
     s->chain_at[3] = s->chain.n;
     for (i = p0; i < p1; i++) {
+        if (bln_on_border(b, T, tp[i].pt))
+            continue;
         GR_TRY(bln_local(s, bln_xyz(b, tp[i].pt), ax, flip, tp[i].pt, -1, b->ctx, &id));
         GR_TRY(gr_bln_cdt_insert(b->ctx, &s->cdt, id));
     }

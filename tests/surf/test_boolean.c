@@ -386,10 +386,48 @@ static void tb_wbn(void)
     gr_ctx_destroy(ctx);
 }
 
+/* Two 8 x 8 boxes at offsets off their grid: for many offsets an edge of
+ * one box crosses an edge of the other, or passes within rounding of it,
+ * so one point is constructed twice from different planes (before the
+ * tolerance merge, 144 of the 343 offsets of {0.37, 0.41, 0.29, 0.3, 0.2,
+ * 0.45, 0.33}^3 failed; so did 54 of these 64).  Every offset must
+ * give the exact union volume, closed and uncrossed. */
+static void tb_offset_sweep(void)
+{
+    static const double off[] = {0.37, 0.2, 0.45, 0.33};
+    const int n = (int)(sizeof off / sizeof off[0]);
+    int i, j, k, bad = 0;
+    gr_ctx *ctx;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++)
+            for (k = 0; k < n; k++) {
+                gr_mesh in, out;
+                int64_t nis = 0;
+                double ov = (1 - off[i]) * (1 - off[j]) * (1 - off[k]), want = 2.0 - ov;
+                int ok;
+                gr_mesh_init(&in);
+                gr_mesh_init(&out);
+                ok = tb_shape(ctx, &in, "box", 8, 0, 0.0, 0.0, 0.0, 0) == GR_OK &&
+                     tb_shape(ctx, &in, "box", 8, 0, off[i], off[j], off[k], 100) == GR_OK &&
+                     gr_surf_union(ctx, &in, -1, 0.0, &out, &nis) == GR_OK &&
+                     fabs(tb_volume(&out) - want) <= 1e-9 * want &&
+                     tb_bad_edges(ctx, &out, -1) == 0 && tb_crossings(ctx, &out) == 0;
+                if (!ok && bad++ < 3)
+                    fprintf(stderr, "  offset (%g, %g, %g): %s\n", off[i], off[j], off[k],
+                            gr_ctx_message(ctx));
+                gr_mesh_free(ctx, &in);
+                gr_mesh_free(ctx, &out);
+            }
+    GR_CHECK_EQ(bad, 0);
+    gr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     GR_RUN(tb_two_cubes);
     GR_RUN(tb_three_boxes);
+    GR_RUN(tb_offset_sweep);
     GR_RUN(tb_sphere_box);
     GR_RUN(tb_disjoint_and_nested);
     GR_RUN(tb_bad_input);
