@@ -12,6 +12,7 @@
 #include <string.h>
 #include "core/array.h"
 #include "core/ctx.h"
+#include "vol/outer.h"
 
 /* An edge key: smaller node in the high half. */
 static uint64_t pipe_edge_key(int32_t a, int32_t b)
@@ -330,7 +331,30 @@ typedef struct pipe_parts {
     int32_t *ff_tri, *ff_zone, nff;
     int32_t top_zone, sym_zone, far_zone;
     double h_far;
+    const gr_mesh *outer; /* a far-field surface given with the geometry, or NULL */
 } pipe_parts;
+
+/* Stage 3 with a given far-field surface: its nodes after the layer
+ * nodes, its faces as they are (checked and turned by gr_vol_outer_check),
+ * its zones kept. */
+static int pipe_outer(gr_ctx *ctx, pipe_parts *q)
+{
+    const gr_mesh *o = q->outer;
+    int32_t i;
+    q->nnode = q->lay.nnode + o->nnode;
+    q->xyz = (double *)gr_alloc(ctx, 3 * (size_t)q->nnode, sizeof(double));
+    q->ff_tri = (int32_t *)gr_alloc(ctx, 3 * (size_t)o->ntri, sizeof(int32_t));
+    q->ff_zone = (int32_t *)gr_alloc(ctx, (size_t)o->ntri, sizeof(int32_t));
+    if (!q->xyz || !q->ff_tri || !q->ff_zone)
+        return GR_ENOMEM;
+    memcpy(q->xyz, q->lay.xyz, 3 * (size_t)q->lay.nnode * sizeof(double));
+    memcpy(q->xyz + 3 * (size_t)q->lay.nnode, o->xyz, 3 * (size_t)o->nnode * sizeof(double));
+    for (i = 0; i < 3 * o->ntri; i++)
+        q->ff_tri[i] = o->tri[i] + q->lay.nnode;
+    memcpy(q->ff_zone, o->tri_zone, (size_t)o->ntri * sizeof(int32_t));
+    q->nff = o->ntri;
+    return GR_OK;
+}
 
 /* Stage 3: the far-field boundary around the layers. */
 static int pipe_farfield(gr_ctx *ctx, const gr_vol_params *p, pipe_parts *q, double L,
@@ -340,6 +364,11 @@ static int pipe_farfield(gr_ctx *ctx, const gr_vol_params *p, pipe_parts *q, dou
     double lo[3], hi[3], t0 = gr_time_now();
     int32_t *ls = NULL, *ln = NULL, nloop = 0;
     int rc;
+    if (q->outer) {
+        rc = pipe_outer(ctx, q);
+        rep->seconds_farfield = gr_time_now() - t0;
+        return rc;
+    }
     memset(&fo, 0, sizeof fo);
     pipe_bbox(&q->wall, lo, hi);
     pipe_box(p, lo, hi, L, fo.lo, fo.hi);
@@ -409,16 +438,23 @@ static int pipe_cat(gr_ctx *ctx, void **dst, size_t have, const void *src, size_
 
 static int pipe_zones(gr_ctx *ctx, const pipe_parts *q, int with_sym, gr_mesh *out)
 {
-    int32_t i, n = 0;
-    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)q->wall.nzone + 2, sizeof(gr_zone));
+    int32_t i, n = 0, nout = q->outer ? q->outer->nzone : 1;
+    out->zone = (gr_zone *)gr_alloc(ctx, (size_t)q->wall.nzone + (size_t)nout + 1,
+                                    sizeof(gr_zone));
     if (!out->zone)
         return GR_ENOMEM;
     for (i = 0; i < q->wall.nzone; i++)
         out->zone[n++] = q->wall.zone[i];
-    memset(&out->zone[n], 0, 2 * sizeof(gr_zone));
-    out->zone[n].tag = q->far_zone;
-    out->zone[n].type = GR_BC_FIXED;
-    strcpy(out->zone[n++].name, "farfield");
+    memset(&out->zone[n], 0, ((size_t)nout + 1) * sizeof(gr_zone));
+    for (i = 0; q->outer && i < nout; i++) {
+        out->zone[n] = q->outer->zone[i];
+        out->zone[n++].type = GR_BC_FIXED;
+    }
+    if (!q->outer) {
+        out->zone[n].tag = q->far_zone;
+        out->zone[n].type = GR_BC_FIXED;
+        strcpy(out->zone[n++].name, "farfield");
+    }
     if (with_sym) {
         out->zone[n].tag = q->sym_zone;
         out->zone[n].type = GR_BC_ADJACENT;
@@ -501,13 +537,87 @@ static double pipe_far_size(const gr_vol_params *p, double h, double L)
     return fmax(h, fmin(h + (p->gradation - 1.0) * reach, 0.25 * side));
 }
 
+/* The wall and the far-field surface of the geometry, with the checks
+ * that need only the input. */
+static int pipe_split(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p, gr_mesh *wall,
+                      gr_mesh *outer)
+{
+    GR_TRY(gr_vol_split_outer(ctx, geom, wall, outer));
+    if (wall->ntri == 0)
+        return gr_error(ctx, GR_EGEOM, "mesh: the geometry has far-field zones and no wall");
+    if (outer->ntri > 0 && p->sym_axis >= 0)
+        return gr_error(ctx, GR_EINVAL, "mesh: a far-field surface given with the geometry "
+                        "and a symmetry plane together are not supported (leave out one)");
+    return GR_OK;
+}
+
+static int32_t pipe_max_tag(const gr_mesh *m, int32_t t)
+{
+    int32_t i;
+    for (i = 0; i < m->nzone; i++)
+        if (m->zone[i].tag >= t)
+            t = m->zone[i].tag + 1;
+    return t;
+}
+
+static int pipe_run(gr_ctx *ctx, const gr_mesh *geom, gr_vol_params *p, const gr_mesh *wallg,
+                    gr_mesh *outer, gr_mesh *out, gr_mesh_report *rep)
+{
+    pipe_parts q;
+    double lo[3], hi[3], L;
+    int rc;
+    pipe_bbox(wallg, lo, hi);
+    L = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+             (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (!(L > 0) || !isfinite(L))
+        return gr_error(ctx, GR_EGEOM, "mesh: the wall geometry has no extent");
+    if (p->surface_size <= 0)
+        p->surface_size = L / 40.0;
+    GR_TRY(gr_vol_params_check(ctx, p));
+    if (p->layers <= 0 && p->total_height <= 0)
+        p->layers = 10;
+    rep->params = *p;
+    memset(&q, 0, sizeof q);
+    gr_mesh_init(&q.wall);
+    gr_mesh_init(&q.lay);
+    gr_mesh_init(&q.vol);
+    q.outer = outer->ntri > 0 ? outer : NULL;
+    q.h_far = q.outer ? fmax(p->surface_size, gr_vol_outer_edge(outer))
+                      : pipe_far_size(p, p->surface_size, L);
+    gr_progress(ctx, "surface", 0.0);
+    rc = pipe_surface(ctx, wallg, p, L, &q.wall, rep);
+    if (rc == GR_OK && q.outer)
+        rc = gr_vol_outer_check(ctx, outer, &q.wall);
+    if (rc == GR_OK) {
+        q.top_zone = pipe_max_tag(geom, pipe_free_tag(&q.wall));
+        q.sym_zone = q.top_zone + 1;
+        q.far_zone = q.top_zone + 2;
+        gr_progress(ctx, "layers", 0.0);
+        rc = pipe_layers(ctx, &q.wall, p, q.top_zone, q.sym_zone, &q.lay, rep);
+    }
+    if (rc == GR_OK) {
+        gr_progress(ctx, "farfield", 0.0);
+        rc = pipe_farfield(ctx, p, &q, L, rep);
+    }
+    if (rc == GR_OK) {
+        gr_progress(ctx, "tetrahedra", 0.0);
+        rc = pipe_tets(ctx, p, &q, rep);
+    }
+    if (rc == GR_OK)
+        rc = pipe_assemble(ctx, p, &q, out);
+    if (rc != GR_OK)
+        gr_mesh_free(ctx, out);
+    pipe_parts_free(ctx, &q);
+    return rc;
+}
+
 int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *params, gr_mesh *out,
                  gr_mesh_report *rep)
 {
     gr_vol_params p;
     gr_mesh_report rr;
-    pipe_parts q;
-    double lo[3], hi[3], L, t0 = gr_time_now();
+    gr_mesh wallg, outer;
+    double t0 = gr_time_now();
     int rc;
     if (!geom || !params || !out)
         return gr_error(ctx, GR_EINVAL, "mesh: NULL argument");
@@ -517,44 +627,11 @@ int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *params, 
         rep = &rr;
     memset(rep, 0, sizeof *rep);
     p = *params;
-    pipe_bbox(geom, lo, hi);
-    L = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-             (hi[2] - lo[2]) * (hi[2] - lo[2]));
-    if (!(L > 0) || !isfinite(L))
-        return gr_error(ctx, GR_EGEOM, "mesh: the wall geometry has no extent");
-    if (p.surface_size <= 0)
-        p.surface_size = L / 40.0;
-    GR_TRY(gr_vol_params_check(ctx, &p));
-    if (p.layers <= 0 && p.total_height <= 0)
-        p.layers = 10;
-    rep->params = p;
-    memset(&q, 0, sizeof q);
-    gr_mesh_init(&q.wall);
-    gr_mesh_init(&q.lay);
-    gr_mesh_init(&q.vol);
-    q.h_far = pipe_far_size(&p, p.surface_size, L);
-    gr_progress(ctx, "surface", 0.0);
-    rc = pipe_surface(ctx, geom, &p, L, &q.wall, rep);
-    if (rc == GR_OK) {
-        q.top_zone = pipe_free_tag(&q.wall);
-        q.sym_zone = q.top_zone + 1;
-        q.far_zone = q.top_zone + 2;
-        gr_progress(ctx, "layers", 0.0);
-        rc = pipe_layers(ctx, &q.wall, &p, q.top_zone, q.sym_zone, &q.lay, rep);
-    }
-    if (rc == GR_OK) {
-        gr_progress(ctx, "farfield", 0.0);
-        rc = pipe_farfield(ctx, &p, &q, L, rep);
-    }
-    if (rc == GR_OK) {
-        gr_progress(ctx, "tetrahedra", 0.0);
-        rc = pipe_tets(ctx, &p, &q, rep);
-    }
+    rc = pipe_split(ctx, geom, &p, &wallg, &outer);
     if (rc == GR_OK)
-        rc = pipe_assemble(ctx, &p, &q, out);
-    if (rc != GR_OK)
-        gr_mesh_free(ctx, out);
-    pipe_parts_free(ctx, &q);
+        rc = pipe_run(ctx, geom, &p, &wallg, &outer, out, rep);
+    gr_mesh_free(ctx, &wallg);
+    gr_mesh_free(ctx, &outer);
     rep->seconds_total = gr_time_now() - t0;
     return rc;
 }
