@@ -869,8 +869,12 @@ int gr_farfield_make(gr_ctx *ctx, double **xyz, int32_t *nnode, const gr_farfiel
 /* The whole baseline pipeline: surface, layers, far field, tetrahedra,
  * improvement.  geom: the wall STL (zones become wall zones); separate
  * solids that interpenetrate are united first (gr_surf_union); a wall
- * that still crosses itself is GR_EGEOM.  out: the
- * hybrid mesh with zones (walls, "symmetry" adjacent, "farfield" fixed). */
+ * that still crosses itself is GR_EGEOM.  Zones of geom named
+ * "farfield..." (any case) or typed GR_BC_FIXED are the outer boundary
+ * instead of the automatic box: closed, around the wall, not touching it;
+ * their faces are kept exactly (no symmetry plane then).  out: the hybrid
+ * mesh with zones (walls, "symmetry" adjacent, "farfield" or the given
+ * far-field zones fixed). */
 typedef struct gr_mesh_report {
     gr_vol_params params;  /* the values used, defaults filled in */
     int64_t nunion_pairs;  /* triangle pairs of different solids that crossed
