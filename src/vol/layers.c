@@ -262,6 +262,12 @@ static int lay_push_cell(lay_state *S, gr_vec *v, const int32_t *nodes, int n)
     return gr_vec_append(S->ctx, v, nodes, (size_t)n);
 }
 
+/* A new stack starts at the next prism. */
+int lay_stack_start(lay_state *S)
+{
+    return gr_vec_push_i32(S->ctx, &S->stk, (int32_t)(S->pri.n / 6));
+}
+
 /* The prism stack of every wall face; around a ridge end every layer's
  * prism is split (see below). */
 static int lay_face_cells(lay_state *S)
@@ -274,6 +280,7 @@ static int lay_face_cells(lay_state *S)
         for (i = 0; i < 3; i++)
             base[i] = cc[i];
         GR_TRY(lay_push_cell(S, &S->base, base, 6));
+        GR_TRY(lay_stack_start(S));
         for (k = 0; k < S->L; k++) {
             int32_t p[6];
             for (i = 0; i < 3; i++) {
@@ -485,6 +492,7 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->pyr);
     gr_vec_free(c, &S->tet);
     gr_vec_free(c, &S->base);
+    gr_vec_free(c, &S->stk);
     gr_vec_free(c, &S->symq);
     gr_vec_free(c, &S->symt);
     gr_vec_free(c, &S->top);
@@ -516,9 +524,10 @@ static void lay_log_fans(const lay_state *S, double fh_ok)
     gr_log(S->ctx, GR_LOG_INFO,
            "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
            "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
-           "faces%s",
+           "faces%s; prism corner Jacobians >= %.3f of their stack's mean, %d prisms below "
+           "0.1 (of the stack's or the prism's mean)",
            (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok,
-           S->no_fit ? " (without the first-height fit)" : "");
+           S->no_fit ? " (without the first-height fit)" : "", S->jac_stack, (int)S->njac_low);
 }
 
 /* Directions, cells and heights (after the columns). */
@@ -536,7 +545,7 @@ static int lay_build(lay_state *S, int32_t *nred, double *fh_ok, double *jr)
 static void lay_reset(lay_state *S)
 {
     int32_t c;
-    S->pri.n = S->pyr.n = S->tet.n = S->base.n = 0;
+    S->pri.n = S->pyr.n = S->tet.n = S->base.n = S->stk.n = 0;
     S->symq.n = S->symt.n = S->top.n = 0;
     for (c = 0; c < S->ncol; c++)
         S->col_T[c] = S->total;
@@ -611,6 +620,7 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     gr_vec_init(&S.pyr, sizeof(int32_t));
     gr_vec_init(&S.tet, sizeof(int32_t));
     gr_vec_init(&S.base, sizeof(int32_t));
+    gr_vec_init(&S.stk, sizeof(int32_t));
     gr_vec_init(&S.symq, sizeof(int32_t));
     gr_vec_init(&S.symt, sizeof(int32_t));
     gr_vec_init(&S.top, sizeof(int32_t));

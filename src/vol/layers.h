@@ -63,9 +63,13 @@ typedef struct lay_state {
     gr_vec pri, pyr, tet; /* int32 */
     gr_vec base;          /* int32: first-layer cells, 6-int records of column
                              ids (-1 padded) for height smoothing */
+    gr_vec stk;           /* int32: first prism (index in pri) of each stack:
+                             a face's, a fan strip's, a cap sector's */
     gr_vec symq, symt;    /* int32 quads / triangles on the symmetry plane */
     gr_vec top;           /* int32 triangles of the top of the layers */
     int32_t nmulti_nodes, nmulti_dirs;
+    double jac_stack;     /* min prism corner Jacobian / its stack's mean */
+    int32_t njac_low;     /* prisms below LAY_JAC_MIN by either ratio */
     /* positions */
     int32_t ntot;
     double *xyz;          /* 3*ntot */
@@ -100,5 +104,6 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
 
 /* layers.c */
 void lay_vec3_unit(double v[3]);
+int lay_stack_start(lay_state *S);
 
 #endif

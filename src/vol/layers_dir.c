@@ -19,6 +19,7 @@
 #define LAY_FIT_OPT 0.5  /* columns seen at less than this are not bent */
 #define LAY_FIT_LEN 1.5  /* and change length by at most this factor, */
 #define LAY_FIT_LEN_FAN 2.5 /* this one at fans and ridge ends */
+#define LAY_FIT_LEN_GUARD 2.5 /* and columns brought back by the guard */
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 #define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
 #define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
@@ -450,10 +451,11 @@ static int lay_fit_ok(const lay_state *S, const int32_t *fs, int32_t n, double o
 }
 
 /* Columns the fit took beyond its limits are brought back along the way
- * from their step (bisection) to the last admissible point and frozen
- * there; returns how many. */
+ * from their step (bisection) to the last admissible point; there a free
+ * column keeps its direction and changes length only from then on, a
+ * length-only column is frozen; returns how many. */
 static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *faces,
-                             const double *opt, const double *v0, const double *lmax, double *v,
+                             const double *opt, const double *v0, double *lmax, double *v,
                              double *w)
 {
     int32_t c, nback = 0;
@@ -476,7 +478,16 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
         }
         for (q = 0; q < 3; q++)
             v[3 * c + q] = v0[3 * c + q] + lo * (v[3 * c + q] - v0[3 * c + q]);
-        w[c] = -1;
+        if (w[c] > 0) {
+            /* keeps its (admissible) direction, still free in length: a
+             * frozen step seen by its faces at other than the first height
+             * spreads the misfit over every neighbour in flat regions, where
+             * only the steps' normal components count */
+            w[c] = 0;
+            lmax[c] = LAY_FIT_LEN_GUARD;
+        } else {
+            w[c] = -1;
+        }
         nback++;
     }
     return nback;
@@ -493,7 +504,8 @@ static int32_t lay_fit_guard(lay_state *S, const int32_t *start, const int32_t *
  * smoothed steps that meets them; where the faces' normals barely differ
  * the tangential freedom is weak and the change may be large, so columns
  * the fit turns or stretches too far are brought back within the limits
- * and frozen, and the sweeps go on with the others (lay_fit_guard).  Border
+ * and keep their direction (or are frozen), and the sweeps go on
+ * (lay_fit_guard).  Border
  * columns move in the symmetry plane only.  Columns on folds (their faces
  * see them at under LAY_FIT_OPT) and the end columns of fans only change
  * length (bending them would tilt the prisms and fan cells beside the

@@ -393,6 +393,59 @@ static double lay_jac_ratio(const lay_state *S)
     return worst;
 }
 
+static double lay_prism_corner_sum(const double *xyz, const int32_t *p, double *mn)
+{
+    double sum = 0;
+    int k;
+    *mn = HUGE_VAL;
+    for (k = 0; k < 6; k++) {
+        const int8_t *t = gr_elem_corner_tab[GR_PRI][k];
+        double j = lay_det(xyz + 3 * (size_t)p[t[0]], xyz + 3 * (size_t)p[t[1]],
+                           xyz + 3 * (size_t)p[t[2]], xyz + 3 * (size_t)p[t[3]]);
+        sum += j;
+        *mn = fmin(*mn, j);
+    }
+    return sum;
+}
+
+/* The issue's criterion, per stack: every prism's smallest corner Jacobian
+ * over the mean corner Jacobian of all the prisms of its stack.  The
+ * growth alone lowers it: the first prism of a right stack has the first
+ * height over the mean layer height (0.67 with growth 1.2 and 5 layers,
+ * 0.38 with 10), and the strips of a fan also widen with the height.
+ * S->njac_low counts the prisms below LAY_JAC_MIN by this ratio or by the
+ * prism's own mean. */
+static void lay_jac_stacks(lay_state *S)
+{
+    const int32_t *p = (const int32_t *)S->pri.data, *st = (const int32_t *)S->stk.data;
+    size_t ns = S->stk.n, s, npri = S->pri.n / 6;
+    double worst = 1;
+    int32_t nlow = 0;
+    for (s = 0; s < ns; s++) {
+        size_t a = (size_t)st[s], b = s + 1 < ns ? (size_t)st[s + 1] : npri, i;
+        double sum = 0, mn, mean;
+        for (i = a; i < b; i++)
+            sum += lay_prism_corner_sum(S->xyz, p + 6 * i, &mn);
+        if (b <= a)
+            continue;
+        mean = sum / (6.0 * (double)(b - a));
+        for (i = a; i < b; i++) {
+            double own = lay_prism_corner_sum(S->xyz, p + 6 * i, &mn) / 6, r;
+            r = mean > 0 ? mn / mean : 0;
+            if (r < worst) {
+                const double *x = S->xyz + 3 * (size_t)p[6 * i];
+                gr_log(S->ctx, GR_LOG_DEBUG, "layers: prism %d of stack %d (%d prisms) at "
+                       "%g,%g,%g: corner Jacobian %.3f of the stack's mean, %.3f of its own",
+                       (int)i, (int)s, (int)(b - a), x[0], x[1], x[2], r, own > 0 ? mn / own : 0);
+            }
+            worst = fmin(worst, r);
+            nlow += r < LAY_JAC_MIN || !(own > 0) || mn < LAY_JAC_MIN * own;
+        }
+    }
+    S->jac_stack = worst;
+    S->njac_low = nlow;
+}
+
 /* Prisms distorted below LAY_JAC_MIN whose shape depends on the heights
  * (not all at one wall node, where lowering cannot help). */
 static void lay_check_shape(lay_state *S, uint8_t *bad, int32_t *nbad, int32_t *nshape)
@@ -505,6 +558,7 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
     if (!rc) {
         lay_figures(S, nreduced, fh_ok);
         *jac_ratio = lay_jac_ratio(S);
+        lay_jac_stacks(S);
     }
     gr_free(S->ctx, bad);
     return rc;

@@ -478,8 +478,9 @@ static int lay_wedge(lay_state *S, int32_t e, uint8_t *flip)
             t[0][0] = A[j]; t[0][1] = B[j]; t[0][2] = A[j + 1];
             t[1][0] = A[j + 1]; t[1][1] = B[j]; t[1][2] = B[j + 1];
         }
-        for (k = 1; k < S->L; k++)
-            for (q = 0; q < 2; q++) {
+        for (q = 0; q < 2; q++) {
+            GR_TRY(lay_stack_start(S));
+            for (k = 1; k < S->L; k++) {
                 int32_t c[6];
                 for (i = 0; i < 3; i++) {
                     c[i] = lay_node(S, t[q][i], k);
@@ -487,6 +488,7 @@ static int lay_wedge(lay_state *S, int32_t e, uint8_t *flip)
                 }
                 GR_TRY(lay_orient_push(S, GR_PRI, c));
             }
+        }
         base[0] = A[j];
         base[1] = A[j + 1];
         base[2] = B[j];
@@ -507,6 +509,7 @@ static int lay_cap_cells(lay_state *S, const int32_t *rec)
         c[2] = lay_node(S, q, 1);
         c[3] = lay_node(S, cc, 1);
         GR_TRY(lay_orient_push(S, GR_TET, c));
+        GR_TRY(lay_stack_start(S));
         for (k = 1; k < S->L; k++) {
             c[0] = lay_node(S, p, k);
             c[1] = lay_node(S, q, k);
