@@ -68,6 +68,7 @@ typedef struct tm_mesh {
     gr_vec fan[2]; /* scratch: facets around a node */
     int32_t stamp;
     int oom;     /* a fan walk ran out of memory */
+    int capped;  /* the angle repair stopped refining (said once) */
 } tm_mesh;
 
 #define TM_V(m, i) (&GR_VEC_AT(&(m)->v, tm_vert, i))
@@ -321,19 +322,22 @@ static int tm_fan_push(tm_mesh *m, gr_vec *f, int32_t t)
 
 /* Facets around v into m->fan[w], in walking order (one way round, then
  * the other way from the start when the fan is open); returns their
- * number, -1 when v is not on a proper fan or memory ran out (m->oom). */
-static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
+ * number, -1 when v is not on a proper fan or memory ran out (m->oom),
+ * or cap + 1 (the fan left incomplete) when it has more than cap. */
+static int32_t tm_fan_upto(tm_mesh *m, int32_t v, int w, int32_t cap)
 {
     gr_vec *f = &m->fan[w];
     const int32_t *tri = (const int32_t *)m->t.data, *adj = (const int32_t *)m->adj.data;
     int32_t t0 = TM_V(m, v)->tri, t = t0, s, guard = TM_NT(m);
+    if (cap < guard)
+        guard = cap + 1;
     f->n = 0;
     if (t0 < 0)
         return 0;
     for (;;) {
         int i = tm_local(tri + 4 * t, v);
         if (i < 0 || --guard < 0 || !tm_fan_push(m, f, t))
-            return -1;
+            return i >= 0 && guard < 0 && cap < TM_NT(m) ? cap + 1 : -1;
         s = adj[3 * t + (i + 2) % 3];
         if (s < 0)
             break;
@@ -350,8 +354,13 @@ static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
             return (int32_t)f->n;
         t = s / 3;
         if (--guard < 0 || !tm_fan_push(m, f, t))
-            return -1;
+            return guard < 0 && cap < TM_NT(m) ? cap + 1 : -1;
     }
+}
+
+static int32_t tm_fan(tm_mesh *m, int32_t v, int w)
+{
+    return tm_fan_upto(m, v, w, INT32_MAX);
 }
 
 #define TM_FAN(m, w, i) GR_VEC_AT(&(m)->fan[w], int32_t, i)
@@ -1360,6 +1369,19 @@ static int tm_smooth_pass(tm_mesh *m, int32_t *count)
 #define TM_ANGLE_BAD (22.0 * 3.14159265358979323846 / 180.0)
 #define TM_ANGLE_BAD_COS 0.92718385456678742 /* cos 22 degrees */
 #define TM_ANGLE_SPLIT 1.2
+/* Nodes with more facets than this (hubs: a coarse facet's apex facing a
+ * finely spaced ridge) are left out of the angle repair's collapses and
+ * moves: each candidate costs a walk of the hub's fan, for each of the
+ * hub's facets, and no collapse or move of one node raises the angles
+ * of hundreds of slivers; splits and swaps still work there. */
+#define TM_ANGLE_HUB 48
+/* The angle repair's splits stop once the mesh has this many times the
+ * facets its sizes ask for (area / (0.433 h^2) summed over the facets):
+ * beside a ridge spaced hundreds of times finer than the facets around
+ * (a ridge table's node count on a coarse background) each split made
+ * new small angles, and the repair refined without end (a fuzz input:
+ * 47.6 k facets where the sizes asked for 5 k, 45 s). */
+#define TM_ANGLE_GROWTH 2.0
 
 /* Smallest angles over the facets of fan w (n facets) before and with a
  * (and b, when b >= 0) at xn, skipping the facets on edge a-b; 0 when a
@@ -1427,8 +1449,8 @@ static int tm_angle_remove(tm_mesh *m, int32_t x)
     double best = 0;
     if (!tm_movable(m, 0, x))
         return 0;
-    nx = tm_fan(m, x, 0);
-    if (nx <= 0)
+    nx = tm_fan_upto(m, x, 0, TM_ANGLE_HUB);
+    if (nx <= 0 || nx > TM_ANGLE_HUB)
         return 0;
     for (i = 0; i < nx; i++) {
         int32_t t = TM_FAN(m, 0, i), l = tm_local(TM_T(m, t), x), y, ny, s;
@@ -1438,8 +1460,8 @@ static int tm_angle_remove(tm_mesh *m, int32_t x)
         s = 3 * t + l;
         if (TM_R(m, s) || TM_V(m, y)->pinned)
             continue;
-        ny = tm_fan(m, y, 1);
-        if (ny <= 0 || !tm_link_ok(m, x, y, 0, nx, 1, ny))
+        ny = tm_fan_upto(m, y, 1, TM_ANGLE_HUB);
+        if (ny <= 0 || ny > TM_ANGLE_HUB || !tm_link_ok(m, x, y, 0, nx, 1, ny))
             continue;
         anew = tm_merge_angle(m, x, 0, nx, y, ny, &aold);
         if (anew > aold + 1e-3 && anew > best) {
@@ -1461,14 +1483,16 @@ static int tm_angle_remove(tm_mesh *m, int32_t x)
  * around: x onto y for whichever smooth x does better.  1 when done. */
 static int tm_angle_collapse(tm_mesh *m, int32_t a, int32_t b)
 {
-    int32_t na = tm_fan(m, a, 0), nb, s, from = -1;
+    int32_t na = tm_fan_upto(m, a, 0, TM_ANGLE_HUB), nb, s, from = -1;
     double best = -1;
     int side;
+    if (na > TM_ANGLE_HUB)
+        return 0;
     s = na > 0 ? tm_find_side(m, a, b, na) : -1;
     if (s < 0 || TM_R(m, s))
         return 0;
-    nb = tm_fan(m, b, 1);
-    if (nb <= 0 || !tm_link_ok(m, a, b, 0, na, 1, nb))
+    nb = tm_fan_upto(m, b, 1, TM_ANGLE_HUB);
+    if (nb <= 0 || nb > TM_ANGLE_HUB || !tm_link_ok(m, a, b, 0, na, 1, nb))
         return 0;
     for (side = 0; side < 2; side++) {
         int32_t x = side ? b : a, y = side ? a : b;
@@ -1504,8 +1528,8 @@ static int tm_angle_smooth(tm_mesh *m, int32_t v, double *oldn)
     int c, k;
     if (tv->dead || tv->pinned || tv->kind != GR_BG_SMOOTH)
         return 0;
-    n = tm_fan(m, v, 0);
-    if (n <= 0 || !tm_smooth_move(m, v, n, oldn, d, &q))
+    n = tm_fan_upto(m, v, 0, TM_ANGLE_HUB);
+    if (n <= 0 || n > TM_ANGLE_HUB || !tm_smooth_move(m, v, n, oldn, d, &q))
         return 0;
     for (i = 0; i < n; i++) {
         const int32_t *T = TM_T(m, TM_FAN(m, 0, i));
@@ -1568,10 +1592,31 @@ static int tm_angle_smooth(tm_mesh *m, int32_t v, double *oldn)
     return 1;
 }
 
+/* The facets the sizes ask for (area / (0.433 h^2) summed over the
+ * facets, h the mean of the nodes') and the live facets (*nlive). */
+static double tm_wanted(const tm_mesh *m, int32_t *nlive)
+{
+    int32_t t, nt = TM_NT(m);
+    double want = 0;
+    *nlive = 0;
+    for (t = 0; t < nt; t++) {
+        const int32_t *T = TM_T(m, t);
+        double n[3], h;
+        if (T[0] < 0)
+            continue;
+        tm_normal(TM_V(m, T[0])->x, TM_V(m, T[1])->x, TM_V(m, T[2])->x, n);
+        h = (TM_V(m, T[0])->h + TM_V(m, T[1])->h + TM_V(m, T[2])->h) / 3.0;
+        want += 0.5 * sqrt(tm_dot(n, n)) / (0.433 * h * h);
+        (*nlive)++;
+    }
+    return want;
+}
+
 /* Repair the facets with an angle under TM_ANGLE_BAD; *count: done. */
 static int tm_angle_pass(tm_mesh *m, int32_t *count)
 {
-    int32_t t, nt = TM_NT(m);
+    int32_t t, nt = TM_NT(m), nlive;
+    double room = TM_ANGLE_GROWTH * tm_wanted(m, &nlive) + 64 - nlive; /* splits left */
     gr_vec nrm;
     int rc = GR_OK;
     gr_vec_init(&nrm, 3 * sizeof(double));
@@ -1633,12 +1678,19 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
                 if (l[k] > l[kl])
                     kl = k;
             su = TM_A(m, 3 * t + kl);
-            if (su >= 0 && !TM_R(m, 3 * t + kl) &&
+            if (room < 1 && !m->capped) {
+                m->capped = 1;
+                gr_log(m->ctx, GR_LOG_INFO, "surf: the angle repair stopped refining at %d "
+                       "facets, %.0f times what the sizes ask for: some small angles are left",
+                       (int)nlive, TM_ANGLE_GROWTH);
+            }
+            if (room >= 1 && su >= 0 && !TM_R(m, 3 * t + kl) &&
                 l[kl] > TM_ANGLE_SPLIT * tm_target(m, T[kl], T[(kl + 1) % 3]) &&
                 TM_T(m, su / 3)[3] == T[3] &&
                 TM_T(m, su / 3)[(su % 3 + 2) % 3] != T[(kl + 2) % 3]) {
                 rc = tm_split(m, t, kl);
                 done = rc == GR_OK;
+                room -= 2;
             }
         }
         /* moves of its smooth nodes, the small angle's node last */
@@ -1646,8 +1698,8 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
             int32_t v = TM_T(m, t)[(kmin + k) % 3], n;
             if (TM_T(m, t)[0] < 0)
                 break;
-            n = tm_fan(m, v, 0);
-            if (n <= 0)
+            n = tm_fan_upto(m, v, 0, TM_ANGLE_HUB);
+            if (n <= 0 || n > TM_ANGLE_HUB)
                 continue;
             rc = gr_vec_reserve(m->ctx, &nrm, (size_t)n);
             if (rc != GR_OK)
