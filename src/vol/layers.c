@@ -510,7 +510,7 @@ static int32_t lay_nends(const lay_state *S)
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
  * the wall faces around those (a pyramid and a tetrahedron in the first
  * layer), the first-height figure, the prism corner Jacobians. */
-static void lay_log_fans(const lay_state *S, double fh_ok)
+static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
 {
     int32_t e, c, f, nedge = 0, nfan = 0, nend, nsplit = 0, ncap = 0;
     size_t at = 0;
@@ -533,12 +533,14 @@ static void lay_log_fans(const lay_state *S, double fh_ok)
     gr_log(S->ctx, GR_LOG_INFO,
            "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
            "faces there with a pyramid and a tetrahedron %s); first height within 1%% on "
-           "%.2f%% of wall faces%s; prism corner Jacobians >= %.3f of their stack's mean, %d prisms below "
+           "%.2f%% of wall faces%s (%.2f%% of the %d whose stacks are not reduced; %d reduced "
+           "where the layers would collide or fold); prism corner Jacobians >= %.3f of their stack's mean, %d prisms below "
            "0.1 (of the stack's or the prism's mean)",
            (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit,
            S->split_ends ? "in every layer, no prism" : "as their first layer, prisms above",
            100 * fh_ok,
-           S->no_fit ? " (without the first-height fit)" : "", S->jac_stack, (int)S->njac_low);
+           S->no_fit ? " (without the first-height fit)" : "", 100 * S->fh_ok_full,
+           (int)(S->nf - nred), (int)nred, S->jac_stack, (int)S->njac_low);
 }
 
 /* Directions, cells and heights (after the columns). */
@@ -680,7 +682,7 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     if (!rc)
         rc = lay_output(&S, wall, top_zone, sym_zone, out);
     if (!rc)
-        lay_log_fans(&S, fh_ok);
+        lay_log_fans(&S, fh_ok, nred);
     if (!rc && rep) {
         memset(rep, 0, sizeof *rep);
         rep->nwall_faces = S.nf;

@@ -73,6 +73,8 @@ typedef struct lay_state {
     gr_vec symq, symt;    /* int32 quads / triangles on the symmetry plane */
     gr_vec top;           /* int32 triangles of the top of the layers */
     int32_t nmulti_nodes, nmulti_dirs;
+    double fh_ok_full;    /* first height within 1% on this fraction of the
+                             faces whose stacks are not reduced */
     double jac_stack;     /* min prism corner Jacobian / its stack's mean */
     int32_t njac_low;     /* prisms below LAY_JAC_MIN by either ratio */
     /* positions */

@@ -473,9 +473,9 @@ static void lay_check_shape(lay_state *S, uint8_t *bad, int32_t *nbad, int32_t *
 
 /* ---- figures ---- */
 
-static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
+static void lay_figures(lay_state *S, int32_t *nreduced, double *fh_ok)
 {
-    int32_t f, nred = 0, nok = 0;
+    int32_t f, nred = 0, nok = 0, nok_full = 0;
     int k;
     for (f = 0; f < S->nf; f++) {
         const int32_t *cc = S->corner_col + 3 * f;
@@ -493,9 +493,11 @@ static void lay_figures(const lay_state *S, int32_t *nreduced, double *fh_ok)
         h = fabs((cen[0] - a[0]) * n[0] + (cen[1] - a[1]) * n[1] + (cen[2] - a[2]) * n[2]);
         nred += red;
         nok += fabs(h - S->h0) <= 0.01 * S->h0;
+        nok_full += !red && fabs(h - S->h0) <= 0.01 * S->h0;
     }
     *nreduced = nred;
     *fh_ok = S->nf ? (double)nok / (double)S->nf : 1;
+    S->fh_ok_full = S->nf > nred ? (double)nok_full / (double)(S->nf - nred) : 1;
 }
 
 /* Drops column c's first-height correction; 0 if it had none. */
