@@ -4,7 +4,8 @@
  * Queries in random order are bound by memory latency (each one walks its
  * own path of nodes and leaves), so a batch is first put in Morton order:
  * consecutive queries then share most of their nodes and triangles in the
- * caches.  The sorted range is cut into chunks that the threads of
+ * caches, and each starts from its predecessor's answer (a near first
+ * bound that prunes from the root down; it does not change the answer).  The sorted range is cut into chunks that the threads of
  * gr_par_for claim in order.  Each answer is the single query's answer, so
  * the results do not depend on the order or the thread count. */
 #include <math.h>
@@ -27,11 +28,11 @@ typedef struct batch_job {
 static void batch_nearest_run(void *user, int32_t lo, int32_t hi)
 {
     const batch_job *j = (const batch_job *)user;
-    int32_t k;
+    int32_t k, r = -1;
     for (k = lo; k < hi; k++) {
         size_t i = (size_t)j->order[k];
         double d, *c = j->closest ? j->closest + 3 * i : NULL;
-        int32_t r = gr_octree_nearest_tri(j->t, j->p + 3 * i, c, &d);
+        r = gr_octree_nearest_tri_from(j->t, j->p + 3 * i, r, c, &d);
         if (j->id)
             j->id[i] = r;
         if (j->dist)

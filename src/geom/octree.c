@@ -30,21 +30,25 @@
  *    first and second moments (gr_octree_wn, about 150 bytes per node).
  *    Measured: the dipole alone errs by 5% at beta = 2, with the first
  *    moment 1-3%, with both moments 0.2-1%.
- *  - Triangle trees also keep a layout for nearest queries (about 96 bytes
+ *  - Triangle trees also keep a layout for nearest queries (about 160 bytes
  *    per triangle plus 208 per node): per node the children's float boxes
  *    axis-major (gr_octree_qnode), subtrees of up to OCT_NEAR_LEAF
  *    triangles scanned as one leaf, and, in item order, each triangle's
- *    float box and a copy of its coordinates, so a leaf scan reads memory
- *    sequentially.
+ *    float box, a plane and edge bound (oct_tri_bound) and a copy of its
+ *    coordinates, so a leaf scan reads memory sequentially.
  *
  * Nearest queries are depth-first, nearest child first, pruned by lower
  * bounds on the box distance against the best distance so far (with a tiny
  * relative slack so rounding never prunes the true answer); ties go to the
- * lowest index.  Measured (callgrind, bench_octree's surface, random
- * order): about 9.4 k instructions per query, 14 nodes, 60 child boxes, 30
- * triangle boxes and 12 exact distances; random order is bound by memory
- * latency, so gr_octree_nearest_tris sorts a batch of queries along the
- * Morton curve first (and may split it over threads).
+ * lowest index.  A triangle whose box passes is tested against a proven
+ * lower bound from its plane and edge lines before the exact distance
+ * (which then runs for about 3 triangles per query instead of 12).  A
+ * batch (gr_octree_nearest_tris) sorts its queries along the Morton curve
+ * and starts each from the previous answer (gr_octree_nearest_tri_from):
+ * random order is bound by memory latency.  Measured (callgrind,
+ * bench_octree's surface, Morton order): 6.4 k instructions per query
+ * (8.3 k before the bound and the start), about 11 node visits, 22
+ * triangle boxes, 10 plane bounds and 3.6 exact distances.
  * Exact decisions (segment meets triangle) go through gr_seg_tri;
  * distances through gr_closest_point_tri. */
 #include "geom/octree.h"
@@ -62,7 +66,7 @@
 /* Nearest-triangle queries scan a subtree of at most this many triangles
  * as one leaf (sequential coordinates are cheaper than a node visit). */
 #ifndef OCT_NEAR_LEAF
-#define OCT_NEAR_LEAF 16
+#define OCT_NEAR_LEAF 8
 #endif
 /* Far field when |p - c| > OCT_BETA * node radius (Barill et al. use 2). */
 #ifndef OCT_BETA
@@ -574,6 +578,128 @@ typedef struct gr_octree_qnode oct_qnode;
 #define OCT_PREFETCH(p) ((void)(p))
 #endif
 
+/* Plane and edge bound of a triangle (16 floats per triangle, tq):
+ * n (3) and hn, then per edge e (ab, bc, ca) its in-plane outward normal
+ * m_e (3) and h_e.  For any vector u and any point x of the triangle,
+ * u.(p - x) >= u.(p - a) - max_v u.(v - a) (v over the vertices, a
+ * included); so with hn >= max_v |n.(v - a)| and h_e >= max_v m_e.(v - a)
+ * (rounded up, with slack for the double evaluation),
+ *   |n.(p - x)| >= gn = |n.(p - a)| - hn,  m_e.(p - x) >= ge = m_e.(p - a) - h_e
+ * and, when the Gram matrix of (n, m_e) has largest eigenvalue
+ * <= 1 + 2^-16 (checked here on the float vectors, by Gershgorin;
+ * vectors that fail are zeroed, which only weakens the bound),
+ *   |p - x|^2 >= (gn+^2 + max_e ge+^2) / (1 + 2^-16).
+ * The bound holds for any stored vectors: their directions only decide
+ * how tight it is.  Zero-area triangles get zeros (no bound). */
+#define OCT_TQ 16
+#define OCT_GRAM (1.0 + 0x1p-17)
+
+static double oct_dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void oct_cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* A float >= x >= 0 without a branch or a call: the relative margin beats
+ * the rounding to nearest (2^-24), the absolute one a subnormal's half ulp. */
+static float oct_up_fast(double x)
+{
+    return (float)(x * (1.0 + 0x1p-20) + 0x1p-148);
+}
+
+/* An upper bound on max(0, u.d1, u.d2) (or on max |u.d|, absv), rounded up
+ * to float, for float u and the double differences d1, d2; the slack
+ * covers the rounding of the double dot products. */
+static float oct_support(const float u[3], const double d1[3], const double d2[3], int absv)
+{
+    double u0 = (double)u[0], u1 = (double)u[1], u2 = (double)u[2];
+    double s1 = u0 * d1[0] + u1 * d1[1] + u2 * d1[2];
+    double s2 = u0 * d2[0] + u1 * d2[1] + u2 * d2[2];
+    double e = fabs(u0) * (fabs(d1[0]) + fabs(d2[0])) + fabs(u1) * (fabs(d1[1]) + fabs(d2[1])) +
+               fabs(u2) * (fabs(d1[2]) + fabs(d2[2]));
+    double h;
+    if (absv) {
+        s1 = fabs(s1);
+        s2 = fabs(s2);
+    }
+    h = s1 > s2 ? s1 : s2;
+    h = h > 0.0 ? h : 0.0;
+    return oct_up_fast(h + e * 0x1p-40);
+}
+
+static double oct_fdot(const float u[3], const float w[3])
+{
+    return (double)u[0] * (double)w[0] + (double)u[1] * (double)w[1] +
+           (double)u[2] * (double)w[2];
+}
+
+/* The four unit vectors are computed side by side from the unrounded
+ * normal (m_e = d_e x n / (|d_e| |n|)): four independent square roots
+ * instead of a chain (the build runs this for every triangle). */
+static void oct_tri_bound(const double v[9], float q[OCT_TQ])
+{
+    double d[3][3], ac[3], n[3], m[3][3], r[4], nn, mm;
+    float f[4][3];
+    int a, e;
+    memset(q, 0, OCT_TQ * sizeof *q);
+    for (e = 0; e < 3; e++)
+        for (a = 0; a < 3; a++)
+            d[e][a] = v[3 * ((e + 1) % 3) + a] - v[3 * e + a]; /* ab, bc, ca */
+    for (a = 0; a < 3; a++)
+        ac[a] = v[6 + a] - v[a];
+    oct_cross3(d[0], ac, n);
+    for (e = 0; e < 3; e++)
+        oct_cross3(d[e], n, m[e]);
+    r[0] = sqrt(oct_dot3(n, n));
+    for (e = 0; e < 3; e++)
+        r[e + 1] = r[0] * sqrt(oct_dot3(d[e], d[e]));
+    for (e = 0; e < 4; e++)
+        r[e] = r[e] > 0.0 && r[e] < HUGE_VAL ? 1.0 / r[e] : 0.0;
+    for (a = 0; a < 3; a++) {
+        f[0][a] = (float)(n[a] * r[0]);
+        for (e = 0; e < 3; e++)
+            f[e + 1][a] = (float)(m[e][a] * r[e + 1]);
+    }
+    nn = oct_fdot(f[0], f[0]);
+    if (nn > OCT_GRAM || nn == 0.0)
+        return; /* no plane: zero area (or a failed normal) */
+    memcpy(q, f[0], sizeof f[0]);
+    q[3] = oct_support(f[0], d[0], ac, 1);
+    for (e = 0; e < 3; e++) {
+        mm = oct_fdot(f[e + 1], f[e + 1]);
+        if ((nn > mm ? nn : mm) + fabs(oct_fdot(f[0], f[e + 1])) > OCT_GRAM)
+            continue; /* leave this edge's vector zero */
+        memcpy(q + 4 + 4 * e, f[e + 1], sizeof f[e + 1]);
+        q[7 + 4 * e] = oct_support(f[e + 1], d[0], ac, 0);
+    }
+}
+
+/* A lower bound on the squared distance from p to the triangle with
+ * vertex a and bound tq, less slack (>= the rounding of this evaluation and
+ * of gr_closest_point_tri's distance, so a triangle it rejects is farther
+ * than any distance it is compared with). */
+static double oct_tri_lb2(const float *tq, const double a[3], const double p[3], double slack)
+{
+    double q0 = p[0] - a[0], q1 = p[1] - a[1], q2 = p[2] - a[2];
+    double gn = fabs((double)tq[0] * q0 + (double)tq[1] * q1 + (double)tq[2] * q2) -
+                (double)tq[3] - slack;
+    double g0 = (double)tq[4] * q0 + (double)tq[5] * q1 + (double)tq[6] * q2 - (double)tq[7];
+    double g1 = (double)tq[8] * q0 + (double)tq[9] * q1 + (double)tq[10] * q2 - (double)tq[11];
+    double g2 = (double)tq[12] * q0 + (double)tq[13] * q1 + (double)tq[14] * q2 - (double)tq[15];
+    double g = g0 > g1 ? g0 : g1;
+    g = g > g2 ? g : g2;
+    g -= slack;
+    gn = gn > 0.0 ? gn : 0.0;
+    g = g > 0.0 ? g : 0.0;
+    return (gn * gn + g * g) * (1.0 - 0x1p-15);
+}
+
 /* The nearest-query nodes (the children's float boxes, axis-major) and
  * the per-triangle boxes and coordinate copy in item order. */
 static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
@@ -585,7 +711,8 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
     t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
     t->tb = (float *)gr_alloc(ctx, (size_t)t->nitem, 6 * sizeof *t->tb);
-    if (!t->qn_mem || !t->tv || !t->tb)
+    t->tq = (float *)gr_alloc(ctx, (size_t)t->nitem, OCT_TQ * sizeof *t->tq);
+    if (!t->qn_mem || !t->tv || !t->tb || !t->tq)
         return GR_ENOMEM;
     at = (uintptr_t)t->qn_mem;
     at = (at + 63u) & ~(uintptr_t)63u;
@@ -603,6 +730,7 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
             tb[a] = oct_down(l);
             tb[3 + a] = oct_up(h);
         }
+        oct_tri_bound(v, t->tq + OCT_TQ * (size_t)k);
     }
     t->unscaled = t->fsafe = 1;
     for (a = 0; a < 3; a++) {
@@ -610,7 +738,12 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
             t->unscaled = 0;
         if (!(fabs(t->lo[a]) <= OCT_FLOAT_SAFE && fabs(t->hi[a]) <= OCT_FLOAT_SAFE))
             t->fsafe = 0;
+        if (fabs(t->lo[a]) > t->qslack)
+            t->qslack = fabs(t->lo[a]);
+        if (fabs(t->hi[a]) > t->qslack)
+            t->qslack = fabs(t->hi[a]);
     }
+    t->qslack *= 0x1p-36;
     for (i = 0; i < t->nnode; i++) {
         const gr_octree_node *nd = &t->node[i];
         oct_qnode *q = &qn[i];
@@ -820,6 +953,7 @@ void gr_octree_free(gr_ctx *ctx, gr_octree *t)
     gr_free(ctx, t->qn_mem);
     gr_free(ctx, t->tv);
     gr_free(ctx, t->tb);
+    gr_free(ctx, t->tq);
     gr_free(ctx, t);
 }
 
@@ -859,48 +993,6 @@ typedef struct oct_qentry {
     int32_t node;
 } oct_qentry;
 
-typedef struct oct_best {
-    int32_t id;
-    int unscaled; /* gr_closest_point_tri needs no scaling (closest.h) */
-    double d, lim, cp[3];
-} oct_best;
-
-/* Own triangles of a node against the best so far: the float box first
- * (rounded outwards, so the bound is a lower one), then the exact
- * distance from the coordinate copy. */
-static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const double p[3],
-                          oct_best *b)
-{
-    const float *bx = t->tb + 6 * (size_t)q->begin;
-    int32_t k;
-    for (k = 0; k < q->nown; k++, bx += 6) {
-        double s = 0.0, d, cp[3];
-        const double *v;
-        int a;
-        for (a = 0; a < 3; a++) {
-            double u = (double)bx[a] - p[a], w = p[a] - (double)bx[3 + a];
-            u = u > w ? u : w;
-            u = u + fabs(u); /* 2 max(u, 0) */
-            s += u * u;
-        }
-        if (0.25 * s > b->lim)
-            continue;
-        v = t->tv + 9 * (size_t)(q->begin + k);
-        d = b->unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
-        if (d <= b->d) {
-            int32_t id = t->item[q->begin + k];
-            if (d < b->d || id < b->id) {
-                b->d = d;
-                b->id = id;
-                b->lim = oct_limit(t, d * d);
-                b->cp[0] = cp[0];
-                b->cp[1] = cp[1];
-                b->cp[2] = cp[2];
-            }
-        }
-    }
-}
-
 /* A nearest query's point, also rounded down and up to float when the
  * float box distances are safe (fl): every coordinate of the tree and of p
  * within 2^60, so no square overflows a float. */
@@ -910,30 +1002,101 @@ typedef struct oct_qpoint {
     int fl;
 } oct_qpoint;
 
+typedef struct oct_best {
+    int32_t id;
+    int unscaled; /* gr_closest_point_tri needs no scaling (closest.h) */
+    double d, lim, cp[3];
+    double slack; /* of the plane and edge bound (oct_tri_lb2) */
+    int32_t hint; /* a triangle already counted in (d, id) */
+} oct_best;
+
+/* Squared distance from p to a float box (exact gaps, rounded squares:
+ * the query's relative slack covers them); scalar double is cheaper here
+ * than the float lanes of oct_gaps4. */
+static double oct_tri_box_d2(const float *bx, const double p[3])
+{
+    double u0 = (double)bx[0] - p[0], w0 = p[0] - (double)bx[3];
+    double u1 = (double)bx[1] - p[1], w1 = p[1] - (double)bx[4];
+    double u2 = (double)bx[2] - p[2], w2 = p[2] - (double)bx[5];
+    u0 = u0 > w0 ? u0 : w0;
+    u1 = u1 > w1 ? u1 : w1;
+    u2 = u2 > w2 ? u2 : w2;
+    u0 = u0 + fabs(u0); /* 2 max(u, 0) */
+    u1 = u1 + fabs(u1);
+    u2 = u2 + fabs(u2);
+    return 0.25 * (u0 * u0 + u1 * u1 + u2 * u2);
+}
+
+/* Own triangles of a node against the best so far: the float box first
+ * (rounded outwards, so the bound is a lower one), then the plane and
+ * edge bound, then the exact distance from the coordinate copy. */
+static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const oct_qpoint *qp,
+                          oct_best *b)
+{
+    const float *bx = t->tb + 6 * (size_t)q->begin;
+    const double *p = qp->p;
+    int32_t k;
+    for (k = 0; k < q->nown; k++, bx += 6) {
+        double d, cp[3];
+        const double *v;
+        int32_t id;
+        if (oct_tri_box_d2(bx, p) > b->lim)
+            continue;
+        v = t->tv + 9 * (size_t)(q->begin + k);
+        if (b->unscaled &&
+            oct_tri_lb2(t->tq + OCT_TQ * (size_t)(q->begin + k), v, p, b->slack) > b->lim)
+            continue;
+        id = t->item[q->begin + k];
+        if (id == b->hint)
+            continue;
+        d = b->unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
+        if (d < b->d || (d == b->d && id < b->id)) {
+            b->d = d;
+            b->id = id;
+            b->lim = oct_limit(t, d * d);
+            b->cp[0] = cp[0];
+            b->cp[1] = cp[1];
+            b->cp[2] = cp[2];
+        }
+    }
+}
+
 /* Lower bounds on the squared distances of p to the children's boxes.
  * Float path: gaps from the outward-rounded point, each of the six
  * roundings errs by at most 2^-24 relative (and underflow only lowers a
  * bound), so shrinking by 2^-20 keeps them lower bounds; twice 8 lanes of
  * 4.  Double path: exact gaps, rounded squares (the query's relative
  * slack covers them). */
+/* The float path of oct_child_gaps for children j0 .. j0 + 3 (one
+ * 4-lane vector per operation). */
+static void oct_gaps4(const oct_qnode *q, const oct_qpoint *qp, int j0, double g2[4])
+{
+    const float *lx = q->lo[0] + j0, *ly = q->lo[1] + j0, *lz = q->lo[2] + j0;
+    const float *hx = q->hi[0] + j0, *hy = q->hi[1] + j0, *hz = q->hi[2] + j0;
+    const float ux = qp->pu[0], uy = qp->pu[1], uz = qp->pu[2];
+    const float vx = qp->pl[0], vy = qp->pl[1], vz = qp->pl[2];
+    float f2[4];
+    int j;
+    for (j = 0; j < 4; j++) {
+        float x0 = lx[j] - ux, x1 = vx - hx[j];
+        float y0 = ly[j] - uy, y1 = vy - hy[j];
+        float z0 = lz[j] - uz, z1 = vz - hz[j];
+        float gx = (x0 + fabsf(x0)) + (x1 + fabsf(x1)); /* twice the gap */
+        float gy = (y0 + fabsf(y0)) + (y1 + fabsf(y1));
+        float gz = (z0 + fabsf(z0)) + (z1 + fabsf(z1));
+        f2[j] = gx * gx + gy * gy + gz * gz;
+    }
+    for (j = 0; j < 4; j++)
+        g2[j] = (double)f2[j] * (0.25 - 0x1p-22);
+}
+
 static void oct_child_gaps(const oct_qnode *q, const oct_qpoint *qp, double g2[8])
 {
     int j, a;
     if (qp->fl) {
-        float f2[8];
-        for (j = 0; j < 8; j++)
-            f2[j] = 0.0f;
-        for (a = 0; a < 3; a++) {
-            const float *lo = q->lo[a], *hi = q->hi[a];
-            float pu = qp->pu[a], pl = qp->pl[a];
-            for (j = 0; j < 8; j++) {
-                float x = lo[j] - pu, y = pl - hi[j];
-                float u = (x + fabsf(x)) + (y + fabsf(y)); /* twice the gap */
-                f2[j] += u * u;
-            }
-        }
-        for (j = 0; j < 8; j++)
-            g2[j] = (double)f2[j] * (0.25 - 0x1p-22);
+        oct_gaps4(q, qp, 0, g2);
+        if (q->nchild > 4)
+            oct_gaps4(q, qp, 4, g2 + 4);
         return;
     }
     for (j = 0; j < 8; j++)
@@ -957,23 +1120,24 @@ static int oct_push_qchildren(const gr_octree *t, int32_t i, const oct_qpoint *q
                               oct_qentry *stack, int sp)
 {
     const oct_qnode *q = &t->qn[i];
-    double g2[8], best = HUGE_VAL;
-    int j, top = -1, n = q->nchild;
+    double g2[8], best;
+    int j, top, n = q->nchild, sp0 = sp;
     oct_child_gaps(q, qp, g2);
-    for (j = 0; j < n; j++) {
-        double d2 = g2[j];
-        if (d2 > lim)
-            continue;
-        stack[sp].d2 = d2;
+    for (j = 0; j < n; j++) { /* no branch on the (unpredictable) test */
+        stack[sp].d2 = g2[j];
         stack[sp].node = q->child + j;
-        OCT_PREFETCH(&t->qn[q->child + j]);
-        if (d2 < best) {
-            best = d2;
-            top = sp;
-        }
-        sp++;
+        sp += !(g2[j] > lim); /* NaN (a box beyond float range) is kept */
     }
-    if (top >= 0 && top != sp - 1) {
+    if (sp - sp0 < 2)
+        return sp;
+    top = sp0;
+    best = stack[sp0].d2;
+    for (j = sp0 + 1; j < sp; j++) {
+        int lt = stack[j].d2 < best;
+        top = lt ? j : top;
+        best = lt ? stack[j].d2 : best;
+    }
+    if (top != sp - 1) {
         oct_qentry x = stack[top];
         stack[top] = stack[sp - 1];
         stack[sp - 1] = x;
@@ -983,6 +1147,12 @@ static int oct_push_qchildren(const gr_octree *t, int32_t i, const oct_qpoint *q
 
 int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double closest[3],
                               double *dist)
+{
+    return gr_octree_nearest_tri_from(t, p, -1, closest, dist);
+}
+
+int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_t hint,
+                                   double closest[3], double *dist)
 {
     oct_qentry stack[GR_OCTREE_STACK];
     oct_qpoint qp;
@@ -995,20 +1165,32 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
         return -1;
     if (!(p[0] - p[0] + p[1] - p[1] + p[2] - p[2] == 0.0))
         return -1; /* NaN or infinite: no triangle is nearer than another */
-    b.id = -1;
+    b.id = b.hint = -1;
     b.d = b.lim = HUGE_VAL;
     b.cp[0] = b.cp[1] = b.cp[2] = 0.0;
     pm = fabs(p[0]) > fabs(p[1]) ? fabs(p[0]) : fabs(p[1]);
     pm = pm > fabs(p[2]) ? pm : fabs(p[2]);
     b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
-    if (t->qn[0].nown > 0)
-        oct_scan_tris(t, &t->qn[0], p, &b);
+    b.slack = t->qslack > pm * 0x1p-36 ? t->qslack : pm * 0x1p-36;
+    if (hint >= 0 && hint < t->nitem) { /* a first best: prunes from the root down */
+        double v[9], cp[3], d;
+        gr_octree_tri_xyz(t, hint, v);
+        d = b.unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
+        b.id = b.hint = hint;
+        b.d = d;
+        b.lim = oct_limit(t, d * d);
+        b.cp[0] = cp[0];
+        b.cp[1] = cp[1];
+        b.cp[2] = cp[2];
+    }
     qp.p = p;
     qp.fl = t->fsafe && pm <= OCT_FLOAT_SAFE;
     for (a = 0; a < 3; a++) {
         qp.pl[a] = oct_down(p[a]);
         qp.pu[a] = oct_up(p[a]);
     }
+    if (t->qn[0].nown > 0)
+        oct_scan_tris(t, &t->qn[0], &qp, &b);
     sp = oct_push_qchildren(t, 0, &qp, b.lim, stack, 0);
     while (sp > 0) {
         const oct_qentry e = stack[--sp];
@@ -1017,7 +1199,7 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
             continue;
         q = &t->qn[e.node];
         if (q->nown > 0)
-            oct_scan_tris(t, q, p, &b);
+            oct_scan_tris(t, q, &qp, &b);
         if (q->nchild > 0)
             sp = oct_push_qchildren(t, e.node, &qp, b.lim, stack, sp);
     }

@@ -66,6 +66,8 @@ struct gr_octree {
     void *qn_mem;           /* the allocation qn lies in */
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
     float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
+    float *tq;              /* 16 * nitem: its plane and edge bound (octree.c) */
+    double qslack;          /* 2^-36 * largest |coordinate|: the bound's slack */
     int32_t unscaled;       /* every |coordinate| <= GR_CLOSEST_SAFE_HI */
     int32_t fsafe;          /* every |coordinate| <= 2^60: float box distances */
 };
@@ -76,6 +78,12 @@ struct gr_octree {
 typedef int (*gr_octree_seg_fn)(void *user, int32_t tri, const gr_seg_hit *hit);
 int gr_octree_segment_walk(const gr_octree *t, const double p[3], const double q[3],
                            gr_octree_seg_fn fn, void *user);
+
+/* gr_octree_nearest_tri started with triangle hint as the best so far
+ * (-1: none): the same answer bit for bit (the nearest with the lowest
+ * index, whatever the hint), found faster when the hint is near. */
+int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_t hint,
+                                   double closest[3], double *dist);
 
 /* The 9 coordinates of triangle i of a triangle tree. */
 void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9]);
