@@ -660,6 +660,65 @@ static int tm_cand_cmp(const void *x, const void *y)
     return a->a != b->a ? (a->a > b->a) - (a->a < b->a) : (a->b > b->b) - (a->b < b->b);
 }
 
+/* Sort the candidates as qsort with tm_cand_cmp would (the same order:
+ * the comparison is a total order on distinct edges), by a counting sort
+ * on the length into about n / 4 buckets, each then sorted alone: the
+ * coarsening of a fine background sorts most of its edges each pass
+ * (394 k facets: qsort was 6.6% of the run). */
+static int tm_cand_sort(gr_ctx *ctx, gr_vec *cand)
+{
+    tm_cand *c = (tm_cand *)cand->data, *tmp;
+    size_t n = cand->n, i, nb;
+    size_t *at;
+    double lo, hi, f;
+    if (n < 4096) {
+        if (n > 1)
+            qsort(c, n, sizeof(tm_cand), tm_cand_cmp);
+        return GR_OK;
+    }
+    lo = hi = c[0].len;
+    for (i = 1; i < n; i++) {
+        lo = fmin(lo, c[i].len);
+        hi = fmax(hi, c[i].len);
+    }
+    nb = n / 4;
+    f = hi > lo ? (double)(nb - 1) / (hi - lo) : 0.0;
+    tmp = (tm_cand *)gr_alloc(ctx, n, sizeof(tm_cand));
+    at = (size_t *)gr_calloc(ctx, nb + 1, sizeof(size_t));
+    if (!tmp || !at) {
+        gr_free(ctx, tmp);
+        gr_free(ctx, at);
+        return GR_ENOMEM;
+    }
+#define TM_BUCKET(x) ((size_t)fmin((double)(nb - 1), fmax(0.0, ((x) - lo) * f)))
+    for (i = 0; i < n; i++)
+        at[TM_BUCKET(c[i].len) + 1]++;
+    for (i = 0; i < nb; i++)
+        at[i + 1] += at[i];
+    for (i = 0; i < n; i++)
+        tmp[at[TM_BUCKET(c[i].len)]++] = c[i];
+#undef TM_BUCKET
+    /* at[b] is now the end of bucket b */
+    for (i = 0; i < nb; i++) {
+        size_t b0 = i ? at[i - 1] : 0, b1 = at[i];
+        if (b1 - b0 > 16) {
+            qsort(tmp + b0, b1 - b0, sizeof(tm_cand), tm_cand_cmp);
+        } else {
+            size_t j, k;
+            for (j = b0 + 1; j < b1; j++) { /* insertion: buckets are small */
+                tm_cand x = tmp[j];
+                for (k = j; k > b0 && tm_cand_cmp(&x, &tmp[k - 1]) < 0; k--)
+                    tmp[k] = tmp[k - 1];
+                tmp[k] = x;
+            }
+        }
+    }
+    memcpy(c, tmp, n * sizeof(tm_cand));
+    gr_free(ctx, tmp);
+    gr_free(ctx, at);
+    return GR_OK;
+}
+
 /* The side of a's fan (m->fan[0], n facets) on edge a-b, -1 if none. */
 static int32_t tm_find_side(const tm_mesh *m, int32_t a, int32_t b, int32_t n)
 {
@@ -791,8 +850,8 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
             }
         }
     }
-    if (rc == GR_OK && cand.n > 1)
-        qsort(cand.data, cand.n, sizeof(tm_cand), tm_cand_cmp);
+    if (rc == GR_OK)
+        rc = tm_cand_sort(m->ctx, &cand);
     for (i = 0; i < cand.n && rc == GR_OK; i++) {
         const tm_cand *c = &GR_VEC_AT(&cand, tm_cand, i);
         int32_t n = tm_fan(m, c->a, 0), s = n > 0 ? tm_find_side(m, c->a, c->b, n) : -1;
@@ -1043,6 +1102,12 @@ static int tm_collapse_cands(const tm_mesh *m, gr_vec *cand)
     return GR_OK;
 }
 
+/* Edges shorter than this times the size collapse onto one of their
+ * nodes (on the background already) without trying the midpoint first,
+ * whose projection was a fifth of the coarsening of a fine background;
+ * the smoothing places the node afterwards. */
+#define TM_COLLAPSE_MID 0.3
+
 /* Try to collapse edge a-b: 1 when done. */
 static int tm_try_collapse(tm_mesh *m, int32_t a, int32_t b)
 {
@@ -1063,7 +1128,8 @@ static int tm_try_collapse(tm_mesh *m, int32_t a, int32_t b)
     if (nb <= 0 || !tm_link_ok(m, a, b, 0, na, 1, nb))
         return 0;
     strict = !ridge;
-    if (!ridge && tm_movable(m, 0, a) && tm_movable(m, 0, b)) {
+    if (!ridge && tm_movable(m, 0, a) && tm_movable(m, 0, b) &&
+        tm_dist(TM_V(m, a)->x, TM_V(m, b)->x) >= TM_COLLAPSE_MID * tm_target(m, a, b)) {
         /* both free: merge at the projected midpoint */
         double mid[3];
         int k;
@@ -1110,8 +1176,8 @@ static int tm_collapse_pass(tm_mesh *m, int32_t *count)
     gr_vec_init(&cand, sizeof(tm_cand));
     *count = 0;
     rc = tm_collapse_cands(m, &cand);
-    if (rc == GR_OK && cand.n > 1)
-        qsort(cand.data, cand.n, sizeof(tm_cand), tm_cand_cmp);
+    if (rc == GR_OK)
+        rc = tm_cand_sort(m->ctx, &cand);
     if (rc == GR_OK) {
         for (i = 0; i < cand.n; i++) {
             const tm_cand *c = &GR_VEC_AT(&cand, tm_cand, i);
