@@ -534,13 +534,14 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
            "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
            "faces there with a pyramid and a tetrahedron %s); first height within 1%% on "
            "%.2f%% of wall faces%s (%.2f%% of the %d whose stacks are not reduced; %d reduced "
-           "where the layers would collide or fold); prism corner Jacobians >= %.3f of their stack's mean, %d prisms below "
-           "0.1 (of the stack's or the prism's mean)",
+           "where the layers would collide or fold); smallest prism corner Jacobian %.3f of "
+           "its stack's mean in the faces' stacks (%d prisms below 0.1 of the stack's or the "
+           "prism's mean), %.3f in the fans' strips (%d below)",
            (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit,
            S->split_ends ? "in every layer, no prism" : "as their first layer, prisms above",
-           100 * fh_ok,
-           S->no_fit ? " (without the first-height fit)" : "", 100 * S->fh_ok_full,
-           (int)(S->nf - nred), (int)nred, S->jac_stack, (int)S->njac_low);
+           100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
+           100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, S->jac_stack[0],
+           (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1]);
 }
 
 /* Directions, cells and heights (after the columns). */

@@ -75,8 +75,9 @@ typedef struct lay_state {
     int32_t nmulti_nodes, nmulti_dirs;
     double fh_ok_full;    /* first height within 1% on this fraction of the
                              faces whose stacks are not reduced */
-    double jac_stack;     /* min prism corner Jacobian / its stack's mean */
-    int32_t njac_low;     /* prisms below LAY_JAC_MIN by either ratio */
+    double jac_stack[2];  /* min prism corner Jacobian / its stack's mean,
+                             over the faces' stacks [0], the fans' [1] */
+    int32_t njac_low[2];  /* prisms below LAY_JAC_MIN by either ratio */
     /* positions */
     int32_t ntot;
     double *xyz;          /* 3*ntot */

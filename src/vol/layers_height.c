@@ -412,15 +412,21 @@ static double lay_prism_corner_sum(const double *xyz, const int32_t *p, double *
  * growth alone lowers it: the first prism of a right stack has the first
  * height over the mean layer height (0.67 with growth 1.2 and 5 layers,
  * 0.38 with 10), and the strips of a fan also widen with the height.
- * S->njac_low counts the prisms below LAY_JAC_MIN by this ratio or by the
- * prism's own mean. */
+ * Index 0 of the figures: the wall faces' stacks (the first nf of S->stk),
+ * 1: the fans' and caps' strips.  S->njac_low counts the prisms below
+ * LAY_JAC_MIN by this ratio or by the prism's own mean. */
 static void lay_jac_stacks(lay_state *S)
 {
     const int32_t *p = (const int32_t *)S->pri.data, *st = (const int32_t *)S->stk.data;
     size_t ns = S->stk.n, s, npri = S->pri.n / 6;
-    double worst = 1;
-    int32_t nlow = 0;
+    int q;
+    for (q = 0; q < 2; q++) {
+        S->jac_stack[q] = 1;
+        S->njac_low[q] = 0;
+    }
     for (s = 0; s < ns; s++) {
+        double *worst = S->jac_stack + (s >= (size_t)S->nf);
+        int32_t *nlow = S->njac_low + (s >= (size_t)S->nf);
         size_t a = (size_t)st[s], b = s + 1 < ns ? (size_t)st[s + 1] : npri, i;
         double sum = 0, mn, mean;
         for (i = a; i < b; i++)
@@ -431,18 +437,16 @@ static void lay_jac_stacks(lay_state *S)
         for (i = a; i < b; i++) {
             double own = lay_prism_corner_sum(S->xyz, p + 6 * i, &mn) / 6, r;
             r = mean > 0 ? mn / mean : 0;
-            if (r < worst) {
+            if (r < *worst) {
                 const double *x = S->xyz + 3 * (size_t)p[6 * i];
                 gr_log(S->ctx, GR_LOG_DEBUG, "layers: prism %d of stack %d (%d prisms) at "
                        "%g,%g,%g: corner Jacobian %.3f of the stack's mean, %.3f of its own",
                        (int)i, (int)s, (int)(b - a), x[0], x[1], x[2], r, own > 0 ? mn / own : 0);
             }
-            worst = fmin(worst, r);
-            nlow += r < LAY_JAC_MIN || !(own > 0) || mn < LAY_JAC_MIN * own;
+            *worst = fmin(*worst, r);
+            *nlow += r < LAY_JAC_MIN || !(own > 0) || mn < LAY_JAC_MIN * own;
         }
     }
-    S->jac_stack = worst;
-    S->njac_low = nlow;
 }
 
 /* Prisms distorted below LAY_JAC_MIN whose shape depends on the heights
