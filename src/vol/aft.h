@@ -145,8 +145,12 @@ double gr_aft_quality(const double *p0, const double *p1, const double *p2, cons
 /* aft_repair.c: a front where every face is stuck. */
 int gr_aft_repair(gr_aft *a, int32_t round);
 /* Fill each front component that is star-shaped from one of its nodes or
- * from a kernel point; *nfilled counts components closed. */
-int gr_aft_star_fill(gr_aft *a, int32_t *nfilled);
+ * from a kernel point; *nfilled counts components closed, *npartial the
+ * small ones without a kernel that were grown (tetrahedra removed behind
+ * the faces that hid the kernel) but still not filled. */
+int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial);
+/* Queue the stuck faces again from the first quality level. */
+int gr_aft_requeue_stuck(gr_aft *a);
 
 /* aft.c */
 double gr_aft_size(gr_aft *a, const double p[3]);

@@ -10,7 +10,8 @@
 #include "geom/measure.h"
 
 #define AFT_ROUNDS 40      /* repair rounds before giving up */
-#define AFT_STAR_ROUND 6   /* star fill tried from this round on */
+#define AFT_STAR_ROUND 0   /* star fill tried from this round on */
+#define AFT_STAR_TRIES 3   /* pocket growths in a row before a repair */
 
 static int aft_tri_degenerate(const double *xyz, const int32_t *t)
 {
@@ -272,25 +273,64 @@ static int aft_runaway(gr_aft *a)
                     a->nadvance, (int)(a->tet.n / 4));
 }
 
+/* The volume of the live tetrahedra. */
+static double aft_filled(gr_aft *a)
+{
+    double s = 0;
+    size_t t;
+    for (t = 0; t < a->tet.n / 4; t++)
+        if (AFT_T(a, t)[0] >= 0)
+            s += aft_tet_volume(a, AFT_T(a, t));
+    return s;
+}
+
+static void aft_repair_log(gr_aft *a, int32_t round)
+{
+    const double *x = NULL;
+    size_t i;
+    for (i = 0; i < a->stuck.n && !x; i++) {
+        const int32_t *v = AFT_F(a, GR_VEC_AT(&a->stuck, int32_t, i))->v;
+        if (v[0] >= 0)
+            x = AFT_X(a, v[0]);
+    }
+    gr_log(a->ctx, GR_LOG_DEBUG,
+           "gr_tet_fill: repair %d: %d faces on the front, %d stuck, the first at (%g, %g, %g); "
+           "%d tets, %.0f attempts so far",
+           (int)round, (int)a->nalive, (int)a->stuck.n, x ? x[0] : 0.0, x ? x[1] : 0.0,
+           x ? x[2] : 0.0, (int)(a->tet.n / 4), a->nadvance);
+}
+
 /* Run the front until it is empty, repairing when it is stuck. */
 static int aft_run(gr_aft *a, double vol)
 {
     double filled = 0, next = 0.02;
-    int32_t round = 0;
+    int32_t round = 0, nstar = 0;
     for (;;) {
         int32_t f = gr_aft_pop(a);
         int ok;
         if (f < 0) {
-            int32_t nfill = 0;
+            int32_t nfill = 0, npart = 0;
             if (a->nalive == 0)
                 return GR_OK;
-            if (round >= AFT_STAR_ROUND)
-                GR_TRY(gr_aft_star_fill(a, &nfill));
+            if (round >= AFT_STAR_ROUND) {
+                GR_TRY(gr_aft_star_fill(a, &nfill, &npart));
+                gr_log(a->ctx, GR_LOG_DEBUG,
+                       "gr_tet_fill: star fill: %d pockets filled, %d grown, %d faces left",
+                       (int)nfill, (int)npart, (int)a->nalive);
+            }
             if (a->nalive == 0)
                 return GR_OK;
+            if (npart > 0 && nstar++ < AFT_STAR_TRIES) {
+                /* pockets grown and left to the front */
+                GR_TRY(gr_aft_requeue_stuck(a));
+                continue;
+            }
+            nstar = 0;
             if (round >= AFT_ROUNDS)
                 return aft_stuck_message(a);
+            aft_repair_log(a, round);
             GR_TRY(gr_aft_repair(a, round++));
+            filled = aft_filled(a);
             continue;
         }
         if (a->nadvance > a->max_advance)

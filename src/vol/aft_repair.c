@@ -7,9 +7,10 @@
  *
  * Star fill (last resort): a closed front component that is star-shaped is
  * filled by the cone from a kernel point: one of its own nodes that sees
- * every other face of it strictly from the inner side, or a new point found
- * by cyclic projection onto the inner half-spaces of its faces (Agmon,
- * Motzkin and Schoenberg's relaxation).  Every cone tetrahedron is checked
+ * every other face of it strictly from the inner side, or a new point: the
+ * Chebyshev centre of the inner half-spaces of its faces (the cyclic
+ * projection used before did not converge on thin kernels, such as the
+ * pockets at a vortex generator's trailing edge).  Every cone tetrahedron is checked
  * like any other (aft_valid.c) before the cone is built, so a component
  * with other front parts inside it is refused. */
 #include "vol/aft.h"
@@ -58,7 +59,7 @@ static void aft_ring(gr_aft *a, unsigned char *in, unsigned char *del)
             in[t] = 1;
 }
 
-static int aft_requeue_stuck(gr_aft *a)
+int gr_aft_requeue_stuck(gr_aft *a)
 {
     size_t i;
     for (i = 0; i < a->stuck.n; i++) {
@@ -95,7 +96,7 @@ int gr_aft_repair(gr_aft *a, int32_t round)
     gr_free(a->ctx, del);
     a->nretries++;
     GR_TRY(rc);
-    return aft_requeue_stuck(a);
+    return gr_aft_requeue_stuck(a);
 }
 
 /* ---------------- star fill ---------------- */
@@ -233,50 +234,126 @@ static int aft_cone_build(gr_aft *a, const int32_t *f, int32_t n, int32_t k)
     return rc;
 }
 
-/* A point strictly inside every face's inner half-space by margin. */
-static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double margin, double p[3])
+/* The Chebyshev centre of the inner half-spaces of faces f[0..n): the
+ * point x farthest inside all of them (max t with n_i . x - d_i >= t, unit
+ * inner normals n_i).  A small linear program in (x, t): its optimum is a
+ * vertex where four constraints are tight, so every four faces are tried
+ * (n <= AFT_CHEB_MAX).  Floating point: the cone from x is then checked
+ * exactly.  *depth: how far inside the worst face (<= 0: no kernel, x is
+ * then the point that is outside all faces by the least).  0: none found. */
+#define AFT_CHEB_MAX 28
+
+static int aft_solve4(double A[4][5], double x[4])
 {
-    int32_t i, it, j, cnt = 0;
-    p[0] = p[1] = p[2] = 0;
-    for (i = 0; i < n; i++)
-        for (j = 0; j < 3; j++) {
-            const double *x = AFT_X(a, AFT_F(a, f[i])->v[j]);
-            p[0] += x[0];
-            p[1] += x[1];
-            p[2] += x[2];
-            cnt++;
-        }
-    for (j = 0; j < 3; j++)
-        p[j] /= cnt;
-    for (it = 0; it < 50 * n + 200; it++) {
-        double worst = 0, wn[3] = {0, 0, 0};
-        for (i = 0; i < n; i++) {
-            const int32_t *v = AFT_F(a, f[i])->v;
-            const double *x0 = AFT_X(a, v[0]), *x1 = AFT_X(a, v[1]), *x2 = AFT_X(a, v[2]);
-            double u[3], w[3], nn[3], len, d;
-            for (j = 0; j < 3; j++) {
-                u[j] = x1[j] - x0[j];
-                w[j] = x2[j] - x0[j];
+    int i, j, k;
+    for (k = 0; k < 4; k++) {
+        int piv = k;
+        for (i = k + 1; i < 4; i++)
+            if (fabs(A[i][k]) > fabs(A[piv][k]))
+                piv = i;
+        if (!(fabs(A[piv][k]) > 1e-12))
+            return 0;
+        if (piv != k)
+            for (j = 0; j < 5; j++) {
+                double s = A[k][j];
+                A[k][j] = A[piv][j];
+                A[piv][j] = s;
             }
-            nn[0] = u[1] * w[2] - u[2] * w[1];
-            nn[1] = u[2] * w[0] - u[0] * w[2];
-            nn[2] = u[0] * w[1] - u[1] * w[0];
-            len = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
-            if (!(len > 0))
-                return 0;
-            d = ((p[0] - x0[0]) * nn[0] + (p[1] - x0[1]) * nn[1] + (p[2] - x0[2]) * nn[2]) / len;
-            if (margin - d > worst) {
-                worst = margin - d;
-                for (j = 0; j < 3; j++)
-                    wn[j] = nn[j] / len;
-            }
+        for (i = k + 1; i < 4; i++) {
+            double m = A[i][k] / A[k][k];
+            for (j = k; j < 5; j++)
+                A[i][j] -= m * A[k][j];
         }
-        if (worst == 0)
-            return 1;
-        for (j = 0; j < 3; j++)
-            p[j] += 1.05 * worst * wn[j];
     }
-    return 0;
+    for (k = 3; k >= 0; k--) {
+        double s = A[k][4];
+        for (j = k + 1; j < 4; j++)
+            s -= A[k][j] * x[j];
+        x[k] = s / A[k][k];
+    }
+    return 1;
+}
+
+static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3], double *depth)
+{
+    double pl[AFT_CHEB_MAX][4], o[3] = {0, 0, 0}, scale = 0, best = -HUGE_VAL;
+    int32_t i, j, k, l, q, m;
+    if (n < 4 || n > AFT_CHEB_MAX)
+        return 0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < 3; j++)
+            for (m = 0; m < 3; m++)
+                o[m] += AFT_X(a, AFT_F(a, f[i])->v[j])[m] / (3.0 * n);
+    for (i = 0; i < n; i++) { /* unit inner normal, offset, around o */
+        const int32_t *v = AFT_F(a, f[i])->v;
+        double x0[3], u[3], w[3], len;
+        for (m = 0; m < 3; m++) {
+            x0[m] = AFT_X(a, v[0])[m] - o[m];
+            u[m] = AFT_X(a, v[1])[m] - AFT_X(a, v[0])[m];
+            w[m] = AFT_X(a, v[2])[m] - AFT_X(a, v[0])[m];
+            if (fabs(x0[m]) > scale)
+                scale = fabs(x0[m]);
+        }
+        pl[i][0] = u[1] * w[2] - u[2] * w[1];
+        pl[i][1] = u[2] * w[0] - u[0] * w[2];
+        pl[i][2] = u[0] * w[1] - u[1] * w[0];
+        len = sqrt(pl[i][0] * pl[i][0] + pl[i][1] * pl[i][1] + pl[i][2] * pl[i][2]);
+        if (!(len > 0))
+            return 0;
+        for (m = 0; m < 3; m++)
+            pl[i][m] /= len;
+        pl[i][3] = pl[i][0] * x0[0] + pl[i][1] * x0[1] + pl[i][2] * x0[2];
+    }
+    if (!(scale > 0))
+        return 0;
+    for (i = 0; i < n; i++)
+        pl[i][3] /= scale; /* unit coordinates */
+    for (i = 0; i < n; i++)
+        for (j = i + 1; j < n; j++)
+            for (k = j + 1; k < n; k++)
+                for (l = k + 1; l < n; l++) {
+                    const int32_t id[4] = {i, j, k, l};
+                    double A[4][5], x[4], worst = HUGE_VAL;
+                    for (q = 0; q < 4; q++) {
+                        for (m = 0; m < 4; m++)
+                            A[q][m] = m < 3 ? pl[id[q]][m] : -1.0;
+                        A[q][4] = pl[id[q]][3];
+                    }
+                    if (!aft_solve4(A, x) || !(x[3] > best))
+                        continue;
+                    for (q = 0; q < n && worst >= x[3] - 1e-12; q++) {
+                        double s = pl[q][0] * x[0] + pl[q][1] * x[1] + pl[q][2] * x[2] - pl[q][3];
+                        if (s < worst)
+                            worst = s;
+                    }
+                    if (worst < x[3] - 1e-12)
+                        continue;
+                    best = x[3];
+                    for (m = 0; m < 3; m++)
+                        p[m] = o[m] + scale * x[m];
+                }
+    *depth = best * scale;
+    return best > -HUGE_VAL;
+}
+
+/* Signed distance of x from the plane of face f, inner side positive. */
+static double aft_face_depth(gr_aft *a, int32_t f, const double x[3])
+{
+    const int32_t *v = AFT_F(a, f)->v;
+    const double *x0 = AFT_X(a, v[0]), *x1 = AFT_X(a, v[1]), *x2 = AFT_X(a, v[2]);
+    double u[3], w[3], n[3], len;
+    int m;
+    for (m = 0; m < 3; m++) {
+        u[m] = x1[m] - x0[m];
+        w[m] = x2[m] - x0[m];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0))
+        return 0;
+    return (n[0] * (x[0] - x0[0]) + n[1] * (x[1] - x0[1]) + n[2] * (x[2] - x0[2])) / len;
 }
 
 static double aft_comp_edge(gr_aft *a, const int32_t *f, int32_t n)
@@ -295,43 +372,196 @@ static double aft_comp_edge(gr_aft *a, const int32_t *f, int32_t n)
     return s / n;
 }
 
-static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int *done)
+static int aft_has4(const int32_t *t, int32_t x)
 {
-    static const double margin[] = {0.2, 0.05, 0.01, 1e-4};
-    double h = aft_comp_edge(a, f, n), p[3];
-    int32_t i, j, k;
-    int ok = 0, m;
-    *done = 0;
-    for (i = 0; i < n && !ok; i++)
-        for (j = 0; j < 3 && !ok; j++) {
-            k = AFT_F(a, f[i])->v[j];
-            GR_TRY(aft_cone_ok(a, f, n, k, &ok));
-            if (ok) {
-                *done = 1;
-                return aft_cone_build(a, f, n, k);
-            }
-        }
-    for (m = 0; m < 4; m++) {
-        if (!aft_kernel_point(a, f, n, margin[m] * h, p))
+    return t[0] == x || t[1] == x || t[2] == x || t[3] == x;
+}
+
+/* The live tetrahedra behind the faces of the pocket that point x does not
+ * see by at least `least` are removed (input faces have none): the pocket
+ * grows across the faces that keep it from being star-shaped.  pocket: its
+ * face ids, updated (the dead dropped, the new added); *nrem: removed. */
+static int aft_pocket_grow(gr_aft *a, gr_vec *pocket, const double x[3], double least,
+                           int32_t *nrem)
+{
+    static const int tf[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    size_t ntet = a->tet.n / 4, t, i, nb = 0, m = 0;
+    int32_t block[AFT_CHEB_MAX][3];
+    *nrem = 0;
+    for (i = 0; i < pocket->n && nb < AFT_CHEB_MAX; i++) {
+        int32_t f = GR_VEC_AT(pocket, int32_t, i);
+        if (AFT_F(a, f)->v[0] >= 0 && aft_face_depth(a, f, x) < least)
+            memcpy(block[nb++], AFT_F(a, f)->v, sizeof block[0]);
+    }
+    for (t = 0; t < ntet && nb > 0; t++) {
+        const int32_t *v = AFT_T(a, t);
+        int32_t tt[4];
+        size_t b;
+        int k;
+        if (v[0] < 0)
             continue;
-        GR_TRY(gr_aft_add_node(a, p, &k));
-        GR_TRY(aft_cone_ok(a, f, n, k, &ok));
+        for (b = 0; b < nb; b++)
+            if (aft_has4(v, block[b][0]) && aft_has4(v, block[b][1]) &&
+                aft_has4(v, block[b][2]))
+                break;
+        if (b == nb)
+            continue;
+        memcpy(tt, v, sizeof tt);
+        GR_TRY(gr_aft_remove_tet(a, (int32_t)t));
+        ++*nrem;
+        for (k = 0; k < 4; k++) {
+            int32_t w[3], g;
+            w[0] = tt[tf[k][0]];
+            w[1] = tt[tf[k][1]];
+            w[2] = tt[tf[k][2]];
+            g = gr_aft_find(a, w);
+            if (g >= 0)
+                GR_TRY(gr_vec_push_i32(a->ctx, pocket, g));
+        }
+    }
+    for (i = 0; i < pocket->n; i++) { /* drop the dead and the repeated */
+        int32_t f = GR_VEC_AT(pocket, int32_t, i);
+        size_t j;
+        if (AFT_F(a, f)->v[0] < 0)
+            continue;
+        for (j = 0; j < m && GR_VEC_AT(pocket, int32_t, j) != f; j++)
+            ;
+        if (j == m)
+            GR_VEC_AT(pocket, int32_t, m++) = f;
+    }
+    pocket->n = m;
+    return GR_OK;
+}
+
+/* The worst quality of the cone from x (node k, or -1 for a point) over
+ * faces f[0..n); -1 as soon as one tetrahedron is inverted (float). */
+static double aft_cone_quality(gr_aft *a, const int32_t *f, int32_t n, int32_t k,
+                               const double *x)
+{
+    double qmin = 1;
+    int32_t i;
+    for (i = 0; i < n && qmin > 0; i++) {
+        const int32_t *v = AFT_F(a, f[i])->v;
+        double q;
+        if (k >= 0 && aft_has(v, k))
+            continue;
+        q = gr_aft_quality(AFT_X(a, v[0]), AFT_X(a, v[1]), AFT_X(a, v[2]), x);
+        if (q < qmin)
+            qmin = q;
+    }
+    return qmin;
+}
+
+typedef struct aft_apex {
+    double q;
+    int32_t k;
+} aft_apex;
+
+#define AFT_APEX_MAX 16
+
+/* A cone over the pocket from the best of its nodes and its Chebyshev
+ * centre (worst tetrahedron first, then exact checks); *done = 1 when
+ * built.  p, *depth: the centre and its depth (-HUGE_VAL: none). */
+static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, double p[3], double *depth,
+                        int *done)
+{
+    aft_apex ap[AFT_APEX_MAX + 1];
+    int32_t i, j, k, w, na = 0, np = -1;
+    int ok = 0;
+    *done = 0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < 3; j++) {
+            double q;
+            int32_t c;
+            k = AFT_F(a, f[i])->v[j];
+            for (c = 0; c < na && ap[c].k != k; c++)
+                ;
+            if (c < na)
+                continue;
+            q = aft_cone_quality(a, f, n, k, AFT_X(a, k));
+            if (!(q > 0))
+                continue;
+            if (na == AFT_APEX_MAX) { /* full: replace the worst */
+                for (c = 1, w = 0; c < na; c++)
+                    if (ap[c].q < ap[w].q)
+                        w = c;
+                if (ap[w].q >= q)
+                    continue;
+                ap[w] = ap[--na];
+            }
+            ap[na].q = q;
+            ap[na++].k = k;
+        }
+    *depth = -HUGE_VAL;
+    if (aft_kernel_point(a, f, n, p, depth) && *depth > 0) {
+        double q = aft_cone_quality(a, f, n, -1, p);
+        if (q > 0) {
+            GR_TRY(gr_aft_add_node(a, p, &np));
+            ap[na].q = q;
+            ap[na++].k = np;
+        }
+    }
+    for (i = 1; i < na; i++) { /* best first */
+        aft_apex x = ap[i];
+        for (j = i - 1; j >= 0 && ap[j].q < x.q; j--)
+            ap[j + 1] = ap[j];
+        ap[j + 1] = x;
+    }
+    for (i = 0; i < na && !ok; i++) {
+        GR_TRY(aft_cone_ok(a, f, n, ap[i].k, &ok));
         if (ok) {
             *done = 1;
-            return aft_cone_build(a, f, n, k);
+            if (np >= 0 && ap[i].k != np) { /* the centre (the last node) is not used */
+                a->xyz.n -= 3;
+                a->node_mark.n -= 1;
+            }
+            return aft_cone_build(a, f, n, ap[i].k);
         }
+    }
+    if (np >= 0) {
         a->xyz.n -= 3;
         a->node_mark.n -= 1;
     }
     return GR_OK;
 }
 
-int gr_aft_star_fill(gr_aft *a, int32_t *nfilled)
+#define AFT_GROW_STEPS 4 /* pocket growths before the pocket is left */
+
+/* *done: 1 filled; 2 grown (tetrahedra removed) but not filled. */
+static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int *done)
+{
+    gr_vec pocket;
+    double p[3], depth;
+    int32_t nrem = 1, step;
+    int rc;
+    *done = 0;
+    GR_TRY(aft_cone_try(a, f, n, p, &depth, done));
+    if (*done || n > AFT_CHEB_MAX || depth == -HUGE_VAL)
+        return GR_OK;
+    gr_vec_init(&pocket, sizeof(int32_t));
+    rc = gr_vec_append(a->ctx, &pocket, f, (size_t)n);
+    for (step = 0; step < AFT_GROW_STEPS && rc == GR_OK && nrem > 0 && !*done; step++) {
+        rc = aft_pocket_grow(a, &pocket, p, 0.05 * aft_comp_edge(a, f, n), &nrem);
+        if (rc == GR_OK && nrem > 0) {
+            *done = 2;
+            rc = aft_cone_try(a, (const int32_t *)pocket.data, (int32_t)pocket.n, p, &depth,
+                              done);
+            if (rc == GR_OK && !*done)
+                *done = 2;
+            if (depth == -HUGE_VAL)
+                break;
+        }
+    }
+    gr_vec_free(a->ctx, &pocket);
+    return rc;
+}
+
+int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial)
 {
     gr_vec faces, start;
     size_t c;
     int rc = GR_OK;
-    *nfilled = 0;
+    *nfilled = *npartial = 0;
     gr_vec_init(&faces, sizeof(int32_t));
     gr_vec_init(&start, sizeof(int32_t));
     rc = aft_components(a, &faces, &start);
@@ -343,7 +573,8 @@ int gr_aft_star_fill(gr_aft *a, int32_t *nfilled)
         /* faces of this component may have died when an earlier cone was
          * built (components are disjoint, so they cannot) */
         rc = aft_fill_one(a, &GR_VEC_AT(&faces, int32_t, s0), s1 - s0, &done);
-        *nfilled += done;
+        *nfilled += done == 1;
+        *npartial += done == 2;
     }
     gr_vec_free(a->ctx, &faces);
     gr_vec_free(a->ctx, &start);
