@@ -9,13 +9,14 @@
  * triangulated on its own: its front is the chain of ridge segments around
  * it, oriented so that the patch lies on the left seen from the outward
  * normal (a patch with no ridge at all starts from one seed triangle), and
- * advances inward (front_adv.c).  Swaps and smoothing over the whole mesh
- * follow (front_opt.c). */
+ * advances inward (front_adv.c).  The remesher's polishing follows
+ * (swaps, smoothing, angle repair: gr_trimesh_polish). */
 #include "surf/front_int.h"
 
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "surf/trimesh.h"
 
 /* ---- storage ---- */
 
@@ -328,6 +329,8 @@ static int fr_curve_nodes(fr_mesh *m, const gr_ridges *rd, gr_vec *cptr, gr_vec 
             if (rc == GR_OK && prev >= 0) {
                 int32_t e[2] = {prev, id};
                 rc = gr_hash_put(m->ctx, &m->ridge, e, c, NULL);
+                if (rc == GR_OK)
+                    rc = gr_vec_append(m->ctx, &m->ridges, e, 2);
             }
             prev = id;
         }
@@ -482,16 +485,33 @@ static int fr_oct_reset(fr_mesh *m)
 
 /* ---- output ---- */
 
-static int fr_output(fr_mesh *m, gr_mesh *out)
+/* The remesher's polishing sweeps on the closed front's mesh (a smoothing
+ * move kept while the ring's worst quality stays >= min(old, 0.8):
+ * trimesh's 0.5 let nodes beside finely spaced ridge nodes be pulled out
+ * into tall triangles, ilmatar-wing 17.6 deg against 25.0 with 0.8), then
+ * the output. */
+static int fr_polish_output(fr_mesh *m, int32_t iterations, gr_mesh *out)
 {
-    int32_t nv = (int32_t)m->node.n, *map;
-    int rc;
-    map = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
-    if (!map)
-        return GR_ENOMEM;
-    rc = gr_bg_emit(m->ctx, m->bg, (const int32_t *)m->tri.data, FR_NT(m), m->node.data,
-                    sizeof(fr_node), nv, map, out);
-    gr_free(m->ctx, map);
+    int32_t nv = (int32_t)m->node.n, i, *bgtri;
+    double *xyz = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
+    int8_t *kind = (int8_t *)gr_alloc(m->ctx, (size_t)nv + 1, 1);
+    int rc = GR_ENOMEM;
+    bgtri = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
+    if (xyz && kind && bgtri) {
+        for (i = 0; i < nv; i++) {
+            const fr_node *n = FR_N(m, i);
+            memcpy(xyz + 3 * i, n->x, sizeof n->x);
+            bgtri[i] = n->bgtri;
+            kind[i] = (int8_t)(n->curve == -1 ? GR_BG_SMOOTH
+                                              : n->curve == -2 ? GR_BG_CORNER : GR_BG_RIDGE);
+        }
+        rc = gr_trimesh_polish(m->ctx, m->bg, m->sf, nv, xyz, bgtri, kind, FR_NT(m),
+                               (const int32_t *)m->tri.data, (int32_t)(m->ridges.n / 2),
+                               (const int32_t *)m->ridges.data, iterations, 0.8, out);
+    }
+    gr_free(m->ctx, xyz);
+    gr_free(m->ctx, kind);
+    gr_free(m->ctx, bgtri);
     return rc;
 }
 
@@ -545,16 +565,16 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     gr_vec_init(&m.link, sizeof(fr_link));
     gr_vec_init(&m.heap, sizeof(int32_t));
     gr_vec_init(&m.oct, sizeof(fr_onode));
+    gr_vec_init(&m.ridges, sizeof(int32_t));
     rc = gr_hash_init(ctx, &m.ridge, 2, 64);
     if (rc == GR_OK)
         rc = fr_run_patches(&m, rd);
     gr_log(ctx, GR_LOG_DEBUG, "surf front: %d triangles before improvement", (int)FR_NT(&m));
     if (rc == GR_OK)
-        rc = gr_front_improve(&m, iterations);
-    if (rc == GR_OK)
-        rc = fr_output(&m, out);
+        rc = fr_polish_output(&m, iterations, out);
     gr_hash_free(ctx, &m.ridge);
     gr_vec_free(ctx, &m.oct);
+    gr_vec_free(ctx, &m.ridges);
     gr_vec_free(ctx, &m.node);
     gr_vec_free(ctx, &m.tri);
     gr_vec_free(ctx, &m.edge);

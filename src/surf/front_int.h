@@ -1,6 +1,6 @@
 /* front_int.h - the working mesh shared by the advancing-front files
- * (front.c: storage, patch borders, driver; front_adv.c: the front of one
- * patch; front_opt.c: swaps and smoothing).
+ * (front.c: storage, patch borders, driver, then trimesh.c's polishing;
+ * front_adv.c: the front of one patch).
  *
  * Nodes keep a lazy list of their front edges (out and in) and of their
  * triangles: dead entries are skipped, never unlinked, so removal is O(1)
@@ -47,6 +47,7 @@ typedef struct fr_mesh {
     gr_vec link;     /* fr_link */
     gr_vec heap;     /* int32 edge ids, shortest first */
     gr_hash ridge;   /* ridge edges (node pairs): never swapped */
+    gr_vec ridges;   /* the same, 2 int32 each, for the polishing */
     gr_vec oct;      /* loose octree over the patch's front edges */
     double lo[3], osize; /* its root cell */
     int32_t patch;   /* being triangulated */
@@ -84,9 +85,5 @@ int32_t gr_front_project(const fr_mesh *m, int32_t start, const double x[3], dou
 
 /* front_adv.c: triangulate the current patch from the live front. */
 int gr_front_advance(fr_mesh *m);
-
-/* front_opt.c: swaps and smoothing over the whole mesh (ridge edges
- * flagged by curve nodes), iterations sweeps. */
-int gr_front_improve(fr_mesh *m, int32_t iterations);
 
 #endif

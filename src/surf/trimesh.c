@@ -69,6 +69,9 @@ typedef struct tm_mesh {
     int32_t stamp;
     int oom;     /* a fan walk ran out of memory */
     int capped;  /* the angle repair stopped refining (said once) */
+    double qkeep; /* a smoothing move is kept while the ring's worst quality
+                     stays >= min(old, qkeep) */
+    double smooth_min; /* shortest smoothing move made, times the size */
 } tm_mesh;
 
 #define TM_V(m, i) (&GR_VEC_AT(&(m)->v, tm_vert, i))
@@ -1367,7 +1370,7 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
     int k, step;
     if (!tm_smooth_move(m, v, n, oldn, d, &qold))
         return 0;
-    if (tm_dot(d, d) < TM_SMOOTH_TOL * TM_SMOOTH_TOL * tv->h * tv->h) /* close enough */
+    if (tm_dot(d, d) < m->smooth_min * m->smooth_min * tv->h * tv->h) /* close enough */
         return 0;
     for (step = 0; step < 3; step++) {
         double f = step == 0 ? 1.0 : step == 1 ? 0.5 : 0.25;
@@ -1375,7 +1378,7 @@ static int tm_smooth_node(tm_mesh *m, int32_t v, int32_t n, double *oldn)
             x[k] = tv->x[k] + f * d[k];
         bt = tm_project(m, patch, tv->bgtri, x, p);
         qnew = tm_ring_quality(m, v, n, p, oldn);
-        if (qnew > 0 && (qnew >= qold || qnew >= 0.5)) {
+        if (qnew > 0 && (qnew >= qold || qnew >= m->qkeep)) {
             int moved = tm_dist(p, tv->x) > TM_SMOOTH_TOL * tv->h;
             memcpy(tv->x, p, sizeof p);
             if (bt >= 0) {
@@ -1831,6 +1834,37 @@ static int tm_sweep(tm_mesh *m, int polish, int32_t it, int32_t *changes)
     return GR_OK;
 }
 
+/* An empty working mesh. */
+static void tm_setup(tm_mesh *m, gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf)
+{
+    memset(m, 0, sizeof *m);
+    m->ctx = ctx;
+    m->bg = bg;
+    m->sf = sf;
+    m->qkeep = 0.5;
+    m->smooth_min = TM_SMOOTH_TOL;
+    gr_vec_init(&m->v, sizeof(tm_vert));
+    gr_vec_init(&m->t, sizeof(int32_t));
+    gr_vec_init(&m->adj, sizeof(int32_t));
+    gr_vec_init(&m->rf, sizeof(uint8_t));
+    gr_vec_init(&m->dirty, sizeof(uint8_t));
+    gr_vec_init(&m->r, sizeof(tm_ridge));
+    gr_vec_init(&m->fan[0], sizeof(int32_t));
+    gr_vec_init(&m->fan[1], sizeof(int32_t));
+}
+
+static void tm_release(tm_mesh *m)
+{
+    gr_vec_free(m->ctx, &m->v);
+    gr_vec_free(m->ctx, &m->t);
+    gr_vec_free(m->ctx, &m->adj);
+    gr_vec_free(m->ctx, &m->rf);
+    gr_vec_free(m->ctx, &m->dirty);
+    gr_vec_free(m->ctx, &m->r);
+    gr_vec_free(m->ctx, &m->fan[0]);
+    gr_vec_free(m->ctx, &m->fan[1]);
+}
+
 int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
                    int32_t iterations, gr_mesh *out, int32_t *nleft)
 {
@@ -1838,18 +1872,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     gr_vec pend;
     int32_t it, changes = 1;
     int rc;
-    memset(&m, 0, sizeof m);
-    m.ctx = ctx;
-    m.bg = bg;
-    m.sf = sf;
-    gr_vec_init(&m.v, sizeof(tm_vert));
-    gr_vec_init(&m.t, sizeof(int32_t));
-    gr_vec_init(&m.adj, sizeof(int32_t));
-    gr_vec_init(&m.rf, sizeof(uint8_t));
-    gr_vec_init(&m.dirty, sizeof(uint8_t));
-    gr_vec_init(&m.r, sizeof(tm_ridge));
-    gr_vec_init(&m.fan[0], sizeof(int32_t));
-    gr_vec_init(&m.fan[1], sizeof(int32_t));
+    tm_setup(&m, ctx, bg, sf);
     gr_vec_init(&pend, sizeof(tm_pend));
     rc = tm_init_verts(&m);
     if (rc == GR_OK)
@@ -1874,13 +1897,50 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     }
     if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);
-    gr_vec_free(ctx, &m.v);
-    gr_vec_free(ctx, &m.t);
-    gr_vec_free(ctx, &m.adj);
-    gr_vec_free(ctx, &m.rf);
-    gr_vec_free(ctx, &m.dirty);
-    gr_vec_free(ctx, &m.r);
-    gr_vec_free(ctx, &m.fan[0]);
-    gr_vec_free(ctx, &m.fan[1]);
+    tm_release(&m);
+    return rc;
+}
+
+int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t nnode,
+                      const double *xyz, const int32_t *bgtri, const int8_t *kind,
+                      int32_t ntri, const int32_t *tri4, int32_t nridge, const int32_t *ridge,
+                      int32_t iterations, double qkeep, gr_mesh *out)
+{
+    tm_mesh m;
+    int32_t i, it, changes, nleft;
+    int rc;
+    tm_setup(&m, ctx, bg, sf);
+    m.qkeep = qkeep;
+    m.smooth_min = 1e-4; /* converge: the front's nodes start close */
+    rc = gr_vec_reserve(ctx, &m.v, (size_t)nnode + 1);
+    for (i = 0; i < nnode && rc == GR_OK; i++) {
+        int32_t id;
+        rc = tm_add_vert(&m, xyz + 3 * i, kind[i], -1, bgtri[i], &id);
+    }
+    for (i = 0; i < ntri && rc == GR_OK; i++) {
+        const int32_t *T = tri4 + 4 * i;
+        int k;
+        if (T[0] < 0)
+            continue;
+        rc = tm_add_tri(&m, T[0], T[1], T[2], T[3]);
+        for (k = 0; k < 3 && rc == GR_OK; k++) {
+            tm_vert *v = TM_V(&m, T[k]);
+            double p[3];
+            if (v->bgtri < 0) /* a ridge node: any facet of the patch gives its size */
+                v->bgtri = tm_project(&m, T[3], -1, v->x, p);
+        }
+    }
+    for (i = 0; i < nridge && rc == GR_OK; i++)
+        rc = tm_add_ridge(&m, ridge[2 * i], ridge[2 * i + 1], -1);
+    if (rc == GR_OK)
+        rc = tm_build_topo(&m);
+    for (it = 0; it < iterations && rc == GR_OK; it++) {
+        rc = tm_sweep(&m, 1, it, &changes);
+        if (changes == 0)
+            break;
+    }
+    if (rc == GR_OK)
+        rc = tm_output(&m, out, &nleft);
+    tm_release(&m);
     return rc;
 }

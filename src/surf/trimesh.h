@@ -16,4 +16,17 @@
 int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
                    int32_t iterations, gr_mesh *out, int32_t *nleft);
 
+/* The polishing sweeps alone, on a triangulation made otherwise (the
+ * advancing front's): swaps, smoothing and the angle repair, never across
+ * ridge[2 nridge] (node pairs) or open sides, until nothing changes or
+ * after iterations sweeps.  Nodes: xyz[3 nnode], their background facets
+ * bgtri (-1: found by projection) and kinds (GR_BG_SMOOTH, _RIDGE,
+ * _CORNER; only smooth nodes move or go); facets tri4[4 ntri]: nodes,
+ * patch.  A smoothing move is kept while the worst quality of the ring
+ * stays >= min(old, qkeep).  out: as gr_trimesh_run's. */
+int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t nnode,
+                      const double *xyz, const int32_t *bgtri, const int8_t *kind,
+                      int32_t ntri, const int32_t *tri4, int32_t nridge, const int32_t *ridge,
+                      int32_t iterations, double qkeep, gr_mesh *out);
+
 #endif
