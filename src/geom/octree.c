@@ -578,19 +578,24 @@ typedef struct gr_octree_qnode oct_qnode;
 #define OCT_PREFETCH(p) ((void)(p))
 #endif
 
-/* Plane and edge bound of a triangle (16 floats per triangle, tq):
- * n (3) and hn, then per edge e (ab, bc, ca) its in-plane outward normal
- * m_e (3) and h_e.  For any vector u and any point x of the triangle,
- * u.(p - x) >= u.(p - a) - max_v u.(v - a) (v over the vertices, a
- * included); so with hn >= max_v |n.(v - a)| and h_e >= max_v m_e.(v - a)
- * (rounded up, with slack for the double evaluation),
- *   |n.(p - x)| >= gn = |n.(p - a)| - hn,  m_e.(p - x) >= ge = m_e.(p - a) - h_e
- * and, when the Gram matrix of (n, m_e) has largest eigenvalue
- * <= 1 + 2^-16 (checked here on the float vectors, by Gershgorin;
- * vectors that fail are zeroed, which only weakens the bound),
+/* Plane and edge bound of a triangle (16 floats per triangle, tq): n (3),
+ * c, w, then the in-plane outward normals m_0 (3), h_0, m_1 (3), h_1 of
+ * the edges ab and bc, and alpha, beta, h_2 for the edge ca, whose normal
+ * is taken as m_2 = -(alpha m_0 + beta m_1) (the edge normals weighted by
+ * the edge lengths sum to zero), such that n.v is in [c - w, c + w] and
+ * m_e.v <= h_e at the three vertices v (rounded outwards, with slack for
+ * the double evaluation).  Both are linear, so they hold at every point x
+ * of the triangle, and
+ *   |n.(p - x)| >= gn = |n.p - c| - w,   m_e.(p - x) >= ge = m_e.p - h_e;
+ * when the Gram matrix of (n, m_e) has largest eigenvalue <= 1 + 2^-16
+ * (checked here by Gershgorin on the vectors the query uses; vectors that
+ * fail are zeroed, which only weakens the bound),
  *   |p - x|^2 >= (gn+^2 + max_e ge+^2) / (1 + 2^-16).
  * The bound holds for any stored vectors: their directions only decide
- * how tight it is.  Zero-area triangles get zeros (no bound). */
+ * how tight it is.  The query reads no vertex (one cache line per
+ * triangle); the float supports cost at most 2^-23 of the largest
+ * coordinate in tightness, as the float boxes do.  Zero-area triangles
+ * get zeros (no bound). */
 #define OCT_TQ 16
 #define OCT_GRAM (1.0 + 0x1p-17)
 
@@ -599,100 +604,130 @@ static double oct_dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void oct_cross3(const double a[3], const double b[3], double o[3])
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-/* A float >= x >= 0 without a branch or a call: the relative margin beats
- * the rounding to nearest (2^-24), the absolute one a subnormal's half ulp. */
+/* A float >= x without a branch or a call: the relative margin beats the
+ * rounding to nearest (2^-24), the absolute one a subnormal's half ulp. */
 static float oct_up_fast(double x)
 {
-    return (float)(x * (1.0 + 0x1p-20) + 0x1p-148);
+    return (float)(x + fabs(x) * 0x1p-20 + 0x1p-148);
 }
 
-/* An upper bound on max(0, u.d1, u.d2) (or on max |u.d|, absv), rounded up
- * to float, for float u and the double differences d1, d2; the slack
- * covers the rounding of the double dot products. */
-static float oct_support(const float u[3], const double d1[3], const double d2[3], int absv)
+/* The range of u.v over the three vertices v, widened by a bound on the
+ * rounding of the double dot products. */
+static void oct_range(const double u[3], const double v[9], double *lo, double *hi)
 {
-    double u0 = (double)u[0], u1 = (double)u[1], u2 = (double)u[2];
-    double s1 = u0 * d1[0] + u1 * d1[1] + u2 * d1[2];
-    double s2 = u0 * d2[0] + u1 * d2[1] + u2 * d2[2];
-    double e = fabs(u0) * (fabs(d1[0]) + fabs(d2[0])) + fabs(u1) * (fabs(d1[1]) + fabs(d2[1])) +
-               fabs(u2) * (fabs(d1[2]) + fabs(d2[2]));
-    double h;
-    if (absv) {
-        s1 = fabs(s1);
-        s2 = fabs(s2);
+    double l = HUGE_VAL, h = -HUGE_VAL, e = 0.0;
+    int k;
+    for (k = 0; k < 3; k++) {
+        const double *x = v + 3 * k;
+        double sv = u[0] * x[0] + u[1] * x[1] + u[2] * x[2];
+        double mv = fabs(u[0] * x[0]) + fabs(u[1] * x[1]) + fabs(u[2] * x[2]);
+        l = sv < l ? sv : l;
+        h = sv > h ? sv : h;
+        e = mv > e ? mv : e;
     }
-    h = s1 > s2 ? s1 : s2;
-    h = h > 0.0 ? h : 0.0;
-    return oct_up_fast(h + e * 0x1p-40);
+    *lo = l - e * 0x1p-40;
+    *hi = h + e * 0x1p-40;
 }
 
-static double oct_fdot(const float u[3], const float w[3])
+/* Whether the pair (n, m) passes the Gram check. */
+static int oct_gram_ok(const double n[3], const double m[3])
 {
-    return (double)u[0] * (double)w[0] + (double)u[1] * (double)w[1] +
-           (double)u[2] * (double)w[2];
+    double nn = oct_dot3(n, n), mm = oct_dot3(m, m);
+    return (nn > mm ? nn : mm) + fabs(oct_dot3(n, m)) <= OCT_GRAM;
 }
 
-/* The four unit vectors are computed side by side from the unrounded
- * normal (m_e = d_e x n / (|d_e| |n|)): four independent square roots
- * instead of a chain (the build runs this for every triangle). */
+/* The unit vectors are computed side by side from the unrounded normal
+ * (m_e = d_e x n / (|d_e| |n|)): independent square roots instead of a
+ * chain (the build runs this for every triangle). */
 static void oct_tri_bound(const double v[9], float q[OCT_TQ])
 {
-    double d[3][3], ac[3], n[3], m[3][3], r[4], nn, mm;
-    float f[4][3];
+    /* scalars, not arrays: arrays filled lane by lane and read as pairs
+     * stalled the store forwarding (half the cost of this function) */
+    const double ax = v[0], ay = v[1], az = v[2];
+    const double d0x = v[3] - ax, d0y = v[4] - ay, d0z = v[5] - az;       /* ab */
+    const double d1x = v[6] - v[3], d1y = v[7] - v[4], d1z = v[8] - v[5]; /* bc */
+    const double d2x = ax - v[6], d2y = ay - v[7], d2z = az - v[8];       /* ca */
+    const double nx = d0z * d2y - d0y * d2z, ny = d0x * d2z - d0z * d2x, /* ab x ac */
+        nz = d0y * d2x - d0x * d2y;
+    const double l0 = sqrt(d0x * d0x + d0y * d0y + d0z * d0z),
+                 l1 = sqrt(d1x * d1x + d1y * d1y + d1z * d1z),
+                 l2 = sqrt(d2x * d2x + d2y * d2y + d2z * d2z),
+                 ln = sqrt(nx * nx + ny * ny + nz * nz);
+    const double rn = ln > 0.0 && ln < HUGE_VAL ? 1.0 / ln : 0.0;
+    const double r0 = l0 * ln > 0.0 && l0 * ln < HUGE_VAL ? 1.0 / (l0 * ln) : 0.0;
+    const double r1 = l1 * ln > 0.0 && l1 * ln < HUGE_VAL ? 1.0 / (l1 * ln) : 0.0;
+    const double al = l2 > 0.0 ? l0 / l2 : 0.0, be = l2 > 0.0 ? l1 / l2 : 0.0;
+    double u[3][3], lo, hi;
+    float c;
     int a, e;
     memset(q, 0, OCT_TQ * sizeof *q);
-    for (e = 0; e < 3; e++)
-        for (a = 0; a < 3; a++)
-            d[e][a] = v[3 * ((e + 1) % 3) + a] - v[3 * e + a]; /* ab, bc, ca */
-    for (a = 0; a < 3; a++)
-        ac[a] = v[6 + a] - v[a];
-    oct_cross3(d[0], ac, n);
-    for (e = 0; e < 3; e++)
-        oct_cross3(d[e], n, m[e]);
-    r[0] = sqrt(oct_dot3(n, n));
-    for (e = 0; e < 3; e++)
-        r[e + 1] = r[0] * sqrt(oct_dot3(d[e], d[e]));
-    for (e = 0; e < 4; e++)
-        r[e] = r[e] > 0.0 && r[e] < HUGE_VAL ? 1.0 / r[e] : 0.0;
+    q[0] = (float)(nx * rn); /* the float vectors, read back as the query reads them */
+    q[1] = (float)(ny * rn);
+    q[2] = (float)(nz * rn);
+    q[5] = (float)((d0y * nz - d0z * ny) * r0); /* d_e x n / (|d_e| |n|) */
+    q[6] = (float)((d0z * nx - d0x * nz) * r0);
+    q[7] = (float)((d0x * ny - d0y * nx) * r0);
+    q[9] = (float)((d1y * nz - d1z * ny) * r1);
+    q[10] = (float)((d1z * nx - d1x * nz) * r1);
+    q[11] = (float)((d1x * ny - d1y * nx) * r1);
     for (a = 0; a < 3; a++) {
-        f[0][a] = (float)(n[a] * r[0]);
-        for (e = 0; e < 3; e++)
-            f[e + 1][a] = (float)(m[e][a] * r[e + 1]);
+        u[0][a] = (double)q[a];
+        u[1][a] = (double)q[5 + a];
+        u[2][a] = (double)q[9 + a];
     }
-    nn = oct_fdot(f[0], f[0]);
-    if (nn > OCT_GRAM || nn == 0.0)
-        return; /* no plane: zero area (or a failed normal) */
-    memcpy(q, f[0], sizeof f[0]);
-    q[3] = oct_support(f[0], d[0], ac, 1);
-    for (e = 0; e < 3; e++) {
-        mm = oct_fdot(f[e + 1], f[e + 1]);
-        if ((nn > mm ? nn : mm) + fabs(oct_fdot(f[0], f[e + 1])) > OCT_GRAM)
-            continue; /* leave this edge's vector zero */
-        memcpy(q + 4 + 4 * e, f[e + 1], sizeof f[e + 1]);
-        q[7 + 4 * e] = oct_support(f[e + 1], d[0], ac, 0);
+    if (oct_dot3(u[0], u[0]) > OCT_GRAM || oct_dot3(u[0], u[0]) == 0.0) {
+        memset(q, 0, OCT_TQ * sizeof *q); /* no plane: zero area (or a failed normal) */
+        return;
     }
+    oct_range(u[0], v, &lo, &hi);
+    c = (float)(0.5 * lo + 0.5 * hi);
+    if (!(lo > -HUGE_VAL && hi < HUGE_VAL && c - c == 0.0f)) {
+        memset(q, 0, OCT_TQ * sizeof *q);
+        return;
+    }
+    q[3] = c;
+    hi = hi - (double)c > (double)c - lo ? hi - (double)c : (double)c - lo;
+    q[4] = oct_up_fast(hi * (1.0 + 0x1p-40));
+    for (e = 1; e < 3; e++) {
+        if (!oct_gram_ok(u[0], u[e])) {
+            memset(u[e], 0, sizeof u[e]);
+            memset(q + 1 + 4 * e, 0, 3 * sizeof *q); /* this edge's vector stays zero */
+            continue;
+        }
+        oct_range(u[e], v, &lo, &hi);
+        q[4 + 4 * e] = oct_up_fast(hi);
+    }
+    /* m_2 from the stored floats: alpha m_0 and beta m_1 are exact in
+     * double, so u[1] below is m_2 within one rounding, which the range's
+     * slack covers */
+    q[13] = (float)(al < 0x1p10 ? al : 0.0);
+    q[14] = (float)(be < 0x1p10 ? be : 0.0);
+    for (a = 0; a < 3; a++)
+        u[1][a] = -((double)q[13] * (double)q[5 + a] + (double)q[14] * (double)q[9 + a]);
+    if (!oct_gram_ok(u[0], u[1])) {
+        q[13] = q[14] = 0.0f;
+        return;
+    }
+    oct_range(u[1], v, &lo, &hi);
+    q[15] = oct_up_fast(hi);
 }
 
-/* A lower bound on the squared distance from p to the triangle with
- * vertex a and bound tq, less slack (>= the rounding of this evaluation and
- * of gr_closest_point_tri's distance, so a triangle it rejects is farther
- * than any distance it is compared with). */
-static double oct_tri_lb2(const float *tq, const double a[3], const double p[3], double slack)
+/* A lower bound on the squared distance from p to the triangle with bound
+ * tq, less slack (>= the rounding of this evaluation and of
+ * gr_closest_point_tri's distance, so a triangle it rejects is farther
+ * than any distance it is compared with; alpha, beta < 2^10 keep the
+ * rounding of m_2.p within it). */
+static double oct_tri_lb2(const float *tq, const double p[3], double slack)
 {
-    double q0 = p[0] - a[0], q1 = p[1] - a[1], q2 = p[2] - a[2];
-    double gn = fabs((double)tq[0] * q0 + (double)tq[1] * q1 + (double)tq[2] * q2) -
-                (double)tq[3] - slack;
-    double g0 = (double)tq[4] * q0 + (double)tq[5] * q1 + (double)tq[6] * q2 - (double)tq[7];
-    double g1 = (double)tq[8] * q0 + (double)tq[9] * q1 + (double)tq[10] * q2 - (double)tq[11];
-    double g2 = (double)tq[12] * q0 + (double)tq[13] * q1 + (double)tq[14] * q2 - (double)tq[15];
-    double g = g0 > g1 ? g0 : g1;
+    double p0 = p[0], p1 = p[1], p2 = p[2];
+    double gn = fabs((double)tq[0] * p0 + (double)tq[1] * p1 + (double)tq[2] * p2 - (double)tq[3]) -
+                (double)tq[4] - slack;
+    double s0 = (double)tq[5] * p0 + (double)tq[6] * p1 + (double)tq[7] * p2;
+    double s1 = (double)tq[9] * p0 + (double)tq[10] * p1 + (double)tq[11] * p2;
+    double g0 = s0 - (double)tq[8], g1 = s1 - (double)tq[12];
+    double g2 = -((double)tq[13] * s0 + (double)tq[14] * s1) - (double)tq[15];
+    double g;
+    g = g0 > g1 ? g0 : g1;
     g = g > g2 ? g : g2;
     g -= slack;
     gn = gn > 0.0 ? gn : 0.0;
@@ -1042,10 +1077,9 @@ static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const oct_qpoi
         int32_t id;
         if (oct_tri_box_d2(bx, p) > b->lim)
             continue;
-        v = t->tv + 9 * (size_t)(q->begin + k);
-        if (b->unscaled &&
-            oct_tri_lb2(t->tq + OCT_TQ * (size_t)(q->begin + k), v, p, b->slack) > b->lim)
+        if (b->unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)(q->begin + k), p, b->slack) > b->lim)
             continue;
+        v = t->tv + 9 * (size_t)(q->begin + k);
         id = t->item[q->begin + k];
         if (id == b->hint)
             continue;

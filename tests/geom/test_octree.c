@@ -423,6 +423,95 @@ static void test_nearest_scaled(void)
     gr_ctx_destroy(ctx);
 }
 
+/* The plane and edge bound and the start from a hint: a zig-zag sheet
+ * (neighbours meet at 2-6 degree folds, every fourth triangle a sliver),
+ * moved to an offset of 1000 (the float supports are coarse there), and
+ * query points at 1e-3 .. 1e-15 of the triangle size from the sheet, on
+ * edges and on vertices; one query, a batch and a start from a random
+ * hint all agree with brute force (distance, id, closest point). */
+static void test_nearest_close(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    int n = 24, a, b, q, bad = 0, badid = 0, badhint = 0, badbatch = 0;
+    int32_t nq = 600, *bid;
+    double *pts, *bd;
+    gr_ctx_create(&ctx);
+    s.nnode = (n + 1) * (n + 1);
+    s.ntri = 2 * n * n;
+    s.xyz = (double *)malloc(sizeof(double) * 3 * (size_t)s.nnode);
+    s.tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)s.ntri);
+    for (b = 0; b <= n; b++)
+        for (a = 0; a <= n; a++) {
+            double *x = s.xyz + 3 * (b * (n + 1) + a);
+            x[0] = 1000.0 + (double)a / n + (b % 4 == 1 ? 0.3 / n : 0.0);
+            x[1] = 1000.0 + (double)b / n;
+            x[2] = 1000.0 + ((a + b) % 2 ? 0.05 : 0.0) / n * (1 + a % 3);
+        }
+    for (b = 0; b < n; b++)
+        for (a = 0; a < n; a++) {
+            int32_t *tr = s.tri + 6 * (b * n + a), v0 = b * (n + 1) + a;
+            tr[0] = v0, tr[1] = v0 + 1, tr[2] = v0 + n + 2;
+            tr[3] = v0, tr[4] = v0 + n + 2, tr[5] = v0 + n + 1;
+        }
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    pts = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
+    bd = (double *)malloc(sizeof(double) * (size_t)nq);
+    bid = (int32_t *)malloc(sizeof(int32_t) * (size_t)nq);
+    for (q = 0; q < nq; q++) {
+        double v[9], u = urand(), w = urand(), e[3], f[3], nrm[3], l, off;
+        double *p = pts + 3 * q;
+        int32_t i = irand(s.ntri);
+        tri_xyz(&s, i, v);
+        if (q % 5 == 0)
+            w = 0.0; /* on an edge */
+        if (q % 7 == 0)
+            u = w = 0.0; /* on a vertex */
+        if (u + w > 1)
+            u = 1 - u, w = 1 - w;
+        for (a = 0; a < 3; a++) {
+            e[a] = v[3 + a] - v[a];
+            f[a] = v[6 + a] - v[a];
+        }
+        nrm[0] = e[1] * f[2] - e[2] * f[1];
+        nrm[1] = e[2] * f[0] - e[0] * f[2];
+        nrm[2] = e[0] * f[1] - e[1] * f[0];
+        l = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+        off = (q % 2 ? 1.0 : -1.0) * pow(10.0, -3.0 - (q % 13)) / n;
+        for (a = 0; a < 3; a++)
+            p[a] = v[a] + u * e[a] + w * f[a] + off * nrm[a] / l;
+    }
+    for (q = 0; q < nq; q++) {
+        double d, best, cp[3], cp2[3], d2;
+        int32_t want = nearest_brute(&s, pts + 3 * q, &best), id, id2;
+        id = gr_octree_nearest_tri(t, pts + 3 * q, cp, &d);
+        if (d != best)
+            bad++;
+        if (id != want)
+            badid++;
+        id2 = gr_octree_nearest_tri_from(t, pts + 3 * q, irand(s.ntri), cp2, &d2);
+        if (id2 != id || d2 != d || cp2[0] != cp[0] || cp2[1] != cp[1] || cp2[2] != cp[2])
+            badhint++;
+    }
+    GR_CHECK_EQ(gr_octree_nearest_tris(ctx, t, nq, pts, 2, bid, NULL, bd), GR_OK);
+    for (q = 0; q < nq; q++) {
+        double d;
+        if (gr_octree_nearest_tri(t, pts + 3 * q, NULL, &d) != bid[q] || d != bd[q])
+            badbatch++;
+    }
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK_EQ(badid, 0);
+    GR_CHECK_EQ(badhint, 0);
+    GR_CHECK_EQ(badbatch, 0);
+    free(pts);
+    free(bd);
+    free(bid);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
 /* ---- segment ---- */
 
 static void test_segment_random(void)
@@ -804,6 +893,7 @@ int main(void)
     GR_RUN(test_box_tris_random);
     GR_RUN(test_nearest_random);
     GR_RUN(test_nearest_scaled);
+    GR_RUN(test_nearest_close);
     GR_RUN(test_segment_random);
     GR_RUN(test_knn_random);
     GR_RUN(test_identical_points);
