@@ -268,8 +268,8 @@ int lay_stack_start(lay_state *S)
     return gr_vec_push_i32(S->ctx, &S->stk, (int32_t)(S->pri.n / 6));
 }
 
-/* The prism stack of every wall face; around a ridge end the first
- * layer's prism is split (see below). */
+/* The prism stack of every wall face; around a ridge end every layer's
+ * prism is split (see below). */
 static int lay_face_cells(lay_state *S)
 {
     int32_t f, k;
@@ -287,18 +287,17 @@ static int lay_face_cells(lay_state *S)
                 p[i] = lay_node(S, cc[i], k);
                 p[i + 3] = lay_node(S, cc[i], k + 1);
             }
-            i = 3;
-            if (S->ridge_end && (k == 0 || S->split_ends))
+            if (S->ridge_end)
                 for (i = 0; i < 3; i++)
                     if (S->ridge_end[S->tri[3 * f + i]])
                         break;
-            if (i < 3) {
-                /* at a ridge end b = corner i: the first prism is split
-                 * into a pyramid on the side quad away from b (apex b) and
-                 * the tetrahedron (b, B, X, Y), so that its two quads at b
-                 * are split along b-X, b-Y like the first layer of the
-                 * tapered wedge beside it (whose two sides there share the
-                 * edge b-B: lay_taper); the split goes round b */
+            if (S->ridge_end && i < 3) {
+                /* at a ridge end b = corner i: the prism is split into a
+                 * pyramid on the side quad away from b (apex b) and the
+                 * tetrahedron (b, B, X, Y), so that its two quads at b are
+                 * split along b-X, b-Y like the tapered wedge beside it (one
+                 * column at b serves the faces of both sides of the ridge:
+                 * those quads twist by half the fan angle) */
                 int32_t b = p[i], x = p[(i + 1) % 3], y = p[(i + 2) % 3];
                 int32_t B = p[i + 3], X = p[3 + (i + 1) % 3], Y = p[3 + (i + 2) % 3], c[5];
                 c[0] = x;
@@ -499,27 +498,20 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->top);
 }
 
-static int32_t lay_nends(const lay_state *S)
-{
-    int32_t v, n = 0;
-    for (v = 0; S->ridge_end && v < S->nn; v++)
-        n += S->ridge_end[v];
-    return n;
-}
-
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
- * the wall faces around those (a pyramid and a tetrahedron in the first
- * layer), the first-height figure, the prism corner Jacobians. */
+ * the wall faces around those (pyramids and tetrahedra, no prism stack),
+ * the first-height figure, the prism corner Jacobians. */
 static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
 {
-    int32_t e, c, f, nedge = 0, nfan = 0, nend, nsplit = 0, ncap = 0;
+    int32_t e, c, v, f, nedge = 0, nfan = 0, nend = 0, nsplit = 0, ncap = 0;
     size_t at = 0;
     int k;
     for (e = 0; S->sharp && e < S->ne; e++)
         nedge += S->sharp[e];
     for (c = 0; c < S->ncol; c++)
         nfan += S->col_free[c] && S->col_fan[4 * c] >= 0;
-    nend = lay_nends(S);
+    for (v = 0; S->ridge_end && v < S->nn; v++)
+        nend += S->ridge_end[v];
     for (f = 0; S->ridge_end && f < S->nf; f++)
         for (k = 0; k < 3; k++)
             if (S->ridge_end[S->tri[3 * f + k]]) {
@@ -532,14 +524,12 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
     }
     gr_log(S->ctx, GR_LOG_INFO,
            "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
-           "faces there with a pyramid and a tetrahedron %s); first height within 1%% on "
-           "%.2f%% of wall faces%s (%.2f%% of the %d whose stacks are not reduced; %d reduced "
+           "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
+           "faces%s (%.2f%% of the %d whose stacks are not reduced; %d reduced "
            "where the layers would collide or fold); smallest prism corner Jacobian %.3f of "
            "its stack's mean in the faces' stacks (%d prisms below 0.1 of the stack's or the "
            "prism's mean), %.3f in the fans' strips (%d below)",
-           (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit,
-           S->split_ends ? "in every layer, no prism" : "as their first layer, prisms above",
-           100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
+           (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
            100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, S->jac_stack[0],
            (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1]);
 }
@@ -662,14 +652,6 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_multi(&S);
     if (!rc)
         rc = lay_build(&S, &nred, &fh_ok, &jr);
-    if ((rc == GR_EFAIL || (!rc && jr < LAY_JAC_MIN)) && lay_nends(&S) > 0) {
-        /* the whole prisms twisted round a ridge end may fold */
-        gr_log(ctx, GR_LOG_INFO, "layers: %s; again with the cells round the ridge ends split",
-               rc ? gr_ctx_message(ctx) : "prisms distorted below the corner Jacobian ratio");
-        lay_reset(&S);
-        S.split_ends = 1;
-        rc = lay_build(&S, &nred, &fh_ok, &jr);
-    }
     if (rc == GR_EFAIL) {
         /* the fitted directions may cross where the plain ones do not */
         gr_log(ctx, GR_LOG_INFO, "layers: %s; again without the first-height fit",

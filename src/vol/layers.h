@@ -14,8 +14,6 @@
 #include "graft.h"
 #include "core/array.h"
 
-#define LAY_JAC_MIN 0.1  /* prism corner Jacobian over the prism's mean */
-
 typedef struct lay_state {
     gr_ctx *ctx;
     /* the wall */
@@ -47,9 +45,6 @@ typedef struct lay_state {
     double sym_value;
     int32_t nsmooth;
     int no_fit;           /* 1: skip the first-height fit (the retry) */
-    int split_ends;       /* 1: every layer's cells around a ridge end
-                             split into pyramids and tetrahedra (a retry;
-                             0: the first layer only) */
     /* columns */
     int32_t ncol, ccap;
     int32_t *col_node;

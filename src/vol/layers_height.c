@@ -24,6 +24,7 @@
 #define LAY_NBR_RATIO 2.0   /* at most between neighbour columns' totals */
 #define LAY_CUT 0.6          /* lowering factor of a failing column */
 #define LAY_MAXIT 60
+#define LAY_JAC_MIN 0.1      /* prism corner Jacobian over the prism's mean */
 #define LAY_SHAPE_IT 4       /* repairs that also lower distorted prisms (their
                                 limit shape may stay below LAY_JAC_MIN) */
 

@@ -421,17 +421,17 @@ static int lay_wedge_first(lay_state *S, int32_t a, int32_t b, const int32_t *A,
 
 /* The last edge a-b of a ridge that ends at b (one column B there): the
  * wedge tapers to B's column.  Layer 1: the tetrahedra (a,b,A_j,A_j+1) and
- * (b,B,A_j,A_j+1), the side quads split along b-A_j (two neighbours of
- * them share the edges a-b and b-B: no cell keeps them whole), and the
- * first prisms of the faces around b split to match (lay_face_cells).
- * Above, the prism over (A_j, A_j+1, B).  Its side quads (A_j, B) twist by
- * up to half the fan angle; split into a pyramid and a tetrahedron (and
- * every layer of the faces around b with them) they were needed for
- * checkMesh with 35-degree fan steps; with steps up to 90 degrees whole
- * prisms pass it (closed NACA wing --size 0.2 at convex_angle 75 and 60,
- * and with 10 layers at --size 0.1; wbn half model: Mesh OK, max skewness
- * 3.54 against 3.51 split).  When the layers cannot be made valid so,
- * gr_layers_make tries again with them split (S->split_ends). */
+ * (b,B,A_j,A_j+1), the side quads split along b-A_j.  Above, the cell over
+ * (A_j, A_j+1, B) joins the narrow strip between two fan columns to B's
+ * column, so its side quads (A_j, B) twist by up to half the fan angle
+ * over a width of about one layer (warped enough to turn OpenFOAM's
+ * face-centre decomposition inside out): those quads are split along
+ * A_j^k+1 - B^k, the cell being the pyramid on the whole quad between
+ * A_j and A_j+1 (apex B^k) and the tetrahedron (A_j^k+1, A_j+1^k+1, B^k+1,
+ * B^k); the cells of the faces around b split to match (lay_face_cells).
+ * (Whole prisms above layer 1, here and around b, passed checkMesh on the
+ * closed NACA wing but left one face of the wbn half model at skewness
+ * 4.02 > 4: /work/notes/wip/layers/s4/E1_whole_prisms_at_ridge_ends.patch.) */
 static int lay_taper(lay_state *S, int32_t a, int32_t b, const int32_t *A, int32_t n,
                      int32_t B)
 {
@@ -445,22 +445,9 @@ static int lay_taper(lay_state *S, int32_t a, int32_t b, const int32_t *A, int32
             int32_t p0 = lay_node(S, A[j], k), p1 = lay_node(S, A[j + 1], k);
             int32_t P0 = lay_node(S, A[j], k + 1), P1 = lay_node(S, A[j + 1], k + 1);
             int32_t q = lay_node(S, B, k), Q = lay_node(S, B, k + 1);
-            int32_t c[6];
-            if (S->split_ends) {
-                /* pyramid: base p0 p1 P1 P0, apex q, as UGRID (q0, q1, apex, q3, q2) */
-                GR_TRY(lay_push4(S, GR_PYR, p0, p1, q, P0, P1));
-                GR_TRY(lay_push4(S, GR_TET, P0, P1, Q, q, -1));
-                continue;
-            }
-            c[0] = p0;
-            c[1] = p1;
-            c[2] = q;
-            c[3] = P0;
-            c[4] = P1;
-            c[5] = Q;
-            if (k == 1)
-                GR_TRY(lay_stack_start(S));
-            GR_TRY(lay_orient_push(S, GR_PRI, c));
+            /* pyramid: base p0 p1 P1 P0, apex q, as UGRID (q0, q1, apex, q3, q2) */
+            GR_TRY(lay_push4(S, GR_PYR, p0, p1, q, P0, P1));
+            GR_TRY(lay_push4(S, GR_TET, P0, P1, Q, q, -1));
         }
         base[0] = A[j];
         base[1] = A[j + 1];

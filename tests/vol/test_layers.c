@@ -272,13 +272,11 @@ static void test_naca(void)
 }
 
 /* convex_angle 85: the flat tip's 90-degree edges are not ridges, so the
- * trailing edge ends at smooth nodes: the wedges taper to one direction;
- * the first layer of the faces around those ends is a pyramid and a
- * tetrahedron (the taper's first cells split its side quads), the layers
- * above are prisms: every pyramid touches the wall. */
+ * trailing edge ends at smooth nodes: the wedges taper to one direction,
+ * and every layer of the faces around those ends is a pyramid and a
+ * tetrahedron (no quad joins a fan column to the end's column). */
 static void test_ridge_ends(void)
 {
-    int32_t i, nup = 0;
     gr_mesh w, m;
     gr_layer_opts o;
     gr_layer_report r;
@@ -291,13 +289,6 @@ static void test_ridge_ends(void)
     lt_run("ridge_ends", "naca", &so, 0.12, &o, &r, &w, &m);
     GR_CHECK(r.nmulti_nodes > 0);
     GR_CHECK(m.npyr > 0);
-    for (i = 0; i < m.npyr; i++) {
-        int k, wall = 0;
-        for (k = 0; k < 5; k++)
-            wall += m.pyr[5 * i + k] < w.nnode;
-        nup += wall == 0;
-    }
-    GR_CHECK_EQ(nup, 0);
     GR_CHECK(r.first_height_ok >= 0.9); /* measured 97.4% */
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);

@@ -43,9 +43,8 @@ static void tm_verify(gr_ctx *ctx, const gr_mesh *m, const gr_mesh_report *r, in
     GR_CHECK(m->ntet > 0);
     GR_CHECK(m->npri >= (int32_t)layers * r->layers.nwall_faces);
     GR_CHECK_EQ(r->layers.nlayers, layers);
-    /* the faces around a ridge end (a trailing edge at a flat tip) have a
-     * pyramid and a tetrahedron as their first layer (18 of 704 on the
-     * NACA wing) */
+    /* the faces around a ridge end (a trailing edge at a flat tip) have
+     * pyramids and tetrahedra instead of prisms (18 of 550 on the NACA wing) */
     GR_CHECK(cr.nstack >= 0.95 * r->layers.nwall_faces);
     GR_CHECK(cr.layers_min == layers);
     /* the issue asks 99% of wall faces with the first height within 1%:
