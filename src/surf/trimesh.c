@@ -978,8 +978,9 @@ static int tm_link_ok(tm_mesh *m, int32_t a, int32_t b, int wa, int32_t na, int 
 }
 
 /* Facets of v's fan m->fan[w] (except those on edge a-b) checked with a
- * and b both at xn: no fold, quality, and (strict) no edge longer than
- * lmax. */
+ * and b both at xn: no fold, quality (the smallest into *qnew, and the
+ * smallest before into *qold unless NULL), and (strict) no edge longer
+ * than lmax. */
 static int tm_ring_ok(const tm_mesh *m, int w, int32_t n, int32_t a, int32_t b,
                       const double *xn, int strict, double lmax, double *qold, double *qnew)
 {
@@ -999,10 +1000,12 @@ static int tm_ring_ok(const tm_mesh *m, int w, int32_t n, int32_t a, int32_t b,
         tm_normal(q[0], q[1], q[2], nn);
         if (!tm_same_side(nn, no, strict ? 0.7 : 0.2))
             return 0;
-        qo = gr_tri_quality(p[0], p[1], p[2]);
         qn = gr_tri_quality(q[0], q[1], q[2]);
-        if (qo < *qold) *qold = qo;
         if (qn < *qnew) *qnew = qn;
+        if (qold) {
+            qo = gr_tri_quality(p[0], p[1], p[2]);
+            if (qo < *qold) *qold = qo;
+        }
         if (strict)
             for (k = 0; k < 3; k++)
                 if (T[k] != a && T[k] != b && tm_dist(xn, p[k]) > lmax)
@@ -1018,12 +1021,16 @@ static int tm_collapse_ok(const tm_mesh *m, int32_t x, int wx, int32_t nx, int32
                           int32_t ny, const double *xn, int strict)
 {
     double qold = 1.0, qnew = 1.0, lmax = 4.0 / 3.0 * TM_V(m, y)->h;
-    if (!tm_ring_ok(m, wx, nx, x, y, xn, strict, lmax, &qold, &qnew) ||
-        !tm_ring_ok(m, wy, ny, x, y, xn, strict, lmax, &qold, &qnew))
+    /* the old qualities only when the new ones are low (rarely) */
+    if (!tm_ring_ok(m, wx, nx, x, y, xn, strict, lmax, NULL, &qnew) ||
+        !tm_ring_ok(m, wy, ny, x, y, xn, strict, lmax, NULL, &qnew))
         return 0;
-    if (strict)
-        return qnew >= 0.3 || qnew >= qold;
-    return qnew > 0.02 || qnew >= qold;
+    if (strict ? qnew >= 0.3 : qnew > 0.02)
+        return 1;
+    qnew = 1.0;
+    tm_ring_ok(m, wx, nx, x, y, xn, strict, lmax, &qold, &qnew);
+    tm_ring_ok(m, wy, ny, x, y, xn, strict, lmax, &qold, &qnew);
+    return qnew >= qold;
 }
 
 /* Remove a (fan m->fan[w], n facets) onto b placed at xn: the facets on

@@ -679,18 +679,34 @@ static void test_shapes(void)
  * facets of the two sides of the trailing-edge strip used to cross, so
  * their self-intersection check is off (single = 0) and the count is
  * printed.  The cape bullets interpenetrate. */
+/* Under the sanitizers (or GRAFT_QUICK) the big meshes are left to the
+ * -O2 run: tcad-wing (96 k triangles) and ilmatar-wing (35 k) took most of
+ * this test's 25-46 s under ASan+UBSan.  GRAFT_FULL runs them anyway. */
+static int sm_quick(void)
+{
+    int quick = getenv("GRAFT_QUICK") != NULL;
+#if defined(__SANITIZE_ADDRESS__)
+    quick = 1;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+    quick = 1;
+#endif
+#endif
+    return quick && !getenv("GRAFT_FULL");
+}
+
 static void test_real_stl(void)
 {
     static const struct {
         const char *file;
-        int closed, single;
+        int closed, single, big;
         double min_angle, q07;
     } cases[] = {
-        {"stl/tcad-wing.stl", 1, 0, 19, 0.95},
-        {"stl/tcad-fuselage-open.stl", 0, 1, 20, 0.95},
-        {"stl/tcad-shuttle.stl", 1, 1, 20, 0.95},
-        {"stl/ilmatar-wing-binary.stl", 1, 0, 19, 0.95},
-        {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 20, 0.95},
+        {"stl/tcad-wing.stl", 1, 0, 1, 19, 0.95},
+        {"stl/tcad-fuselage-open.stl", 0, 1, 0, 20, 0.95},
+        {"stl/tcad-shuttle.stl", 1, 1, 0, 20, 0.95},
+        {"stl/ilmatar-wing-binary.stl", 1, 0, 1, 19, 0.95},
+        {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 0, 20, 0.95},
     };
     gr_ctx *ctx;
     size_t i;
@@ -703,6 +719,10 @@ static void test_real_stl(void)
         const char *path = gr_test_data(cases[i].file);
         gr_mesh bg;
         gr_surf_report r;
+        if (cases[i].big && sm_quick()) {
+            printf("%s: left to the -O2 run (sanitizers or GRAFT_QUICK)\n", cases[i].file);
+            continue;
+        }
         if (!path || gr_mesh_read(ctx, path, &bg) != GR_OK) {
             gr_test_fail_s(__FILE__, __LINE__, cases[i].file, "read", gr_ctx_message(ctx));
             continue;
