@@ -16,7 +16,12 @@
  * Sizes: opts->size, else h(p) = min over the 8 nearest boundary nodes of
  * h_i + (gradation - 1) |p - x_i| (h_i: the mean length of the boundary
  * edges at node i, at least 0.7 times the longest, so that the thin faces of
- * layer fans do not shrink the field), at most max_size, at the face's centroid, kept within
+ * layer fans do not shrink the field), at most max_size.  A face takes at
+ * its centroid g the mean of two estimates from its nodes' values (each
+ * node asked once: the 8-nearest query was 12% of the fill when every face
+ * asked at g): the bound min_v h(v) + (gradation - 1) |g - v| (above h(g))
+ * and the mean of the h(v) (below it where the field bends, as the min of
+ * cones does; the meshes came out 6-10% finer with it alone), kept within
  * 0.55..1.6 times its mean edge so that one layer never jumps in size. */
 #include "vol/aft.h"
 
@@ -53,6 +58,14 @@ double gr_aft_size(gr_aft *a, const double p[3])
     return h;
 }
 
+double gr_aft_node_size(gr_aft *a, int32_t v)
+{
+    double *h = &GR_VEC_AT(&a->node_h, double, v);
+    if (*h < 0)
+        *h = gr_aft_size(a, AFT_X(a, v));
+    return *h;
+}
+
 typedef struct aft_cand {
     double score;
     int32_t node;   /* >= 0: existing node; -1: the point xyz */
@@ -64,7 +77,7 @@ typedef struct aft_base {
     int32_t v[3];
     double g[3], n[3];  /* centroid, unit inward normal */
     double h, d;        /* size used, ideal height */
-    double hf;          /* the size field at the centroid */
+    double hf;          /* the size field at the centroid (from the nodes') */
     double lo[3], hi[3]; /* query box */
 } aft_base;
 
@@ -105,8 +118,21 @@ static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
         emean += sqrt(aft_dot(e, e)) / 3;
         r2 += aft_dot(c, c) / 3;
     }
-    if (AFT_F(a, f)->hf < 0) /* asked once per face: postponed faces come back */
-        AFT_F(a, f)->hf = gr_aft_size(a, B->g);
+    if (AFT_F(a, f)->hf < 0) { /* once per face (postponed faces come back) */
+        double hf = HUGE_VAL, mean = 0;
+        for (k = 0; k < 3; k++) { /* the field grows by at most grad - 1 per unit */
+            double c[3], hn = gr_aft_node_size(a, B->v[k]), hk;
+            aft_sub(B->g, x[k], c);
+            hk = hn + (a->grad - 1) * sqrt(aft_dot(c, c));
+            if (hk < hf)
+                hf = hk;
+            mean += hn / 3;
+        }
+        hf = 0.5 * (hf + (mean < hf ? mean : hf));
+        if (a->max_size > 0 && hf > a->max_size)
+            hf = a->max_size;
+        AFT_F(a, f)->hf = hf;
+    }
     h = B->hf = AFT_F(a, f)->hf;
     if (!(h > 0.55 * emean))
         h = 0.55 * emean;

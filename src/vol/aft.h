@@ -86,6 +86,7 @@ typedef struct gr_aft {
     int32_t nalive;         /* faces on the front */
     int32_t stamp;
     gr_vec node_mark;       /* int32 per node */
+    gr_vec node_h;          /* double per node: the size field there, < 0: not yet asked */
     int32_t nstamp;
     /* query results */
     gr_vec qface;           /* gr_aft_ent */
@@ -154,6 +155,8 @@ int gr_aft_requeue_stuck(gr_aft *a);
 
 /* aft.c */
 double gr_aft_size(gr_aft *a, const double p[3]);
+/* The size field at node v (asked once per node). */
+double gr_aft_node_size(gr_aft *a, int32_t v);
 /* Try to build a tetrahedron on face f; *ok = 1 when one was added. */
 int gr_aft_advance(gr_aft *a, int32_t f, int *ok);
 

@@ -351,6 +351,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->heap, sizeof(gr_aft_heap_item));
     gr_vec_init(&a->stuck, sizeof(int32_t));
     gr_vec_init(&a->node_mark, sizeof(int32_t));
+    gr_vec_init(&a->node_h, sizeof(double));
     gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
     gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
@@ -369,6 +370,12 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
     GR_TRY(gr_vec_resize(ctx, &a->node_mark, (size_t)nnode));
     memset(a->node_mark.data, 0, (size_t)nnode * sizeof(int32_t));
+    GR_TRY(gr_vec_resize(ctx, &a->node_h, (size_t)nnode));
+    {
+        int32_t i;
+        for (i = 0; i < nnode; i++)
+            GR_VEC_AT(&a->node_h, double, i) = -1;
+    }
     GR_TRY(gr_hash_init(ctx, &a->fhash, 3, 4 * nface_hint));
     return aft_new_cell(a, -1, &root);
 }
@@ -382,6 +389,7 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->heap);
     gr_vec_free(ctx, &a->stuck);
     gr_vec_free(ctx, &a->node_mark);
+    gr_vec_free(ctx, &a->node_h);
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
     gr_vec_free(ctx, &a->tree.cell);
@@ -398,6 +406,11 @@ int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id)
         return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: more than 2^31 nodes");
     *id = (int32_t)(a->xyz.n / 3);
     GR_TRY(gr_vec_append(a->ctx, &a->xyz, p, 3));
+    if (a->node_h.n <= (size_t)*id) { /* ids of nodes taken back are given again */
+        double none = -1;
+        GR_TRY(gr_vec_push(a->ctx, &a->node_h, &none));
+    }
+    GR_VEC_AT(&a->node_h, double, *id) = -1;
     return gr_vec_push(a->ctx, &a->node_mark, &zero);
 }
 
