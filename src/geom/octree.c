@@ -746,12 +746,27 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
     t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
     t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
     t->tb = (float *)gr_alloc(ctx, (size_t)t->nitem, 6 * sizeof *t->tb);
-    t->tq = (float *)gr_alloc(ctx, (size_t)t->nitem, OCT_TQ * sizeof *t->tq);
-    if (!t->qn_mem || !t->tv || !t->tb || !t->tq)
+    t->tq_mem = gr_alloc(ctx, (size_t)t->nitem + 1, OCT_TQ * sizeof *t->tq);
+    if (!t->qn_mem || !t->tv || !t->tb || !t->tq_mem)
         return GR_ENOMEM;
+    at = (uintptr_t)t->tq_mem; /* one cache line per triangle */
+    at = (at + 63u) & ~(uintptr_t)63u;
+    t->tq = (float *)at;
     at = (uintptr_t)t->qn_mem;
     at = (at + 63u) & ~(uintptr_t)63u;
     qn = (oct_qnode *)at;
+    t->unscaled = t->fsafe = 1;
+    for (a = 0; a < 3; a++) {
+        if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
+            t->unscaled = 0;
+        if (!(fabs(t->lo[a]) <= OCT_FLOAT_SAFE && fabs(t->hi[a]) <= OCT_FLOAT_SAFE))
+            t->fsafe = 0;
+        if (fabs(t->lo[a]) > t->qslack)
+            t->qslack = fabs(t->lo[a]);
+        if (fabs(t->hi[a]) > t->qslack)
+            t->qslack = fabs(t->hi[a]);
+    }
+    t->qslack *= 0x1p-36;
     for (k = 0; k < t->nitem; k++) {
         float *tb = t->tb + 6 * (size_t)k;
         double *v = t->tv + 9 * (size_t)k;
@@ -765,20 +780,11 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
             tb[a] = oct_down(l);
             tb[3 + a] = oct_up(h);
         }
-        oct_tri_bound(v, t->tq + OCT_TQ * (size_t)k);
+        if (t->unscaled) /* else never read (and beyond float range) */
+            oct_tri_bound(v, t->tq + OCT_TQ * (size_t)k);
+        else
+            memset(t->tq + OCT_TQ * (size_t)k, 0, OCT_TQ * sizeof *t->tq);
     }
-    t->unscaled = t->fsafe = 1;
-    for (a = 0; a < 3; a++) {
-        if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
-            t->unscaled = 0;
-        if (!(fabs(t->lo[a]) <= OCT_FLOAT_SAFE && fabs(t->hi[a]) <= OCT_FLOAT_SAFE))
-            t->fsafe = 0;
-        if (fabs(t->lo[a]) > t->qslack)
-            t->qslack = fabs(t->lo[a]);
-        if (fabs(t->hi[a]) > t->qslack)
-            t->qslack = fabs(t->hi[a]);
-    }
-    t->qslack *= 0x1p-36;
     for (i = 0; i < t->nnode; i++) {
         const gr_octree_node *nd = &t->node[i];
         oct_qnode *q = &qn[i];
@@ -988,7 +994,7 @@ void gr_octree_free(gr_ctx *ctx, gr_octree *t)
     gr_free(ctx, t->qn_mem);
     gr_free(ctx, t->tv);
     gr_free(ctx, t->tb);
-    gr_free(ctx, t->tq);
+    gr_free(ctx, t->tq_mem);
     gr_free(ctx, t);
 }
 
@@ -1128,9 +1134,9 @@ static void oct_child_gaps(const oct_qnode *q, const oct_qpoint *qp, double g2[8
 {
     int j, a;
     if (qp->fl) {
-        oct_gaps4(q, qp, 0, g2);
-        if (q->nchild > 4)
-            oct_gaps4(q, qp, 4, g2 + 4);
+        int h, nh = q->nchild > 4 ? 2 : 1;
+        for (h = 0; h < nh; h++) /* one call site: inlined */
+            oct_gaps4(q, qp, 4 * h, g2 + 4 * h);
         return;
     }
     for (j = 0; j < 8; j++)

@@ -66,7 +66,8 @@ struct gr_octree {
     void *qn_mem;           /* the allocation qn lies in */
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
     float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
-    float *tq;              /* 16 * nitem: its plane and edge bound (octree.c) */
+    float *tq;              /* 16 * nitem: its plane and edge bound (octree.c), 64-byte aligned */
+    void *tq_mem;           /* the allocation tq lies in */
     double qslack;          /* 2^-36 * largest |coordinate|: the bound's slack */
     int32_t unscaled;       /* every |coordinate| <= GR_CLOSEST_SAFE_HI */
     int32_t fsafe;          /* every |coordinate| <= 2^60: float box distances */
