@@ -25,11 +25,12 @@ static void cmesh_usage(FILE *f)
             "  --layers n            prism layers (default 10, or from total_height)\n"
             "  --total_height H      total layer height instead of --layers\n"
             "  --convex_angle deg    sharper convex ridges get multiple marching\n"
-            "                        directions (default 0: off)\n"
+            "                        directions (default 75; 0: off)\n"
             "  --surface_size h      surface edge length (default model diagonal / 40)\n"
             "  --gradation g         size growth (default 1.2)\n"
             "  --farfield f|x0,y0,z0,x1,y1,z1  far-field box: f model sizes around the\n"
-            "                        model (default 10), or the box itself\n"
+            "                        model (default 10), or the box itself; solids of\n"
+            "                        GEOM named farfield* replace the box\n"
             "  --symmetry y=0        symmetry plane (half models; 'none' by default)\n"
             "  --alpha a             remeshing-domain factor kept for graft insert (2)\n"
             "  --feature_angle deg   surface ridges (default 40)\n"
@@ -86,7 +87,7 @@ static int cmesh_report(gr_ctx *ctx, const char *path, const char *geom, const g
                     r->layers.nwall_faces, r->layers.nlayers, r->layers.nreduced,
                     r->layers.nmulti_nodes, r->layers.nmulti_dirs, r->layers.nsym_quads);
     gr_wfile_printf(&w, "# layers: first height within 1%% on %.2f%% of wall faces, min "
-                        "prism Jacobian / stack mean %.3f\n",
+                        "prism corner Jacobian / its own mean %.3f\n",
                     100 * r->layers.first_height_ok, r->layers.min_jac_ratio);
     gr_wfile_printf(&w, "# tetrahedra: %d, %d repairs, dihedral %.2f..%.2f deg, %.3f%% in "
                         "[10, 160]\n",
