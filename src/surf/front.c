@@ -18,6 +18,10 @@
 #include "core/ctx.h"
 #include "surf/trimesh.h"
 
+/* Tries at a patch whose front does not close, each at 0.7 times the
+ * sizes of the one before. */
+#define FR_RETRIES 4
+
 /* ---- storage ---- */
 
 static int fr_link_push(fr_mesh *m, int32_t *head, int32_t item)
@@ -391,7 +395,7 @@ static int fr_seed(fr_mesh *m)
     for (j = 0; j < 3; j++)
         g[j] = (bg->m->xyz[3 * T[0] + j] + bg->m->xyz[3 * T[1] + j] + bg->m->xyz[3 * T[2] + j]) /
                3.0;
-    h = gr_sizef_at(m->sf, bg, t0, g);
+    h = m->hscale * gr_sizef_at(m->sf, bg, t0, g);
     for (j = 0; j < 3; j++)
         u[j] = bg->m->xyz[3 * T[1] + j] - bg->m->xyz[3 * T[0] + j];
     len = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
@@ -517,6 +521,48 @@ static int fr_polish_output(fr_mesh *m, int32_t iterations, gr_mesh *out)
 
 /* ---- driver ---- */
 
+/* Forget what a failed try made in the current patch: its triangles die,
+ * the nodes from nn0 on go (only dead triangles and dead links name them). */
+static void fr_patch_drop(fr_mesh *m, size_t nn0, int32_t nt0)
+{
+    int32_t t;
+    for (t = nt0; t < FR_NT(m); t++) {
+        int32_t *T = FR_T(m, t);
+        T[0] = T[1] = T[2] = -1;
+    }
+    m->node.n = nn0;
+}
+
+/* Triangulate the current patch; when its front does not close (a part
+ * thinner than the size: a tube of radius under the size, a narrow strip),
+ * again from its border at sizes 0.7, 0.49, ... times the field's, the
+ * border spacing kept (the front grades from it). */
+static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
+                        const gr_vec *cnode)
+{
+    size_t nn0 = m->node.n;
+    int32_t nt0 = FR_NT(m), k;
+    int rc = GR_OK;
+    for (k = 0, m->hscale = 1.0; k < FR_RETRIES; k++, m->hscale *= 0.7) {
+        m->ntri_patch = 0;
+        rc = fr_oct_reset(m);
+        if (rc == GR_OK)
+            rc = fr_patch_front(m, borders, cptr, cnode);
+        gr_log(m->ctx, GR_LOG_DEBUG, "surf front: patch %d, %d facets, front of %d edges, "
+               "size x %.3g", (int)m->patch + 1,
+               (int)(m->bg->patch_ptr[m->patch + 1] - m->bg->patch_ptr[m->patch]),
+               (int)m->live.n, m->hscale);
+        if (rc == GR_OK)
+            rc = gr_front_advance(m);
+        fr_patch_reset(m);
+        if (rc != GR_EGEOM || k + 1 == FR_RETRIES)
+            break;
+        fr_patch_drop(m, nn0, nt0);
+    }
+    m->hscale = 1.0;
+    return rc;
+}
+
 static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
 {
     gr_vec cptr, cnode, borders;
@@ -530,16 +576,7 @@ static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
     for (m->patch = 0; m->patch < m->bg->npatch && rc == GR_OK; m->patch++) {
         if (m->bg->patch_ptr[m->patch + 1] == m->bg->patch_ptr[m->patch])
             continue;
-        m->ntri_patch = 0;
-        rc = fr_oct_reset(m);
-        if (rc == GR_OK)
-            rc = fr_patch_front(m, &borders, &cptr, &cnode);
-        gr_log(m->ctx, GR_LOG_DEBUG, "surf front: patch %d, %d facets, front of %d edges",
-               (int)m->patch + 1, (int)(m->bg->patch_ptr[m->patch + 1] - m->bg->patch_ptr[m->patch]),
-               (int)m->live.n);
-        if (rc == GR_OK)
-            rc = gr_front_advance(m);
-        fr_patch_reset(m);
+        rc = fr_one_patch(m, &borders, &cptr, &cnode);
         gr_progress(m->ctx, "surface front", (double)(m->patch + 1) / m->bg->npatch);
     }
     gr_vec_free(m->ctx, &cptr);
@@ -557,6 +594,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     m.ctx = ctx;
     m.bg = bg;
     m.sf = sf;
+    m.hscale = 1.0;
     *nleft = 0;
     gr_vec_init(&m.node, sizeof(fr_node));
     gr_vec_init(&m.tri, sizeof(int32_t));

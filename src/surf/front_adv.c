@@ -155,7 +155,7 @@ static void fr_frame(fr_try *t)
     fr_cross(t->n, t->e1, t->e2);
     fr_to2d(t, t->pa, t->A);
     fr_to2d(t, t->pb, t->B);
-    t->d = gr_sizef_at(m->sf, m->bg, t->tmid, p);
+    t->d = m->hscale * gr_sizef_at(m->sf, m->bg, t->tmid, p);
     t->d = fmin(fmax(t->d, 0.75 * t->L), 1.5 * t->L);
 }
 
@@ -657,7 +657,7 @@ static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
 static double fr_budget(const fr_mesh *m)
 {
     const gr_bg *bg = m->bg;
-    double area = 0, h = m->sf->hmin > 0 ? m->sf->hmin : 1;
+    double area = 0, h = m->hscale * (m->sf->hmin > 0 ? m->sf->hmin : 1);
     int32_t i;
     for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
         const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];

@@ -51,6 +51,7 @@ typedef struct fr_mesh {
     gr_vec oct;      /* loose octree over the patch's front edges */
     double lo[3], osize; /* its root cell */
     int32_t patch;   /* being triangulated */
+    double hscale;   /* the patch's sizes times this (below 1 on a retry) */
     int32_t ntri_patch;
     int32_t stamp;
 } fr_mesh;

@@ -304,21 +304,72 @@ static void test_uniform_count(void)
     gr_ctx_destroy(ctx);
 }
 
-/* pitot --plate as an STL (float coordinates): the front does not close
- * yet round the tube's rounded end (thinner than the size); the remesher
- * takes over with a warning, so the user still gets a closed mesh. */
-static void test_fallback(void)
+/* Under the sanitizers (or GRAFT_QUICK) the wbn --full fallback (four
+ * tries at one patch, then the remesher) is left to the -O2 run, as
+ * test_surfmesh does with its big meshes.  GRAFT_FULL runs it anyway. */
+static int ft_quick(void)
 {
+    int quick = getenv("GRAFT_QUICK") != NULL;
+#if defined(__SANITIZE_ADDRESS__)
+    quick = 1;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+    quick = 1;
+#endif
+#endif
+    return quick && !getenv("GRAFT_FULL");
+}
+
+/* kind with opts so, coordinates rounded to float as written to and read
+ * from an STL. */
+static int ft_as_stl(gr_ctx *ctx, const char *kind, const gr_shape_opts *so, gr_mesh *bg)
+{
+    int32_t i;
+    int rc = gr_shape_make(ctx, kind, so, bg);
+    if (rc != GR_OK)
+        return rc;
+    for (i = 0; i < 3 * bg->nnode; i++)
+        bg->xyz[i] = (double)(float)bg->xyz[i];
+    return GR_OK;
+}
+
+/* pitot --plate as an STL at the default size (0.1, twice the tube's
+ * radius): the first front round the tube (a patch without ridges, seeded
+ * by one triangle) did not close; the retry at 0.7 times the size does,
+ * no remesher fallback. */
+static void test_pitot_stl(void)
+{
+    static const ft_want w = {1, 0, 20, 0.95}; /* its parts cross each other */
     gr_ctx *ctx = ft_ctx();
+    gr_shape_opts so;
+    gr_mesh bg;
+    memset(&so, 0, sizeof so);
+    so.plate = 1;
+    GR_CHECK_OK(ctx, ft_as_stl(ctx, "pitot", &so, &bg));
+    ft_must_show(ctx, "pitot --plate (STL)", &bg, &w);
+    gr_mesh_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+/* wbn --full as an STL at the default size: the front does not close yet
+ * on the nacelle's wall (patch 15: a tube of radius 0.35 between two
+ * hexagonal ridge loops at size 0.39; smaller sizes do not help); the
+ * remesher takes over with a warning, so the user still gets a closed
+ * mesh. */
+static void test_wbn_fallback(void)
+{
+    gr_ctx *ctx;
     gr_shape_opts so;
     gr_surf_opts o;
     gr_mesh bg, m;
-    int32_t i;
+    if (ft_quick()) {
+        gr_test_skip("wbn --full fallback left to the -O2 run");
+        return;
+    }
+    ctx = ft_ctx();
     memset(&so, 0, sizeof so);
-    so.plate = 1;
-    GR_CHECK_OK(ctx, gr_shape_make(ctx, "pitot", &so, &bg));
-    for (i = 0; i < 3 * bg.nnode; i++) /* as written to and read from an STL */
-        bg.xyz[i] = (double)(float)bg.xyz[i];
+    so.half = 2;
+    GR_CHECK_OK(ctx, ft_as_stl(ctx, "wbn", &so, &bg));
     memset(&o, 0, sizeof o);
     o.method = GR_SURF_FRONT;
     ft_fallbacks = 0;
@@ -381,7 +432,8 @@ int main(void)
 {
     GR_RUN(test_shapes);
     GR_RUN(test_uniform_count);
-    GR_RUN(test_fallback);
+    GR_RUN(test_pitot_stl);
+    GR_RUN(test_wbn_fallback);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
     return gr_test_end("test_front");
