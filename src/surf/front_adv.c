@@ -392,15 +392,38 @@ static int32_t fr_ideal(const fr_try *t, double f, double *out, double *moved)
     return bt;
 }
 
+/* Is x (on background facet bt) within tol of a ridge edge or ridge node
+ * of bt: the patch's border, where its mesh's border nodes already are? */
+static int fr_on_border(const fr_mesh *m, int32_t bt, const double *x, double tol)
+{
+    const gr_bg *bg = m->bg;
+    const double *xyz = bg->m->xyz;
+    int k;
+    if (bt < 0)
+        return 0;
+    for (k = 0; k < 3; k++) {
+        int32_t e = bg->tri_edge[3 * bt + k], v = bg->m->tri[3 * bt + k];
+        if (bg->edge_ridge[e] &&
+            fr_seg_dist(x, xyz + 3 * bg->edge[2 * e], xyz + 3 * bg->edge[2 * e + 1]) < tol)
+            return 1;
+        if (bg->node_kind[v] != GR_BG_SMOOTH && fr_len(x, xyz + 3 * v) < tol)
+            return 1;
+    }
+    return 0;
+}
+
 /* The ideal point as a candidate, unless the projection moved it by half
- * its height or more: then it fell off the patch (onto its border, where
- * the mesh already is) or the surface turns too fast for this step. */
+ * its height or more, or put it on the patch's border: then it fell off
+ * the patch (where the mesh already is: a new node on the border of a
+ * wall that turns round a sharp leading edge, wbn --full's nacelle, left
+ * a second front along the border) or the surface turns too fast for
+ * this step. */
 static int fr_push_point(fr_try *t, double f, double key)
 {
     fr_cand c;
     double moved;
     c.bt = fr_ideal(t, f, c.x, &moved);
-    if (!(moved < 0.5))
+    if (!(moved < 0.5) || fr_on_border(t->m, c.bt, c.x, 0.05 * t->d))
         return GR_OK;
     c.key = key;
     c.node = -1;

@@ -304,8 +304,8 @@ static void test_uniform_count(void)
     gr_ctx_destroy(ctx);
 }
 
-/* Under the sanitizers (or GRAFT_QUICK) the wbn --full fallback (four
- * tries at one patch, then the remesher) is left to the -O2 run, as
+/* Under the sanitizers (or GRAFT_QUICK) wbn --full (three tries at two
+ * patches) is left to the -O2 run, as
  * test_surfmesh does with its big meshes.  GRAFT_FULL runs it anyway. */
 static int ft_quick(void)
 {
@@ -351,32 +351,30 @@ static void test_pitot_stl(void)
     gr_ctx_destroy(ctx);
 }
 
-/* wbn --full as an STL at the default size: the front does not close yet
- * on the nacelle's wall (patch 15: a tube of radius 0.35 between two
- * hexagonal ridge loops at size 0.39; smaller sizes do not help); the
- * remesher takes over with a warning, so the user still gets a closed
- * mesh. */
-static void test_wbn_fallback(void)
+/* wbn --full as an STL at the default size (0.39): the front did not
+ * close on the nacelles' inner walls (patches 15 and 17: between the
+ * sharp leading-edge loop and the trailing-edge loop, radius 0.35): new
+ * points projected off the wall landed on the leading-edge ridge and left
+ * a second front along the border.  Those points are refused now and the
+ * walls close at 0.49 times the size.  Bounds: 11 degrees (11.28 today,
+ * near the body's seam at x 3.6; the remesher's 8.31; the input's
+ * sharpest corner 13.0), its parts cross (and at this size the mesh does
+ * too, as the remesher's), so no crossing check. */
+static void test_wbn_full_stl(void)
 {
+    static const ft_want w = {1, 0, 11, 0.95};
     gr_ctx *ctx;
     gr_shape_opts so;
-    gr_surf_opts o;
-    gr_mesh bg, m;
+    gr_mesh bg;
     if (ft_quick()) {
-        gr_test_skip("wbn --full fallback left to the -O2 run");
+        gr_test_skip("wbn --full left to the -O2 run");
         return;
     }
     ctx = ft_ctx();
     memset(&so, 0, sizeof so);
     so.half = 2;
     GR_CHECK_OK(ctx, ft_as_stl(ctx, "wbn", &so, &bg));
-    memset(&o, 0, sizeof o);
-    o.method = GR_SURF_FRONT;
-    ft_fallbacks = 0;
-    GR_CHECK_OK(ctx, gr_surf_mesh(ctx, &bg, &o, &m, NULL));
-    GR_CHECK_EQ(ft_fallbacks, 1);
-    GR_CHECK_EQ(ft_edges(ctx, &m), 0);
-    gr_mesh_free(ctx, &m);
+    ft_must_show(ctx, "wbn --full (STL)", &bg, &w);
     gr_mesh_free(ctx, &bg);
     gr_ctx_destroy(ctx);
 }
@@ -433,7 +431,7 @@ int main(void)
     GR_RUN(test_shapes);
     GR_RUN(test_uniform_count);
     GR_RUN(test_pitot_stl);
-    GR_RUN(test_wbn_fallback);
+    GR_RUN(test_wbn_full_stl);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
     return gr_test_end("test_front");
