@@ -272,13 +272,19 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
 
 /* ---------------- heap ---------------- */
 
+/* Faces are taken smallest first by size classes of 2^(1/AFT_KEY_STEPS),
+ * newest first within a class, so that the front advances where it just
+ * did (its nodes and faces still in cache) instead of jumping across the
+ * domain. */
+#define AFT_KEY_STEPS 8
+
 static int aft_heap_less(const gr_aft_heap_item *x, const gr_aft_heap_item *y)
 {
     if (x->tries != y->tries)
         return x->tries < y->tries;
     if (x->key != y->key)
         return x->key < y->key;
-    return x->face < y->face;
+    return x->face > y->face; /* newest first within a size class: locality */
 }
 
 int gr_aft_push(gr_aft *a, int32_t f)
@@ -291,7 +297,8 @@ int gr_aft_push(gr_aft *a, int32_t f)
     it.tries = F->tries;
     it.face = f;
     it.gen = ++F->gen;
-    it.key = (hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]);
+    it.key = floor(AFT_KEY_STEPS * log2((hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) +
+                                        1e-300));
     GR_TRY(gr_vec_push(a->ctx, &a->heap, &it));
     h = (gr_aft_heap_item *)a->heap.data;
     i = a->heap.n - 1;
