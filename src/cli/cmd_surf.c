@@ -72,6 +72,27 @@ static void surf_table(const gr_surf_report *r)
         fprintf(stderr, "  %d background ridge nodes could not be removed\n", r->nleft_ridge_nodes);
 }
 
+/* gr_surf_mesh checks the smaller of its input and output for crossings
+ * (the input when refining); graft surf also checks a refined output, so a
+ * crossing the mesher made is said too (graft mesh checks its wall itself). */
+static int surf_check_refined(gr_ctx *ctx, const gr_mesh *bg, const gr_mesh *m)
+{
+    int64_t nx = 0;
+    int32_t a = -1, b = -1;
+    const double *p;
+    int rc;
+    if (m->ntri < bg->ntri)
+        return GR_OK;
+    rc = gr_surface_intersections(ctx, m, &nx, &a, &b);
+    if (rc != GR_OK || nx <= 0)
+        return rc;
+    p = m->xyz + 3 * (size_t)m->tri[3 * a];
+    fprintf(stderr, "graft surf: warning: the surface mesh intersects itself: %lld triangle "
+            "pairs, the first triangles %d and %d near (%g, %g, %g)\n", (long long)nx,
+            (int)a + 1, (int)b + 1, p[0], p[1], p[2]);
+    return GR_OK;
+}
+
 int gr_cmd_surf(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL, *ridges = NULL, *orig = NULL, *val;
@@ -196,6 +217,10 @@ int gr_cmd_surf(int argc, char **argv)
         fprintf(stderr, "graft surf: %s\n", msg);
         rc = GR_EXIT_FAIL;
         goto done;
+    }
+    if ((rc = surf_check_refined(ctx, &bg, &m)) != GR_OK) {
+        gr_mesh_free(ctx, &m);
+        goto fail;
     }
     rc = gr_mesh_write(ctx, out, &m, NULL);
     gr_mesh_free(ctx, &m);
