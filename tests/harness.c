@@ -65,6 +65,19 @@ void gr_test_run(const char *name, void (*fn)(void))
         gr_test_npass++;
 }
 
+int gr_test_quick(void)
+{
+    int quick = getenv("GRAFT_QUICK") != NULL;
+#if defined(__SANITIZE_ADDRESS__)
+    quick = 1;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+    quick = 1;
+#endif
+#endif
+    return quick && !getenv("GRAFT_FULL");
+}
+
 int gr_test_end(const char *suite)
 {
     printf("%s: %ld passed, %ld failed, %ld skipped\n", suite, gr_test_npass,

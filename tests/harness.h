@@ -21,6 +21,9 @@ void gr_test_run(const char *name, void (*fn)(void));
 /* Mark the running test skipped (reason printed); return right after. */
 void gr_test_skip(const char *reason);
 int gr_test_end(const char *suite);
+/* 1 under AddressSanitizer or with GRAFT_QUICK set, unless GRAFT_FULL is
+ * set: tests then leave their biggest cases to the -O2 run. */
+int gr_test_quick(void);
 
 /* Path of a file in the shared real-data folder ($GRAFT_DATA or
  * ../shared/data seen from the repository top); NULL if it is absent. */

@@ -526,17 +526,7 @@ static void degenerate(int p, int wide, int s, double *v)
 
 static long count_scale(long n)
 {
-    int quick = getenv("GRAFT_QUICK") != NULL;
-#if defined(__SANITIZE_ADDRESS__)
-    quick = 1;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-    quick = 1;
-#endif
-#endif
-    if (getenv("GRAFT_FULL"))
-        quick = 0;
-    return quick ? n / 4 : n;
+    return gr_test_quick() ? n / 4 : n;
 }
 
 typedef struct {

@@ -304,22 +304,6 @@ static void test_uniform_count(void)
     gr_ctx_destroy(ctx);
 }
 
-/* Under the sanitizers (or GRAFT_QUICK) wbn --full (three tries at two
- * patches) is left to the -O2 run, as
- * test_surfmesh does with its big meshes.  GRAFT_FULL runs it anyway. */
-static int ft_quick(void)
-{
-    int quick = getenv("GRAFT_QUICK") != NULL;
-#if defined(__SANITIZE_ADDRESS__)
-    quick = 1;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-    quick = 1;
-#endif
-#endif
-    return quick && !getenv("GRAFT_FULL");
-}
-
 /* kind with opts so, coordinates rounded to float as written to and read
  * from an STL. */
 static int ft_as_stl(gr_ctx *ctx, const char *kind, const gr_shape_opts *so, gr_mesh *bg)
@@ -366,7 +350,7 @@ static void test_wbn_full_stl(void)
     gr_ctx *ctx;
     gr_shape_opts so;
     gr_mesh bg;
-    if (ft_quick()) {
+    if (gr_test_quick()) {
         gr_test_skip("wbn --full left to the -O2 run");
         return;
     }

@@ -679,22 +679,6 @@ static void test_shapes(void)
  * facets of the two sides of the trailing-edge strip used to cross, so
  * their self-intersection check is off (single = 0) and the count is
  * printed.  The cape bullets interpenetrate. */
-/* Under the sanitizers (or GRAFT_QUICK) the big meshes are left to the
- * -O2 run: tcad-wing (96 k triangles) and ilmatar-wing (35 k) took most of
- * this test's 25-46 s under ASan+UBSan.  GRAFT_FULL runs them anyway. */
-static int sm_quick(void)
-{
-    int quick = getenv("GRAFT_QUICK") != NULL;
-#if defined(__SANITIZE_ADDRESS__)
-    quick = 1;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-    quick = 1;
-#endif
-#endif
-    return quick && !getenv("GRAFT_FULL");
-}
-
 static void test_real_stl(void)
 {
     static const struct {
@@ -719,7 +703,7 @@ static void test_real_stl(void)
         const char *path = gr_test_data(cases[i].file);
         gr_mesh bg;
         gr_surf_report r;
-        if (cases[i].big && sm_quick()) {
+        if (cases[i].big && gr_test_quick()) {
             printf("%s: left to the -O2 run (sanitizers or GRAFT_QUICK)\n", cases[i].file);
             continue;
         }
