@@ -168,13 +168,10 @@ static double out_volume6(const gr_mesh *m)
 }
 
 /* Wall nodes all strictly inside the outer surface (exact ray parity). */
-static int out_contains(gr_ctx *ctx, const gr_mesh *outer, const gr_mesh *wall)
+static int out_contains(gr_ctx *ctx, const gr_octree *t, const gr_mesh *wall)
 {
-    gr_octree *t = NULL;
     int32_t i;
-    int rc;
-    GR_TRY(gr_octree_build_tris(ctx, outer->xyz, outer->tri, outer->ntri, &t));
-    rc = GR_OK;
+    int rc = GR_OK;
     for (i = 0; i < wall->nnode && rc == GR_OK; i++) {
         const double *p = wall->xyz + 3 * (size_t)i;
         int in = gr_point_inside(t, p);
@@ -185,7 +182,6 @@ static int out_contains(gr_ctx *ctx, const gr_mesh *outer, const gr_mesh *wall)
                           "wall node %d at (%g, %g, %g) is %s it", (int)i, p[0], p[1], p[2],
                           in == 0 ? "outside" : "on");
     }
-    gr_octree_free(ctx, t);
     return rc;
 }
 
@@ -210,13 +206,12 @@ static int out_probe_tri(void *user, int32_t t)
 }
 
 /* No wall triangle crosses or touches an outer one. */
-static int out_apart(gr_ctx *ctx, const gr_mesh *outer, const gr_mesh *wall)
+static int out_apart(gr_ctx *ctx, const gr_octree *t, const gr_mesh *outer,
+                     const gr_mesh *wall)
 {
-    gr_octree *t = NULL;
     out_probe q;
     int32_t i;
-    int rc = GR_OK, k;
-    GR_TRY(gr_octree_build_tris(ctx, outer->xyz, outer->tri, outer->ntri, &t));
+    int k;
     q.outer = outer;
     q.hit = -1;
     for (i = 0; i < wall->ntri && q.hit < 0; i++) {
@@ -230,22 +225,27 @@ static int out_apart(gr_ctx *ctx, const gr_mesh *outer, const gr_mesh *wall)
         gr_octree_box_tris(t, lo, hi, out_probe_tri, &q);
     }
     if (q.hit >= 0)
-        rc = gr_error(ctx, GR_EGEOM, "farfield surface meets the wall: its triangle %d and "
-                      "wall triangle %d near (%g, %g, %g)", (int)q.hit, (int)(i - 1), q.w[0],
-                      q.w[1], q.w[2]);
-    gr_octree_free(ctx, t);
-    return rc;
+        return gr_error(ctx, GR_EGEOM, "farfield surface meets the wall: its triangle %d and "
+                        "wall triangle %d near (%g, %g, %g)", (int)q.hit, (int)(i - 1), q.w[0],
+                        q.w[1], q.w[2]);
+    return GR_OK;
 }
 
 int gr_vol_outer_check(gr_ctx *ctx, gr_mesh *outer, const gr_mesh *wall)
 {
+    gr_octree *t = NULL;
     int32_t i;
+    int rc;
     if (outer->ntri < 4)
         return gr_error(ctx, GR_EGEOM, "farfield surface: %d triangles cannot enclose the wall",
                         (int)outer->ntri);
     GR_TRY(out_closed(ctx, outer));
-    GR_TRY(out_contains(ctx, outer, wall));
-    GR_TRY(out_apart(ctx, outer, wall));
+    GR_TRY(gr_octree_build_tris(ctx, outer->xyz, outer->tri, outer->ntri, &t));
+    rc = out_contains(ctx, t, wall);
+    if (rc == GR_OK)
+        rc = out_apart(ctx, t, outer, wall);
+    gr_octree_free(ctx, t);
+    GR_TRY(rc);
     if (out_volume6(outer) > 0.0) /* outward as in STL: turn into the domain */
         for (i = 0; i < outer->ntri; i++) {
             int32_t s = outer->tri[3 * i + 1];
