@@ -62,6 +62,14 @@ static const double pred_o2_c = (10.0 + 128.0 * PRED_EPS) * PRED_EPS * PRED_EPS;
 static const double pred_o3_a = (7.0 + 56.0 * PRED_EPS) * PRED_EPS;
 static const double pred_o3_b = (3.0 + 96.0 * PRED_EPS) * PRED_EPS;
 static const double pred_o3_c = (28.0 + 512.0 * PRED_EPS) * PRED_EPS * PRED_EPS;
+/* gr_orient3d's first test, |det| > pred_o3_w * perm + PRED_O3_SLACK: the
+ * underflow slack of stage A, pred_o3_a * (|adz| + |bdz| + |cdz| + 2) *
+ * PRED_TINY, is at most pred_o3_a * 2^9 for finite differences (each below
+ * 2^1025), so twice that covers it with the roundings of both sums; the
+ * larger factor covers the rounding of the product.  It decides at once
+ * every determinant above about 8e-13; smaller ones take stage A as is. */
+static const double pred_o3_w = (7.0 + 128.0 * PRED_EPS) * PRED_EPS;
+#define PRED_O3_SLACK (0x1p10 * ((7.0 + 56.0 * PRED_EPS) * PRED_EPS))
 static const double pred_ic_a = (10.0 + 96.0 * PRED_EPS) * PRED_EPS;
 static const double pred_ic_b = (4.0 + 128.0 * PRED_EPS) * PRED_EPS;
 static const double pred_is_a = (16.0 + 224.0 * PRED_EPS) * PRED_EPS;
@@ -525,8 +533,11 @@ double gr_orient3d(const double a[3], const double b[3], const double c[3],
     double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
                   (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
                   (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
-    double bound = pred_o3_a * (perm + (fabs(adz) + fabs(bdz) + fabs(cdz) + 2.0) * PRED_TINY);
-    if (fabs(det) > bound) /* one predictable branch, not one per sign */
+    double bound;
+    if (fabs(det) > pred_o3_w * perm + PRED_O3_SLACK) /* one predictable branch */
+        return det;
+    bound = pred_o3_a * (perm + (fabs(adz) + fabs(bdz) + fabs(cdz) + 2.0) * PRED_TINY);
+    if (fabs(det) > bound)
         return det;
     return pred_orient3d_slow(a, b, c, d, perm);
 }

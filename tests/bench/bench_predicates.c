@@ -22,11 +22,6 @@ static double bp_plain(const double *a, const double *b, const double *c, const 
            cdz * (adx * bdy - bdx * ady);
 }
 
-static double bp_exact(const double *a, const double *b, const double *c, const double *d)
-{
-    return gr_orient3d(a, b, c, d);
-}
-
 static uint64_t bp_state = 42;
 static uint64_t bp_next(void)
 {
@@ -111,7 +106,7 @@ static void bp_coplanar(int nudge)
 
 int main(void)
 {
-    volatile bp_fn plain = bp_plain, exact = bp_exact;
+    volatile bp_fn plain = bp_plain, exact = gr_orient3d;
     double tp, te, tn, tz, tnp;
     int i, k;
     for (i = 0; i < BP_NPT; i++)
