@@ -301,13 +301,39 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
            (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
 
-static const int aft_new_face[3][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}};
+/* The outward faces of a tetrahedron, face k opposite node k; the first
+ * three are the new faces of a candidate on base face (0, 1, 2). */
+static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+/* 1 when front face w is certainly apart from the closed tetrahedron t
+ * but for the nodes it shares with t: for some face plane k of t (P[k],
+ * outward), every node of w not in t lies certainly outside and every node
+ * in t lies on that face (is not node k).  w then meets t only in the hull
+ * of the shared nodes, which a new face meets only in the nodes it shares
+ * with w: no new face of t clashes with w. */
+static int aft_tet_apart(const gr_aft *a, const aft_plane P[4], const int32_t t[4],
+                         const int32_t *w)
+{
+    static const int order[4] = {3, 0, 1, 2}; /* behind the base first */
+    int in[3], j, i;
+    for (j = 0; j < 3; j++)
+        in[j] = w[j] == t[0] ? 0 : w[j] == t[1] ? 1 : w[j] == t[2] ? 2 : w[j] == t[3] ? 3 : -1;
+    for (i = 0; i < 4; i++) {
+        int k = order[i];
+        for (j = 0; j < 3; j++)
+            if (in[j] >= 0 ? in[j] == k : aft_plane_side(&P[k], AFT_X(a, w[j])) <= 0)
+                break;
+        if (j == 3)
+            return 1;
+    }
+    return 0;
+}
 
 /* Does front face f clash with a new face of a candidate (nf, their front
  * matches, boxes and planes; tlo, thi: the candidate's box)? */
-static int aft_face_clash(const gr_aft *a, int32_t nf[3][3],
+static int aft_face_clash(const gr_aft *a, const int32_t t[4], int32_t nf[3][3],
                           const int32_t match[3], float lo[3][3], float hi[3][3],
-                          const aft_plane P[3], const float tlo[3], const float thi[3],
+                          const aft_plane P[4], const float tlo[3], const float thi[3],
                           int32_t base, const gr_aft_ent *F)
 {
     int32_t f = F->f;
@@ -315,6 +341,8 @@ static int aft_face_clash(const gr_aft *a, int32_t nf[3][3],
     if (aft_fbox_off(F->lo, F->hi, tlo, thi))
         return 0;
     if (f == base || f == match[0] || f == match[1] || f == match[2])
+        return 0;
+    if (aft_tet_apart(a, P, t, F->v))
         return 0;
     for (i = 0; i < 3; i++)
         if (match[i] < 0 && !aft_fbox_off(F->lo, F->hi, lo[i], hi[i]) &&
@@ -328,7 +356,8 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
 {
     int32_t nf[3][3], match[3];
     float lo[3][3], hi[3][3], tlo[3], thi[3];
-    aft_plane P[3];
+    int32_t back[3];
+    aft_plane P[4];
     size_t q;
     int i;
     for (i = 0; i < 3; i++) {
@@ -345,14 +374,18 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
         aft_fbox(a, nf[i], 3, lo[i], hi[i]);
         aft_plane_make(a, nf[i], &P[i]);
     }
+    back[0] = t[0];
+    back[1] = t[2];
+    back[2] = t[1];
+    aft_plane_make(a, back, &P[3]);
     aft_fbox(a, t, 4, tlo, thi);
     /* the face that stopped the last candidate often stops this one */
     if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
-        aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, &a->last_clash))
+        aft_face_clash(a, t, nf, match, lo, hi, P, tlo, thi, base, &a->last_clash))
         return 0;
     for (q = 0; q < a->qface.n; q++) {
         const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
-        if (aft_face_clash(a, nf, match, lo, hi, P, tlo, thi, base, e)) {
+        if (aft_face_clash(a, t, nf, match, lo, hi, P, tlo, thi, base, e)) {
             a->last_clash = *e;
             return 0;
         }
