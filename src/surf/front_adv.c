@@ -39,8 +39,11 @@ typedef struct fr_try {
     double o[3], n[3], e1[3], e2[3]; /* tangent frame at the midpoint */
     double A[2], B[2];
     double L, d, R;
+    double h;      /* the local size, d before bounding by L */
     int32_t tmid;
     int strict;
+    int32_t tiny[2]; /* |ab| far under the size and its front neighbours:
+                        those neighbours' other nodes (-1 none) */
     gr_vec nodes; /* int32: front nodes within R */
     gr_vec edges; /* int32: live edges with a node within R */
     gr_vec cand;  /* fr_cand */
@@ -155,8 +158,8 @@ static void fr_frame(fr_try *t)
     fr_cross(t->n, t->e1, t->e2);
     fr_to2d(t, t->pa, t->A);
     fr_to2d(t, t->pb, t->B);
-    t->d = m->hscale * gr_sizef_at(m->sf, m->bg, t->tmid, p);
-    t->d = fmin(fmax(t->d, 0.75 * t->L), 1.5 * t->L);
+    t->h = m->hscale * gr_sizef_at(m->sf, m->bg, t->tmid, p);
+    t->d = fmin(fmax(t->h, 0.75 * t->L), 1.5 * t->L);
 }
 
 static int fr_gather_one(void *user, int32_t id)
@@ -347,7 +350,8 @@ static double fr_valid(const fr_try *t, int32_t c, const double *x, int32_t bt)
         fr_dot(nt, gr_front_bg_normal(m, bt)) < (t->strict ? 0.3 : -0.2) * ln)
         return -1;
     q = gr_tri_quality(t->pa, t->pb, x);
-    if (q < (t->strict ? 0.3 : 1e-6))
+    if (!(q > 0) ||
+        (c != t->tiny[0] && c != t->tiny[1] && q < (t->strict ? 0.3 : 1e-6)))
         return -1;
     if (c >= 0 && (!fr_side_ok(m, t->b, c) || !fr_side_ok(m, c, t->a) ||
                    !fr_wedge_ok(t, c, t->pa, t->pb)))
@@ -464,6 +468,33 @@ static int fr_close_angles(fr_try *t)
     return GR_OK;
 }
 
+/* An edge far shorter than the size and than a front neighbour (the
+ * border of a strip under the size: tcad-wing's trailing edge, 7.4e-5
+ * wide at a size near 1) makes a sliver whatever is done: with that
+ * neighbour's other node, closing the angle there, rather than a fan of
+ * triangles grading from its length out to the size, which the ridge
+ * nodes beside it (at the size) cannot meet. */
+static int fr_tiny_edge(fr_try *t)
+{
+    const fr_mesh *m = t->m;
+    int32_t l;
+    int pass;
+    t->tiny[0] = t->tiny[1] = -1;
+    if (!(t->L < 0.1 * t->h))
+        return GR_OK;
+    for (pass = 0; pass < 2; pass++)
+        for (l = pass ? FR_N(m, t->b)->out : FR_N(m, t->a)->in; l >= 0;
+             l = FR_L(m, l)->next) {
+            const fr_edge *e = FR_E(m, FR_L(m, l)->item);
+            int32_t v = pass ? e->b : e->a;
+            if (e->pos < 0 || v == t->a || v == t->b || !(e->len > 10.0 * t->L))
+                continue;
+            t->tiny[pass] = v;
+            GR_TRY(fr_push_node(t, v, -4.0 - gr_tri_quality(t->pa, t->pb, FR_N(m, v)->x)));
+        }
+    return GR_OK;
+}
+
 /* Candidates in the order they are tried (strict) or all of them
  * (relaxed, the best wins). */
 static int fr_candidates(fr_try *t)
@@ -472,6 +503,7 @@ static int fr_candidates(fr_try *t)
     double ip[3], moved;
     size_t i;
     t->cand.n = 0;
+    GR_TRY(fr_tiny_edge(t));
     GR_TRY(fr_close_angles(t));
     fr_ideal(t, 1.0, ip, &moved);
     for (i = 0; i < t->nodes.n; i++) {

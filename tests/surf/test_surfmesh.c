@@ -12,6 +12,18 @@
 #include "geom/measure.h"
 #include "surf/bg.h"
 
+/* The method under test: the default, or GRAFT_SURF_METHOD=front|remesh
+ * (to compare the two on the same cases). */
+static int32_t sm_method(void)
+{
+    const char *m = getenv("GRAFT_SURF_METHOD");
+    if (m && strcmp(m, "front") == 0)
+        return GR_SURF_FRONT;
+    if (m && strcmp(m, "remesh") == 0)
+        return GR_SURF_REMESH;
+    return GR_SURF_DEFAULT;
+}
+
 /* ---- builders ---- */
 
 static void sm_alloc(gr_ctx *ctx, gr_mesh *m, int32_t nn, int32_t nt)
@@ -443,6 +455,7 @@ static void sm_check_all(gr_ctx *ctx, const gr_mesh *bg, double h, int closed, d
     double worst = 0, expect;
     memset(&o, 0, sizeof o);
     o.size = h;
+    o.method = sm_method();
     GR_CHECK_OK(ctx, gr_surf_mesh(ctx, bg, &o, &m, &r));
     if (m.ntri == 0)
         return;
@@ -597,12 +610,15 @@ static double sm_diag(const gr_mesh *m)
 static void sm_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, int closed,
                          int single_solid, double min_angle, double q07, gr_surf_report *r)
 {
+    gr_surf_opts o;
     gr_mesh m;
     sm_excl ex;
     int32_t border;
     double diag = sm_diag(bg);
     memset(r, 0, sizeof *r);
-    if (gr_surf_mesh(ctx, bg, NULL, &m, r) != GR_OK) {
+    memset(&o, 0, sizeof o);
+    o.method = sm_method();
+    if (gr_surf_mesh(ctx, bg, &o, &m, r) != GR_OK) {
         gr_test_fail_s(__FILE__, __LINE__, name, "gr_surf_mesh failed", gr_ctx_message(ctx));
         return;
     }
