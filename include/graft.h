@@ -786,6 +786,8 @@ typedef struct gr_layer_report {
                                 a right prism; the fan prisms wrapped round a
                                 ridge are about 0.34) */
     double seconds;
+    int32_t nfixed_columns;  /* prescribed columns used (gr_layers_make_fixed) */
+    int32_t niface_faces;    /* interface faces in the output (iface_zone) */
 } gr_layer_report;
 
 /* out receives: nodes (the wall nodes first, same ids, then layer nodes),
@@ -797,6 +799,48 @@ typedef struct gr_layer_report {
  * from wall and the two added.  rep may be NULL. */
 int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                    int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep);
+
+/* Layers next to retained ones (graft insert): the wall may also be open
+ * where it meets a fixed adjacent zone, the interface.  Every node of such
+ * a border carries a prescribed column, the wall node and the layer nodes
+ * of the retained prism stack above it, and the new stacks use exactly
+ * those nodes: their side faces along the border are the retained stacks'
+ * side quads, node for node.
+ *
+ *   retained stack | new stack          column i: points start[i] ..
+ *        A3 ------ B3 ------ C3         start[i+1] - 1 of xyz, the wall
+ *        |         |         |          node first (A0 = node[i], its
+ *        A1 ------ B1 ------ C1         coordinates bit-identical to the
+ *        |         |         |          wall's), then layer 1, 2, ...
+ *        A0 ------ B0 ------ C0         (here B is the border node)
+ *
+ * Each column has layers + 1 points (the layer count of opts, which must
+ * match); its nodes get the given coordinates bit for bit.  Border nodes
+ * get no multiple marching directions (no sharp ridge reaches them).  The
+ * marching directions, first heights and stack heights of the free
+ * columns blend into the prescribed ones over a few rings of nodes.  An
+ * open border edge needs both ends prescribed (or both on the symmetry
+ * plane).  The side faces along the border come out as quads of zone
+ * iface_zone (type GR_BC_FIXED_ADJACENT, name "interface"), normals into
+ * the new layers: the caller can check them against the retained faces.
+ * With ncol = 0 (or cols NULL) this is gr_layers_make. */
+typedef struct gr_layer_columns {
+    int32_t ncol;          /* in: prescribed columns */
+    const int32_t *node;   /* in: ncol wall node ids, each on the open border */
+    const int32_t *start;  /* in: ncol + 1 offsets into the points */
+    const double *xyz;     /* in: 3 * start[ncol] coordinates */
+    int32_t iface_zone;    /* in: zone tag of the interface faces */
+    int32_t *out_node;     /* out (may be NULL): start[ncol] ids, the output
+                              node of each point (the caller maps them back
+                              to the retained ids) */
+} gr_layer_columns;
+/* Errors as gr_layers_make, and GR_EINVAL for columns that do not fit: a
+ * node off the open border or given twice, a column with another layer
+ * count, a column whose first point is not its wall node, a zone tag
+ * already used, non-finite points. */
+int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                         const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
+                         gr_mesh *out, gr_layer_report *rep);
 
 /* A size field: the wanted edge length at p. */
 typedef double (*gr_size_fn)(void *user, const double p[3]);

@@ -166,6 +166,10 @@ static int lay_border(lay_state *S)
         int32_t a = S->edge[2 * e], b = S->edge[2 * e + 1];
         if (S->edge_face[2 * e + 1] >= 0)
             continue;
+        if (S->pin && S->pin[a] >= 0 && S->pin[b] >= 0 &&
+            (S->sym_axis < 0 || S->x[3 * a + S->sym_axis] != S->sym_value ||
+             S->x[3 * b + S->sym_axis] != S->sym_value))
+            continue; /* on the interface: prescribed columns at both ends */
         if (S->sym_axis < 0 || S->x[3 * a + S->sym_axis] != S->sym_value ||
             S->x[3 * b + S->sym_axis] != S->sym_value) {
             if (nbad++ == 0)
@@ -177,9 +181,10 @@ static int lay_border(lay_state *S)
     if (nbad) {
         const double *p = S->x + 3 * first;
         return gr_error(S->ctx, GR_EGEOM,
-                        "open wall surface: %d border edges not on the symmetry plane, e.g. "
+                        "open wall surface: %d border edges not on the symmetry plane%s, e.g. "
                         "near %g,%g,%g",
-                        (int)nbad, p[0], p[1], p[2]);
+                        (int)nbad, S->pin ? " nor between two prescribed columns" : "", p[0],
+                        p[1], p[2]);
     }
     return GR_OK;
 }
@@ -349,9 +354,16 @@ static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
         }
     }
     for (i = 0; i < b->nquad; i++) {
-        int32_t *v = b->quad + 4 * i, nsym = 0;
-        for (k = 0; k < 4; k++)
+        int32_t *v = b->quad + 4 * i, nsym = 0, npin = 0;
+        for (k = 0; k < 4; k++) {
+            int32_t c = lay_col_of(S, v[k]);
             nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
+            npin += S->pin && (c < 0 ? S->pin[v[k]] >= 0 : lay_pinned(S, c) >= 0);
+        }
+        if (nsym != 4 && npin == 4) {
+            GR_TRY(gr_vec_append(S->ctx, &S->ifq, v, 4));
+            continue;
+        }
         if (nsym != 4) {
             const double *p = S->xyz + 3 * (size_t)v[0];
             return gr_error(S->ctx, GR_EFAIL, "layers: open cell quad near %g,%g,%g", p[0],
@@ -404,7 +416,7 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
                       gr_mesh *out)
 {
     int32_t f, i, nsq = (int32_t)(S->symq.n / 4), nst = (int32_t)(S->symt.n / 3);
-    int32_t ntop = (int32_t)(S->top.n / 3);
+    int32_t ntop = (int32_t)(S->top.n / 3), niq = (int32_t)(S->ifq.n / 4);
     int rc = GR_OK;
     gr_mesh m;
     gr_mesh_init(&m);
@@ -435,15 +447,18 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
             m.tri_zone[S->nf + f] = top_zone;
         for (f = 0; f < nst; f++)
             m.tri_zone[S->nf + ntop + f] = sym_zone;
-        m.nquad = nsq;
-        rc = lay_copy_i32(S->ctx, &m.quad, (const int32_t *)S->symq.data, 4 * (size_t)nsq);
+        m.nquad = nsq + niq;
+        rc = gr_vec_append(S->ctx, &S->symq, S->ifq.data, S->ifq.n);
+        if (!rc)
+            rc = lay_copy_i32(S->ctx, &m.quad, (const int32_t *)S->symq.data,
+                              4 * (size_t)m.nquad);
     }
     if (!rc) {
-        m.quad_zone = (int32_t *)gr_alloc(S->ctx, (size_t)nsq + 1, sizeof(int32_t));
+        m.quad_zone = (int32_t *)gr_alloc(S->ctx, (size_t)m.nquad + 1, sizeof(int32_t));
         if (!m.quad_zone)
             rc = GR_ENOMEM;
-        for (f = 0; !rc && f < nsq; f++)
-            m.quad_zone[f] = sym_zone;
+        for (f = 0; !rc && f < m.nquad; f++)
+            m.quad_zone[f] = f < nsq ? sym_zone : S->cols->iface_zone;
     }
     for (i = 0; !rc && i < wall->nzone; i++)
         rc = gr_mesh_add_zone(S->ctx, &m, wall->zone[i].tag, wall->zone[i].type,
@@ -452,6 +467,9 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
         rc = gr_mesh_add_zone(S->ctx, &m, top_zone, GR_BC_INNER_LAYER, "layers_top");
     if (!rc && S->sym_axis >= 0)
         rc = gr_mesh_add_zone(S->ctx, &m, sym_zone, GR_BC_ADJACENT, "symmetry");
+    if (!rc && S->pin)
+        rc = gr_mesh_add_zone(S->ctx, &m, S->cols->iface_zone, GR_BC_FIXED_ADJACENT,
+                              "interface");
     if (!rc && wall->tri_zone)
         rc = gr_mesh_fill_zones(S->ctx, &m);
     if (rc) {
@@ -496,6 +514,11 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->symq);
     gr_vec_free(c, &S->symt);
     gr_vec_free(c, &S->top);
+    gr_vec_free(c, &S->ifq);
+    gr_free(c, S->pin);
+    gr_free(c, S->pin_col);
+    gr_free(c, S->pin_w);
+    gr_free(c, S->pin_src);
 }
 
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
@@ -550,7 +573,7 @@ static void lay_reset(lay_state *S)
 {
     int32_t c;
     S->pri.n = S->pyr.n = S->tet.n = S->base.n = S->stk.n = 0;
-    S->symq.n = S->symt.n = S->top.n = 0;
+    S->symq.n = S->symt.n = S->top.n = S->ifq.n = 0;
     for (c = 0; c < S->ncol; c++)
         S->col_T[c] = S->total;
 }
@@ -603,8 +626,28 @@ static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
     return lay_check_crossing(S, wall);
 }
 
+/* The output ids of the prescribed columns' points. */
+static void lay_pin_out(const lay_state *S)
+{
+    const gr_layer_columns *C = S->cols;
+    int32_t i, k;
+    if (!S->pin || !C->out_node)
+        return;
+    for (i = 0; i < C->ncol; i++)
+        for (k = 0; k <= S->L; k++)
+            C->out_node[C->start[i] + k] =
+                k == 0 ? C->node[i] : lay_node(S, S->pin_col[i], k);
+}
+
 int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                    int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep)
+{
+    return gr_layers_make_fixed(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep);
+}
+
+int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                         const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
+                         gr_mesh *out, gr_layer_report *rep)
 {
     lay_state S;
     gr_layer_opts zero;
@@ -630,6 +673,10 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     gr_vec_init(&S.top, sizeof(int32_t));
     gr_vec_init(&S.efan, sizeof(int32_t));
     gr_vec_init(&S.caps, sizeof(int32_t));
+    gr_vec_init(&S.ifq, sizeof(int32_t));
+    S.cols = cols && cols->ncol ? cols : NULL;
+    if (cols && cols->ncol < 0)
+        return gr_error(ctx, GR_EINVAL, "layers: %d prescribed columns", (int)cols->ncol);
     rc = lay_options(&S, opts);
     if (!rc)
         rc = lay_check_wall(&S, wall, top_zone, sym_zone);
@@ -642,6 +689,8 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     }
     if (!rc)
         rc = lay_edges(&S);
+    if (!rc && S.cols)
+        rc = lay_pin_check(&S, wall, top_zone, sym_zone);
     if (!rc)
         rc = lay_border(&S);
     if (!rc)
@@ -650,6 +699,8 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_columns(&S);
     if (!rc)
         rc = lay_multi(&S);
+    if (!rc && S.cols)
+        rc = lay_pin_rings(&S);
     if (!rc)
         rc = lay_build(&S, &nred, &fh_ok, &jr);
     if (rc == GR_EFAIL) {
@@ -664,8 +715,10 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     }
     if (!rc)
         rc = lay_output(&S, wall, top_zone, sym_zone, out);
-    if (!rc)
+    if (!rc) {
+        lay_pin_out(&S);
         lay_log_fans(&S, fh_ok, nred);
+    }
     if (!rc && rep) {
         memset(rep, 0, sizeof *rep);
         rep->nwall_faces = S.nf;
@@ -673,7 +726,9 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rep->nreduced = nred;
         rep->nmulti_nodes = S.nmulti_nodes;
         rep->nmulti_dirs = S.nmulti_dirs;
-        rep->nsym_quads = out->nquad;
+        rep->niface_faces = (int32_t)(S.ifq.n / 4);
+        rep->nsym_quads = out->nquad - rep->niface_faces;
+        rep->nfixed_columns = S.cols ? S.cols->ncol : 0;
         rep->first_height_ok = fh_ok;
         rep->min_jac_ratio = jr;
         rep->seconds = gr_time_now() - t0;

@@ -76,7 +76,29 @@ typedef struct lay_state {
     /* positions */
     int32_t ntot;
     double *xyz;          /* 3*ntot */
+    /* prescribed columns (gr_layers_make_fixed, layers_fixed.c); pin is
+     * NULL without them */
+    const gr_layer_columns *cols;
+    int32_t *pin;         /* nn: the prescribed column of a border node, or -1 */
+    int32_t *pin_col;     /* cols->ncol: the column built at each */
+    double *pin_w;        /* ncol: blend weight toward the nearest prescribed
+                             column (1 on it, 0 from LAY_PIN_RINGS + 1 rings) */
+    int32_t *pin_src;     /* ncol: that prescribed column, or -1 */
+    gr_vec ifq;           /* int32 quads on the interface (side faces along
+                             the prescribed border) */
 } lay_state;
+
+/* prescribed column i of column c, or -1 */
+static inline int32_t lay_pinned(const lay_state *S, int32_t c)
+{
+    return S->pin && !S->col_free[c] ? S->pin[S->col_node[c]] : -1;
+}
+
+/* point k (0 = the wall node) of prescribed column i */
+static inline const double *lay_pin_xyz(const lay_state *S, int32_t i, int32_t k)
+{
+    return S->cols->xyz + 3 * (size_t)(S->cols->start[i] + k);
+}
 
 /* node id of column c at layer k (0 = wall) */
 static inline int32_t lay_node(const lay_state *S, int32_t c, int32_t k)
@@ -104,6 +126,15 @@ int lay_orient_push(lay_state *S, int kind, int32_t *nodes);
 /* layers_height.c */
 int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
+
+/* layers_fixed.c */
+int lay_pin_check(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone);
+int lay_pin_rings(lay_state *S);
+double lay_pin_height(const lay_state *S, int32_t i);
+void lay_pin_T(lay_state *S, int blend);
+double lay_pin_profile(const lay_state *S, int32_t c, int32_t k, double s, double s_top);
+void lay_pin_place(lay_state *S);
+void lay_pin_dirs(lay_state *S);
 
 /* layers.c */
 void lay_vec3_unit(double v[3]);

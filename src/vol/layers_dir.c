@@ -296,8 +296,8 @@ static void lay_smooth_sweep(lay_state *S, const int32_t *start, const int32_t *
         double s[3] = {0, 0, 0}, *d = nd + 3 * c, w;
         int k, j;
         memcpy(d, S->col_dir + 3 * c, 3 * sizeof(double));
-        if (S->col_free[c] || n == 0)
-            continue;
+        if (S->col_free[c] || n == 0 || lay_pinned(S, c) >= 0)
+            continue; /* prescribed columns are held: the others blend into them */
         for (i = 0; i < n; i++)
             for (j = 0; j < 3; j++) {
                 int32_t u = S->corner_col[3 * fs[i] + j];
@@ -527,11 +527,20 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         goto done;
     }
     for (c = 0; c < S->ncol; c++) {
+        int32_t i = lay_pinned(S, c);
         w[c] = fmax(0.0, fmin(1.0, (opt[c] - LAY_FIT_OPT) / 0.2));
         /* at ridge ends one column serves the faces of both sides */
         lmax[c] = S->ridge_end && S->ridge_end[S->col_node[c]] ? LAY_FIT_LEN_FAN : LAY_FIT_LEN;
         for (q = 0; q < 3; q++)
             v0[3 * c + q] = S->col_dir[3 * c + q] * S->col_scale[c];
+        if (i >= 0) {
+            /* a prescribed column: its own first step, fixed */
+            w[c] = -1;
+            for (q = 0; q < 3; q++)
+                v0[3 * c + q] = (lay_pin_xyz(S, i, 1)[q] - lay_pin_xyz(S, i, 0)[q]) / S->h0;
+        } else if (S->pin && S->pin_src[c] >= 0) {
+            w[c] = -1; /* its first height blends into the prescribed ones */
+        }
     }
     /* the end columns of fans keep their direction: the wedge cells between
      * them and the first fan columns invert when they are bent toward the fan */
@@ -634,6 +643,8 @@ int lay_directions(lay_state *S)
         rc = GR_ENOMEM;
     if (!rc)
         rc = lay_optimal(S, start, faces, opt);
+    if (!rc)
+        lay_pin_dirs(S);
     for (c = 0; !rc && c < S->ncol; c++)
         if (!(opt[c] > 1e-3)) {
             const double *p = S->x + 3 * S->col_node[c];

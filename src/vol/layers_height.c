@@ -40,6 +40,27 @@ static void lay_series(const lay_state *S, double T, double *h0, double *r)
 {
     double lo = 1, hi = S->growth;
     int it;
+    if (T > S->total * (1 + 1e-12) && S->L > 1) {
+        /* taller than requested (only next to a taller prescribed column):
+         * the growth raised, up to 3 times the requested one */
+        lo = S->growth;
+        hi = 3 * S->growth;
+        if (lay_sum(S->h0, hi, S->L) < T) {
+            *r = hi;
+            *h0 = T / lay_sum(1, hi, S->L);
+            return;
+        }
+        for (it = 0; it < 100; it++) {
+            double m = 0.5 * (lo + hi);
+            if (lay_sum(S->h0, m, S->L) > T)
+                hi = m;
+            else
+                lo = m;
+        }
+        *h0 = S->h0;
+        *r = 0.5 * (lo + hi);
+        return;
+    }
     if (T >= S->total) {
         *h0 = S->h0;
         *r = S->growth;
@@ -67,22 +88,25 @@ static void lay_positions(lay_state *S)
     memcpy(S->xyz, S->x, 3 * (size_t)S->nn * sizeof(double));
     for (c = 0; c < S->ncol; c++) {
         const double *p = S->x + 3 * S->col_node[c], *d = S->col_dir + 3 * c;
-        double h0, r, s = 0, h;
+        double h0, r, s = 0, h, s_top;
         int q;
         lay_series(S, S->col_T[c], &h0, &r);
         h = h0 * S->col_scale[c];
+        s_top = lay_sum(h, r, S->L);
         for (k = 1; k <= S->L; k++) {
             double *y = S->xyz + 3 * (size_t)lay_node(S, c, k);
             /* the first-height correction, fading out toward the top */
-            double w = S->L > 1 ? h0 * (double)(S->L - k) / (double)(S->L - 1) : h0;
+            double w = S->L > 1 ? h0 * (double)(S->L - k) / (double)(S->L - 1) : h0, sk;
             s += h;
             h *= r;
+            sk = S->pin ? lay_pin_profile(S, c, k, s, s_top) : s;
             for (q = 0; q < 3; q++)
-                y[q] = p[q] + s * d[q] + (S->col_fix ? w * S->col_fix[3 * c + q] : 0);
+                y[q] = p[q] + sk * d[q] + (S->col_fix ? w * S->col_fix[3 * c + q] : 0);
             if (S->sym_axis >= 0 && S->border[S->col_node[c]])
                 y[S->sym_axis] = S->sym_value;
         }
     }
+    lay_pin_place(S);
 }
 
 /* Probe positions: every column at uniform steps of the first height, for
@@ -216,7 +240,7 @@ static void lay_smooth_T(lay_state *S)
                     int32_t ci = b[6 * i + p], cj = b[6 * i + q];
                     const double *xi, *xj;
                     double d, lim;
-                    if (p == q || ci < 0 || cj < 0)
+                    if (p == q || ci < 0 || cj < 0 || lay_pinned(S, ci) >= 0)
                         continue;
                     xi = S->x + 3 * S->col_node[ci];
                     xj = S->x + 3 * S->col_node[cj];
@@ -492,7 +516,12 @@ static void lay_figures(lay_state *S, int32_t *nreduced, double *fh_ok)
             cen[0] += y[0] / 3;
             cen[1] += y[1] / 3;
             cen[2] += y[2] / 3;
-            if (S->col_T[cc[k]] < S->total * (1 - 1e-9))
+            /* prescribed columns are the retained stacks, not reduced here;
+             * the blend toward their lengths moves the free ones near them
+             * by the differences of the step scales (0.5% on a sphere) */
+            if (lay_pinned(S, cc[k]) < 0 &&
+                S->col_T[cc[k]] < S->total * (1 - (S->pin && S->pin_src[cc[k]] >= 0 ? 1e-2
+                                                                                    : 1e-9)))
                 red = 1;
         }
         h = fabs((cen[0] - a[0]) * n[0] + (cen[1] - a[1]) * n[1] + (cen[2] - a[2]) * n[2]);
@@ -525,9 +554,11 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         gr_free(S->ctx, bad);
         return GR_ENOMEM;
     }
+    lay_pin_T(S, 1);
     rc = lay_gap_limits(S);
     if (!rc) {
         lay_converge_limits(S);
+        lay_pin_T(S, 0);
         lay_smooth_T(S);
     }
     for (it = 0; !rc && it < LAY_MAXIT; it++) {
@@ -545,7 +576,7 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         for (c = 0; c < S->ncol; c++)
             if (bad[c] && S->col_fix && lay_unfix(S, c))
                 continue; /* first without its first-height correction */
-            else if (bad[c])
+            else if (bad[c] && lay_pinned(S, c) < 0)
                 S->col_T[c] *= LAY_CUT;
         lay_smooth_T(S);
         gr_log(S->ctx, GR_LOG_DEBUG,

@@ -94,6 +94,8 @@ static void lay_sharp_edges(lay_state *S)
     for (e = 0; e < S->ne; e++) {
         double ang = lay_edge_turn(S, e);
         S->efan_off[2 * e] = S->efan_off[2 * e + 1] = -1;
+        if (S->pin && (S->pin[S->edge[2 * e]] >= 0 || S->pin[S->edge[2 * e + 1]] >= 0))
+            continue; /* a prescribed column keeps its one direction */
         if (ang >= 0 && 180 - ang < S->convex_angle)
             lay_set_sharp(S, e, ang);
     }
