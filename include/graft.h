@@ -775,7 +775,9 @@ typedef struct gr_layer_opts {
 typedef struct gr_layer_report {
     int32_t nwall_faces;     /* wall triangles */
     int32_t nlayers;         /* prisms per stack */
-    int32_t nreduced;        /* wall faces whose stack height was reduced */
+    int32_t nreduced;        /* wall faces without a full prism stack: the
+                                stack height reduced, or at a ridge end (its
+                                layers are pyramids and tetrahedra) */
     int32_t nmulti_nodes;    /* wall nodes with several marching directions */
     int32_t nmulti_dirs;     /* marching directions at those nodes, in all */
     int32_t nsym_quads;      /* quads on the symmetry plane */
@@ -788,6 +790,7 @@ typedef struct gr_layer_report {
     double seconds;
     int32_t nfixed_columns;  /* prescribed columns used (gr_layers_make_fixed) */
     int32_t niface_faces;    /* interface faces in the output (iface_zone) */
+    int32_t nridge_end_faces; /* of nreduced: the faces at ridge ends */
 } gr_layer_report;
 
 /* out receives: nodes (the wall nodes first, same ids, then layer nodes),
@@ -823,6 +826,9 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
  * plane).  The side faces along the border come out as quads of zone
  * iface_zone (type GR_BC_FIXED_ADJACENT, name "interface"), normals into
  * the new layers: the caller can check them against the retained faces.
+ * Limits: one column per border node and whole side quads, so the
+ * interface must not cross a sharp ridge of the retained layers (several
+ * columns at one node) nor a ridge end (sides split into triangles).
  * With ncol = 0 (or cols NULL) this is gr_layers_make. */
 typedef struct gr_layer_columns {
     int32_t ncol;          /* in: prescribed columns */

@@ -548,12 +548,14 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
     gr_log(S->ctx, GR_LOG_INFO,
            "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
            "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
-           "faces%s (%.2f%% of the %d whose stacks are not reduced; %d reduced "
-           "where the layers would collide or fold); smallest prism corner Jacobian %.3f of "
+           "faces%s (%.2f%% of the %d with a full stack; %d reduced: %d lowered where the "
+           "layers would collide or fold, %d at ridge ends, a face in both counted once); "
+           "smallest prism corner Jacobian %.3f of "
            "its stack's mean in the faces' stacks (%d prisms below 0.1 of the stack's or the "
            "prism's mean), %.3f in the fans' strips (%d below)",
            (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
-           100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, S->jac_stack[0],
+           100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, (int)S->nlowered,
+           (int)S->nsplit, S->jac_stack[0],
            (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1]);
 }
 
@@ -724,6 +726,7 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
         rep->nwall_faces = S.nf;
         rep->nlayers = S.L;
         rep->nreduced = nred;
+        rep->nridge_end_faces = S.nsplit;
         rep->nmulti_nodes = S.nmulti_nodes;
         rep->nmulti_dirs = S.nmulti_dirs;
         rep->niface_faces = (int32_t)(S.ifq.n / 4);

@@ -68,6 +68,7 @@ typedef struct lay_state {
     gr_vec symq, symt;    /* int32 quads / triangles on the symmetry plane */
     gr_vec top;           /* int32 triangles of the top of the layers */
     int32_t nmulti_nodes, nmulti_dirs;
+    int32_t nlowered, nsplit; /* wall faces with a lowered stack, at ridge ends */
     double fh_ok_full;    /* first height within 1% on this fraction of the
                              faces whose stacks are not reduced */
     double jac_stack[2];  /* min prism corner Jacobian / its stack's mean,

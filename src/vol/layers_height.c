@@ -502,10 +502,15 @@ static void lay_check_shape(lay_state *S, uint8_t *bad, int32_t *nbad, int32_t *
 
 /* ---- figures ---- */
 
+/* nreduced: the wall faces without a full prism stack, those whose stack
+ * height was reduced (S->nlowered) and those at ridge ends, whose layers
+ * are pyramids and tetrahedra (S->nsplit); the full-stack first-height
+ * figure is over the others. */
 static void lay_figures(lay_state *S, int32_t *nreduced, double *fh_ok)
 {
     int32_t f, nred = 0, nok = 0, nok_full = 0;
     int k;
+    S->nlowered = S->nsplit = 0;
     for (f = 0; f < S->nf; f++) {
         const int32_t *cc = S->corner_col + 3 * f;
         const double *a = S->x + 3 * S->tri[3 * f], *n = S->fn + 3 * f;
@@ -525,6 +530,13 @@ static void lay_figures(lay_state *S, int32_t *nreduced, double *fh_ok)
                 red = 1;
         }
         h = fabs((cen[0] - a[0]) * n[0] + (cen[1] - a[1]) * n[1] + (cen[2] - a[2]) * n[2]);
+        S->nlowered += red;
+        for (k = 0; S->ridge_end && k < 3; k++)
+            if (S->ridge_end[S->tri[3 * f + k]]) {
+                S->nsplit++;
+                red = 1;
+                break;
+            }
         nred += red;
         nok += fabs(h - S->h0) <= 0.01 * S->h0;
         nok_full += !red && fabs(h - S->h0) <= 0.01 * S->h0;

@@ -157,10 +157,10 @@ static void lt_check_all(const char *name, const gr_mesh *wall, const gr_mesh *m
     lt_check_top(m, o->sym_axis >= 0);
     GR_CHECK(r->min_jac_ratio >= 0.1);
     (void)o;
-    printf("  %s: %d faces, %d prisms, %d pyr, %d tet, reduced %d, multi %d/%d, sym quads %d, "
-           "fh_ok %.3f, jac %.3f, %.3f s\n",
+    printf("  %s: %d faces, %d prisms, %d pyr, %d tet, reduced %d (%d at ridge ends), multi "
+           "%d/%d, sym quads %d, fh_ok %.3f, jac %.3f, %.3f s\n",
            name, (int)r->nwall_faces, (int)m->npri, (int)m->npyr, (int)m->ntet,
-           (int)r->nreduced, (int)r->nmulti_nodes, (int)r->nmulti_dirs, (int)r->nsym_quads,
+           (int)r->nreduced, (int)r->nridge_end_faces, (int)r->nmulti_nodes, (int)r->nmulti_dirs, (int)r->nsym_quads,
            r->first_height_ok, r->min_jac_ratio, r->seconds);
 }
 
@@ -289,6 +289,9 @@ static void test_ridge_ends(void)
     lt_run("ridge_ends", "naca", &so, 0.12, &o, &r, &w, &m);
     GR_CHECK(r.nmulti_nodes > 0);
     GR_CHECK(m.npyr > 0);
+    /* the faces at ridge ends have no prism stack: counted as reduced */
+    GR_CHECK(r.nridge_end_faces > 0);
+    GR_CHECK(r.nreduced >= r.nridge_end_faces);
     GR_CHECK(r.first_height_ok >= 0.9); /* measured 97.4% */
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);
