@@ -343,12 +343,19 @@ typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
  * must index xyz (negative ids give GR_ERANGE; the node count is not known
  * here, so larger ids cannot be checked); a NaN or infinite coordinate gives
  * GR_EGEOM.  Zero-area and repeated triangles are allowed.  Memory: about
- * 215 bytes per triangle in all (215 MB for 1 M triangles: 0.3 nodes per
- * triangle with the winding-number expansion and the children's boxes,
- * per-triangle boxes and a copy of the coordinates in leaf order for the
- * nearest queries). */
+ * 190 bytes per triangle in all (190 MB for 1 M triangles: 0.3 nodes per
+ * triangle with the children's boxes, per-triangle boxes, bounds and a copy
+ * of the coordinates in leaf order for the nearest queries), and 36 more
+ * once gr_octree_prepare_winding has run. */
 int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
                          gr_octree **out);
+/* Build the far-field expansion of the fast winding number (gr_winding_number)
+ * on a triangle tree, once (a second call does nothing): about 0.25 s per
+ * M triangles, so the build leaves it to the callers that need it.  Call it
+ * before the tree is shared between threads: it writes to t (the queries
+ * only read).  gr_winding_numbers calls it.  GR_EINVAL for a NULL or points
+ * tree, GR_ENOMEM. */
+int gr_octree_prepare_winding(gr_ctx *ctx, gr_octree *t);
 /* Build over n points xyz[3*n] (kept by pointer); duplicates are allowed. */
 int gr_octree_build_points(gr_ctx *ctx, const double *xyz, int32_t n, gr_octree **out);
 void gr_octree_free(gr_ctx *ctx, gr_octree *t);
@@ -395,17 +402,23 @@ int gr_point_inside(const gr_octree *t, const double p[3]);
 /* Generalised winding number (sum of signed solid angles / 4 pi) of the
  * surface in t around p; 1 inside, 0 outside a closed outward surface
  * (right-hand normals pointing out, as STL), 1/2 on a face; robust for open
- * or slightly broken surfaces.  Octree-accelerated: a node farther than 2
- * radii contributes by its expansion to second moments (Barill et al.
- * 2018); the error is typically 2e-3, at worst about 1e-2.  NaN for a NULL
- * or points tree. */
+ * or slightly broken surfaces.  Octree-accelerated once
+ * gr_octree_prepare_winding has run: a node farther than 2 radii contributes
+ * by its expansion to second moments (Barill et al. 2018); the error is
+ * typically 2e-3, at worst about 1e-2.  Before that, the exact sum over
+ * every triangle (time linear in the triangle count).  NaN for a NULL or
+ * points tree. */
 double gr_winding_number(const gr_octree *t, const double p[3]);
 /* gr_winding_number for each of n points p[3 n] into w[n], in Morton order
- * over nthread threads as gr_octree_nearest_tris. */
-int gr_winding_numbers(gr_ctx *ctx, const gr_octree *t, int32_t n, const double *p, int nthread,
+ * over nthread threads as gr_octree_nearest_tris.  Calls
+ * gr_octree_prepare_winding first (so do not run it on an unprepared tree
+ * that other threads are querying); the answers are gr_winding_number's on
+ * the prepared tree. */
+int gr_winding_numbers(gr_ctx *ctx, gr_octree *t, int32_t n, const double *p, int nthread,
                        double *w);
 /* Distance to the surface, negative inside (inside decided by winding
- * number >= 1/2).  NaN for a NULL or points tree. */
+ * number >= 1/2, fast after gr_octree_prepare_winding).  NaN for a NULL or
+ * points tree. */
 double gr_signed_distance(const gr_octree *t, const double p[3]);
 
 /* ---- element measures (src/geom/measure.c) ---- */

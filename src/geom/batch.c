@@ -85,7 +85,7 @@ int gr_octree_nearest_tris(gr_ctx *ctx, const gr_octree *t, int32_t n, const dou
     return batch_run(ctx, &j, n, nthread, batch_nearest_run);
 }
 
-int gr_winding_numbers(gr_ctx *ctx, const gr_octree *t, int32_t n, const double *p, int nthread,
+int gr_winding_numbers(gr_ctx *ctx, gr_octree *t, int32_t n, const double *p, int nthread,
                        double *w)
 {
     batch_job j;
@@ -93,6 +93,8 @@ int gr_winding_numbers(gr_ctx *ctx, const gr_octree *t, int32_t n, const double 
         return GR_EINVAL;
     if (!t || t->kind != GR_OCTREE_TRIS || n < 0 || (n > 0 && (!p || !w)))
         return gr_error(ctx, GR_EINVAL, "winding numbers: no triangle tree, points or output");
+    if (n > 0) /* before the threads start: the queries then only read t */
+        GR_TRY(gr_octree_prepare_winding(ctx, t));
     j.t = t;
     j.p = p;
     j.id = NULL;

@@ -25,7 +25,9 @@
  * Taylor expansion of its dipole field to second order (area-weighted
  * normal sum n, first moment m, second moment h; see ins_far_field):
  *   Omega ~ n.r / |r|^3 + tr(m) / |r|^3 - 3 r.m.r / |r|^5 + (h terms),
- * r = c - p; near nodes are opened down to exact triangle terms. */
+ * r = c - p; near nodes are opened down to exact triangle terms.  The
+ * expansion is built by gr_octree_prepare_winding (octree.c), not by the
+ * tree's build; without it every triangle's term is summed exactly. */
 #include "geom/inside.h"
 
 #include <math.h>
@@ -287,15 +289,17 @@ double gr_winding_number(const gr_octree *t, const double p[3])
     while (sp > 0) {
         int32_t i = stack[--sp];
         const gr_octree_node *nd = &t->node[i];
-        const gr_octree_wn *w = &t->wn[i];
-        double r[3], d2;
-        r[0] = w->c[0] - p[0];
-        r[1] = w->c[1] - p[1];
-        r[2] = w->c[2] - p[2];
-        d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-        if (d2 > (double)w->far2) {
-            sum += ins_far_field(w, r, d2);
-            continue;
+        if (t->wn) { /* else no expansion: every triangle exactly */
+            const gr_octree_wn *w = &t->wn[i];
+            double r[3], d2;
+            r[0] = w->c[0] - p[0];
+            r[1] = w->c[1] - p[1];
+            r[2] = w->c[2] - p[2];
+            d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+            if (d2 > (double)w->far2) {
+                sum += ins_far_field(w, r, d2);
+                continue;
+            }
         }
         for (k = nd->begin; k < nd->own_end; k++) {
             double v[9];

@@ -24,7 +24,9 @@
  *    and the build never recurses (it is a breadth-first loop).
  *  - Nodes are one flat array, children contiguous; item ids one int32
  *    array.  Traversal uses a fixed explicit stack (see octree.h).
- *  - Triangle trees also keep, per node, the far-field expansion of Barill
+ *  - Triangle trees can also keep, per node, once gr_octree_prepare_winding
+ *    has run (0.25-0.3 s per M triangles, a third of the build, so only for
+ *    the callers that need it), the far-field expansion of Barill
  *    et al. 2018 ("Fast winding numbers for soups and clouds", SIGGRAPH):
  *    the area-weighted normal sum as a dipole at the area centroid plus its
  *    first and second moments (gr_octree_wn, about 150 bytes per node).
@@ -117,20 +119,30 @@ static void oct_item_box(const gr_octree *t, int32_t i, double lo[3], double hi[
     }
 }
 
+/* The float next to f towards -infinity (f > -infinity, not NaN) or
+ * +infinity (dir > 0): one step of the sign-magnitude bit pattern, as
+ * nextafterf without the libm call (the build rounds 12 M coordinates). */
+static float oct_step(float f, int dir)
+{
+    uint32_t u;
+    if (f == 0.0f)
+        return dir > 0 ? 0x1p-149f : -0x1p-149f; /* the smallest subnormal */
+    memcpy(&u, &f, sizeof u);
+    u = (f > 0.0f) == (dir > 0) ? u + 1u : u - 1u;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
 static float oct_down(double x)
 {
     float f = (float)x;
-    if ((double)f > x)
-        f = nextafterf(f, -HUGE_VALF);
-    return f;
+    return (double)f > x ? oct_step(f, -1) : f;
 }
 
 static float oct_up(double x)
 {
     float f = (float)x;
-    if ((double)f < x)
-        f = nextafterf(f, HUGE_VALF);
-    return f;
+    return (double)f < x ? oct_step(f, 1) : f;
 }
 
 /* Squared distance from p to a node box (0 inside); branch-free. */
@@ -345,8 +357,9 @@ static int oct_split_all(oct_builder *b, int32_t leaf)
     return GR_OK;
 }
 
-/* Bottom-up node boxes: own items' boxes rounded outwards to float, then
- * the union with the children's float boxes (exact in float). */
+/* Bottom-up node boxes: own items' boxes rounded outwards to float (for
+ * triangles the records' boxes, tb), then the union with the children's
+ * float boxes (exact in float). */
 static void oct_boxes(gr_octree *t)
 {
     int32_t i, j, k;
@@ -359,7 +372,15 @@ static void oct_boxes(gr_octree *t)
             hi[a] = -HUGE_VAL;
         }
         for (k = nd->begin; k < nd->own_end; k++) {
-            oct_item_box(t, t->item[k], l, h);
+            if (t->tb) { /* rounding is monotone: the union of the rounded boxes */
+                const float *tb = t->tb + 6 * (size_t)k;
+                for (a = 0; a < 3; a++) {
+                    l[a] = (double)tb[a];
+                    h[a] = (double)tb[3 + a];
+                }
+            } else {
+                oct_item_box(t, t->item[k], l, h);
+            }
             for (a = 0; a < 3; a++) {
                 if (l[a] < lo[a]) lo[a] = l[a];
                 if (h[a] > hi[a]) hi[a] = h[a];
@@ -379,14 +400,12 @@ static void oct_boxes(gr_octree *t)
     }
 }
 
-/* Area vector (half the right-hand normal), centroid and vertices of
- * triangle i. */
-static void oct_tri_moment(const gr_octree *t, int32_t i, double av[3], double x[3],
-                           double v[9])
+/* Area vector (half the right-hand normal) and centroid of the triangle
+ * with vertices v. */
+static void oct_tri_moment(const double v[9], double av[3], double x[3])
 {
     double e1[3], e2[3];
     int a;
-    gr_octree_tri_xyz(t, i, v);
     for (a = 0; a < 3; a++) {
         e1[a] = v[3 + a] - v[a];
         e2[a] = v[6 + a] - v[a];
@@ -453,12 +472,13 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
         const gr_octree_node *nd = &t->node[i];
         gr_octree_wn *w = &t->wn[i];
         double area = 0.0, n[3] = {0, 0, 0}, ax[3] = {0, 0, 0}, m[9], h[18];
-        double av[3], x[3], v[9], c[3], r2 = 0.0, rb = 0.0;
+        double av[3], x[3], c[3], r2 = 0.0, rb = 0.0;
+        const double *v;
         memset(m, 0, sizeof m);
         memset(h, 0, sizeof h);
         for (k = nd->begin; k < nd->own_end; k++) {
             double ar;
-            oct_tri_moment(t, t->item[k], av, x, v);
+            oct_tri_moment(t->tv + 9 * (size_t)k, av, x);
             ar = sqrt(av[0] * av[0] + av[1] * av[1] + av[2] * av[2]);
             area += ar;
             for (a = 0; a < 3; a++) {
@@ -479,7 +499,8 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
             c[a] = area > 0.0 ? ax[a] / area : 0.5 * ((double)nd->lo[a] + (double)nd->hi[a]);
         for (k = nd->begin; k < nd->own_end; k++) {
             double g[3], cov[6];
-            oct_tri_moment(t, t->item[k], av, x, v);
+            v = t->tv + 9 * (size_t)k;
+            oct_tri_moment(v, av, x);
             for (a = 0; a < 3; a++)
                 g[a] = x[a] - c[a];
             for (a = 0; a < 3; a++)
@@ -552,6 +573,31 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
         oct_far_terms(w, m, h);
         w->far2 = oct_up(OCT_BETA * OCT_BETA * r2 * (1.0 + 1e-12));
     }
+}
+
+int gr_octree_prepare_winding(gr_ctx *ctx, gr_octree *t)
+{
+    double *tmp;
+    float *mh;
+    if (!ctx)
+        return GR_EINVAL;
+    if (!t || t->kind != GR_OCTREE_TRIS)
+        return gr_error(ctx, GR_EINVAL, "winding data: no triangle tree");
+    if (t->wn || t->nnode == 0)
+        return GR_OK;
+    t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
+    tmp = (double *)gr_alloc(ctx, (size_t)t->nnode, 2 * sizeof *tmp);
+    mh = (float *)gr_alloc(ctx, (size_t)t->nnode, OCT_MH * sizeof *mh);
+    if (t->wn && tmp && mh)
+        oct_winding_data(t, tmp, mh);
+    gr_free(ctx, tmp);
+    gr_free(ctx, mh);
+    if (!tmp || !mh) {
+        gr_free(ctx, t->wn);
+        t->wn = NULL;
+        return GR_ENOMEM;
+    }
+    return t->wn ? GR_OK : GR_ENOMEM;
 }
 
 /* ---- nearest-triangle layout ---- */
@@ -735,26 +781,22 @@ static double oct_tri_lb2(const float *tq, const double p[3], double slack)
     return (gn * gn + g * g) * (1.0 - 0x1p-15);
 }
 
-/* The nearest-query nodes (the children's float boxes, axis-major) and
- * the per-triangle boxes and coordinate copy in item order. */
-static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
+/* The per-triangle records in item order: a copy of the coordinates
+ * (every later pass reads them sequentially instead of through tri), the
+ * float box and the plane and edge bound. */
+static int oct_tri_records(gr_ctx *ctx, gr_octree *t)
 {
-    oct_qnode *qn;
     uintptr_t at;
-    int32_t i, j, k;
+    int32_t k;
     int a;
-    t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
     t->tv = (double *)gr_alloc(ctx, (size_t)t->nitem, 9 * sizeof *t->tv);
     t->tb = (float *)gr_alloc(ctx, (size_t)t->nitem, 6 * sizeof *t->tb);
     t->tq_mem = gr_alloc(ctx, (size_t)t->nitem + 1, OCT_TQ * sizeof *t->tq);
-    if (!t->qn_mem || !t->tv || !t->tb || !t->tq_mem)
+    if (!t->tv || !t->tb || !t->tq_mem)
         return GR_ENOMEM;
     at = (uintptr_t)t->tq_mem; /* one cache line per triangle */
     at = (at + 63u) & ~(uintptr_t)63u;
     t->tq = (float *)at;
-    at = (uintptr_t)t->qn_mem;
-    at = (at + 63u) & ~(uintptr_t)63u;
-    qn = (oct_qnode *)at;
     t->unscaled = t->fsafe = 1;
     for (a = 0; a < 3; a++) {
         if (!(fabs(t->lo[a]) <= GR_CLOSEST_SAFE_HI && fabs(t->hi[a]) <= GR_CLOSEST_SAFE_HI))
@@ -785,6 +827,22 @@ static int oct_nearest_layout(gr_ctx *ctx, gr_octree *t)
         else
             memset(t->tq + OCT_TQ * (size_t)k, 0, OCT_TQ * sizeof *t->tq);
     }
+    return GR_OK;
+}
+
+/* The nearest-query nodes: the children's float boxes, axis-major. */
+static int oct_qnodes(gr_ctx *ctx, gr_octree *t)
+{
+    oct_qnode *qn;
+    uintptr_t at;
+    int32_t i, j;
+    int a;
+    t->qn_mem = gr_alloc(ctx, (size_t)t->nnode + 1, sizeof *qn);
+    if (!t->qn_mem)
+        return GR_ENOMEM;
+    at = (uintptr_t)t->qn_mem;
+    at = (at + 63u) & ~(uintptr_t)63u;
+    qn = (oct_qnode *)at;
     for (i = 0; i < t->nnode; i++) {
         const gr_octree_node *nd = &t->node[i];
         oct_qnode *q = &qn[i];
@@ -813,8 +871,7 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
 {
     oct_builder b;
     gr_octree *t;
-    double clo[3], chi[3], side, scale, *tmp = NULL;
-    float *mh = NULL;
+    double clo[3], chi[3], side, scale;
     int32_t i;
     int a, rc = GR_OK;
     const char *what = kind == GR_OCTREE_TRIS ? "triangles" : "points";
@@ -943,23 +1000,15 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
     if (t->nnode < b.cap)
         (void)gr_realloc(ctx, (void **)&t->node, (size_t)t->nnode, sizeof *t->node);
 
-    oct_boxes(t);
     if (kind == GR_OCTREE_TRIS) {
-        t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
-        tmp = (double *)gr_alloc(ctx, (size_t)t->nnode, 2 * sizeof *tmp);
-        mh = (float *)gr_alloc(ctx, (size_t)t->nnode, OCT_MH * sizeof *mh);
-        if (!t->wn || !tmp || !mh) {
-            rc = GR_ENOMEM;
+        rc = oct_tri_records(ctx, t);
+        if (rc)
             goto done;
-        }
-        oct_winding_data(t, tmp, mh);
-        gr_free(ctx, mh);
-        mh = NULL;
-        rc = oct_nearest_layout(ctx, t);
     }
+    oct_boxes(t);
+    if (kind == GR_OCTREE_TRIS)
+        rc = oct_qnodes(ctx, t);
 done:
-    gr_free(ctx, tmp);
-    gr_free(ctx, mh);
     gr_free(ctx, b.key);
     gr_free(ctx, b.key2);
     gr_free(ctx, b.id2);

@@ -60,7 +60,7 @@ struct gr_octree {
     const int32_t *tri;     /* NULL for points */
     gr_octree_node *node;   /* nnode, node 0 is the root */
     int32_t *item;          /* nitem item ids in tree order */
-    gr_octree_wn *wn;       /* nnode, triangles only */
+    gr_octree_wn *wn;       /* nnode, triangles only; NULL until gr_octree_prepare_winding */
     double lo[3], hi[3];    /* exact bounding box of all items */
     const struct gr_octree_qnode *qn; /* nnode, 64-byte aligned; NULL for points */
     void *qn_mem;           /* the allocation qn lies in */

@@ -135,7 +135,7 @@ static void bench_build(gr_ctx *ctx)
 {
     surf s;
     gr_octree *t;
-    double t0, tb = 1e30, tq, *keys;
+    double t0, tb = 1e30, tw = 1e30, tq, *keys;
     int32_t i;
     int rep;
     if (surf_make(&s, 289)) /* 1 002 252 triangles */
@@ -149,6 +149,14 @@ static void bench_build(gr_ctx *ctx)
         t0 = cpu_now() - t0;
         if (t0 < tb)
             tb = t0;
+        t0 = cpu_now();
+        if (gr_octree_prepare_winding(ctx, t) != GR_OK) {
+            printf("winding data failed: %s\n", gr_ctx_message(ctx));
+            return;
+        }
+        t0 = cpu_now() - t0;
+        if (t0 < tw)
+            tw = t0;
         gr_octree_free(ctx, t);
     }
     keys = (double *)malloc(sizeof(double) * (size_t)s.ntri);
@@ -157,9 +165,9 @@ static void bench_build(gr_ctx *ctx)
     t0 = cpu_now();
     qsort(keys, (size_t)s.ntri, sizeof *keys, cmp_double);
     tq = cpu_now() - t0;
-    printf("build:   %d triangles in %.3f s (target < 1 s); libc qsort of as many doubles "
-           "%.3f s: ratio %.2f\n",
-           (int)s.ntri, tb, tq, tb / tq);
+    printf("build:   %d triangles in %.3f s CPU (target < 1 s); libc qsort of as many doubles "
+           "%.3f s: ratio %.2f; winding data (gr_octree_prepare_winding) %.3f s more\n",
+           (int)s.ntri, tb, tq, tb / tq, tw);
     free(keys);
     surf_free(&s);
 }
@@ -282,7 +290,8 @@ static void bench_winding(gr_ctx *ctx)
     double *p, t0, tq, tbf, maxerr = 0, maxnear = 0;
     if (surf_make(&s, 91)) /* 99 372 triangles */
         return;
-    if (gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t) != GR_OK)
+    if (gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t) != GR_OK ||
+        gr_octree_prepare_winding(ctx, t) != GR_OK)
         return;
     p = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
     for (i = 0; i < 3 * nq; i++)
@@ -343,7 +352,8 @@ static void bench_inside(gr_ctx *ctx)
     double *p, t0, tq, tw;
     if (surf_make(&s, 91))
         return;
-    if (gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t) != GR_OK)
+    if (gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t) != GR_OK ||
+        gr_octree_prepare_winding(ctx, t) != GR_OK)
         return;
     p = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
     for (i = 0; i < 3 * nq; i++)

@@ -135,10 +135,13 @@ static double winding_brute(const surf *s, const double p[3])
     return sum / (4 * 3.14159265358979323846);
 }
 
+/* A tree with the winding expansion (gr_octree_prepare_winding). */
 static gr_octree *build(gr_ctx *ctx, const surf *s)
 {
     gr_octree *t = NULL;
     GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s->xyz, s->tri, s->ntri, &t));
+    if (t)
+        GR_CHECK_OK(ctx, gr_octree_prepare_winding(ctx, t));
     return t;
 }
 
@@ -504,6 +507,65 @@ static void test_points_tree(void)
     gr_ctx_destroy(ctx);
 }
 
+/* The build leaves the winding expansion to gr_octree_prepare_winding:
+ * before it the winding number is the exact sum (brute force to rounding),
+ * after it the expansion, the same as a tree prepared right after its
+ * build; a second prepare changes nothing; the batch prepares the tree
+ * itself and then equals the single queries. */
+static void test_winding_prepare(void)
+{
+    gr_ctx *ctx;
+    surf s;
+    gr_octree *t, *u;
+    int32_t i, n = 400, bad = 0, badx = 0, bads = 0;
+    double p[3 * 400], w0[400], wb[400], maxerr = 0.0;
+    gr_ctx_create(&ctx);
+    sphere_make(&s, 12);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    u = build(ctx, &s);
+    for (i = 0; i < n; i++) {
+        double e, w;
+        rand_in(p + 3 * i, -1.3, 1.3);
+        if (i % 4 == 0) { /* near the surface too */
+            memcpy(p + 3 * i, s.xyz + 3 * (size_t)(i % s.nnode), 3 * sizeof(double));
+            p[3 * i] += 1e-3 * (urand() - 0.5);
+        }
+        w = gr_winding_number(t, p + 3 * i);
+        e = fabs(w - winding_brute(&s, p + 3 * i));
+        badx += !(e <= 1e-9);
+        w0[i] = gr_winding_number(u, p + 3 * i);
+        e = fabs(w0[i] - w);
+        maxerr = e > maxerr ? e : maxerr;
+    }
+    GR_CHECK_EQ(badx, 0);
+    GR_CHECK(maxerr < WN_TOL);
+    GR_CHECK(maxerr > 0.0); /* u does use the expansion */
+    GR_CHECK_OK(ctx, gr_octree_prepare_winding(ctx, t));
+    GR_CHECK_OK(ctx, gr_octree_prepare_winding(ctx, t)); /* again: nothing */
+    for (i = 0; i < n; i++)
+        bad += !(gr_winding_number(t, p + 3 * i) == w0[i]);
+    GR_CHECK_EQ(bad, 0);
+    gr_octree_free(ctx, t);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    GR_CHECK_OK(ctx, gr_winding_numbers(ctx, t, n, p, 2, wb));
+    for (i = 0; i < n; i++)
+        bads += !(wb[i] == w0[i]) + !(gr_winding_number(t, p + 3 * i) == w0[i]);
+    GR_CHECK_EQ(bads, 0);
+    GR_CHECK_EQ(gr_octree_prepare_winding(ctx, NULL), GR_EINVAL);
+    GR_CHECK_EQ(gr_octree_prepare_winding(NULL, t), GR_EINVAL);
+    gr_octree_free(ctx, t);
+    gr_octree_free(ctx, u);
+    GR_CHECK_OK(ctx, gr_octree_build_points(ctx, s.xyz, s.nnode, &t));
+    GR_CHECK_EQ(gr_octree_prepare_winding(ctx, t), GR_EINVAL);
+    gr_octree_free(ctx, t);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, NULL, 0, &t));
+    GR_CHECK_OK(ctx, gr_octree_prepare_winding(ctx, t));
+    GR_CHECK(gr_winding_number(t, p) == 0.0);
+    gr_octree_free(ctx, t);
+    surf_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     GR_RUN(test_cube_orientation);
@@ -516,5 +578,6 @@ int main(void)
     GR_RUN(test_degenerate_inside);
     GR_RUN(test_signed_distance);
     GR_RUN(test_points_tree);
+    GR_RUN(test_winding_prepare);
     return gr_test_end("test_inside");
 }
