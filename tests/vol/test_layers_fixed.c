@@ -85,6 +85,8 @@ typedef struct lf_case {
     int32_t ncol, *cnode, *cstart, *cout;
     double *cxyz;
     int32_t *cm1;              /* m1 id of each column point */
+    int sym_axis;              /* -1, or the symmetry plane x[axis] = 0 */
+    int32_t niface_edges;      /* border edges between prescribed columns */
     double fh_inner;           /* first height ok beyond the blend (5 rings) */
     int32_t n_inner;           /* of this many faces */
 } lf_case;
@@ -186,8 +188,11 @@ static void lf_columns(lf_case *C)
     for (e = 0; e < 3 * p->ntri; e++) {
         int dup = (e > 0 && !lf_key_cmp(&ek[e], &ek[e - 1])) ||
                   (e + 1 < 3 * p->ntri && !lf_key_cmp(&ek[e], &ek[e + 1]));
-        if (!dup)
-            bord[ek[e].v[0]] = bord[ek[e].v[1]] = 1;
+        const double *a = p->xyz + 3 * ek[e].v[0], *b = p->xyz + 3 * ek[e].v[1];
+        if (dup || (C->sym_axis >= 0 && a[C->sym_axis] == 0 && b[C->sym_axis] == 0))
+            continue; /* inner, or on the symmetry plane */
+        bord[ek[e].v[0]] = bord[ek[e].v[1]] = 1;
+        C->niface_edges++;
     }
     for (v = 0; v < p->nnode; v++)
         n += bord[v];
@@ -420,19 +425,25 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
     npos = lf_positive(&u, &nel);
     GR_CHECK_EQ(npos, nel);
     GR_CHECK_OK(lf_ctx, gr_adj_boundary(lf_ctx, &u, &bf));
-    /* open faces: wall triangles (all nodes on the wall) or tops (no node
-     * with a prism above it) */
+    /* open faces: wall triangles (all nodes on the wall), tops (no node
+     * with a prism above it), the symmetry plane */
     for (i = 0; i < bf.ntri; i++) {
-        int nw = 0, ntop = 0;
+        int nw = 0, ntop = 0, nsym = 0;
         for (k = 0; k < 3; k++) {
             int32_t v = bf.tri[3 * i + k];
             nw += v < C->wall.nnode;
             ntop += top[v];
+            nsym += C->sym_axis >= 0 && u.xyz[3 * (size_t)v + C->sym_axis] == 0;
         }
-        nbad += nw != 3 && ntop != 3;
+        nbad += nw != 3 && ntop != 3 && nsym != 3;
+    }
+    for (i = 0; i < bf.nquad; i++) {
+        int nsym = 0;
+        for (k = 0; k < 4; k++)
+            nsym += C->sym_axis >= 0 && u.xyz[3 * (size_t)bf.quad[4 * i + k] + C->sym_axis] == 0;
+        nbad += nsym != 4;
     }
     GR_CHECK_EQ(nbad, 0);
-    GR_CHECK_EQ(bf.nquad, 0);
     GR_CHECK_OK(lf_ctx, gr_adj_face_neighbors(lf_ctx, &u, &nbr));
     {
         int64_t nf = gr_adj_face_code(&u, GR_HEX, 0, 0), j, nmulti = 0;
@@ -440,8 +451,9 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
             nmulti += nbr[j] == -2;
         GR_CHECK_EQ(nmulti, 0);
     }
-    printf("    union: %lld cells, %d open triangles (the wall %d + tops), %d prisms replaced\n",
-           (long long)nel, (int)bf.ntri, (int)C->wall.ntri, (int)*nremoved);
+    printf("    union: %lld cells, %d open triangles (the wall %d + tops), %d open quads "
+           "(symmetry), %d prisms replaced\n",
+           (long long)nel, (int)bf.ntri, (int)C->wall.ntri, (int)bf.nquad, (int)*nremoved);
     gr_free(lf_ctx, nbr);
     gr_bfaces_free(lf_ctx, &bf);
     free(u.xyz);
@@ -502,11 +514,12 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
     gr_layer_report r1, r2;
     gr_layer_columns cols;
     memset(r2o, 0, sizeof *r2o);
-    int32_t *map, i, nmatch = 0, nrem = 0, nborder_edges;
+    int32_t *map, i, nmatch = 0, nrem = 0;
     int64_t nel = 0, npos;
     double dmax = 0;
     gr_mesh_init(&C->m1);
     gr_mesh_init(&C->m2);
+    C->sym_axis = o->sym_axis;
     GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &C->wall, o, LF_TOP, LF_SYM, &C->m1, &r1));
     if (!C->m1.nnode)
         return;
@@ -529,9 +542,7 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
     for (i = 0; i < C->cstart[C->ncol]; i++)
         GR_CHECK(memcmp(C->m2.xyz + 3 * (size_t)C->cout[i], C->m1.xyz + 3 * (size_t)C->cm1[i],
                         3 * sizeof(double)) == 0);
-    /* a closed border loop has as many edges as nodes */
-    nborder_edges = C->ncol;
-    GR_CHECK_EQ(r2.niface_faces, nborder_edges * C->L);
+    GR_CHECK_EQ(r2.niface_faces, C->niface_edges * C->L);
     npos = lf_positive(&C->m2, &nel);
     GR_CHECK_EQ(npos, nel);
     map = lf_m2_to_m1(C);
@@ -651,6 +662,36 @@ static void test_naca(void)
     lf_free(&C);
 }
 
+/* A half wing on the symmetry plane y = 0, the patch at its root: the
+ * interface border runs from the plane to the plane, its two end columns
+ * lie in it, and the patch's root edges make symmetry quads. */
+static void test_naca_half(void)
+{
+    lf_case C;
+    gr_layer_opts o;
+    gr_shape_opts so;
+    gr_layer_report r;
+    double c[3] = {0.4, 0, 0.06}, up[3] = {0, 0, 1};
+    memset(&C, 0, sizeof C);
+    memset(&so, 0, sizeof so);
+    so.n = 16;
+    so.span = 2;
+    so.half = 1;
+    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.06, &C.wall));
+    lf_opts(&o, 0.001, 6);
+    o.sym_axis = 1;
+    lf_case_run("naca_half", &C, &o, &o, c, 0.25, up, &r);
+    /* the retained columns at the root are up to 1.2% shorter than the
+     * requested stack (their step scale), and the free ones beside them
+     * follow: 3 faces "reduced" by more than 1% */
+    GR_CHECK(r.nreduced <= C.patch.ntri / 10);
+    GR_CHECK(r.first_height_ok >= 0.99);
+    GR_CHECK(r.min_jac_ratio >= 0.5);
+    GR_CHECK(r.nsym_quads > 0);
+    GR_CHECK(C.niface_edges < C.ncol); /* an open arc */
+    lf_free(&C);
+}
+
 /* Columns that do not fit: another layer count, a first point off its wall
  * node, a node inside the patch, no columns at all. */
 static void test_bad_columns(void)
@@ -669,6 +710,7 @@ static void test_bad_columns(void)
     gr_mesh_init(&C.m2);
     GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &C.wall, &o, LF_TOP, LF_SYM, &C.m1, NULL));
     C.L = 4;
+    C.sym_axis = -1;
     lf_updown(&C.m1, &C.up, &C.down);
     lf_cut(&C, c, 0.2, up);
     lf_columns(&C);
@@ -749,6 +791,7 @@ int main(void)
     GR_RUN(test_plate_blend);
     GR_RUN(test_sphere);
     GR_RUN(test_naca);
+    GR_RUN(test_naca_half);
     GR_RUN(test_bad_columns);
     gr_ctx_destroy(lf_ctx);
     return gr_test_end("test_layers_fixed");
