@@ -596,13 +596,23 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
                (int)it, (int)nbad, (int)ninv, (int)nshape);
     }
     if (!rc && nbad) {
+        int32_t first;
         for (c = 0; c < S->ncol && !bad[c]; c++)
             ;
+        first = c;
+        /* a prescribed one among them first: it cannot be lowered */
+        for (c = first; c < S->ncol && !(bad[c] && lay_pinned(S, c) >= 0); c++)
+            ;
+        if (c == S->ncol)
+            c = first;
         rc = gr_error(S->ctx, GR_EFAIL,
                       "layers: %d columns still fold or cross after %d repairs, e.g. at wall "
-                      "node %d (%g,%g,%g)",
+                      "node %d (%g,%g,%g)%s",
                       (int)nbad, LAY_MAXIT, (int)S->col_node[c], S->x[3 * S->col_node[c]],
-                      S->x[3 * S->col_node[c] + 1], S->x[3 * S->col_node[c] + 2]);
+                      S->x[3 * S->col_node[c] + 1], S->x[3 * S->col_node[c] + 2],
+                      lay_pinned(S, c) >= 0 ? ", a prescribed column (the cells beside it "
+                                              "fold however the free columns are lowered)"
+                                            : "");
     }
     if (!rc) {
         lay_figures(S, nreduced, fh_ok);

@@ -444,6 +444,27 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
         nbad += nsym != 4;
     }
     GR_CHECK_EQ(nbad, 0);
+    /* the tops, retained and new, cross neither each other nor the wall */
+    {
+        gr_mesh t;
+        int64_t cnt = -1;
+        int32_t fa, fb, nt = 0;
+        gr_mesh_init(&t);
+        t.nnode = u.nnode;
+        t.xyz = u.xyz;
+        t.tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)(bf.ntri + 1));
+        for (i = 0; i < bf.ntri; i++) {
+            int nsym = 0;
+            for (k = 0; k < 3; k++)
+                nsym += C->sym_axis >= 0 && u.xyz[3 * (size_t)bf.tri[3 * i + k] + C->sym_axis] == 0;
+            if (nsym < 3)
+                memcpy(t.tri + 3 * nt++, bf.tri + 3 * i, 3 * sizeof(int32_t));
+        }
+        t.ntri = nt;
+        GR_CHECK_OK(lf_ctx, gr_surface_intersections(lf_ctx, &t, &cnt, &fa, &fb));
+        GR_CHECK_EQ(cnt, 0);
+        free(t.tri);
+    }
     GR_CHECK_OK(lf_ctx, gr_adj_face_neighbors(lf_ctx, &u, &nbr));
     {
         int64_t nf = gr_adj_face_code(&u, GR_HEX, 0, 0), j, nmulti = 0;
@@ -767,6 +788,24 @@ static void test_bad_columns(void)
     GR_CHECK(strstr(gr_ctx_message(lf_ctx), "nor between two prescribed columns") != NULL);
     printf("  %s\n", gr_ctx_message(lf_ctx));
     cols.ncol = C.ncol;
+    /* a column leaning far over the patch: the prisms at it fold, and
+     * prescribed nodes cannot be lowered */
+    {
+        double save[3 * 5];
+        int32_t j;
+        memcpy(save, C.cxyz + 3 * C.cstart[3], sizeof save);
+        for (j = 1; j <= 4; j++) {
+            double *y = C.cxyz + 3 * (C.cstart[3] + j);
+            y[0] -= 0.2 * save[0] * j; /* toward the centre, 0.2 x its radius a layer */
+            y[1] -= 0.2 * save[1] * j;
+        }
+        rc = gr_layers_make_fixed(lf_ctx, &C.patch, &o, &cols, LF_TOP, LF_SYM, &m, NULL);
+        GR_CHECK_EQ(rc, GR_EFAIL);
+        GR_CHECK(strstr(gr_ctx_message(lf_ctx), "a prescribed column") != NULL);
+        GR_CHECK_EQ(m.nnode, 0);
+        printf("  %s\n", gr_ctx_message(lf_ctx));
+        memcpy(C.cxyz + 3 * C.cstart[3], save, sizeof save);
+    }
     /* and all of them: fine */
     rc = gr_layers_make_fixed(lf_ctx, &C.patch, &o, &cols, LF_TOP, LF_SYM, &m, NULL);
     GR_CHECK_OK(lf_ctx, rc);
