@@ -55,8 +55,18 @@ typedef struct gr_aft_ent {
     int32_t v[3];
 } gr_aft_ent;
 
+/* The 8 children of a cell are consecutive (a query reads them as one
+ * run of memory). */
+/* A slot of the front's face hash: the sorted nodes of a live face and its
+ * id (k[0] < 0: empty).  Dead faces leave the table (backward-shift
+ * deletion), so it stays the size of the front and in cache. */
+typedef struct gr_aft_slot {
+    int32_t k[3];
+    int32_t f;
+} gr_aft_slot;
+
 typedef struct gr_aft_cell {
-    int32_t child[8];  /* -1: none */
+    int32_t kids;      /* first of the 8 children; -1: none */
     int32_t parent;
     int32_t live;      /* live faces in this cell and below */
     int32_t first, n;  /* this cell's live faces: ent[first .. first + n) */
@@ -71,6 +81,7 @@ typedef struct gr_aft_tree {
     gr_vec face_slot;     /* int32 per face: its place in the cell's block */
     gr_vec ent;           /* gr_aft_ent: the pool of cell blocks */
     int32_t freeblk[32];  /* free blocks of 2^k entries, -1: none */
+    int32_t freekids;     /* free groups of 8 cells (linked by kids), -1: none */
 } gr_aft_tree;
 
 typedef struct gr_aft {
@@ -81,7 +92,8 @@ typedef struct gr_aft {
     gr_vec tet;             /* int32, 4 per tet; t[0] < 0: removed */
     gr_vec heap;            /* gr_aft_heap_item, binary min-heap */
     gr_vec stuck;           /* int32 face ids that went through every level */
-    gr_hash fhash;          /* sorted face nodes -> face id, -1 when gone */
+    gr_aft_slot *fslot;     /* live face hash: sorted nodes -> face id */
+    size_t fcap, fn;        /* slots (a power of two), live faces in it */
     gr_aft_tree tree;
     int32_t nalive;         /* faces on the front */
     int32_t stamp;

@@ -23,23 +23,40 @@ static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], doub
     }
 }
 
-static int aft_new_cell(gr_aft *a, int32_t parent, int32_t *id)
+static void aft_cell_clear(gr_aft_cell *c, int32_t parent)
 {
-    gr_aft_cell c;
     int k;
-    for (k = 0; k < 8; k++)
-        c.child[k] = -1;
     for (k = 0; k < 3; k++) {
-        c.lo[k] = HUGE_VALF;
-        c.hi[k] = -HUGE_VALF;
+        c->lo[k] = HUGE_VALF;
+        c->hi[k] = -HUGE_VALF;
     }
-    c.parent = parent;
-    c.live = 0;
-    c.first = -1;
-    c.n = 0;
-    c.capk = -1;
-    *id = (int32_t)a->tree.cell.n;
-    return gr_vec_push(a->ctx, &a->tree.cell, &c);
+    c->kids = -1;
+    c->parent = parent;
+    c->live = 0;
+    c->first = -1;
+    c->n = 0;
+    c->capk = -1;
+}
+
+/* 8 empty children of cell parent at *id .. *id + 7 (a freed group when
+ * there is one). */
+static int aft_new_kids(gr_aft *a, int32_t parent, int32_t *id)
+{
+    gr_aft_cell *c;
+    int k;
+    if (a->tree.freekids >= 0) {
+        *id = a->tree.freekids;
+        a->tree.freekids = GR_VEC_AT(&a->tree.cell, gr_aft_cell, (size_t)*id).kids;
+    } else {
+        if (a->tree.cell.n + 8 >= (size_t)INT32_MAX)
+            return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search over 2^31 cells");
+        *id = (int32_t)a->tree.cell.n;
+        GR_TRY(gr_vec_resize(a->ctx, &a->tree.cell, a->tree.cell.n + 8));
+    }
+    c = &GR_VEC_AT(&a->tree.cell, gr_aft_cell, (size_t)*id);
+    for (k = 0; k < 8; k++)
+        aft_cell_clear(c + k, parent);
+    return GR_OK;
 }
 
 #define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
@@ -119,12 +136,12 @@ static int aft_tree_put(gr_aft *a, int32_t f)
                 oct |= 1 << j;
                 clo[j] += s;
             }
-        ch = AFT_C(a, cell)->child[oct];
+        ch = AFT_C(a, cell)->kids;
         if (ch < 0) {
-            GR_TRY(aft_new_cell(a, cell, &ch));
-            AFT_C(a, cell)->child[oct] = ch;
+            GR_TRY(aft_new_kids(a, cell, &ch));
+            AFT_C(a, cell)->kids = ch;
         }
-        cell = ch;
+        cell = ch + oct;
         depth++;
     }
     while (T->face_cell.n <= (size_t)f) {
@@ -207,31 +224,45 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], co
     return GR_OK;
 }
 
+/* The children of cell c and every group below them go back to the free
+ * list (they hold no live face). */
+static void aft_free_kids(gr_aft *a, int32_t c)
+{
+    int32_t g = AFT_C(a, c)->kids, k;
+    if (g < 0)
+        return;
+    for (k = 0; k < 8; k++)
+        aft_free_kids(a, g + k);
+    AFT_C(a, g)->kids = a->tree.freekids;
+    a->tree.freekids = g;
+    AFT_C(a, c)->kids = -1;
+}
+
 /* Depth-first over the cells whose face box meets [lo, hi]. */
 static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
 {
     int32_t stack[8 * AFT_MAXDEPTH + 8], top = 0;
     stack[top++] = 0;
     while (top > 0) {
-        gr_aft_cell *c = AFT_C(a, stack[--top]);
+        int32_t id = stack[--top];
+        gr_aft_cell *c = AFT_C(a, id);
+        const gr_aft_cell *C;
+        int32_t g = c->kids;
         int k;
         if (c->n > 0)
             GR_TRY(aft_query_cell(a, c, lo, hi));
-        for (k = 0; k < 8; k++) {
-            int32_t ch = c->child[k];
-            const gr_aft_cell *C;
-            if (ch < 0)
-                continue;
-            C = AFT_C(a, ch);
-            if (C->live <= 0) {
-                /* the front has left it: detach it (a new face there gets a
-                 * new cell; it holds no entries) */
-                c->child[k] = -1;
-                continue;
-            }
-            if (!aft_fbox_apart(C->lo, C->hi, lo, hi))
-                stack[top++] = ch;
+        if (g < 0)
+            continue;
+        if (c->live == c->n) {
+            /* the front has left the children: they go (a new face there
+             * gets new ones) */
+            aft_free_kids(a, id);
+            continue;
         }
+        C = AFT_C(a, g);
+        for (k = 0; k < 8; k++)
+            if (C[k].live > 0 && !aft_fbox_apart(C[k].lo, C[k].hi, lo, hi))
+                stack[top++] = g + k;
     }
     return GR_OK;
 }
@@ -343,12 +374,108 @@ int32_t gr_aft_pop(gr_aft *a)
     return -1;
 }
 
+/* ---------------- face hash (live faces only) ---------------- */
+
+static void aft_sort3(const int32_t v[3], int32_t k[3])
+{
+    int32_t x = v[0], y = v[1], z = v[2], t;
+    if (x > y) { t = x; x = y; y = t; }
+    if (y > z) { t = y; y = z; z = t; }
+    if (x > y) { t = x; x = y; y = t; }
+    k[0] = x;
+    k[1] = y;
+    k[2] = z;
+}
+
+static size_t aft_fh_hash(const int32_t k[3])
+{
+    uint64_t h = (uint64_t)(uint32_t)k[0] * 0x9e3779b97f4a7c15u;
+    h ^= (uint64_t)(uint32_t)k[1] * 0xc2b2ae3d27d4eb4fu;
+    h ^= (uint64_t)(uint32_t)k[2] * 0x165667b19e3779f9u;
+    return (size_t)(h ^ (h >> 29));
+}
+
+/* The slot of key k, or the empty slot where it would go. */
+static size_t aft_fh_slot(const gr_aft *a, const int32_t k[3])
+{
+    size_t mask = a->fcap - 1, s = aft_fh_hash(k) & mask;
+    for (;;) {
+        const gr_aft_slot *e = &a->fslot[s];
+        if (e->k[0] < 0 || (e->k[0] == k[0] && e->k[1] == k[1] && e->k[2] == k[2]))
+            return s;
+        s = (s + 1) & mask;
+    }
+}
+
+static int aft_fh_alloc(gr_aft *a, size_t cap)
+{
+    size_t i;
+    a->fslot = (gr_aft_slot *)gr_alloc(a->ctx, cap, sizeof(gr_aft_slot));
+    if (!a->fslot)
+        return GR_ENOMEM;
+    for (i = 0; i < cap; i++)
+        a->fslot[i].k[0] = -1;
+    a->fcap = cap;
+    return GR_OK;
+}
+
+static int aft_fh_grow(gr_aft *a)
+{
+    gr_aft_slot *old = a->fslot;
+    size_t ocap = a->fcap, i;
+    GR_TRY(aft_fh_alloc(a, 2 * ocap));
+    for (i = 0; i < ocap; i++)
+        if (old[i].k[0] >= 0)
+            a->fslot[aft_fh_slot(a, old[i].k)] = old[i];
+    gr_free(a->ctx, old);
+    return GR_OK;
+}
+
+static int aft_fh_put(gr_aft *a, const int32_t v[3], int32_t f)
+{
+    int32_t k[3];
+    size_t s;
+    if (4 * (a->fn + 1) > 3 * a->fcap) /* at most 3/4 full */
+        GR_TRY(aft_fh_grow(a));
+    aft_sort3(v, k);
+    s = aft_fh_slot(a, k);
+    if (a->fslot[s].k[0] < 0)
+        a->fn++;
+    memcpy(a->fslot[s].k, k, sizeof k);
+    a->fslot[s].f = f;
+    return GR_OK;
+}
+
+/* Remove key v; the entries after it in its run move back (Knuth 6.4,
+ * algorithm R) so that no probe sequence breaks. */
+static void aft_fh_del(gr_aft *a, const int32_t v[3])
+{
+    size_t mask = a->fcap - 1, i, j;
+    int32_t k[3];
+    aft_sort3(v, k);
+    i = aft_fh_slot(a, k);
+    if (a->fslot[i].k[0] < 0)
+        return;
+    a->fn--;
+    for (j = i;;) {
+        size_t h;
+        a->fslot[i].k[0] = -1;
+        do {
+            j = (j + 1) & mask;
+            if (a->fslot[j].k[0] < 0)
+                return;
+            h = aft_fh_hash(a->fslot[j].k) & mask;
+        } while (i <= j ? (i < h && h <= j) : (i < h || h <= j));
+        a->fslot[i] = a->fslot[j];
+        i = j;
+    }
+}
+
 /* ---------------- nodes, faces, tets ---------------- */
 
 int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const double lo[3],
                 double size, size_t nface_hint)
 {
-    int32_t root;
     memset(a, 0, sizeof *a);
     a->ctx = ctx;
     a->nin = nnode;
@@ -372,6 +499,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     }
     memcpy(a->tree.lo, lo, sizeof a->tree.lo);
     a->tree.size = size;
+    a->tree.freekids = -1;
     a->stamp = 1;
     a->last_clash.f = -1;
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
@@ -383,8 +511,15 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
         for (i = 0; i < nnode; i++)
             GR_VEC_AT(&a->node_h, double, i) = -1;
     }
-    GR_TRY(gr_hash_init(ctx, &a->fhash, 3, 4 * nface_hint));
-    return aft_new_cell(a, -1, &root);
+    {
+        size_t cap = 1024;
+        while (cap < 2 * nface_hint && cap < ((size_t)1 << 40))
+            cap *= 2;
+        GR_TRY(aft_fh_alloc(a, cap));
+    }
+    GR_TRY(gr_vec_resize(ctx, &a->tree.cell, 1));
+    aft_cell_clear(AFT_C(a, 0), -1);
+    return GR_OK;
 }
 
 void gr_aft_free(gr_aft *a)
@@ -403,7 +538,8 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->tree.face_cell);
     gr_vec_free(ctx, &a->tree.face_slot);
     gr_vec_free(ctx, &a->tree.ent);
-    gr_hash_free(ctx, &a->fhash);
+    gr_free(ctx, a->fslot);
+    a->fslot = NULL;
 }
 
 int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id)
@@ -423,13 +559,17 @@ int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id)
 
 int32_t gr_aft_find(const gr_aft *a, const int32_t v[3])
 {
-    return gr_hash_get(&a->fhash, v);
+    int32_t k[3];
+    const gr_aft_slot *e;
+    aft_sort3(v, k);
+    e = &a->fslot[aft_fh_slot(a, k)];
+    return e->k[0] < 0 ? -1 : e->f;
 }
 
 int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
 {
     gr_aft_face F;
-    int32_t f, old;
+    int32_t f;
     if (a->face.n >= (size_t)INT32_MAX - 1)
         return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: more than 2^31 faces");
     f = (int32_t)a->face.n;
@@ -444,9 +584,7 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
         gr_aft_fbox(lo, hi, F.lo, F.hi);
     }
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
-    GR_TRY(gr_hash_put(a->ctx, &a->fhash, v, f, &old));
-    if (old != -1 || gr_hash_get(&a->fhash, v) != f)
-        GR_TRY(gr_hash_set(&a->fhash, v, f));
+    GR_TRY(aft_fh_put(a, v, f));
     a->nalive++;
     GR_TRY(aft_tree_put(a, f));
     if (id)
@@ -459,7 +597,7 @@ void gr_aft_kill_face(gr_aft *a, int32_t f)
     gr_aft_face *F = AFT_F(a, f);
     if (F->v[0] < 0)
         return;
-    gr_hash_set(&a->fhash, F->v, -1);
+    aft_fh_del(a, F->v);
     aft_tree_kill(a, f);
     F->v[0] = -1 - F->v[0]; /* keeps the node recoverable for messages */
     a->nalive--;

@@ -305,23 +305,36 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
  * three are the new faces of a candidate on base face (0, 1, 2). */
 static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-/* 1 when front face w is certainly apart from the closed tetrahedron t
- * but for the nodes it shares with t: for some face plane k of t (P[k],
- * outward), every node of w not in t lies certainly outside and every node
- * in t lies on that face (is not node k).  w then meets t only in the hull
- * of the shared nodes, which a new face meets only in the nodes it shares
- * with w: no new face of t clashes with w. */
-static int aft_tet_apart(const gr_aft *a, const aft_plane P[4], const int32_t t[4],
-                         const int32_t *w)
+/* A candidate tetrahedron t on base face (t[0], t[1], t[2]): its new
+ * faces, their front matches, the planes of its faces (P[k] opposite node
+ * k, outward), its box, and the new faces' boxes once a face needs them. */
+typedef struct aft_tetc {
+    const int32_t *t;
+    int32_t base;
+    int32_t nf[3][3], match[3];
+    aft_plane P[4];
+    float tlo[3], thi[3];
+    int boxed;
+    float lo[3][3], hi[3][3];
+} aft_tetc;
+
+/* 1 when front face w is certainly apart from the closed tetrahedron
+ * but for the nodes it shares with it: for some face plane k (outward),
+ * every node of w not in t lies certainly outside and every node in t lies
+ * on that face (is not node k).  w then meets t only in the hull of the
+ * shared nodes, which a new face meets only in the nodes it shares with w:
+ * no new face of t clashes with w. */
+static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w)
 {
     static const int order[4] = {3, 0, 1, 2}; /* behind the base first */
+    const int32_t *t = C->t;
     int in[3], j, i;
     for (j = 0; j < 3; j++)
         in[j] = w[j] == t[0] ? 0 : w[j] == t[1] ? 1 : w[j] == t[2] ? 2 : w[j] == t[3] ? 3 : -1;
     for (i = 0; i < 4; i++) {
         int k = order[i];
         for (j = 0; j < 3; j++)
-            if (in[j] >= 0 ? in[j] == k : aft_plane_side(&P[k], AFT_X(a, w[j])) <= 0)
+            if (in[j] >= 0 ? in[j] == k : aft_plane_side(&C->P[k], AFT_X(a, w[j])) <= 0)
                 break;
         if (j == 3)
             return 1;
@@ -329,63 +342,74 @@ static int aft_tet_apart(const gr_aft *a, const aft_plane P[4], const int32_t t[
     return 0;
 }
 
-/* Does front face f clash with a new face of a candidate (nf, their front
- * matches, boxes and planes; tlo, thi: the candidate's box)? */
-static int aft_face_clash(const gr_aft *a, const int32_t t[4], int32_t nf[3][3],
-                          const int32_t match[3], float lo[3][3], float hi[3][3],
-                          const aft_plane P[4], const float tlo[3], const float thi[3],
-                          int32_t base, const gr_aft_ent *F)
+/* Does front face F clash with a new face of candidate C? */
+static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
     int32_t f = F->f;
     int i;
-    if (aft_fbox_off(F->lo, F->hi, tlo, thi))
+    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi))
         return 0;
-    if (f == base || f == match[0] || f == match[1] || f == match[2])
+    if (f == C->base || f == C->match[0] || f == C->match[1] || f == C->match[2])
         return 0;
-    if (aft_tet_apart(a, P, t, F->v))
+    if (aft_tet_apart(a, C, F->v))
         return 0;
+    if (!C->boxed) {
+        for (i = 0; i < 3; i++)
+            aft_fbox(a, C->nf[i], 3, C->lo[i], C->hi[i]);
+        C->boxed = 1;
+    }
     for (i = 0; i < 3; i++)
-        if (match[i] < 0 && !aft_fbox_off(F->lo, F->hi, lo[i], hi[i]) &&
-            aft_tri_clash_fast(a, &P[i], nf[i], F->v))
+        if (C->match[i] < 0 && !aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
+            aft_tri_clash_fast(a, &C->P[i], C->nf[i], F->v))
             return 1;
     return 0;
 }
 
-/* New faces of t against the queried front faces. */
-static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
+/* The new faces of t and their matches on the front; 0 when a new face is
+ * on the front with the same cycle (its unfilled side is the other one). */
+static int aft_tetc_faces(gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
 {
-    int32_t nf[3][3], match[3];
-    float lo[3][3], hi[3][3], tlo[3], thi[3];
-    int32_t back[3];
-    aft_plane P[4];
-    size_t q;
     int i;
+    C->t = t;
+    C->base = base;
     for (i = 0; i < 3; i++) {
-        nf[i][0] = t[aft_new_face[i][0]];
-        nf[i][1] = t[aft_new_face[i][1]];
-        nf[i][2] = t[aft_new_face[i][2]];
-        match[i] = gr_aft_find(a, nf[i]);
-        if (match[i] >= 0 && aft_same_cycle(nf[i], AFT_F(a, match[i])->v))
-            return 0; /* that face's unfilled side is the other one */
+        C->nf[i][0] = t[aft_new_face[i][0]];
+        C->nf[i][1] = t[aft_new_face[i][1]];
+        C->nf[i][2] = t[aft_new_face[i][2]];
+        C->match[i] = gr_aft_find(a, C->nf[i]);
+        if (C->match[i] >= 0 && aft_same_cycle(C->nf[i], AFT_F(a, C->match[i])->v))
+            return 0;
     }
-    if (match[0] >= 0 && match[1] >= 0 && match[2] >= 0)
+    return 1;
+}
+
+static void aft_tetc_planes(const gr_aft *a, aft_tetc *C)
+{
+    int32_t back[3];
+    int i;
+    for (i = 0; i < 3; i++)
+        aft_plane_make(a, C->nf[i], &C->P[i]);
+    back[0] = C->t[0];
+    back[1] = C->t[2];
+    back[2] = C->t[1];
+    aft_plane_make(a, back, &C->P[3]);
+    aft_fbox(a, C->t, 4, C->tlo, C->thi);
+    C->boxed = 0;
+}
+
+/* New faces of C against the queried front faces. */
+static int aft_faces_ok(gr_aft *a, aft_tetc *C)
+{
+    size_t q;
+    if (C->match[0] >= 0 && C->match[1] >= 0 && C->match[2] >= 0)
         return 1;
-    for (i = 0; i < 3; i++) {
-        aft_fbox(a, nf[i], 3, lo[i], hi[i]);
-        aft_plane_make(a, nf[i], &P[i]);
-    }
-    back[0] = t[0];
-    back[1] = t[2];
-    back[2] = t[1];
-    aft_plane_make(a, back, &P[3]);
-    aft_fbox(a, t, 4, tlo, thi);
     /* the face that stopped the last candidate often stops this one */
     if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
-        aft_face_clash(a, t, nf, match, lo, hi, P, tlo, thi, base, &a->last_clash))
+        aft_face_clash(a, C, &a->last_clash))
         return 0;
     for (q = 0; q < a->qface.n; q++) {
         const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
-        if (aft_face_clash(a, t, nf, match, lo, hi, P, tlo, thi, base, e)) {
+        if (aft_face_clash(a, C, e)) {
             a->last_clash = *e;
             return 0;
         }
@@ -393,10 +417,12 @@ static int aft_faces_ok(gr_aft *a, const int32_t t[4], int32_t base)
     return 1;
 }
 
-/* No queried front node in the closed tetrahedron (other than its own). */
-static int aft_nodes_ok(gr_aft *a, const int32_t t[4])
+/* No queried front node in the closed tetrahedron (other than its own):
+ * a node certainly outside a face plane is out; the rest go exact. */
+static int aft_nodes_ok(gr_aft *a, const aft_tetc *C)
 {
     static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    const int32_t *t = C->t;
     double lo[3], hi[3];
     size_t q;
     aft_box4(a, t, lo, hi);
@@ -409,6 +435,11 @@ static int aft_nodes_ok(gr_aft *a, const int32_t t[4])
         if (x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] || x[1] > hi[1] || x[2] < lo[2] ||
             x[2] > hi[2])
             continue;
+        for (k = 0; k < 4; k++)
+            if (aft_plane_side(&C->P[k], x) > 0)
+                break;
+        if (k < 4)
+            continue;
         for (k = 0; k < 4 && in; k++)
             in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]),
                              AFT_X(a, t[of[k][2]]), x) >= 0;
@@ -420,9 +451,13 @@ static int aft_nodes_ok(gr_aft *a, const int32_t t[4])
 
 int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
 {
+    aft_tetc C;
     if (t[3] == t[0] || t[3] == t[1] || t[3] == t[2])
         return 0;
     if (!(gr_orient3d(AFT_X(a, t[0]), AFT_X(a, t[1]), AFT_X(a, t[2]), AFT_X(a, t[3])) < 0))
         return 0;
-    return aft_nodes_ok(a, t) && aft_faces_ok(a, t, base);
+    if (!aft_tetc_faces(a, t, base, &C))
+        return 0;
+    aft_tetc_planes(a, &C);
+    return aft_nodes_ok(a, &C) && aft_faces_ok(a, &C);
 }
