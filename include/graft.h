@@ -836,12 +836,17 @@ int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
  * marching directions, first heights and stack heights of the free
  * columns blend into the prescribed ones over a few rings of nodes.  An
  * open border edge needs both ends prescribed (or both on the symmetry
- * plane).  The side faces along the border come out as quads of zone
- * iface_zone (type GR_BC_FIXED_ADJACENT, name "interface"), normals into
- * the new layers: the caller can check them against the retained faces.
- * Limits: one column per border node and whole side quads, so the
- * interface must not cross a sharp ridge of the retained layers (several
- * columns at one node) nor a ridge end (sides split into triangles).
+ * plane).  A split column (split[i] = 1) is one whose retained side faces
+ * are split in two triangles in every layer, along the diagonal from its
+ * own node at layer k to the neighbour column's at layer k + 1 (as
+ * gr_layers_make splits round a ridge end): the new faces at it are split
+ * the same way (each layer a pyramid and a tetrahedron), and no wall face
+ * may have two split columns.  The side faces along the border come out
+ * as quads (triangles where split) of zone iface_zone (type
+ * GR_BC_FIXED_ADJACENT, name "interface"), normals into the new layers:
+ * the caller can check them against the retained faces.  Limits: one
+ * column per border node, so the interface must not cross a sharp ridge
+ * of the retained layers (several columns at one node).
  * With ncol = 0 (or cols NULL) this is gr_layers_make. */
 typedef struct gr_layer_columns {
     int32_t ncol;          /* in: prescribed columns */
@@ -849,6 +854,7 @@ typedef struct gr_layer_columns {
     const int32_t *start;  /* in: ncol + 1 offsets into the points */
     const double *xyz;     /* in: 3 * start[ncol] coordinates */
     int32_t iface_zone;    /* in: zone tag of the interface faces */
+    const uint8_t *split;  /* in (may be NULL): ncol flags, 1 = split column */
     int32_t *out_node;     /* out (may be NULL): start[ncol] ids, the output
                               node of each point (the caller maps them back
                               to the retained ids) */

@@ -347,6 +347,8 @@ static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
             GR_TRY(gr_vec_append(S->ctx, &S->top, v, 3));
         } else if (nsym == 3) {
             GR_TRY(gr_vec_append(S->ctx, &S->symt, v, 3));
+        } else if (S->pin && lay_pin_face(S, v, 3)) {
+            GR_TRY(gr_vec_append(S->ctx, &S->ift, v, 3)); /* a split interface side */
         } else {
             const double *p = S->xyz + 3 * (size_t)v[0];
             return gr_error(S->ctx, GR_EFAIL, "layers: open cell face %d %d %d near %g,%g,%g",
@@ -354,13 +356,10 @@ static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
         }
     }
     for (i = 0; i < b->nquad; i++) {
-        int32_t *v = b->quad + 4 * i, nsym = 0, npin = 0;
-        for (k = 0; k < 4; k++) {
-            int32_t c = lay_col_of(S, v[k]);
+        int32_t *v = b->quad + 4 * i, nsym = 0;
+        for (k = 0; k < 4; k++)
             nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
-            npin += S->pin && (c < 0 ? S->pin[v[k]] >= 0 : lay_pinned(S, c) >= 0);
-        }
-        if (nsym != 4 && npin == 4) {
+        if (nsym != 4 && S->pin && lay_pin_face(S, v, 4)) {
             GR_TRY(gr_vec_append(S->ctx, &S->ifq, v, 4));
             continue;
         }
@@ -417,6 +416,7 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
 {
     int32_t f, i, nsq = (int32_t)(S->symq.n / 4), nst = (int32_t)(S->symt.n / 3);
     int32_t ntop = (int32_t)(S->top.n / 3), niq = (int32_t)(S->ifq.n / 4);
+    int32_t nit = (int32_t)(S->ift.n / 3);
     int rc = GR_OK;
     gr_mesh m;
     gr_mesh_init(&m);
@@ -429,7 +429,7 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
     m.pyr = (int32_t *)gr_vec_take(S->ctx, &S->pyr);
     m.ntet = (int32_t)(S->tet.n / 4);
     m.tet = (int32_t *)gr_vec_take(S->ctx, &S->tet);
-    m.ntri = S->nf + ntop + nst;
+    m.ntri = S->nf + ntop + nst + nit;
     m.tri = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)m.ntri, sizeof(int32_t));
     m.tri_zone = (int32_t *)gr_alloc(S->ctx, (size_t)m.ntri, sizeof(int32_t));
     if ((m.npri && !m.pri) || (m.npyr && !m.pyr) || (m.ntet && !m.tet) || !m.tri ||
@@ -441,12 +441,17 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
         if (nst)
             memcpy(m.tri + 3 * ((size_t)S->nf + ntop), S->symt.data,
                    3 * (size_t)nst * sizeof(int32_t));
+        if (nit)
+            memcpy(m.tri + 3 * ((size_t)S->nf + ntop + nst), S->ift.data,
+                   3 * (size_t)nit * sizeof(int32_t));
         for (f = 0; f < S->nf; f++)
             m.tri_zone[f] = wall->tri_zone ? wall->tri_zone[f] : 0;
         for (f = 0; f < ntop; f++)
             m.tri_zone[S->nf + f] = top_zone;
         for (f = 0; f < nst; f++)
             m.tri_zone[S->nf + ntop + f] = sym_zone;
+        for (f = 0; f < nit; f++)
+            m.tri_zone[S->nf + ntop + nst + f] = S->cols->iface_zone;
         m.nquad = nsq + niq;
         rc = gr_vec_append(S->ctx, &S->symq, S->ifq.data, S->ifq.n);
         if (!rc)
@@ -515,10 +520,12 @@ static void lay_free(lay_state *S)
     gr_vec_free(c, &S->symt);
     gr_vec_free(c, &S->top);
     gr_vec_free(c, &S->ifq);
+    gr_vec_free(c, &S->ift);
     gr_free(c, S->pin);
     gr_free(c, S->pin_col);
     gr_free(c, S->pin_w);
     gr_free(c, S->pin_src);
+    gr_free(c, S->pin_n);
 }
 
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
@@ -575,7 +582,7 @@ static void lay_reset(lay_state *S)
 {
     int32_t c;
     S->pri.n = S->pyr.n = S->tet.n = S->base.n = S->stk.n = 0;
-    S->symq.n = S->symt.n = S->top.n = S->ifq.n = 0;
+    S->symq.n = S->symt.n = S->top.n = S->ifq.n = S->ift.n = 0;
     for (c = 0; c < S->ncol; c++)
         S->col_T[c] = S->total;
 }
@@ -676,6 +683,7 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
     gr_vec_init(&S.efan, sizeof(int32_t));
     gr_vec_init(&S.caps, sizeof(int32_t));
     gr_vec_init(&S.ifq, sizeof(int32_t));
+    gr_vec_init(&S.ift, sizeof(int32_t));
     S.cols = cols && cols->ncol ? cols : NULL;
     if (cols && cols->ncol < 0)
         return gr_error(ctx, GR_EINVAL, "layers: %d prescribed columns", (int)cols->ncol);
@@ -703,6 +711,8 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
         rc = lay_multi(&S);
     if (!rc && S.cols)
         rc = lay_pin_rings(&S);
+    if (!rc && S.cols)
+        rc = lay_pin_split(&S);
     if (!rc)
         rc = lay_build(&S, &nred, &fh_ok, &jr);
     if (rc == GR_EFAIL) {
@@ -729,8 +739,8 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
         rep->nridge_end_faces = S.nsplit;
         rep->nmulti_nodes = S.nmulti_nodes;
         rep->nmulti_dirs = S.nmulti_dirs;
-        rep->niface_faces = (int32_t)(S.ifq.n / 4);
-        rep->nsym_quads = out->nquad - rep->niface_faces;
+        rep->niface_faces = (int32_t)(S.ifq.n / 4 + S.ift.n / 3);
+        rep->nsym_quads = out->nquad - (int32_t)(S.ifq.n / 4);
         rep->nfixed_columns = S.cols ? S.cols->ncol : 0;
         rep->first_height_ok = fh_ok;
         rep->min_jac_ratio = jr;

@@ -85,8 +85,12 @@ typedef struct lay_state {
     double *pin_w;        /* ncol: blend weight toward the nearest prescribed
                              column (1 on it, 0 from LAY_PIN_RINGS + 1 rings) */
     int32_t *pin_src;     /* ncol: that prescribed column, or -1 */
+    double *pin_n;        /* 3 * cols->ncol: mean unit normal of the faces at
+                             each prescribed column (its heights are measured
+                             along it) */
     gr_vec ifq;           /* int32 quads on the interface (side faces along
                              the prescribed border) */
+    gr_vec ift;           /* int32 triangles there (split sides) */
 } lay_state;
 
 /* prescribed column i of column c, or -1 */
@@ -136,6 +140,9 @@ void lay_pin_T(lay_state *S, int blend);
 double lay_pin_profile(const lay_state *S, int32_t c, int32_t k, double s, double s_top);
 void lay_pin_place(lay_state *S);
 void lay_pin_dirs(lay_state *S);
+int lay_pin_split(lay_state *S);
+void lay_pin_fit(const lay_state *S, double *tau, double *v0, double *w);
+int lay_pin_face(const lay_state *S, const int32_t *v, int n);
 
 /* layers.c */
 void lay_vec3_unit(double v[3]);

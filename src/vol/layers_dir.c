@@ -389,8 +389,10 @@ static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *
 }
 
 /* Kaczmarz sweeps over the faces on the step vectors v (3 per column);
- * w: per-column weights (0: the length only, < 0: fixed). */
-static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
+ * w: per-column weights (0: the length only, < 0: fixed); tau (NULL: all
+ * 1): each column's share of its faces' target first height, in first
+ * heights (NAN: its own step's, which it then never changes). */
+static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const double *tau)
 {
     int32_t f, it;
     int k, q;
@@ -398,12 +400,14 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
         double worst = 0;
         for (f = 0; f < S->nf; f++) {
             const double *n = S->fn + 3 * f;
-            double m = 0, den = 0, pn[3][3], lam;
+            double m = 0, den = 0, pn[3][3], lam, tgt = tau ? 0 : 1;
             for (k = 0; k < 3; k++) {
                 int32_t cc = S->corner_col[3 * f + k];
                 const double *vc = v + 3 * cc;
                 double vv = lay_dot(vc, vc), t = lay_dot(vc, n);
                 m += t / 3;
+                if (tau)
+                    tgt += (isnan(tau[cc]) ? t : tau[cc]) / 3;
                 memcpy(pn[k], n, 3 * sizeof(double));
                 if (S->sym_axis >= 0 && S->border[S->col_node[cc]])
                     pn[k][S->sym_axis] = 0;
@@ -417,8 +421,8 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w)
             }
             if (!(den > 1e-6))
                 continue;
-            worst = fmax(worst, fabs(1 - m));
-            lam = 3 * (1 - m) / den;
+            worst = fmax(worst, fabs(tgt - m));
+            lam = 3 * (tgt - m) / den;
             for (k = 0; k < 3; k++) {
                 double *u = v + 3 * S->corner_col[3 * f + k];
                 for (q = 0; q < 3; q++)
@@ -521,27 +525,21 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
     double *v = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
     double *v0 = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
     double *lmax = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
+    double *tau = S->pin ? (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double)) : NULL;
     int rc = GR_OK;
-    if (!w || !v || !v0 || !lmax) {
+    if (!w || !v || !v0 || !lmax || (S->pin && !tau)) {
         rc = GR_ENOMEM;
         goto done;
     }
     for (c = 0; c < S->ncol; c++) {
-        int32_t i = lay_pinned(S, c);
         w[c] = fmax(0.0, fmin(1.0, (opt[c] - LAY_FIT_OPT) / 0.2));
         /* at ridge ends one column serves the faces of both sides */
         lmax[c] = S->ridge_end && S->ridge_end[S->col_node[c]] ? LAY_FIT_LEN_FAN : LAY_FIT_LEN;
         for (q = 0; q < 3; q++)
             v0[3 * c + q] = S->col_dir[3 * c + q] * S->col_scale[c];
-        if (i >= 0) {
-            /* a prescribed column: its own first step, fixed */
-            w[c] = -1;
-            for (q = 0; q < 3; q++)
-                v0[3 * c + q] = (lay_pin_xyz(S, i, 1)[q] - lay_pin_xyz(S, i, 0)[q]) / S->h0;
-        } else if (S->pin && S->pin_src[c] >= 0) {
-            w[c] = -1; /* its first height blends into the prescribed ones */
-        }
     }
+    if (S->pin)
+        lay_pin_fit(S, tau, v0, w);
     /* the end columns of fans keep their direction: the wedge cells between
      * them and the first fan columns invert when they are bent toward the fan */
     for (c = 0; c < S->ncol; c++)
@@ -551,13 +549,13 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         }
     memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
     for (round = 0; round < LAY_FIT_ROUNDS; round++) {
-        lay_fit_sweeps(S, v, w);
+        lay_fit_sweeps(S, v, w, tau);
         if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
     }
     if (round == LAY_FIT_ROUNDS) {
         /* the others once more around the last frozen columns */
-        lay_fit_sweeps(S, v, w);
+        lay_fit_sweeps(S, v, w, tau);
         lay_fit_guard(S, start, faces, opt, v0, lmax, v, w);
     }
     gr_free(S->ctx, S->col_fix);
@@ -573,6 +571,7 @@ done:
     gr_free(S->ctx, v);
     gr_free(S->ctx, v0);
     gr_free(S->ctx, lmax);
+    gr_free(S->ctx, tau);
     return rc;
 }
 

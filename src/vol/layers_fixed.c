@@ -137,8 +137,23 @@ int lay_pin_rings(lay_state *S)
                 src[a] = src[b];
             }
         }
-    for (i = 0; i < S->cols->ncol; i++)
+    S->pin_n = (double *)gr_calloc(S->ctx, 3 * (size_t)S->cols->ncol + 3, sizeof(double));
+    if (!S->pin_n) {
+        gr_free(S->ctx, dist);
+        gr_free(S->ctx, src);
+        return GR_ENOMEM;
+    }
+    for (i = 0; i < S->cols->ncol; i++) {
+        int32_t j, u = S->cols->node[i];
+        double *n = S->pin_n + 3 * i;
         S->pin_col[i] = -1;
+        for (j = S->vf_start[u]; j < S->vf_start[u + 1]; j++) {
+            n[0] += S->fn[3 * S->vf[j]];
+            n[1] += S->fn[3 * S->vf[j] + 1];
+            n[2] += S->fn[3 * S->vf[j] + 2];
+        }
+        lay_vec3_unit(n);
+    }
     for (c = 0; c < S->ncol; c++) {
         v = S->col_node[c];
         S->pin_w[c] = 0;
@@ -153,6 +168,23 @@ int lay_pin_rings(lay_state *S)
     gr_free(S->ctx, dist);
     gr_free(S->ctx, src);
     return GR_OK;
+}
+
+/* Height of point k of prescribed column i over its wall node, along the
+ * mean normal of its faces. */
+static double lay_pin_nh(const lay_state *S, int32_t i, int32_t k)
+{
+    const double *a = lay_pin_xyz(S, i, 0), *b = lay_pin_xyz(S, i, k), *n = S->pin_n + 3 * i;
+    return (b[0] - a[0]) * n[0] + (b[1] - a[1]) * n[1] + (b[2] - a[2]) * n[2];
+}
+
+/* Fraction of prescribed column i's stack height below its layer k
+ * (normal heights: a leaning retained column gives its layer distribution,
+ * not its lean). */
+static double lay_pin_frac(const lay_state *S, int32_t i, int32_t k)
+{
+    double H = lay_pin_nh(S, i, S->L);
+    return H > 0 ? lay_pin_nh(S, i, k) / H : (double)k / (double)S->L;
 }
 
 /* Length of prescribed column i (wall node to top). */
@@ -182,9 +214,9 @@ void lay_pin_T(lay_state *S, int blend)
         int32_t i = lay_pinned(S, c), s = S->pin_src[c];
         if (i >= 0)
             S->col_T[c] = lay_pin_T_of(S, i);
-        else if (blend && s >= 0) /* its stack's length toward the prescribed one's */
+        else if (blend && s >= 0) /* toward the prescribed one's normal height */
             S->col_T[c] = (1 - S->pin_w[c]) * S->col_T[c] +
-                          S->pin_w[c] * lay_pin_height(S, s) / S->col_scale[c];
+                          S->pin_w[c] * fmax(0.0, lay_pin_nh(S, s, S->L));
     }
 }
 
@@ -194,23 +226,11 @@ void lay_pin_T(lay_state *S, int blend)
  * column's top stays. */
 double lay_pin_profile(const lay_state *S, int32_t c, int32_t k, double s, double s_top)
 {
-    int32_t i;
-    double w, f, H;
-    const double *a, *b, *t;
+    double w;
     if (!S->pin || S->pin_src[c] < 0 || lay_pinned(S, c) >= 0)
         return s;
-    i = S->pin_src[c];
     w = S->pin_w[c];
-    H = lay_pin_height(S, i);
-    if (!(H > 0))
-        return s;
-    a = lay_pin_xyz(S, i, 0);
-    b = lay_pin_xyz(S, i, k);
-    t = lay_pin_xyz(S, i, S->L);
-    /* the fraction of the stack below layer k, along the column */
-    f = ((b[0] - a[0]) * (t[0] - a[0]) + (b[1] - a[1]) * (t[1] - a[1]) +
-         (b[2] - a[2]) * (t[2] - a[2])) / (H * H);
-    return (1 - w) * s + w * f * s_top;
+    return (1 - w) * s + w * lay_pin_frac(S, S->pin_src[c], k) * s_top;
 }
 
 /* The prescribed columns' nodes, bit for bit. */
@@ -243,6 +263,79 @@ void lay_pin_dirs(lay_state *S)
             for (q = 0; q < 3; q++)
                 d[q] = b[q] - a[q];
             lay_vec3_unit(d);
+        }
+    }
+}
+
+/* Split columns: the retained sides at them are split as at a ridge end
+ * (diagonal from the column's node at layer k to the neighbour's at k + 1),
+ * so the new faces at them are too: they become ridge ends here (every
+ * layer a pyramid away from the node and a tetrahedron at it).  A face can
+ * be split round one node only. */
+int lay_pin_split(lay_state *S)
+{
+    int32_t i, f;
+    int k, n;
+    if (!S->cols->split)
+        return GR_OK;
+    for (i = 0; i < S->cols->ncol; i++)
+        if (S->cols->split[i])
+            S->ridge_end[S->cols->node[i]] = 1;
+    for (f = 0; f < S->nf; f++) {
+        const int32_t *t = S->tri + 3 * f;
+        for (k = n = 0; k < 3; k++)
+            n += S->ridge_end[t[k]];
+        if (n > 1) {
+            const double *p = S->x + 3 * (size_t)t[0];
+            return gr_error(S->ctx, GR_EINVAL,
+                            "layers: wall face %d (%d %d %d, near %g,%g,%g) has %d split "
+                            "columns or ridge ends: its stack can be split round one only",
+                            (int)f, (int)t[0], (int)t[1], (int)t[2], p[0], p[1], p[2], n);
+        }
+    }
+    return GR_OK;
+}
+
+/* 1 if every node of cell face v (n nodes) is on a prescribed column. */
+int lay_pin_face(const lay_state *S, const int32_t *v, int n)
+{
+    int k;
+    for (k = 0; k < n; k++) {
+        int32_t c = lay_col_of(S, v[k]);
+        if ((c < 0 ? S->pin[v[k]] : lay_pinned(S, c)) < 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* The first-height fit near the border (layers_dir.c): a prescribed
+ * column is fixed at its own first step, and its share of its faces'
+ * target is its first height (along the mean normal of its faces); a
+ * blended one starts from its blended first step (the profile of
+ * lay_pin_profile at the blended stack height of lay_pin_T) and its share
+ * is the blended first height, so that the faces' first heights go from
+ * the retained ones to first_height across the blend (the free corners of
+ * a face make up for a prescribed corner's lean). */
+void lay_pin_fit(const lay_state *S, double *tau, double *v0, double *w)
+{
+    int32_t c;
+    int q;
+    for (c = 0; c < S->ncol; c++) {
+        int32_t i = lay_pinned(S, c), s = S->pin_src[c];
+        tau[c] = 1;
+        if (i >= 0) {
+            tau[c] = lay_pin_nh(S, i, 1) / S->h0;
+            w[c] = -1;
+            for (q = 0; q < 3; q++)
+                v0[3 * c + q] = (lay_pin_xyz(S, i, 1)[q] - lay_pin_xyz(S, i, 0)[q]) / S->h0;
+        } else if (s >= 0) {
+            double wt = S->pin_w[c], T, rho;
+            T = (1 - wt) * S->total + wt * fmax(0.0, lay_pin_nh(S, s, S->L));
+            rho = (1 - wt) + wt * lay_pin_frac(S, s, 1) * T / S->h0;
+            /* the retained first height */
+            tau[c] = (1 - wt) + wt * lay_pin_nh(S, s, 1) / S->h0;
+            for (q = 0; q < 3; q++)
+                v0[3 * c + q] *= rho;
         }
     }
 }

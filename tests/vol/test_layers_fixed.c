@@ -79,6 +79,9 @@ typedef struct lf_case {
     int32_t L;
     int32_t *up, *down;        /* m1 node -> the node above / below (prisms), -1 */
     int32_t *up2;              /* the same above m2's nodes */
+    int32_t nsplit_cols;       /* first-run columns without prisms (ridge ends) */
+    uint8_t *wsplit;           /* wall nodes of those */
+    uint8_t *csplit;           /* border columns split so (cols.split) */
     uint8_t *in;               /* wall face in the patch */
     gr_mesh patch, m2;
     int32_t *pmap;             /* patch node -> wall node */
@@ -87,6 +90,7 @@ typedef struct lf_case {
     int32_t *cm1;              /* m1 id of each column point */
     int sym_axis;              /* -1, or the symmetry plane x[axis] = 0 */
     int32_t niface_edges;      /* border edges between prescribed columns */
+    int32_t niface_tri;        /* interface triangles (split sides) */
     double fh_inner;           /* first height ok beyond the blend (5 rings) */
     int32_t n_inner;           /* of this many faces */
 } lf_case;
@@ -104,6 +108,63 @@ static void lf_updown(const gr_mesh *m, int32_t **up, int32_t **down)
             (*up)[m->pri[6 * i + k]] = m->pri[6 * i + k + 3];
             (*down)[m->pri[6 * i + k + 3]] = m->pri[6 * i + k];
         }
+}
+
+static const int32_t *lf_cell(const gr_mesh *m, int kind, int32_t i)
+{
+    return kind == GR_TET ? m->tet + 4 * i : kind == GR_PYR ? m->pyr + 5 * i : m->pri + 6 * i;
+}
+
+static int32_t lf_ncell(const gr_mesh *m, int kind)
+{
+    return kind == GR_TET ? m->ntet : kind == GR_PYR ? m->npyr : m->npri;
+}
+
+/* Columns with no prism above them (ridge ends: every layer a pyramid and
+ * a tetrahedron): the node above is the nearest one joined by a cell edge
+ * (the layer heights are far below the wall's edge lengths). */
+static void lf_up_split(lf_case *C)
+{
+    const gr_mesh *m = &C->m1;
+    int32_t u, nsplit = 0;
+    C->wsplit = (uint8_t *)calloc((size_t)C->wall.nnode, 1);
+    for (u = 0; u < C->wall.nnode; u++) {
+        int32_t cur = u, prev = -1, k;
+        if (C->up[u] >= 0)
+            continue;
+        C->wsplit[u] = 1;
+        for (k = 0; k < C->L; k++) {
+            int32_t best = -1, i;
+            double bd = HUGE_VAL;
+            int kind, e;
+            for (kind = GR_TET; kind <= GR_PRI; kind++)
+                for (i = 0; i < lf_ncell(m, kind); i++) {
+                    const int32_t *c = lf_cell(m, kind, i);
+                    for (e = 0; e < gr_elem_nedge_tab[kind]; e++) {
+                        int32_t a = c[gr_elem_edge_tab[kind][e][0]], b = c[gr_elem_edge_tab[kind][e][1]];
+                        int32_t w = a == cur ? b : b == cur ? a : -1;
+                        double d = 0;
+                        int q;
+                        if (w < C->wall.nnode || w == prev)
+                            continue;
+                        for (q = 0; q < 3; q++)
+                            d += pow(m->xyz[3 * w + q] - m->xyz[3 * cur + q], 2);
+                        if (d < bd) {
+                            bd = d;
+                            best = w;
+                        }
+                    }
+                }
+            if (best < 0)
+                break;
+            C->up[cur] = best;
+            C->down[best] = cur;
+            prev = cur;
+            cur = best;
+        }
+        nsplit += k > 0;
+    }
+    C->nsplit_cols = nsplit;
 }
 
 /* The patch: wall faces whose centroid is within r of c and whose normal
@@ -202,12 +263,21 @@ static void lf_columns(lf_case *C)
     C->cout = (int32_t *)malloc(sizeof(int32_t) * (size_t)n * (size_t)(C->L + 1));
     C->cm1 = (int32_t *)malloc(sizeof(int32_t) * (size_t)n * (size_t)(C->L + 1));
     C->cxyz = (double *)malloc(sizeof(double) * 3 * (size_t)n * (size_t)(C->L + 1));
+    C->csplit = (uint8_t *)calloc((size_t)n + 1, 1);
     n = 0;
     C->cstart[0] = 0;
     for (v = 0; v < p->nnode; v++)
         if (bord[v]) {
             int32_t u = C->pmap[v], j;
             C->cnode[n] = v;
+            {
+                /* split: no first-run prism stands on the node */
+                int32_t i2;
+                C->csplit[n] = 1;
+                for (i2 = 0; i2 < C->m1.npri && C->csplit[n]; i2++)
+                    C->csplit[n] = C->m1.pri[6 * i2] != u && C->m1.pri[6 * i2 + 1] != u &&
+                                   C->m1.pri[6 * i2 + 2] != u;
+            }
             for (j = 0; j <= C->L; j++) {
                 int32_t at = n * (C->L + 1) + j;
                 C->cm1[at] = u;
@@ -290,38 +360,42 @@ static int32_t *lf_m2_to_m1(const lf_case *C)
     return map;
 }
 
-/* Every interface quad is a side face of a first-run prism, node for node
- * and bit for bit. */
+/* Every interface face (quad, or triangle where split) is a face of a
+ * first-run cell, node for node and bit for bit. */
 static void lf_check_iface(const lf_case *C, const int32_t *map, int32_t *nmatch)
 {
     const gr_mesh *a = &C->m1, *b = &C->m2;
-    lf_key *sk = (lf_key *)malloc(sizeof(lf_key) * 3 * (size_t)a->npri + 1), q;
+    size_t cap = 5 * (size_t)(a->ntet + a->npyr + a->npri) + 1;
+    lf_key *sk = (lf_key *)malloc(sizeof(lf_key) * cap), q;
     int32_t i, n = 0;
-    int f, k;
-    for (i = 0; i < a->npri; i++)
-        for (f = 2; f < 5; f++) {
-            int32_t v[4];
-            for (k = 0; k < 4; k++)
-                v[k] = a->pri[6 * i + gr_elem_face_tab[GR_PRI][f][1 + k]];
-            lf_key_make(&sk[n++], v, 4, i);
-        }
+    int f, k, kind;
+    for (kind = GR_TET; kind <= GR_PRI; kind++)
+        for (i = 0; i < lf_ncell(a, kind); i++)
+            for (f = 0; f < gr_elem_nface_tab[kind]; f++) {
+                const int8_t *ft = gr_elem_face_tab[kind][f];
+                int32_t v[4];
+                for (k = 0; k < ft[0]; k++)
+                    v[k] = lf_cell(a, kind, i)[ft[1 + k]];
+                lf_key_make(&sk[n++], v, ft[0], i);
+            }
     qsort(sk, (size_t)n, sizeof(lf_key), lf_key_cmp);
     *nmatch = 0;
-    for (i = 0; i < b->nquad; i++) {
+    for (i = 0; i < b->nquad + b->ntri; i++) {
+        int nv = i < b->nquad ? 4 : 3;
+        const int32_t *bv = i < b->nquad ? b->quad + 4 * i : b->tri + 3 * (i - b->nquad);
         int32_t v[4];
         int ok = 1;
-        if (b->quad_zone[i] != LF_IFACE)
+        if ((i < b->nquad ? b->quad_zone[i] : b->tri_zone[i - b->nquad]) != LF_IFACE)
             continue;
-        for (k = 0; k < 4; k++) {
-            v[k] = map[b->quad[4 * i + k]];
+        for (k = 0; k < nv; k++) {
+            v[k] = map[bv[k]];
             ok &= v[k] >= 0 && memcmp(a->xyz + 3 * (size_t)(v[k] < 0 ? 0 : v[k]),
-                                      b->xyz + 3 * (size_t)b->quad[4 * i + k],
-                                      3 * sizeof(double)) == 0;
+                                      b->xyz + 3 * (size_t)bv[k], 3 * sizeof(double)) == 0;
         }
         GR_CHECK(ok);
         if (!ok)
             continue;
-        lf_key_make(&q, v, 4, 0);
+        lf_key_make(&q, v, nv, 0);
         if (bsearch(&q, sk, (size_t)n, sizeof(lf_key), lf_key_cmp))
             (*nmatch)++;
     }
@@ -341,20 +415,30 @@ static int64_t lf_positive(const gr_mesh *m, int64_t *nel)
     return npos;
 }
 
-/* The wall face under a first-run prism (down its columns), or -1. */
-static int32_t lf_prism_face(const lf_case *C, const lf_key *wk, const int32_t *p)
+/* The wall face under a first-run cell (down its columns: three distinct
+ * wall nodes), or -1. */
+static int32_t lf_cell_face(const lf_case *C, const lf_key *wk, const int32_t *p, int nv)
 {
     int32_t v[3];
     lf_key q;
     const lf_key *hit;
-    int k;
-    for (k = 0; k < 3; k++) {
-        v[k] = p[k];
-        while (v[k] >= C->wall.nnode && C->down[v[k]] >= 0)
-            v[k] = C->down[v[k]];
-        if (v[k] >= C->wall.nnode)
+    int k, n = 0, j;
+    for (k = 0; k < nv; k++) {
+        int32_t w = p[k];
+        while (w >= C->wall.nnode && C->down[w] >= 0)
+            w = C->down[w];
+        if (w >= C->wall.nnode)
             return -1;
+        for (j = 0; j < n && v[j] != w; j++)
+            ;
+        if (j == n) {
+            if (n == 3)
+                return -1;
+            v[n++] = w;
+        }
     }
+    if (n != 3)
+        return -1;
     lf_key_make(&q, v, 3, 0);
     hit = (const lf_key *)bsearch(&q, wk, (size_t)C->wall.ntri, sizeof(lf_key), lf_key_cmp);
     return hit ? hit->id : -1;
@@ -369,7 +453,7 @@ static void lf_push(gr_mesh *u, int kind, const int32_t *v, const int32_t *map)
         dst[k] = map ? map[v[k]] : v[k];
 }
 
-/* Retained first-run cells (all but the prisms over the patch) and the new
+/* Retained first-run cells (all but the cells over the patch) and the new
  * cells in one mesh: positive, and its open faces are the wall and the two
  * tops only (so every other face is on exactly two cells). */
 static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
@@ -381,7 +465,7 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
     int32_t i, nn, nbad = 0, *nbr = NULL;
     uint8_t *top;
     int64_t nel = 0, npos;
-    int k;
+    int k, kind;
     for (i = 0; i < C->wall.ntri; i++)
         lf_key_make(&wk[i], C->wall.tri + 3 * i, 3, i);
     qsort(wk, (size_t)C->wall.ntri, sizeof(lf_key), lf_key_cmp);
@@ -404,18 +488,16 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
     u.tet = (int32_t *)malloc(sizeof(int32_t) * 4 * (size_t)(a->ntet + b->ntet + 1));
     u.pyr = (int32_t *)malloc(sizeof(int32_t) * 5 * (size_t)(a->npyr + b->npyr + 1));
     u.pri = (int32_t *)malloc(sizeof(int32_t) * 6 * (size_t)(a->npri + b->npri + 1));
-    for (i = 0; i < a->ntet; i++)
-        lf_push(&u, GR_TET, a->tet + 4 * i, NULL);
-    for (i = 0; i < a->npyr; i++)
-        lf_push(&u, GR_PYR, a->pyr + 5 * i, NULL);
     *nremoved = 0;
-    for (i = 0; i < a->npri; i++) {
-        int32_t f = lf_prism_face(C, wk, a->pri + 6 * i);
-        if (f >= 0 && C->in[f])
-            (*nremoved)++;
-        else
-            lf_push(&u, GR_PRI, a->pri + 6 * i, NULL);
-    }
+    for (kind = GR_TET; kind <= GR_PRI; kind++)
+        for (i = 0; i < lf_ncell(a, kind); i++) {
+            int nv = kind == GR_TET ? 4 : kind == GR_PYR ? 5 : 6;
+            int32_t f = lf_cell_face(C, wk, lf_cell(a, kind, i), nv);
+            if (f >= 0 && C->in[f])
+                (*nremoved)++;
+            else
+                lf_push(&u, kind, lf_cell(a, kind, i), NULL);
+        }
     for (i = 0; i < b->ntet; i++)
         lf_push(&u, GR_TET, b->tet + 4 * i, map);
     for (i = 0; i < b->npyr; i++)
@@ -504,6 +586,8 @@ static void lf_free(lf_case *C)
     free(C->cout);
     free(C->cxyz);
     free(C->cm1);
+    free(C->csplit);
+    free(C->wsplit);
 }
 
 static void lf_opts(gr_layer_opts *o, double h0, int32_t n)
@@ -524,6 +608,7 @@ static void lf_cols(const lf_case *C, gr_layer_columns *cols)
     cols->xyz = C->cxyz;
     cols->iface_zone = LF_IFACE;
     cols->out_node = C->cout;
+    cols->split = C->csplit;
 }
 
 /* The whole check on one wall: first run (options o), patch, second run
@@ -546,6 +631,7 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
         return;
     C->L = r1.nlayers;
     lf_updown(&C->m1, &C->up, &C->down);
+    lf_up_split(C);
     lf_cut(C, c, r, nrm);
     lf_columns(C);
     GR_CHECK(C->ncol > 0);
@@ -563,7 +649,16 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
     for (i = 0; i < C->cstart[C->ncol]; i++)
         GR_CHECK(memcmp(C->m2.xyz + 3 * (size_t)C->cout[i], C->m1.xyz + 3 * (size_t)C->cm1[i],
                         3 * sizeof(double)) == 0);
-    GR_CHECK_EQ(r2.niface_faces, C->niface_edges * C->L);
+    {
+        int32_t nq = 0, nt = 0;
+        for (i = 0; i < C->m2.nquad; i++)
+            nq += C->m2.quad_zone[i] == LF_IFACE;
+        for (i = 0; i < C->m2.ntri; i++)
+            nt += C->m2.tri_zone[i] == LF_IFACE;
+        GR_CHECK_EQ(nq + nt, r2.niface_faces);
+        GR_CHECK_EQ(nq + nt / 2, C->niface_edges * C->L);
+        C->niface_tri = nt;
+    }
     npos = lf_positive(&C->m2, &nel);
     GR_CHECK_EQ(npos, nel);
     map = lf_m2_to_m1(C);
@@ -594,7 +689,17 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
             dmax = sqrt(d / h);
     }
     lf_check_union(C, map, &nrem);
-    GR_CHECK_EQ(nrem, C->patch.ntri * C->L);
+    {
+        /* a prism per layer, a pyramid and a tetrahedron at ridge ends */
+        int32_t want = 0, f;
+        for (f = 0; f < C->patch.ntri; f++) {
+            int sp = 0, k;
+            for (k = 0; k < 3; k++)
+                sp |= C->wsplit[C->pmap[C->patch.tri[3 * f + k]]];
+            want += (sp ? 2 : 1) * C->L;
+        }
+        GR_CHECK_EQ(nrem, want);
+    }
     C->fh_inner = lf_fh_inner(C, 5, o2->first_height, &C->n_inner);
     free(map);
     printf("  %s: wall %d faces, patch %d faces, %d prescribed columns, %d interface quads "
@@ -710,6 +815,48 @@ static void test_naca_half(void)
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(r.nsym_quads > 0);
     GR_CHECK(C.niface_edges < C.ncol); /* an open arc */
+    lf_free(&C);
+}
+
+/* A patch at a ridge end: NACA wing at convex_angle 85 (test_layers'
+ * ridge_ends), the trailing edge ends at the flat tip's corners, where
+ * every layer of every face is a pyramid and a tetrahedron; the patch is
+ * the tip faces near the +y corner, whose column is on its border: a split
+ * column, so the new faces there are split the same way and the interface
+ * has triangles. */
+static void test_ridge_end(void)
+{
+    lf_case C;
+    gr_layer_opts o;
+    gr_shape_opts so;
+    gr_layer_report r;
+    double c[3], side[3] = {0, 1, 0}, best = -HUGE_VAL;
+    int32_t v, b = -1, i, nsplit = 0;
+    memset(&C, 0, sizeof C);
+    memset(&so, 0, sizeof so);
+    so.n = 12;
+    so.span = 1;
+    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
+    for (v = 0; v < C.wall.nnode; v++) {
+        const double *p = C.wall.xyz + 3 * v;
+        if (p[0] + p[1] > best) {
+            best = p[0] + p[1];
+            b = v;
+        }
+    }
+    memcpy(c, C.wall.xyz + 3 * b, sizeof c);
+    c[0] -= 0.1;
+    lf_opts(&o, 0.002, 6);
+    o.convex_angle = 85;
+    lf_case_run("ridge_end", &C, &o, &o, c, 0.2, side, &r);
+    for (i = 0; i < C.ncol; i++)
+        nsplit += C.csplit[i];
+    printf("    %d first-run ridge-end columns, %d split border columns, %d interface "
+           "triangles\n", (int)C.nsplit_cols, (int)nsplit, (int)C.niface_tri);
+    GR_CHECK(C.nsplit_cols > 0);
+    GR_CHECK(nsplit > 0);
+    GR_CHECK(C.niface_tri > 0);
+    GR_CHECK(r.nridge_end_faces > 0);
     lf_free(&C);
 }
 
@@ -831,6 +978,7 @@ int main(void)
     GR_RUN(test_sphere);
     GR_RUN(test_naca);
     GR_RUN(test_naca_half);
+    GR_RUN(test_ridge_end);
     GR_RUN(test_bad_columns);
     gr_ctx_destroy(lf_ctx);
     return gr_test_end("test_layers_fixed");
