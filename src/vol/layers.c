@@ -730,6 +730,11 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
     if (!rc) {
         lay_pin_out(&S);
         lay_log_fans(&S, fh_ok, nred);
+        if (S.pin)
+            gr_log(ctx, GR_LOG_INFO,
+                   "layers: %d prescribed columns, interface %d quads and %d triangles "
+                   "(zone %d)", (int)S.cols->ncol, (int)(S.ifq.n / 4), (int)(S.ift.n / 3),
+                   (int)S.cols->iface_zone);
     }
     if (!rc && rep) {
         memset(rep, 0, sizeof *rep);
