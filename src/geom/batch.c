@@ -28,16 +28,7 @@ typedef struct batch_job {
 static void batch_nearest_run(void *user, int32_t lo, int32_t hi)
 {
     const batch_job *j = (const batch_job *)user;
-    int32_t k, r = -1;
-    for (k = lo; k < hi; k++) {
-        size_t i = (size_t)j->order[k];
-        double d, *c = j->closest ? j->closest + 3 * i : NULL;
-        r = gr_octree_nearest_tri_from(j->t, j->p + 3 * i, r, c, &d);
-        if (j->id)
-            j->id[i] = r;
-        if (j->dist)
-            j->dist[i] = d;
-    }
+    gr_octree_nearest_run(j->t, j->p, j->order + lo, hi - lo, j->id, j->closest, j->dist);
 }
 
 static void batch_winding_run(void *user, int32_t lo, int32_t hi)

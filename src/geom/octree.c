@@ -866,6 +866,137 @@ static int oct_qnodes(gr_ctx *ctx, gr_octree *t)
     return GR_OK;
 }
 
+/* ---- free boxes: where a batch query may start below the root ---- */
+
+/* A node's free box F: no item outside the node's subtree has a box that
+ * meets the interior of F.  So a query whose ball of candidates (radius:
+ * the bound from its first best) lies inside F needs only the subtree, and
+ * a batch query starts there instead of at the root (the ten levels above
+ * a leaf were a third of the node visits).  Built top-down: F of the root
+ * is all space; F of a child is its parent's F cut, plane by plane, so
+ * that it misses the boxes of its siblings and of the parent's own items
+ * (each of which holds every item of its kind outside the child below the
+ * parent).  A cut is a face of the obstacle, chosen to keep the most of
+ * the child's box grown by a quarter of its size (a heuristic: any choice
+ * gives a valid F).  An F that would lose the child's box entirely is
+ * empty (lo > hi), as is every F below a node with many own items. */
+#define OCT_FREE_OWN 16
+
+typedef struct gr_octree_free oct_free;
+
+/* The measure of F (lo, hi) within the box k (lo, hi): product of the
+ * overlaps' extents, 0 when empty. */
+static double oct_free_keep(const double f[6], const double k[6])
+{
+    double v = 1.0;
+    int a;
+    for (a = 0; a < 3; a++) {
+        double l = f[a] > k[a] ? f[a] : k[a], h = f[3 + a] < k[3 + a] ? f[3 + a] : k[3 + a];
+        v *= h > l ? h - l : 0.0;
+    }
+    return v;
+}
+
+/* Cut f (double copy of float faces) so that its interior misses the box
+ * o (float lo, hi); keeps the most of k.  Returns 0 when nothing of k is
+ * left. */
+static int oct_free_cut(double f[6], const double k[6], const float ol[3], const float oh[3])
+{
+    double best = -1.0, g[6];
+    int a, side, ba = -1, bs = 0;
+    for (a = 0; a < 3; a++)
+        if (!((double)ol[a] < f[3 + a] && (double)oh[a] > f[a]))
+            return 1; /* already apart */
+    for (a = 0; a < 3; a++)
+        for (side = 0; side < 2; side++) {
+            double keep;
+            memcpy(g, f, sizeof g);
+            if (side == 0)
+                g[3 + a] = (double)ol[a] < g[3 + a] ? (double)ol[a] : g[3 + a];
+            else
+                g[a] = (double)oh[a] > g[a] ? (double)oh[a] : g[a];
+            keep = oct_free_keep(g, k);
+            if (keep > best) {
+                best = keep;
+                ba = a;
+                bs = side;
+            }
+        }
+    if (!(best > 0.0))
+        return 0;
+    if (bs == 0)
+        f[3 + ba] = (double)ol[ba] < f[3 + ba] ? (double)ol[ba] : f[3 + ba];
+    else
+        f[ba] = (double)oh[ba] > f[ba] ? (double)oh[ba] : f[ba];
+    return 1;
+}
+
+static void oct_free_child(const gr_octree *t, const oct_qnode *q, const oct_free *fp, int j,
+                           oct_free *fc)
+{
+    double f[6], k[6];
+    int a, i, ok = 1;
+    for (a = 0; a < 3; a++) {
+        double l = (double)q->lo[a][j], h = (double)q->hi[a][j], m = 0.25 * (h - l);
+        f[a] = (double)fp->lo[a];
+        f[3 + a] = (double)fp->hi[a];
+        k[a] = l - m;
+        k[3 + a] = h + m;
+    }
+    if (fp->lo[0] > fp->hi[0] || q->nown > OCT_FREE_OWN)
+        ok = 0;
+    for (i = 0; ok && i < q->nchild; i++) {
+        float ol[3], oh[3];
+        if (i == j)
+            continue;
+        for (a = 0; a < 3; a++) {
+            ol[a] = q->lo[a][i];
+            oh[a] = q->hi[a][i];
+        }
+        ok = oct_free_cut(f, k, ol, oh);
+    }
+    for (i = 0; ok && i < q->nown; i++) {
+        const float *bx = t->tb + 6 * (size_t)(q->begin + i);
+        ok = oct_free_cut(f, k, bx, bx + 3);
+    }
+    for (a = 0; a < 3; a++) { /* faces of float boxes or infinities: exact */
+        fc->lo[a] = ok ? (float)f[a] : HUGE_VALF;
+        fc->hi[a] = ok ? (float)f[3 + a] : -HUGE_VALF;
+    }
+}
+
+static int oct_free_boxes(gr_ctx *ctx, gr_octree *t)
+{
+    oct_free *fr;
+    int32_t i;
+    int a, j;
+    fr = (oct_free *)gr_alloc(ctx, (size_t)t->nnode, sizeof *fr);
+    if (!fr)
+        return GR_ENOMEM;
+    for (i = 0; i < t->nnode; i++) { /* below the nearest leaves: empty, never read */
+        for (a = 0; a < 3; a++) {
+            fr[i].lo[a] = HUGE_VALF;
+            fr[i].hi[a] = -HUGE_VALF;
+        }
+        fr[i].parent = -1;
+        fr[i].end = t->node[i].end;
+    }
+    for (a = 0; a < 3; a++) {
+        fr[0].lo[a] = -HUGE_VALF;
+        fr[0].hi[a] = HUGE_VALF;
+    }
+    fr[0].parent = -1;
+    for (i = 0; i < t->nnode; i++) { /* parents before children (breadth-first) */
+        const oct_qnode *q = &t->qn[i];
+        for (j = 0; j < q->nchild; j++) {
+            oct_free_child(t, q, &fr[i], j, &fr[q->child + j]);
+            fr[q->child + j].parent = i;
+        }
+    }
+    t->qf = fr;
+    return GR_OK;
+}
+
 static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tri,
                      int32_t n, gr_octree **out)
 {
@@ -1008,6 +1139,8 @@ static int oct_build(gr_ctx *ctx, int kind, const double *xyz, const int32_t *tr
     oct_boxes(t);
     if (kind == GR_OCTREE_TRIS)
         rc = oct_qnodes(ctx, t);
+    if (kind == GR_OCTREE_TRIS && rc == GR_OK)
+        rc = oct_free_boxes(ctx, t);
 done:
     gr_free(ctx, b.key);
     gr_free(ctx, b.key2);
@@ -1041,6 +1174,7 @@ void gr_octree_free(gr_ctx *ctx, gr_octree *t)
     gr_free(ctx, t->item);
     gr_free(ctx, t->wn);
     gr_free(ctx, t->qn_mem);
+    gr_free(ctx, (void *)t->qf);
     gr_free(ctx, t->tv);
     gr_free(ctx, t->tb);
     gr_free(ctx, t->tq_mem);
@@ -1098,6 +1232,7 @@ typedef struct oct_best {
     double d, lim, cp[3];
     double slack; /* of the plane and edge bound (oct_tri_lb2) */
     int32_t hint; /* a triangle already counted in (d, id) */
+    int32_t pos;  /* item position of id (-1: none) */
 } oct_best;
 
 /* Squared distance from p to a float box (exact gaps, rounded squares:
@@ -1120,28 +1255,29 @@ static double oct_tri_box_d2(const float *bx, const double p[3])
 /* Own triangles of a node against the best so far: the float box first
  * (rounded outwards, so the bound is a lower one), then the plane and
  * edge bound, then the exact distance from the coordinate copy. */
-static void oct_scan_tris(const gr_octree *t, const oct_qnode *q, const oct_qpoint *qp,
+static void oct_scan_tris(const gr_octree *t, int32_t begin, int32_t n, const oct_qpoint *qp,
                           oct_best *b)
 {
-    const float *bx = t->tb + 6 * (size_t)q->begin;
+    const float *bx = t->tb + 6 * (size_t)begin;
     const double *p = qp->p;
     int32_t k;
-    for (k = 0; k < q->nown; k++, bx += 6) {
+    for (k = begin; k < begin + n; k++, bx += 6) {
         double d, cp[3];
         const double *v;
         int32_t id;
         if (oct_tri_box_d2(bx, p) > b->lim)
             continue;
-        if (b->unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)(q->begin + k), p, b->slack) > b->lim)
+        if (b->unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, p, b->slack) > b->lim)
             continue;
-        v = t->tv + 9 * (size_t)(q->begin + k);
-        id = t->item[q->begin + k];
+        v = t->tv + 9 * (size_t)k;
+        id = t->item[k];
         if (id == b->hint)
             continue;
         d = b->unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
         if (d < b->d || (d == b->d && id < b->id)) {
             b->d = d;
             b->id = id;
+            b->pos = k;
             b->lim = oct_limit(t, d * d);
             b->cp[0] = cp[0];
             b->cp[1] = cp[1];
@@ -1240,20 +1376,15 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
     return gr_octree_nearest_tri_from(t, p, -1, closest, dist);
 }
 
-int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_t hint,
-                                   double closest[3], double *dist)
+/* The start of a nearest query at a finite p: the point's float
+ * roundings and the best so far, the hint triangle when there is one. */
+static void oct_query_init(const gr_octree *t, const double p[3], int32_t hint,
+                           const double *hv, int32_t hpos, oct_qpoint *qpo, oct_best *bo)
 {
-    oct_qentry stack[GR_OCTREE_STACK];
     oct_qpoint qp;
-    double pm;
     oct_best b;
-    int sp, a;
-    if (dist)
-        *dist = HUGE_VAL;
-    if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
-        return -1;
-    if (!(p[0] - p[0] + p[1] - p[1] + p[2] - p[2] == 0.0))
-        return -1; /* NaN or infinite: no triangle is nearer than another */
+    double pm;
+    int a;
     b.id = b.hint = -1;
     b.d = b.lim = HUGE_VAL;
     b.cp[0] = b.cp[1] = b.cp[2] = 0.0;
@@ -1261,11 +1392,12 @@ int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_
     pm = pm > fabs(p[2]) ? pm : fabs(p[2]);
     b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
     b.slack = t->qslack > pm * 0x1p-36 ? t->qslack : pm * 0x1p-36;
-    if (hint >= 0 && hint < t->nitem) { /* a first best: prunes from the root down */
-        double v[9], cp[3], d;
-        gr_octree_tri_xyz(t, hint, v);
-        d = b.unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
+    b.pos = -1;
+    if (hv) { /* a first best: prunes from the root down */
+        double cp[3], d;
+        d = b.unscaled ? gr_closest_point_tri_unscaled(p, hv, cp) : gr_closest_point_tri(p, hv, cp);
         b.id = b.hint = hint;
+        b.pos = hpos;
         b.d = d;
         b.lim = oct_limit(t, d * d);
         b.cp[0] = cp[0];
@@ -1278,28 +1410,147 @@ int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_
         qp.pl[a] = oct_down(p[a]);
         qp.pu[a] = oct_up(p[a]);
     }
-    if (t->qn[0].nown > 0)
-        oct_scan_tris(t, &t->qn[0], &qp, &b);
-    sp = oct_push_qchildren(t, 0, &qp, b.lim, stack, 0);
+    *qpo = qp;
+    *bo = b;
+}
+
+static void oct_query_end(const oct_best *b, double closest[3], double *dist)
+{
+    if (closest && b->id >= 0) {
+        closest[0] = b->cp[0];
+        closest[1] = b->cp[1];
+        closest[2] = b->cp[2];
+    }
+    if (dist)
+        *dist = b->d;
+}
+
+static int oct_finite3(const double p[3])
+{
+    return p[0] - p[0] + p[1] - p[1] + p[2] - p[2] == 0.0;
+}
+
+/* Depth-first from node s (the root, or a node whose free box holds the
+ * ball of candidates), nearest child first. */
+static void oct_walk(const gr_octree *t, int32_t s, const oct_qpoint *qp, oct_best *b)
+{
+    oct_qentry stack[GR_OCTREE_STACK];
+    int sp;
+    if (t->qn[s].nown > 0)
+        oct_scan_tris(t, t->qn[s].begin, t->qn[s].nown, qp, b);
+    sp = oct_push_qchildren(t, s, qp, b->lim, stack, 0);
     while (sp > 0) {
         const oct_qentry e = stack[--sp];
         const oct_qnode *q;
-        if (e.d2 > b.lim)
+        if (e.d2 > b->lim)
             continue;
         q = &t->qn[e.node];
         if (q->nown > 0)
-            oct_scan_tris(t, q, &qp, &b);
+            oct_scan_tris(t, q->begin, q->nown, qp, b);
         if (q->nchild > 0)
-            sp = oct_push_qchildren(t, e.node, &qp, b.lim, stack, sp);
+            sp = oct_push_qchildren(t, e.node, qp, b->lim, stack, sp);
     }
-    if (closest && b.id >= 0) {
-        closest[0] = b.cp[0];
-        closest[1] = b.cp[1];
-        closest[2] = b.cp[2];
-    }
+}
+
+int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_t hint,
+                                   double closest[3], double *dist)
+{
+    oct_qpoint qp;
+    oct_best b;
+    double v[9];
     if (dist)
-        *dist = b.d;
+        *dist = HUGE_VAL;
+    if (!t || !p || t->kind != GR_OCTREE_TRIS || t->nitem == 0)
+        return -1;
+    if (!oct_finite3(p))
+        return -1; /* NaN or infinite: no triangle is nearer than another */
+    if (hint >= 0 && hint < t->nitem) {
+        gr_octree_tri_xyz(t, hint, v);
+        oct_query_init(t, p, hint, v, -1, &qp, &b);
+    } else {
+        oct_query_init(t, p, -1, NULL, -1, &qp, &b);
+    }
+    oct_walk(t, 0, &qp, &b);
+    oct_query_end(&b, closest, dist);
     return b.id;
+}
+
+/* ---- batches of nearest queries ---- */
+
+/* Whether the ball about p of radius r lies inside node s's free box
+ * (strictly, with room for the rounding of the differences). */
+static int oct_free_fits(const gr_octree *t, int32_t s, const double p[3], double r)
+{
+    const oct_free *f = &t->qf[s];
+    return p[0] - (double)f->lo[0] > r && (double)f->hi[0] - p[0] > r &&
+           p[1] - (double)f->lo[1] > r && (double)f->hi[1] - p[1] > r &&
+           p[2] - (double)f->lo[2] > r && (double)f->hi[2] - p[2] > r;
+}
+
+/* The node to start from: up from s while the ball does not fit, then
+ * down along the path to item position pos while it does. */
+static int32_t oct_free_start(const gr_octree *t, int32_t s, int32_t pos, const double p[3],
+                              double r)
+{
+    while (s > 0 && !oct_free_fits(t, s, p, r))
+        s = t->qf[s].parent;
+    for (;;) {
+        const oct_qnode *q = &t->qn[s];
+        int32_t c = -1;
+        int j;
+        for (j = 0; j < q->nchild; j++)
+            if (pos < t->qf[q->child + j].end) {
+                c = q->child + j;
+                break;
+            }
+        if (c < 0 || pos < t->qn[c].begin || !oct_free_fits(t, c, p, r))
+            return s;
+        s = c;
+    }
+}
+
+void gr_octree_nearest_run(const gr_octree *t, const double *p, const int32_t *order,
+                           int32_t n, int32_t *id, double *closest, double *dist)
+{
+    int32_t k, pos = -1, s = 0;
+    if (!t || t->kind != GR_OCTREE_TRIS || t->nitem == 0) {
+        for (k = 0; k < n; k++) {
+            size_t i = (size_t)order[k];
+            if (id)
+                id[i] = -1;
+            if (dist)
+                dist[i] = HUGE_VAL;
+        }
+        return;
+    }
+    for (k = 0; k < n; k++) {
+        size_t i = (size_t)order[k];
+        const double *x = p + 3 * i;
+        double d = HUGE_VAL;
+        int32_t r = -1;
+        if (k + 8 < n) /* the points are scattered in memory: ask early */
+            OCT_PREFETCH(p + 3 * (size_t)order[k + 8]);
+        if (oct_finite3(x)) {
+            oct_best b;
+            oct_qpoint qp;
+            if (pos >= 0) { /* the previous answer, from the records: in the cache */
+                oct_query_init(t, x, t->item[pos], t->tv + 9 * (size_t)pos, pos, &qp, &b);
+                /* the candidates' ball, grown by more than the rounding */
+                s = oct_free_start(t, s, pos, x, sqrt(b.lim) * (1.0 + 0x1p-40));
+            } else {
+                oct_query_init(t, x, -1, NULL, -1, &qp, &b);
+                s = 0;
+            }
+            oct_walk(t, s, &qp, &b);
+            oct_query_end(&b, closest ? closest + 3 * i : NULL, &d);
+            r = b.id;
+            pos = b.pos;
+        }
+        if (id)
+            id[i] = r;
+        if (dist)
+            dist[i] = d;
+    }
 }
 
 /* Max-heap on (d2, id) in d2[0..m), id[0..m). */

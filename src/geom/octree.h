@@ -52,6 +52,16 @@ typedef struct gr_octree_wn {
  * coordinates copied in item order. */
 struct gr_octree_qnode;
 
+/* A node's free box (see octree.c): no item outside the node's subtree
+ * has a box that meets its interior (empty when lo > hi).  Batch queries
+ * start at the deepest node whose free box holds their ball of
+ * candidates. */
+struct gr_octree_free {
+    float lo[3], hi[3];
+    int32_t parent;      /* -1 for the root */
+    int32_t end;         /* as node[].end */
+};
+
 struct gr_octree {
     int32_t kind;           /* GR_OCTREE_TRIS or GR_OCTREE_POINTS */
     int32_t nitem;
@@ -64,6 +74,7 @@ struct gr_octree {
     double lo[3], hi[3];    /* exact bounding box of all items */
     const struct gr_octree_qnode *qn; /* nnode, 64-byte aligned; NULL for points */
     void *qn_mem;           /* the allocation qn lies in */
+    const struct gr_octree_free *qf; /* nnode free boxes (octree.c); NULL for points */
     double *tv;             /* 9 * nitem: triangle item[k]'s vertices at 9 k */
     float *tb;              /* 6 * nitem: its box (lo, hi), rounded outwards */
     float *tq;              /* 16 * nitem: its plane and edge bound (octree.c), 64-byte aligned */
@@ -85,6 +96,13 @@ int gr_octree_segment_walk(const gr_octree *t, const double p[3], const double q
  * index, whatever the hint), found faster when the hint is near. */
 int32_t gr_octree_nearest_tri_from(const gr_octree *t, const double p[3], int32_t hint,
                                    double closest[3], double *dist);
+
+/* gr_octree_nearest_tri for the points p + 3 order[k], k in [0, n), into
+ * id[order[k]], closest and dist (each may be NULL), bit for bit; each
+ * query starts from its predecessor's answer, read from the tree's own
+ * copy (in the cache), so it is fast when the points are in Morton order. */
+void gr_octree_nearest_run(const gr_octree *t, const double *p, const int32_t *order, int32_t n,
+                           int32_t *id, double *closest, double *dist);
 
 /* The 9 coordinates of triangle i of a triangle tree. */
 void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9]);

@@ -837,6 +837,152 @@ static void test_batches(void)
     free(w);
 }
 
+/* A gridded unit sphere (6 n^2 quads split in two), with extra triangles
+ * appended: repeats of existing ones, zero-area ones (a repeated vertex)
+ * and a few large ones that stay high in the tree. */
+static void sphere_soup(soup *s, int n, int nrep, int nzero, int nbig)
+{
+    static const double f[6][9] = {
+        {0, 0, 0, 0, 0, 1, 0, 1, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1},
+        {0, 0, 0, 1, 0, 0, 0, 0, 1}, {0, 1, 0, 0, 0, 1, 1, 0, 0},
+        {0, 0, 0, 0, 1, 0, 1, 0, 0}, {0, 0, 1, 1, 0, 0, 0, 1, 0}};
+    int32_t m = n + 1, nn = 0, nt = 0, base, k;
+    int face, i, j, a;
+    s->xyz = (double *)malloc(sizeof(double) * 3 * (size_t)(6 * m * m));
+    s->tri = (int32_t *)malloc(sizeof(int32_t) * 3 * (size_t)(12 * n * n + nrep + nzero + nbig));
+    for (face = 0; face < 6; face++) {
+        base = nn;
+        for (j = 0; j <= n; j++)
+            for (i = 0; i <= n; i++) {
+                double *x = s->xyz + 3 * nn++, r;
+                for (a = 0; a < 3; a++)
+                    x[a] = 2.0 * (f[face][a] + f[face][3 + a] * i / n + f[face][6 + a] * j / n) - 1.0;
+                r = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+                for (a = 0; a < 3; a++)
+                    x[a] = x[a] / r * (1.0 + 0.05 * sin(3.0 * x[a]));
+            }
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) {
+                int32_t p00 = base + j * m + i, *tr = s->tri + 3 * nt;
+                tr[0] = p00, tr[1] = p00 + 1, tr[2] = p00 + m + 1;
+                tr[3] = p00, tr[4] = p00 + m + 1, tr[5] = p00 + m;
+                nt += 2;
+            }
+    }
+    for (k = 0; k < nrep + nzero + nbig; k++, nt++) {
+        int32_t *tr = s->tri + 3 * nt, src = irand(12 * n * n);
+        if (k < nrep) {
+            memcpy(tr, s->tri + 3 * src, 3 * sizeof *tr);
+        } else if (k < nrep + nzero) {
+            tr[0] = tr[1] = s->tri[3 * src];
+            tr[2] = s->tri[3 * src + 2];
+        } else {
+            tr[0] = irand(nn), tr[1] = irand(nn), tr[2] = irand(nn);
+        }
+    }
+    s->nnode = nn;
+    s->ntri = nt;
+}
+
+/* Every free box (octree.h) misses every item outside its node's subtree;
+ * returns how many nodes below the root have a non-empty one. */
+static int32_t check_free_boxes(const gr_octree *t)
+{
+    int32_t i, k, nfree = 0, bad = 0;
+    int a;
+    for (i = 0; i < t->nnode; i++) {
+        const struct gr_octree_free *f = &t->qf[i];
+        if (!(f->lo[0] < f->hi[0] && f->lo[1] < f->hi[1] && f->lo[2] < f->hi[2]))
+            continue;
+        nfree += i > 0;
+        GR_CHECK_EQ(f->end, t->node[i].end);
+        for (k = 0; k < t->nitem; k++) {
+            double v[9], lo[3], hi[3];
+            int apart = 0;
+            if (k >= t->node[i].begin && k < t->node[i].end)
+                continue;
+            gr_octree_tri_xyz(t, t->item[k], v);
+            box_of(v, 3, lo, hi);
+            for (a = 0; a < 3; a++)
+                apart |= hi[a] <= (double)f->lo[a] || lo[a] >= (double)f->hi[a];
+            bad += !apart;
+        }
+    }
+    GR_CHECK_EQ(bad, 0);
+    return nfree;
+}
+
+/* A batch starts each query at the deepest node whose free box holds its
+ * ball of candidates: dense queries near a surface (with repeated points,
+ * repeated and zero-area triangles, big triangles high in the tree) give
+ * the single queries' answers bit for bit, and brute force's; the free
+ * boxes are valid and some balls do fit below the root. */
+static void test_batch_free_start(void)
+{
+    gr_ctx *ctx;
+    gr_octree *t;
+    soup s;
+    int32_t nq = gr_test_quick() ? 4000 : 20000, q, *id, nfit = 0, i;
+    int32_t bad = 0, badb = 0, th;
+    double *p, *d, *cp;
+    gr_ctx_create(&ctx);
+    sphere_soup(&s, gr_test_quick() ? 12 : 20, 200, 100, 6);
+    GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
+    GR_CHECK(check_free_boxes(t) > 10);
+    p = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
+    d = (double *)malloc(sizeof(double) * (size_t)nq);
+    cp = (double *)malloc(sizeof(double) * 3 * (size_t)nq);
+    id = (int32_t *)malloc(sizeof(int32_t) * (size_t)nq);
+    for (q = 0; q < nq; q++) {
+        double v[9], u = urand(), w = urand(), off = 0.04 * (urand() - 0.5);
+        int a;
+        if (q % 9 == 1) { /* the previous point again */
+            memcpy(p + 3 * q, p + 3 * (q - 1), 3 * sizeof *p);
+            continue;
+        }
+        tri_xyz(&s, irand(s.ntri), v);
+        if (u + w > 1)
+            u = 1 - u, w = 1 - w;
+        for (a = 0; a < 3; a++)
+            p[3 * q + a] = (v[a] + u * (v[3 + a] - v[a]) + w * (v[6 + a] - v[a])) * (1 + off);
+    }
+    for (th = 1; th <= 2; th++) {
+        GR_CHECK_OK(ctx, gr_octree_nearest_tris(ctx, t, nq, p, th, id, cp, d));
+        for (q = 0; q < nq; q++) {
+            double c1[3], d1;
+            int32_t r = gr_octree_nearest_tri(t, p + 3 * q, c1, &d1);
+            badb += r != id[q] || !(d1 == d[q]) || memcmp(c1, cp + 3 * q, sizeof c1) != 0;
+        }
+    }
+    for (q = 0; q < nq; q += 20) {
+        double best;
+        (void)nearest_brute(&s, p + 3 * q, &best);
+        bad += !(best == d[q]);
+    }
+    for (q = 0; q < nq; q += 10) /* balls of the final answers that fit below the root */
+        for (i = 1; i < t->nnode; i++) {
+            const struct gr_octree_free *f = &t->qf[i];
+            const double *x = p + 3 * q;
+            int a, in = 1;
+            for (a = 0; a < 3; a++)
+                in &= x[a] - d[q] > (double)f->lo[a] && x[a] + d[q] < (double)f->hi[a];
+            if (in) {
+                nfit++;
+                break;
+            }
+        }
+    GR_CHECK_EQ(badb, 0);
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK(nfit * 20 > nq / 10); /* 16% on this sphere */
+    free(p);
+    free(d);
+    free(cp);
+    free(id);
+    gr_octree_free(ctx, t);
+    soup_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
 static long fail_at, calls, live;
 static void *failing_realloc(void *user, void *ptr, size_t size)
 {
@@ -900,6 +1046,7 @@ int main(void)
     GR_RUN(test_read_only);
     GR_RUN(test_morton_order);
     GR_RUN(test_batches);
+    GR_RUN(test_batch_free_start);
     GR_RUN(test_alloc_failure);
     return gr_test_end("test_octree");
 }
