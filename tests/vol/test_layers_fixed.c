@@ -756,6 +756,27 @@ static void test_plate_blend(void)
     lf_free(&C);
 }
 
+/* The other way round: new layers of 0.002 and 1.2 (total 0.0149) inside
+ * retained ones of 0.001 and 1.4 (total 0.0115): the stacks near the
+ * border are lower than requested and say so. */
+static void test_plate_blend_low(void)
+{
+    lf_case C;
+    gr_layer_opts o, o2;
+    gr_layer_report r;
+    double c[3] = {0.05, -0.02, 0}, up[3] = {0, 0, 1};
+    memset(&C, 0, sizeof C);
+    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.08, &C.wall));
+    lf_opts(&o, 0.001, 5);
+    o.growth_ratio = 1.4;
+    lf_opts(&o2, 0.002, 5);
+    lf_case_run("plate_blend_low", &C, &o, &o2, c, 0.45, up, &r);
+    GR_CHECK(r.min_jac_ratio >= 0.5);
+    GR_CHECK(r.nreduced > 0);
+    GR_CHECK(C.fh_inner >= 0.99);
+    lf_free(&C);
+}
+
 static void test_sphere(void)
 {
     lf_case C;
@@ -975,6 +996,7 @@ int main(void)
         gr_ctx_set_log(lf_ctx, lf_log, NULL);
     GR_RUN(test_plate);
     GR_RUN(test_plate_blend);
+    GR_RUN(test_plate_blend_low);
     GR_RUN(test_sphere);
     GR_RUN(test_naca);
     GR_RUN(test_naca_half);
