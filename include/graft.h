@@ -861,8 +861,12 @@ typedef struct gr_layer_columns {
 } gr_layer_columns;
 /* Errors as gr_layers_make, and GR_EINVAL for columns that do not fit: a
  * node off the open border or given twice, a column with another layer
- * count, a column whose first point is not its wall node, a zone tag
- * already used, non-finite points. */
+ * count, a column whose first point is not its wall node, coinciding or
+ * non-finite points, a zone tag already used, a face with two split
+ * columns; GR_EFAIL when cells at a prescribed column fold (the height
+ * repairs lower only the free columns).  In rep, prescribed columns never
+ * count as reduced, and blended ones only when more than 1% lower than
+ * requested. */
 int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                          const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
                          gr_mesh *out, gr_layer_report *rep);
