@@ -12,24 +12,28 @@ double gr_aft_quality(const double *p0, const double *p1, const double *p2, cons
 {
     double e[6][3], l2 = 0, v;
     const double *p[4];
-    int i, j, n = 0;
+    int i, j, n;
     p[0] = p0;
     p[1] = p1;
     p[2] = p2;
     p[3] = p3;
-    for (i = 0; i < 4; i++)
-        for (j = i + 1; j < 4; j++, n++) {
-            int k;
-            for (k = 0; k < 3; k++)
-                e[n][k] = p[j][k] - p[i][k];
-        }
-    /* e[0] = p1-p0, e[1] = p2-p0, e[2] = p3-p0 */
+    for (j = 0; j < 3; j++) { /* e[0] = p1-p0, e[1] = p2-p0, e[2] = p3-p0 */
+        e[0][j] = p1[j] - p0[j];
+        e[1][j] = p2[j] - p0[j];
+        e[2][j] = p3[j] - p0[j];
+    }
     v = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
         e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
         e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
     v /= 6;
     if (v < 0)
         return -1; /* inverted: callers only ask whether it passes a bar >= 0 */
+    for (i = 1, n = 3; i < 4; i++) /* then p2-p1, p3-p1, p3-p2 */
+        for (j = i + 1; j < 4; j++, n++) {
+            int k;
+            for (k = 0; k < 3; k++)
+                e[n][k] = p[j][k] - p[i][k];
+        }
     for (n = 0; n < 6; n++)
         for (i = 0; i < 3; i++) /* the order of the sum of the original loop */
             l2 += e[n][i] * e[n][i];
@@ -156,7 +160,7 @@ static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
 
 /* +1 / -1: x certainly on the side n points to / the other side; 0: not
  * decided by the filter. */
-static int aft_plane_side(const aft_plane *P, const double *x)
+static inline int aft_plane_side(const aft_plane *P, const double *x)
 {
     double d[3], v, bound;
     d[0] = x[0] - P->a[0];
