@@ -608,44 +608,104 @@ static void tm_curve_xyz(const gr_bg *bg, int32_t i, double s, double *out)
         out[k] = a[k] + f * (b[k] - a[k]);
 }
 
-/* The background ridge segments become the working mesh's ridges; a
- * target within a fifth of its spacing of a background node takes the
- * node (moved onto the target) rather than a near-duplicate beside it;
- * the other targets wait in pend, per segment, for tm_insert_targets. */
-static int tm_init_ridges(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
+/* The background ridge segments become the working mesh's ridges. */
+static int tm_init_ridges(tm_mesh *m)
 {
     const gr_bg *bg = m->bg;
     int32_t c, i;
-    for (c = 0; c < bg->ncurve; c++) {
-        const double *s = rd->s + rd->ptr[c];
-        int32_t ns = rd->ptr[c + 1] - rd->ptr[c], j = 1;
-        for (i = bg->curve_ptr[c]; i < bg->curve_ptr[c + 1] - 1; i++) {
-            double s0 = bg->curve_s[i], s1 = bg->curve_s[i + 1];
-            int32_t a = bg->curve_node[i], b = bg->curve_node[i + 1];
-            tm_pend pd;
-            GR_TRY(tm_add_ridge(m, a, b, c));
-            while (j < ns - 1 && s[j] <= s0 + tm_snap(s, j)) {
-                if (i > bg->curve_ptr[c] && TM_V(m, a)->doomed) {
-                    TM_V(m, a)->doomed = 0;
-                    TM_V(m, a)->hr = 0.5 * (s[j + 1] - s[j - 1]);
-                    gr_bg_curve_point(bg, c, s[j], TM_V(m, a)->x);
-                }
-                j++;
+    for (c = 0; c < bg->ncurve; c++)
+        for (i = bg->curve_ptr[c]; i < bg->curve_ptr[c + 1] - 1; i++)
+            GR_TRY(tm_add_ridge(m, bg->curve_node[i], bg->curve_node[i + 1], c));
+    return GR_OK;
+}
+
+static int tm_ring_ok(const tm_mesh *m, int w, int32_t n, int32_t a, int32_t b,
+                      const double *xn, int strict, double lmax, double *qold, double *qnew);
+
+/* May doomed ridge node v (curve index i) move to arc length s of its
+ * curve?  Only within its own two segments, and only when no facet around
+ * it folds (a coarse background's fans hold slivers whose apex lies near
+ * the ridge: ilmatar's tip cap). */
+static int tm_snap_ok(tm_mesh *m, int32_t i, double s, double *x)
+{
+    const gr_bg *bg = m->bg;
+    int32_t v = bg->curve_node[i], n;
+    double q = 1.0;
+    if (!TM_V(m, v)->doomed || TM_V(m, v)->pinned || s < bg->curve_s[i - 1] ||
+        s > bg->curve_s[i + 1])
+        return 0;
+    n = tm_fan(m, v, 0);
+    gr_bg_curve_point(bg, TM_V(m, v)->curve, s, x);
+    return n > 0 && tm_ring_ok(m, 0, n, v, -1, x, 0, 0.0, NULL, &q);
+}
+
+static void tm_snap_take(tm_mesh *m, int32_t v, const double *x, const double *s, int32_t j)
+{
+    tm_vert *tv = TM_V(m, v);
+    tv->doomed = 0;
+    tv->hr = 0.5 * (s[j + 1] - s[j - 1]);
+    memcpy(tv->x, x, 3 * sizeof(double));
+}
+
+/* Place the ridge targets of curve c: a target within a fifth of its
+ * spacing of a background node takes the node (moved onto the target) rather
+ * than a near-duplicate beside it, when the node may move there (a fixed
+ * node, or one that took a target already, stands in for it); the others
+ * wait in pend, per segment, for tm_insert_targets. */
+static int tm_curve_targets(tm_mesh *m, const gr_ridges *rd, int32_t c, gr_vec *pend)
+{
+    const gr_bg *bg = m->bg;
+    const double *s = rd->s + rd->ptr[c], *cs = bg->curve_s;
+    int32_t ns = rd->ptr[c + 1] - rd->ptr[c], first = bg->curve_ptr[c];
+    int32_t last = bg->curve_ptr[c + 1] - 1, i = first, j;
+    tm_pend pd;
+    pd.j0 = pd.j1 = 0;
+    pd.seg = -1;
+    for (j = 1; j < ns - 1; j++) {
+        double x[3], snap = tm_snap(s, j);
+        int32_t a, b;
+        while (i < last - 1 && cs[i + 1] <= s[j])
+            i++;
+        a = bg->curve_node[i];
+        b = bg->curve_node[i + 1];
+        if (s[j] - cs[i] <= snap) {
+            if (i > first && tm_snap_ok(m, i, s[j], x)) {
+                tm_snap_take(m, a, x, s, j);
+                continue;
             }
+            if (i == first || !TM_V(m, a)->doomed)
+                continue; /* the fixed node stands in */
+        }
+        if (cs[i + 1] - s[j] <= snap) {
+            if (i + 1 < last && tm_snap_ok(m, i + 1, s[j], x)) {
+                tm_snap_take(m, b, x, s, j);
+                continue;
+            }
+            if (i + 1 == last || !TM_V(m, b)->doomed)
+                continue;
+        }
+        if (pd.seg != i || pd.j1 != j) { /* a new run of targets on segment i */
+            if (pd.j1 > pd.j0)
+                GR_TRY(gr_vec_push(m->ctx, pend, &pd));
             pd.a = a;
             pd.b = b;
             pd.c = c;
             pd.seg = i;
             pd.j0 = j;
-            while (j < ns - 1 &&
-                   (s[j] < s1 - tm_snap(s, j) || (i + 2 == bg->curve_ptr[c + 1] && s[j] < s1)))
-                j++;
-            pd.j1 = j;
-            if (pd.j1 > pd.j0)
-                GR_TRY(gr_vec_push(m->ctx, pend, &pd));
         }
+        pd.j1 = j + 1;
     }
+    if (pd.j1 > pd.j0)
+        GR_TRY(gr_vec_push(m->ctx, pend, &pd));
     return GR_OK;
+}
+
+static int tm_init_targets(tm_mesh *m, const gr_ridges *rd, gr_vec *pend)
+{
+    int32_t c;
+    for (c = 0; c < m->bg->ncurve; c++)
+        GR_TRY(tm_curve_targets(m, rd, c, pend));
+    return m->oom ? GR_ENOMEM : GR_OK;
 }
 
 /* ---- split ---- */
@@ -1883,9 +1943,11 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
     gr_vec_init(&pend, sizeof(tm_pend));
     rc = tm_init_verts(&m);
     if (rc == GR_OK)
-        rc = tm_init_ridges(&m, rd, &pend);
+        rc = tm_init_ridges(&m);
     if (rc == GR_OK)
         rc = tm_build_topo(&m);
+    if (rc == GR_OK)
+        rc = tm_init_targets(&m, rd, &pend);
     if (rc == GR_OK)
         rc = tm_insert_targets(&m, rd, &pend);
     gr_vec_free(ctx, &pend);
