@@ -252,6 +252,21 @@ int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b)
     return -1;
 }
 
+double gr_front_tri_area(const fr_mesh *m, const int32_t *t)
+{
+    const double *a = FR_N(m, t[0])->x, *b = FR_N(m, t[1])->x, *c = FR_N(m, t[2])->x;
+    double u[3], w[3], n[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        u[k] = b[k] - a[k];
+        w[k] = c[k] - a[k];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    return 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
 {
     int32_t t[4];
@@ -260,6 +275,7 @@ int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
     t[2] = c;
     t[3] = m->patch;
     *id = FR_NT(m);
+    m->area_made += gr_front_tri_area(m, t);
     GR_TRY(gr_vec_append(m->ctx, &m->tri, t, 4));
     GR_TRY(fr_link_push(m, &FR_N(m, a)->tris, *id));
     GR_TRY(fr_link_push(m, &FR_N(m, b)->tris, *id));
@@ -545,6 +561,7 @@ static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
     int rc = GR_OK;
     for (k = 0, m->hscale = 1.0; k < FR_RETRIES; k++, m->hscale *= 0.7) {
         m->ntri_patch = 0;
+        m->area_made = 0;
         rc = fr_oct_reset(m);
         if (rc == GR_OK)
             rc = fr_patch_front(m, borders, cptr, cnode);

@@ -23,6 +23,11 @@
 #include "core/ctx.h"
 
 #define FR_TWO_PI 6.28318530717958647692
+/* A patch's triangles covering more than this times its background area
+ * overlap: the front ran over its own mesh (ilmatar-wing at size 0.02,
+ * the leading edge's radius under the size: a front that wrapped round
+ * it went back over the meshed side without end) and is given up. */
+#define FR_OVERLAP 1.3
 
 typedef struct fr_cand {
     double x[3];
@@ -559,6 +564,7 @@ static int fr_unmesh(fr_mesh *m, int32_t v)
         if (T[0] < 0 || T[3] != m->patch)
             continue;
         memcpy(n, T, sizeof n);
+        m->area_made -= gr_front_tri_area(m, T);
         T[0] = -1;
         m->ntri_patch--;
         for (k = 0; k < 3; k++) {
@@ -708,11 +714,11 @@ static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
     return GR_OK;
 }
 
-/* Patch area over the smallest size: a bound on the work. */
-static double fr_budget(const fr_mesh *m)
+/* Area of the current patch's background facets. */
+static double fr_patch_area(const fr_mesh *m)
 {
     const gr_bg *bg = m->bg;
-    double area = 0, h = m->hscale * (m->sf->hmin > 0 ? m->sf->hmin : 1);
+    double area = 0;
     int32_t i;
     for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
         const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
@@ -725,7 +731,15 @@ static double fr_budget(const fr_mesh *m)
         fr_cross(u, w, c);
         area += 0.5 * sqrt(fr_dot(c, c));
     }
-    return fmin(50.0 * (area / (0.433 * h * h)) + 20.0 * (double)m->live.n + 1000.0, 2e8);
+    return area;
+}
+
+/* Patch area over the smallest size: a bound on the work. */
+static double fr_budget(const fr_mesh *m)
+{
+    double h = m->hscale * (m->sf->hmin > 0 ? m->sf->hmin : 1);
+    return fmin(50.0 * (m->area_patch / (0.433 * h * h)) + 20.0 * (double)m->live.n + 1000.0,
+                2e8);
 }
 
 /* The first live edges of a front that did not close, at debug level. */
@@ -746,11 +760,13 @@ static void fr_log_front(fr_mesh *m)
 int gr_front_advance(fr_mesh *m)
 {
     fr_try t;
-    double budget = fr_budget(m), steps = 0;
+    double budget, steps = 0;
     int32_t e, unmeshed = 0;
     int rc = GR_OK;
     memset(&t, 0, sizeof t);
     t.m = m;
+    m->area_patch = fr_patch_area(m);
+    budget = fr_budget(m);
     gr_vec_init(&t.nodes, sizeof(int32_t));
     gr_vec_init(&t.edges, sizeof(int32_t));
     gr_vec_init(&t.cand, sizeof(fr_cand));
@@ -763,6 +779,12 @@ int gr_front_advance(fr_mesh *m)
             unmeshed > 500 + m->ntri_patch / 4) {
             const double *x = FR_N(m, fe->a)->x;
             rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d does not close near "
+                          "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
+            break;
+        }
+        if (m->area_made > FR_OVERLAP * m->area_patch) {
+            const double *x = FR_N(m, fe->a)->x;
+            rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d overlaps itself near "
                           "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
             break;
         }

@@ -53,6 +53,8 @@ typedef struct fr_mesh {
     int32_t patch;   /* being triangulated */
     double hscale;   /* the patch's sizes times this (below 1 on a retry) */
     int32_t ntri_patch;
+    double area_patch, area_made; /* the patch's background area; its
+                                     live triangles' (overlap: above it) */
     int32_t stamp;
 } fr_mesh;
 
@@ -77,6 +79,8 @@ int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_
 /* Live front edge a -> b, or -1. */
 int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b);
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id);
+/* Area of the triangle of nodes t[0..2]. */
+double gr_front_tri_area(const fr_mesh *m, const int32_t *t);
 /* Live triangles of the current patch (or of any) on edge a-b. */
 int32_t gr_front_edge_tris(const fr_mesh *m, int32_t a, int32_t b, int any_patch);
 /* Unit normal of the background facet t. */
