@@ -871,6 +871,20 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
                          const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
                          gr_mesh *out, gr_layer_report *rep);
 
+/* The prescribed columns from a layered mesh m (the retained cells): for
+ * each of the n nodes node[i] of m (wall nodes), the ids of the stack above
+ * it, layers + 1 of them from node[i] up, into ids[i * (layers + 1) ...];
+ * up the prisms' vertical edges (bottom corner j to top corner j + 3, as
+ * gr_layers_make writes them), and where the faces round the node are
+ * split as at a ridge end (a pyramid with the node as apex, a tetrahedron
+ * on its top edge) through that tetrahedron: split[i] = 1.  The points of
+ * gr_layer_columns are then m's coordinates of ids.  GR_EINVAL when a
+ * column is shorter or taller than layers, or when a node has several
+ * columns (multiple marching directions), GR_ERANGE for a node out of
+ * range. */
+int gr_layers_find_columns(gr_ctx *ctx, const gr_mesh *m, int32_t n, const int32_t *node,
+                           int32_t layers, int32_t *ids, uint8_t *split);
+
 /* A size field: the wanted edge length at p. */
 typedef double (*gr_size_fn)(void *user, const double p[3]);
 

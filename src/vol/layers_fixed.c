@@ -13,6 +13,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "mesh/adjacency.h"
 
 #define LAY_PIN_RINGS 4  /* rings of wall nodes over which the blend fades */
 
@@ -338,4 +339,129 @@ void lay_pin_fit(const lay_state *S, double *tau, double *v0, double *w)
                 v0[3 * c + q] *= rho;
         }
     }
+}
+
+/* ---- columns of an existing layer mesh ---- */
+
+typedef struct lay_colwalk {
+    const gr_mesh *m;
+    const int64_t *start;
+    const int32_t *el;
+} lay_colwalk;
+
+/* Element e (global id) as kind and nodes. */
+static const int32_t *lay_cw_elem(const gr_mesh *m, int32_t e, int *kind)
+{
+    if (e < m->ntet) {
+        *kind = GR_TET;
+        return m->tet + 4 * (size_t)e;
+    }
+    e -= m->ntet;
+    if (e < m->npyr) {
+        *kind = GR_PYR;
+        return m->pyr + 5 * (size_t)e;
+    }
+    e -= m->npyr;
+    if (e < m->npri) {
+        *kind = GR_PRI;
+        return m->pri + 6 * (size_t)e;
+    }
+    *kind = GR_HEX;
+    return m->hex + 8 * (size_t)(e - m->npri);
+}
+
+/* The node above cur (prev below it): up a prism's vertical edge, or at a
+ * face split round cur (a pyramid with apex cur) through the tetrahedron
+ * on the pyramid's top edge (*split = 1).  -1 if none, -2 if several. */
+static int32_t lay_cw_up(const lay_colwalk *W, int32_t cur, int32_t prev, int *split)
+{
+    int64_t a = W->start[cur], b = W->start[cur + 1], i, j;
+    int32_t up = -1;
+    int kind, kj, q;
+    *split = 0;
+    for (i = a; i < b; i++) {
+        const int32_t *p = lay_cw_elem(W->m, W->el[i], &kind);
+        for (q = 0; kind == GR_PRI && q < 3; q++)
+            if (p[q] == cur && up != p[q + 3])
+                up = up == -1 ? p[q + 3] : -2;
+    }
+    if (up != -1)
+        return up;
+    for (i = a; i < b; i++) {
+        const int32_t *p = lay_cw_elem(W->m, W->el[i], &kind);
+        if (kind != GR_PYR || p[2] != cur)
+            continue;
+        /* base p0 p1 (this layer) p4 p3 (the next): the tetrahedron
+         * (cur, above, p3, p4) */
+        for (j = a; j < b; j++) {
+            const int32_t *t = lay_cw_elem(W->m, W->el[j], &kj);
+            int32_t other = -1;
+            int n3 = 0, n4 = 0;
+            if (kj != GR_TET)
+                continue;
+            for (q = 0; q < 4; q++) {
+                n3 += t[q] == p[3];
+                n4 += t[q] == p[4];
+                if (t[q] != cur && t[q] != p[3] && t[q] != p[4])
+                    other = t[q];
+            }
+            if (n3 && n4 && other >= 0 && other != prev && other != p[0] && other != p[1] &&
+                up != other)
+                up = up == -1 ? other : -2;
+        }
+    }
+    *split = up >= 0;
+    return up;
+}
+
+static int lay_cw_column(gr_ctx *ctx, const lay_colwalk *W, int32_t v, int32_t layers,
+                         int32_t *ids, uint8_t *split)
+{
+    int32_t k, cur = v, prev = -1, nx;
+    int sp;
+    ids[0] = v;
+    for (k = 0; k < layers; k++) {
+        nx = lay_cw_up(W, cur, prev, &sp);
+        if (nx == -2)
+            return gr_error(ctx, GR_EINVAL, "layers: node %d has several columns above it at "
+                            "layer %d (multiple marching directions?)", (int)v, (int)k);
+        if (nx < 0)
+            return gr_error(ctx, GR_EINVAL, "layers: the column of node %d ends at layer %d "
+                            "of %d", (int)v, (int)k, (int)layers);
+        if (k == 0)
+            *split = (uint8_t)sp;
+        ids[k + 1] = nx;
+        prev = cur;
+        cur = nx;
+    }
+    if (lay_cw_up(W, cur, prev, &sp) != -1)
+        return gr_error(ctx, GR_EINVAL, "layers: the column of node %d goes on above layer %d",
+                        (int)v, (int)layers);
+    return GR_OK;
+}
+
+int gr_layers_find_columns(gr_ctx *ctx, const gr_mesh *m, int32_t n, const int32_t *node,
+                           int32_t layers, int32_t *ids, uint8_t *split)
+{
+    lay_colwalk W;
+    int64_t *start = NULL;
+    int32_t *el = NULL, i;
+    int rc;
+    if (!ctx || !m || n < 0 || (n && (!node || !ids || !split)) || layers < 1)
+        return ctx ? gr_error(ctx, GR_EINVAL, "layers: find_columns: bad arguments") : GR_EINVAL;
+    for (i = 0; i < n; i++)
+        if (node[i] < 0 || node[i] >= m->nnode)
+            return gr_error(ctx, GR_ERANGE, "layers: find_columns: node %d of %d",
+                            (int)node[i], (int)m->nnode);
+    GR_TRY(gr_adj_node_elems(ctx, m, &start, &el));
+    W.m = m;
+    W.start = start;
+    W.el = el;
+    rc = GR_OK;
+    for (i = 0; !rc && i < n; i++)
+        rc = lay_cw_column(ctx, &W, node[i], layers, ids + (size_t)i * (size_t)(layers + 1),
+                           split + i);
+    gr_free(ctx, start);
+    gr_free(ctx, el);
+    return rc;
 }

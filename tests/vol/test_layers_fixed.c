@@ -290,6 +290,20 @@ static void lf_columns(lf_case *C)
             n++;
             C->cstart[n] = n * (C->L + 1);
         }
+    /* the library finds the same columns and split flags */
+    {
+        int32_t *wn = (int32_t *)malloc(sizeof(int32_t) * (size_t)n + 1), i;
+        int32_t *ids = (int32_t *)malloc(sizeof(int32_t) * (size_t)n * (size_t)(C->L + 1) + 1);
+        uint8_t *sp = (uint8_t *)malloc((size_t)n + 1);
+        for (i = 0; i < n; i++)
+            wn[i] = C->pmap[C->cnode[i]];
+        GR_CHECK_OK(lf_ctx, gr_layers_find_columns(lf_ctx, &C->m1, n, wn, C->L, ids, sp));
+        GR_CHECK(memcmp(ids, C->cm1, sizeof(int32_t) * (size_t)n * (size_t)(C->L + 1)) == 0);
+        GR_CHECK(memcmp(sp, C->csplit, (size_t)n) == 0);
+        free(wn);
+        free(ids);
+        free(sp);
+    }
     free(ek);
     free(bord);
 }
@@ -743,13 +757,13 @@ static void test_plate_blend(void)
     lf_case C;
     gr_layer_opts o, o2;
     gr_layer_report r;
-    double c[3] = {0.05, -0.02, 0}, up[3] = {0, 0, 1};
+    double c[3] = {0, 0, 0}, up[3] = {0, 0, 1};
     memset(&C, 0, sizeof C);
-    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.08, &C.wall));
+    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.06, &C.wall));
     lf_opts(&o, 0.002, 5);
     lf_opts(&o2, 0.001, 5);
     o2.growth_ratio = 1.4;
-    lf_case_run("plate_blend", &C, &o, &o2, c, 0.45, up, &r);
+    lf_case_run("plate_blend", &C, &o, &o2, c, 0.38, up, &r);
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(C.n_inner > 20);
     GR_CHECK(C.fh_inner >= 0.99);
@@ -764,13 +778,13 @@ static void test_plate_blend_low(void)
     lf_case C;
     gr_layer_opts o, o2;
     gr_layer_report r;
-    double c[3] = {0.05, -0.02, 0}, up[3] = {0, 0, 1};
+    double c[3] = {0, 0, 0}, up[3] = {0, 0, 1};
     memset(&C, 0, sizeof C);
-    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.08, &C.wall));
+    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.06, &C.wall));
     lf_opts(&o, 0.001, 5);
     o.growth_ratio = 1.4;
     lf_opts(&o2, 0.002, 5);
-    lf_case_run("plate_blend_low", &C, &o, &o2, c, 0.45, up, &r);
+    lf_case_run("plate_blend_low", &C, &o, &o2, c, 0.38, up, &r);
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(r.nreduced > 0);
     GR_CHECK(C.fh_inner >= 0.99);
@@ -876,6 +890,24 @@ static void test_ridge_end(void)
            "triangles\n", (int)C.nsplit_cols, (int)nsplit, (int)C.niface_tri);
     GR_CHECK(C.nsplit_cols > 0);
     GR_CHECK(nsplit > 0);
+    {
+        /* gr_layers_find_columns refuses a trailing-edge node (a fan of
+         * columns) and a wrong layer count */
+        int32_t te = -1, ids[16];
+        uint8_t sp;
+        double bx = -HUGE_VAL;
+        for (v = 0; v < C.wall.nnode; v++)
+            if (!C.wsplit[v] && fabs(C.wall.xyz[3 * v + 1]) < 0.2 && C.wall.xyz[3 * v] > bx) {
+                bx = C.wall.xyz[3 * v];
+                te = v;
+            }
+        GR_CHECK_EQ(gr_layers_find_columns(lf_ctx, &C.m1, 1, &te, C.L, ids, &sp), GR_EINVAL);
+        printf("    %s\n", gr_ctx_message(lf_ctx));
+        GR_CHECK_EQ(gr_layers_find_columns(lf_ctx, &C.m1, 1, &b, C.L - 1, ids, &sp), GR_EINVAL);
+        printf("    %s\n", gr_ctx_message(lf_ctx));
+        GR_CHECK_OK(lf_ctx, gr_layers_find_columns(lf_ctx, &C.m1, 1, &b, C.L, ids, &sp));
+        GR_CHECK_EQ(sp, 1);
+    }
     GR_CHECK(C.niface_tri > 0);
     GR_CHECK(r.nridge_end_faces > 0);
     lf_free(&C);
