@@ -16,6 +16,10 @@
 #include "geom/octree.h"
 
 #define BATCH_GRAIN 2048
+/* Morton cells of 2^-11 of the points' span: finer than any leaf of a
+ * tree that a batch's points sample densely enough to share caches, and 3
+ * radix passes instead of 6 (the sort was 7% of a batch). */
+#define BATCH_LEVELS 11
 
 typedef struct batch_job {
     const gr_octree *t;
@@ -50,7 +54,7 @@ static int batch_run(gr_ctx *ctx, batch_job *j, int32_t n, int nthread, gr_par_f
     order = (int32_t *)gr_alloc(ctx, (size_t)n, sizeof *order);
     if (!order)
         return GR_ENOMEM;
-    rc = gr_morton_order(ctx, j->p, n, order);
+    rc = gr_morton_order_levels(ctx, j->p, n, BATCH_LEVELS, order);
     if (rc == GR_OK) {
         j->order = order;
         gr_par_for(nthread, n, BATCH_GRAIN, fn, j);

@@ -184,8 +184,9 @@ static int oct_digit(uint64_t key, int depth)
     return (int)((key >> (3 * (GR_OCTREE_MAXDEPTH - 1 - depth))) & 7u);
 }
 
-/* LSD radix sort of keys with their ids, 11-bit digits; a pass whose digit
- * is the same for every key is skipped.  Scratch k2, i2 of n entries. */
+/* LSD radix sort of keys with their ids, 11-bit digits up to the highest
+ * bit set; a pass whose digit is the same for every key is skipped.
+ * Scratch k2, i2 of n entries. */
 static void oct_radix_sort(uint64_t *key, int32_t *id, uint64_t *k2, int32_t *i2, size_t n)
 {
     static const int bits = 11;
@@ -194,9 +195,12 @@ static void oct_radix_sort(uint64_t *key, int32_t *id, uint64_t *k2, int32_t *i2
     int32_t *ia = id, *ib = i2, *it;
     int shift;
     size_t i, sum;
+    uint64_t all = 0;
     if (n < 2)
         return;
-    for (shift = 0; shift < 63; shift += bits) {
+    for (i = 0; i < n; i++)
+        all |= key[i];
+    for (shift = 0; shift < 64 && (all >> shift) != 0; shift += bits) {
         memset(cnt, 0, sizeof cnt);
         for (i = 0; i < n; i++)
             cnt[(ka[i] >> shift) & 2047u]++;
@@ -224,12 +228,19 @@ static void oct_radix_sort(uint64_t *key, int32_t *id, uint64_t *k2, int32_t *i2
 
 int gr_morton_order(gr_ctx *ctx, const double *p, int32_t n, int32_t *order)
 {
+    return gr_morton_order_levels(ctx, p, n, GR_OCTREE_MAXDEPTH, order);
+}
+
+int gr_morton_order_levels(gr_ctx *ctx, const double *p, int32_t n, int levels, int32_t *order)
+{
     uint64_t *key, *k2;
     int32_t *i2, i;
     double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, side = 0.0, scale;
-    int a;
+    int a, drop;
     if (n <= 0)
         return GR_OK;
+    levels = levels < 1 ? 1 : levels > GR_OCTREE_MAXDEPTH ? GR_OCTREE_MAXDEPTH : levels;
+    drop = 3 * (GR_OCTREE_MAXDEPTH - levels);
     key = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *key);
     k2 = (uint64_t *)gr_alloc(ctx, (size_t)n, sizeof *k2);
     i2 = (int32_t *)gr_alloc(ctx, (size_t)n, sizeof *i2);
@@ -257,16 +268,16 @@ int gr_morton_order(gr_ctx *ctx, const double *p, int32_t n, int32_t *order)
         uint64_t q[3];
         order[i] = i;
         if (!(x[0] - x[0] + x[1] - x[1] + x[2] - x[2] == 0.0)) {
-            key[i] = UINT64_MAX; /* not finite: last */
+            key[i] = UINT64_MAX >> drop; /* not finite: last */
             continue;
         }
         for (a = 0; a < 3; a++) {
             double f = (x[a] - lo[a]) * scale;
             q[a] = f <= 0.0 ? 0 : f >= 2097151.0 ? 2097151u : (uint64_t)f;
         }
-        key[i] = oct_spread(q[0]) << 2 | oct_spread(q[1]) << 1 | oct_spread(q[2]);
+        key[i] = (oct_spread(q[0]) << 2 | oct_spread(q[1]) << 1 | oct_spread(q[2])) >> drop;
     }
-    oct_radix_sort(key, order, k2, i2, (size_t)n);
+    oct_radix_sort(key, order, k2, i2, (size_t)n); /* passes over zero digits are skipped */
     gr_free(ctx, key);
     gr_free(ctx, k2);
     gr_free(ctx, i2);
@@ -881,6 +892,9 @@ static int oct_qnodes(gr_ctx *ctx, gr_octree *t)
  * gives a valid F).  An F that would lose the child's box entirely is
  * empty (lo > hi), as is every F below a node with many own items. */
 #define OCT_FREE_OWN 16
+#ifndef OCT_FREE_GROW
+#define OCT_FREE_GROW 0.1
+#endif
 
 typedef struct gr_octree_free oct_free;
 
@@ -934,10 +948,15 @@ static int oct_free_cut(double f[6], const double k[6], const float ol[3], const
 static void oct_free_child(const gr_octree *t, const oct_qnode *q, const oct_free *fp, int j,
                            oct_free *fc)
 {
-    double f[6], k[6];
+    double f[6], k[6], m = 0.0;
     int a, i, ok = 1;
     for (a = 0; a < 3; a++) {
-        double l = (double)q->lo[a][j], h = (double)q->hi[a][j], m = 0.25 * (h - l);
+        double e = (double)q->hi[a][j] - (double)q->lo[a][j];
+        m = e > m ? e : m;
+    }
+    m *= OCT_FREE_GROW;
+    for (a = 0; a < 3; a++) {
+        double l = (double)q->lo[a][j], h = (double)q->hi[a][j];
         f[a] = (double)fp->lo[a];
         f[3 + a] = (double)fp->hi[a];
         k[a] = l - m;

@@ -109,5 +109,9 @@ void gr_octree_tri_xyz(const gr_octree *t, int32_t i, double out[9]);
 /* order[0..n) = the points p[3 n] along the Morton curve of their bounding
  * cube (21 bits per axis, ties by index), non-finite points last. */
 int gr_morton_order(gr_ctx *ctx, const double *p, int32_t n, int32_t *order);
+/* The same on a grid of 2^levels cells per axis (1..21): ties (points in
+ * one cell) by index.  Fewer levels, fewer radix passes (11 levels: 3 of
+ * 6), for batches that need only neighbours close in memory. */
+int gr_morton_order_levels(gr_ctx *ctx, const double *p, int32_t n, int levels, int32_t *order);
 
 #endif
