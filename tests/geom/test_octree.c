@@ -779,6 +779,49 @@ static void test_morton_order(void)
     }
     GR_CHECK(far < n / 20);
     GR_CHECK_EQ(gr_morton_order(ctx, p, 0, order), GR_OK);
+    { /* on a coarse grid: a permutation, ties in a cell by index, the same
+       * cells in the same order as the fine order's */
+        int32_t *o2 = (int32_t *)malloc(sizeof(int32_t) * (size_t)n), bad = 0, lv;
+        for (lv = 1; lv <= 21; lv += 10) {
+            memset(seen, 0, (size_t)n);
+            GR_CHECK_EQ(gr_morton_order_levels(ctx, p, n, lv, o2), GR_OK);
+            for (i = 0; i < n; i++) {
+                bad += !(o2[i] >= 0 && o2[i] < n) || seen[o2[i]];
+                if (o2[i] >= 0 && o2[i] < n)
+                    seen[o2[i]] = 1;
+            }
+            GR_CHECK((o2[n - 2] == 17 && o2[n - 1] == 99) || (o2[n - 2] == 99 && o2[n - 1] == 17));
+            if (lv == 21)
+                bad += memcmp(o2, order, sizeof(int32_t) * (size_t)n) != 0;
+        }
+        GR_CHECK_EQ(gr_morton_order(ctx, p, n, order), GR_OK);
+        GR_CHECK_EQ(gr_morton_order_levels(ctx, p, n, 1, o2), GR_OK); /* octants */
+        {
+            double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, side = 0.0;
+            int a, oc[2];
+            for (a = 0; a < 3; a++) { /* the finite points' cube, as gr_morton_order */
+                double hi = -HUGE_VAL;
+                for (i = 0; i < n; i++)
+                    if (i != 17 && i != 99) {
+                        lo[a] = p[3 * i + a] < lo[a] ? p[3 * i + a] : lo[a];
+                        hi = p[3 * i + a] > hi ? p[3 * i + a] : hi;
+                    }
+                side = hi - lo[a] > side ? hi - lo[a] : side;
+            }
+            for (i = 1; i < n - 2; i++) {
+                int e;
+                for (e = 0; e < 2; e++) {
+                    const double *x = p + 3 * o2[i - 1 + e];
+                    oc[e] = 0;
+                    for (a = 0; a < 3; a++)
+                        oc[e] = oc[e] << 1 | ((x[a] - lo[a]) * (ldexp(1.0, 21) / side) >= 0x1p20);
+                }
+                bad += oc[0] > oc[1] || (oc[0] == oc[1] && o2[i - 1] > o2[i]);
+            }
+        }
+        GR_CHECK_EQ(bad, 0);
+        free(o2);
+    }
     gr_ctx_destroy(ctx);
     free(p);
     free(seen);
