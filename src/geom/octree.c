@@ -1236,7 +1236,7 @@ typedef struct oct_qentry {
     int32_t node;
 } oct_qentry;
 
-/* A nearest query's point, also rounded down and up to float when the
+/* A nearest query's point, also as floats below and above it (pl <= p <= pu) when the
  * float box distances are safe (fl): every coordinate of the tree and of p
  * within 2^60, so no square overflows a float. */
 typedef struct oct_qpoint {
@@ -1425,9 +1425,9 @@ static void oct_query_init(const gr_octree *t, const double p[3], int32_t hint,
     }
     qp.p = p;
     qp.fl = t->fsafe && pm <= OCT_FLOAT_SAFE;
-    for (a = 0; a < 3; a++) {
-        qp.pl[a] = oct_down(p[a]);
-        qp.pu[a] = oct_up(p[a]);
+    for (a = 0; a < 3; a++) { /* a float or two outside p: branch-free */
+        qp.pl[a] = -oct_up_fast(-p[a]);
+        qp.pu[a] = oct_up_fast(p[a]);
     }
     *qpo = qp;
     *bo = b;
