@@ -1008,7 +1008,10 @@ static int oct_free_boxes(gr_ctx *ctx, gr_octree *t)
     for (i = 0; i < t->nnode; i++) { /* parents before children (breadth-first) */
         const oct_qnode *q = &t->qn[i];
         for (j = 0; j < q->nchild; j++) {
-            oct_free_child(t, q, &fr[i], j, &fr[q->child + j]);
+            /* a nearest leaf stays empty: starting there would save one visit,
+             * and leaves are most of the nodes */
+            if (t->qn[q->child + j].nchild > 0)
+                oct_free_child(t, q, &fr[i], j, &fr[q->child + j]);
             fr[q->child + j].parent = i;
         }
     }
