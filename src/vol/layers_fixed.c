@@ -215,9 +215,9 @@ void lay_pin_T(lay_state *S, int blend)
         int32_t i = lay_pinned(S, c), s = S->pin_src[c];
         if (i >= 0)
             S->col_T[c] = lay_pin_T_of(S, i);
-        else if (blend && s >= 0) /* toward the prescribed one's normal height */
+        else if (blend && s >= 0) /* toward the prescribed one's */
             S->col_T[c] = (1 - S->pin_w[c]) * S->col_T[c] +
-                          S->pin_w[c] * fmax(0.0, lay_pin_nh(S, s, S->L));
+                          S->pin_w[c] * lay_pin_T_of(S, s);
     }
 }
 
@@ -331,7 +331,7 @@ void lay_pin_fit(const lay_state *S, double *tau, double *v0, double *w)
                 v0[3 * c + q] = (lay_pin_xyz(S, i, 1)[q] - lay_pin_xyz(S, i, 0)[q]) / S->h0;
         } else if (s >= 0) {
             double wt = S->pin_w[c], T, rho;
-            T = (1 - wt) * S->total + wt * fmax(0.0, lay_pin_nh(S, s, S->L));
+            T = (1 - wt) * S->total + wt * lay_pin_T_of(S, s);
             rho = (1 - wt) + wt * lay_pin_frac(S, s, 1) * T / S->h0;
             /* the retained first height */
             tau[c] = (1 - wt) + wt * lay_pin_nh(S, s, 1) / S->h0;

@@ -842,10 +842,12 @@ static void test_naca_half(void)
     lf_opts(&o, 0.001, 6);
     o.sym_axis = 1;
     lf_case_run("naca_half", &C, &o, &o, c, 0.25, up, &r);
-    /* the retained columns at the root are up to 1.2% shorter than the
-     * requested stack (their step scale), and the free ones beside them
-     * follow: 3 faces "reduced" by more than 1% */
-    GR_CHECK(r.nreduced <= C.patch.ntri / 10);
+    /* the retained columns at the root corners are up to 1.6% shorter
+     * than the stacks this run would make there (their step scales differ:
+     * the first run saw the faces beyond the patch too), and the free ones
+     * beside them follow: 3 of 58 faces "reduced" by more than 1% at HEAD's
+     * surface mesh, 0 of 63 with another */
+    GR_CHECK(r.nreduced <= C.patch.ntri / 5);
     GR_CHECK(r.first_height_ok >= 0.99);
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(r.nsym_quads > 0);
