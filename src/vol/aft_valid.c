@@ -310,12 +310,12 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
 static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 /* A candidate tetrahedron t on base face (t[0], t[1], t[2]): its new
- * faces, their front matches, the planes of its faces (P[k] opposite node
- * k, outward), its box, and the new faces' boxes once a face needs them. */
+ * faces, the planes of its faces (P[k] opposite node k, outward), its box,
+ * and the new faces' boxes once a face needs them. */
 typedef struct aft_tetc {
     const int32_t *t;
     int32_t base;
-    int32_t nf[3][3], match[3];
+    int32_t nf[3][3];
     aft_plane P[4];
     float tlo[3], thi[3];
     int boxed;
@@ -323,18 +323,16 @@ typedef struct aft_tetc {
 } aft_tetc;
 
 /* 1 when front face w is certainly apart from the closed tetrahedron
- * but for the nodes it shares with it: for some face plane k (outward),
- * every node of w not in t lies certainly outside and every node in t lies
- * on that face (is not node k).  w then meets t only in the hull of the
- * shared nodes, which a new face meets only in the nodes it shares with w:
- * no new face of t clashes with w. */
-static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w)
+ * but for the nodes it shares with it (in[j]: the tet node w[j] is, or
+ * -1): for some face plane k (outward), every node of w not in t lies
+ * certainly outside and every node in t lies on that face (is not node k).
+ * w then meets t only in the hull of the shared nodes, which a new face
+ * meets only in the nodes it shares with w: no new face of t clashes with
+ * w. */
+static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w, const int in[3])
 {
     static const int order[4] = {3, 0, 1, 2}; /* behind the base first */
-    const int32_t *t = C->t;
-    int in[3], j, i;
-    for (j = 0; j < 3; j++)
-        in[j] = w[j] == t[0] ? 0 : w[j] == t[1] ? 1 : w[j] == t[2] ? 2 : w[j] == t[3] ? 3 : -1;
+    int j, i;
     for (i = 0; i < 4; i++) {
         int k = order[i];
         for (j = 0; j < 3; j++)
@@ -346,16 +344,24 @@ static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w)
     return 0;
 }
 
-/* Does front face F clash with a new face of candidate C? */
+/* Does front face F clash with a new face of candidate C?  A front face on
+ * the nodes of new face k is that face (the front has one face per node
+ * triple): with the same cycle its unfilled side is the other one (a
+ * clash), with the opposite cycle the candidate closes it; either way the
+ * other new faces need no test against it (front faces do not cross). */
 static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
-    int32_t f = F->f;
-    int i;
-    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi))
+    const int32_t *w = F->v, *t = C->t;
+    int in[3], i;
+    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi) || F->f == C->base)
         return 0;
-    if (f == C->base || f == C->match[0] || f == C->match[1] || f == C->match[2])
-        return 0;
-    if (aft_tet_apart(a, C, F->v))
+    for (i = 0; i < 3; i++)
+        in[i] = w[i] == t[0] ? 0 : w[i] == t[1] ? 1 : w[i] == t[2] ? 2 : w[i] == t[3] ? 3 : -1;
+    if (in[0] >= 0 && in[1] >= 0 && in[2] >= 0) {
+        int k = 6 - in[0] - in[1] - in[2];
+        return k < 3 && aft_same_cycle(C->nf[k], w);
+    }
+    if (aft_tet_apart(a, C, w, in))
         return 0;
     if (!C->boxed) {
         for (i = 0; i < 3; i++)
@@ -363,16 +369,15 @@ static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
         C->boxed = 1;
     }
     for (i = 0; i < 3; i++)
-        if (C->match[i] < 0 && !aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
-            aft_tri_clash_fast(a, &C->P[i], C->nf[i], F->v))
+        if (!aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
+            aft_tri_clash_fast(a, &C->P[i], C->nf[i], w))
             return 1;
     return 0;
 }
 
-/* The new faces of t and their matches on the front; 0 when a new face is
- * on the front with the same cycle (its unfilled side is the other one). */
-static int aft_tetc_faces(gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
+static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
 {
+    int32_t back[3];
     int i;
     C->t = t;
     C->base = base;
@@ -380,24 +385,13 @@ static int aft_tetc_faces(gr_aft *a, const int32_t t[4], int32_t base, aft_tetc 
         C->nf[i][0] = t[aft_new_face[i][0]];
         C->nf[i][1] = t[aft_new_face[i][1]];
         C->nf[i][2] = t[aft_new_face[i][2]];
-        C->match[i] = gr_aft_find(a, C->nf[i]);
-        if (C->match[i] >= 0 && aft_same_cycle(C->nf[i], AFT_F(a, C->match[i])->v))
-            return 0;
-    }
-    return 1;
-}
-
-static void aft_tetc_planes(const gr_aft *a, aft_tetc *C)
-{
-    int32_t back[3];
-    int i;
-    for (i = 0; i < 3; i++)
         aft_plane_make(a, C->nf[i], &C->P[i]);
-    back[0] = C->t[0];
-    back[1] = C->t[2];
-    back[2] = C->t[1];
+    }
+    back[0] = t[0];
+    back[1] = t[2];
+    back[2] = t[1];
     aft_plane_make(a, back, &C->P[3]);
-    aft_fbox(a, C->t, 4, C->tlo, C->thi);
+    aft_fbox(a, t, 4, C->tlo, C->thi);
     C->boxed = 0;
 }
 
@@ -405,12 +399,6 @@ static void aft_tetc_planes(const gr_aft *a, aft_tetc *C)
 static int aft_faces_ok(gr_aft *a, aft_tetc *C)
 {
     size_t q;
-    if (C->match[0] >= 0 && C->match[1] >= 0 && C->match[2] >= 0)
-        return 1;
-    /* the face that stopped the last candidate often stops this one */
-    if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
-        aft_face_clash(a, C, &a->last_clash))
-        return 0;
     for (q = 0; q < a->qface.n; q++) {
         const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
         if (aft_face_clash(a, C, e)) {
@@ -460,8 +448,10 @@ int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
         return 0;
     if (!(gr_orient3d(AFT_X(a, t[0]), AFT_X(a, t[1]), AFT_X(a, t[2]), AFT_X(a, t[3])) < 0))
         return 0;
-    if (!aft_tetc_faces(a, t, base, &C))
+    aft_tetc_make(a, t, base, &C);
+    /* the face that stopped the last candidate often stops this one */
+    if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
+        aft_face_clash(a, &C, &a->last_clash))
         return 0;
-    aft_tetc_planes(a, &C);
     return aft_nodes_ok(a, &C) && aft_faces_ok(a, &C);
 }
