@@ -343,10 +343,11 @@ typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
  * must index xyz (negative ids give GR_ERANGE; the node count is not known
  * here, so larger ids cannot be checked); a NaN or infinite coordinate gives
  * GR_EGEOM.  Zero-area and repeated triangles are allowed.  Memory: about
- * 190 bytes per triangle in all (190 MB for 1 M triangles: 0.3 nodes per
- * triangle with the children's boxes, per-triangle boxes, bounds and a copy
- * of the coordinates in leaf order for the nearest queries), and 36 more
- * once gr_octree_prepare_winding has run. */
+ * 250 bytes per triangle in all (250 MB for 1 M triangles: 164 for the
+ * per-triangle boxes, bounds and coordinate copy in leaf order of the
+ * nearest queries, 0.3 nodes per triangle at 280 bytes with the children's
+ * boxes and free boxes), and 37 more once gr_octree_prepare_winding has
+ * run. */
 int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
                          gr_octree **out);
 /* Build the far-field expansion of the fast winding number (gr_winding_number)
@@ -369,7 +370,9 @@ int32_t gr_octree_nearest_tri(const gr_octree *t, const double p[3], double clos
 /* gr_octree_nearest_tri for each of n points p[3 n]: id[n], closest[3 n]
  * and dist[n] (each may be NULL), the same answers as one query at a time.
  * The batch is put in Morton order first (neighbouring queries share the
- * caches: 2-3 x faster than random order) and split over nthread threads
+ * caches, and each starts from its predecessor's answer, below the root
+ * where that answer allows: about 3 x faster than random order on dense
+ * queries) and split over nthread threads
  * (0: every core; 1: the calling thread only).  GR_EINVAL for a points
  * tree or NULL points, GR_ENOMEM. */
 int gr_octree_nearest_tris(gr_ctx *ctx, const gr_octree *t, int32_t n, const double *p,

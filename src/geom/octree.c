@@ -29,15 +29,17 @@
  *    the callers that need it), the far-field expansion of Barill
  *    et al. 2018 ("Fast winding numbers for soups and clouds", SIGGRAPH):
  *    the area-weighted normal sum as a dipole at the area centroid plus its
- *    first and second moments (gr_octree_wn, about 150 bytes per node).
+ *    first and second moments (gr_octree_wn, 120 bytes per node).
  *    Measured: the dipole alone errs by 5% at beta = 2, with the first
  *    moment 1-3%, with both moments 0.2-1%.
- *  - Triangle trees also keep a layout for nearest queries (about 160 bytes
- *    per triangle plus 208 per node): per node the children's float boxes
- *    axis-major (gr_octree_qnode), subtrees of up to OCT_NEAR_LEAF
- *    triangles scanned as one leaf, and, in item order, each triangle's
- *    float box, a plane and edge bound (oct_tri_bound) and a copy of its
- *    coordinates, so a leaf scan reads memory sequentially.
+ *  - Triangle trees also keep a layout for nearest queries (164 bytes per
+ *    triangle plus 240 per node, 0.3 nodes per triangle): per node the
+ *    children's float boxes axis-major (gr_octree_qnode) and a free box
+ *    (gr_octree_free), subtrees of up to OCT_NEAR_LEAF triangles scanned as
+ *    one leaf, and, in item order, each triangle's float box, a plane and
+ *    edge bound (oct_tri_bound) and a copy of its coordinates, so a leaf
+ *    scan reads memory sequentially.  The build writes the copy first and
+ *    the later passes read it instead of going through tri.
  *
  * Nearest queries are depth-first, nearest child first, pruned by lower
  * bounds on the box distance against the best distance so far (with a tiny
@@ -46,11 +48,15 @@
  * lower bound from its plane and edge lines before the exact distance
  * (which then runs for about 3 triangles per query instead of 12).  A
  * batch (gr_octree_nearest_tris) sorts its queries along the Morton curve
- * and starts each from the previous answer (gr_octree_nearest_tri_from):
- * random order is bound by memory latency.  Measured (callgrind,
- * bench_octree's surface, Morton order): 6.4 k instructions per query
- * (8.3 k before the bound and the start), about 11 node visits, 22
- * triangle boxes, 10 plane bounds and 3.6 exact distances.
+ * and starts each from the previous answer (random order is bound by
+ * memory latency), and below the root: at the deepest node whose free box
+ * (no outside item enters it) holds the ball that the previous answer's
+ * distance bounds, found from the previous query's start (gr_octree_free,
+ * oct_free_start).  Measured (callgrind, bench_octree's 1 M surface, 1 M
+ * queries in Morton order): 5.9 k instructions per query (6.4 k before
+ * the free boxes, 8.3 k before the plane bound and the previous answer),
+ * about 11 node visits (15 from the root), 23 triangle boxes, 10 plane
+ * bounds and 2.6 exact distances besides the previous answer's.
  * Exact decisions (segment meets triangle) go through gr_seg_tri;
  * distances through gr_closest_point_tri. */
 #include "geom/octree.h"
@@ -1282,25 +1288,30 @@ static void oct_scan_tris(const gr_octree *t, int32_t begin, int32_t n, const oc
 {
     const float *bx = t->tb + 6 * (size_t)begin;
     const double *p = qp->p;
+    /* private copies: the stores into b could alias p, which the box and
+     * bound tests would then reload for every triangle */
+    const double pp[3] = {p[0], p[1], p[2]}, slack = b->slack;
+    const int unscaled = b->unscaled;
+    double lim = b->lim;
     int32_t k;
     for (k = begin; k < begin + n; k++, bx += 6) {
         double d, cp[3];
         const double *v;
         int32_t id;
-        if (oct_tri_box_d2(bx, p) > b->lim)
+        if (oct_tri_box_d2(bx, pp) > lim)
             continue;
-        if (b->unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, p, b->slack) > b->lim)
+        if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
             continue;
         v = t->tv + 9 * (size_t)k;
         id = t->item[k];
         if (id == b->hint)
             continue;
-        d = b->unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
+        d = unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
         if (d < b->d || (d == b->d && id < b->id)) {
             b->d = d;
             b->id = id;
             b->pos = k;
-            b->lim = oct_limit(t, d * d);
+            lim = b->lim = oct_limit(t, d * d);
             b->cp[0] = cp[0];
             b->cp[1] = cp[1];
             b->cp[2] = cp[2];
