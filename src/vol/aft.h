@@ -36,16 +36,25 @@
 typedef struct gr_aft_face {
     int32_t v[3];   /* v[0] < 0: no longer on the front */
     int32_t tries;  /* failed attempts (sets the quality level) */
-    int32_t gen;    /* heap entries with another gen are stale */
+    int32_t gen;    /* queue entries with another gen are stale */
     int32_t mark;   /* query stamp */
     float lo[3], hi[3]; /* bounding box, rounded outwards */
     double hf;      /* the size field at the centroid; < 0: not yet asked */
 } gr_aft_face;
 
-typedef struct gr_aft_heap_item {
-    int32_t tries, face, gen;
-    double key;     /* face size: smallest first within a tries level */
-} gr_aft_heap_item;
+/* The queue: per attempt level, one bucket per face size class (a key of
+ * floor(8 log2 of the box's extent sum)), each bucket in increasing face id
+ * (taken from the end: newest first).  Smallest level, then smallest key. */
+typedef struct gr_aft_qitem {
+    int32_t face, gen;
+} gr_aft_qitem;
+
+typedef struct gr_aft_queue {
+    gr_vec bucket;   /* gr_vec of gr_aft_qitem, bucket i holds key base + i */
+    int32_t base;    /* key of bucket 0 */
+    size_t lowest;   /* no item below this bucket */
+    size_t n;        /* items in the level (some stale) */
+} gr_aft_queue;
 
 /* A face as the octree and the query results keep it: its box and nodes
  * beside its id, so that searching and checking read contiguous memory. */
@@ -90,7 +99,7 @@ typedef struct gr_aft {
     gr_vec xyz;             /* double, 3 per node */
     gr_vec face;            /* gr_aft_face */
     gr_vec tet;             /* int32, 4 per tet; t[0] < 0: removed */
-    gr_vec heap;            /* gr_aft_heap_item, binary min-heap */
+    gr_aft_queue queue[AFT_MAXTRIES]; /* faces to advance, per attempt level */
     gr_vec stuck;           /* int32 face ids that went through every level */
     gr_aft_slot *fslot;     /* live face hash: sorted nodes -> face id */
     size_t fcap, fn;        /* slots (a power of two), live faces in it */
@@ -120,7 +129,7 @@ typedef struct gr_aft {
 #define AFT_F(a, i) (&GR_VEC_AT(&(a)->face, gr_aft_face, (size_t)(i)))
 #define AFT_T(a, i) (&GR_VEC_AT(&(a)->tet, int32_t, 4 * (size_t)(i)))
 
-/* aft_front.c: storage, face hash, heap, octree, toggles. */
+/* aft_front.c: storage, face hash, queue, octree, toggles. */
 /* A float box holding the double box [lo, hi] (rounded outwards). */
 void gr_aft_fbox(const double lo[3], const double hi[3], float flo[3], float fhi[3]);
 /* lo, size: a cube that holds the whole domain. */

@@ -1,5 +1,5 @@
 /* aft_front.c - the advancing front's storage: nodes, faces with a hash by
- * their nodes, a queue (binary heap, smallest face first within each
+ * their nodes, a queue (buckets by size class, smallest face first within each
  * attempt level), tetrahedra with face toggling, and a loose octree over
  * the faces for range queries (see aft.h). */
 #include "vol/aft.h"
@@ -301,77 +301,108 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
     return aft_query_tree(a, flo, fhi);
 }
 
-/* ---------------- heap ---------------- */
+/* ---------------- queue ---------------- */
 
 /* Faces are taken smallest first by size classes of 2^(1/AFT_KEY_STEPS),
  * newest first within a class, so that the front advances where it just
  * did (its nodes and faces still in cache) instead of jumping across the
- * domain. */
+ * domain.  Buckets per class: O(1) per push and pop (a binary heap of every
+ * queued face missed the cache at each of its levels). */
 #define AFT_KEY_STEPS 8
+#define AFT_KEY_SPAN 64 /* buckets added at a time */
 
-static int aft_heap_less(const gr_aft_heap_item *x, const gr_aft_heap_item *y)
+static int32_t aft_face_key(const gr_aft *a, const int32_t v[3])
 {
-    if (x->tries != y->tries)
-        return x->tries < y->tries;
-    if (x->key != y->key)
-        return x->key < y->key;
-    return x->face > y->face; /* newest first within a size class: locality */
+    double lo[3], hi[3];
+    aft_face_box(a, v, lo, hi);
+    return (int32_t)floor(AFT_KEY_STEPS * log2((hi[0] - lo[0]) + (hi[1] - lo[1]) +
+                                               (hi[2] - lo[2]) + 1e-300));
+}
+
+/* Buckets of level Q for keys base .. base + n - 1 hold key. */
+static int aft_queue_cover(gr_aft *a, gr_aft_queue *Q, int32_t key)
+{
+    size_t i, old = Q->bucket.n;
+    if (old == 0) {
+        Q->base = key - AFT_KEY_SPAN / 2;
+        Q->lowest = (size_t)AFT_KEY_SPAN;
+    }
+    if (key < Q->base) { /* new buckets in front */
+        size_t add = (size_t)(Q->base - key) + AFT_KEY_SPAN;
+        GR_TRY(gr_vec_resize(a->ctx, &Q->bucket, old + add));
+        memmove(&GR_VEC_AT(&Q->bucket, gr_vec, add), Q->bucket.data, old * sizeof(gr_vec));
+        for (i = 0; i < add; i++)
+            gr_vec_init(&GR_VEC_AT(&Q->bucket, gr_vec, i), sizeof(gr_aft_qitem));
+        Q->base -= (int32_t)add;
+        Q->lowest += add;
+        old += add;
+    }
+    if ((size_t)(key - Q->base) >= old) {
+        size_t n = (size_t)(key - Q->base) + AFT_KEY_SPAN;
+        GR_TRY(gr_vec_resize(a->ctx, &Q->bucket, n));
+        for (i = old; i < n; i++)
+            gr_vec_init(&GR_VEC_AT(&Q->bucket, gr_vec, i), sizeof(gr_aft_qitem));
+    }
+    return GR_OK;
 }
 
 int gr_aft_push(gr_aft *a, int32_t f)
 {
     gr_aft_face *F = AFT_F(a, f);
-    gr_aft_heap_item it, *h;
-    size_t i;
-    double lo[3], hi[3];
-    aft_face_box(a, F->v, lo, hi);
-    it.tries = F->tries;
+    gr_aft_queue *Q = &a->queue[F->tries < AFT_MAXTRIES ? F->tries : AFT_MAXTRIES - 1];
+    gr_aft_qitem it, *b;
+    int32_t key = aft_face_key(a, F->v);
+    size_t k, i;
+    gr_vec *B;
     it.face = f;
     it.gen = ++F->gen;
-    it.key = floor(AFT_KEY_STEPS * log2((hi[0] - lo[0]) + (hi[1] - lo[1]) + (hi[2] - lo[2]) +
-                                        1e-300));
-    GR_TRY(gr_vec_push(a->ctx, &a->heap, &it));
-    h = (gr_aft_heap_item *)a->heap.data;
-    i = a->heap.n - 1;
-    while (i > 0 && aft_heap_less(&it, &h[(i - 1) / 2])) {
-        h[i] = h[(i - 1) / 2];
-        i = (i - 1) / 2;
-    }
-    h[i] = it;
+    GR_TRY(aft_queue_cover(a, Q, key));
+    k = (size_t)(key - Q->base);
+    B = &GR_VEC_AT(&Q->bucket, gr_vec, k);
+    GR_TRY(gr_vec_push(a->ctx, B, &it));
+    b = (gr_aft_qitem *)B->data;
+    for (i = B->n - 1; i > 0 && b[i - 1].face > f; i--) /* older faces queued again */
+        b[i] = b[i - 1];
+    b[i] = it;
+    Q->n++;
+    if (k < Q->lowest)
+        Q->lowest = k;
     return GR_OK;
-}
-
-static gr_aft_heap_item aft_heap_take(gr_aft *a)
-{
-    gr_aft_heap_item *h = (gr_aft_heap_item *)a->heap.data, top = h[0], last;
-    size_t n = --a->heap.n, i = 0;
-    if (n == 0)
-        return top;
-    last = h[n];
-    for (;;) {
-        size_t c = 2 * i + 1;
-        if (c >= n)
-            break;
-        if (c + 1 < n && aft_heap_less(&h[c + 1], &h[c]))
-            c++;
-        if (!aft_heap_less(&h[c], &last))
-            break;
-        h[i] = h[c];
-        i = c;
-    }
-    h[i] = last;
-    return top;
 }
 
 int32_t gr_aft_pop(gr_aft *a)
 {
-    while (a->heap.n > 0) {
-        gr_aft_heap_item it = aft_heap_take(a);
-        gr_aft_face *F = AFT_F(a, it.face);
-        if (F->v[0] >= 0 && F->gen == it.gen)
-            return it.face;
+    int l;
+    for (l = 0; l < AFT_MAXTRIES; l++) {
+        gr_aft_queue *Q = &a->queue[l];
+        while (Q->n > 0) {
+            gr_vec *B = &GR_VEC_AT(&Q->bucket, gr_vec, Q->lowest);
+            gr_aft_qitem it;
+            gr_aft_face *F;
+            if (B->n == 0) {
+                Q->lowest++;
+                continue;
+            }
+            it = GR_VEC_AT(B, gr_aft_qitem, --B->n);
+            Q->n--;
+            F = AFT_F(a, it.face);
+            if (F->v[0] >= 0 && F->gen == it.gen)
+                return it.face;
+        }
     }
     return -1;
+}
+
+static void aft_queue_free(gr_aft *a)
+{
+    int l;
+    for (l = 0; l < AFT_MAXTRIES; l++) {
+        gr_aft_queue *Q = &a->queue[l];
+        size_t i;
+        for (i = 0; i < Q->bucket.n; i++)
+            gr_vec_free(a->ctx, &GR_VEC_AT(&Q->bucket, gr_vec, i));
+        gr_vec_free(a->ctx, &Q->bucket);
+    }
 }
 
 /* ---------------- face hash (live faces only) ---------------- */
@@ -482,7 +513,11 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->xyz, sizeof(double));
     gr_vec_init(&a->face, sizeof(gr_aft_face));
     gr_vec_init(&a->tet, sizeof(int32_t));
-    gr_vec_init(&a->heap, sizeof(gr_aft_heap_item));
+    {
+        int l;
+        for (l = 0; l < AFT_MAXTRIES; l++)
+            gr_vec_init(&a->queue[l].bucket, sizeof(gr_vec));
+    }
     gr_vec_init(&a->stuck, sizeof(int32_t));
     gr_vec_init(&a->node_mark, sizeof(int32_t));
     gr_vec_init(&a->node_h, sizeof(double));
@@ -528,7 +563,7 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->xyz);
     gr_vec_free(ctx, &a->face);
     gr_vec_free(ctx, &a->tet);
-    gr_vec_free(ctx, &a->heap);
+    aft_queue_free(a);
     gr_vec_free(ctx, &a->stuck);
     gr_vec_free(ctx, &a->node_mark);
     gr_vec_free(ctx, &a->node_h);
