@@ -238,7 +238,15 @@ static void aft_free_kids(gr_aft *a, int32_t c)
     AFT_C(a, c)->kids = -1;
 }
 
-/* Depth-first over the cells whose face box meets [lo, hi]. */
+#if defined(__GNUC__) || defined(__clang__)
+#define AFT_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define AFT_PREFETCH(p) ((void)0)
+#endif
+
+/* Depth-first over the cells whose face box meets [lo, hi].  A cell put on
+ * the stack has its entries and children fetched ahead (they lie far apart
+ * in memory: the query waited on them). */
 static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
 {
     int32_t stack[8 * AFT_MAXDEPTH + 8], top = 0;
@@ -261,8 +269,13 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
         }
         C = AFT_C(a, g);
         for (k = 0; k < 8; k++)
-            if (C[k].live > 0 && !aft_fbox_apart(C[k].lo, C[k].hi, lo, hi))
+            if (C[k].live > 0 && !aft_fbox_apart(C[k].lo, C[k].hi, lo, hi)) {
+                if (C[k].n > 0)
+                    AFT_PREFETCH(AFT_E(a, C[k].first));
+                if (C[k].kids >= 0)
+                    AFT_PREFETCH(AFT_C(a, C[k].kids));
                 stack[top++] = g + k;
+            }
     }
     return GR_OK;
 }
