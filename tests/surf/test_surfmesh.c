@@ -689,12 +689,14 @@ static void test_shapes(void)
  * slivers whatever the mesher does), while its tip caps, 0.85 thick
  * against a size of 5.1, are refined to their width (96 k triangles);
  * ilmatar-wing's trailing-edge strip (5e-4) is refined to its width.
- * tcad-wing's bound is 19: one facet decides it, 21.7 at -O2 and 19.8 in
- * the -O1 sanitizer build (the same code, other rounding); ilmatar-wing
- * keeps one facet at 19.2.  On the two wings
- * facets of the two sides of the trailing-edge strip used to cross, so
- * their self-intersection check is off (single = 0) and the count is
- * printed.  The cape bullets interpenetrate. */
+ * The bounds in the table are the issue's, which the front meets
+ * (GRAFT_SURF_METHOD=front: tcad-wing 25.1 degrees where the geometry
+ * allows 20, ilmatar-wing 24.6, neither crossing itself).  The
+ * remesher (the default) keeps 19 degrees on the two wings (one facet
+ * at 19.6 on ilmatar; 21.7 on tcad-wing at -O2, 19.8 in the -O1
+ * sanitizer build) and no crossing check there (the facets of the two
+ * sides of the trailing-edge strip used to cross).  The cape bullets
+ * interpenetrate. */
 static void test_real_stl(void)
 {
     static const struct {
@@ -702,10 +704,10 @@ static void test_real_stl(void)
         int closed, single, big;
         double min_angle, q07;
     } cases[] = {
-        {"stl/tcad-wing.stl", 1, 0, 1, 19, 0.95},
+        {"stl/tcad-wing.stl", 1, 1, 1, 20, 0.95},
         {"stl/tcad-fuselage-open.stl", 0, 1, 0, 20, 0.95},
         {"stl/tcad-shuttle.stl", 1, 1, 0, 20, 0.95},
-        {"stl/ilmatar-wing-binary.stl", 1, 0, 1, 19, 0.95},
+        {"stl/ilmatar-wing-binary.stl", 1, 1, 1, 20, 0.95},
         {"stl/cape-bullet-5-interpenetrating.stl", 1, 0, 0, 20, 0.95},
     };
     gr_ctx *ctx;
@@ -727,8 +729,11 @@ static void test_real_stl(void)
             gr_test_fail_s(__FILE__, __LINE__, cases[i].file, "read", gr_ctx_message(ctx));
             continue;
         }
-        sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, cases[i].single,
-                     cases[i].min_angle, cases[i].q07, &r);
+        if (sm_method() != GR_SURF_FRONT && cases[i].big) /* the remesher's figures */
+            sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, 0, 19, cases[i].q07, &r);
+        else
+            sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, cases[i].single,
+                         cases[i].min_angle, cases[i].q07, &r);
         gr_mesh_free(ctx, &bg);
     }
     gr_ctx_destroy(ctx);
