@@ -622,14 +622,16 @@ int gr_octree_prepare_winding(gr_ctx *ctx, gr_octree *t)
 /* A node for nearest queries: its children's float boxes (rounded
  * outwards) axis-major, so the eight box distances are one vectorisable
  * loop; empty slots hold lo = FLT_MAX > hi = -FLT_MAX and are never
- * pushed.  208 bytes. */
+ * pushed.  A leaf of at most 8 triangles keeps its triangles' boxes there
+ * instead (tbox), for the same loop.  208 bytes. */
 struct gr_octree_qnode {
     int32_t child;     /* first child (children contiguous), as in node[] */
     int32_t begin;     /* own items: item[begin .. begin + nown) */
     int32_t nown;
     uint8_t nchild;
-    uint8_t pad[3];
-    float lo[3][8];    /* children's boxes, axis-major (empty slots: lo > hi) */
+    uint8_t tbox;      /* 1: lo, hi hold the own triangles' boxes (a leaf) */
+    uint8_t pad[2];
+    float lo[3][8];    /* children's (or triangles') boxes, axis-major (empty slots: lo > hi) */
     float hi[3][8];
 };
 
@@ -873,10 +875,17 @@ static int oct_qnodes(gr_ctx *ctx, gr_octree *t)
             q->nchild = 0;
             q->child = -1;
         }
+        q->tbox = q->nchild == 0 && q->nown <= 8;
         for (j = 0; j < 8; j++)
             for (a = 0; a < 3; a++) {
-                q->lo[a][j] = j < q->nchild ? t->node[nd->child + j].lo[a] : FLT_MAX;
-                q->hi[a][j] = j < q->nchild ? t->node[nd->child + j].hi[a] : -FLT_MAX;
+                if (q->tbox) {
+                    const float *tb = t->tb + 6 * (size_t)(q->begin + (j < q->nown ? j : 0));
+                    q->lo[a][j] = j < q->nown ? tb[a] : FLT_MAX;
+                    q->hi[a][j] = j < q->nown ? tb[3 + a] : -FLT_MAX;
+                } else {
+                    q->lo[a][j] = j < q->nchild ? t->node[nd->child + j].lo[a] : FLT_MAX;
+                    q->hi[a][j] = j < q->nchild ? t->node[nd->child + j].hi[a] : -FLT_MAX;
+                }
             }
     }
     t->qn = qn;
@@ -1348,11 +1357,11 @@ static void oct_gaps4(const oct_qnode *q, const oct_qpoint *qp, int j0, double g
         g2[j] = (double)f2[j] * (0.25 - 0x1p-22);
 }
 
-static void oct_child_gaps(const oct_qnode *q, const oct_qpoint *qp, double g2[8])
+static void oct_child_gaps(const oct_qnode *q, int n, const oct_qpoint *qp, double g2[8])
 {
     int j, a;
     if (qp->fl) {
-        int h, nh = q->nchild > 4 ? 2 : 1;
+        int h, nh = n > 4 ? 2 : 1;
         for (h = 0; h < nh; h++) /* one call site: inlined */
             oct_gaps4(q, qp, 4 * h, g2 + 4 * h);
         return;
@@ -1372,6 +1381,42 @@ static void oct_child_gaps(const oct_qnode *q, const oct_qpoint *qp, double g2[8
         g2[j] *= 0.25;
 }
 
+/* A leaf's triangles (tbox) against the best so far: the eight box
+ * distances in one loop (lower bounds, as the children's), then as
+ * oct_scan_tris. */
+static void oct_scan_leaf(const gr_octree *t, const oct_qnode *q, const oct_qpoint *qp,
+                          oct_best *b)
+{
+    const double *p = qp->p;
+    const double pp[3] = {p[0], p[1], p[2]}, slack = b->slack;
+    const int unscaled = b->unscaled;
+    double g2[8], lim = b->lim;
+    int32_t j;
+    oct_child_gaps(q, q->nown, qp, g2);
+    for (j = 0; j < q->nown; j++) {
+        int32_t k = q->begin + j, id;
+        double d, cp[3];
+        if (g2[j] > lim)
+            continue;
+        if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
+            continue;
+        id = t->item[k];
+        if (id == b->hint)
+            continue;
+        d = unscaled ? gr_closest_point_tri_unscaled(p, t->tv + 9 * (size_t)k, cp)
+                     : gr_closest_point_tri(p, t->tv + 9 * (size_t)k, cp);
+        if (d < b->d || (d == b->d && id < b->id)) {
+            b->d = d;
+            b->id = id;
+            b->pos = k;
+            lim = b->lim = oct_limit(t, d * d);
+            b->cp[0] = cp[0];
+            b->cp[1] = cp[1];
+            b->cp[2] = cp[2];
+        }
+    }
+}
+
 /* Push the children of node i within lim, the nearest last so that it is
  * popped next. */
 static int oct_push_qchildren(const gr_octree *t, int32_t i, const oct_qpoint *qp, double lim,
@@ -1380,7 +1425,7 @@ static int oct_push_qchildren(const gr_octree *t, int32_t i, const oct_qpoint *q
     const oct_qnode *q = &t->qn[i];
     double g2[8], best;
     int j, top, n = q->nchild, sp0 = sp;
-    oct_child_gaps(q, qp, g2);
+    oct_child_gaps(q, n, qp, g2);
     for (j = 0; j < n; j++) { /* no branch on the (unpredictable) test */
         stack[sp].d2 = g2[j];
         stack[sp].node = q->child + j;
@@ -1478,7 +1523,9 @@ static void oct_walk(const gr_octree *t, int32_t s, const oct_qpoint *qp, oct_be
         if (e.d2 > b->lim)
             continue;
         q = &t->qn[e.node];
-        if (q->nown > 0)
+        if (q->tbox)
+            oct_scan_leaf(t, q, qp, b);
+        else if (q->nown > 0)
             oct_scan_tris(t, q->begin, q->nown, qp, b);
         if (q->nchild > 0)
             sp = oct_push_qchildren(t, e.node, qp, b->lim, stack, sp);

@@ -359,7 +359,9 @@ static void test_nearest_scaled(void)
     gr_ctx *ctx;
     gr_octree *t;
     soup s;
-    int j, q, bad = 0, badid = 0;
+    int j, q, bad = 0, badid = 0, badb = 0;
+    double bp[3 * 200], bd[200], bcp[3 * 200];
+    int32_t bid[200];
     gr_ctx_create(&ctx);
     soup_make(&s, 600);
     for (j = 0; j < (int)(sizeof ks / sizeof *ks); j++) {
@@ -368,16 +370,26 @@ static void test_nearest_scaled(void)
             s.xyz[i] = ldexp(s.xyz[i], j == 0 ? ks[0] : ks[j] - ks[j - 1]);
         GR_CHECK_OK(ctx, gr_octree_build_tris(ctx, s.xyz, s.tri, s.ntri, &t));
         for (q = 0; q < 200; q++) {
-            double p[3], d, best;
+            double *p = bp + 3 * q, d, best;
             int a;
             if (q % 4 == 0)
-                memcpy(p, s.xyz + 3 * irand(s.nnode), sizeof p);
+                memcpy(p, s.xyz + 3 * irand(s.nnode), 3 * sizeof *p);
+            else if (q % 4 == 1 && q > 1) /* near the previous point: deep batch starts */
+                for (a = 0; a < 3; a++)
+                    p[a] = p[a - 3] + ldexp(0.01 * (urand() - 0.5), ks[j]);
             else
                 for (a = 0; a < 3; a++)
                     p[a] = ldexp(1.5 * urand() - 0.25, ks[j]);
             (void)nearest_brute(&s, p, &best);
             if (gr_octree_nearest_tri(t, p, NULL, &d) < 0 || d != best)
                 bad++;
+        }
+        /* the same points as a batch: the single answers bit for bit */
+        GR_CHECK_OK(ctx, gr_octree_nearest_tris(ctx, t, 200, bp, 1, bid, bcp, bd));
+        for (q = 0; q < 200; q++) {
+            double c1[3], d1;
+            int32_t r = gr_octree_nearest_tri(t, bp + 3 * q, c1, &d1);
+            badb += r != bid[q] || !(d1 == bd[q]) || memcmp(c1, bcp + 3 * q, sizeof c1) != 0;
         }
         gr_octree_free(ctx, t);
     }
@@ -420,6 +432,7 @@ static void test_nearest_scaled(void)
     }
     GR_CHECK_EQ(bad, 0);
     GR_CHECK_EQ(badid, 0);
+    GR_CHECK_EQ(badb, 0);
     gr_ctx_destroy(ctx);
 }
 
