@@ -53,8 +53,9 @@
  * (no outside item enters it) holds the ball that the previous answer's
  * distance bounds, found from the previous query's start (gr_octree_free,
  * oct_free_start).  Measured (callgrind, bench_octree's 1 M surface, 1 M
- * queries in Morton order): 5.9 k instructions per query (6.4 k before
- * the free boxes, 8.3 k before the plane bound and the previous answer),
+ * queries in Morton order): 5.5 k instructions per query (6.4 k before
+ * the free boxes and the leaves' box lanes, 8.3 k before the plane bound
+ * and the previous answer),
  * about 11 node visits (15 from the root), 23 triangle boxes, 10 plane
  * bounds and 2.6 exact distances besides the previous answer's.
  * Exact decisions (segment meets triangle) go through gr_seg_tri;
