@@ -141,7 +141,7 @@ static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
     B->h = h;
     B->d = sqrt(h * h - r2 > 0.1 * h * h ? h * h - r2 : 0.1 * h * h);
     R = 0.5 * h;
-    for (k = 1; k < level; k++) /* postponed faces look farther for nodes */
+    for (k = 1; k < level && k < 3; k++) /* postponed faces look farther for nodes */
         R *= 3;
     for (j = 0; j < 3; j++) {
         double pj = B->g[j] + B->d * B->n[j];
