@@ -136,10 +136,41 @@ static int fr_seg_meet(const double *p1, const double *p2, const double *q1, con
 
 /* ---- the frame and the neighbourhood ---- */
 
+/* Unit normal of the patch's triangle on the meshed side of front edge
+ * a -> b (the one with side b -> a) into nt; 0 when there is none (a
+ * border edge). */
+static int fr_meshed_normal(const fr_mesh *m, int32_t a, int32_t b, double *nt)
+{
+    int32_t l;
+    for (l = FR_N(m, a)->tris; l >= 0; l = FR_L(m, l)->next) {
+        const int32_t *T = FR_T(m, FR_L(m, l)->item);
+        int k;
+        if (T[0] < 0 || T[3] != m->patch)
+            continue;
+        for (k = 0; k < 3; k++)
+            if (T[k] == b && T[(k + 1) % 3] == a) {
+                const double *p = FR_N(m, T[0])->x, *q = FR_N(m, T[1])->x,
+                             *r = FR_N(m, T[2])->x;
+                double u[3], w[3];
+                int j;
+                for (j = 0; j < 3; j++) {
+                    u[j] = q[j] - p[j];
+                    w[j] = r[j] - p[j];
+                }
+                fr_cross(u, w, nt);
+                if (!(fr_dot(nt, nt) > 0))
+                    return 0;
+                fr_unit(nt);
+                return 1;
+            }
+    }
+    return 0;
+}
+
 static void fr_frame(fr_try *t)
 {
     fr_mesh *m = t->m;
-    double mid[3], u[3], p[3];
+    double mid[3], u[3], p[3], nm[3];
     const double *n0, *na, *nb;
     int k;
     for (k = 0; k < 3; k++)
@@ -149,6 +180,18 @@ static void fr_frame(fr_try *t)
     n0 = gr_front_bg_normal(m, t->tmid);
     na = gr_front_bg_normal(m, FR_N(m, t->a)->bgtri);
     nb = gr_front_bg_normal(m, FR_N(m, t->b)->bgtri);
+    /* beside a trailing edge inside the patch (the upper and lower sides
+     * a hair apart) the facets under the edge may be the other side's:
+     * a normal facing away from the triangle already on the edge is
+     * replaced by that triangle's */
+    if (fr_meshed_normal(m, t->a, t->b, nm)) {
+        if (fr_dot(n0, nm) < 0)
+            n0 = nm;
+        if (fr_dot(na, nm) < 0)
+            na = nm;
+        if (fr_dot(nb, nm) < 0)
+            nb = nm;
+    }
     for (k = 0; k < 3; k++)
         t->n[k] = 2 * n0[k] + na[k] + nb[k];
     if (!(fr_dot(t->n, t->n) > 1e-12))
