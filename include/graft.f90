@@ -222,6 +222,14 @@ module graft
        integer(c_int) :: gr_octree_build_tris
      end function gr_octree_build_tris
 
+     ! The winding-number expansion of a triangle tree (gr_winding_numbers
+     ! makes it itself); call before the tree is shared between threads.
+     function gr_octree_prepare_winding(ctx, t) bind(C, name="gr_octree_prepare_winding")
+       import :: c_ptr, c_int
+       type(c_ptr), value :: ctx, t
+       integer(c_int) :: gr_octree_prepare_winding
+     end function gr_octree_prepare_winding
+
      subroutine gr_octree_free(ctx, t) bind(C, name="gr_octree_free")
        import :: c_ptr
        type(c_ptr), value :: ctx, t

@@ -55,10 +55,10 @@ static void cmesh_times(const gr_mesh_report *r)
 {
     fprintf(stderr, "graft mesh: surface     %8.3f s  %d nodes, %d triangles, min angle %.1f deg\n",
             r->seconds_surf, r->surf.nnode, r->surf.ntri, r->surf.min_angle);
-    fprintf(stderr, "graft mesh: layers      %8.3f s  %d wall faces x %d layers, %d reduced, "
-                    "%d nodes with %d marching directions\n",
+    fprintf(stderr, "graft mesh: layers      %8.3f s  %d wall faces x %d layers, %d reduced "
+                    "(%d at ridge ends), %d nodes with %d marching directions\n",
             r->seconds_layers, r->layers.nwall_faces, r->layers.nlayers, r->layers.nreduced,
-            r->layers.nmulti_nodes, r->layers.nmulti_dirs);
+            r->layers.nridge_end_faces, r->layers.nmulti_nodes, r->layers.nmulti_dirs);
     fprintf(stderr, "graft mesh: farfield    %8.3f s\n", r->seconds_farfield);
     fprintf(stderr, "graft mesh: tetrahedra  %8.3f s  %d tetrahedra (front %.3f s, improvement "
                     "%.3f s), %d repairs, dihedral %.2f..%.2f deg, %.2f%% in [10, 160]\n",
@@ -82,10 +82,12 @@ static int cmesh_report(gr_ctx *ctx, const char *path, const char *geom, const g
     gr_wfile_puts(&w, buf);
     gr_wfile_printf(&w, "# surface: %d nodes %d triangles, min angle %.2f deg, q>=0.7 %.2f%%\n",
                     r->surf.nnode, r->surf.ntri, r->surf.min_angle, 100 * r->surf.q07_fraction);
-    gr_wfile_printf(&w, "# layers: %d wall faces, %d layers, %d reduced stacks, %d nodes with "
-                        "multiple marching directions (%d directions), %d symmetry quads\n",
+    gr_wfile_printf(&w, "# layers: %d wall faces, %d layers, %d reduced stacks (%d at ridge "
+                        "ends, without a prism stack), %d nodes with multiple marching "
+                        "directions (%d directions), %d symmetry quads\n",
                     r->layers.nwall_faces, r->layers.nlayers, r->layers.nreduced,
-                    r->layers.nmulti_nodes, r->layers.nmulti_dirs, r->layers.nsym_quads);
+                    r->layers.nridge_end_faces, r->layers.nmulti_nodes, r->layers.nmulti_dirs,
+                    r->layers.nsym_quads);
     gr_wfile_printf(&w, "# layers: first height within 1%% on %.2f%% of wall faces, min "
                         "prism corner Jacobian / its own mean %.3f\n",
                     100 * r->layers.first_height_ok, r->layers.min_jac_ratio);
