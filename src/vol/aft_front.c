@@ -492,12 +492,9 @@ static int aft_fh_put(gr_aft *a, const int32_t v[3], int32_t f)
 
 /* Remove key v; the entries after it in its run move back (Knuth 6.4,
  * algorithm R) so that no probe sequence breaks. */
-static void aft_fh_del(gr_aft *a, const int32_t v[3])
+static void aft_fh_del_slot(gr_aft *a, size_t i)
 {
-    size_t mask = a->fcap - 1, i, j;
-    int32_t k[3];
-    aft_sort3(v, k);
-    i = aft_fh_slot(a, k);
+    size_t mask = a->fcap - 1, j;
     if (a->fslot[i].k[0] < 0)
         return;
     a->fn--;
@@ -513,6 +510,13 @@ static void aft_fh_del(gr_aft *a, const int32_t v[3])
         a->fslot[i] = a->fslot[j];
         i = j;
     }
+}
+
+static void aft_fh_del(gr_aft *a, const int32_t v[3])
+{
+    int32_t k[3];
+    aft_sort3(v, k);
+    aft_fh_del_slot(a, aft_fh_slot(a, k));
 }
 
 /* ---------------- nodes, faces, tets ---------------- */
@@ -614,7 +618,9 @@ int32_t gr_aft_find(const gr_aft *a, const int32_t v[3])
     return e->k[0] < 0 ? -1 : e->f;
 }
 
-int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
+/* Add face v; slot: its empty slot in the face hash when known (the table
+ * not grown since), else (size_t)-1. */
+static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
 {
     gr_aft_face F;
     int32_t f;
@@ -632,7 +638,13 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
         gr_aft_fbox(lo, hi, F.lo, F.hi);
     }
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
-    GR_TRY(aft_fh_put(a, v, f));
+    if (slot == (size_t)-1) {
+        GR_TRY(aft_fh_put(a, v, f));
+    } else {
+        aft_sort3(v, a->fslot[slot].k);
+        a->fslot[slot].f = f;
+        a->fn++;
+    }
     a->nalive++;
     GR_TRY(aft_tree_put(a, f));
     if (id)
@@ -640,15 +652,52 @@ int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
     return gr_aft_push(a, f);
 }
 
-void gr_aft_kill_face(gr_aft *a, int32_t f)
+int gr_aft_add_face(gr_aft *a, const int32_t v[3], int32_t *id)
+{
+    return aft_add_face(a, v, (size_t)-1, id);
+}
+
+/* Face f leaves the front; slot: its slot in the face hash, or (size_t)-1. */
+static void aft_kill_face(gr_aft *a, int32_t f, size_t slot)
 {
     gr_aft_face *F = AFT_F(a, f);
     if (F->v[0] < 0)
         return;
-    aft_fh_del(a, F->v);
+    if (slot == (size_t)-1)
+        aft_fh_del(a, F->v);
+    else
+        aft_fh_del_slot(a, slot);
     aft_tree_kill(a, f);
     F->v[0] = -1 - F->v[0]; /* keeps the node recoverable for messages */
     a->nalive--;
+}
+
+void gr_aft_kill_face(gr_aft *a, int32_t f)
+{
+    aft_kill_face(a, f, (size_t)-1);
+}
+
+/* Toggle face v on the front with one probe of the face hash. */
+static int aft_toggle_face(gr_aft *a, const int32_t v[3])
+{
+    int32_t k[3];
+    size_t s;
+    aft_sort3(v, k);
+    s = aft_fh_slot(a, k);
+    if (a->fslot[s].k[0] >= 0) {
+        aft_kill_face(a, a->fslot[s].f, s);
+        return GR_OK;
+    }
+    return aft_add_face(a, v, s, NULL);
+}
+
+/* Room in the face hash for n more faces (so that toggling never grows it
+ * between its probe and its insertion). */
+static int aft_fh_room(gr_aft *a, size_t n)
+{
+    while (4 * (a->fn + n) > 3 * a->fcap)
+        GR_TRY(aft_fh_grow(a));
+    return GR_OK;
 }
 
 /* Outward faces of a tetrahedron (measure.h): opposite node 0, 1, 2, 3. */
@@ -657,16 +706,13 @@ static const int aft_tet_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1
 int gr_aft_add_tet(gr_aft *a, const int32_t t[4])
 {
     int i;
+    GR_TRY(aft_fh_room(a, 4));
     for (i = 0; i < 4; i++) {
-        int32_t v[3], f;
+        int32_t v[3];
         v[0] = t[aft_tet_face[i][0]];
         v[1] = t[aft_tet_face[i][1]];
         v[2] = t[aft_tet_face[i][2]];
-        f = gr_aft_find(a, v);
-        if (f >= 0)
-            gr_aft_kill_face(a, f);
-        else
-            GR_TRY(gr_aft_add_face(a, v, NULL));
+        GR_TRY(aft_toggle_face(a, v));
     }
     return gr_vec_append(a->ctx, &a->tet, t, 4);
 }
