@@ -363,6 +363,46 @@ static void test_wbn_full_stl(void)
     gr_ctx_destroy(ctx);
 }
 
+/* tcad-wing (105 k triangles, left to the -O2 run; ilmatar-wing, 24.6
+ * degrees, is in test_surfmesh with GRAFT_SURF_METHOD=front).  Its
+ * trailing edge is a strip 7.4e-5 wide at sizes near 1: the front made
+ * a fan grading out from that width on the tip caps, which the
+ * polishing folded (90 crossing pairs, 13.9 degrees beside the strip);
+ * the strip's edge now takes a sliver to its neighbour's node.  Its raw
+ * smallest angle is a sliver on the strip (test_surfmesh measures the
+ * rest: 25.1 degrees). */
+static void test_tcad_wing(void)
+{
+    static const struct {
+        const char *file;
+        ft_want w;
+    } cases[] = {
+        {"stl/tcad-wing.stl", {1, 1, 0, 0.95}},
+    };
+    gr_ctx *ctx;
+    size_t i;
+    if (!gr_test_data("stl")) {
+        gr_test_skip("../shared/data absent");
+        return;
+    }
+    if (gr_test_quick()) {
+        gr_test_skip("tcad-wing is left to the -O2 run");
+        return;
+    }
+    ctx = ft_ctx();
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *path = gr_test_data(cases[i].file);
+        gr_mesh bg;
+        if (!path || gr_mesh_read(ctx, path, &bg) != GR_OK) {
+            gr_test_fail_s(__FILE__, __LINE__, cases[i].file, "read", gr_ctx_message(ctx));
+            continue;
+        }
+        ft_must_show(ctx, cases[i].file, &bg, &cases[i].w);
+        gr_mesh_free(ctx, &bg);
+    }
+    gr_ctx_destroy(ctx);
+}
+
 static void test_bad_method(void)
 {
     gr_ctx *ctx;
@@ -418,5 +458,6 @@ int main(void)
     GR_RUN(test_wbn_full_stl);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
+    GR_RUN(test_tcad_wing);
     return gr_test_end("test_front");
 }
