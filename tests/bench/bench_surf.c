@@ -23,6 +23,8 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h)
     gr_mesh bg, m;
     gr_octree *t;
     double t0, t1, t2;
+    int64_t nx = 0;
+    int32_t xa, xb;
     memset(&so, 0, sizeof so);
     so.size = bg_size;
     if (gr_shape_make(ctx, kind, &so, &bg) != GR_OK) {
@@ -41,12 +43,15 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h)
     gr_octree_build_tris(ctx, m.xyz, m.tri, m.ntri, &t);
     t2 = bs_cpu();
     gr_octree_free(ctx, t);
+    /* outside the timing: the "no self-intersection" */
+    if (gr_surface_intersections(ctx, &m, &nx, &xa, &xb) != GR_OK)
+        nx = -1;
     printf("surf %-7s background %7d facets, h %-7g -> %8d triangles in %6.2f s CPU: %7.0f "
            "triangles/s (target >= 50000), %7.0f background facets/s; %.0f x an octree build "
-           "of the output; min angle %.1f, q>=0.7 %.1f%%\n",
+           "of the output; min angle %.1f, q>=0.7 %.1f%%, %lld crossing triangle pairs\n",
            kind, bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0 + 1e-12),
            bg.ntri / (t1 - t0 + 1e-12), (t1 - t0) / (t2 - t1 + 1e-12), r.min_angle,
-           100 * r.q07_fraction);
+           100 * r.q07_fraction, (long long)nx);
     gr_mesh_free(ctx, &m);
     gr_mesh_free(ctx, &bg);
 }
