@@ -422,6 +422,12 @@ double gr_corner_angle(const double a[3], const double b[3], const double c[3])
     return atan2(sqrt(meas_dot(n, n)), meas_dot(u, w)) * 180.0 / 3.14159265358979323846;
 }
 
+void gr_tri_normal(const double a[3], const double b[3], const double c[3], double n[3])
+{
+    double u[3], w[3];
+    meas_sides(a, b, c, u, w, n);
+}
+
 double gr_tri_area(const double a[3], const double b[3], const double c[3])
 {
     double u[3], w[3], n[3];

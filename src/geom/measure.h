@@ -60,6 +60,9 @@ void gr_elem_measure_all(int kind, const double *xyz, const int32_t *nodes, gr_e
 /* Angle at a between a-b and a-c, in degrees (atan2 of |u x w| and u . w:
  * accurate near 0 and 180; 0 when a side has zero length). */
 double gr_corner_angle(const double a[3], const double b[3], const double c[3]);
+/* Right-hand normal of the triangle a, b, c, not normalised:
+ * n = (b - a) x (c - a) (twice the area long). */
+void gr_tri_normal(const double a[3], const double b[3], const double c[3], double n[3]);
 /* Area of the triangle a, b, c. */
 double gr_tri_area(const double a[3], const double b[3], const double c[3]);
 

@@ -463,15 +463,9 @@ static double chk_prism_height(const gr_mesh *m, int32_t p, int s)
     const int8_t *f = gr_elem_face_tab[GR_PRI][s], *g = gr_elem_face_tab[GR_PRI][1 - s];
     const double *a = x + 3 * (size_t)v[f[1]], *b = x + 3 * (size_t)v[f[2]],
                  *c = x + 3 * (size_t)v[f[3]];
-    double u[3], w[3], n[3], len, cen[3], d[3];
+    double n[3], len, cen[3], d[3];
     int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        w[k] = c[k] - a[k];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
+    gr_tri_normal(a, b, c, n);
     len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(len > 0))
         return 0;

@@ -16,6 +16,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "geom/measure.h"
 #include "surf/trimesh.h"
 
 /* Tries at a patch whose front does not close, each at 0.7 times the
@@ -254,17 +255,7 @@ int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b)
 
 double gr_front_tri_area(const fr_mesh *m, const int32_t *t)
 {
-    const double *a = FR_N(m, t[0])->x, *b = FR_N(m, t[1])->x, *c = FR_N(m, t[2])->x;
-    double u[3], w[3], n[3];
-    int k;
-    for (k = 0; k < 3; k++) {
-        u[k] = b[k] - a[k];
-        w[k] = c[k] - a[k];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
-    return 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    return gr_tri_area(FR_N(m, t[0])->x, FR_N(m, t[1])->x, FR_N(m, t[2])->x);
 }
 
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)

@@ -18,6 +18,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "geom/measure.h"
 
 static int aft_mark_stuck_nodes(gr_aft *a, unsigned char *in)
 {
@@ -341,15 +342,8 @@ static double aft_face_depth(gr_aft *a, int32_t f, const double x[3])
 {
     const int32_t *v = AFT_F(a, f)->v;
     const double *x0 = AFT_X(a, v[0]), *x1 = AFT_X(a, v[1]), *x2 = AFT_X(a, v[2]);
-    double u[3], w[3], n[3], len;
-    int m;
-    for (m = 0; m < 3; m++) {
-        u[m] = x1[m] - x0[m];
-        w[m] = x2[m] - x0[m];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
+    double n[3], len;
+    gr_tri_normal(x0, x1, x2, n);
     len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(len > 0))
         return 0;

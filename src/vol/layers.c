@@ -12,6 +12,7 @@
 #include <string.h>
 #include "core/ctx.h"
 #include "core/hash.h"
+#include "geom/measure.h"
 #include "mesh/adjacency.h"
 #include "mesh/mesh.h"
 
@@ -87,15 +88,8 @@ static int lay_normals(lay_state *S)
     for (f = 0; f < S->nf; f++) {
         const double *a = S->x + 3 * S->tri[3 * f], *b = S->x + 3 * S->tri[3 * f + 1];
         const double *c = S->x + 3 * S->tri[3 * f + 2];
-        double u[3], w[3], *n = S->fn + 3 * f, l;
-        int k;
-        for (k = 0; k < 3; k++) {
-            u[k] = b[k] - a[k];
-            w[k] = c[k] - a[k];
-        }
-        n[0] = u[1] * w[2] - u[2] * w[1];
-        n[1] = u[2] * w[0] - u[0] * w[2];
-        n[2] = u[0] * w[1] - u[1] * w[0];
+        double *n = S->fn + 3 * f, l;
+        gr_tri_normal(a, b, c, n);
         l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         if (!(l > 0) || !isfinite(l))
             return gr_error(S->ctx, GR_EGEOM, "layers: wall triangle %d is degenerate near "
