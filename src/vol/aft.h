@@ -17,7 +17,9 @@
  * (fewer, fuller cells to visit).  Each cell
  * keeps the float box of the faces ever put in or below it (tighter than the
  * loose bounds, never shrunk) and the count of live faces below it: a query
- * (iterative, depth first) skips cells the front has left.  A cell's live
+ * (iterative, depth first) skips cells the front has left; the 8 children
+ * of a cell are consecutive, their boxes and counts side by side in one
+ * group (a query tests the 8 with one vector loop).  A cell's live
  * faces sit in one block of a pool (box, nodes and id: a query reads
  * contiguous memory and copies what it finds); a dead face leaves its block
  * at once (the last entry takes its place).
@@ -64,8 +66,6 @@ typedef struct gr_aft_ent {
     int32_t v[3];
 } gr_aft_ent;
 
-/* The 8 children of a cell are consecutive (a query reads them as one
- * run of memory). */
 /* A slot of the front's face hash: the sorted nodes of a live face and its
  * id (k[0] < 0: empty).  Dead faces leave the table (backward-shift
  * deletion), so it stays the size of the front and in cache. */
@@ -80,12 +80,20 @@ typedef struct gr_aft_cell {
     int32_t live;      /* live faces in this cell and below */
     int32_t first, n;  /* this cell's live faces: ent[first .. first + n) */
     int32_t capk;      /* the block holds 2^capk entries; -1: no block */
-    float lo[3], hi[3]; /* box of every face ever put in this cell or below */
 } gr_aft_cell;
+
+/* What a query asks of 8 sibling cells, axis-major (one vector loop
+ * tests all 8): the box of every face ever put in each or below it and
+ * each one's live count.  Group i holds cells 1 + 8 i .. 8 + 8 i. */
+typedef struct gr_aft_group {
+    float lo[3][8], hi[3][8];
+    int32_t live[8];
+} gr_aft_group;
 
 typedef struct gr_aft_tree {
     double lo[3], size;   /* root cube */
     gr_vec cell;          /* gr_aft_cell */
+    gr_vec group;         /* gr_aft_group of the cells past the root */
     gr_vec face_cell;     /* int32 per face: its cell */
     gr_vec face_slot;     /* int32 per face: its place in the cell's block */
     gr_vec ent;           /* gr_aft_ent: the pool of cell blocks */

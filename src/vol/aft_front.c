@@ -25,11 +25,6 @@ static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], doub
 
 static void aft_cell_clear(gr_aft_cell *c, int32_t parent)
 {
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = HUGE_VALF;
-        c->hi[k] = -HUGE_VALF;
-    }
     c->kids = -1;
     c->parent = parent;
     c->live = 0;
@@ -38,12 +33,17 @@ static void aft_cell_clear(gr_aft_cell *c, int32_t parent)
     c->capk = -1;
 }
 
+#define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
+/* the group of cell i > 0 (its lane: (i - 1) & 7) */
+#define AFT_G(a, i) (&GR_VEC_AT(&(a)->tree.group, gr_aft_group, (size_t)((i) - 1) >> 3))
+
 /* 8 empty children of cell parent at *id .. *id + 7 (a freed group when
  * there is one). */
 static int aft_new_kids(gr_aft *a, int32_t parent, int32_t *id)
 {
     gr_aft_cell *c;
-    int k;
+    gr_aft_group *G;
+    int k, j;
     if (a->tree.freekids >= 0) {
         *id = a->tree.freekids;
         a->tree.freekids = GR_VEC_AT(&a->tree.cell, gr_aft_cell, (size_t)*id).kids;
@@ -52,14 +52,20 @@ static int aft_new_kids(gr_aft *a, int32_t parent, int32_t *id)
             return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search over 2^31 cells");
         *id = (int32_t)a->tree.cell.n;
         GR_TRY(gr_vec_resize(a->ctx, &a->tree.cell, a->tree.cell.n + 8));
+        GR_TRY(gr_vec_resize(a->ctx, &a->tree.group, a->tree.group.n + 1));
     }
-    c = &GR_VEC_AT(&a->tree.cell, gr_aft_cell, (size_t)*id);
-    for (k = 0; k < 8; k++)
+    c = AFT_C(a, *id);
+    G = AFT_G(a, *id);
+    for (k = 0; k < 8; k++) {
         aft_cell_clear(c + k, parent);
+        for (j = 0; j < 3; j++) {
+            G->lo[j][k] = HUGE_VALF;
+            G->hi[j][k] = -HUGE_VALF;
+        }
+        G->live[k] = 0;
+    }
     return GR_OK;
 }
-
-#define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
 #define AFT_E(a, i) (&GR_VEC_AT(&(a)->tree.ent, gr_aft_ent, (size_t)(i)))
 
 /* A block of 2^k entries in the pool (reused from the free list of its
@@ -154,14 +160,17 @@ static int aft_tree_put(gr_aft *a, int32_t f)
     memcpy(e.v, F->v, sizeof e.v);
     e.f = f;
     GR_TRY(aft_cell_append(a, cell, &e));
-    for (; cell >= 0; cell = AFT_C(a, cell)->parent) {
-        gr_aft_cell *C = AFT_C(a, cell);
-        C->live++;
+    for (; cell > 0; cell = AFT_C(a, cell)->parent) {
+        gr_aft_group *G = AFT_G(a, cell);
+        int k = (cell - 1) & 7;
+        AFT_C(a, cell)->live++;
+        G->live[k]++;
         for (j = 0; j < 3; j++) { /* the box of every face put below */
-            if (e.lo[j] < C->lo[j]) C->lo[j] = e.lo[j];
-            if (e.hi[j] > C->hi[j]) C->hi[j] = e.hi[j];
+            if (e.lo[j] < G->lo[j][k]) G->lo[j][k] = e.lo[j];
+            if (e.hi[j] > G->hi[j][k]) G->hi[j][k] = e.hi[j];
         }
     }
+    AFT_C(a, 0)->live++;
     return GR_OK;
 }
 
@@ -182,8 +191,11 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
         c->first = -1;
         c->capk = -1;
     }
-    for (; cell >= 0; cell = AFT_C(a, cell)->parent)
+    for (; cell > 0; cell = AFT_C(a, cell)->parent) {
         AFT_C(a, cell)->live--;
+        AFT_G(a, cell)->live[(cell - 1) & 7]--;
+    }
+    AFT_C(a, 0)->live--;
 }
 
 /* Float box [flo, fhi] against the query box [lo, hi] (float, rounded
@@ -200,24 +212,28 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], co
 {
     const gr_aft_ent *e = AFT_E(a, c->first), *end = e + c->n;
     gr_aft_ent *out;
-    int32_t *mark = (int32_t *)a->node_mark.data, *qn;
-    size_t nf = a->qface.n, nn = a->qnode.n;
+    int32_t *mark = (int32_t *)a->node_mark.data, *qn, stamp = a->stamp;
+    size_t nf = a->qface.n, nn = a->qnode.n, i;
     if (nf + (size_t)c->n > a->qface.cap)
         GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (nf + (size_t)c->n)));
     if (nn + 3 * (size_t)c->n > a->qnode.cap)
         GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 2 * (nn + 3 * (size_t)c->n)));
     out = (gr_aft_ent *)a->qface.data;
     qn = (int32_t *)a->qnode.data;
+    /* written always, kept when it meets the box: no branch to mispredict
+     * (about half the entries scanned are kept) */
     for (; e < end; e++) {
+        out[nf] = *e;
+        nf += !aft_fbox_apart(e->lo, e->hi, lo, hi);
+    }
+    for (i = a->qface.n; i < nf; i++) {
         int k;
-        if (aft_fbox_apart(e->lo, e->hi, lo, hi))
-            continue;
-        out[nf++] = *e;
-        for (k = 0; k < 3; k++)
-            if (mark[e->v[k]] != a->stamp) {
-                mark[e->v[k]] = a->stamp;
-                qn[nn++] = e->v[k];
-            }
+        for (k = 0; k < 3; k++) {
+            int32_t v = out[i].v[k];
+            qn[nn] = v;
+            nn += mark[v] != stamp;
+            mark[v] = stamp;
+        }
     }
     a->qface.n = nf;
     a->qnode.n = nn;
@@ -254,8 +270,8 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
     while (top > 0) {
         int32_t id = stack[--top];
         gr_aft_cell *c = AFT_C(a, id);
-        const gr_aft_cell *C;
-        int32_t g = c->kids;
+        const gr_aft_group *G;
+        int32_t g = c->kids, hit[8];
         int k;
         if (c->n > 0)
             GR_TRY(aft_query_cell(a, c, lo, hi));
@@ -267,13 +283,20 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
             aft_free_kids(a, id);
             continue;
         }
-        C = AFT_C(a, g);
+        G = AFT_G(a, g);
+        for (k = 0; k < 8; k++) /* & rather than &&: one vector loop */
+            hit[k] = (G->live[k] > 0) & (G->lo[0][k] <= hi[0]) & (G->hi[0][k] >= lo[0]) &
+                     (G->lo[1][k] <= hi[1]) & (G->hi[1][k] >= lo[1]) &
+                     (G->lo[2][k] <= hi[2]) & (G->hi[2][k] >= lo[2]);
         for (k = 0; k < 8; k++)
-            if (C[k].live > 0 && !aft_fbox_apart(C[k].lo, C[k].hi, lo, hi)) {
-                if (C[k].n > 0)
-                    AFT_PREFETCH(AFT_E(a, C[k].first));
-                if (C[k].kids >= 0)
-                    AFT_PREFETCH(AFT_C(a, C[k].kids));
+            if (hit[k]) {
+                const gr_aft_cell *C = AFT_C(a, g + k);
+                if (C->n > 0)
+                    AFT_PREFETCH(AFT_E(a, C->first));
+                if (C->kids >= 0) {
+                    AFT_PREFETCH(AFT_C(a, C->kids));
+                    AFT_PREFETCH(AFT_G(a, C->kids));
+                }
                 stack[top++] = g + k;
             }
     }
@@ -541,6 +564,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
     gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
+    gr_vec_init(&a->tree.group, sizeof(gr_aft_group));
     gr_vec_init(&a->tree.face_cell, sizeof(int32_t));
     gr_vec_init(&a->tree.face_slot, sizeof(int32_t));
     gr_vec_init(&a->tree.ent, sizeof(gr_aft_ent));
@@ -587,6 +611,7 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
     gr_vec_free(ctx, &a->tree.cell);
+    gr_vec_free(ctx, &a->tree.group);
     gr_vec_free(ctx, &a->tree.face_cell);
     gr_vec_free(ctx, &a->tree.face_slot);
     gr_vec_free(ctx, &a->tree.ent);

@@ -107,6 +107,24 @@ static void bt_log(void *user, int level, const char *msg)
     fprintf(stderr, "%s\n", msg);
 }
 
+/* FNV-1a over the nodes' bits and the tets (outside the timing): equal
+ * sums say that a change made the same mesh. */
+static unsigned long long bt_checksum(const gr_mesh *m)
+{
+    unsigned long long h = 14695981039346656037ull;
+    const unsigned char *p;
+    size_t i, n;
+    p = (const unsigned char *)m->xyz;
+    n = 3 * (size_t)m->nnode * sizeof(double);
+    for (i = 0; i < n; i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    p = (const unsigned char *)m->tet;
+    n = 4 * (size_t)m->ntet * sizeof(int32_t);
+    for (i = 0; i < n; i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
 static void bt_case(gr_ctx *ctx, const char *name, const gr_mesh *s, const char *holes)
 {
     gr_tet_report r;
@@ -124,6 +142,7 @@ static void bt_case(gr_ctx *ctx, const char *name, const gr_mesh *s, const char 
            "in [10,160] %.2f%% (target >= 99%%)\n",
            name, (int)s->ntri, (int)m.ntet, t1 - t0, r.seconds_front, r.seconds_improve, rate,
            (int)r.nretries, r.min_dihedral, r.max_dihedral, 100 * r.frac_10_160);
+    printf("     %-10s mesh checksum %016llx\n", name, bt_checksum(&m));
     tg = bt_tetgen(s, holes);
     if (tg > 0)
         printf("     %-10s tetgen -pq1.2: %7.0f tets/s; graft/tetgen rate ratio %.2f\n", name, tg,
