@@ -22,6 +22,10 @@
 /* Tries at a patch whose front does not close, each at 0.7 times the
  * sizes of the one before. */
 #define FR_RETRIES 4
+/* No retry after a try that made more triangles than this: the next
+ * would make twice as many, and a patch that large rarely fails for
+ * being thinner than the size (the remesher takes over sooner). */
+#define FR_RETRY_TRIS 100000
 
 /* ---- storage ---- */
 
@@ -211,13 +215,18 @@ int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_
     return GR_OK;
 }
 
-int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b)
+int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b, const double *sn, int32_t side)
 {
     fr_edge e;
     int32_t id = (int32_t)m->edge.n;
     e.a = a;
     e.b = b;
     e.tries = 0;
+    e.side = side;
+    if (sn)
+        memcpy(e.sn, sn, sizeof e.sn);
+    else
+        e.sn[0] = e.sn[1] = e.sn[2] = 0;
     e.len = fr_dist(FR_N(m, a)->x, FR_N(m, b)->x);
     e.stamp = 0;
     e.pos = (int32_t)m->live.n;
@@ -256,6 +265,41 @@ int32_t gr_front_find_edge(const fr_mesh *m, int32_t a, int32_t b)
 double gr_front_tri_area(const fr_mesh *m, const int32_t *t)
 {
     return gr_tri_area(FR_N(m, t[0])->x, FR_N(m, t[1])->x, FR_N(m, t[2])->x);
+}
+
+int32_t gr_front_tri_side(const fr_mesh *m, const int32_t *t, double *n)
+{
+    int32_t best = -1, k;
+    double u[3], w[3], l, dbest = -2;
+    const double *p = FR_N(m, t[0])->x, *q = FR_N(m, t[1])->x, *r = FR_N(m, t[2])->x;
+    for (k = 0; k < 3; k++) {
+        u[k] = q[k] - p[k];
+        w[k] = r[k] - p[k];
+    }
+    n[0] = u[1] * w[2] - u[2] * w[1];
+    n[1] = u[2] * w[0] - u[0] * w[2];
+    n[2] = u[0] * w[1] - u[1] * w[0];
+    l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 0)) {
+        n[0] = n[1] = n[2] = 0;
+        return FR_N(m, t[0])->bgtri;
+    }
+    for (k = 0; k < 3; k++)
+        n[k] /= l;
+    for (k = 0; k < 3; k++) {
+        int32_t bt = FR_N(m, t[k])->bgtri;
+        const double *nb;
+        double d;
+        if (bt < 0)
+            continue;
+        nb = m->bg->tri_n + 3 * bt;
+        d = n[0] * nb[0] + n[1] * nb[1] + n[2] * nb[2];
+        if (d > dbest) {
+            dbest = d;
+            best = bt;
+        }
+    }
+    return best;
 }
 
 int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
@@ -352,41 +396,76 @@ static int fr_curve_nodes(fr_mesh *m, const gr_ridges *rd, gr_vec *cptr, gr_vec 
     return rc;
 }
 
+/* The curves and how they border the patches. */
+typedef struct fr_curves {
+    const gr_ridges *rd;
+    gr_vec cptr, cnode; /* mesh nodes of each curve */
+    gr_vec borders;     /* fr_border */
+    gr_hash eh;         /* background ridge edges (node pairs) -> edge id */
+} fr_curves;
+
+/* Does facet t run p -> q (counter-clockwise)? */
+static int fr_facet_runs(const gr_mesh *g, int32_t t, int32_t p, int32_t q)
+{
+    int j;
+    for (j = 0; j < 3; j++)
+        if (g->tri[3 * t + j] == p && g->tri[3 * t + (j + 1) % 3] == q)
+            return 1;
+    return 0;
+}
+
 /* Which patches lie on each side of each curve, and which way round. */
-static int fr_borders(fr_mesh *m, gr_vec *borders)
+static int fr_borders(fr_mesh *m, fr_curves *cv)
 {
     const gr_bg *bg = m->bg;
     const gr_mesh *g = bg->m;
-    gr_hash eh;
     int32_t e, c;
-    int rc;
-    GR_TRY(gr_hash_init(m->ctx, &eh, 2, (size_t)bg->nedge + 1));
-    rc = GR_OK;
+    int rc = GR_OK;
     for (e = 0; e < bg->nedge && rc == GR_OK; e++)
         if (bg->edge_ridge[e])
-            rc = gr_hash_put(m->ctx, &eh, bg->edge + 2 * e, e, NULL);
+            rc = gr_hash_put(m->ctx, &cv->eh, bg->edge + 2 * e, e, NULL);
     for (c = 0; c < bg->ncurve && rc == GR_OK; c++) {
         int32_t p = bg->curve_node[bg->curve_ptr[c]], q = bg->curve_node[bg->curve_ptr[c] + 1];
         int32_t key[2] = {p, q}, k;
-        e = gr_hash_get(&eh, key);
+        e = gr_hash_get(&cv->eh, key);
         if (e < 0)
             continue;
         for (k = 0; k < 2 && k < bg->edge_nt[e] && rc == GR_OK; k++) {
-            int32_t t = bg->edge_tri[2 * e + k], j;
+            int32_t t = bg->edge_tri[2 * e + k];
             fr_border b;
             if (t < 0)
                 continue;
             b.curve = c;
             b.patch = bg->tri_patch[t];
-            b.dir = -1;
-            for (j = 0; j < 3; j++)
-                if (g->tri[3 * t + j] == p && g->tri[3 * t + (j + 1) % 3] == q)
-                    b.dir = 1;
-            rc = gr_vec_push(m->ctx, borders, &b);
+            b.dir = fr_facet_runs(g, t, p, q) ? 1 : -1;
+            rc = gr_vec_push(m->ctx, &cv->borders, &b);
         }
     }
-    gr_hash_free(m->ctx, &eh);
     return rc;
+}
+
+/* The facet of the current patch on border b's side of the background
+ * ridge edge under arc length s of its curve (-1 none): inside one patch
+ * (a trailing edge) the two sides are told apart by their direction. */
+static int32_t fr_border_facet(const fr_mesh *m, const fr_curves *cv, const fr_border *b,
+                               double s)
+{
+    const gr_bg *bg = m->bg;
+    double x[3];
+    int32_t seg = gr_bg_curve_point(bg, b->curve, s, x) + bg->curve_ptr[b->curve];
+    int32_t key[2], e, k;
+    key[0] = bg->curve_node[seg];
+    key[1] = bg->curve_node[seg + 1];
+    e = gr_hash_get(&cv->eh, key);
+    if (e < 0)
+        return -1;
+    for (k = 0; k < 2 && k < bg->edge_nt[e]; k++) {
+        int32_t t = bg->edge_tri[2 * e + k];
+        if (t >= 0 && bg->tri_patch[t] == m->patch &&
+            fr_facet_runs(bg->m, t, key[0], key[1]) == (b->dir > 0))
+            return t;
+    }
+    return -1;
 }
 
 /* One seed triangle for a patch without ridges: equilateral of the local
@@ -394,10 +473,10 @@ static int fr_borders(fr_mesh *m, gr_vec *borders)
 static int fr_seed(fr_mesh *m)
 {
     const gr_bg *bg = m->bg;
-    int32_t t0 = bg->patch_tri[bg->patch_ptr[m->patch]], id[3], tri, k;
+    int32_t t0 = bg->patch_tri[bg->patch_ptr[m->patch]], id[3], tri, k, side;
     const int32_t *T = bg->m->tri + 3 * t0;
     const double *n = bg->tri_n + 3 * t0;
-    double g[3], u[3], w[3], h, len;
+    double g[3], u[3], w[3], h, len, sn[3];
     int j;
     for (j = 0; j < 3; j++)
         g[j] = (bg->m->xyz[3 * T[0] + j] + bg->m->xyz[3 * T[1] + j] + bg->m->xyz[3 * T[2] + j]) /
@@ -420,35 +499,40 @@ static int fr_seed(fr_mesh *m)
         GR_TRY(gr_front_add_node(m, p, bt, -1, &id[k]));
     }
     GR_TRY(gr_front_add_tri(m, id[0], id[1], id[2], &tri));
+    side = gr_front_tri_side(m, id, sn);
     /* the unmeshed side is outside the triangle */
-    GR_TRY(gr_front_add_edge(m, id[1], id[0]));
-    GR_TRY(gr_front_add_edge(m, id[2], id[1]));
-    return gr_front_add_edge(m, id[0], id[2]);
+    GR_TRY(gr_front_add_edge(m, id[1], id[0], sn, side));
+    GR_TRY(gr_front_add_edge(m, id[2], id[1], sn, side));
+    return gr_front_add_edge(m, id[0], id[2], sn, side);
 }
 
 /* Put the curves bordering the current patch into its front; border
- * nodes get their facet in this patch. */
-static int fr_patch_front(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
-                          const gr_vec *cnode)
+ * nodes get their facet in this patch, border edges the facet on their
+ * side. */
+static int fr_patch_front(fr_mesh *m, const fr_curves *cv)
 {
     size_t i;
     int any = 0;
-    for (i = 0; i < borders->n; i++) {
-        const fr_border *b = &GR_VEC_AT(borders, fr_border, i);
-        int32_t lo = GR_VEC_AT(cptr, int32_t, b->curve), hi = GR_VEC_AT(cptr, int32_t, b->curve + 1);
-        int32_t j;
+    for (i = 0; i < cv->borders.n; i++) {
+        const fr_border *b = &GR_VEC_AT(&cv->borders, fr_border, i);
+        int32_t lo = GR_VEC_AT(&cv->cptr, int32_t, b->curve);
+        int32_t hi = GR_VEC_AT(&cv->cptr, int32_t, b->curve + 1), j;
+        const double *s = cv->rd->s + cv->rd->ptr[b->curve] - lo;
         if (b->patch != m->patch)
             continue;
         any = 1;
         for (j = lo; j < hi; j++) {
-            fr_node *nd = FR_N(m, GR_VEC_AT(cnode, int32_t, j));
+            fr_node *nd = FR_N(m, GR_VEC_AT(&cv->cnode, int32_t, j));
             double p[3];
             nd->bgtri = gr_bg_project(m->bg, m->patch, nd->x, p);
             nd->h = gr_sizef_at(m->sf, m->bg, nd->bgtri, nd->x);
         }
         for (j = lo; j + 1 < hi; j++) {
-            int32_t a = GR_VEC_AT(cnode, int32_t, j), c = GR_VEC_AT(cnode, int32_t, j + 1);
-            GR_TRY(b->dir > 0 ? gr_front_add_edge(m, a, c) : gr_front_add_edge(m, c, a));
+            int32_t a = GR_VEC_AT(&cv->cnode, int32_t, j), c = GR_VEC_AT(&cv->cnode, int32_t, j + 1);
+            int32_t side = fr_border_facet(m, cv, b, 0.5 * (s[j] + s[j + 1]));
+            const double *sn = side >= 0 ? m->bg->tri_n + 3 * side : NULL;
+            GR_TRY(b->dir > 0 ? gr_front_add_edge(m, a, c, sn, side)
+                              : gr_front_add_edge(m, c, a, sn, side));
         }
     }
     return any ? GR_OK : fr_seed(m);
@@ -544,8 +628,7 @@ static void fr_patch_drop(fr_mesh *m, size_t nn0, int32_t nt0)
  * thinner than the size: a tube of radius under the size, a narrow strip),
  * again from its border at sizes 0.7, 0.49, ... times the field's, the
  * border spacing kept (the front grades from it). */
-static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
-                        const gr_vec *cnode)
+static int fr_one_patch(fr_mesh *m, const fr_curves *cv)
 {
     size_t nn0 = m->node.n;
     int32_t nt0 = FR_NT(m), k;
@@ -555,7 +638,7 @@ static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
         m->area_made = 0;
         rc = fr_oct_reset(m);
         if (rc == GR_OK)
-            rc = fr_patch_front(m, borders, cptr, cnode);
+            rc = fr_patch_front(m, cv);
         gr_log(m->ctx, GR_LOG_DEBUG, "surf front: patch %d, %d facets, front of %d edges, "
                "size x %.3g", (int)m->patch + 1,
                (int)(m->bg->patch_ptr[m->patch + 1] - m->bg->patch_ptr[m->patch]),
@@ -563,7 +646,7 @@ static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
         if (rc == GR_OK)
             rc = gr_front_advance(m);
         fr_patch_reset(m);
-        if (rc != GR_EGEOM || k + 1 == FR_RETRIES)
+        if (rc != GR_EGEOM || k + 1 == FR_RETRIES || m->ntri_patch > FR_RETRY_TRIS)
             break;
         fr_patch_drop(m, nn0, nt0);
     }
@@ -573,23 +656,28 @@ static int fr_one_patch(fr_mesh *m, const gr_vec *borders, const gr_vec *cptr,
 
 static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
 {
-    gr_vec cptr, cnode, borders;
+    fr_curves cv;
     int rc;
-    gr_vec_init(&cptr, sizeof(int32_t));
-    gr_vec_init(&cnode, sizeof(int32_t));
-    gr_vec_init(&borders, sizeof(fr_border));
-    rc = fr_curve_nodes(m, rd, &cptr, &cnode);
+    cv.rd = rd;
+    gr_vec_init(&cv.cptr, sizeof(int32_t));
+    gr_vec_init(&cv.cnode, sizeof(int32_t));
+    gr_vec_init(&cv.borders, sizeof(fr_border));
+    rc = gr_hash_init(m->ctx, &cv.eh, 2, (size_t)m->bg->nedge + 1);
+    if (rc != GR_OK)
+        return rc;
+    rc = fr_curve_nodes(m, rd, &cv.cptr, &cv.cnode);
     if (rc == GR_OK)
-        rc = fr_borders(m, &borders);
+        rc = fr_borders(m, &cv);
     for (m->patch = 0; m->patch < m->bg->npatch && rc == GR_OK; m->patch++) {
         if (m->bg->patch_ptr[m->patch + 1] == m->bg->patch_ptr[m->patch])
             continue;
-        rc = fr_one_patch(m, &borders, &cptr, &cnode);
+        rc = fr_one_patch(m, &cv);
         gr_progress(m->ctx, "surface front", (double)(m->patch + 1) / m->bg->npatch);
     }
-    gr_vec_free(m->ctx, &cptr);
-    gr_vec_free(m->ctx, &cnode);
-    gr_vec_free(m->ctx, &borders);
+    gr_hash_free(m->ctx, &cv.eh);
+    gr_vec_free(m->ctx, &cv.cptr);
+    gr_vec_free(m->ctx, &cv.cnode);
+    gr_vec_free(m->ctx, &cv.borders);
     return rc;
 }
 

@@ -28,6 +28,11 @@
  * the leading edge's radius under the size: a front that wrapped round
  * it went back over the meshed side without end) and is given up. */
 #define FR_OVERLAP 1.3
+/* Removals in a row that never take the patch's triangle count past its
+ * best: the front is going round in circles (bench_surf's naca case made
+ * and removed the same triangles at a trailing edge for minutes) and is
+ * given up at once, so that the retry or the remesher comes soon. */
+#define FR_STUCK 400
 
 typedef struct fr_cand {
     double x[3];
@@ -39,7 +44,7 @@ typedef struct fr_cand {
 /* State of one try at one front edge. */
 typedef struct fr_try {
     fr_mesh *m;
-    int32_t a, b;
+    int32_t e, a, b; /* the front edge a -> b */
     const double *pa, *pb;
     double o[3], n[3], e1[3], e2[3]; /* tangent frame at the midpoint */
     double A[2], B[2];
@@ -136,61 +141,46 @@ static int fr_seg_meet(const double *p1, const double *p2, const double *q1, con
 
 /* ---- the frame and the neighbourhood ---- */
 
-/* Unit normal of the patch's triangle on the meshed side of front edge
- * a -> b (the one with side b -> a) into nt; 0 when there is none (a
- * border edge). */
-static int fr_meshed_normal(const fr_mesh *m, int32_t a, int32_t b, double *nt)
+/* Does front edge e border the sheet of the frame: its normal is less
+ * than acos(lim) from the frame's (or unknown)?  The other side of a thin
+ * part, a trailing edge inside the patch, faces the other way. */
+static int fr_faces(const fr_try *t, const fr_edge *e, double lim)
 {
-    int32_t l;
-    for (l = FR_N(m, a)->tris; l >= 0; l = FR_L(m, l)->next) {
-        const int32_t *T = FR_T(m, FR_L(m, l)->item);
-        int k;
-        if (T[0] < 0 || T[3] != m->patch)
-            continue;
-        for (k = 0; k < 3; k++)
-            if (T[k] == b && T[(k + 1) % 3] == a) {
-                const double *p = FR_N(m, T[0])->x, *q = FR_N(m, T[1])->x,
-                             *r = FR_N(m, T[2])->x;
-                double u[3], w[3];
-                int j;
-                for (j = 0; j < 3; j++) {
-                    u[j] = q[j] - p[j];
-                    w[j] = r[j] - p[j];
-                }
-                fr_cross(u, w, nt);
-                if (!(fr_dot(nt, nt) > 0))
-                    return 0;
-                fr_unit(nt);
-                return 1;
-            }
-    }
-    return 0;
+    double d = fr_dot(e->sn, t->n);
+    return d > lim || (e->sn[0] == 0 && e->sn[1] == 0 && e->sn[2] == 0);
 }
 
 static void fr_frame(fr_try *t)
 {
     fr_mesh *m = t->m;
-    double mid[3], u[3], p[3], nm[3];
-    const double *n0, *na, *nb;
+    const fr_edge *fe = FR_E(m, t->e);
+    double mid[3], u[3], p[3];
+    const double *n0, *na, *nb, *ns = fe->sn;
+    int32_t start = fe->side >= 0 ? fe->side : FR_N(m, t->a)->bgtri;
     int k;
     for (k = 0; k < 3; k++)
         mid[k] = 0.5 * (t->pa[k] + t->pb[k]);
-    t->tmid = gr_front_project(m, FR_N(m, t->a)->bgtri, mid, p);
+    t->tmid = gr_front_project(m, start, mid, p);
     memcpy(t->o, mid, sizeof mid);
+    /* the midpoint of an edge on a ridge inside the patch is as near to
+     * the other side: the edge's own facet then (the ideal point's
+     * projection starts there) */
+    if (fe->side >= 0 && fr_dot(gr_front_bg_normal(m, t->tmid), ns) < 0)
+        t->tmid = fe->side;
     n0 = gr_front_bg_normal(m, t->tmid);
     na = gr_front_bg_normal(m, FR_N(m, t->a)->bgtri);
     nb = gr_front_bg_normal(m, FR_N(m, t->b)->bgtri);
     /* beside a trailing edge inside the patch (the upper and lower sides
-     * a hair apart) the facets under the edge may be the other side's:
-     * a normal facing away from the triangle already on the edge is
-     * replaced by that triangle's */
-    if (fr_meshed_normal(m, t->a, t->b, nm)) {
-        if (fr_dot(n0, nm) < 0)
-            n0 = nm;
-        if (fr_dot(na, nm) < 0)
-            na = nm;
-        if (fr_dot(nb, nm) < 0)
-            nb = nm;
+     * a hair apart) the facets under the edge or its nodes may be the
+     * other side's: a normal facing away from the edge's sheet is
+     * replaced by the sheet's */
+    if (fr_dot(ns, ns) > 0) {
+        if (fr_dot(n0, ns) < 0)
+            n0 = ns;
+        if (fr_dot(na, ns) < 0)
+            na = ns;
+        if (fr_dot(nb, ns) < 0)
+            nb = ns;
     }
     for (k = 0; k < 3; k++)
         t->n[k] = 2 * n0[k] + na[k] + nb[k];
@@ -220,6 +210,8 @@ static int fr_gather_one(void *user, int32_t id)
     if (e->pos < 0 || e->stamp == m->stamp)
         return GR_OK;
     e->stamp = m->stamp;
+    if (!fr_faces(t, e, 0.0))
+        return GR_OK;
     p = FR_N(m, e->a);
     q = FR_N(m, e->b);
     np = fr_len(p->x, t->o) < t->R;
@@ -238,7 +230,8 @@ static int fr_gather_one(void *user, int32_t id)
     return GR_OK;
 }
 
-/* The live edges with a node within R of the midpoint, and those nodes. */
+/* The live edges of the frame's sheet with a node within R of the
+ * midpoint, and those nodes. */
 static int fr_gather(fr_try *t)
 {
     t->nodes.n = t->edges.n = 0;
@@ -246,15 +239,13 @@ static int fr_gather(fr_try *t)
     return gr_front_near_edges(t->m, t->o, t->R, fr_gather_one, t);
 }
 
-/* Is front node v near enough the tangent plane, and facing the same way,
- * to be compared in it?  (The other side of a thin part, a trailing edge
- * in the same patch, faces the other way.) */
+/* Is front node v (of a gathered edge) near enough the tangent plane to
+ * be compared in it? */
 static int fr_on_sheet(const fr_try *t, int32_t v)
 {
     const fr_node *nd = FR_N(t->m, v);
     double d[3] = {nd->x[0] - t->o[0], nd->x[1] - t->o[1], nd->x[2] - t->o[2]};
-    return fabs(fr_dot(d, t->n)) < 0.5 * t->R &&
-           fr_dot(gr_front_bg_normal(t->m, nd->bgtri), t->n) > 0;
+    return fabs(fr_dot(d, t->n)) < 0.5 * t->R;
 }
 
 /* ---- validity ---- */
@@ -295,7 +286,7 @@ static int fr_wedge_ok(const fr_try *t, int32_t v, const double *x1, const doubl
         for (l = pass ? FR_N(m, v)->in : FR_N(m, v)->out; l >= 0; l = FR_L(m, l)->next) {
             const fr_edge *e = FR_E(m, FR_L(m, l)->item);
             double th, c1, c2;
-            if (e->pos < 0)
+            if (e->pos < 0 || !fr_faces(t, e, -0.5))
                 continue;
             any = 1;
             th = fr_angle(t, xv, FR_N(m, pass ? e->a : e->b)->x);
@@ -395,7 +386,7 @@ static double fr_valid(const fr_try *t, int32_t c, const double *x, int32_t bt)
     fr_cross(u, w, nt);
     ln = sqrt(fr_dot(nt, nt));
     if (!(ln > 0) || fr_dot(nt, t->n) < (t->strict ? 0.5 : 0.05) * ln ||
-        fr_dot(nt, gr_front_bg_normal(m, bt)) < (t->strict ? 0.3 : -0.2) * ln)
+        (bt >= 0 && fr_dot(nt, gr_front_bg_normal(m, bt)) < (t->strict ? 0.3 : -0.2) * ln))
         return -1;
     q = gr_tri_quality(t->pa, t->pb, x);
     if (!(q > 0) ||
@@ -426,7 +417,9 @@ static int fr_push_node(fr_try *t, int32_t v, double key)
     memcpy(c.x, nd->x, sizeof c.x);
     c.key = key;
     c.node = v;
-    c.bt = nd->bgtri;
+    /* a ridge node's facet may be the other side's (a trailing edge
+     * inside the patch): no facet check */
+    c.bt = nd->curve == -1 ? nd->bgtri : -1;
     return gr_vec_push(t->m->ctx, &t->cand, &c);
 }
 
@@ -494,7 +487,7 @@ static int fr_close_angles(fr_try *t)
     for (l = FR_N(m, t->a)->in; l >= 0; l = FR_L(m, l)->next) {
         const fr_edge *e = FR_E(m, FR_L(m, l)->item);
         double w;
-        if (e->pos < 0 || e->a == t->b)
+        if (e->pos < 0 || e->a == t->b || !fr_faces(t, e, 0.0))
             continue;
         w = fr_ccw(tab, fr_angle(t, t->pa, FR_N(m, e->a)->x));
         if (w > 0 && w < lim)
@@ -503,7 +496,7 @@ static int fr_close_angles(fr_try *t)
     for (l = FR_N(m, t->b)->out; l >= 0; l = FR_L(m, l)->next) {
         const fr_edge *e = FR_E(m, FR_L(m, l)->item);
         double w;
-        if (e->pos < 0 || e->b == t->a)
+        if (e->pos < 0 || e->b == t->a || !fr_faces(t, e, 0.0))
             continue;
         if (gr_front_find_edge(m, e->b, t->a) >= 0) { /* a loop of three */
             GR_TRY(fr_push_node(t, e->b, -3.0));
@@ -535,7 +528,8 @@ static int fr_tiny_edge(fr_try *t)
              l = FR_L(m, l)->next) {
             const fr_edge *e = FR_E(m, FR_L(m, l)->item);
             int32_t v = pass ? e->b : e->a;
-            if (e->pos < 0 || v == t->a || v == t->b || !(e->len > 10.0 * t->L))
+            if (e->pos < 0 || v == t->a || v == t->b || !(e->len > 10.0 * t->L) ||
+                !fr_faces(t, e, 0.0))
                 continue;
             t->tiny[pass] = v;
             GR_TRY(fr_push_node(t, v, -4.0 - gr_tri_quality(t->pa, t->pb, FR_N(m, v)->x)));
@@ -580,9 +574,14 @@ static int fr_candidates(fr_try *t)
 
 static int fr_make(fr_mesh *m, int32_t e, const fr_cand *c, const fr_try *t)
 {
-    int32_t v = c->node, s[2][2], k, id;
+    int32_t v = c->node, s[2][2], k, id, T[3], side;
+    double sn[3];
     if (v < 0)
         GR_TRY(gr_front_add_node(m, c->x, c->bt, -1, &v));
+    T[0] = t->a;
+    T[1] = t->b;
+    T[2] = v;
+    side = gr_front_tri_side(m, T, sn);
     gr_front_kill_edge(m, e);
     s[0][0] = t->b;
     s[0][1] = v;
@@ -593,7 +592,7 @@ static int fr_make(fr_mesh *m, int32_t e, const fr_cand *c, const fr_try *t)
         if (f >= 0)
             gr_front_kill_edge(m, f);
         else
-            GR_TRY(gr_front_add_edge(m, s[k][1], s[k][0]));
+            GR_TRY(gr_front_add_edge(m, s[k][1], s[k][0], sn, side));
     }
     return gr_front_add_tri(m, t->a, t->b, v, &id);
 }
@@ -603,10 +602,12 @@ static int fr_unmesh(fr_mesh *m, int32_t v)
 {
     int32_t l;
     for (l = FR_N(m, v)->tris; l >= 0; l = FR_L(m, l)->next) {
-        int32_t *T = FR_T(m, FR_L(m, l)->item), k, n[3];
+        int32_t *T = FR_T(m, FR_L(m, l)->item), k, n[3], side;
+        double sn[3];
         if (T[0] < 0 || T[3] != m->patch)
             continue;
         memcpy(n, T, sizeof n);
+        side = gr_front_tri_side(m, n, sn);
         m->area_made -= gr_front_tri_area(m, T);
         T[0] = -1;
         m->ntri_patch--;
@@ -615,7 +616,7 @@ static int fr_unmesh(fr_mesh *m, int32_t v)
             if (f >= 0)
                 gr_front_kill_edge(m, f);
             else
-                GR_TRY(gr_front_add_edge(m, u, w));
+                GR_TRY(gr_front_add_edge(m, u, w, sn, side));
         }
     }
     return GR_OK;
@@ -630,12 +631,12 @@ static double fr_neighbour_reach(const fr_try *t)
     int32_t l;
     for (l = FR_N(m, t->a)->in; l >= 0; l = FR_L(m, l)->next) {
         const fr_edge *e = FR_E(m, FR_L(m, l)->item);
-        if (e->pos >= 0)
+        if (e->pos >= 0 && fr_faces(t, e, 0.0))
             r = fmax(r, fr_len(FR_N(m, e->a)->x, t->o));
     }
     for (l = FR_N(m, t->b)->out; l >= 0; l = FR_L(m, l)->next) {
         const fr_edge *e = FR_E(m, FR_L(m, l)->item);
-        if (e->pos >= 0)
+        if (e->pos >= 0 && fr_faces(t, e, 0.0))
             r = fmax(r, fr_len(FR_N(m, e->b)->x, t->o));
     }
     return r;
@@ -649,6 +650,7 @@ static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
     size_t i, best = 0;
     double qbest = -1;
     *made = 0;
+    t->e = e;
     t->a = fe->a;
     t->b = fe->b;
     t->pa = FR_N(m, t->a)->x;
@@ -734,6 +736,8 @@ static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
     for (i = 0; i < n; i++) {
         const fr_edge *f = FR_E(m, loop[i]);
         const double *pa = FR_N(m, f->a)->x, *pb = FR_N(m, f->b)->x;
+        const double *fs = fr_dot(f->sn, f->sn) > 0 ? f->sn
+                                                    : gr_front_bg_normal(m, FR_N(m, f->a)->bgtri);
         double u[3], w[3], nt[3], ln;
         for (k = 0; k < 3; k++) {
             u[k] = pb[k] - pa[k];
@@ -742,7 +746,7 @@ static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
         fr_cross(u, w, nt);
         ln = sqrt(fr_dot(nt, nt));
         if (!(ln > 0) || fr_dot(nt, gr_front_bg_normal(m, bt)) < 0.1 * ln ||
-            fr_dot(nt, gr_front_bg_normal(m, FR_N(m, f->a)->bgtri)) < -0.5 * ln ||
+            fr_dot(nt, fs) < -0.5 * ln ||
             gr_tri_quality(pa, pb, p) < 0.05)
             return GR_OK;
     }
@@ -789,7 +793,7 @@ static double fr_budget(const fr_mesh *m)
 static void fr_log_front(fr_mesh *m)
 {
     size_t i;
-    for (i = 0; i < m->live.n && i < 20; i++) {
+    for (i = 0; i < m->live.n && i < 2000; i++) {
         const fr_edge *e = FR_E(m, GR_VEC_AT(&m->live, int32_t, i));
         const double *p = FR_N(m, e->a)->x, *q = FR_N(m, e->b)->x;
         gr_log(m->ctx, GR_LOG_DEBUG, "surf front: open edge %d -> %d (%.9g %.9g %.9g) (%.9g "
@@ -804,7 +808,7 @@ int gr_front_advance(fr_mesh *m)
 {
     fr_try t;
     double budget, steps = 0;
-    int32_t e, unmeshed = 0;
+    int32_t e, unmeshed = 0, stuck = 0, ntri_best = 0;
     int rc = GR_OK;
     memset(&t, 0, sizeof t);
     t.m = m;
@@ -818,8 +822,12 @@ int gr_front_advance(fr_mesh *m)
         int made;
         if (fe->pos < 0)
             continue;
+        if (m->ntri_patch > ntri_best) {
+            ntri_best = m->ntri_patch;
+            stuck = 0;
+        }
         if (++steps > budget || steps > 10.0 * (m->ntri_patch + (double)m->live.n) + 5e3 ||
-            unmeshed > 500 + m->ntri_patch / 4) {
+            unmeshed > 500 + m->ntri_patch / 4 || stuck > FR_STUCK) {
             const double *x = FR_N(m, fe->a)->x;
             rc = gr_error(m->ctx, GR_EGEOM, "surface front: patch %d does not close near "
                           "(%g, %g, %g)", (int)m->patch + 1, x[0], x[1], x[2]);
@@ -847,6 +855,7 @@ int gr_front_advance(fr_mesh *m)
                 continue;
             fe = FR_E(m, e);
             unmeshed++;
+            stuck++;
             rc = fr_unmesh(m, a);
             if (rc == GR_OK)
                 rc = fr_unmesh(m, b);

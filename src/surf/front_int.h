@@ -28,7 +28,13 @@ typedef struct fr_edge {
     int32_t pos;     /* index in fr_mesh.live, -1 when dead */
     int32_t tries;
     int32_t stamp;   /* scratch mark */
+    int32_t side;    /* a background facet on the unmeshed side (-1 none) */
     double len;
+    double sn[3];    /* unit normal of the sheet the edge borders: its
+                        triangle's, or for a border edge its facet's
+                        (0: unknown).  A ridge node inside one patch (a
+                        trailing edge) borders both sides, so the sheet
+                        is the edge's, not its nodes' */
 } fr_edge;
 
 typedef struct fr_link {
@@ -66,7 +72,12 @@ typedef struct fr_mesh {
 
 /* front.c */
 int gr_front_add_node(fr_mesh *m, const double x[3], int32_t bgtri, int32_t curve, int32_t *id);
-int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b);
+/* Front edge a -> b bordering the sheet of unit normal sn (NULL: unknown)
+ * over background facet side (-1 none). */
+int gr_front_add_edge(fr_mesh *m, int32_t a, int32_t b, const double *sn, int32_t side);
+/* Unit normal of triangle t[0..2] into n (0 when degenerate) and the facet
+ * under one of its nodes that agrees best with it. */
+int32_t gr_front_tri_side(const fr_mesh *m, const int32_t *t, double *n);
 void gr_front_kill_edge(fr_mesh *m, int32_t e);
 /* The heap of edges to advance: fewer tries first, then shorter. */
 int gr_front_heap_push(fr_mesh *m, int32_t e);

@@ -204,7 +204,9 @@ typedef struct ft_want {
     double min_angle, q07;
 } ft_want;
 
-static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const ft_want *w)
+/* At size h (0: the default). */
+static void ft_must_show_h(gr_ctx *ctx, const char *name, const gr_mesh *bg, const ft_want *w,
+                           double h)
 {
     gr_surf_opts o;
     gr_surf_report r;
@@ -213,6 +215,7 @@ static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const
     int32_t border;
     memset(&o, 0, sizeof o);
     o.method = GR_SURF_FRONT;
+    o.size = h;
     ft_fallbacks = 0;
     if (gr_surf_mesh(ctx, bg, &o, &m, &r) != GR_OK) {
         gr_test_fail_s(__FILE__, __LINE__, name, "front failed", gr_ctx_message(ctx));
@@ -232,6 +235,11 @@ static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const
     GR_CHECK(r.min_angle >= w->min_angle);
     GR_CHECK(r.q07_fraction >= w->q07);
     gr_mesh_free(ctx, &m);
+}
+
+static void ft_must_show(gr_ctx *ctx, const char *name, const gr_mesh *bg, const ft_want *w)
+{
+    ft_must_show_h(ctx, name, bg, w, 0.0);
 }
 
 /* Every graft shape with its defaults.  Bounds: the issue's 20 degrees
@@ -331,6 +339,28 @@ static void test_pitot_stl(void)
     so.plate = 1;
     GR_CHECK_OK(ctx, ft_as_stl(ctx, "pitot", &so, &bg));
     ft_must_show(ctx, "pitot --plate (STL)", &bg, &w);
+    gr_mesh_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
+/* A wing whose trailing edge is a ridge inside its one patch (naca at
+ * background size 0.02, span 0.2, h 0.02; bench_surf's case is the same
+ * at span 4, h 0.01): the trailing-edge nodes' facet was the upper
+ * side's, so the lower side's front dropped the trailing-edge edges from
+ * its checks and could not join them (removals without end, minutes of
+ * CPU, then the remesher).  Each front edge now has the facet and normal
+ * of its own side.  Bound: the tip caps' 16.4-degree corners. */
+static void test_naca_te(void)
+{
+    static const ft_want w = {1, 1, 16, 0.95};
+    gr_ctx *ctx = ft_ctx();
+    gr_shape_opts so;
+    gr_mesh bg;
+    memset(&so, 0, sizeof so);
+    so.size = 0.02;
+    so.span = 0.2;
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, "naca", &so, &bg));
+    ft_must_show_h(ctx, "naca span 0.2, h 0.02", &bg, &w, 0.02);
     gr_mesh_free(ctx, &bg);
     gr_ctx_destroy(ctx);
 }
@@ -455,6 +485,7 @@ int main(void)
     GR_RUN(test_shapes);
     GR_RUN(test_uniform_count);
     GR_RUN(test_pitot_stl);
+    GR_RUN(test_naca_te);
     GR_RUN(test_wbn_full_stl);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
