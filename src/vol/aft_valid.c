@@ -215,27 +215,37 @@ static int aft_orient_f(const double *a, const double *b, const double *c, const
     return v > bound ? 1 : v < -bound ? -1 : 0;
 }
 
-/* 1 when segment pq certainly misses the closed triangle t: the signs of
- * (p, q) against t's three edges are certainly mixed, so the line pq passes
- * beside t (a line in t's plane would give zeros). */
-static int aft_seg_miss(const gr_aft *a, int32_t p, int32_t q, const int32_t *t)
+/* Segment pq against the closed triangle t of plane T: -1 when it
+ * certainly misses (the signs of (p, q) against t's three edges are
+ * certainly mixed, so the line pq passes beside t; a line in t's plane
+ * would give zeros), +1 when it certainly crosses t's interior (the three
+ * signs certainly alike and p, q certainly on either side of T), else 0. */
+static int aft_seg_cross(const gr_aft *a, const aft_plane *T, int32_t p, int32_t q,
+                         const int32_t *t)
 {
     const double *xp = AFT_X(a, p), *xq = AFT_X(a, q);
-    int k, pos = 0, neg = 0;
+    int k, pos = 0, neg = 0, zero = 0;
     for (k = 0; k < 3; k++) {
         int o = aft_orient_f(xp, xq, AFT_X(a, t[k]), AFT_X(a, t[(k + 1) % 3]));
         pos |= o > 0;
         neg |= o < 0;
+        zero |= o == 0;
     }
-    return pos && neg;
+    if (pos && neg)
+        return -1;
+    if (zero)
+        return 0;
+    return aft_plane_side(T, xp) * aft_plane_side(T, xq) < 0;
 }
 
 /* gr_aft_tri_clash(u, w) with P the plane of u.  The nodes of one triangle
  * that are not in the other strictly on one side of the other's plane give
  * no clash whatever they share (disjoint: apart; one node: the exact test's
  * first rejections; an edge: not coplanar).  Two triangles with one node in
- * common clash only if an opposite edge meets the other triangle: both
- * certain misses give no clash.  Everything else goes to the exact test. */
+ * common clash if and only if an opposite edge meets the other triangle:
+ * both certain misses give no clash, a certain crossing a clash (what the
+ * exact test finds: the crossing point is in both planes, so neither of
+ * its first rejections holds).  Everything else goes to the exact test. */
 static int aft_tri_clash_fast(const gr_aft *a, const aft_plane *P, const int32_t *u,
                               const int32_t *w)
 {
@@ -253,9 +263,16 @@ static int aft_tri_clash_fast(const gr_aft *a, const aft_plane *P, const int32_t
                 iw = j;
                 s++;
             }
-    if (s == 1 && aft_seg_miss(a, u[(iu + 1) % 3], u[(iu + 2) % 3], w) &&
-        aft_seg_miss(a, w[(iw + 1) % 3], w[(iw + 2) % 3], u))
-        return 0;
+    if (s == 1) {
+        int r = aft_seg_cross(a, &Q, u[(iu + 1) % 3], u[(iu + 2) % 3], w), r2;
+        if (r > 0)
+            return 1;
+        r2 = aft_seg_cross(a, P, w[(iw + 1) % 3], w[(iw + 2) % 3], u);
+        if (r2 > 0)
+            return 1;
+        if (r < 0 && r2 < 0)
+            return 0;
+    }
     return gr_aft_tri_clash(a, u, w);
 }
 
@@ -282,22 +299,6 @@ static void aft_box4(const gr_aft *a, const int32_t t[4], double lo[3], double h
     }
 }
 
-/* A float box holding the double box of nodes t[0..n). */
-static void aft_fbox(const gr_aft *a, const int32_t *t, int n, float lo[3], float hi[3])
-{
-    double l[3], h[3];
-    int j, k;
-    for (j = 0; j < 3; j++) {
-        l[j] = h[j] = AFT_X(a, t[0])[j];
-        for (k = 1; k < n; k++) {
-            double x = AFT_X(a, t[k])[j];
-            if (x < l[j]) l[j] = x;
-            if (x > h[j]) h[j] = x;
-        }
-    }
-    gr_aft_fbox(l, h, lo, hi);
-}
-
 static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
     /* | rather than ||: no branch to mispredict */
@@ -310,15 +311,14 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
 static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 /* A candidate tetrahedron t on base face (t[0], t[1], t[2]): its new
- * faces, the planes of its faces (P[k] opposite node k, outward), its box,
- * and the new faces' boxes once a face needs them. */
+ * faces, the planes of its faces (P[k] opposite node k, outward), its box
+ * and the new faces' boxes. */
 typedef struct aft_tetc {
     const int32_t *t;
     int32_t base;
     int32_t nf[3][3];
     aft_plane P[4];
     float tlo[3], thi[3];
-    int boxed;
     float lo[3][3], hi[3][3];
 } aft_tetc;
 
@@ -363,16 +363,39 @@ static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
     }
     if (aft_tet_apart(a, C, w, in))
         return 0;
-    if (!C->boxed) {
-        for (i = 0; i < 3; i++)
-            aft_fbox(a, C->nf[i], 3, C->lo[i], C->hi[i]);
-        C->boxed = 1;
-    }
     for (i = 0; i < 3; i++)
         if (!aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
             aft_tri_clash_fast(a, &C->P[i], C->nf[i], w))
             return 1;
     return 0;
+}
+
+/* The boxes of C from its nodes' float boxes (each node rounded outwards
+ * once; a box of float bounds of its nodes holds the face: the box tests
+ * only skip exact ones, their answers do not change). */
+static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
+{
+    float lo[4][3], hi[4][3];
+    int i, j;
+    for (i = 0; i < 4; i++) {
+        const double *x = AFT_X(a, C->t[i]);
+        gr_aft_fbox(x, x, lo[i], hi[i]);
+    }
+    for (j = 0; j < 3; j++) {
+        float l01 = lo[0][j] < lo[1][j] ? lo[0][j] : lo[1][j];
+        float h01 = hi[0][j] > hi[1][j] ? hi[0][j] : hi[1][j];
+        float l23 = lo[2][j] < lo[3][j] ? lo[2][j] : lo[3][j];
+        float h23 = hi[2][j] > hi[3][j] ? hi[2][j] : hi[3][j];
+        C->tlo[j] = l01 < l23 ? l01 : l23;
+        C->thi[j] = h01 > h23 ? h01 : h23;
+        /* new face i is the tet without node i */
+        C->lo[0][j] = lo[1][j] < l23 ? lo[1][j] : l23;
+        C->hi[0][j] = hi[1][j] > h23 ? hi[1][j] : h23;
+        C->lo[1][j] = lo[0][j] < l23 ? lo[0][j] : l23;
+        C->hi[1][j] = hi[0][j] > h23 ? hi[0][j] : h23;
+        C->lo[2][j] = l01 < lo[3][j] ? l01 : lo[3][j];
+        C->hi[2][j] = h01 > hi[3][j] ? h01 : hi[3][j];
+    }
 }
 
 static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
@@ -391,18 +414,21 @@ static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft
     back[1] = t[2];
     back[2] = t[1];
     aft_plane_make(a, back, &C->P[3]);
-    aft_fbox(a, t, 4, C->tlo, C->thi);
-    C->boxed = 0;
+    aft_tetc_boxes(a, C);
 }
 
 /* New faces of C against the queried front faces. */
 static int aft_faces_ok(gr_aft *a, aft_tetc *C)
 {
     size_t q;
+    gr_aft_ent *ent = (gr_aft_ent *)a->qface.data;
     for (q = 0; q < a->qface.n; q++) {
-        const gr_aft_ent *e = &GR_VEC_AT(&a->qface, gr_aft_ent, q);
-        if (aft_face_clash(a, C, e)) {
-            a->last_clash = *e;
+        if (aft_face_clash(a, C, &ent[q])) {
+            /* it goes first for the next candidates of this query */
+            gr_aft_ent e = ent[q];
+            ent[q] = ent[0];
+            ent[0] = e;
+            a->last_clash = e;
             return 0;
         }
     }
