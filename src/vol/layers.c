@@ -605,7 +605,7 @@ static int lay_check_crossing(lay_state *S, const gr_mesh *wall)
 }
 
 static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
-                          int32_t sym_zone)
+                          int32_t sym_zone, int crossing)
 {
     int32_t i;
     if (!wall || wall->nnode <= 0 || wall->ntri <= 0 || !wall->xyz || !wall->tri)
@@ -626,7 +626,7 @@ static int lay_check_wall(lay_state *S, const gr_mesh *wall, int32_t top_zone,
             return gr_error(S->ctx, GR_EGEOM, "layers: wall node %d is not finite", (int)(i / 3));
     if ((int64_t)wall->nnode + 3 * (int64_t)wall->ntri * (S->L + 2) > INT32_MAX / 2)
         return gr_error(S->ctx, GR_ERANGE, "layers: too many layer nodes for int32 ids");
-    return lay_check_crossing(S, wall);
+    return crossing ? lay_check_crossing(S, wall) : GR_OK;
 }
 
 /* The output ids of the prescribed columns' points. */
@@ -642,15 +642,10 @@ static void lay_pin_out(const lay_state *S)
                 k == 0 ? C->node[i] : lay_node(S, S->pin_col[i], k);
 }
 
-int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
-                   int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep)
-{
-    return gr_layers_make_fixed(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep);
-}
-
-int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
-                         const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
-                         gr_mesh *out, gr_layer_report *rep)
+/* crossing: 1 to test the wall for self-crossing first (0: the caller did). */
+static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                    const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
+                    gr_mesh *out, gr_layer_report *rep, int crossing)
 {
     lay_state S;
     gr_layer_opts zero;
@@ -683,7 +678,7 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
         return gr_error(ctx, GR_EINVAL, "layers: %d prescribed columns", (int)cols->ncol);
     rc = lay_options(&S, opts);
     if (!rc)
-        rc = lay_check_wall(&S, wall, top_zone, sym_zone);
+        rc = lay_check_wall(&S, wall, top_zone, sym_zone, crossing);
     if (!rc) {
         S.nn = wall->nnode;
         S.nf = wall->ntri;
@@ -747,4 +742,24 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
     }
     lay_free(&S);
     return rc;
+}
+
+int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                   int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep)
+{
+    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 1);
+}
+
+int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                         const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
+                         gr_mesh *out, gr_layer_report *rep)
+{
+    return lay_make(ctx, wall, opts, cols, top_zone, sym_zone, out, rep, 1);
+}
+
+int lay_make_crossing_checked(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                              int32_t top_zone, int32_t sym_zone, gr_mesh *out,
+                              gr_layer_report *rep)
+{
+    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 0);
 }

@@ -146,6 +146,12 @@ int lay_pin_face(const lay_state *S, const int32_t *v, int n);
 
 /* layers.c */
 void lay_vec3_unit(double v[3]);
+/* gr_layers_make for a wall its caller has already tested for
+ * self-crossing (graft mesh's pipeline does, for its own message): the
+ * test is the most expensive check of the input, so it is not run twice. */
+int lay_make_crossing_checked(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
+                              int32_t top_zone, int32_t sym_zone, gr_mesh *out,
+                              gr_layer_report *rep);
 int lay_stack_start(lay_state *S);
 
 #endif

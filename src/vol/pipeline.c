@@ -12,6 +12,7 @@
 #include <string.h>
 #include "core/array.h"
 #include "core/ctx.h"
+#include "vol/layers.h"
 #include "vol/outer.h"
 
 /* An edge key: smaller node in the high half. */
@@ -230,7 +231,8 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
     lo.convex_angle = p->convex_angle > 0 ? p->convex_angle : 1e-9;
     lo.sym_axis = p->sym_axis;
     lo.sym_value = p->sym_value;
-    GR_TRY(gr_layers_make(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers));
+    /* pipe_surface has tested this wall for self-crossing */
+    GR_TRY(lay_make_crossing_checked(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers));
     rep->seconds_layers = gr_time_now() - t0;
     return GR_OK;
 }
