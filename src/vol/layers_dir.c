@@ -411,17 +411,20 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const doubl
                 memcpy(pn[k], n, 3 * sizeof(double));
                 if (S->sym_axis >= 0 && S->border[S->col_node[cc]])
                     pn[k][S->sym_axis] = 0;
-                if (w[cc] == 0 && vv > 0)
+                if (w[cc] == 0 && vv > 0) {
                     for (q = 0; q < 3; q++) /* along the column: n.d d */
                         pn[k][q] = t * vc[q] / vv;
-                else
+                } else {
+                    double wc = w[cc] > 0 ? w[cc] : 0.0; /* fmax(0, w), inline */
                     for (q = 0; q < 3; q++)
-                        pn[k][q] *= fmax(0.0, w[cc]);
+                        pn[k][q] *= wc;
+                }
                 den += lay_dot(pn[k], n);
             }
             if (!(den > 1e-6))
                 continue;
-            worst = fmax(worst, fabs(tgt - m));
+            if (fabs(tgt - m) > worst)
+                worst = fabs(tgt - m);
             lam = 3 * (tgt - m) / den;
             for (k = 0; k < 3; k++) {
                 double *u = v + 3 * S->corner_col[3 * f + k];
