@@ -253,25 +253,23 @@ static double ins_solid_angle(const double v[9], const double p[3])
  * of n . f over its triangles; Taylor-expanding f about c to second order
  * gives the three terms below (gradient J = I/d^3 - 3 r r^T / d^5, Hessian
  * H_jkl = -3 (d_jk r_l + d_jl r_k + d_kl r_j) / d^5 + 15 r_j r_k r_l / d^7). */
-static double ins_far_field(const gr_octree_wn *w, const double r[3], double d2)
+static double ins_far_field(const gr_octree_wq *w, const double r[3], double d2)
 {
-    const float *ms = w->ms, *hs = w->hs;
+    const double *ms = w->ms, *hs = w->hs;
     const double x = r[0], y = r[1], z = r[2];
     const double xx = x * x, yy = y * y, zz = z * z, xy = 2 * x * y, yz = 2 * y * z,
                  zx = 2 * z * x;
     double inv2 = 1.0 / d2, inv3 = sqrt(inv2) * inv2, inv5 = inv3 * inv2;
     double o0, rmr, lin, rhr;
     /* dipole and first moment: n . r + trace m, r^T m r */
-    o0 = (double)w->n[0] * x + (double)w->n[1] * y + (double)w->n[2] * z + (double)w->mt;
-    rmr = (double)ms[0] * xx + (double)ms[1] * yy + (double)ms[2] * zz + (double)ms[3] * xy +
-          (double)ms[4] * yz + (double)ms[5] * zx;
+    o0 = w->n[0] * x + w->n[1] * y + w->n[2] * z + w->mt;
+    rmr = ms[0] * xx + ms[1] * yy + ms[2] * zz + ms[3] * xy + ms[4] * yz + ms[5] * zx;
     /* second moment: its linear term 3/2 (2 tr2 + rtr) and its cubic term
      * r . C r r (octree.h) */
-    lin = (double)w->hl[0] * x + (double)w->hl[1] * y + (double)w->hl[2] * z;
-    rhr = x * ((double)hs[0] * xx + (double)hs[5] * yy + (double)hs[7] * zz) +
-          y * ((double)hs[1] * yy + (double)hs[3] * xx + (double)hs[8] * zz) +
-          z * ((double)hs[2] * zz + (double)hs[4] * xx + (double)hs[6] * yy) +
-          (double)hs[9] * x * y * z;
+    lin = w->hl[0] * x + w->hl[1] * y + w->hl[2] * z;
+    rhr = x * (hs[0] * xx + hs[5] * yy + hs[7] * zz) +
+          y * (hs[1] * yy + hs[3] * xx + hs[8] * zz) +
+          z * (hs[2] * zz + hs[4] * xx + hs[6] * yy) + hs[9] * x * y * z;
     return o0 * inv3 - (3.0 * rmr + lin) * inv5 + 7.5 * rhr * inv5 * inv2;
 }
 
@@ -290,13 +288,13 @@ double gr_winding_number(const gr_octree *t, const double p[3])
         int32_t i = stack[--sp];
         const gr_octree_node *nd = &t->node[i];
         if (t->wn) { /* else no expansion: every triangle exactly */
-            const gr_octree_wn *w = &t->wn[i];
+            const gr_octree_wq *w = &t->wn[i];
             double r[3], d2;
             r[0] = w->c[0] - p[0];
             r[1] = w->c[1] - p[1];
             r[2] = w->c[2] - p[2];
             d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-            if (d2 > (double)w->far2) {
+            if (d2 > w->far2) {
                 sum += ins_far_field(w, r, d2);
                 continue;
             }

@@ -29,7 +29,8 @@
  *    the callers that need it), the far-field expansion of Barill
  *    et al. 2018 ("Fast winding numbers for soups and clouds", SIGGRAPH):
  *    the area-weighted normal sum as a dipole at the area centroid plus its
- *    first and second moments (gr_octree_wn, 120 bytes per node).
+ *    first and second moments (built as floats, gr_octree_wn, and kept
+ *    widened to doubles for the query, gr_octree_wq: 216 bytes per node).
  *    Measured: the dipole alone errs by 5% at beta = 2, with the first
  *    moment 1-3%, with both moments 0.2-1%.
  *  - Triangle trees also keep a layout for nearest queries (164 bytes per
@@ -482,13 +483,13 @@ static void oct_far_terms(gr_octree_wn *w, const double m[9], const double h[18]
  * approximation, and shifting from each child's own centre loses nothing
  * to cancellation).  Radius about c: own vertices exactly, children by the
  * triangle inequality, never more than the farthest box corner. */
-static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
+static void oct_winding_data(const gr_octree *t, gr_octree_wn *wn, double *tmp, float *mh)
 {
     int32_t i, j, k;
     int a, b, l;
     for (i = t->nnode - 1; i >= 0; i--) {
         const gr_octree_node *nd = &t->node[i];
-        gr_octree_wn *w = &t->wn[i];
+        gr_octree_wn *w = &wn[i];
         double area = 0.0, n[3] = {0, 0, 0}, ax[3] = {0, 0, 0}, m[9], h[18];
         double av[3], x[3], c[3], r2 = 0.0, rb = 0.0;
         const double *v;
@@ -505,7 +506,7 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
             }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const gr_octree_wn *cw = &t->wn[nd->child + j];
+            const gr_octree_wn *cw = &wn[nd->child + j];
             double ca = tmp[2 * (size_t)(nd->child + j)];
             area += ca;
             for (a = 0; a < 3; a++) {
@@ -545,7 +546,7 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
             }
         }
         for (j = 0; j < nd->nchild; j++) {
-            const gr_octree_wn *cw = &t->wn[nd->child + j];
+            const gr_octree_wn *cw = &wn[nd->child + j];
             const float *cm = mh + OCT_MH * (size_t)(nd->child + j), *ch = cm + 9;
             double sh[3], d2 = 0.0, d;
             for (a = 0; a < 3; a++) {
@@ -593,28 +594,51 @@ static void oct_winding_data(gr_octree *t, double *tmp, float *mh)
     }
 }
 
+/* The query's copy of a node's winding data (gr_octree_wq). */
+static void oct_wq(gr_octree_wq *q, const gr_octree_wn *w)
+{
+    int a;
+    for (a = 0; a < 3; a++) {
+        q->c[a] = w->c[a];
+        q->n[a] = (double)w->n[a];
+        q->hl[a] = (double)w->hl[a];
+    }
+    q->far2 = (double)w->far2;
+    q->mt = (double)w->mt;
+    for (a = 0; a < 6; a++)
+        q->ms[a] = (double)w->ms[a];
+    for (a = 0; a < 10; a++)
+        q->hs[a] = (double)w->hs[a];
+}
+
 int gr_octree_prepare_winding(gr_ctx *ctx, gr_octree *t)
 {
+    gr_octree_wn *wn;
     double *tmp;
     float *mh;
+    int32_t i;
     if (!ctx)
         return GR_EINVAL;
     if (!t || t->kind != GR_OCTREE_TRIS)
         return gr_error(ctx, GR_EINVAL, "winding data: no triangle tree");
     if (t->wn || t->nnode == 0)
         return GR_OK;
-    t->wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
+    wn = (gr_octree_wn *)gr_alloc(ctx, (size_t)t->nnode, sizeof *wn);
     tmp = (double *)gr_alloc(ctx, (size_t)t->nnode, 2 * sizeof *tmp);
     mh = (float *)gr_alloc(ctx, (size_t)t->nnode, OCT_MH * sizeof *mh);
-    if (t->wn && tmp && mh)
-        oct_winding_data(t, tmp, mh);
+    if (wn && tmp && mh) {
+        oct_winding_data(t, wn, tmp, mh);
+        gr_free(ctx, tmp); /* before the copy: less memory at once */
+        gr_free(ctx, mh);
+        tmp = NULL;
+        mh = NULL;
+        t->wn = (gr_octree_wq *)gr_alloc(ctx, (size_t)t->nnode, sizeof *t->wn);
+        for (i = 0; t->wn && i < t->nnode; i++)
+            oct_wq(&t->wn[i], &wn[i]);
+    }
+    gr_free(ctx, wn);
     gr_free(ctx, tmp);
     gr_free(ctx, mh);
-    if (!tmp || !mh) {
-        gr_free(ctx, t->wn);
-        t->wn = NULL;
-        return GR_ENOMEM;
-    }
     return t->wn ? GR_OK : GR_ENOMEM;
 }
 

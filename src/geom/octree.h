@@ -39,13 +39,24 @@ typedef struct gr_octree_node {
  * evaluates: mt = trace M, ms = symmetric part of M (xx yy zz, then halves
  * of xy+yx, yz+zy, zx+xz), hl = the linear term 3/2 (2 tr2 + rtr) of H and
  * hs = its cubic term r . H r r by monomial (x^3 y^3 z^3 x^2y x^2z y^2x
- * y^2z z^2x z^2y xyz).  Query fields first: 120 bytes, two cache lines. */
+ * y^2z z^2x z^2y xyz).  The build's record (120 bytes); the query reads
+ * gr_octree_wq. */
 typedef struct gr_octree_wn {
     double c[3];
     float far2;
     float n[3];
     float mt, ms[6], hl[3], hs[10];
 } gr_octree_wn;
+
+/* gr_octree_wn as the query reads it: the same values, the floats
+ * widened, so that the far field multiplies without converting (the
+ * conversions were a sixth of its instructions).  216 bytes. */
+typedef struct gr_octree_wq {
+    double c[3];
+    double far2;
+    double n[3];
+    double mt, ms[6], hl[3], hs[10];
+} gr_octree_wq;
 
 /* Nearest-triangle layout (triangle trees; defined in octree.c): per node
  * the children's float boxes axis-major, and the triangles' boxes and
@@ -70,7 +81,7 @@ struct gr_octree {
     const int32_t *tri;     /* NULL for points */
     gr_octree_node *node;   /* nnode, node 0 is the root */
     int32_t *item;          /* nitem item ids in tree order */
-    gr_octree_wn *wn;       /* nnode, triangles only; NULL until gr_octree_prepare_winding */
+    gr_octree_wq *wn;       /* nnode, triangles only; NULL until gr_octree_prepare_winding */
     double lo[3], hi[3];    /* exact bounding box of all items */
     const struct gr_octree_qnode *qn; /* nnode, 64-byte aligned; NULL for points */
     void *qn_mem;           /* the allocation qn lies in */
