@@ -116,6 +116,8 @@ typedef struct gr_aft {
     int32_t stamp;
     gr_vec node_mark;       /* int32 per node */
     gr_vec node_h;          /* double per node: the size field there, < 0: not yet asked */
+    gr_vec node_code;       /* uint32 per node: its sides of the candidate's planes (aft_valid.c) */
+    uint32_t cstamp;        /* the candidate those codes are for */
     int32_t nstamp;
     /* query results */
     gr_vec qface;           /* gr_aft_ent */

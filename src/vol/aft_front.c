@@ -561,6 +561,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->stuck, sizeof(int32_t));
     gr_vec_init(&a->node_mark, sizeof(int32_t));
     gr_vec_init(&a->node_h, sizeof(double));
+    gr_vec_init(&a->node_code, sizeof(uint32_t));
     gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
     gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
@@ -581,6 +582,8 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     GR_TRY(gr_vec_append(ctx, &a->xyz, xyz, 3 * (size_t)nnode));
     GR_TRY(gr_vec_resize(ctx, &a->node_mark, (size_t)nnode));
     memset(a->node_mark.data, 0, (size_t)nnode * sizeof(int32_t));
+    GR_TRY(gr_vec_resize(ctx, &a->node_code, (size_t)nnode));
+    memset(a->node_code.data, 0, (size_t)nnode * sizeof(uint32_t));
     GR_TRY(gr_vec_resize(ctx, &a->node_h, (size_t)nnode));
     {
         int32_t i;
@@ -608,6 +611,7 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->stuck);
     gr_vec_free(ctx, &a->node_mark);
     gr_vec_free(ctx, &a->node_h);
+    gr_vec_free(ctx, &a->node_code);
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
     gr_vec_free(ctx, &a->tree.cell);
@@ -631,6 +635,11 @@ int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id)
         GR_TRY(gr_vec_push(a->ctx, &a->node_h, &none));
     }
     GR_VEC_AT(&a->node_h, double, *id) = -1;
+    if (a->node_code.n <= (size_t)*id) {
+        uint32_t none = 0;
+        GR_TRY(gr_vec_push(a->ctx, &a->node_code, &none));
+    }
+    GR_VEC_AT(&a->node_code, uint32_t, *id) = 0;
     return gr_vec_push(a->ctx, &a->node_mark, &zero);
 }
 

@@ -320,28 +320,44 @@ typedef struct aft_tetc {
     aft_plane P[4];
     float tlo[3], thi[3];
     float lo[3][3], hi[3][3];
+    uint32_t *code, stamp; /* a->node_code, a->cstamp */
 } aft_tetc;
 
-/* 1 when front face w is certainly apart from the closed tetrahedron
- * but for the nodes it shares with it (in[j]: the tet node w[j] is, or
- * -1): for some face plane k (outward), every node of w not in t lies
- * certainly outside and every node in t lies on that face (is not node k).
- * w then meets t only in the hull of the shared nodes, which a new face
- * meets only in the nodes it shares with w: no new face of t clashes with
- * w. */
-static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w, const int in[3])
+/* A node's code for candidate C (each node's computed once per candidate,
+ * as faces share nodes): stamp << 7 | slot << 4 | mask, slot the tet node
+ * it is plus one (0: none), bit k of mask set when the node is certainly
+ * outside face plane k, or for tet node i on it (every k but i). */
+#define AFT_CODE_SHIFT 7
+#define AFT_CODE_SLOT(c) (((c) >> 4) & 7u)
+
+static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
 {
-    static const int order[4] = {3, 0, 1, 2}; /* behind the base first */
-    int j, i;
-    for (i = 0; i < 4; i++) {
-        int k = order[i];
-        for (j = 0; j < 3; j++)
-            if (in[j] >= 0 ? in[j] == k : aft_plane_side(&C->P[k], AFT_X(a, w[j])) <= 0)
-                break;
-        if (j == 3)
-            return 1;
+    const double *x = AFT_X(a, v);
+    uint32_t m = 0;
+    int k;
+    for (k = 0; k < 4; k++)
+        m |= (uint32_t)(aft_plane_side(&C->P[k], x) > 0) << k;
+    return C->code[v] = C->stamp << AFT_CODE_SHIFT | m;
+}
+
+static inline uint32_t aft_node_code(const gr_aft *a, const aft_tetc *C, int32_t v)
+{
+    uint32_t e = C->code[v];
+    return e >> AFT_CODE_SHIFT == C->stamp ? e : aft_node_code_new(a, C, v);
+}
+
+/* A new stamp for candidate C and the codes of its own nodes. */
+static void aft_codes_start(gr_aft *a, aft_tetc *C)
+{
+    uint32_t i;
+    if (++a->cstamp >= 1u << (32 - AFT_CODE_SHIFT)) { /* restart the stamps */
+        memset(a->node_code.data, 0, a->node_code.n * sizeof(uint32_t));
+        a->cstamp = 1;
     }
-    return 0;
+    C->code = (uint32_t *)a->node_code.data;
+    C->stamp = a->cstamp;
+    for (i = 0; i < 4; i++)
+        C->code[C->t[i]] = C->stamp << AFT_CODE_SHIFT | (i + 1) << 4 | (0xfu & ~(1u << i));
 }
 
 /* Does front face F clash with a new face of candidate C?  A front face on
@@ -351,17 +367,24 @@ static int aft_tet_apart(const gr_aft *a, const aft_tetc *C, const int32_t *w, c
  * other new faces need no test against it (front faces do not cross). */
 static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
-    const int32_t *w = F->v, *t = C->t;
-    int in[3], i;
+    const int32_t *w = F->v;
+    uint32_t c0, c1, c2;
+    int i;
     if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi) || F->f == C->base)
         return 0;
-    for (i = 0; i < 3; i++)
-        in[i] = w[i] == t[0] ? 0 : w[i] == t[1] ? 1 : w[i] == t[2] ? 2 : w[i] == t[3] ? 3 : -1;
-    if (in[0] >= 0 && in[1] >= 0 && in[2] >= 0) {
-        int k = 6 - in[0] - in[1] - in[2];
+    c0 = aft_node_code(a, C, w[0]);
+    c1 = aft_node_code(a, C, w[1]);
+    c2 = aft_node_code(a, C, w[2]);
+    if (AFT_CODE_SLOT(c0) && AFT_CODE_SLOT(c1) && AFT_CODE_SLOT(c2)) {
+        int k = 9 - (int)(AFT_CODE_SLOT(c0) + AFT_CODE_SLOT(c1) + AFT_CODE_SLOT(c2));
         return k < 3 && aft_same_cycle(C->nf[k], w);
     }
-    if (aft_tet_apart(a, C, w, in))
+    /* certainly apart from the closed tetrahedron but for the nodes it
+     * shares with it: for some face plane k (outward), every node of w not
+     * in t lies certainly outside and every node in t lies on that face (is
+     * not node k).  w then meets t only in the hull of the shared nodes,
+     * which a new face meets only in the nodes it shares with w. */
+    if (c0 & c1 & c2 & 0xfu)
         return 0;
     for (i = 0; i < 3; i++)
         if (!aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
@@ -453,10 +476,7 @@ static int aft_nodes_ok(gr_aft *a, const aft_tetc *C)
         if (x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] || x[1] > hi[1] || x[2] < lo[2] ||
             x[2] > hi[2])
             continue;
-        for (k = 0; k < 4; k++)
-            if (aft_plane_side(&C->P[k], x) > 0)
-                break;
-        if (k < 4)
+        if (aft_node_code(a, C, n) & 0xfu)
             continue;
         for (k = 0; k < 4 && in; k++)
             in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]),
@@ -475,6 +495,7 @@ int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
     if (!(gr_orient3d(AFT_X(a, t[0]), AFT_X(a, t[1]), AFT_X(a, t[2]), AFT_X(a, t[3])) < 0))
         return 0;
     aft_tetc_make(a, t, base, &C);
+    aft_codes_start(a, &C);
     /* the face that stopped the last candidate often stops this one */
     if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
         aft_face_clash(a, &C, &a->last_clash))
