@@ -22,6 +22,7 @@
 #define LAY_FIT_LEN_GUARD 2.5 /* and columns brought back by the guard */
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 #define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
+#define LAY_FIT_QUIET 1e-7  /* misfit (first heights) of a face left resting */
 #define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
 
 static double lay_dot(const double *a, const double *b)
@@ -391,18 +392,30 @@ static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *
 /* Kaczmarz sweeps over the faces on the step vectors v (3 per column);
  * w: per-column weights (0: the length only, < 0: fixed); tau (NULL: all
  * 1): each column's share of its faces' target first height, in first
- * heights (NAN: its own step's, which it then never changes). */
-static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const double *tau)
+ * heights (NAN: its own step's, which it then never changes).  A face
+ * whose misfit was below LAY_FIT_QUIET rests (is not visited) until a
+ * busy face moves one of its corners: after the first sweeps most faces
+ * are met and the misfit left is local (vg --plate: 10% of the faces
+ * above 1e-6 after 200 sweeps, 1% above 1e-4), and those sweeps went on
+ * over every face to the 500th.  busy: nf, moved: ncol scratch. */
+static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const double *tau,
+                           uint8_t *busy, int32_t *moved)
 {
     int32_t f, it;
     int k, q;
+    memset(busy, 1, (size_t)S->nf);
+    memset(moved, 0, (size_t)S->ncol * sizeof *moved);
     for (it = 0; it < LAY_FIT_IT; it++) {
         double worst = 0;
         for (f = 0; f < S->nf; f++) {
             const double *n = S->fn + 3 * f;
-            double m = 0, den = 0, pn[3][3], lam, tgt = tau ? 0 : 1;
+            const int32_t *fc = S->corner_col + 3 * f;
+            double m = 0, den = 0, pn[3][3], lam, tgt = tau ? 0 : 1, r;
+            /* moved[c] = 1 + the last sweep that moved column c */
+            if (!busy[f] && moved[fc[0]] < it && moved[fc[1]] < it && moved[fc[2]] < it)
+                continue;
             for (k = 0; k < 3; k++) {
-                int32_t cc = S->corner_col[3 * f + k];
+                int32_t cc = fc[k];
                 const double *vc = v + 3 * cc;
                 double vv = lay_dot(vc, vc), t = lay_dot(vc, n);
                 m += t / 3;
@@ -421,15 +434,21 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const doubl
                 }
                 den += lay_dot(pn[k], n);
             }
+            busy[f] = 0;
             if (!(den > 1e-6))
                 continue;
-            if (fabs(tgt - m) > worst)
-                worst = fabs(tgt - m);
+            r = fabs(tgt - m);
+            if (r > worst)
+                worst = r;
             lam = 3 * (tgt - m) / den;
             for (k = 0; k < 3; k++) {
-                double *u = v + 3 * S->corner_col[3 * f + k];
+                double *u = v + 3 * fc[k];
                 for (q = 0; q < 3; q++)
                     u[q] += lam * pn[k][q];
+            }
+            if (r > LAY_FIT_QUIET) {
+                busy[f] = 1;
+                moved[fc[0]] = moved[fc[1]] = moved[fc[2]] = it + 1;
             }
         }
         if (worst < 1e-4)
@@ -529,8 +548,10 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
     double *v0 = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
     double *lmax = (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double));
     double *tau = S->pin ? (double *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(double)) : NULL;
+    uint8_t *busy = (uint8_t *)gr_alloc(S->ctx, (size_t)S->nf + 1, 1);
+    int32_t *moved = (int32_t *)gr_alloc(S->ctx, (size_t)S->ncol + 1, sizeof(int32_t));
     int rc = GR_OK;
-    if (!w || !v || !v0 || !lmax || (S->pin && !tau)) {
+    if (!w || !v || !v0 || !lmax || (S->pin && !tau) || !busy || !moved) {
         rc = GR_ENOMEM;
         goto done;
     }
@@ -552,13 +573,13 @@ static int lay_fit_first(lay_state *S, const int32_t *start, const int32_t *face
         }
     memcpy(v, v0, 3 * (size_t)S->ncol * sizeof(double));
     for (round = 0; round < LAY_FIT_ROUNDS; round++) {
-        lay_fit_sweeps(S, v, w, tau);
+        lay_fit_sweeps(S, v, w, tau, busy, moved);
         if (lay_fit_guard(S, start, faces, opt, v0, lmax, v, w) == 0)
             break;
     }
     if (round == LAY_FIT_ROUNDS) {
         /* the others once more around the last frozen columns */
-        lay_fit_sweeps(S, v, w, tau);
+        lay_fit_sweeps(S, v, w, tau, busy, moved);
         lay_fit_guard(S, start, faces, opt, v0, lmax, v, w);
     }
     gr_free(S->ctx, S->col_fix);
@@ -575,6 +596,8 @@ done:
     gr_free(S->ctx, v0);
     gr_free(S->ctx, lmax);
     gr_free(S->ctx, tau);
+    gr_free(S->ctx, busy);
+    gr_free(S->ctx, moved);
     return rc;
 }
 
