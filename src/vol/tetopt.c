@@ -259,25 +259,47 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
 
 /* ---- setup ---- */
 
-/* Face neighbours: faces bucketed by their smallest node, matched inside
- * each bucket on the other two.  A face in three or more tets is GR_EMESH. */
+/* A face's other two nodes (k[1] < k[2]) as one key, and its code 4t+i. */
+typedef struct topt_fkey {
+    uint64_t key;
+    int32_t code;
+} topt_fkey;
+
+/* Insertion sort of one bucket by key (buckets hold about a dozen faces). */
+static void topt_sort_bucket(topt_fkey *e, int32_t n)
+{
+    int32_t i, j;
+    for (i = 1; i < n; i++) {
+        topt_fkey x = e[i];
+        for (j = i; j > 0 && e[j - 1].key > x.key; j--)
+            e[j] = e[j - 1];
+        e[j] = x;
+    }
+}
+
+/* Face neighbours: faces bucketed by their smallest node, each bucket
+ * sorted on the other two, so that a face and its neighbour are adjacent.
+ * A face in three or more tets is GR_EMESH. */
 static int topt_build_adjacency(gr_topt *m)
 {
-    int32_t *start, *code, *key;
+    int32_t *start;
+    topt_fkey *e;
     int32_t t, v, nt = m->nslot;
     int rc = GR_OK;
     start = (int32_t *)gr_calloc(m->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
-    code = (int32_t *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, sizeof(int32_t));
-    key = (int32_t *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, 2 * sizeof(int32_t));
-    if (!start || !code || !key) {
+    e = (topt_fkey *)gr_alloc(m->ctx, 4 * (size_t)nt + 1, sizeof *e);
+    if (!start || !e) {
         rc = GR_ENOMEM;
         goto out;
     }
-    for (t = 0; t < 4 * nt; t++) {
-        int32_t k[3];
-        topt_face_key(m->tet + 4 * (size_t)(t >> 2), t & 3, k);
-        start[k[0] + 1]++;
-        m->nb[t] = -1;
+    for (t = 0; t < nt; t++) {
+        const int32_t *tv = m->tet + 4 * (size_t)t;
+        int32_t lo01 = tv[0] < tv[1] ? tv[0] : tv[1], lo23 = tv[2] < tv[3] ? tv[2] : tv[3];
+        /* face i lacks node i: its smallest node is the smallest of the others */
+        start[(lo23 < tv[1] ? lo23 : tv[1]) + 1]++;
+        start[(lo23 < tv[0] ? lo23 : tv[0]) + 1]++;
+        start[(lo01 < tv[3] ? lo01 : tv[3]) + 1]++;
+        start[(lo01 < tv[2] ? lo01 : tv[2]) + 1]++;
     }
     for (v = 0; v < m->nnode; v++)
         start[v + 1] += start[v];
@@ -285,35 +307,34 @@ static int topt_build_adjacency(gr_topt *m)
         int32_t k[3], at;
         topt_face_key(m->tet + 4 * (size_t)(t >> 2), t & 3, k);
         at = start[k[0]]++;
-        code[at] = t;
-        key[2 * (size_t)at] = k[1];
-        key[2 * (size_t)at + 1] = k[2];
+        e[at].key = (uint64_t)(uint32_t)k[1] << 32 | (uint32_t)k[2];
+        e[at].code = t;
+        m->nb[t] = -1;
     }
     for (v = m->nnode; v > 0; v--)
         start[v] = start[v - 1];
     start[0] = 0;
     for (v = 0; v < m->nnode && rc == GR_OK; v++) {
-        int32_t a, b;
-        for (a = start[v]; a < start[v + 1]; a++)
-            for (b = a + 1; b < start[v + 1]; b++) {
-                int32_t ca = code[a], cb = code[b];
-                if (key[2 * (size_t)a] != key[2 * (size_t)b] ||
-                    key[2 * (size_t)a + 1] != key[2 * (size_t)b + 1])
-                    continue;
-                if (m->nb[ca] >= 0 || m->nb[cb] >= 0) {
-                    rc = gr_error(m->ctx, GR_EMESH,
-                                  "tet improve: face %d %d %d in three or more tets", (int)v,
-                                  (int)key[2 * (size_t)a], (int)key[2 * (size_t)a + 1]);
-                    break;
-                }
-                m->nb[ca] = cb;
-                m->nb[cb] = ca;
+        topt_fkey *b = e + start[v];
+        int32_t n = start[v + 1] - start[v], a;
+        topt_sort_bucket(b, n);
+        for (a = 0; a + 1 < n; a++) {
+            if (b[a].key != b[a + 1].key)
+                continue;
+            if (a + 2 < n && b[a + 2].key == b[a].key) {
+                rc = gr_error(m->ctx, GR_EMESH,
+                              "tet improve: face %d %d %d in three or more tets", (int)v,
+                              (int)(b[a].key >> 32), (int)(b[a].key & 0xffffffffu));
+                break;
             }
+            m->nb[b[a].code] = b[a + 1].code;
+            m->nb[b[a + 1].code] = b[a].code;
+            a++;
+        }
     }
 out:
     gr_free(m->ctx, start);
-    gr_free(m->ctx, code);
-    gr_free(m->ctx, key);
+    gr_free(m->ctx, e);
     return rc;
 }
 
