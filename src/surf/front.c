@@ -57,10 +57,11 @@ static double fr_dist(const double *a, const double *b)
     return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
 }
 
-/* Heap of edge ids: fewer tries first, then shorter. */
-static int fr_before(const fr_mesh *m, int32_t e, int32_t f)
+/* Heap of edges: fewer tries first, then shorter.  The keys are kept in
+ * the entries (an edge's tries change only once it is popped), so that
+ * sifting reads no edge. */
+static int fr_before(const fr_hent *x, const fr_hent *y)
 {
-    const fr_edge *x = FR_E(m, e), *y = FR_E(m, f);
     if (x->tries != y->tries)
         return x->tries < y->tries;
     return x->len < y->len;
@@ -68,51 +69,58 @@ static int fr_before(const fr_mesh *m, int32_t e, int32_t f)
 
 int gr_front_heap_push(fr_mesh *m, int32_t e)
 {
-    int32_t *h, i;
-    GR_TRY(gr_vec_push_i32(m->ctx, &m->heap, e));
-    h = (int32_t *)m->heap.data;
-    i = (int32_t)m->heap.n - 1;
+    fr_hent *h, x;
+    size_t i;
+    x.len = FR_E(m, e)->len;
+    x.tries = FR_E(m, e)->tries;
+    x.id = e;
+    GR_TRY(gr_vec_push(m->ctx, &m->heap, &x));
+    h = (fr_hent *)m->heap.data;
+    i = m->heap.n - 1;
     while (i > 0) {
-        int32_t p = (i - 1) / 2;
-        if (!fr_before(m, h[i], h[p]))
+        size_t p = (i - 1) / 2;
+        if (!fr_before(&x, h + p))
             break;
-        e = h[i];
         h[i] = h[p];
-        h[p] = e;
         i = p;
     }
+    h[i] = x;
     return GR_OK;
 }
 
 int32_t gr_front_heap_pop(fr_mesh *m)
 {
-    int32_t *h = (int32_t *)m->heap.data, top, n = (int32_t)m->heap.n, i = 0;
+    fr_hent *h = (fr_hent *)m->heap.data, x;
+    size_t n = m->heap.n, i = 0;
+    int32_t top;
     if (n == 0)
         return -1;
-    top = h[0];
-    h[0] = h[--n];
-    m->heap.n = (size_t)n;
+    top = h[0].id;
+    x = h[--n];
+    m->heap.n = n;
     for (;;) {
-        int32_t l = 2 * i + 1, r = l + 1, s = i, t;
-        if (l < n && fr_before(m, h[l], h[s]))
-            s = l;
-        if (r < n && fr_before(m, h[r], h[s]))
-            s = r;
-        if (s == i)
+        size_t l = 2 * i + 1, r = l + 1, s;
+        if (l >= n)
             break;
-        t = h[i];
+        s = r < n && fr_before(h + r, h + l) ? r : l;
+        if (!fr_before(h + s, &x))
+            break;
         h[i] = h[s];
-        h[s] = t;
         i = s;
     }
+    if (n > 0)
+        h[i] = x;
     return top;
 }
 
 /* ---- a loose octree over the front edges of the patch ----
- * An edge sits in the smallest cell at least as wide as it is that holds
- * its midpoint; a query visits the cells whose box grown by half their
- * width meets the query box, so its cost follows the local sizes, however
- * much they vary over the patch.  Dead edges are unlinked when met. */
+ * An edge sits in the smallest cell at least twice as wide as it is that
+ * holds its midpoint; a query visits the cells whose box grown by a
+ * quarter of their width meets the query box, so its cost follows the
+ * local sizes, however much they vary over the patch.  (Cells as wide as
+ * the edges, grown by half: twice the cells visited for two thirds of
+ * the edges, and 20% more CPU on bench_surf's naca.)  Dead edges are
+ * unlinked when met. */
 
 typedef struct fr_onode {
     int32_t child[8];
@@ -143,7 +151,7 @@ static int fr_oct_put(fr_mesh *m, int32_t e)
         mid[k] = 0.5 * (p[k] + q[k]);
         lo[k] = m->lo[k];
     }
-    for (depth = 0; depth < 48 && 0.5 * s >= x->len; depth++) {
+    for (depth = 0; depth < 48 && 0.25 * s >= x->len; depth++) {
         int oct = 0;
         int32_t c;
         s *= 0.5;
@@ -188,7 +196,7 @@ int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_
         int32_t *prev = &o->head, l;
         int out = 0;
         for (k = 0; k < 3 && !out; k++)
-            out = x[k] + r < c.lo[k] - 0.5 * c.s || x[k] - r > c.lo[k] + 1.5 * c.s;
+            out = x[k] + r < c.lo[k] - 0.25 * c.s || x[k] - r > c.lo[k] + 1.25 * c.s;
         if (out)
             continue;
         for (l = *prev; l >= 0; l = *prev) {
@@ -697,7 +705,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     gr_vec_init(&m.edge, sizeof(fr_edge));
     gr_vec_init(&m.live, sizeof(int32_t));
     gr_vec_init(&m.link, sizeof(fr_link));
-    gr_vec_init(&m.heap, sizeof(int32_t));
+    gr_vec_init(&m.heap, sizeof(fr_hent));
     gr_vec_init(&m.oct, sizeof(fr_onode));
     gr_vec_init(&m.ridges, sizeof(int32_t));
     rc = gr_hash_init(ctx, &m.ridge, 2, 64);

@@ -37,6 +37,11 @@ typedef struct fr_edge {
                         is the edge's, not its nodes' */
 } fr_edge;
 
+typedef struct fr_hent {
+    double len;
+    int32_t tries, id;
+} fr_hent;
+
 typedef struct fr_link {
     int32_t item, next;
 } fr_link;
@@ -51,7 +56,7 @@ typedef struct fr_mesh {
     gr_vec edge;     /* fr_edge of the current patch */
     gr_vec live;     /* int32 ids of the live front edges */
     gr_vec link;     /* fr_link */
-    gr_vec heap;     /* int32 edge ids, shortest first */
+    gr_vec heap;     /* fr_hent, fewest tries then shortest first */
     gr_hash ridge;   /* ridge edges (node pairs): never swapped */
     gr_vec ridges;   /* the same, 2 int32 each, for the polishing */
     gr_vec oct;      /* loose octree over the patch's front edges */
