@@ -293,9 +293,16 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
                 const gr_aft_cell *C = AFT_C(a, g + k);
                 if (C->n > 0)
                     AFT_PREFETCH(AFT_E(a, C->first));
-                if (C->kids >= 0) {
-                    AFT_PREFETCH(AFT_C(a, C->kids));
-                    AFT_PREFETCH(AFT_G(a, C->kids));
+                if (C->kids >= 0) { /* 3 and 4 lines of 64 bytes */
+                    const char *pc = (const char *)AFT_C(a, C->kids);
+                    const char *pg = (const char *)AFT_G(a, C->kids);
+                    AFT_PREFETCH(pc);
+                    AFT_PREFETCH(pc + 64);
+                    AFT_PREFETCH(pc + 128);
+                    AFT_PREFETCH(pg);
+                    AFT_PREFETCH(pg + 64);
+                    AFT_PREFETCH(pg + 128);
+                    AFT_PREFETCH(pg + 192);
                 }
                 stack[top++] = g + k;
             }
