@@ -685,7 +685,9 @@ typedef struct gr_octree_qnode oct_qnode;
  * how tight it is.  The query reads no vertex (one cache line per
  * triangle); the float supports cost at most 2^-23 of the largest
  * coordinate in tightness, as the float boxes do.  Zero-area triangles
- * get zeros (no bound). */
+ * get zeros (no bound).  Stored by component (oct_tq_at), so that the
+ * query's three dot products are one 4-lane loop:
+ *   n_x m0_x m1_x w | n_y m0_y m1_y alpha | n_z m0_z m1_z beta | c h_0 h_1 h_2 */
 #define OCT_TQ 16
 #define OCT_GRAM (1.0 + 0x1p-17)
 
@@ -729,6 +731,12 @@ static int oct_gram_ok(const double n[3], const double m[3])
 /* The unit vectors are computed side by side from the unrounded normal
  * (m_e = d_e x n / (|d_e| |n|)): independent square roots instead of a
  * chain (the build runs this for every triangle). */
+/* Where each entry of the bound (n, c, w, m_0, h_0, m_1, h_1, alpha,
+ * beta, h_2, in that order) is stored in tq. */
+static const unsigned char oct_tq_at[OCT_TQ] = {0, 4, 8, 12, 3, 1, 5, 9,
+                                                13, 2, 6, 10, 14, 7, 11, 15};
+#define OCT_AT(k) oct_tq_at[k]
+
 static void oct_tri_bound(const double v[9], float q[OCT_TQ])
 {
     /* scalars, not arrays: arrays filled lane by lane and read as pairs
@@ -751,19 +759,19 @@ static void oct_tri_bound(const double v[9], float q[OCT_TQ])
     float c;
     int a, e;
     memset(q, 0, OCT_TQ * sizeof *q);
-    q[0] = (float)(nx * rn); /* the float vectors, read back as the query reads them */
-    q[1] = (float)(ny * rn);
-    q[2] = (float)(nz * rn);
-    q[5] = (float)((d0y * nz - d0z * ny) * r0); /* d_e x n / (|d_e| |n|) */
-    q[6] = (float)((d0z * nx - d0x * nz) * r0);
-    q[7] = (float)((d0x * ny - d0y * nx) * r0);
-    q[9] = (float)((d1y * nz - d1z * ny) * r1);
-    q[10] = (float)((d1z * nx - d1x * nz) * r1);
-    q[11] = (float)((d1x * ny - d1y * nx) * r1);
+    q[OCT_AT(0)] = (float)(nx * rn); /* the floats, read back as the query reads them */
+    q[OCT_AT(1)] = (float)(ny * rn);
+    q[OCT_AT(2)] = (float)(nz * rn);
+    q[OCT_AT(5)] = (float)((d0y * nz - d0z * ny) * r0); /* d_e x n / (|d_e| |n|) */
+    q[OCT_AT(6)] = (float)((d0z * nx - d0x * nz) * r0);
+    q[OCT_AT(7)] = (float)((d0x * ny - d0y * nx) * r0);
+    q[OCT_AT(9)] = (float)((d1y * nz - d1z * ny) * r1);
+    q[OCT_AT(10)] = (float)((d1z * nx - d1x * nz) * r1);
+    q[OCT_AT(11)] = (float)((d1x * ny - d1y * nx) * r1);
     for (a = 0; a < 3; a++) {
-        u[0][a] = (double)q[a];
-        u[1][a] = (double)q[5 + a];
-        u[2][a] = (double)q[9 + a];
+        u[0][a] = (double)q[OCT_AT(a)];
+        u[1][a] = (double)q[OCT_AT(5 + a)];
+        u[2][a] = (double)q[OCT_AT(9 + a)];
     }
     if (oct_dot3(u[0], u[0]) > OCT_GRAM || oct_dot3(u[0], u[0]) == 0.0) {
         memset(q, 0, OCT_TQ * sizeof *q); /* no plane: zero area (or a failed normal) */
@@ -775,31 +783,33 @@ static void oct_tri_bound(const double v[9], float q[OCT_TQ])
         memset(q, 0, OCT_TQ * sizeof *q);
         return;
     }
-    q[3] = c;
+    q[OCT_AT(3)] = c;
     hi = hi - (double)c > (double)c - lo ? hi - (double)c : (double)c - lo;
-    q[4] = oct_up_fast(hi * (1.0 + 0x1p-40));
+    q[OCT_AT(4)] = oct_up_fast(hi * (1.0 + 0x1p-40));
     for (e = 1; e < 3; e++) {
         if (!oct_gram_ok(u[0], u[e])) {
             memset(u[e], 0, sizeof u[e]);
-            memset(q + 1 + 4 * e, 0, 3 * sizeof *q); /* this edge's vector stays zero */
+            for (a = 0; a < 3; a++) /* this edge's vector stays zero */
+                q[OCT_AT(1 + 4 * e + a)] = 0.0f;
             continue;
         }
         oct_range(u[e], v, &lo, &hi);
-        q[4 + 4 * e] = oct_up_fast(hi);
+        q[OCT_AT(4 + 4 * e)] = oct_up_fast(hi);
     }
     /* m_2 from the stored floats: alpha m_0 and beta m_1 are exact in
      * double, so u[1] below is m_2 within one rounding, which the range's
      * slack covers */
-    q[13] = (float)(al < 0x1p10 ? al : 0.0);
-    q[14] = (float)(be < 0x1p10 ? be : 0.0);
+    q[OCT_AT(13)] = (float)(al < 0x1p10 ? al : 0.0);
+    q[OCT_AT(14)] = (float)(be < 0x1p10 ? be : 0.0);
     for (a = 0; a < 3; a++)
-        u[1][a] = -((double)q[13] * (double)q[5 + a] + (double)q[14] * (double)q[9 + a]);
+        u[1][a] = -((double)q[OCT_AT(13)] * (double)q[OCT_AT(5 + a)] +
+                    (double)q[OCT_AT(14)] * (double)q[OCT_AT(9 + a)]);
     if (!oct_gram_ok(u[0], u[1])) {
-        q[13] = q[14] = 0.0f;
+        q[OCT_AT(13)] = q[OCT_AT(14)] = 0.0f;
         return;
     }
     oct_range(u[1], v, &lo, &hi);
-    q[15] = oct_up_fast(hi);
+    q[OCT_AT(15)] = oct_up_fast(hi);
 }
 
 /* A lower bound on the squared distance from p to the triangle with bound
@@ -809,20 +819,22 @@ static void oct_tri_bound(const double v[9], float q[OCT_TQ])
  * rounding of m_2.p within it). */
 static double oct_tri_lb2(const float *tq, const double p[3], double slack)
 {
-    double p0 = p[0], p1 = p[1], p2 = p[2];
-    double gn = fabs((double)tq[0] * p0 + (double)tq[1] * p1 + (double)tq[2] * p2 - (double)tq[3]) -
-                (double)tq[4] - slack;
-    double s0 = (double)tq[5] * p0 + (double)tq[6] * p1 + (double)tq[7] * p2;
-    double s1 = (double)tq[9] * p0 + (double)tq[10] * p1 + (double)tq[11] * p2;
-    double g0 = s0 - (double)tq[8], g1 = s1 - (double)tq[12];
-    double g2 = -((double)tq[13] * s0 + (double)tq[14] * s1) - (double)tq[15];
-    double g;
-    g = g0 > g1 ? g0 : g1;
-    g = g > g2 ? g : g2;
-    g -= slack;
+    const double p0 = p[0], p1 = p[1], p2 = p[2];
+    double s[4], g[4], gn, ge, g2;
+    int j;
+    /* n.p, m_0.p, m_1.p (and a spare lane), each summed x, y, z */
+    for (j = 0; j < 4; j++)
+        s[j] = (double)tq[j] * p0 + (double)tq[4 + j] * p1 + (double)tq[8 + j] * p2;
+    for (j = 0; j < 4; j++)
+        g[j] = s[j] - (double)tq[12 + j];
+    gn = fabs(g[0]) - (double)tq[3] - slack;
+    g2 = -((double)tq[7] * s[1] + (double)tq[11] * s[2]) - (double)tq[15];
+    ge = g[1] > g[2] ? g[1] : g[2];
+    ge = ge > g2 ? ge : g2;
+    ge -= slack;
     gn = gn > 0.0 ? gn : 0.0;
-    g = g > 0.0 ? g : 0.0;
-    return (gn * gn + g * g) * (1.0 - 0x1p-15);
+    ge = ge > 0.0 ? ge : 0.0;
+    return (gn * gn + ge * ge) * (1.0 - 0x1p-15);
 }
 
 /* The per-triangle records in item order: a copy of the coordinates
@@ -1294,6 +1306,7 @@ typedef struct oct_best {
     double d, lim, cp[3];
     double slack; /* of the plane and edge bound (oct_tri_lb2) */
     int32_t hint; /* a triangle already counted in (d, id) */
+    int32_t hpos; /* its item position (-1: none or unknown) */
     int32_t pos;  /* item position of id (-1: none) */
 } oct_best;
 
@@ -1326,13 +1339,14 @@ static void oct_scan_tris(const gr_octree *t, int32_t begin, int32_t n, const oc
      * bound tests would then reload for every triangle */
     const double pp[3] = {p[0], p[1], p[2]}, slack = b->slack;
     const int unscaled = b->unscaled;
+    const int32_t hpos = b->hpos;
     double lim = b->lim;
     int32_t k;
     for (k = begin; k < begin + n; k++, bx += 6) {
         double d, cp[3];
         const double *v;
         int32_t id;
-        if (oct_tri_box_d2(bx, pp) > lim)
+        if (oct_tri_box_d2(bx, pp) > lim || k == hpos) /* the hint: counted */
             continue;
         if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
             continue;
@@ -1415,13 +1429,14 @@ static void oct_scan_leaf(const gr_octree *t, const oct_qnode *q, const oct_qpoi
     const double *p = qp->p;
     const double pp[3] = {p[0], p[1], p[2]}, slack = b->slack;
     const int unscaled = b->unscaled;
+    const int32_t hpos = b->hpos;
     double g2[8], lim = b->lim;
     int32_t j;
     oct_child_gaps(q, q->nown, qp, g2);
     for (j = 0; j < q->nown; j++) {
         int32_t k = q->begin + j, id;
         double d, cp[3];
-        if (g2[j] > lim)
+        if (g2[j] > lim || k == hpos) /* the hint: counted */
             continue;
         if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
             continue;
@@ -1495,12 +1510,12 @@ static void oct_query_init(const gr_octree *t, const double p[3], int32_t hint,
     pm = pm > fabs(p[2]) ? pm : fabs(p[2]);
     b.unscaled = t->unscaled && pm >= GR_CLOSEST_SAFE_LO && pm <= GR_CLOSEST_SAFE_HI;
     b.slack = t->qslack > pm * 0x1p-36 ? t->qslack : pm * 0x1p-36;
-    b.pos = -1;
+    b.pos = b.hpos = -1;
     if (hv) { /* a first best: prunes from the root down */
         double cp[3], d;
         d = b.unscaled ? gr_closest_point_tri_unscaled(p, hv, cp) : gr_closest_point_tri(p, hv, cp);
         b.id = b.hint = hint;
-        b.pos = hpos;
+        b.pos = b.hpos = hpos;
         b.d = d;
         b.lim = oct_limit(t, d * d);
         b.cp[0] = cp[0];
