@@ -360,18 +360,17 @@ static void aft_codes_start(gr_aft *a, aft_tetc *C)
         C->code[C->t[i]] = C->stamp << AFT_CODE_SHIFT | (i + 1) << 4 | (0xfu & ~(1u << i));
 }
 
-/* Does front face F clash with a new face of candidate C?  A front face on
+/* Does front face F (not the base, its box meeting the tet's) clash with
+ * a new face of candidate C?  A front face on
  * the nodes of new face k is that face (the front has one face per node
  * triple): with the same cycle its unfilled side is the other one (a
  * clash), with the opposite cycle the candidate closes it; either way the
  * other new faces need no test against it (front faces do not cross). */
-static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
+static int aft_face_clash_near(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
     const int32_t *w = F->v;
     uint32_t c0, c1, c2;
     int i;
-    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi) || F->f == C->base)
-        return 0;
     c0 = aft_node_code(a, C, w[0]);
     c1 = aft_node_code(a, C, w[1]);
     c2 = aft_node_code(a, C, w[2]);
@@ -391,6 +390,14 @@ static int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
             aft_tri_clash_fast(a, &C->P[i], C->nf[i], w))
             return 1;
     return 0;
+}
+
+/* (most faces of a query are off the tet box: that test is inlined) */
+static inline int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
+{
+    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi) || F->f == C->base)
+        return 0;
+    return aft_face_clash_near(a, C, F);
 }
 
 /* The boxes of C from its nodes' float boxes (each node rounded outwards
