@@ -299,11 +299,8 @@ double gr_winding_number(const gr_octree *t, const double p[3])
                 continue;
             }
         }
-        for (k = nd->begin; k < nd->own_end; k++) {
-            double v[9];
-            gr_octree_tri_xyz(t, t->item[k], v);
-            sum += ins_solid_angle(v, p);
-        }
+        for (k = nd->begin; k < nd->own_end; k++) /* the tree's copy, in item order */
+            sum += ins_solid_angle(t->tv + 9 * (size_t)k, p);
         for (j = 0; j < nd->nchild; j++)
             stack[sp++] = nd->child + j;
     }
