@@ -12,6 +12,8 @@
 #include <string.h>
 #include "core/array.h"
 #include "core/ctx.h"
+#include "core/par.h"
+#include "mesh/mesh.h"
 #include "vol/layers.h"
 #include "vol/outer.h"
 
@@ -173,7 +175,7 @@ static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p
 {
     gr_surf_opts so;
     int64_t nx = 0;
-    int32_t a = -1, b = -1, i;
+    int32_t i;
     double t0 = gr_time_now();
     gr_mesh u;
     int rc, two;
@@ -191,18 +193,9 @@ static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p
     rc = gr_surf_mesh(ctx, nx > 0 ? &u : geom, &so, wall, &rep->surf);
     gr_mesh_free(ctx, &u);
     GR_TRY(rc);
-    nx = 0;
     for (i = 0; i < wall->nzone; i++)
         wall->zone[i].type = GR_BC_WALL;
     GR_TRY(pipe_check_border(ctx, wall, p, L));
-    GR_TRY(gr_surface_intersections(ctx, wall, &nx, &a, &b));
-    if (nx > 0)
-        return gr_error(ctx, GR_EGEOM, "the walls cross each other: %lld pairs of wall "
-                        "triangles intersect (e.g. triangles %d and %d near (%g, %g, %g)); "
-                        "the volume mesher needs one closed watertight wall",
-                        (long long)nx, (int)a, (int)b, wall->xyz[3 * wall->tri[3 * a]],
-                        wall->xyz[3 * wall->tri[3 * a] + 1],
-                        wall->xyz[3 * wall->tri[3 * a] + 2]);
     rep->seconds_surf = gr_time_now() - t0;
     return GR_OK;
 }
@@ -216,11 +209,83 @@ static int32_t pipe_free_tag(const gr_mesh *m)
     return t + 1;
 }
 
-/* Stage 2: prism layers on the wall. */
+/* The wall's self-crossing test (gr_surface_intersections' pairs and
+ * order: every pair of triangles with overlapping boxes, the first by
+ * triangle then visit order), run beside the layers on a second thread.
+ * The worker only reads the wall and the tree (built and freed by the
+ * caller): no allocation, no message, no log. */
+typedef struct pipe_cross {
+    const gr_mesh *wall;
+    const gr_octree *tree;
+    int32_t t, first_a, first_b;
+    int64_t count;
+} pipe_cross;
+
+static int pipe_cross_visit(void *user, int32_t u)
+{
+    pipe_cross *c = (pipe_cross *)user;
+    if (u <= c->t)
+        return 0;
+    if (gr_tri_pair_improper(c->wall->xyz, c->wall->tri + 3 * c->t, c->wall->tri + 3 * u) &&
+        c->count++ == 0) {
+        c->first_a = c->t;
+        c->first_b = u;
+    }
+    return 0;
+}
+
+static void pipe_cross_run(pipe_cross *c)
+{
+    const gr_mesh *m = c->wall;
+    for (c->t = 0; c->t < m->ntri; c->t++) {
+        const int32_t *v = m->tri + 3 * c->t;
+        double lo[3], hi[3];
+        int j, k;
+        for (j = 0; j < 3; j++) {
+            lo[j] = hi[j] = m->xyz[3 * v[0] + j];
+            for (k = 1; k < 3; k++) {
+                double x = m->xyz[3 * v[k] + j];
+                lo[j] = x < lo[j] ? x : lo[j];
+                hi[j] = x > hi[j] ? x : hi[j];
+            }
+        }
+        gr_octree_box_tris(c->tree, lo, hi, pipe_cross_visit, c);
+    }
+}
+
+typedef struct pipe_lay_job {
+    gr_ctx *ctx;
+    const gr_mesh *wall;
+    const gr_layer_opts *lo;
+    int32_t top_zone, sym_zone;
+    gr_mesh *lay;
+    gr_layer_report *rep;
+    int rc;
+    pipe_cross cross;
+} pipe_lay_job;
+
+/* Part 0: the layers (the only part using the context); part 1: the test. */
+static void pipe_lay_part(void *user, int32_t lo, int32_t hi)
+{
+    pipe_lay_job *j = (pipe_lay_job *)user;
+    int32_t i;
+    for (i = lo; i < hi; i++)
+        if (i == 0)
+            j->rc = lay_make_crossing_checked(j->ctx, j->wall, j->lo, j->top_zone, j->sym_zone,
+                                              j->lay, j->rep);
+        else
+            pipe_cross_run(&j->cross);
+}
+
+/* Stage 2: prism layers on the wall, and beside them the test that the
+ * wall does not cross itself (a wall that does makes the error, whatever
+ * the layers did).  The same results with one thread or two. */
 static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
                        int32_t top_zone, int32_t sym_zone, gr_mesh *lay, gr_mesh_report *rep)
 {
     gr_layer_opts lo;
+    gr_octree *tree;
+    pipe_lay_job j;
     double t0 = gr_time_now();
     memset(&lo, 0, sizeof lo);
     lo.first_height = p->first_height;
@@ -231,8 +296,29 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
     lo.convex_angle = p->convex_angle > 0 ? p->convex_angle : 1e-9;
     lo.sym_axis = p->sym_axis;
     lo.sym_value = p->sym_value;
-    /* pipe_surface has tested this wall for self-crossing */
-    GR_TRY(lay_make_crossing_checked(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers));
+    GR_TRY(gr_octree_build_tris(ctx, wall->xyz, wall->tri, wall->ntri, &tree));
+    memset(&j, 0, sizeof j);
+    j.ctx = ctx;
+    j.wall = wall;
+    j.lo = &lo;
+    j.top_zone = top_zone;
+    j.sym_zone = sym_zone;
+    j.lay = lay;
+    j.rep = &rep->layers;
+    j.cross.wall = wall;
+    j.cross.tree = tree;
+    j.cross.first_a = j.cross.first_b = -1;
+    gr_par_for(2, 2, 1, pipe_lay_part, &j);
+    gr_octree_free(ctx, tree);
+    if (j.cross.count > 0) {
+        const double *x = wall->xyz + 3 * wall->tri[3 * j.cross.first_a];
+        return gr_error(ctx, GR_EGEOM, "the walls cross each other: %lld pairs of wall "
+                        "triangles intersect (e.g. triangles %d and %d near (%g, %g, %g)); "
+                        "the volume mesher needs one closed watertight wall",
+                        (long long)j.cross.count, (int)j.cross.first_a, (int)j.cross.first_b,
+                        x[0], x[1], x[2]);
+    }
+    GR_TRY(j.rc);
     rep->seconds_layers = gr_time_now() - t0;
     return GR_OK;
 }
