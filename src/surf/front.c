@@ -665,12 +665,16 @@ static int fr_one_patch(fr_mesh *m, const fr_curves *cv)
 static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
 {
     fr_curves cv;
+    size_t nridge = 0;
+    int32_t e;
     int rc;
     cv.rd = rd;
     gr_vec_init(&cv.cptr, sizeof(int32_t));
     gr_vec_init(&cv.cnode, sizeof(int32_t));
     gr_vec_init(&cv.borders, sizeof(fr_border));
-    rc = gr_hash_init(m->ctx, &cv.eh, 2, (size_t)m->bg->nedge + 1);
+    for (e = 0; e < m->bg->nedge; e++)
+        nridge += m->bg->edge_ridge[e] != 0;
+    rc = gr_hash_init(m->ctx, &cv.eh, 2, nridge + 1);
     if (rc != GR_OK)
         return rc;
     rc = fr_curve_nodes(m, rd, &cv.cptr, &cv.cnode);
