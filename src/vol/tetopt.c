@@ -23,6 +23,7 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "core/par.h"
 #include "geom/measure.h"
 #include "vol/tetopt.h"
 
@@ -159,6 +160,8 @@ static void topt_face_key(const int32_t *v, int f, int32_t *k)
 #define TOPT_Q_LAST 25.0  /* the last sweep's bar */
 #define TOPT_MAXNEW GR_TOPT_MAXNEW
 #define TOPT_MAXOLD GR_TOPT_MAXOLD
+#define TOPT_THREADS 2     /* for the per-tet loops (setup, report): at most */
+#define TOPT_GRAIN 65536   /* tets per chunk of those loops */
 
 static int topt_same_key(const int32_t *a, const int32_t *b)
 {
@@ -338,6 +341,16 @@ out:
     return rc;
 }
 
+/* The qualities of slots [lo, hi) (each slot its own: any thread count
+ * gives the same). */
+static void topt_quality_part(void *user, int32_t lo, int32_t hi)
+{
+    gr_topt *m = (gr_topt *)user;
+    int32_t t;
+    for (t = lo; t < hi; t++)
+        m->q[t] = gr_topt_quality_ids(m, m->tet + 4 * (size_t)t);
+}
+
 static int topt_setup(gr_topt *m, int32_t nfixed)
 {
     int32_t t, v;
@@ -358,9 +371,9 @@ static int topt_setup(gr_topt *m, int32_t nfixed)
         m->vt[v] = -1;
         m->movable[v] = v >= nfixed;
     }
+    gr_par_for(TOPT_THREADS, m->nslot, TOPT_GRAIN, topt_quality_part, m);
     for (t = 0; t < m->nslot; t++) {
         const int32_t *tv = m->tet + 4 * (size_t)t;
-        m->q[t] = gr_topt_quality_ids(m, tv);
         for (f = 0; f < 4; f++) {
             m->vt[tv[f]] = t;
             if (m->nb[4 * (size_t)t + f] < 0) {
@@ -445,21 +458,62 @@ static int32_t topt_compact(gr_topt *m)
     return n;
 }
 
-/* Dihedral figures from the cosines: acos only for the two extremes. */
+/* The report's sums over tets [lo, hi): extreme cosines, count in [10, 160]. */
+typedef struct topt_rep_part {
+    double lo, hi;
+    int32_t good;
+} topt_rep_part;
+
+#define TOPT_REP_CHUNKS 256 /* the report's chunks at most */
+
+typedef struct topt_rep_job {
+    const double *xyz;
+    const int32_t *tet;
+    int32_t grain;
+    topt_rep_part part[TOPT_REP_CHUNKS];
+} topt_rep_job;
+
+static void topt_report_part(void *user, int32_t lo, int32_t hi)
+{
+    topt_rep_job *j = (topt_rep_job *)user;
+    const double c10 = cos(10.0 * TOPT_DEG), c160 = cos(160.0 * TOPT_DEG);
+    topt_rep_part *r = &j->part[lo / j->grain];
+    int32_t t;
+    for (t = lo; t < hi; t++) {
+        const int32_t *v = j->tet + 4 * (size_t)t;
+        const double *x = j->xyz;
+        double cmin = -1.0, cmax = 1.0;
+        topt_cos_range(x + 3 * (size_t)v[0], x + 3 * (size_t)v[1], x + 3 * (size_t)v[2],
+                       x + 3 * (size_t)v[3], &cmin, &cmax);
+        r->lo = cmin < r->lo ? cmin : r->lo;
+        r->hi = cmax > r->hi ? cmax : r->hi;
+        r->good += cmax <= c10 && cmin >= c160;
+    }
+}
+
+/* Dihedral figures from the cosines: acos only for the two extremes.  The
+ * chunks' minima, maxima and counts combine exactly in any order. */
 static void topt_report(const double *xyz, const int32_t *tet, int32_t ntet,
                         gr_tet_report *rep)
 {
-    const double c10 = cos(10.0 * TOPT_DEG), c160 = cos(160.0 * TOPT_DEG);
+    topt_rep_job j;
+    int32_t k, good = 0;
     double lo = 1.0, hi = -1.0;
-    int32_t t, good = 0;
-    for (t = 0; t < ntet; t++) {
-        const int32_t *v = tet + 4 * (size_t)t;
-        double cmin = -1.0, cmax = 1.0;
-        topt_cos_range(xyz + 3 * (size_t)v[0], xyz + 3 * (size_t)v[1], xyz + 3 * (size_t)v[2],
-                       xyz + 3 * (size_t)v[3], &cmin, &cmax);
-        lo = cmin < lo ? cmin : lo;
-        hi = cmax > hi ? cmax : hi;
-        good += cmax <= c10 && cmin >= c160;
+    j.xyz = xyz;
+    j.tet = tet;
+    j.grain = ntet / TOPT_REP_CHUNKS + 1;
+    if (j.grain < TOPT_GRAIN)
+        j.grain = TOPT_GRAIN;
+    for (k = 0; k < TOPT_REP_CHUNKS; k++) {
+        j.part[k].lo = 1.0;
+        j.part[k].hi = -1.0;
+        j.part[k].good = 0;
+    }
+    gr_par_for(TOPT_THREADS, ntet, j.grain, topt_report_part, &j);
+    for (k = 0; k < TOPT_REP_CHUNKS; k++) {
+        lo = j.part[k].lo < lo ? j.part[k].lo : lo;
+        hi = j.part[k].hi > hi ? j.part[k].hi : hi;
+        good += j.part[k].good;
     }
     rep->min_dihedral = ntet ? acos(hi > 1.0 ? 1.0 : hi) / TOPT_DEG : 0.0;
     rep->max_dihedral = ntet ? acos(lo < -1.0 ? -1.0 : lo) / TOPT_DEG : 0.0;
