@@ -39,7 +39,7 @@ typedef struct gr_aft_face {
     int32_t v[3];   /* v[0] < 0: no longer on the front */
     int32_t tries;  /* failed attempts (sets the quality level) */
     int32_t gen;    /* queue entries with another gen are stale */
-    int32_t mark;   /* query stamp */
+    int32_t key;    /* size class in the queue (aft_front.c) */
     float lo[3], hi[3]; /* bounding box, rounded outwards */
     double hf;      /* the size field at the centroid; < 0: not yet asked */
 } gr_aft_face;

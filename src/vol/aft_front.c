@@ -117,15 +117,15 @@ static int aft_cell_append(gr_aft *a, int32_t cell, const gr_aft_ent *e)
     return GR_OK;
 }
 
-static int aft_tree_put(gr_aft *a, int32_t f)
+/* Face f, of box [lo, hi], into its cell. */
+static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double hi[3])
 {
     gr_aft_tree *T = &a->tree;
-    const gr_aft_face *F = AFT_F(a, f);
+    const gr_aft_face *F;
     gr_aft_ent e;
-    double lo[3], hi[3], c[3], r = 0, clo[3], s = T->size;
+    double c[3], r = 0, clo[3], s = T->size;
     int32_t cell = 0, depth = 0, zero = -1;
     int j;
-    aft_face_box(a, F->v, lo, hi);
     for (j = 0; j < 3; j++) {
         c[j] = 0.5 * (lo[j] + hi[j]);
         if (0.5 * (hi[j] - lo[j]) > r)
@@ -354,10 +354,8 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
 #define AFT_KEY_STEPS 8
 #define AFT_KEY_SPAN 64 /* buckets added at a time */
 
-static int32_t aft_face_key(const gr_aft *a, const int32_t v[3])
+static int32_t aft_box_key(const double lo[3], const double hi[3])
 {
-    double lo[3], hi[3];
-    aft_face_box(a, v, lo, hi);
     return (int32_t)floor(AFT_KEY_STEPS * log2((hi[0] - lo[0]) + (hi[1] - lo[1]) +
                                                (hi[2] - lo[2]) + 1e-300));
 }
@@ -394,7 +392,7 @@ int gr_aft_push(gr_aft *a, int32_t f)
     gr_aft_face *F = AFT_F(a, f);
     gr_aft_queue *Q = &a->queue[F->tries < AFT_MAXTRIES ? F->tries : AFT_MAXTRIES - 1];
     gr_aft_qitem it, *b;
-    int32_t key = aft_face_key(a, F->v);
+    int32_t key = F->key;
     size_t k, i;
     gr_vec *B;
     it.face = f;
@@ -664,6 +662,7 @@ int32_t gr_aft_find(const gr_aft *a, const int32_t v[3])
 static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
 {
     gr_aft_face F;
+    double lo[3], hi[3];
     int32_t f;
     if (a->face.n >= (size_t)INT32_MAX - 1)
         return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: more than 2^31 faces");
@@ -671,13 +670,10 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
     memcpy(F.v, v, sizeof F.v);
     F.tries = 0;
     F.gen = 0;
-    F.mark = 0;
     F.hf = -1;
-    {
-        double lo[3], hi[3];
-        aft_face_box(a, v, lo, hi);
-        gr_aft_fbox(lo, hi, F.lo, F.hi);
-    }
+    aft_face_box(a, v, lo, hi);
+    gr_aft_fbox(lo, hi, F.lo, F.hi);
+    F.key = aft_box_key(lo, hi);
     GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
     if (slot == (size_t)-1) {
         GR_TRY(aft_fh_put(a, v, f));
@@ -687,7 +683,7 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
         a->fn++;
     }
     a->nalive++;
-    GR_TRY(aft_tree_put(a, f));
+    GR_TRY(aft_tree_put(a, f, lo, hi));
     if (id)
         *id = f;
     return gr_aft_push(a, f);
