@@ -566,6 +566,43 @@ static void test_winding_prepare(void)
     gr_ctx_destroy(ctx);
 }
 
+/* A double holding a float exactly. */
+static int is_float(double x)
+{
+    return (double)(float)x == x;
+}
+
+/* The query's winding data (gr_octree_wq) holds the build's float values
+ * widened: every field but the centre is a float exactly (GCC 12.2's SLP
+ * vectorizer dropped a (double)(float) rounding here once). */
+static void test_winding_data_floats(void)
+{
+    gr_ctx *ctx;
+    surf s;
+    gr_octree *t;
+    int32_t i, nonfloat = 0;
+    int a;
+    gr_ctx_create(&ctx);
+    sphere_make(&s, 12);
+    t = build(ctx, &s);
+    GR_CHECK(t && t->wn);
+    for (i = 0; t && t->wn && i < t->nnode; i++) {
+        const gr_octree_wq *w = &t->wn[i];
+        nonfloat += !is_float(w->far2) + !is_float(w->mt);
+        for (a = 0; a < 3; a++)
+            nonfloat += !is_float(w->n[a]) + !is_float(w->hl[a]);
+        for (a = 0; a < 6; a++)
+            nonfloat += !is_float(w->ms[a]);
+        for (a = 0; a < 10; a++)
+            nonfloat += !is_float(w->hs[a]);
+    }
+    GR_CHECK_EQ(nonfloat, 0);
+    GR_CHECK(t && t->nnode > 1);
+    gr_octree_free(ctx, t);
+    surf_free(&s);
+    gr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     GR_RUN(test_cube_orientation);
@@ -579,5 +616,6 @@ int main(void)
     GR_RUN(test_signed_distance);
     GR_RUN(test_points_tree);
     GR_RUN(test_winding_prepare);
+    GR_RUN(test_winding_data_floats);
     return gr_test_end("test_inside");
 }
