@@ -867,20 +867,65 @@ static int tm_split_at(tm_mesh *m, int32_t t, int k, int32_t w)
     return GR_OK;
 }
 
+/* A background facet on facet t's side of the sheet, to start a
+ * projection from: a smooth node's (a ridge node's facet may be across
+ * the ridge: the other side of a thin trailing edge), else node a's. */
+static int32_t tm_side_bgtri(const tm_mesh *m, int32_t t, int32_t a)
+{
+    const int32_t *T = TM_T(m, t);
+    int k;
+    for (k = 0; k < 3; k++) {
+        const tm_vert *v = TM_V(m, T[k]);
+        if (v->kind == GR_BG_SMOOTH && v->bgtri >= 0)
+            return v->bgtri;
+    }
+    return TM_V(m, a)->bgtri;
+}
+
+/* Are both halves of splitting side k of facet t at x (and of the facet
+ * across) triangles, not flat?  (Halves may turn: the midpoint goes onto
+ * a curved background.) */
+static int tm_split_fits(const tm_mesh *m, int32_t t, int k, const double *x)
+{
+    int side;
+    for (side = 0; side < 2; side++) {
+        int32_t s = side ? TM_A(m, 3 * t + k) : 3 * t + k, j = s % 3;
+        const int32_t *T;
+        const double *pa, *pb, *pc;
+        double n1[3], n2[3];
+        if (s < 0)
+            continue;
+        T = TM_T(m, s / 3);
+        pa = TM_V(m, T[j])->x;
+        pb = TM_V(m, T[(j + 1) % 3])->x;
+        pc = TM_V(m, T[(j + 2) % 3])->x;
+        tm_normal(pa, x, pc, n1);
+        tm_normal(x, pb, pc, n2);
+        if (!(tm_dot(n1, n1) > 0) || !(tm_dot(n2, n2) > 0))
+            return 0;
+    }
+    return 1;
+}
+
 /* Split side k of facet t (not a ridge) at its midpoint projected onto
- * the patch. */
-static int tm_split(tm_mesh *m, int32_t t, int k)
+ * the patch, unless a half would be flat (tm_split_fits).  *done: 1
+ * when split. */
+static int tm_split(tm_mesh *m, int32_t t, int k, int *done)
 {
     const int32_t *T = TM_T(m, t);
     int32_t a = T[k], b = T[(k + 1) % 3], w, bt;
     double mid[3], x[3];
     int q;
+    *done = 0;
     for (q = 0; q < 3; q++)
         mid[q] = 0.5 * (TM_V(m, a)->x[q] + TM_V(m, b)->x[q]);
-    bt = tm_project(m, T[3], TM_V(m, a)->bgtri, mid, x);
+    bt = tm_project(m, T[3], tm_side_bgtri(m, t, a), mid, x);
+    if (!tm_split_fits(m, t, k, x))
+        return GR_OK;
     GR_TRY(tm_new_vert(m, x, bt, &w));
     tm_grade_edge(TM_V(m, a), TM_V(m, w), m->sf->grad - 1);
     tm_grade_edge(TM_V(m, b), TM_V(m, w), m->sf->grad - 1);
+    *done = 1;
     return tm_split_at(m, t, k, w);
 }
 
@@ -892,7 +937,7 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
     gr_vec cand;
     int32_t t, nt = TM_NT(m);
     size_t i;
-    int rc = GR_OK, k;
+    int rc = GR_OK, k, done;
     gr_vec_init(&cand, sizeof(tm_cand));
     *count = 0;
     for (t = 0; t < nt && rc == GR_OK; t++) {
@@ -921,8 +966,8 @@ static int tm_split_pass(tm_mesh *m, int32_t *count)
         if (s < 0 || TM_A(m, s) < 0 || TM_T(m, TM_A(m, s) / 3)[(TM_A(m, s) % 3 + 2) % 3] ==
                                            TM_T(m, s / 3)[(s % 3 + 2) % 3])
             continue;
-        rc = tm_split(m, s / 3, s % 3);
-        (*count)++;
+        rc = tm_split(m, s / 3, s % 3, &done);
+        *count += done;
     }
     gr_vec_free(m->ctx, &cand);
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
@@ -1590,7 +1635,7 @@ static int tm_angle_remove(tm_mesh *m, int32_t x)
         return 0;
     for (i = 0; i < nx; i++) {
         int32_t t = TM_FAN(m, 0, i), l = tm_local(TM_T(m, t), x), y, ny, s;
-        double aold, anew;
+        double aold = 4.0, anew;
         /* each neighbour once: the one after x in each facet */
         y = TM_T(m, t)[(l + 1) % 3];
         s = 3 * t + l;
@@ -1620,7 +1665,7 @@ static int tm_angle_remove(tm_mesh *m, int32_t x)
 static int tm_angle_collapse(tm_mesh *m, int32_t a, int32_t b)
 {
     int32_t na = tm_fan_upto(m, a, 0, TM_ANGLE_HUB), nb, s, from = -1;
-    double best = -1;
+    double best = 0; /* a collapse that is not allowed has angle 0 */
     int side;
     if (na > TM_ANGLE_HUB)
         return 0;
@@ -1632,7 +1677,7 @@ static int tm_angle_collapse(tm_mesh *m, int32_t a, int32_t b)
         return 0;
     for (side = 0; side < 2; side++) {
         int32_t x = side ? b : a, y = side ? a : b;
-        double aold, anew;
+        double aold = 4.0, anew;
         if (!tm_movable(m, 0, x) || TM_V(m, y)->pinned)
             continue;
         anew = side ? tm_merge_angle(m, b, 1, nb, a, na, &aold)
@@ -1824,8 +1869,7 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
                 l[kl] > TM_ANGLE_SPLIT * tm_target(m, T[kl], T[(kl + 1) % 3]) &&
                 TM_T(m, su / 3)[3] == T[3] &&
                 TM_T(m, su / 3)[(su % 3 + 2) % 3] != T[(kl + 2) % 3]) {
-                rc = tm_split(m, t, kl);
-                done = rc == GR_OK;
+                rc = tm_split(m, t, kl, &done);
                 room -= 2;
             }
         }

@@ -683,6 +683,37 @@ static void test_shapes(void)
     gr_ctx_destroy(ctx);
 }
 
+/* A thin trailing edge: the NACA wing's background at 0.02 meshed at
+ * 0.03, where the two sides are closer than the size for the last 2% of
+ * the chord.  A split beside the trailing-edge ridge projected its
+ * midpoint starting from the ridge node's background facet, which may be
+ * on the other side: 70 crossing triangle pairs (531 at 0.01). */
+static void test_thin_trailing_edge(void)
+{
+    gr_ctx *ctx;
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_surf_report r;
+    gr_mesh bg, m;
+    gr_ctx_create(&ctx);
+    memset(&so, 0, sizeof so);
+    so.size = 0.02;
+    memset(&o, 0, sizeof o);
+    o.size = 0.03;
+    o.method = sm_method();
+    GR_CHECK_EQ(gr_shape_make(ctx, "naca", &so, &bg), GR_OK);
+    if (gr_surf_mesh(ctx, &bg, &o, &m, &r) != GR_OK) {
+        gr_test_fail_s(__FILE__, __LINE__, "naca 0.03", "gr_surf_mesh", gr_ctx_message(ctx));
+    } else {
+        GR_CHECK_EQ(sm_edges(ctx, &m), 0);
+        GR_CHECK_EQ(sm_self_intersections(ctx, &m), 0);
+        GR_CHECK_EQ(sm_ridges_missing(ctx, &bg, &m, 1e-9), 0);
+        gr_mesh_free(ctx, &m);
+    }
+    gr_mesh_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
 /* The real STL files of ../shared/data/stl, with the exclusions of
  * sm_excluded: the shuttle has corners of 10.8 degrees; tcad-wing's
  * trailing edge is a strip 7e-5 wide, under min_size (its facets are
@@ -693,10 +724,10 @@ static void test_shapes(void)
  * (GRAFT_SURF_METHOD=front: tcad-wing 25.1 degrees where the geometry
  * allows 20, ilmatar-wing 24.6, neither crossing itself).  The
  * remesher (the default) keeps 19 degrees on the two wings (one facet
- * at 19.6 on ilmatar; 21.7 on tcad-wing at -O2, 19.8 in the -O1
- * sanitizer build) and no crossing check there (the facets of the two
- * sides of the trailing-edge strip used to cross).  The cape bullets
- * interpenetrate. */
+ * at 19.2 on ilmatar; 25.3 on tcad-wing at -O2) and, like the front,
+ * does not cross itself there (it did, before a split's projection
+ * started on its own side of the trailing edge: 141 pairs on ilmatar).
+ * The cape bullets interpenetrate. */
 static void test_real_stl(void)
 {
     static const struct {
@@ -730,7 +761,8 @@ static void test_real_stl(void)
             continue;
         }
         if (sm_method() != GR_SURF_FRONT && cases[i].big) /* the remesher's figures */
-            sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, 0, 19, cases[i].q07, &r);
+            sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, cases[i].single, 19,
+                         cases[i].q07, &r);
         else
             sm_must_show(ctx, cases[i].file, &bg, cases[i].closed, cases[i].single,
                          cases[i].min_angle, cases[i].q07, &r);
@@ -746,6 +778,7 @@ int main(void)
     GR_RUN(test_open_plate);
     GR_RUN(test_bad_input);
     GR_RUN(test_shapes);
+    GR_RUN(test_thin_trailing_edge);
     GR_RUN(test_real_stl);
     return gr_test_end("test_surfmesh");
 }
