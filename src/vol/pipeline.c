@@ -7,15 +7,26 @@
  *
  * Zone tags: the wall zones keep their tags; the symmetry plane, the far
  * field and (inside, not written) the layer top get the next free tags. */
+#define _POSIX_C_SOURCE 200809L /* pthreads */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include "core/array.h"
 #include "core/ctx.h"
-#include "core/par.h"
 #include "mesh/mesh.h"
 #include "vol/layers.h"
 #include "vol/outer.h"
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <unistd.h>
+#if defined(_POSIX_THREADS) && _POSIX_THREADS > 0
+#include <pthread.h>
+#define PIPE_THREADS 1
+#endif
+#endif
+#ifndef PIPE_THREADS
+#define PIPE_THREADS 0
+#endif
 
 /* An edge key: smaller node in the high half. */
 static uint64_t pipe_edge_key(int32_t a, int32_t b)
@@ -211,9 +222,10 @@ static int32_t pipe_free_tag(const gr_mesh *m)
 
 /* The wall's self-crossing test (gr_surface_intersections' pairs and
  * order: every pair of triangles with overlapping boxes, the first by
- * triangle then visit order), run beside the layers on a second thread.
- * The worker only reads the wall and the tree (built and freed by the
- * caller): no allocation, no message, no log. */
+ * triangle then visit order), run beside the layers on a second thread
+ * (POSIX threads; else after them).  The worker only reads the wall and
+ * the tree (built and freed by the caller): no allocation, no message,
+ * no log. */
 typedef struct pipe_cross {
     const gr_mesh *wall;
     const gr_octree *tree;
@@ -253,29 +265,13 @@ static void pipe_cross_run(pipe_cross *c)
     }
 }
 
-typedef struct pipe_lay_job {
-    gr_ctx *ctx;
-    const gr_mesh *wall;
-    const gr_layer_opts *lo;
-    int32_t top_zone, sym_zone;
-    gr_mesh *lay;
-    gr_layer_report *rep;
-    int rc;
-    pipe_cross cross;
-} pipe_lay_job;
-
-/* Part 0: the layers (the only part using the context); part 1: the test. */
-static void pipe_lay_part(void *user, int32_t lo, int32_t hi)
+#if PIPE_THREADS
+static void *pipe_cross_thread(void *p)
 {
-    pipe_lay_job *j = (pipe_lay_job *)user;
-    int32_t i;
-    for (i = lo; i < hi; i++)
-        if (i == 0)
-            j->rc = lay_make_crossing_checked(j->ctx, j->wall, j->lo, j->top_zone, j->sym_zone,
-                                              j->lay, j->rep);
-        else
-            pipe_cross_run(&j->cross);
+    pipe_cross_run((pipe_cross *)p);
+    return NULL;
 }
+#endif
 
 /* Stage 2: prism layers on the wall, and beside them the test that the
  * wall does not cross itself (a wall that does makes the error, whatever
@@ -285,8 +281,9 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
 {
     gr_layer_opts lo;
     gr_octree *tree;
-    pipe_lay_job j;
+    pipe_cross c;
     double t0 = gr_time_now();
+    int rc, started = 0;
     memset(&lo, 0, sizeof lo);
     lo.first_height = p->first_height;
     lo.growth_ratio = p->growth_ratio;
@@ -297,28 +294,33 @@ static int pipe_layers(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p,
     lo.sym_axis = p->sym_axis;
     lo.sym_value = p->sym_value;
     GR_TRY(gr_octree_build_tris(ctx, wall->xyz, wall->tri, wall->ntri, &tree));
-    memset(&j, 0, sizeof j);
-    j.ctx = ctx;
-    j.wall = wall;
-    j.lo = &lo;
-    j.top_zone = top_zone;
-    j.sym_zone = sym_zone;
-    j.lay = lay;
-    j.rep = &rep->layers;
-    j.cross.wall = wall;
-    j.cross.tree = tree;
-    j.cross.first_a = j.cross.first_b = -1;
-    gr_par_for(2, 2, 1, pipe_lay_part, &j);
+    memset(&c, 0, sizeof c);
+    c.wall = wall;
+    c.tree = tree;
+    c.first_a = c.first_b = -1;
+    {
+#if PIPE_THREADS
+        pthread_t th;
+        started = pthread_create(&th, NULL, pipe_cross_thread, &c) == 0;
+#endif
+        /* the layers on the calling thread (its stack, the context) */
+        rc = lay_make_crossing_checked(ctx, wall, &lo, top_zone, sym_zone, lay, &rep->layers);
+#if PIPE_THREADS
+        if (started)
+            pthread_join(th, NULL);
+#endif
+    }
+    if (!started)
+        pipe_cross_run(&c);
     gr_octree_free(ctx, tree);
-    if (j.cross.count > 0) {
-        const double *x = wall->xyz + 3 * wall->tri[3 * j.cross.first_a];
+    if (c.count > 0) {
+        const double *x = wall->xyz + 3 * wall->tri[3 * c.first_a];
         return gr_error(ctx, GR_EGEOM, "the walls cross each other: %lld pairs of wall "
                         "triangles intersect (e.g. triangles %d and %d near (%g, %g, %g)); "
                         "the volume mesher needs one closed watertight wall",
-                        (long long)j.cross.count, (int)j.cross.first_a, (int)j.cross.first_b,
-                        x[0], x[1], x[2]);
+                        (long long)c.count, (int)c.first_a, (int)c.first_b, x[0], x[1], x[2]);
     }
-    GR_TRY(j.rc);
+    GR_TRY(rc);
     rep->seconds_layers = gr_time_now() - t0;
     return GR_OK;
 }
