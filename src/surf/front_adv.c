@@ -37,9 +37,14 @@
 typedef struct fr_cand {
     double x[3];
     double key;
-    int32_t node; /* -1: a new point at x */
+    double f;     /* FR_LATER: the ideal point's height fraction */
+    int32_t node; /* -1: a new point at x; FR_LATER: one not yet placed */
     int32_t bt;
 } fr_cand;
+
+/* A new point projected only when its turn comes (the first valid
+ * candidate wins in the strict tries: most steps never need it). */
+#define FR_LATER (-2)
 
 /* State of one try at one front edge. */
 typedef struct fr_try {
@@ -416,6 +421,7 @@ static int fr_push_node(fr_try *t, int32_t v, double key)
     const fr_node *nd = FR_N(t->m, v);
     memcpy(c.x, nd->x, sizeof c.x);
     c.key = key;
+    c.f = 0;
     c.node = v;
     /* a ridge node's facet may be the other side's (a trailing edge
      * inside the patch): no facet check */
@@ -463,15 +469,30 @@ static int fr_on_border(const fr_mesh *m, int32_t bt, const double *x, double to
  * wall that turns round a sharp leading edge, wbn --full's nacelle, left
  * a second front along the border) or the surface turns too fast for
  * this step. */
+static int fr_point_ok(const fr_try *t, const fr_cand *c, double moved)
+{
+    return moved < 0.5 && !fr_on_border(t->m, c->bt, c->x, 0.05 * t->d);
+}
+
+/* Place candidate c (FR_LATER) at its fraction of the apex height: 0
+ * when it is no candidate. */
+static int fr_place(const fr_try *t, fr_cand *c)
+{
+    double moved;
+    c->bt = fr_ideal(t, c->f, c->x, &moved);
+    c->node = -1;
+    return fr_point_ok(t, c, moved);
+}
+
+/* The ideal point at fraction f of the apex height, to be placed when
+ * its turn comes. */
 static int fr_push_point(fr_try *t, double f, double key)
 {
     fr_cand c;
-    double moved;
-    c.bt = fr_ideal(t, f, c.x, &moved);
-    if (!(moved < 0.5) || fr_on_border(t->m, c.bt, c.x, 0.05 * t->d))
-        return GR_OK;
+    memset(&c, 0, sizeof c);
     c.key = key;
-    c.node = -1;
+    c.f = f;
+    c.node = FR_LATER;
     return gr_vec_push(t->m->ctx, &t->cand, &c);
 }
 
@@ -542,19 +563,24 @@ static int fr_tiny_edge(fr_try *t)
 static int fr_candidates(fr_try *t)
 {
     const fr_mesh *m = t->m;
-    double ip[3], moved;
+    fr_cand ip;
+    double moved;
     size_t i;
     t->cand.n = 0;
     GR_TRY(fr_tiny_edge(t));
     GR_TRY(fr_close_angles(t));
-    fr_ideal(t, 1.0, ip, &moved);
+    memset(&ip, 0, sizeof ip);
+    ip.bt = fr_ideal(t, 1.0, ip.x, &moved);
+    ip.key = 0.7;
+    ip.node = -1;
     for (i = 0; i < t->nodes.n; i++) {
         int32_t v = GR_VEC_AT(&t->nodes, int32_t, i);
-        double dv = fr_len(FR_N(m, v)->x, ip);
+        double dv = fr_len(FR_N(m, v)->x, ip.x);
         if (v != t->a && v != t->b && dv < 0.7 * t->d)
             GR_TRY(fr_push_node(t, v, dv / t->d));
     }
-    GR_TRY(fr_push_point(t, 1.0, 0.7));
+    if (fr_point_ok(t, &ip, moved))
+        GR_TRY(gr_vec_push(m->ctx, &t->cand, &ip));
     GR_TRY(fr_push_point(t, 0.6, 0.8));
     GR_TRY(fr_push_point(t, 0.35, 0.9));
     for (i = 0; i < t->nodes.n; i++) {
@@ -663,8 +689,11 @@ static int fr_try_edge(fr_try *t, int32_t e, int relaxed, int *made)
     /* relaxed: the best triangle on an existing node, a new point only
      * when there is none (new points there keep a stuck front going) */
     for (i = 0; i < t->cand.n; i++) {
-        const fr_cand *c = &GR_VEC_AT(&t->cand, fr_cand, i);
-        double q = fr_valid(t, c->node, c->x, c->bt);
+        fr_cand *c = &GR_VEC_AT(&t->cand, fr_cand, i);
+        double q;
+        if (c->node == FR_LATER && !fr_place(t, c))
+            continue;
+        q = fr_valid(t, c->node, c->x, c->bt);
         if (q >= 0 && relaxed && c->node >= 0)
             q += 2.0;
         if (q > qbest) {
