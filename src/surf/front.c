@@ -181,24 +181,45 @@ typedef struct fr_ostack {
     double lo[3], s;
 } fr_ostack;
 
+/* Along which axes the lower (bit j of *lower) and upper halves of a
+ * cell at lo of width s, grown by a quarter of the half's width, meet
+ * the query box [qlo, qhi]: child k (bit j: upper along j) meets it when
+ * every axis agrees. */
+static void fr_oct_halves(const double *lo, double s, const double *qlo, const double *qhi,
+                          unsigned *lower, unsigned *upper)
+{
+    double h = 0.5 * s;
+    int j;
+    *lower = *upper = 0;
+    for (j = 0; j < 3; j++) {
+        if (qhi[j] >= lo[j] - 0.25 * h && qlo[j] <= lo[j] + 1.25 * h)
+            *lower |= 1u << j;
+        if (qhi[j] >= lo[j] + 0.75 * h && qlo[j] <= lo[j] + 2.25 * h)
+            *upper |= 1u << j;
+    }
+}
+
 int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_visit fn,
                         void *user)
 {
     fr_ostack st[8 * 48 + 8];
+    double qlo[3], qhi[3];
     int top = 0, k;
+    for (k = 0; k < 3; k++) {
+        qlo[k] = x[k] - r;
+        qhi[k] = x[k] + r;
+        if (qhi[k] < m->lo[k] - 0.25 * m->osize || qlo[k] > m->lo[k] + 1.25 * m->osize)
+            return GR_OK;
+    }
+    /* the stack holds cells whose grown box meets the query box */
     st[0].node = 0;
     st[0].s = m->osize;
     memcpy(st[0].lo, m->lo, sizeof st[0].lo);
     top = 1;
     while (top > 0) {
         fr_ostack c = st[--top];
-        fr_onode *o = FR_O(m, c.node);
-        int32_t *prev = &o->head, l;
-        int out = 0;
-        for (k = 0; k < 3 && !out; k++)
-            out = x[k] + r < c.lo[k] - 0.25 * c.s || x[k] - r > c.lo[k] + 1.25 * c.s;
-        if (out)
-            continue;
+        int32_t *prev = &FR_O(m, c.node)->head, l;
+        unsigned lower, upper;
         for (l = *prev; l >= 0; l = *prev) {
             fr_link *lk = FR_L(m, l);
             if (FR_E(m, lk->item)->pos < 0) {
@@ -208,10 +229,14 @@ int gr_front_near_edges(const fr_mesh *m, const double x[3], double r, gr_front_
             GR_TRY(fn(user, lk->item));
             prev = &FR_L(m, l)->next;
         }
+        fr_oct_halves(c.lo, c.s, qlo, qhi, &lower, &upper);
+        if (!lower && !upper)
+            continue;
         for (k = 0; k < 8; k++) {
             int32_t ch = FR_O(m, c.node)->child[k];
+            unsigned kb = (unsigned)k;
             int j;
-            if (ch < 0)
+            if (ch < 0 || (((kb & upper) | (~kb & lower)) & 7u) != 7u)
                 continue;
             st[top].node = ch;
             st[top].s = 0.5 * c.s;

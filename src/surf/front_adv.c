@@ -78,6 +78,12 @@ static void fr_cross(const double *a, const double *b, double *o)
     o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+static double fr_len2(const double *a, const double *b)
+{
+    double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    return fr_dot(d, d);
+}
+
 static double fr_len(const double *a, const double *b)
 {
     double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
@@ -101,8 +107,8 @@ static void fr_to2d(const fr_try *t, const double *x, double *p)
     p[1] = fr_dot(d, t->e2);
 }
 
-/* Distance from p to the segment a-b. */
-static double fr_seg_dist(const double *p, const double *a, const double *b)
+/* Squared distance from p to the segment a-b. */
+static double fr_seg_dist2(const double *p, const double *a, const double *b)
 {
     double u[3], w[3], f, q[3];
     int k;
@@ -114,7 +120,13 @@ static double fr_seg_dist(const double *p, const double *a, const double *b)
     f = f < 0 ? 0 : f > 1 ? 1 : f;
     for (k = 0; k < 3; k++)
         q[k] = a[k] + f * u[k];
-    return fr_len(p, q);
+    return fr_len2(p, q);
+}
+
+/* Is p nearer than r to the segment a-b? */
+static int fr_seg_near(const double *p, const double *a, const double *b, double r)
+{
+    return fr_seg_dist2(p, a, b) < r * r;
 }
 
 static int fr_sgn(double x)
@@ -219,8 +231,8 @@ static int fr_gather_one(void *user, int32_t id)
         return GR_OK;
     p = FR_N(m, e->a);
     q = FR_N(m, e->b);
-    np = fr_len(p->x, t->o) < t->R;
-    nq = fr_len(q->x, t->o) < t->R;
+    np = fr_len2(p->x, t->o) < t->R * t->R;
+    nq = fr_len2(q->x, t->o) < t->R * t->R;
     if (!np && !nq)
         return GR_OK;
     GR_TRY(gr_vec_push_i32(m->ctx, &t->edges, id));
@@ -346,11 +358,11 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
              * it onto the patch border) */
             int touch = e->a == t->a || e->b == t->a || e->a == t->b || e->b == t->b;
             double lim = !t->strict ? 0.1 : touch ? 0.2 : 0.35;
-            if (fr_seg_dist(x, xp, xq) < lim * t->d)
+            if (fr_seg_near(x, xp, xq, lim * t->d))
                 return 0;
         } else if (c >= 0 && t->strict && e->a != t->a && e->b != t->a && e->a != t->b &&
                    e->b != t->b && e->a != c && e->b != c &&
-                   fr_seg_dist(x, xp, xq) < 0.15 * t->d) {
+                   fr_seg_near(x, xp, xq, 0.15 * t->d)) {
             return 0;
         }
     }
@@ -366,8 +378,8 @@ static int fr_clear(const fr_try *t, int32_t c, const double *x, const double *C
             return 0;
         if (c < 0 && fr_len(xv, x) < (t->strict ? 0.5 : 0.3) * t->d)
             return 0;
-        if (t->strict && (fr_seg_dist(xv, t->pa, x) < 0.2 * t->d ||
-                          fr_seg_dist(xv, t->pb, x) < 0.2 * t->d))
+        if (t->strict && (fr_seg_near(xv, t->pa, x, 0.2 * t->d) ||
+                          fr_seg_near(xv, t->pb, x, 0.2 * t->d)))
             return 0;
     }
     return 1;
@@ -455,7 +467,7 @@ static int fr_on_border(const fr_mesh *m, int32_t bt, const double *x, double to
     for (k = 0; k < 3; k++) {
         int32_t e = bg->tri_edge[3 * bt + k], v = bg->m->tri[3 * bt + k];
         if (bg->edge_ridge[e] &&
-            fr_seg_dist(x, xyz + 3 * bg->edge[2 * e], xyz + 3 * bg->edge[2 * e + 1]) < tol)
+            fr_seg_near(x, xyz + 3 * bg->edge[2 * e], xyz + 3 * bg->edge[2 * e + 1], tol))
             return 1;
         if (bg->node_kind[v] != GR_BG_SMOOTH && fr_len(x, xyz + 3 * v) < tol)
             return 1;
