@@ -15,10 +15,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "core/par.h"
 #include "mesh/mesh.h"
 #include "geom/measure.h"
 
 #define LAY_GAP_SHARE 0.45   /* of the gap to a facing wall */
+#define LAY_THREADS 2        /* for the independent per-column rays, at most */
+#define LAY_GAP_GRAIN 4096   /* columns per chunk */
 #define LAY_CONVERGE 0.7     /* neighbour top nodes keep 30% of their distance */
 #define LAY_SLOPE 0.3        /* total height change per unit wall distance */
 #define LAY_NBR_RATIO 2.0   /* at most between neighbour columns' totals */
@@ -166,13 +169,19 @@ static int lay_ray_visit(void *user, int32_t u)
     return 0;
 }
 
-/* Facing walls: the marching ray of each column against the wall. */
-static int lay_gap_limits(lay_state *S)
+typedef struct lay_gap_job {
+    lay_state *S;
+    const gr_octree *tree;
+} lay_gap_job;
+
+/* Columns [lo, hi): each writes its own col_T (any thread count gives the
+ * same); the tree and the wall are only read. */
+static void lay_gap_part(void *user, int32_t lo, int32_t hi)
 {
-    gr_octree *tree;
+    const lay_gap_job *j = (const lay_gap_job *)user;
+    lay_state *S = j->S;
     int32_t c;
-    GR_TRY(gr_octree_build_tris(S->ctx, S->x, S->tri, S->nf, &tree));
-    for (c = 0; c < S->ncol; c++) {
+    for (c = lo; c < hi; c++) {
         double pq[6], len = 2.5 * S->col_scale[c] * S->total;
         lay_ray R;
         int k;
@@ -184,13 +193,25 @@ static int lay_gap_limits(lay_state *S)
             pq[k] = S->x[3 * R.v + k];
             pq[3 + k] = pq[k] + len * S->col_dir[3 * c + k];
         }
-        gr_octree_segment_tris(tree, pq, pq + 3, lay_ray_visit, &R);
+        gr_octree_segment_tris(j->tree, pq, pq + 3, lay_ray_visit, &R);
         if (R.tmin < HUGE_VAL) {
             double lim = LAY_GAP_SHARE * R.tmin / S->col_scale[c];
             if (lim < S->col_T[c])
                 S->col_T[c] = lim;
         }
     }
+}
+
+/* Facing walls: the marching ray of each column against the wall (on two
+ * threads: the rays are independent). */
+static int lay_gap_limits(lay_state *S)
+{
+    gr_octree *tree;
+    lay_gap_job j;
+    GR_TRY(gr_octree_build_tris(S->ctx, S->x, S->tri, S->nf, &tree));
+    j.S = S;
+    j.tree = tree;
+    gr_par_for(LAY_THREADS, S->ncol, LAY_GAP_GRAIN, lay_gap_part, &j);
     gr_octree_free(S->ctx, tree);
     return GR_OK;
 }
