@@ -346,7 +346,7 @@ typedef int (*gr_octree_visit_fn)(void *user, int32_t item);
  * 250 bytes per triangle in all (250 MB for 1 M triangles: 164 for the
  * per-triangle boxes, bounds and coordinate copy in leaf order of the
  * nearest queries, 0.3 nodes per triangle at 280 bytes with the children's
- * boxes and free boxes), and 37 more once gr_octree_prepare_winding has
+ * boxes and free boxes), and about 61 more once gr_octree_prepare_winding has
  * run. */
 int gr_octree_build_tris(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
                          gr_octree **out);
