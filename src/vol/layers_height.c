@@ -22,6 +22,7 @@
 #define LAY_GAP_SHARE 0.45   /* of the gap to a facing wall */
 #define LAY_THREADS 2        /* for the independent per-column rays, at most */
 #define LAY_GAP_GRAIN 4096   /* columns per chunk */
+#define LAY_ISECT_GRAIN 4096 /* top triangles per chunk */
 #define LAY_CONVERGE 0.7     /* neighbour top nodes keep 30% of their distance */
 #define LAY_SLOPE 0.3        /* total height change per unit wall distance */
 #define LAY_NBR_RATIO 2.0   /* at most between neighbour columns' totals */
@@ -306,50 +307,95 @@ static int lay_isect_visit(void *user, int32_t u)
     if (u == I->t || (u >= I->S->nf && u < I->t))
         return 0;
     if (gr_tri_pair_improper(I->S->xyz, I->tri + 3 * I->t, I->tri + 3 * u)) {
+        if (!I->bad) {
+            I->nbad = 1; /* a probe: some pair of t is improper */
+            return 1;
+        }
         lay_mark_tri(I, I->t);
         lay_mark_tri(I, u);
     }
     return 0;
 }
 
+static void lay_isect_query(const gr_octree *tree, lay_isect *I)
+{
+    const double *x = I->S->xyz;
+    const int32_t *v = I->tri + 3 * I->t;
+    double lo[3], hi[3];
+    int k, j;
+    for (j = 0; j < 3; j++) {
+        lo[j] = hi[j] = x[3 * v[0] + j];
+        for (k = 1; k < 3; k++) {
+            double y = x[3 * v[k] + j];
+            lo[j] = fmin(lo[j], y);
+            hi[j] = fmax(hi[j], y);
+        }
+    }
+    gr_octree_box_tris(tree, lo, hi, lay_isect_visit, I);
+}
+
+typedef struct lay_isect_job {
+    lay_state *S;
+    const int32_t *tri;
+    const gr_octree *tree;
+    uint8_t *hit; /* per top triangle: 1 when one of its pairs is improper */
+} lay_isect_job;
+
+/* Probes of top triangles nf + [lo, hi): each writes only its own hit. */
+static void lay_isect_part(void *user, int32_t lo, int32_t hi)
+{
+    const lay_isect_job *j = (const lay_isect_job *)user;
+    lay_isect I;
+    int32_t i;
+    I.S = j->S;
+    I.tri = j->tri;
+    I.bad = NULL;
+    for (i = lo; i < hi; i++) {
+        I.t = j->S->nf + i;
+        I.nbad = 0;
+        lay_isect_query(j->tree, &I);
+        j->hit[i] = (uint8_t)I.nbad;
+    }
+}
+
+/* Top triangles against the wall and the top: probes on two threads find
+ * the triangles with an improper pair (nearly always none); only those
+ * are queried again, in order, to mark their columns as before. */
 static int lay_check_surface(lay_state *S, uint8_t *bad, int32_t *nbad)
 {
-    int32_t ntop = (int32_t)(S->top.n / 3), nt = S->nf + ntop, t;
+    int32_t ntop = (int32_t)(S->top.n / 3), nt = S->nf + ntop, i;
     int32_t *tri = (int32_t *)gr_alloc(S->ctx, 3 * (size_t)nt, sizeof(int32_t));
-    gr_octree *tree;
+    uint8_t *hit = (uint8_t *)gr_alloc(S->ctx, (size_t)ntop + 1, 1);
+    gr_octree *tree = NULL;
     lay_isect I;
-    int rc;
-    if (!tri)
-        return GR_ENOMEM;
-    memcpy(tri, S->tri, 3 * (size_t)S->nf * sizeof(int32_t));
-    memcpy(tri + 3 * (size_t)S->nf, S->top.data, 3 * (size_t)ntop * sizeof(int32_t));
-    rc = gr_octree_build_tris(S->ctx, S->xyz, tri, nt, &tree);
-    if (rc) {
-        gr_free(S->ctx, tri);
-        return rc;
+    lay_isect_job j;
+    int rc = tri && hit ? GR_OK : GR_ENOMEM;
+    if (rc == GR_OK) {
+        memcpy(tri, S->tri, 3 * (size_t)S->nf * sizeof(int32_t));
+        memcpy(tri + 3 * (size_t)S->nf, S->top.data, 3 * (size_t)ntop * sizeof(int32_t));
+        rc = gr_octree_build_tris(S->ctx, S->xyz, tri, nt, &tree);
     }
-    I.S = S;
-    I.tri = tri;
-    I.bad = bad;
-    I.nbad = 0;
-    for (t = S->nf; t < nt; t++) {
-        double lo[3], hi[3];
-        int k, j;
-        for (j = 0; j < 3; j++) {
-            lo[j] = hi[j] = S->xyz[3 * tri[3 * t] + j];
-            for (k = 1; k < 3; k++) {
-                double x = S->xyz[3 * tri[3 * t + k] + j];
-                lo[j] = fmin(lo[j], x);
-                hi[j] = fmax(hi[j], x);
+    if (rc == GR_OK) {
+        j.S = S;
+        j.tri = tri;
+        j.tree = tree;
+        j.hit = hit;
+        gr_par_for(LAY_THREADS, ntop, LAY_ISECT_GRAIN, lay_isect_part, &j);
+        I.S = S;
+        I.tri = tri;
+        I.bad = bad;
+        I.nbad = 0;
+        for (i = 0; i < ntop; i++)
+            if (hit[i]) {
+                I.t = S->nf + i;
+                lay_isect_query(tree, &I);
             }
-        }
-        I.t = t;
-        gr_octree_box_tris(tree, lo, hi, lay_isect_visit, &I);
+        *nbad += I.nbad;
     }
     gr_octree_free(S->ctx, tree);
     gr_free(S->ctx, tri);
-    *nbad += I.nbad;
-    return GR_OK;
+    gr_free(S->ctx, hit);
+    return rc;
 }
 
 static int32_t lay_wall_node(const lay_state *S, int32_t v)
