@@ -280,6 +280,41 @@ static void topt_sort_bucket(topt_fkey *e, int32_t n)
     }
 }
 
+#define TOPT_ADJ_CHUNKS 256 /* chunks of nodes for the bucket matching, at most */
+
+typedef struct topt_adj_job {
+    gr_topt *m;
+    topt_fkey *e;
+    const int32_t *start;
+    int32_t grain;
+    int32_t bad[TOPT_ADJ_CHUNKS]; /* per chunk: its first node with a face in 3 tets */
+} topt_adj_job;
+
+/* Sort and match the buckets of nodes [lo, hi): a bucket writes only the
+ * neighbours of its own faces, so any thread count gives the same. */
+static void topt_adj_part(void *user, int32_t lo, int32_t hi)
+{
+    topt_adj_job *j = (topt_adj_job *)user;
+    int32_t v, *nb = j->m->nb;
+    for (v = lo; v < hi; v++) {
+        topt_fkey *b = j->e + j->start[v];
+        int32_t n = j->start[v + 1] - j->start[v], a;
+        topt_sort_bucket(b, n);
+        for (a = 0; a + 1 < n; a++) {
+            if (b[a].key != b[a + 1].key)
+                continue;
+            if (a + 2 < n && b[a + 2].key == b[a].key) {
+                if (j->bad[lo / j->grain] < 0)
+                    j->bad[lo / j->grain] = v;
+                break;
+            }
+            nb[b[a].code] = b[a + 1].code;
+            nb[b[a + 1].code] = b[a].code;
+            a++;
+        }
+    }
+}
+
 /* Face neighbours: faces bucketed by their smallest node, each bucket
  * sorted on the other two, so that a face and its neighbour are adjacent.
  * A face in three or more tets is GR_EMESH. */
@@ -317,22 +352,27 @@ static int topt_build_adjacency(gr_topt *m)
     for (v = m->nnode; v > 0; v--)
         start[v] = start[v - 1];
     start[0] = 0;
-    for (v = 0; v < m->nnode && rc == GR_OK; v++) {
-        topt_fkey *b = e + start[v];
-        int32_t n = start[v + 1] - start[v], a;
-        topt_sort_bucket(b, n);
-        for (a = 0; a + 1 < n; a++) {
-            if (b[a].key != b[a + 1].key)
-                continue;
-            if (a + 2 < n && b[a + 2].key == b[a].key) {
-                rc = gr_error(m->ctx, GR_EMESH,
-                              "tet improve: face %d %d %d in three or more tets", (int)v,
-                              (int)(b[a].key >> 32), (int)(b[a].key & 0xffffffffu));
-                break;
-            }
-            m->nb[b[a].code] = b[a + 1].code;
-            m->nb[b[a + 1].code] = b[a].code;
-            a++;
+    {
+        topt_adj_job j;
+        int32_t k, bad = -1;
+        j.m = m;
+        j.e = e;
+        j.start = start;
+        j.grain = m->nnode / TOPT_ADJ_CHUNKS + 1;
+        if (j.grain < TOPT_GRAIN / 16)
+            j.grain = TOPT_GRAIN / 16;
+        for (k = 0; k < TOPT_ADJ_CHUNKS; k++)
+            j.bad[k] = -1;
+        gr_par_for(TOPT_THREADS, m->nnode, j.grain, topt_adj_part, &j);
+        for (k = 0; k < TOPT_ADJ_CHUNKS && bad < 0; k++)
+            bad = j.bad[k];
+        if (bad >= 0) {
+            const topt_fkey *b = e + start[bad];
+            int32_t n = start[bad + 1] - start[bad], a;
+            for (a = 0; a + 2 < n && !(b[a].key == b[a + 2].key); a++)
+                ;
+            rc = gr_error(m->ctx, GR_EMESH, "tet improve: face %d %d %d in three or more tets",
+                          (int)bad, (int)(b[a].key >> 32), (int)(b[a].key & 0xffffffffu));
         }
     }
 out:

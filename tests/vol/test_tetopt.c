@@ -363,6 +363,27 @@ static void test_bad_input(void)
     gr_ctx_destroy(ctx);
 }
 
+/* A face in three tets is GR_EMESH naming the face of the smallest node,
+ * also when the nodes span several chunks of the adjacency's buckets. */
+static void test_face_in_three(void)
+{
+    static const int32_t t[6][4] = {{9500, 9501, 9502, 9503}, {9500, 9502, 9501, 9504},
+                                    {9500, 9501, 9502, 9505}, {9000, 9001, 9002, 9003},
+                                    {9000, 9002, 9001, 9004}, {9000, 9001, 9002, 9005}};
+    gr_ctx *ctx;
+    double *x = (double *)calloc(3 * 10000, sizeof(double));
+    int32_t *tet, ntet = 6, i;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    tet = (int32_t *)gr_alloc(ctx, 4 * 6, sizeof(int32_t));
+    for (i = 0; i < 6; i++)
+        memcpy(tet + 4 * i, t[i], sizeof t[i]);
+    GR_CHECK_EQ(gr_tet_improve(ctx, x, 10000, 0, &tet, &ntet, 0, NULL), GR_EMESH);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "face 9000 9001 9002 in three") != NULL);
+    gr_free(ctx, tet);
+    gr_ctx_destroy(ctx);
+    free(x);
+}
+
 /* An allocator that fails its k-th allocation (frees always work). */
 typedef struct tt_fail {
     long left;
@@ -436,6 +457,7 @@ int main(void)
     GR_RUN(test_random_cases);
     GR_RUN(test_sliver);
     GR_RUN(test_bad_input);
+    GR_RUN(test_face_in_three);
     GR_RUN(test_alloc_failure);
     return gr_test_end("test_tetopt");
 }
