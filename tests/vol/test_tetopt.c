@@ -364,12 +364,13 @@ static void test_bad_input(void)
 }
 
 /* A face in three tets is GR_EMESH naming the face of the smallest node,
- * also when the nodes span several chunks of the adjacency's buckets. */
+ * also when the faces lie in different chunks of the adjacency's buckets
+ * (chunks of 4096 nodes here: 9000 in the third, 4500 in the second). */
 static void test_face_in_three(void)
 {
-    static const int32_t t[6][4] = {{9500, 9501, 9502, 9503}, {9500, 9502, 9501, 9504},
-                                    {9500, 9501, 9502, 9505}, {9000, 9001, 9002, 9003},
-                                    {9000, 9002, 9001, 9004}, {9000, 9001, 9002, 9005}};
+    static const int32_t t[6][4] = {{9000, 9001, 9002, 9003}, {9000, 9002, 9001, 9004},
+                                    {9000, 9001, 9002, 9005}, {4500, 4501, 4502, 4503},
+                                    {4500, 4502, 4501, 4504}, {4500, 4501, 4502, 4505}};
     gr_ctx *ctx;
     double *x = (double *)calloc(3 * 10000, sizeof(double));
     int32_t *tet, ntet = 6, i;
@@ -378,7 +379,7 @@ static void test_face_in_three(void)
     for (i = 0; i < 6; i++)
         memcpy(tet + 4 * i, t[i], sizeof t[i]);
     GR_CHECK_EQ(gr_tet_improve(ctx, x, 10000, 0, &tet, &ntet, 0, NULL), GR_EMESH);
-    GR_CHECK(strstr(gr_ctx_message(ctx), "face 9000 9001 9002 in three") != NULL);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "face 4500 4501 4502 in three") != NULL);
     gr_free(ctx, tet);
     gr_ctx_destroy(ctx);
     free(x);
