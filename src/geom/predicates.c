@@ -501,11 +501,32 @@ static double pred_orient3d_adapt(const double *a, const double *b, const double
     return pred_orient3d_exact(a, b, c, d);
 }
 
+/* Is orient3d(a, b, c, d) exactly 0 by its structure: the three
+ * differences to d equal to 0 along one axis (the four points in one
+ * axis-aligned plane: a plate, a box face, a symmetry plane), or a point
+ * equal to d?  A zero column or row of the determinant.  Only for finite
+ * products (perm): an infinite coordinate is left to the general path. */
+static int pred_o3_zero(const double *a, const double *b, const double *c, const double *d,
+                        double perm)
+{
+    int j;
+    if (!(perm <= DBL_MAX))
+        return 0;
+    for (j = 0; j < 3; j++)
+        if (a[j] == d[j] && b[j] == d[j] && c[j] == d[j])
+            return 1;
+    return (a[0] == d[0] && a[1] == d[1] && a[2] == d[2]) ||
+           (b[0] == d[0] && b[1] == d[1] && b[2] == d[2]) ||
+           (c[0] == d[0] && c[1] == d[1] && c[2] == d[2]);
+}
+
 PRED_NOINLINE static double pred_orient3d_slow(const double *a, const double *b, const double *c,
                                  const double *d, double perm)
 {
     double v[12], w[12];
     int i, k;
+    if (pred_o3_zero(a, b, c, d, perm))
+        return 0.0;
     memcpy(v, a, 3 * sizeof *v);
     memcpy(v + 3, b, 3 * sizeof *v);
     memcpy(v + 6, c, 3 * sizeof *v);

@@ -716,6 +716,31 @@ static void test_exact_zero(void)
     }
 }
 
+/* Four points in one axis-aligned plane (a plate, a box face, a symmetry
+ * plane: the common exactly-zero case of orient3d, decided by its zero
+ * column before the expansions) are exactly 0; one of them moved off
+ * the plane by an ulp or two gets the exact sign. */
+static void test_axis_planes(void)
+{
+    double v[12];
+    long it, n = count_scale(20000), bad = 0, wrong = 0;
+    for (it = 0; it < n; it++) {
+        int axis = (int)(it % 3), i, k, moved;
+        double c = rng_wide();
+        for (i = 0; i < 4; i++)
+            for (k = 0; k < 3; k++)
+                v[3 * i + k] = k == axis ? c : rng_wide();
+        if (eval(P_O3, v) != 0.0 || exact_sign(P_O3, v) != 0)
+            bad++;
+        moved = (int)rng_int(0, 3);
+        v[3 * moved + axis] = nudge(c, 2);
+        if (sgn(eval(P_O3, v)) != exact_sign(P_O3, v))
+            wrong++;
+    }
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK_EQ(wrong, 0);
+}
+
 /* Non-finite input: no crash and no hang (the answer is unspecified);
  * extreme spread beyond the rescalable domain: still terminates. */
 static void test_nonfinite(void)
@@ -874,6 +899,7 @@ int main(void)
     GR_RUN(test_conventions);
     GR_RUN(test_nonfinite);
     GR_RUN(test_exact_zero);
+    GR_RUN(test_axis_planes);
     GR_RUN(test_orient2d_signs);
     GR_RUN(test_orient3d_signs);
     GR_RUN(test_incircle_signs);
