@@ -303,15 +303,8 @@ double gr_front_tri_area(const fr_mesh *m, const int32_t *t)
 int32_t gr_front_tri_side(const fr_mesh *m, const int32_t *t, double *n)
 {
     int32_t best = -1, k;
-    double u[3], w[3], l, dbest = -2;
-    const double *p = FR_N(m, t[0])->x, *q = FR_N(m, t[1])->x, *r = FR_N(m, t[2])->x;
-    for (k = 0; k < 3; k++) {
-        u[k] = q[k] - p[k];
-        w[k] = r[k] - p[k];
-    }
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
+    double l, dbest = -2;
+    gr_tri_normal(FR_N(m, t[0])->x, FR_N(m, t[1])->x, FR_N(m, t[2])->x, n);
     l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(l > 0)) {
         n[0] = n[1] = n[2] = 0;
