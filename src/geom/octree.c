@@ -1327,6 +1327,33 @@ static double oct_tri_box_d2(const float *bx, const double p[3])
     return 0.25 * (u0 * u0 + u1 * u1 + u2 * u2);
 }
 
+/* Triangle k, whose box is within lim, against the best so far: the
+ * plane and edge bound (on pp, the caller's private copy of p), then the
+ * exact distance from the coordinate copy; the limit after it. */
+static double oct_try_tri(const gr_octree *t, int32_t k, const double *p, const double *pp,
+                          double slack, int unscaled, double lim, oct_best *b)
+{
+    const double *v = t->tv + 9 * (size_t)k;
+    double d, cp[3];
+    int32_t id;
+    if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
+        return lim;
+    id = t->item[k];
+    if (id == b->hint)
+        return lim;
+    d = unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
+    if (d < b->d || (d == b->d && id < b->id)) {
+        b->d = d;
+        b->id = id;
+        b->pos = k;
+        lim = b->lim = oct_limit(t, d * d);
+        b->cp[0] = cp[0];
+        b->cp[1] = cp[1];
+        b->cp[2] = cp[2];
+    }
+    return lim;
+}
+
 /* Own triangles of a node against the best so far: the float box first
  * (rounded outwards, so the bound is a lower one), then the plane and
  * edge bound, then the exact distance from the coordinate copy. */
@@ -1343,27 +1370,9 @@ static void oct_scan_tris(const gr_octree *t, int32_t begin, int32_t n, const oc
     double lim = b->lim;
     int32_t k;
     for (k = begin; k < begin + n; k++, bx += 6) {
-        double d, cp[3];
-        const double *v;
-        int32_t id;
         if (oct_tri_box_d2(bx, pp) > lim || k == hpos) /* the hint: counted */
             continue;
-        if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
-            continue;
-        v = t->tv + 9 * (size_t)k;
-        id = t->item[k];
-        if (id == b->hint)
-            continue;
-        d = unscaled ? gr_closest_point_tri_unscaled(p, v, cp) : gr_closest_point_tri(p, v, cp);
-        if (d < b->d || (d == b->d && id < b->id)) {
-            b->d = d;
-            b->id = id;
-            b->pos = k;
-            lim = b->lim = oct_limit(t, d * d);
-            b->cp[0] = cp[0];
-            b->cp[1] = cp[1];
-            b->cp[2] = cp[2];
-        }
+        lim = oct_try_tri(t, k, p, pp, slack, unscaled, lim, b);
     }
 }
 
@@ -1434,26 +1443,10 @@ static void oct_scan_leaf(const gr_octree *t, const oct_qnode *q, const oct_qpoi
     int32_t j;
     oct_child_gaps(q, q->nown, qp, g2);
     for (j = 0; j < q->nown; j++) {
-        int32_t k = q->begin + j, id;
-        double d, cp[3];
+        int32_t k = q->begin + j;
         if (g2[j] > lim || k == hpos) /* the hint: counted */
             continue;
-        if (unscaled && oct_tri_lb2(t->tq + OCT_TQ * (size_t)k, pp, slack) > lim)
-            continue;
-        id = t->item[k];
-        if (id == b->hint)
-            continue;
-        d = unscaled ? gr_closest_point_tri_unscaled(p, t->tv + 9 * (size_t)k, cp)
-                     : gr_closest_point_tri(p, t->tv + 9 * (size_t)k, cp);
-        if (d < b->d || (d == b->d && id < b->id)) {
-            b->d = d;
-            b->id = id;
-            b->pos = k;
-            lim = b->lim = oct_limit(t, d * d);
-            b->cp[0] = cp[0];
-            b->cp[1] = cp[1];
-            b->cp[2] = cp[2];
-        }
+        lim = oct_try_tri(t, k, p, pp, slack, unscaled, lim, b);
     }
 }
 
