@@ -393,34 +393,18 @@ static void test_wbn_full_stl(void)
     gr_ctx_destroy(ctx);
 }
 
-/* tcad-wing (105 k triangles, left to the -O2 run; ilmatar-wing, 24.6
- * degrees, is in test_surfmesh with GRAFT_SURF_METHOD=front).  Its
- * trailing edge is a strip 7.4e-5 wide at sizes near 1: the front made
- * a fan grading out from that width on the tip caps, which the
- * polishing folded (90 crossing pairs, 13.9 degrees beside the strip);
- * the strip's edge now takes a sliver to its neighbour's node.  Its raw
- * smallest angle is a sliver on the strip (test_surfmesh measures the
- * rest: 25.1 degrees). */
-static void test_tcad_wing(void)
+/* A shared STL file (../shared/data) and what it must show. */
+typedef struct ft_file {
+    const char *file;
+    ft_want w;
+} ft_file;
+
+/* The must-shows on each file (the caller has seen that the data exist). */
+static void ft_files(const ft_file *cases, size_t n)
 {
-    static const struct {
-        const char *file;
-        ft_want w;
-    } cases[] = {
-        {"stl/tcad-wing.stl", {1, 1, 0, 0.95}},
-    };
-    gr_ctx *ctx;
+    gr_ctx *ctx = ft_ctx();
     size_t i;
-    if (!gr_test_data("stl")) {
-        gr_test_skip("../shared/data absent");
-        return;
-    }
-    if (gr_test_quick()) {
-        gr_test_skip("tcad-wing is left to the -O2 run");
-        return;
-    }
-    ctx = ft_ctx();
-    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    for (i = 0; i < n; i++) {
         const char *path = gr_test_data(cases[i].file);
         gr_mesh bg;
         if (!path || gr_mesh_read(ctx, path, &bg) != GR_OK) {
@@ -431,6 +415,30 @@ static void test_tcad_wing(void)
         gr_mesh_free(ctx, &bg);
     }
     gr_ctx_destroy(ctx);
+}
+
+/* tcad-wing (105 k triangles, left to the -O2 run; ilmatar-wing, 24.6
+ * degrees, is in test_surfmesh with GRAFT_SURF_METHOD=front).  Its
+ * trailing edge is a strip 7.4e-5 wide at sizes near 1: the front made
+ * a fan grading out from that width on the tip caps, which the
+ * polishing folded (90 crossing pairs, 13.9 degrees beside the strip);
+ * the strip's edge now takes a sliver to its neighbour's node.  Its raw
+ * smallest angle is a sliver on the strip (test_surfmesh measures the
+ * rest: 25.1 degrees). */
+static void test_tcad_wing(void)
+{
+    static const ft_file cases[] = {
+        {"stl/tcad-wing.stl", {1, 1, 0, 0.95}},
+    };
+    if (!gr_test_data("stl")) {
+        gr_test_skip("../shared/data absent");
+        return;
+    }
+    if (gr_test_quick()) {
+        gr_test_skip("tcad-wing is left to the -O2 run");
+        return;
+    }
+    ft_files(cases, sizeof cases / sizeof cases[0]);
 }
 
 static void test_bad_method(void)
@@ -453,31 +461,15 @@ static void test_bad_method(void)
  * sanitizers: bench_front meshes them with both methods. */
 static void test_real_stl(void)
 {
-    static const struct {
-        const char *file;
-        ft_want w;
-    } cases[] = {
+    static const ft_file cases[] = {
         {"stl/tcad-fuselage-open.stl", {0, 1, 20, 0.95}},
         {"stl/tcad-shuttle.stl", {1, 1, 10, 0.95}}, /* short: thin fin edges */
     };
-    gr_ctx *ctx;
-    size_t i;
     if (!gr_test_data("stl")) {
         gr_test_skip("../shared/data absent");
         return;
     }
-    ctx = ft_ctx();
-    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        const char *path = gr_test_data(cases[i].file);
-        gr_mesh bg;
-        if (!path || gr_mesh_read(ctx, path, &bg) != GR_OK) {
-            gr_test_fail_s(__FILE__, __LINE__, cases[i].file, "read", gr_ctx_message(ctx));
-            continue;
-        }
-        ft_must_show(ctx, cases[i].file, &bg, &cases[i].w);
-        gr_mesh_free(ctx, &bg);
-    }
-    gr_ctx_destroy(ctx);
+    ft_files(cases, sizeof cases / sizeof cases[0]);
 }
 
 int main(void)

@@ -749,21 +749,31 @@ static void test_plate(void)
     lf_free(&C);
 }
 
+/* The plate at 0.06: retained layers of first height h1 and growth g1,
+ * the disc of radius 0.38 remade with h2 and g2 (5 layers each); the
+ * case is left in C for the caller's checks (then lf_free). */
+static void lf_plate_blend(const char *name, double h1, double g1, double h2, double g2,
+                           lf_case *C, gr_layer_report *r)
+{
+    gr_layer_opts o, o2;
+    double c[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+    memset(C, 0, sizeof *C);
+    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.06, &C->wall));
+    lf_opts(&o, h1, 5);
+    o.growth_ratio = g1;
+    lf_opts(&o2, h2, 5);
+    o2.growth_ratio = g2;
+    lf_case_run(name, C, &o, &o2, c, 0.38, up, r);
+}
+
 /* New layers with half the first height and growth 1.4 inside retained
  * ones of 0.002 and 1.2: the first heights and stack heights blend from
  * the border's into the requested ones. */
 static void test_plate_blend(void)
 {
     lf_case C;
-    gr_layer_opts o, o2;
     gr_layer_report r;
-    double c[3] = {0, 0, 0}, up[3] = {0, 0, 1};
-    memset(&C, 0, sizeof C);
-    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.06, &C.wall));
-    lf_opts(&o, 0.002, 5);
-    lf_opts(&o2, 0.001, 5);
-    o2.growth_ratio = 1.4;
-    lf_case_run("plate_blend", &C, &o, &o2, c, 0.38, up, &r);
+    lf_plate_blend("plate_blend", 0.002, 1.2, 0.001, 1.4, &C, &r);
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(C.n_inner > 20);
     GR_CHECK(C.fh_inner >= 0.99);
@@ -776,15 +786,8 @@ static void test_plate_blend(void)
 static void test_plate_blend_low(void)
 {
     lf_case C;
-    gr_layer_opts o, o2;
     gr_layer_report r;
-    double c[3] = {0, 0, 0}, up[3] = {0, 0, 1};
-    memset(&C, 0, sizeof C);
-    GR_CHECK_OK(lf_ctx, lf_wall("plate", NULL, 0.06, &C.wall));
-    lf_opts(&o, 0.001, 5);
-    o.growth_ratio = 1.4;
-    lf_opts(&o2, 0.002, 5);
-    lf_case_run("plate_blend_low", &C, &o, &o2, c, 0.38, up, &r);
+    lf_plate_blend("plate_blend_low", 0.001, 1.4, 0.002, 1.2, &C, &r);
     GR_CHECK(r.min_jac_ratio >= 0.5);
     GR_CHECK(r.nreduced > 0);
     GR_CHECK(C.fh_inner >= 0.99);
