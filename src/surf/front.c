@@ -673,10 +673,13 @@ static int fr_oct_reset(fr_mesh *m)
     for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
         const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
         int j;
+        /* comparisons, not fmin/fmax: two library calls per coordinate
+         * were 130 M instructions on a 394 k-facet patch */
         for (j = 0; j < 3; j++)
             for (k = 0; k < 3; k++) {
-                b[k] = fmin(b[k], bg->m->xyz[3 * T[j] + k]);
-                b[3 + k] = fmax(b[3 + k], bg->m->xyz[3 * T[j] + k]);
+                double c = bg->m->xyz[3 * T[j] + k];
+                if (c < b[k]) b[k] = c;
+                if (c > b[3 + k]) b[3 + k] = c;
             }
     }
     m->osize = 0;

@@ -45,6 +45,8 @@ static int ridge_corner_angles(gr_ctx *ctx, const gr_bg *bg, gr_hash *h, gr_vec 
     const gr_mesh *m = bg->m;
     int32_t t;
     GR_TRY(gr_hash_init(ctx, h, 2, 64));
+    if (bg->ncurve == 0) /* no ridge edge, so no corner */
+        return GR_OK;
     for (t = 0; t < m->ntri; t++) {
         int k;
         for (k = 0; k < 3; k++) {
