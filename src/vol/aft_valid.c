@@ -10,33 +10,30 @@
 
 double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3)
 {
-    double e[6][3], l2 = 0, v;
-    const double *p[4];
-    int i, j, n;
-    p[0] = p0;
-    p[1] = p1;
-    p[2] = p2;
-    p[3] = p3;
-    for (j = 0; j < 3; j++) { /* e[0] = p1-p0, e[1] = p2-p0, e[2] = p3-p0 */
-        e[0][j] = p1[j] - p0[j];
-        e[1][j] = p2[j] - p0[j];
-        e[2][j] = p3[j] - p0[j];
-    }
-    v = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
-        e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
-        e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    /* e0 = p1-p0, e1 = p2-p0, e2 = p3-p0, then p2-p1, p3-p1, p3-p2 */
+    const double e00 = p1[0] - p0[0], e01 = p1[1] - p0[1], e02 = p1[2] - p0[2];
+    const double e10 = p2[0] - p0[0], e11 = p2[1] - p0[1], e12 = p2[2] - p0[2];
+    const double e20 = p3[0] - p0[0], e21 = p3[1] - p0[1], e22 = p3[2] - p0[2];
+    double e30, e31, e32, e40, e41, e42, e50, e51, e52, l2, v;
+    v = e00 * (e11 * e22 - e12 * e21) - e01 * (e10 * e22 - e12 * e20) +
+        e02 * (e10 * e21 - e11 * e20);
     v /= 6;
     if (v < 0)
         return -1; /* inverted: callers only ask whether it passes a bar >= 0 */
-    for (i = 1, n = 3; i < 4; i++) /* then p2-p1, p3-p1, p3-p2 */
-        for (j = i + 1; j < 4; j++, n++) {
-            int k;
-            for (k = 0; k < 3; k++)
-                e[n][k] = p[j][k] - p[i][k];
-        }
-    for (n = 0; n < 6; n++)
-        for (i = 0; i < 3; i++) /* the order of the sum of the original loop */
-            l2 += e[n][i] * e[n][i];
+    e30 = p2[0] - p1[0];
+    e31 = p2[1] - p1[1];
+    e32 = p2[2] - p1[2];
+    e40 = p3[0] - p1[0];
+    e41 = p3[1] - p1[1];
+    e42 = p3[2] - p1[2];
+    e50 = p3[0] - p2[0];
+    e51 = p3[1] - p2[1];
+    e52 = p3[2] - p2[2];
+    /* one sum from the first term on, in this order (the bits of the
+     * original loop over the six edges) */
+    l2 = e00 * e00 + e01 * e01 + e02 * e02 + e10 * e10 + e11 * e11 + e12 * e12 + e20 * e20 +
+         e21 * e21 + e22 * e22 + e30 * e30 + e31 * e31 + e32 * e32 + e40 * e40 + e41 * e41 +
+         e42 * e42 + e50 * e50 + e51 * e51 + e52 * e52;
     if (!(l2 > 0))
         return -1;
     if (v == 0)
@@ -158,20 +155,27 @@ static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
     P->perm[2] = fabs(b[0] * c[1]) + fabs(b[1] * c[0]);
 }
 
-/* +1 / -1: x certainly on the side n points to / the other side; 0: not
- * decided by the filter. */
-static inline int aft_plane_side(const aft_plane *P, const double *x)
+/* The filter's sign of n . d with d = x - a (computed by the caller):
+ * +1 / -1 certainly on the side n points to / the other side; 0: not
+ * decided. */
+static inline int aft_side_d(const double *n, const double *perm, const double *d)
 {
-    double d[3], v, bound;
-    d[0] = x[0] - P->a[0];
-    d[1] = x[1] - P->a[1];
-    d[2] = x[2] - P->a[2];
-    v = P->n[0] * d[0] + P->n[1] * d[1] + P->n[2] * d[2];
-    bound = P->perm[0] * fabs(d[0]) + P->perm[1] * fabs(d[1]) + P->perm[2] * fabs(d[2]);
+    double v, bound;
+    v = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+    bound = perm[0] * fabs(d[0]) + perm[1] * fabs(d[1]) + perm[2] * fabs(d[2]);
     if (!(bound > AFT_FILTER_TINY))
         return 0;
     bound *= AFT_FILTER_EPS;
     return v > bound ? 1 : v < -bound ? -1 : 0;
+}
+
+static inline int aft_plane_side(const aft_plane *P, const double *x)
+{
+    double d[3];
+    d[0] = x[0] - P->a[0];
+    d[1] = x[1] - P->a[1];
+    d[2] = x[2] - P->a[2];
+    return aft_side_d(P->n, P->perm, d);
 }
 
 /* 1 when the nodes of w that are not in u lie certainly on one side of
@@ -215,13 +219,13 @@ static int aft_orient_f(const double *a, const double *b, const double *c, const
     return v > bound ? 1 : v < -bound ? -1 : 0;
 }
 
-/* Segment pq against the closed triangle t of plane T: -1 when it
+/* Segment pq against the closed triangle t, line part: -1 when it
  * certainly misses (the signs of (p, q) against t's three edges are
  * certainly mixed, so the line pq passes beside t; a line in t's plane
- * would give zeros), +1 when it certainly crosses t's interior (the three
- * signs certainly alike and p, q certainly on either side of T), else 0. */
-static int aft_seg_cross(const gr_aft *a, const aft_plane *T, int32_t p, int32_t q,
-                         const int32_t *t)
+ * would give zeros), +1 when the three signs are certainly alike (pq
+ * crosses t's interior when p and q are certainly on either side of t's
+ * plane), else 0. */
+static int aft_seg_line(const gr_aft *a, int32_t p, int32_t q, const int32_t *t)
 {
     const double *xp = AFT_X(a, p), *xq = AFT_X(a, q);
     int k, pos = 0, neg = 0, zero = 0;
@@ -233,77 +237,7 @@ static int aft_seg_cross(const gr_aft *a, const aft_plane *T, int32_t p, int32_t
     }
     if (pos && neg)
         return -1;
-    if (zero)
-        return 0;
-    return aft_plane_side(T, xp) * aft_plane_side(T, xq) < 0;
-}
-
-/* gr_aft_tri_clash(u, w) with P the plane of u.  The nodes of one triangle
- * that are not in the other strictly on one side of the other's plane give
- * no clash whatever they share (disjoint: apart; one node: the exact test's
- * first rejections; an edge: not coplanar).  Two triangles with one node in
- * common clash if and only if an opposite edge meets the other triangle:
- * both certain misses give no clash, a certain crossing a clash (what the
- * exact test finds: the crossing point is in both planes, so neither of
- * its first rejections holds).  Everything else goes to the exact test. */
-static int aft_tri_clash_fast(const gr_aft *a, const aft_plane *P, const int32_t *u,
-                              const int32_t *w)
-{
-    aft_plane Q;
-    int iu = -1, iw = -1, s = 0, i, j;
-    if (aft_one_side(a, P, u, w))
-        return 0;
-    aft_plane_make(a, w, &Q);
-    if (aft_one_side(a, &Q, w, u))
-        return 0;
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            if (u[i] == w[j]) {
-                iu = i;
-                iw = j;
-                s++;
-            }
-    if (s == 1) {
-        int r = aft_seg_cross(a, &Q, u[(iu + 1) % 3], u[(iu + 2) % 3], w), r2;
-        if (r > 0)
-            return 1;
-        r2 = aft_seg_cross(a, P, w[(iw + 1) % 3], w[(iw + 2) % 3], u);
-        if (r2 > 0)
-            return 1;
-        if (r < 0 && r2 < 0)
-            return 0;
-    }
-    return gr_aft_tri_clash(a, u, w);
-}
-
-/* 1 if w is a rotation of the cycle u. */
-static int aft_same_cycle(const int32_t *u, const int32_t *w)
-{
-    int r;
-    for (r = 0; r < 3; r++)
-        if (u[0] == w[r] && u[1] == w[(r + 1) % 3] && u[2] == w[(r + 2) % 3])
-            return 1;
-    return 0;
-}
-
-static void aft_box4(const gr_aft *a, const int32_t t[4], double lo[3], double hi[3])
-{
-    int j, k;
-    for (j = 0; j < 3; j++) {
-        lo[j] = hi[j] = AFT_X(a, t[0])[j];
-        for (k = 1; k < 4; k++) {
-            double x = AFT_X(a, t[k])[j];
-            if (x < lo[j]) lo[j] = x;
-            if (x > hi[j]) hi[j] = x;
-        }
-    }
-}
-
-static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
-{
-    /* | rather than ||: no branch to mispredict */
-    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
-           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
+    return zero ? 0 : 1;
 }
 
 /* The outward faces of a tetrahedron, face k opposite node k; the first
@@ -311,8 +245,9 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
 static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 /* A candidate tetrahedron t on base face (t[0], t[1], t[2]): its new
- * faces, the planes of its faces (P[k] opposite node k, outward), its box
- * and the new faces' boxes. */
+ * faces, the planes of its faces (P[k] opposite node k, outward; P[0] is
+ * anchored at t[1], the others at t[0]), its box and the new faces'
+ * boxes. */
 typedef struct aft_tetc {
     const int32_t *t;
     int32_t base;
@@ -325,19 +260,60 @@ typedef struct aft_tetc {
 } aft_tetc;
 
 /* A node's code for candidate C (each node's computed once per candidate,
- * as faces share nodes): stamp << 7 | slot << 4 | mask, slot the tet node
- * it is plus one (0: none), bit k of mask set when the node is certainly
- * outside face plane k, or for tet node i on it (every k but i). */
-#define AFT_CODE_SHIFT 7
-#define AFT_CODE_SLOT(c) (((c) >> 4) & 7u)
+ * as faces share nodes): stamp << 11 | slot << 8 | neg << 4 | pos, slot
+ * the tet node it is plus one (0: none), bit k of pos (of neg) set when
+ * the node is certainly outside (inside) face plane k; tet node i is in
+ * every plane but its own, inside that one: its pos holds every k but i
+ * (the apart test below), its neg bit i. */
+#define AFT_CODE_SHIFT 11
+#define AFT_CODE_SLOT(c) (((c) >> 8) & 7u)
+
+/* The side of the node of code c against face plane i: +1 / -1 certainly
+ * outside / inside, 0 on it (a tet node of face i) or not decided. */
+static inline int aft_code_side(uint32_t c, int i)
+{
+    uint32_t s = AFT_CODE_SLOT(c);
+    if (s != 0 && s != (uint32_t)i + 1)
+        return 0;
+    return (int)(c >> i & 1u) - (int)(c >> (4 + i) & 1u);
+}
+
+/* aft_one_side of face plane i of the candidate against the nodes of
+ * codes cw: the nodes not on face i all certainly on one side. */
+static int aft_codes_one_side(const uint32_t *cw, int i)
+{
+    int k, side = 0;
+    for (k = 0; k < 3; k++) {
+        uint32_t s = AFT_CODE_SLOT(cw[k]);
+        int o;
+        if (s != 0 && s != (uint32_t)i + 1)
+            continue;
+        o = (int)(cw[k] >> i & 1u) - (int)(cw[k] >> (4 + i) & 1u);
+        if (o == 0 || (side != 0 && o != side))
+            return 0;
+        side = o;
+    }
+    return 1;
+}
 
 static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
 {
-    const double *x = AFT_X(a, v);
+    const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
+    double d0[3], d1[3];
     uint32_t m = 0;
-    int k;
-    for (k = 0; k < 4; k++)
-        m |= (uint32_t)(aft_plane_side(&C->P[k], x) > 0) << k;
+    int k, o;
+    d1[0] = x[0] - x1[0];
+    d1[1] = x[1] - x1[1];
+    d1[2] = x[2] - x1[2];
+    d0[0] = x[0] - x0[0];
+    d0[1] = x[1] - x0[1];
+    d0[2] = x[2] - x0[2];
+    o = aft_side_d(C->P[0].n, C->P[0].perm, d1);
+    m |= (uint32_t)(o > 0) | (uint32_t)(o < 0) << 4;
+    for (k = 1; k < 4; k++) {
+        o = aft_side_d(C->P[k].n, C->P[k].perm, d0);
+        m |= (uint32_t)(o > 0) << k | (uint32_t)(o < 0) << (4 + k);
+    }
     return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
 }
 
@@ -360,7 +336,71 @@ static void aft_codes_start(gr_aft *a, aft_tetc *C)
     C->node = (gr_aft_node *)a->node.data;
     C->stamp = a->cstamp;
     for (i = 0; i < 4; i++)
-        C->node[C->t[i]].code = C->stamp << AFT_CODE_SHIFT | (i + 1) << 4 | (0xfu & ~(1u << i));
+        C->node[C->t[i]].code =
+                C->stamp << AFT_CODE_SHIFT | (i + 1) << 8 | 1u << (4 + i) | (0xfu & ~(1u << i));
+}
+
+/* gr_aft_tri_clash(u, w) for new face i of candidate C (u = nf[i]; cw:
+ * the codes of w's nodes).  The nodes of one triangle that are not in the
+ * other strictly on one side of the other's plane give no clash whatever
+ * they share (disjoint: apart; one node: the exact test's first
+ * rejections; an edge: not coplanar).  Two triangles with one node in
+ * common clash if and only if an opposite edge meets the other triangle:
+ * both certain misses give no clash, a certain crossing a clash (what the
+ * exact test finds: the crossing point is in both planes, so neither of
+ * its first rejections holds).  Everything else goes to the exact test.
+ * The sides of w's nodes against face plane i come from their codes. */
+static int aft_tri_clash_fast(const gr_aft *a, int i, const int32_t *u, const int32_t *w,
+                              const uint32_t *cw)
+{
+    aft_plane Q;
+    int iu = -1, iw = -1, s = 0, k, j;
+    if (aft_codes_one_side(cw, i))
+        return 0;
+    aft_plane_make(a, w, &Q);
+    if (aft_one_side(a, &Q, w, u))
+        return 0;
+    for (k = 0; k < 3; k++)
+        for (j = 0; j < 3; j++)
+            if (u[k] == w[j]) {
+                iu = k;
+                iw = j;
+                s++;
+            }
+    if (s == 1) {
+        int32_t p = u[(iu + 1) % 3], q = u[(iu + 2) % 3];
+        int w1 = (iw + 1) % 3, w2 = (iw + 2) % 3;
+        int r = aft_seg_line(a, p, q, w), r2;
+        if (r > 0)
+            r = aft_plane_side(&Q, AFT_X(a, p)) * aft_plane_side(&Q, AFT_X(a, q)) < 0;
+        if (r > 0)
+            return 1;
+        r2 = aft_seg_line(a, w[w1], w[w2], u);
+        if (r2 > 0)
+            r2 = aft_code_side(cw[w1], i) * aft_code_side(cw[w2], i) < 0;
+        if (r2 > 0)
+            return 1;
+        if (r < 0 && r2 < 0)
+            return 0;
+    }
+    return gr_aft_tri_clash(a, u, w);
+}
+
+/* 1 if w is a rotation of the cycle u. */
+static int aft_same_cycle(const int32_t *u, const int32_t *w)
+{
+    int r;
+    for (r = 0; r < 3; r++)
+        if (u[0] == w[r] && u[1] == w[(r + 1) % 3] && u[2] == w[(r + 2) % 3])
+            return 1;
+    return 0;
+}
+
+static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
+{
+    /* | rather than ||: no branch to mispredict */
+    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
+           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
 
 /* Does front face F (not the base, its box meeting the tet's) clash with
@@ -372,13 +412,13 @@ static void aft_codes_start(gr_aft *a, aft_tetc *C)
 static int aft_face_clash_near(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
     const int32_t *w = F->v;
-    uint32_t c0, c1, c2;
+    uint32_t c[3];
     int i;
-    c0 = aft_node_code(a, C, w[0]);
-    c1 = aft_node_code(a, C, w[1]);
-    c2 = aft_node_code(a, C, w[2]);
-    if (AFT_CODE_SLOT(c0) && AFT_CODE_SLOT(c1) && AFT_CODE_SLOT(c2)) {
-        int k = 9 - (int)(AFT_CODE_SLOT(c0) + AFT_CODE_SLOT(c1) + AFT_CODE_SLOT(c2));
+    c[0] = aft_node_code(a, C, w[0]);
+    c[1] = aft_node_code(a, C, w[1]);
+    c[2] = aft_node_code(a, C, w[2]);
+    if (AFT_CODE_SLOT(c[0]) && AFT_CODE_SLOT(c[1]) && AFT_CODE_SLOT(c[2])) {
+        int k = 9 - (int)(AFT_CODE_SLOT(c[0]) + AFT_CODE_SLOT(c[1]) + AFT_CODE_SLOT(c[2]));
         return k < 3 && aft_same_cycle(C->nf[k], w);
     }
     /* certainly apart from the closed tetrahedron but for the nodes it
@@ -386,11 +426,11 @@ static int aft_face_clash_near(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F
      * in t lies certainly outside and every node in t lies on that face (is
      * not node k).  w then meets t only in the hull of the shared nodes,
      * which a new face meets only in the nodes it shares with w. */
-    if (c0 & c1 & c2 & 0xfu)
+    if (c[0] & c[1] & c[2] & 0xfu)
         return 0;
     for (i = 0; i < 3; i++)
         if (!aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
-            aft_tri_clash_fast(a, &C->P[i], C->nf[i], w))
+            aft_tri_clash_fast(a, i, C->nf[i], w, c))
             return 1;
     return 0;
 }
@@ -403,6 +443,18 @@ static inline int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent 
     return aft_face_clash_near(a, C, F);
 }
 
+/* gr_aft_fbox of the point x (the same bounds). */
+static void aft_point_fbox(const double *x, float *flo, float *fhi)
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        double r = fabs(x[j]) * 2.4e-7 + 1e-36;
+        double l = x[j] - r, h = x[j] + r;
+        flo[j] = l > -1e37 ? (float)l : -HUGE_VALF;
+        fhi[j] = h < 1e37 ? (float)h : HUGE_VALF;
+    }
+}
+
 /* The boxes of C from its nodes' float boxes (each node rounded outwards
  * once; a box of float bounds of its nodes holds the face: the box tests
  * only skip exact ones, their answers do not change). */
@@ -410,10 +462,8 @@ static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
 {
     float lo[4][3], hi[4][3];
     int i, j;
-    for (i = 0; i < 4; i++) {
-        const double *x = AFT_X(a, C->t[i]);
-        gr_aft_fbox(x, x, lo[i], hi[i]);
-    }
+    for (i = 0; i < 4; i++)
+        aft_point_fbox(AFT_X(a, C->t[i]), lo[i], hi[i]);
     for (j = 0; j < 3; j++) {
         float l01 = lo[0][j] < lo[1][j] ? lo[0][j] : lo[1][j];
         float h01 = hi[0][j] > hi[1][j] ? hi[0][j] : hi[1][j];
@@ -469,22 +519,32 @@ static int aft_faces_ok(gr_aft *a, aft_tetc *C)
 }
 
 /* No queried front node in the closed tetrahedron (other than its own):
- * a node certainly outside a face plane is out; the rest go exact. */
+ * a node outside its box or certainly outside a face plane is out; the
+ * rest go exact. */
 static int aft_nodes_ok(gr_aft *a, const aft_tetc *C)
 {
     static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
     const int32_t *t = C->t;
+    const int32_t *qn = (const int32_t *)a->qnode.data;
+    const double *x0 = AFT_X(a, t[0]), *x1 = AFT_X(a, t[1]), *x2 = AFT_X(a, t[2]);
+    const double *x3 = AFT_X(a, t[3]);
     double lo[3], hi[3];
     size_t q;
-    aft_box4(a, t, lo, hi);
+    int j;
+    for (j = 0; j < 3; j++) {
+        double l01 = x0[j] < x1[j] ? x0[j] : x1[j], h01 = x0[j] > x1[j] ? x0[j] : x1[j];
+        double l23 = x2[j] < x3[j] ? x2[j] : x3[j], h23 = x2[j] > x3[j] ? x2[j] : x3[j];
+        lo[j] = l01 < l23 ? l01 : l23;
+        hi[j] = h01 > h23 ? h01 : h23;
+    }
     for (q = 0; q < a->qnode.n; q++) {
-        int32_t n = GR_VEC_AT(&a->qnode, int32_t, q);
+        int32_t n = qn[q];
         const double *x = AFT_X(a, n);
         int k, in = 1;
-        if (n == t[0] || n == t[1] || n == t[2] || n == t[3])
+        if ((x[0] < lo[0]) | (x[0] > hi[0]) | (x[1] < lo[1]) | (x[1] > hi[1]) |
+            (x[2] < lo[2]) | (x[2] > hi[2]))
             continue;
-        if (x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] || x[1] > hi[1] || x[2] < lo[2] ||
-            x[2] > hi[2])
+        if (n == t[0] || n == t[1] || n == t[2] || n == t[3])
             continue;
         if (aft_node_code(a, C, n) & 0xfu)
             continue;
