@@ -170,7 +170,8 @@ int32_t gr_front_heap_pop(fr_mesh *m)
 
 typedef struct fr_onode {
     int32_t child[8];
-    int32_t head; /* link list of edges (or triangles) */
+    int32_t head;  /* link list of edges (or triangles) */
+    unsigned kids; /* bit k: child k exists */
 } fr_onode;
 
 #define FR_O(cells, i) (&GR_VEC_AT(cells, fr_onode, i))
@@ -182,6 +183,7 @@ static int fr_oct_new(fr_mesh *m, gr_vec *cells, int32_t *id)
     for (k = 0; k < 8; k++)
         o.child[k] = -1;
     o.head = -1;
+    o.kids = 0;
     *id = (int32_t)cells->n;
     return gr_vec_push(m->ctx, cells, &o);
 }
@@ -207,6 +209,7 @@ static int fr_oct_put(fr_mesh *m, gr_vec *cells, const double *mid, double len, 
         if (c < 0) {
             GR_TRY(fr_oct_new(m, cells, &c));
             FR_O(cells, node)->child[oct] = c;
+            FR_O(cells, node)->kids |= 1u << oct;
         }
         node = c;
     }
@@ -235,22 +238,25 @@ typedef struct fr_ostack {
     double lo[3], s;
 } fr_ostack;
 
-/* Along which axes the lower (bit j of *lower) and upper halves of a
- * cell at lo of width s, grown by a quarter of the half's width, meet
- * the query box [qlo, qhi]: child k (bit j: upper along j) meets it when
- * every axis agrees. */
-static void fr_oct_halves(const double *lo, double s, const double *qlo, const double *qhi,
-                          unsigned *lower, unsigned *upper)
+/* Which children (bit k: child k, whose bit j is 1 when it is the upper
+ * half along axis j) of a cell at lo of width s, grown by a quarter of
+ * their width, meet the query box [qlo, qhi]: along every axis, its half
+ * must. */
+static unsigned fr_oct_meet(const double *lo, double s, const double *qlo, const double *qhi)
 {
+    static const unsigned upper[3] = {0xAAu, 0xCCu, 0xF0u};
     double h = 0.5 * s;
+    unsigned meet = 0xFFu;
     int j;
-    *lower = *upper = 0;
     for (j = 0; j < 3; j++) {
+        unsigned axis = 0;
         if (qhi[j] >= lo[j] - 0.25 * h && qlo[j] <= lo[j] + 1.25 * h)
-            *lower |= 1u << j;
+            axis |= ~upper[j] & 0xFFu;
         if (qhi[j] >= lo[j] + 0.75 * h && qlo[j] <= lo[j] + 2.25 * h)
-            *upper |= 1u << j;
+            axis |= upper[j];
+        meet &= axis;
     }
+    return meet;
 }
 
 /* Is item i of the octree (an edge, or a triangle when tris) dead? */
@@ -281,7 +287,7 @@ static int fr_oct_visit(const fr_mesh *m, gr_vec *cells, int tris, const double 
     while (top > 0) {
         fr_ostack c = st[--top];
         int32_t *prev = &FR_O(cells, c.node)->head, l;
-        unsigned lower, upper;
+        unsigned bits;
         for (l = *prev; l >= 0; l = *prev) {
             fr_link *lk = FR_L(m, l);
             if (fr_oct_dead(m, tris, lk->item)) {
@@ -291,15 +297,14 @@ static int fr_oct_visit(const fr_mesh *m, gr_vec *cells, int tris, const double 
             GR_TRY(fn(user, lk->item));
             prev = &FR_L(m, l)->next;
         }
-        fr_oct_halves(c.lo, c.s, qlo, qhi, &lower, &upper);
-        if (!lower && !upper)
-            continue;
-        for (k = 0; k < 8; k++) {
-            int32_t ch = FR_O(cells, c.node)->child[k];
-            unsigned kb = (unsigned)k;
+        /* the children that exist and meet the box, in ascending order */
+        bits = FR_O(cells, c.node)->kids & fr_oct_meet(c.lo, c.s, qlo, qhi);
+        for (k = 0; bits; k++, bits >>= 1) {
+            int32_t ch;
             int j;
-            if (ch < 0 || (((kb & upper) | (~kb & lower)) & 7u) != 7u)
+            if (!(bits & 1u))
                 continue;
+            ch = FR_O(cells, c.node)->child[k];
             st[top].node = ch;
             st[top].s = 0.5 * c.s;
             for (j = 0; j < 3; j++)
@@ -663,25 +668,44 @@ static void fr_patch_reset(fr_mesh *m)
     m->heap.n = 0;
 }
 
-/* An empty octree for the next patch, its root the patch's box. */
-static int fr_oct_reset(fr_mesh *m)
+/* The current patch's box, b[0..2] low and b[3..5] high corner: by
+ * comparisons in locals (fmin/fmax were two libm calls per coordinate,
+ * 130 M instructions on a 394 k-facet patch). */
+static void fr_patch_box(const fr_mesh *m, double b[6])
 {
     const gr_bg *bg = m->bg;
-    double b[6] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    int32_t root, i;
-    int k;
+    const double *x = bg->m->xyz;
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, z0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL,
+           z1 = -HUGE_VAL;
+    int32_t i;
     for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
         const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
         int j;
-        /* comparisons, not fmin/fmax: two library calls per coordinate
-         * were 130 M instructions on a 394 k-facet patch */
-        for (j = 0; j < 3; j++)
-            for (k = 0; k < 3; k++) {
-                double c = bg->m->xyz[3 * T[j] + k];
-                if (c < b[k]) b[k] = c;
-                if (c > b[3 + k]) b[3 + k] = c;
-            }
+        for (j = 0; j < 3; j++) {
+            const double *p = x + 3 * T[j];
+            x0 = p[0] < x0 ? p[0] : x0;
+            x1 = p[0] > x1 ? p[0] : x1;
+            y0 = p[1] < y0 ? p[1] : y0;
+            y1 = p[1] > y1 ? p[1] : y1;
+            z0 = p[2] < z0 ? p[2] : z0;
+            z1 = p[2] > z1 ? p[2] : z1;
+        }
     }
+    b[0] = x0;
+    b[1] = y0;
+    b[2] = z0;
+    b[3] = x1;
+    b[4] = y1;
+    b[5] = z1;
+}
+
+/* An empty octree for the next patch, its root the patch's box. */
+static int fr_oct_reset(fr_mesh *m)
+{
+    double b[6];
+    int32_t root;
+    int k;
+    fr_patch_box(m, b);
     m->osize = 0;
     for (k = 0; k < 3; k++)
         m->osize = fmax(m->osize, b[3 + k] - b[k]);
