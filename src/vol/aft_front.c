@@ -7,6 +7,10 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h> /* the box tests, 4 lanes at once */
+#define AFT_FRONT_SSE 1
+#endif
 
 /* ---------------- loose octree ---------------- */
 
@@ -198,6 +202,7 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
     AFT_C(a, 0)->live--;
 }
 
+#ifndef AFT_FRONT_SSE
 /* Float box [flo, fhi] against the query box [lo, hi] (float, rounded
  * outwards): 1 when apart. */
 static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, const float *hi)
@@ -206,11 +211,21 @@ static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, c
     return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
            (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
+#endif
 
 #if defined(__GNUC__) || defined(__clang__)
 #define AFT_PREFETCH(p) __builtin_prefetch(p)
+#define AFT_LOW_BIT(x) __builtin_ctz(x)
 #else
 #define AFT_PREFETCH(p) ((void)0)
+#define AFT_LOW_BIT(x) aft_low_bit(x)
+static int aft_low_bit(unsigned x)
+{
+    int k = 0;
+    while (!(x >> k & 1u))
+        k++;
+    return k;
+}
 #endif
 
 /* The entries of a cell whose boxes meet [lo, hi]; their nodes' records
@@ -226,6 +241,23 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], co
     out = (gr_aft_ent *)a->qface.data;
     /* written always, kept when it meets the box: no branch to mispredict
      * (about half the entries scanned are kept) */
+#ifdef AFT_FRONT_SSE
+    {
+        /* lanes lo[0..2], hi[0] against the query's hi and hi[0..2], f
+         * against its lo; the fourth lanes never count (+-inf) */
+        const __m128 qh = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
+        const __m128 ql = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
+        for (; e < end; e++) {
+            __m128 off = _mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(e->lo), qh),
+                                   _mm_cmplt_ps(_mm_loadu_ps(e->hi), ql));
+            out[nf] = *e;
+            AFT_PREFETCH(&node[e->v[0]]);
+            AFT_PREFETCH(&node[e->v[1]]);
+            AFT_PREFETCH(&node[e->v[2]]);
+            nf += _mm_movemask_ps(off) == 0;
+        }
+    }
+#else
     for (; e < end; e++) {
         out[nf] = *e;
         AFT_PREFETCH(&node[e->v[0]]);
@@ -233,6 +265,7 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], co
         AFT_PREFETCH(&node[e->v[2]]);
         nf += !aft_fbox_apart(e->lo, e->hi, lo, hi);
     }
+#endif
     a->qface.n = nf;
     return GR_OK;
 }
@@ -275,6 +308,31 @@ static void aft_free_kids(gr_aft *a, int32_t c)
     AFT_C(a, c)->kids = -1;
 }
 
+/* Bit k: child k of group G holds live faces and its box meets [lo, hi]. */
+static unsigned aft_group_hits(const gr_aft_group *G, const float lo[3], const float hi[3])
+{
+    unsigned bits = 0;
+    int k;
+#ifdef AFT_FRONT_SSE
+    for (k = 0; k < 8; k += 4) {
+        __m128 m = _mm_castsi128_ps(
+                _mm_cmpgt_epi32(_mm_loadu_si128((const __m128i *)&G->live[k]), _mm_setzero_si128()));
+        int j;
+        for (j = 0; j < 3; j++)
+            m = _mm_and_ps(m, _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&G->lo[j][k]), _mm_set1_ps(hi[j])),
+                                         _mm_cmpge_ps(_mm_loadu_ps(&G->hi[j][k]), _mm_set1_ps(lo[j]))));
+        bits |= (unsigned)_mm_movemask_ps(m) << k;
+    }
+#else
+    for (k = 0; k < 8; k++)
+        bits |= (unsigned)((G->live[k] > 0) & (G->lo[0][k] <= hi[0]) & (G->hi[0][k] >= lo[0]) &
+                           (G->lo[1][k] <= hi[1]) & (G->hi[1][k] >= lo[1]) &
+                           (G->lo[2][k] <= hi[2]) & (G->hi[2][k] >= lo[2]))
+                << k;
+#endif
+    return bits;
+}
+
 /* Depth-first over the cells whose face box meets [lo, hi].  A cell put on
  * the stack has its entries and children fetched ahead (they lie far apart
  * in memory: the query waited on them). */
@@ -286,7 +344,8 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
         int32_t id = stack[--top];
         gr_aft_cell *c = AFT_C(a, id);
         const gr_aft_group *G;
-        int32_t g = c->kids, hit[8];
+        int32_t g = c->kids;
+        unsigned hit;
         int k;
         if (c->n > 0)
             GR_TRY(aft_query_cell(a, c, lo, hi));
@@ -299,28 +358,25 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
             continue;
         }
         G = AFT_G(a, g);
-        for (k = 0; k < 8; k++) /* & rather than &&: one vector loop */
-            hit[k] = (G->live[k] > 0) & (G->lo[0][k] <= hi[0]) & (G->hi[0][k] >= lo[0]) &
-                     (G->lo[1][k] <= hi[1]) & (G->hi[1][k] >= lo[1]) &
-                     (G->lo[2][k] <= hi[2]) & (G->hi[2][k] >= lo[2]);
-        for (k = 0; k < 8; k++)
-            if (hit[k]) {
-                const gr_aft_cell *C = AFT_C(a, g + k);
-                if (C->n > 0)
-                    AFT_PREFETCH(AFT_E(a, C->first));
-                if (C->kids >= 0) { /* 3 and 4 lines of 64 bytes */
-                    const char *pc = (const char *)AFT_C(a, C->kids);
-                    const char *pg = (const char *)AFT_G(a, C->kids);
-                    AFT_PREFETCH(pc);
-                    AFT_PREFETCH(pc + 64);
-                    AFT_PREFETCH(pc + 128);
-                    AFT_PREFETCH(pg);
-                    AFT_PREFETCH(pg + 64);
-                    AFT_PREFETCH(pg + 128);
-                    AFT_PREFETCH(pg + 192);
-                }
-                stack[top++] = g + k;
+        for (hit = aft_group_hits(G, lo, hi); hit != 0; hit &= hit - 1) {
+            const gr_aft_cell *C;
+            k = AFT_LOW_BIT(hit);
+            C = AFT_C(a, g + k);
+            if (C->n > 0)
+                AFT_PREFETCH(AFT_E(a, C->first));
+            if (C->kids >= 0) { /* 3 and 4 lines of 64 bytes */
+                const char *pc = (const char *)AFT_C(a, C->kids);
+                const char *pg = (const char *)AFT_G(a, C->kids);
+                AFT_PREFETCH(pc);
+                AFT_PREFETCH(pc + 64);
+                AFT_PREFETCH(pc + 128);
+                AFT_PREFETCH(pg);
+                AFT_PREFETCH(pg + 64);
+                AFT_PREFETCH(pg + 128);
+                AFT_PREFETCH(pg + 192);
             }
+            stack[top++] = g + k;
+        }
     }
     return GR_OK;
 }

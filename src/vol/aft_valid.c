@@ -7,6 +7,10 @@
 
 #include <math.h>
 #include <string.h>
+#if defined(__SSE__) || defined(_M_X64)
+#include <xmmintrin.h> /* the entry box tests, 4 lanes at once */
+#define AFT_VALID_SSE 1
+#endif
 
 double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3)
 {
@@ -255,6 +259,10 @@ typedef struct aft_tetc {
     aft_plane P[4];
     float tlo[3], thi[3];
     float lo[3][3], hi[3][3];
+#ifdef AFT_VALID_SSE
+    __m128 vtlo, vthi;     /* tlo, thi as aft_ent_off reads them */
+    __m128 vlo[3], vhi[3];
+#endif
     gr_aft_node *node;     /* a->node (their codes) */
     uint32_t stamp;        /* a->cstamp */
 } aft_tetc;
@@ -396,12 +404,34 @@ static int aft_same_cycle(const int32_t *u, const int32_t *w)
     return 0;
 }
 
+#ifdef AFT_VALID_SSE
+/* The query box [lo, hi] for aft_ent_off (fourth lanes -inf, +inf). */
+static void aft_vbox(const float *lo, const float *hi, __m128 *vlo, __m128 *vhi)
+{
+    *vlo = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
+    *vhi = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
+}
+
+/* 1 when the box of entry F is apart from [vlo, vhi]: lanes lo[0..2],
+ * hi[0] against vhi, and hi[0..2], f against vlo (the fourth lanes never
+ * count). */
+static inline int aft_ent_off(const gr_aft_ent *F, __m128 vlo, __m128 vhi)
+{
+    return _mm_movemask_ps(_mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(F->lo), vhi),
+                                     _mm_cmplt_ps(_mm_loadu_ps(F->hi), vlo))) != 0;
+}
+#define AFT_TET_OFF(F, C) aft_ent_off(F, (C)->vtlo, (C)->vthi)
+#define AFT_NEW_OFF(F, C, i) aft_ent_off(F, (C)->vlo[i], (C)->vhi[i])
+#else
 static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
     /* | rather than ||: no branch to mispredict */
     return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
            (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
+#define AFT_TET_OFF(F, C) aft_fbox_off((F)->lo, (F)->hi, (C)->tlo, (C)->thi)
+#define AFT_NEW_OFF(F, C, i) aft_fbox_off((F)->lo, (F)->hi, (C)->lo[i], (C)->hi[i])
+#endif
 
 /* Does front face F (not the base, its box meeting the tet's) clash with
  * a new face of candidate C?  A front face on
@@ -429,7 +459,7 @@ static int aft_face_clash_near(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F
     if (c[0] & c[1] & c[2] & 0xfu)
         return 0;
     for (i = 0; i < 3; i++)
-        if (!aft_fbox_off(F->lo, F->hi, C->lo[i], C->hi[i]) &&
+        if (!AFT_NEW_OFF(F, C, i) &&
             aft_tri_clash_fast(a, i, C->nf[i], w, c))
             return 1;
     return 0;
@@ -438,7 +468,7 @@ static int aft_face_clash_near(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F
 /* (most faces of a query are off the tet box: that test is inlined) */
 static inline int aft_face_clash(const gr_aft *a, aft_tetc *C, const gr_aft_ent *F)
 {
-    if (aft_fbox_off(F->lo, F->hi, C->tlo, C->thi) || F->f == C->base)
+    if (AFT_TET_OFF(F, C) || F->f == C->base)
         return 0;
     return aft_face_clash_near(a, C, F);
 }
@@ -479,6 +509,11 @@ static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
         C->lo[2][j] = l01 < lo[3][j] ? l01 : lo[3][j];
         C->hi[2][j] = h01 > hi[3][j] ? h01 : hi[3][j];
     }
+#ifdef AFT_VALID_SSE
+    aft_vbox(C->tlo, C->thi, &C->vtlo, &C->vthi);
+    for (i = 0; i < 3; i++)
+        aft_vbox(C->lo[i], C->hi[i], &C->vlo[i], &C->vhi[i]);
+#endif
 }
 
 static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
