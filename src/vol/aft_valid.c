@@ -7,8 +7,8 @@
 
 #include <math.h>
 #include <string.h>
-#if defined(__SSE__) || defined(_M_X64)
-#include <xmmintrin.h> /* the entry box tests, 4 lanes at once */
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h> /* the box tests, 4 lanes at once; plane sides, 2 */
 #define AFT_VALID_SSE 1
 #endif
 
@@ -262,6 +262,7 @@ typedef struct aft_tetc {
 #ifdef AFT_VALID_SSE
     __m128 vtlo, vthi;     /* tlo, thi as aft_ent_off reads them */
     __m128 vlo[3], vhi[3];
+    __m128d pn[2][3], pp[2][3]; /* n and perm of planes (1, 2) and (3, 0), per axis */
 #endif
     gr_aft_node *node;     /* a->node (their codes) */
     uint32_t stamp;        /* a->cstamp */
@@ -304,6 +305,42 @@ static int aft_codes_one_side(const uint32_t *cw, int i)
     return 1;
 }
 
+#ifdef AFT_VALID_SSE
+/* The pos and neg bits of aft_side_d for the plane pair in the lanes of
+ * n, perm with d in the lanes of dx, dy, dz (the same operations in the
+ * same order: the same bits). */
+static inline void aft_side_pair(const __m128d *n, const __m128d *perm, __m128d dx, __m128d dy,
+                                 __m128d dz, int *pos, int *neg)
+{
+    const __m128d sign = _mm_set1_pd(-0.0);
+    __m128d v = _mm_add_pd(_mm_add_pd(_mm_mul_pd(n[0], dx), _mm_mul_pd(n[1], dy)),
+                           _mm_mul_pd(n[2], dz));
+    __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(perm[0], _mm_andnot_pd(sign, dx)),
+                                      _mm_mul_pd(perm[1], _mm_andnot_pd(sign, dy))),
+                           _mm_mul_pd(perm[2], _mm_andnot_pd(sign, dz)));
+    __m128d ok = _mm_cmpgt_pd(b, _mm_set1_pd(AFT_FILTER_TINY));
+    b = _mm_mul_pd(b, _mm_set1_pd(AFT_FILTER_EPS));
+    *pos = _mm_movemask_pd(_mm_and_pd(ok, _mm_cmpgt_pd(v, b)));
+    *neg = _mm_movemask_pd(_mm_and_pd(ok, _mm_cmplt_pd(v, _mm_xor_pd(b, sign))));
+}
+
+static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
+{
+    const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
+    double d00 = x[0] - x0[0], d01 = x[1] - x0[1], d02 = x[2] - x0[2];
+    double d10 = x[0] - x1[0], d11 = x[1] - x1[1], d12 = x[2] - x1[2];
+    int pa, na, pb, nb;
+    uint32_t m;
+    aft_side_pair(C->pn[0], C->pp[0], _mm_set1_pd(d00), _mm_set1_pd(d01), _mm_set1_pd(d02), &pa,
+                  &na);
+    aft_side_pair(C->pn[1], C->pp[1], _mm_setr_pd(d00, d10), _mm_setr_pd(d01, d11),
+                  _mm_setr_pd(d02, d12), &pb, &nb);
+    /* lanes: planes 1, 2 and 3, 0 */
+    m = (uint32_t)(pa << 1 | (pb & 1) << 3 | pb >> 1) |
+        (uint32_t)(na << 1 | (nb & 1) << 3 | nb >> 1) << 4;
+    return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
+}
+#else
 static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
 {
     const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
@@ -324,6 +361,7 @@ static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
     }
     return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
 }
+#endif
 
 static inline uint32_t aft_node_code(const gr_aft *a, const aft_tetc *C, int32_t v)
 {
@@ -533,6 +571,14 @@ static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft
     back[2] = t[1];
     aft_plane_make(a, back, &C->P[3]);
     aft_tetc_boxes(a, C);
+#ifdef AFT_VALID_SSE
+    for (i = 0; i < 3; i++) {
+        C->pn[0][i] = _mm_setr_pd(C->P[1].n[i], C->P[2].n[i]);
+        C->pp[0][i] = _mm_setr_pd(C->P[1].perm[i], C->P[2].perm[i]);
+        C->pn[1][i] = _mm_setr_pd(C->P[3].n[i], C->P[0].n[i]);
+        C->pp[1][i] = _mm_setr_pd(C->P[3].perm[i], C->P[0].perm[i]);
+    }
+#endif
 }
 
 /* New faces of C against the queried front faces. */
