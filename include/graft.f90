@@ -60,7 +60,8 @@ module graft
      integer(c_int32_t) :: has_box
      real(c_double) :: box(6)
      integer(c_int32_t) :: sym_axis
-     real(c_double) :: sym_value, alpha, feature_angle
+     real(c_double) :: sym_value, alpha, feature_angle, merge_tol
+     integer(c_int32_t) :: surface_method
   end type gr_vol_params
 
   interface

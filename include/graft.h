@@ -745,6 +745,11 @@ typedef struct gr_vol_params {
     double sym_value;     /* the plane is coordinate[sym_axis] = sym_value */
     double alpha;         /* remeshing domain factor for graft insert (2) */
     double feature_angle; /* degrees, for the surface (default 40) */
+    double merge_tol;     /* > 0: first merge wall nodes closer than this
+                             (model units; gr_mesh_merge_nodes), for
+                             trailing-edge strips thinner than the mesh
+                             should see; 0: off (the default) */
+    int32_t surface_method; /* GR_SURF_* for the wall surface (0: default) */
 } gr_vol_params;
 
 /* Defaults (the values above). */

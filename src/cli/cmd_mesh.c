@@ -12,7 +12,7 @@
 static const char *const cmesh_keys[] = {"first_height", "growth_ratio", "layers",
                                          "total_height", "convex_angle", "surface_size",
                                          "gradation", "farfield", "symmetry", "alpha",
-                                         "feature_angle"};
+                                         "feature_angle", "merge_tol", "surface_method"};
 #define CMESH_NKEY (int)(sizeof cmesh_keys / sizeof cmesh_keys[0])
 
 static void cmesh_usage(FILE *f)
@@ -34,6 +34,9 @@ static void cmesh_usage(FILE *f)
             "  --symmetry y=0        symmetry plane (half models; 'none' by default)\n"
             "  --alpha a             remeshing-domain factor kept for graft insert (2)\n"
             "  --feature_angle deg   surface ridges (default 40)\n"
+            "  --merge_tol d         first merge wall nodes closer than d (model units):\n"
+            "                        trailing-edge strips thinner than the mesh should see\n"
+            "  --surface_method m    remesh or front (default remesh; see graft surf)\n"
             "  --report R.txt        where the report goes (default MESH.report)\n"
             "  --progress            show progress on stderr even when not a terminal\n"
             "Flags override the parameter file.  Exit 0: mesh written and valid; 1:\n"

@@ -114,6 +114,19 @@ static int par_layers(gr_ctx *ctx, const char *v, const char *where, gr_vol_para
     return GR_OK;
 }
 
+/* surface_method = remesh | front (GR_SURF_*). */
+static int par_method(gr_ctx *ctx, const char *v, const char *where, gr_vol_params *p)
+{
+    if (strcmp(v, "remesh") == 0)
+        p->surface_method = GR_SURF_REMESH;
+    else if (strcmp(v, "front") == 0)
+        p->surface_method = GR_SURF_FRONT;
+    else
+        return gr_error(ctx, GR_EINVAL, "%s: surface_method: '%s' is not remesh or front",
+                        where, v);
+    return GR_OK;
+}
+
 int gr_vol_params_set(gr_ctx *ctx, gr_vol_params *p, const char *key, const char *value,
                       const char *where)
 {
@@ -143,9 +156,13 @@ int gr_vol_params_set(gr_ctx *ctx, gr_vol_params *p, const char *key, const char
         return par_double(ctx, key, value, where, 0.0, 1e3, 1, &p->alpha);
     if (strcmp(key, "feature_angle") == 0)
         return par_double(ctx, key, value, where, 0.0, 180.0, 1, &p->feature_angle);
+    if (strcmp(key, "merge_tol") == 0)
+        return par_double(ctx, key, value, where, 0.0, 1e30, 0, &p->merge_tol);
+    if (strcmp(key, "surface_method") == 0)
+        return par_method(ctx, value, where, p);
     return gr_error(ctx, GR_EINVAL, "%s: unknown key '%s' (first_height growth_ratio layers "
                     "total_height convex_angle surface_size gradation farfield symmetry alpha "
-                    "feature_angle)", where, key);
+                    "feature_angle merge_tol surface_method)", where, key);
 }
 
 /* Trim blanks at both ends of s[0..n) in place; returns the start. */
@@ -164,7 +181,8 @@ static int par_line(gr_ctx *ctx, char *line, const char *name, long lineno, gr_v
 {
     static const char *keys[] = {"first_height", "growth_ratio", "layers", "total_height",
                                  "convex_angle", "surface_size", "gradation", "farfield",
-                                 "symmetry", "alpha", "feature_angle"};
+                                 "symmetry", "alpha", "feature_angle", "merge_tol",
+                                 "surface_method"};
     char where[512], *eq, *key, *val, *hash = strchr(line, '#');
     unsigned i;
     if (hash)
@@ -276,6 +294,11 @@ int gr_vol_params_format(const gr_vol_params *p, char *buf, size_t cap)
     at += (size_t)par_fmt_len(buf, cap, at, "symmetry", v);
     PAR_D("alpha", p->alpha);
     PAR_D("feature_angle", p->feature_angle);
+    if (p->merge_tol > 0)
+        PAR_D("merge_tol", p->merge_tol);
+    if (p->surface_method == GR_SURF_REMESH || p->surface_method == GR_SURF_FRONT)
+        at += (size_t)par_fmt_len(buf, cap, at, "surface_method",
+                                  p->surface_method == GR_SURF_FRONT ? "front" : "remesh");
 #undef PAR_D
     return (int)at;
 }

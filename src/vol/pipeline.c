@@ -195,6 +195,7 @@ static int pipe_surface(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *p
     so.size = p->surface_size;
     so.feature_angle = p->feature_angle;
     so.gradation = p->gradation;
+    so.method = p->surface_method;
     gr_mesh_init(&u);
     GR_TRY(pipe_check_geom(ctx, geom, p, L));
     GR_TRY(pipe_two_solids(ctx, geom, &two));
@@ -705,6 +706,16 @@ static int pipe_run(gr_ctx *ctx, const gr_mesh *geom, gr_vol_params *p, const gr
     return rc;
 }
 
+/* merge_tol: wall nodes closer than tol become one (a trailing-edge strip
+ * thinner than the mesh should see turns into a sharp edge). */
+static int pipe_merge(gr_ctx *ctx, gr_mesh *wallg, double tol)
+{
+    int32_t nm = 0;
+    GR_TRY(gr_mesh_merge_nodes(ctx, wallg, tol, &nm));
+    gr_log(ctx, GR_LOG_INFO, "mesh: merged %d wall nodes within %g (merge_tol)", (int)nm, tol);
+    return GR_OK;
+}
+
 int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *params, gr_mesh *out,
                  gr_mesh_report *rep)
 {
@@ -722,6 +733,8 @@ int gr_mesh_make(gr_ctx *ctx, const gr_mesh *geom, const gr_vol_params *params, 
     memset(rep, 0, sizeof *rep);
     p = *params;
     rc = pipe_split(ctx, geom, &p, &wallg, &outer);
+    if (rc == GR_OK && p.merge_tol > 0)
+        rc = pipe_merge(ctx, &wallg, p.merge_tol);
     if (rc == GR_OK)
         rc = pipe_run(ctx, geom, &p, &wallg, &outer, out, rep);
     gr_mesh_free(ctx, &wallg);

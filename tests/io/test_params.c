@@ -39,7 +39,9 @@ static void test_every_key(void)
                        "farfield = -10, -10, -10, 20, 0, 10\n"
                        "symmetry = y=0\n"
                        "alpha = 3\n"
-                       "feature_angle = 30\n";
+                       "feature_angle = 30\n"
+                       "merge_tol = 1e-4\n"
+                       "surface_method = front\n";
     gr_ctx_create(&ctx);
     GR_CHECK_OK(ctx, prt_parse(ctx, text, &p));
     GR_CHECK_NEAR(p.first_height, 1e-5, 0);
@@ -56,6 +58,8 @@ static void test_every_key(void)
     GR_CHECK_NEAR(p.sym_value, 0, 0);
     GR_CHECK_NEAR(p.alpha, 3, 0);
     GR_CHECK_NEAR(p.feature_angle, 30, 0);
+    GR_CHECK_NEAR(p.merge_tol, 1e-4, 0);
+    GR_CHECK_EQ(p.surface_method, GR_SURF_FRONT);
     GR_CHECK_OK(ctx, gr_vol_params_check(ctx, &p));
     GR_CHECK_OK(ctx, prt_parse(ctx, "farfield = 15\nsymmetry = z = -1.5\n"
                                     "total_height = 0.1\n", &p));
@@ -99,6 +103,8 @@ static void test_errors_name_the_line(void)
     prt_bad(ctx, "symmetry = y=\n", "E.txt:1: symmetry");
     prt_bad(ctx, "alpha =\n", "E.txt:1: alpha needs a value");
     prt_bad(ctx, "layers = 3\nlayers = 4\n", "E.txt:2: layers is given twice");
+    prt_bad(ctx, "merge_tol = -1e-3\n", "E.txt:1: merge_tol");
+    prt_bad(ctx, "surface_method = delaunay\n", "E.txt:1: surface_method: 'delaunay'");
     {
         gr_vol_params p;
         gr_vol_params_default(&p);
@@ -150,6 +156,8 @@ static void test_format_round_trip(void)
     p.box[5] = 2.0 / 3;
     p.sym_axis = 1;
     p.sym_value = 0.0;
+    p.merge_tol = 1e-4 / 3;
+    p.surface_method = GR_SURF_REMESH;
     n = gr_vol_params_format(&p, buf, sizeof buf);
     GR_CHECK(n > 0 && (size_t)n < sizeof buf);
     GR_CHECK_EQ(gr_vol_params_format(&p, NULL, 0), n);
