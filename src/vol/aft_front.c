@@ -281,14 +281,17 @@ static int aft_query_nodes(gr_aft *a)
         GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 6 * a->qface.n));
     out = (const gr_aft_ent *)a->qface.data;
     qn = (int32_t *)a->qnode.data;
-    for (i = 0; i < a->qface.n; i++) {
-        int k;
-        for (k = 0; k < 3; k++) {
-            int32_t v = out[i].v[k];
-            qn[nn] = v;
-            nn += node[v].mark != stamp;
-            node[v].mark = stamp;
-        }
+    for (i = 0; i < a->qface.n; i++) { /* unrolled: the loop cost as much as the marks */
+        int32_t v0 = out[i].v[0], v1 = out[i].v[1], v2 = out[i].v[2];
+        qn[nn] = v0;
+        nn += node[v0].mark != stamp;
+        node[v0].mark = stamp;
+        qn[nn] = v1;
+        nn += node[v1].mark != stamp;
+        node[v1].mark = stamp;
+        qn[nn] = v2;
+        nn += node[v2].mark != stamp;
+        node[v2].mark = stamp;
     }
     a->qnode.n = nn;
     return GR_OK;
