@@ -248,6 +248,8 @@ static int aft_seg_line(const gr_aft *a, int32_t p, int32_t q, const int32_t *t)
  * three are the new faces of a candidate on base face (0, 1, 2). */
 static const int aft_new_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
+#define AFT_FRESH 128
+
 /* A candidate tetrahedron t on base face (t[0], t[1], t[2]): its new
  * faces, the planes of its faces (P[k] opposite node k, outward; P[0] is
  * anchored at t[1], the others at t[0]), its box and the new faces'
@@ -266,6 +268,8 @@ typedef struct aft_tetc {
 #endif
     gr_aft_node *node;     /* a->node (their codes) */
     uint32_t stamp;        /* a->cstamp */
+    int nfresh;            /* nodes given a code for this candidate (their first */
+    int32_t fresh[AFT_FRESH]; /* AFT_FRESH in fresh) */
 } aft_tetc;
 
 /* A node's code for candidate C (each node's computed once per candidate,
@@ -324,7 +328,7 @@ static inline void aft_side_pair(const __m128d *n, const __m128d *perm, __m128d 
     *neg = _mm_movemask_pd(_mm_and_pd(ok, _mm_cmplt_pd(v, _mm_xor_pd(b, sign))));
 }
 
-static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
+static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
 {
     const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
     double d00 = x[0] - x0[0], d01 = x[1] - x0[1], d02 = x[2] - x0[2];
@@ -338,10 +342,13 @@ static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
     /* lanes: planes 1, 2 and 3, 0 */
     m = (uint32_t)(pa << 1 | (pb & 1) << 3 | pb >> 1) |
         (uint32_t)(na << 1 | (nb & 1) << 3 | nb >> 1) << 4;
+    if (C->nfresh < AFT_FRESH)
+        C->fresh[C->nfresh] = v;
+    C->nfresh++;
     return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
 }
 #else
-static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
+static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
 {
     const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
     double d0[3], d1[3];
@@ -359,11 +366,14 @@ static uint32_t aft_node_code_new(const gr_aft *a, const aft_tetc *C, int32_t v)
         o = aft_side_d(C->P[k].n, C->P[k].perm, d0);
         m |= (uint32_t)(o > 0) << k | (uint32_t)(o < 0) << (4 + k);
     }
+    if (C->nfresh < AFT_FRESH)
+        C->fresh[C->nfresh] = v;
+    C->nfresh++;
     return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
 }
 #endif
 
-static inline uint32_t aft_node_code(const gr_aft *a, const aft_tetc *C, int32_t v)
+static inline uint32_t aft_node_code(const gr_aft *a, aft_tetc *C, int32_t v)
 {
     uint32_t e = C->node[v].code;
     return e >> AFT_CODE_SHIFT == C->stamp ? e : aft_node_code_new(a, C, v);
@@ -381,6 +391,7 @@ static void aft_codes_start(gr_aft *a, aft_tetc *C)
     }
     C->node = (gr_aft_node *)a->node.data;
     C->stamp = a->cstamp;
+    C->nfresh = 0;
     for (i = 0; i < 4; i++)
         C->node[C->t[i]].code =
                 C->stamp << AFT_CODE_SHIFT | (i + 1) << 8 | 1u << (4 + i) | (0xfu & ~(1u << i));
@@ -602,7 +613,7 @@ static int aft_faces_ok(gr_aft *a, aft_tetc *C)
 /* No queried front node in the closed tetrahedron (other than its own):
  * a node outside its box or certainly outside a face plane is out; the
  * rest go exact. */
-static int aft_nodes_ok(gr_aft *a, const aft_tetc *C)
+static int aft_nodes_ok(gr_aft *a, aft_tetc *C)
 {
     static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
     const int32_t *t = C->t;
@@ -638,6 +649,29 @@ static int aft_nodes_ok(gr_aft *a, const aft_tetc *C)
     return 1;
 }
 
+/* The closed tetrahedron of C holds none of its own fresh nodes (those
+ * given a code for it, none of them its own), tested exactly unless
+ * certainly outside a face plane. */
+static int aft_fresh_ok(gr_aft *a, const aft_tetc *C)
+{
+    static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    const int32_t *t = C->t;
+    int i, k;
+    for (i = 0; i < C->nfresh; i++) {
+        int32_t n = C->fresh[i];
+        const double *x = AFT_X(a, n);
+        int in = 1;
+        if (C->node[n].code & 0xfu)
+            continue;
+        for (k = 0; k < 4 && in; k++)
+            in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]),
+                             AFT_X(a, t[of[k][2]]), x) >= 0;
+        if (in)
+            return 0;
+    }
+    return 1;
+}
+
 int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
 {
     aft_tetc C;
@@ -651,5 +685,11 @@ int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
     if (a->last_clash.f >= 0 && AFT_F(a, a->last_clash.f)->v[0] >= 0 &&
         aft_face_clash(a, &C, &a->last_clash))
         return 0;
-    return aft_nodes_ok(a, &C) && aft_faces_ok(a, &C);
+    if (!aft_faces_ok(a, &C))
+        return 0;
+    /* A queried node in the tetrahedron's box lies in the box of each of
+     * its faces, so each of them met the tet box in the scan just made and
+     * gave the node a code: only those fresh nodes need the node test
+     * (all the queried ones when there were too many to list). */
+    return C.nfresh <= AFT_FRESH ? aft_fresh_ok(a, &C) : aft_nodes_ok(a, &C);
 }
