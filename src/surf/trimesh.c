@@ -34,6 +34,7 @@
 #include "core/array.h"
 #include "core/ctx.h"
 #include "core/hash.h"
+#include "mesh/mesh.h"
 
 typedef struct tm_vert {
     double x[3];
@@ -1935,6 +1936,220 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
+/* ---- crossing repair ----
+ *
+ * The facets are chords of the background: where a part is thinner than
+ * the sag of its chords (a wing tip 0.01 thick meshed at 0.11:
+ * tcad-shuttle at diag/80 to diag/160, a smoothing move there or the
+ * front's own triangles) two facets of one part can cross although the
+ * background does not.  After the sweeps every pair of crossing facets
+ * (exact: gr_tri_pair_improper, as gr_surface_intersections counts them)
+ * of one connected part is looked for; each facet of a pair has its
+ * longest side that is not a ridge split at its midpoint projected onto
+ * the patch, which brings its chords nearer the background, until none
+ * crosses or TM_CROSS_ROUNDS rounds.  Facets of different parts are left
+ * alone: parts that interpenetrate (a pitot tube through its plate) cross
+ * by design. */
+#define TM_CROSS_ROUNDS 8
+
+typedef struct tm_xq {
+    const double *xyz;
+    const int32_t *tri;  /* packed live facets */
+    const int32_t *part; /* per node: its part's root */
+    double *n;           /* per packed facet: its normal */
+    int32_t t;
+    uint8_t *bad;        /* per packed facet */
+    int32_t npair;
+} tm_xq;
+
+static int32_t tm_root(int32_t *up, int32_t a)
+{
+    while (up[a] != a)
+        a = up[a] = up[up[a]];
+    return a;
+}
+
+/* Do facets A and B share a node while facing alike?  (Then they do not
+ * cross: the sweeps never let a facet turn by 60 degrees from its
+ * neighbours'; most of the boxes that meet are of such neighbours.) */
+static int tm_cross_alike(const tm_xq *q, const int32_t *A, const int32_t *B)
+{
+    int i, j, shared = 0;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            shared += A[i] == B[j];
+    /* facet i's nodes open tri + 3 i, its normal n + 3 i */
+    return shared > 0 && tm_dot(q->n + (A - q->tri), q->n + (B - q->tri)) > 0;
+}
+
+static int tm_cross_visit(void *user, int32_t u)
+{
+    tm_xq *q = (tm_xq *)user;
+    const int32_t *A = q->tri + 3 * (size_t)q->t, *B = q->tri + 3 * (size_t)u;
+    if (u <= q->t || q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
+        !gr_tri_pair_improper(q->xyz, A, B))
+        return 0;
+    q->bad[q->t] = q->bad[u] = 1;
+    q->npair++;
+    return 0;
+}
+
+/* Does facet T's box meet box[6] (lo, hi)? */
+static int tm_in_box(const tm_mesh *m, const int32_t *T, const double *box)
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        double a = TM_V(m, T[0])->x[j], b = TM_V(m, T[1])->x[j], c = TM_V(m, T[2])->x[j];
+        if (fmax(a, fmax(b, c)) < box[j] || fmin(a, fmin(b, c)) > box[3 + j])
+            return 0;
+    }
+    return 1;
+}
+
+/* The facets of crossing pairs inside one part into bad (facet ids), and
+ * the pair count; only among the facets whose boxes meet box (NULL: all). */
+static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *npair)
+{
+    int32_t nv = (int32_t)m->v.n, nt = TM_NT(m), n = 0, t, i;
+    double *xyz = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
+    int32_t *tri = (int32_t *)gr_alloc(m->ctx, 3 * (size_t)nt + 3, sizeof(int32_t));
+    int32_t *id = (int32_t *)gr_alloc(m->ctx, (size_t)nt + 1, sizeof(int32_t));
+    int32_t *up = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
+    uint8_t *flag = (uint8_t *)gr_alloc(m->ctx, (size_t)nt + 1, 1);
+    double *nrm = (double *)gr_alloc(m->ctx, 3 * (size_t)nt + 3, sizeof(double));
+    gr_octree *tree = NULL;
+    tm_xq q;
+    int rc = xyz && tri && id && up && flag && nrm ? GR_OK : GR_ENOMEM;
+    bad->n = 0;
+    *npair = 0;
+    for (i = 0; i < nv && rc == GR_OK; i++) {
+        memcpy(xyz + 3 * (size_t)i, TM_V(m, i)->x, 3 * sizeof(double));
+        up[i] = i;
+    }
+    for (t = 0; t < nt && rc == GR_OK; t++) {
+        const int32_t *T = TM_T(m, t);
+        int k;
+        if (T[0] < 0 || (box && !tm_in_box(m, T, box)))
+            continue;
+        for (k = 0; k < 3; k++) {
+            int32_t r0 = tm_root(up, T[0]), r = tm_root(up, T[k]);
+            tri[3 * (size_t)n + k] = T[k];
+            if (r != r0)
+                up[r] = r0;
+        }
+        flag[n] = 0;
+        tm_normal(xyz + 3 * (size_t)T[0], xyz + 3 * (size_t)T[1], xyz + 3 * (size_t)T[2],
+                  nrm + 3 * (size_t)n);
+        id[n++] = t;
+    }
+    for (i = 0; i < nv && rc == GR_OK; i++)
+        up[i] = tm_root(up, i);
+    if (rc == GR_OK && n > 0)
+        rc = gr_octree_build_tris(m->ctx, xyz, tri, n, &tree);
+    q.xyz = xyz;
+    q.tri = tri;
+    q.part = up;
+    q.n = nrm;
+    q.bad = flag;
+    q.npair = 0;
+    for (q.t = 0; q.t < n && rc == GR_OK; q.t++) {
+        double lo[3], hi[3];
+        int k, j;
+        for (j = 0; j < 3; j++) {
+            lo[j] = hi[j] = xyz[3 * (size_t)tri[3 * q.t] + j];
+            for (k = 1; k < 3; k++) {
+                double c = xyz[3 * (size_t)tri[3 * q.t + k] + j];
+                lo[j] = c < lo[j] ? c : lo[j];
+                hi[j] = c > hi[j] ? c : hi[j];
+            }
+        }
+        gr_octree_box_tris(tree, lo, hi, tm_cross_visit, &q);
+    }
+    for (t = 0; t < n && rc == GR_OK; t++)
+        if (flag[t])
+            rc = gr_vec_push_i32(m->ctx, bad, id[t]);
+    *npair = q.npair;
+    if (tree)
+        gr_octree_free(m->ctx, tree);
+    gr_free(m->ctx, xyz);
+    gr_free(m->ctx, tri);
+    gr_free(m->ctx, id);
+    gr_free(m->ctx, up);
+    gr_free(m->ctx, flag);
+    gr_free(m->ctx, nrm);
+    return rc;
+}
+
+/* Split facet t's longest side that is not a ridge and not open. */
+static int tm_split_longest(tm_mesh *m, int32_t t, int *done)
+{
+    const int32_t *T = TM_T(m, t);
+    double best = -1;
+    int k, kb = -1;
+    *done = 0;
+    if (T[0] < 0)
+        return GR_OK;
+    for (k = 0; k < 3; k++) {
+        double l = tm_dist(TM_V(m, T[k])->x, TM_V(m, T[(k + 1) % 3])->x);
+        if (!TM_R(m, 3 * t + k) && TM_A(m, 3 * t + k) >= 0 && l > best) {
+            best = l;
+            kb = k;
+        }
+    }
+    return kb < 0 ? GR_OK : tm_split(m, t, kb, done);
+}
+
+/* Grow box to hold the facets in bad, each grown by twice its longest
+ * side: the splits change facets only in there. */
+static void tm_cross_box(const tm_mesh *m, const gr_vec *bad, double *box)
+{
+    size_t i;
+    int j, k;
+    for (i = 0; i < bad->n; i++) {
+        const int32_t *T = TM_T(m, GR_VEC_AT(bad, int32_t, i));
+        double l = 0;
+        for (k = 0; k < 3; k++)
+            l = fmax(l, tm_dist(TM_V(m, T[k])->x, TM_V(m, T[(k + 1) % 3])->x));
+        for (k = 0; k < 3; k++)
+            for (j = 0; j < 3; j++) {
+                box[j] = fmin(box[j], TM_V(m, T[k])->x[j] - 2 * l);
+                box[3 + j] = fmax(box[3 + j], TM_V(m, T[k])->x[j] + 2 * l);
+            }
+    }
+}
+
+static int tm_cross_repair(tm_mesh *m)
+{
+    gr_vec bad;
+    int32_t round, npair = 0, first = -1, nsplit = 0;
+    double box[6] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    int rc = GR_OK;
+    gr_vec_init(&bad, sizeof(int32_t));
+    for (round = 0; round <= TM_CROSS_ROUNDS && rc == GR_OK; round++) {
+        size_t i;
+        int any = 0, done;
+        /* after the first round only where the splits were */
+        rc = tm_cross_find(m, round ? box : NULL, &bad, &npair);
+        if (first < 0)
+            first = npair;
+        if (rc != GR_OK || npair == 0 || round == TM_CROSS_ROUNDS)
+            break;
+        tm_cross_box(m, &bad, box);
+        for (i = 0; i < bad.n && rc == GR_OK; i++) {
+            rc = tm_split_longest(m, GR_VEC_AT(&bad, int32_t, i), &done);
+            any |= done;
+            nsplit += done;
+        }
+        if (!any)
+            break;
+    }
+    if (first > 0)
+        gr_log(m->ctx, npair ? GR_LOG_WARN : GR_LOG_DEBUG, "surf: %d pairs of crossing facets "
+               "in one part, %d splits: %d left", (int)first, (int)nsplit, (int)npair);
+    gr_vec_free(m->ctx, &bad);
+    return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
+}
+
 /* ---- driver ---- */
 
 static int tm_output(tm_mesh *m, gr_mesh *out, int32_t *nleft)
@@ -2052,6 +2267,8 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
             break;
     }
     if (rc == GR_OK)
+        rc = tm_cross_repair(&m);
+    if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);
     tm_release(&m);
     return rc;
@@ -2095,6 +2312,8 @@ int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t 
         if (changes == 0)
             break;
     }
+    if (rc == GR_OK)
+        rc = tm_cross_repair(&m);
     if (rc == GR_OK)
         rc = tm_output(&m, out, &nleft);
     tm_release(&m);

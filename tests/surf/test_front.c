@@ -489,6 +489,37 @@ static void test_coarse_wings(void)
     gr_ctx_destroy(ctx);
 }
 
+/* tcad-shuttle's wing tips are about 0.01 thick where the sizes of its
+ * diagonal / 80 to / 160 are 0.23 to 0.11: the front made two crossing
+ * pairs at / 160 (an upper and a lower triangle at (4.33, +-4.53,
+ * -0.95), across the tip's ridge), the polishing at / 80 and / 120 in
+ * session 7; the crossing repair after the polishing splits them.  The
+ * sanitizer run meshes / 160 only (36 k triangles). */
+static void test_shuttle_tip(void)
+{
+    static const double div[4] = {80, 100, 120, 160};
+    static const ft_want w = {1, 1, 10, 0.95}; /* the input's 10.8 degree corners */
+    const char *path = gr_test_data("stl/tcad-shuttle.stl");
+    gr_ctx *ctx;
+    gr_mesh bg;
+    double diag;
+    int i;
+    if (!path) {
+        gr_test_skip("../shared/data/stl/tcad-shuttle.stl absent");
+        return;
+    }
+    ctx = ft_ctx();
+    GR_CHECK_OK(ctx, gr_mesh_read(ctx, path, &bg));
+    diag = ft_diag(&bg);
+    for (i = gr_test_quick() ? 3 : 0; i < 4; i++) {
+        char name[64];
+        snprintf(name, sizeof name, "tcad-shuttle, diag / %g", div[i]);
+        ft_must_show_h(ctx, name, &bg, &w, diag / div[i], NULL);
+    }
+    gr_mesh_free(ctx, &bg);
+    gr_ctx_destroy(ctx);
+}
+
 static void test_bad_method(void)
 {
     gr_ctx *ctx;
@@ -528,6 +559,7 @@ int main(void)
     GR_RUN(test_naca_te);
     GR_RUN(test_wbn_full_stl);
     GR_RUN(test_coarse_wings);
+    GR_RUN(test_shuttle_tip);
     GR_RUN(test_bad_method);
     GR_RUN(test_real_stl);
     GR_RUN(test_tcad_wing);
