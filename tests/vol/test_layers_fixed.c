@@ -95,6 +95,24 @@ typedef struct lf_case {
     int32_t n_inner;           /* of this many faces */
 } lf_case;
 
+static double lf_d2(const double *x, int32_t a, int32_t b)
+{
+    double d = 0;
+    int q;
+    for (q = 0; q < 3; q++)
+        d += (x[3 * a + q] - x[3 * b + q]) * (x[3 * a + q] - x[3 * b + q]);
+    return d;
+}
+
+/* A fan's prism lying along its ridge edge (its triangles are cross
+ * sections): its edges 0-3, 1-4, 2-5 are the long ones, not the layers'. */
+static int lf_sideways(const gr_mesh *m, const int32_t *p)
+{
+    double v = lf_d2(m->xyz, p[0], p[3]);
+    return v > lf_d2(m->xyz, p[0], p[1]) && v > lf_d2(m->xyz, p[1], p[2]) &&
+           v > lf_d2(m->xyz, p[2], p[0]);
+}
+
 static void lf_updown(const gr_mesh *m, int32_t **up, int32_t **down)
 {
     int32_t i;
@@ -103,11 +121,14 @@ static void lf_updown(const gr_mesh *m, int32_t **up, int32_t **down)
     *down = (int32_t *)malloc(sizeof(int32_t) * (size_t)m->nnode);
     for (i = 0; i < m->nnode; i++)
         (*up)[i] = (*down)[i] = -1;
-    for (i = 0; i < m->npri; i++)
+    for (i = 0; i < m->npri; i++) {
+        if (lf_sideways(m, m->pri + 6 * i))
+            continue;
         for (k = 0; k < 3; k++) {
             (*up)[m->pri[6 * i + k]] = m->pri[6 * i + k + 3];
             (*down)[m->pri[6 * i + k + 3]] = m->pri[6 * i + k];
         }
+    }
 }
 
 static const int32_t *lf_cell(const gr_mesh *m, int kind, int32_t i)
