@@ -285,6 +285,37 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
     return n;
 }
 
+/* The node p whose faces with the three edges of the base are all on the
+ * front (one edge neighbour of each edge, from the query), or -1: the
+ * base closes a tetrahedral cavity and (base, p) is the only tetrahedron
+ * that fills it without a new point.  Such a cavity is often flat (two
+ * layer-top nodes under two new points, a quality of 0.01-0.05): below
+ * every bar but the last, and crowded out of the AFT_MAXCAND best there
+ * by the many nodes of the wide query, so that its 4 faces went through
+ * every level and waited for the star fill (1229 such cavities on the
+ * vg plate's front surface at 0.15, 368 octahedra). */
+static int32_t aft_closing_node(const gr_aft *a, const aft_base *B)
+{
+    int32_t nb[3] = {-1, -1, -1};
+    size_t q;
+    for (q = 0; q < a->qface.n; q++) {
+        const int32_t *v = GR_VEC_AT(&a->qface, gr_aft_ent, q).v;
+        int k, in = 0, miss = 0;
+        int32_t out = -1;
+        for (k = 0; k < 3; k++) {
+            if (v[k] == B->v[0] || v[k] == B->v[1] || v[k] == B->v[2])
+                in++;
+            else
+                out = v[k];
+            if (v[0] != B->v[k] && v[1] != B->v[k] && v[2] != B->v[k])
+                miss = k;
+        }
+        if (in == 2)
+            nb[miss] = out; /* the neighbour across the edge opposite base node miss */
+    }
+    return nb[0] >= 0 && nb[0] == nb[1] && nb[1] == nb[2] ? nb[0] : -1;
+}
+
 static int aft_try(gr_aft *a, const aft_base *B, int32_t base, const aft_cand *c, int *ok)
 {
     int32_t t[4];
@@ -316,9 +347,20 @@ int gr_aft_advance(gr_aft *a, int32_t f, int *ok)
         level = AFT_MAXTRIES - 1;
     aft_base_make(a, f, level, &B);
     GR_TRY(gr_aft_query(a, B.lo, B.hi));
-    n = aft_candidates(a, &B, f, level, c);
     a->nadvance++;
     a->nquery_face += (double)a->qface.n;
+    if (level >= 1) { /* postponed: a closed cavity first */
+        aft_cand cl;
+        memset(&cl, 0, sizeof cl);
+        cl.node = aft_closing_node(a, &B);
+        if (cl.node >= 0) {
+            a->ntry++;
+            GR_TRY(aft_try(a, &B, f, &cl, ok));
+            if (*ok)
+                return GR_OK;
+        }
+    }
+    n = aft_candidates(a, &B, f, level, c);
     for (i = 0; i < n && !*ok; i++) {
         a->ntry++;
         GR_TRY(aft_try(a, &B, f, &c[i], ok));

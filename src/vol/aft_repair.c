@@ -523,6 +523,8 @@ static double aft_cone_quality(gr_aft *a, const int32_t *f, int32_t n, int32_t k
     return qmin;
 }
 
+#define AFT_KERNEL_MIN 1e-4 /* least depth of a kernel point, in mean edges */
+
 typedef struct aft_apex {
     double q;
     int32_t k;
@@ -564,7 +566,12 @@ static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, double p[3], dou
             ap[na++].k = k;
         }
     *depth = -HUGE_VAL;
-    if (aft_kernel_point(a, f, n, p, depth) && *depth > 0) {
+    /* a centre within AFT_KERNEL_MIN edges of every face is refused (the
+     * pocket grows instead): on the vg plate's front surface at 0.08 one
+     * lay 3e-9 from a node (edges 0.1), and its cone of 7 tets with that
+     * edge stayed at 0.00 degrees through tet improvement (no collapse
+     * there; the pocket's kernel admits no better place) */
+    if (aft_kernel_point(a, f, n, p, depth) && *depth > AFT_KERNEL_MIN * aft_comp_edge(a, f, n)) {
         double q = aft_cone_quality(a, f, n, -1, p);
         if (q > 0) {
             GR_TRY(gr_aft_add_node(a, p, &np));
