@@ -582,7 +582,8 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
     lay_dih_kind(S, GR_TET, &S->tet, dt);
     lay_dih_kind(S, GR_PYR, &S->pyr, dp);
     gr_log(S->ctx, GR_LOG_INFO,
-           "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
+           "layers: fans on %d ridge edges (%d fan columns, %d corners, %d tents, %d grooves "
+           "filled), %d ridge ends (%d wall "
            "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
            "faces%s (%.2f%% of the %d with a full stack; %d reduced: %d lowered where the "
            "layers would collide or fold, %d at ridge ends, a face in both counted once); "
@@ -591,7 +592,7 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
            "prism's mean), %.3f in the fans' strips (%d below); dihedral angles of the fans' "
            "%d tetrahedra %.2f..%.2f degrees and %d pyramids %.2f..%.2f, at ridge ends %d "
            "tetrahedra %.2f..%.2f and %d pyramids %.2f..%.2f",
-           (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
+           (int)nedge, (int)nfan, (int)ncap, (int)S->ntent, (int)S->ngroove, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
            100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, (int)S->nlowered,
            (int)S->nsplit, S->jac_stack[0],
            (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1], (int)dt[0][0],
@@ -609,6 +610,38 @@ static int lay_build(lay_state *S, int32_t *nred, double *fh_ok, double *jr)
     GR_TRY(lay_multi_cells(S));
     GR_TRY(lay_boundary(S));
     return lay_heights(S, nred, fh_ok, jr);
+}
+
+static void lay_clear_faces(lay_state *S)
+{
+    S->symq.n = S->symt.n = S->top.n = S->ifq.n = S->ift.n = 0;
+}
+
+/* The tents' grooves filled (lay_grooves) when the top then crosses
+ * neither itself nor the wall, else left to the front. */
+static int lay_fill_grooves(lay_state *S)
+{
+    size_t nt0 = S->tet.n;
+    int32_t nadd = 0, nbad = 0;
+    int rc = lay_grooves(S, &nadd);
+    if (rc || nadd == 0)
+        return rc;
+    lay_clear_faces(S);
+    rc = lay_boundary(S);
+    if (!rc)
+        rc = lay_top_crossings(S, &nbad);
+    if (rc == GR_ENOMEM)
+        return rc;
+    if (rc || nbad) {
+        gr_log(S->ctx, GR_LOG_DEBUG, "layers: the %d grooves left open (%d crossings)",
+               (int)nadd, (int)nbad);
+        S->tet.n = nt0;
+        lay_clear_faces(S);
+        nadd = 0;
+        rc = lay_boundary(S);
+    }
+    S->ngroove = nadd;
+    return rc;
 }
 
 /* Back to the state before lay_build. */
@@ -754,6 +787,8 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         S.col_fix = NULL;
         rc = lay_build(&S, &nred, &fh_ok, &jr);
     }
+    if (!rc)
+        rc = lay_fill_grooves(&S);
     if (!rc)
         lay_log_fans(&S, fh_ok, nred); /* before the output takes the cells */
     if (!rc)

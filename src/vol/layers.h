@@ -44,6 +44,8 @@ typedef struct lay_state {
                              fans at both ends, pyramids on its top quads */
     int32_t *tent_edge;   /* ntent: the edge */
     double *tent_h;       /* ntent: apex height over the fan top, in edge lengths */
+    int32_t ngroove;      /* ridge nodes whose groove between two tents is
+                             filled (lay_grooves) */
     /* options */
     int32_t L;
     double h0, growth, total;
@@ -149,10 +151,12 @@ int lay_multi(lay_state *S);
 int lay_multi_cells(lay_state *S);
 int lay_orient_push(lay_state *S, int kind, int32_t *nodes);
 void lay_place_tents(lay_state *S);
+int lay_grooves(lay_state *S, int32_t *nadd);
 
 /* layers_height.c */
 int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
+int lay_top_crossings(lay_state *S, int32_t *nbad);
 
 /* layers_fixed.c */
 int lay_pin_check(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone);

@@ -626,6 +626,19 @@ static int lay_unfix(lay_state *S, int32_t c)
     return 1;
 }
 
+/* Columns (and tents) of top triangles that cross the wall or each other. */
+int lay_top_crossings(lay_state *S, int32_t *nbad)
+{
+    uint8_t *bad = (uint8_t *)gr_calloc(S->ctx, (size_t)(S->ncol + S->ntent) + 1, 1);
+    int rc;
+    if (!bad)
+        return GR_ENOMEM;
+    *nbad = 0;
+    rc = lay_check_surface(S, bad, nbad);
+    gr_free(S->ctx, bad);
+    return rc;
+}
+
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
 {
     uint8_t *bad;

@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
+#include "geom/measure.h"
 
 #define LAY_FAN_STEP 90.0  /* degrees, largest angle between fan directions: wider
                               steps make the top of the fans less needle-like
@@ -37,6 +38,8 @@
                               60: 35 -> 90 raised their smallest dihedral from
                               1.5 to 4.0 degrees) */
 #define LAY_PI 3.14159265358979323846
+#define LAY_GROOVE_MIN 10.0 /* degrees: a groove's tetrahedra at least this far
+                                from flat, or the groove is left to the front */
 #define LAY_TENT_H 0.15    /* a tent's apex height over its fan's top, in ridge
                               edge lengths (lowered where it is in the way):
                               taller tents make better pyramids but worse
@@ -466,6 +469,84 @@ void lay_place_tents(lay_state *S)
                 p[S->sym_axis] = S->sym_value + 0.5 * sc;
         }
     }
+}
+
+static int lay_push4(lay_state *S, int kind, int32_t p0, int32_t p1, int32_t p2, int32_t p3,
+                     int32_t p4);
+
+/* 1 when the tetrahedra (A_j, A_j+1, P1, P2) over the strips of node v's
+ * fan (edge e's list), between tents P1 and P2, are all positive with
+ * dihedral angles in [LAY_GROOVE_MIN, 180 - LAY_GROOVE_MIN] (at the
+ * final positions). */
+static int lay_groove_ok(const lay_state *S, int32_t v, int32_t e, int32_t p1, int32_t p2)
+{
+    const int32_t *A = lay_fan_at(S, e, v);
+    int32_t j, c[4];
+    for (j = 0; j < S->efan_n[e]; j++) {
+        gr_elem_meas m;
+        c[0] = lay_node(S, A[j], S->L);
+        c[1] = lay_node(S, A[j + 1], S->L);
+        c[2] = p1;
+        c[3] = p2;
+        if (gr_elem_volume(GR_TET, S->xyz, c) < 0) {
+            c[0] = c[1];
+            c[1] = lay_node(S, A[j], S->L);
+        }
+        gr_elem_measure_all(GR_TET, S->xyz, c, &m);
+        if (!gr_elem_positive(GR_TET, S->xyz, c) || !(m.dih_min >= LAY_GROOVE_MIN) ||
+            !(m.dih_max <= 180 - LAY_GROOVE_MIN))
+            return 0;
+    }
+    return 1;
+}
+
+/* Along a ridge chain consecutive tents leave a V-shaped groove over each
+ * ridge node, walled by their end triangles (A_j, A_j+1, P), needles one
+ * fan step wide and half an edge long: it is filled with one tetrahedron
+ * per strip, so the front starts from the roof (A_0, P1, P2), (A_n, P1, P2)
+ * instead.  After the heights: the cells are then where they stay. */
+int lay_grooves(lay_state *S, int32_t *nadd)
+{
+    int32_t *slot = (int32_t *)gr_alloc(S->ctx, 2 * (size_t)S->nn + 2, sizeof(int32_t));
+    int32_t t, v, j;
+    int q, rc = GR_OK;
+    *nadd = 0;
+    if (!slot)
+        return GR_ENOMEM;
+    for (v = 0; v < 2 * S->nn; v++)
+        slot[v] = -1;
+    for (t = 0; t < S->ntent; t++)
+        for (q = 0; q < 2; q++) {
+            v = S->edge[2 * S->tent_edge[t] + q];
+            if (slot[2 * v] < 0)
+                slot[2 * v] = t;
+            else if (slot[2 * v + 1] < 0)
+                slot[2 * v + 1] = t;
+            else
+                slot[2 * v] = -2; /* a corner: left to the front */
+        }
+    for (v = 0; !rc && v < S->nn; v++) {
+        int32_t t1 = slot[2 * v], t2 = slot[2 * v + 1], e1, e2, n;
+        const int32_t *A, *B;
+        if (t1 < 0 || t2 < 0 || S->fan_kind[v] != 1)
+            continue;
+        e1 = S->tent_edge[t1];
+        e2 = S->tent_edge[t2];
+        A = lay_fan_at(S, e1, v);
+        B = lay_fan_at(S, e2, v);
+        n = S->efan_n[e1];
+        /* one fan shared by both edges (listed either way) */
+        if (S->efan_n[e2] != n || !((A[0] == B[0] && A[n] == B[n]) || (A[0] == B[n] && A[n] == B[0])))
+            continue;
+        if (!lay_groove_ok(S, v, e1, lay_apex(S, t1), lay_apex(S, t2)))
+            continue;
+        for (j = 0; !rc && j < n; j++)
+            rc = lay_push4(S, GR_TET, lay_node(S, A[j], S->L), lay_node(S, A[j + 1], S->L),
+                           lay_apex(S, t1), lay_apex(S, t2), -1);
+        (*nadd)++;
+    }
+    gr_free(S->ctx, slot);
+    return rc;
 }
 
 int lay_multi(lay_state *S)
