@@ -5,7 +5,9 @@
  * of spatial sorting over the same data).  The coarsening case (a fine
  * background, few output triangles) is bound by the background: its
  * rate is also given per background facet.  Each case runs with both
- * triangulators: the remesher and the advancing front. */
+ * triangulators: the remesher and the advancing front; the one graft
+ * uses by default (gr_surf_opts.method 0, found by meshing a small case
+ * with each) is named first and marked in its lines. */
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -16,7 +18,49 @@ static double bs_cpu(void)
     return (double)clock() / CLOCKS_PER_SEC;
 }
 
-static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h, int method)
+/* Did method 0 mesh as `method` does (same nodes and triangles)? */
+static int bs_same(const gr_mesh *a, const gr_mesh *b)
+{
+    return a->nnode == b->nnode && a->ntri == b->ntri &&
+           memcmp(a->xyz, b->xyz, 3 * sizeof(double) * (size_t)a->nnode) == 0 &&
+           memcmp(a->tri, b->tri, 3 * sizeof(int32_t) * (size_t)a->ntri) == 0;
+}
+
+/* The method graft uses by default, GR_SURF_DEFAULT when it is neither. */
+static int bs_default_method(gr_ctx *ctx)
+{
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_mesh bg, m[3];
+    int k, found = GR_SURF_DEFAULT;
+    memset(&so, 0, sizeof so);
+    so.size = 0.1;
+    if (gr_shape_make(ctx, "sphere", &so, &bg) != GR_OK)
+        return found;
+    for (k = 0; k < 3; k++) {
+        memset(&o, 0, sizeof o);
+        o.size = 0.1;
+        o.method = k;
+        gr_mesh_init(&m[k]);
+        if (gr_surf_mesh(ctx, &bg, &o, &m[k], NULL) != GR_OK)
+            m[k].ntri = -1;
+    }
+    for (k = GR_SURF_REMESH; k <= GR_SURF_FRONT; k++)
+        if (found == GR_SURF_DEFAULT && m[0].ntri > 0 && bs_same(&m[0], &m[k]))
+            found = k;
+    for (k = 0; k < 3; k++)
+        gr_mesh_free(ctx, &m[k]);
+    gr_mesh_free(ctx, &bg);
+    return found;
+}
+
+static const char *bs_name(int method)
+{
+    return method == GR_SURF_FRONT ? "front" : method == GR_SURF_REMESH ? "remesh" : "?";
+}
+
+static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h, int method,
+                    int dflt)
 {
     gr_shape_opts so;
     gr_surf_opts o;
@@ -48,10 +92,10 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h, int
     /* outside the timing: the issue's "no self-intersection" */
     if (gr_surface_intersections(ctx, &m, &nx, &xa, &xb) != GR_OK)
         nx = -1;
-    printf("surf %-7s %-6s background %7d facets, h %-7g -> %8d triangles in %6.2f s CPU: %7.0f "
+    printf("surf %-7s %-6s%s background %7d facets, h %-7g -> %8d triangles in %6.2f s CPU: %7.0f "
            "triangles/s (target >= 50000), %7.0f background facets/s; %.0f x an octree build "
            "of the output; min angle %.1f, q>=0.7 %.1f%%, %lld crossing triangle pairs\n",
-           kind, method == GR_SURF_FRONT ? "front" : "remesh", bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0 + 1e-12),
+           kind, bs_name(method), method == dflt ? "*" : " ", bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0 + 1e-12),
            bg.ntri / (t1 - t0 + 1e-12), (t1 - t0) / (t2 - t1 + 1e-12), r.min_angle,
            100 * r.q07_fraction, (long long)nx);
     gr_mesh_free(ctx, &m);
@@ -61,12 +105,17 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h, int
 int main(void)
 {
     gr_ctx *ctx;
-    int method;
+    int method, dflt;
     gr_ctx_create(&ctx);
+    dflt = bs_default_method(ctx);
+    printf("surf: graft's default method (gr_surf_opts.method 0) is %s%s; its lines are marked *\n",
+           dflt == GR_SURF_DEFAULT ? "neither method (the default meshed differently)"
+                                   : bs_name(dflt),
+           dflt == GR_SURF_FRONT ? "" : " (issue 4 targets the front: --method front)");
     for (method = GR_SURF_REMESH; method <= GR_SURF_FRONT; method++) {
-        bs_case(ctx, "sphere", 0.05, 0.011, method); /* finer than the background */
-        bs_case(ctx, "sphere", 0.005, 0.02, method); /* coarser than the background */
-        bs_case(ctx, "naca", 0.02, 0.01, method);
+        bs_case(ctx, "sphere", 0.05, 0.011, method, dflt); /* finer than the background */
+        bs_case(ctx, "sphere", 0.005, 0.02, method, dflt); /* coarser than the background */
+        bs_case(ctx, "naca", 0.02, 0.01, method, dflt);
     }
     gr_ctx_destroy(ctx);
     return 0;
