@@ -129,7 +129,7 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
     gr_aft_ent e;
     double c[3], r = 0, clo[3], s = T->size;
     int32_t cell = 0, depth = 0, zero = -1;
-    int j;
+    int j, grow;
     for (j = 0; j < 3; j++) {
         c[j] = 0.5 * (lo[j] + hi[j]);
         if (0.5 * (hi[j] - lo[j]) > r)
@@ -154,9 +154,14 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         cell = ch + oct;
         depth++;
     }
-    while (T->face_cell.n <= (size_t)f) {
-        GR_TRY(gr_vec_push(a->ctx, &T->face_cell, &zero));
-        GR_TRY(gr_vec_push(a->ctx, &T->face_slot, &zero));
+    if (T->face_cell.n <= (size_t)f) {
+        size_t i, n0 = T->face_cell.n;
+        GR_TRY(gr_vec_resize(a->ctx, &T->face_cell, (size_t)f + 1));
+        GR_TRY(gr_vec_resize(a->ctx, &T->face_slot, (size_t)f + 1));
+        for (i = n0; i <= (size_t)f; i++) {
+            GR_VEC_AT(&T->face_cell, int32_t, i) = zero;
+            GR_VEC_AT(&T->face_slot, int32_t, i) = zero;
+        }
     }
     F = AFT_F(a, f);
     memcpy(e.lo, F->lo, sizeof e.lo);
@@ -164,14 +169,23 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
     memcpy(e.v, F->v, sizeof e.v);
     e.f = f;
     GR_TRY(aft_cell_append(a, cell, &e));
-    for (; cell > 0; cell = AFT_C(a, cell)->parent) {
+    for (grow = 1; cell > 0; cell = AFT_C(a, cell)->parent) {
         gr_aft_group *G = AFT_G(a, cell);
         int k = (cell - 1) & 7;
         AFT_C(a, cell)->live++;
         G->live[k]++;
-        for (j = 0; j < 3; j++) { /* the box of every face put below */
-            if (e.lo[j] < G->lo[j][k]) G->lo[j][k] = e.lo[j];
-            if (e.hi[j] > G->hi[j][k]) G->hi[j][k] = e.hi[j];
+        if (grow) { /* the box of every face put below; once one holds e, */
+            grow = 0; /* so do its ancestors' */
+            for (j = 0; j < 3; j++) {
+                if (e.lo[j] < G->lo[j][k]) {
+                    G->lo[j][k] = e.lo[j];
+                    grow = 1;
+                }
+                if (e.hi[j] > G->hi[j][k]) {
+                    G->hi[j][k] = e.hi[j];
+                    grow = 1;
+                }
+            }
         }
     }
     AFT_C(a, 0)->live++;
