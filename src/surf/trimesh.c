@@ -2118,21 +2118,51 @@ static void tm_cross_box(const tm_mesh *m, const gr_vec *bad, double *box)
     }
 }
 
+/* The working mesh's arrays into (save) or back from (!save) keep[5]. */
+static int tm_keep(tm_mesh *m, gr_vec *keep, int save)
+{
+    gr_vec *a[5];
+    int i;
+    a[0] = &m->v;
+    a[1] = &m->t;
+    a[2] = &m->adj;
+    a[3] = &m->rf;
+    a[4] = &m->dirty;
+    for (i = 0; i < 5; i++) {
+        gr_vec *to = save ? &keep[i] : a[i], *from = save ? a[i] : &keep[i];
+        to->n = 0;
+        GR_TRY(gr_vec_append(m->ctx, to, from->data, from->n));
+    }
+    return GR_OK;
+}
+
 static int tm_cross_repair(tm_mesh *m)
 {
-    gr_vec bad;
-    int32_t round, npair = 0, first = -1, nsplit = 0;
+    gr_vec bad, keep[5];
+    int32_t round, npair = 0, first = -1, nsplit = 0, i5;
     double box[6] = {HUGE_VAL, HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     int rc = GR_OK;
     gr_vec_init(&bad, sizeof(int32_t));
+    gr_vec_init(&keep[0], sizeof(tm_vert));
+    gr_vec_init(&keep[1], sizeof(int32_t));
+    gr_vec_init(&keep[2], sizeof(int32_t));
+    gr_vec_init(&keep[3], sizeof(uint8_t));
+    gr_vec_init(&keep[4], sizeof(uint8_t));
     for (round = 0; round <= TM_CROSS_ROUNDS && rc == GR_OK; round++) {
         size_t i;
         int any = 0, done;
         /* after the first round only where the splits were */
         rc = tm_cross_find(m, round ? box : NULL, &bad, &npair);
-        if (first < 0)
+        if (first < 0) {
             first = npair;
-        if (rc != GR_OK || npair == 0 || round == TM_CROSS_ROUNDS)
+            if (rc == GR_OK && npair > 0)
+                rc = tm_keep(m, keep, 1);
+        }
+        /* splits that make crossings faster than they remove them (two
+         * walls on the same nodes) are given up; a round may make a few
+         * (wbn at diag/10, the remesher's: 20 pairs, then 0 after 34
+         * splits) */
+        if (rc != GR_OK || npair == 0 || round == TM_CROSS_ROUNDS || npair > 2 * first + 8)
             break;
         tm_cross_box(m, &bad, box);
         for (i = 0; i < bad.n && rc == GR_OK; i++) {
@@ -2143,10 +2173,17 @@ static int tm_cross_repair(tm_mesh *m)
         if (!any)
             break;
     }
+    if (rc == GR_OK && npair > first) {
+        rc = tm_keep(m, keep, 0);
+        npair = first;
+        nsplit = 0;
+    }
     if (first > 0)
         gr_log(m->ctx, npair ? GR_LOG_WARN : GR_LOG_DEBUG, "surf: %d pairs of crossing facets "
                "in one part, %d splits: %d left", (int)first, (int)nsplit, (int)npair);
     gr_vec_free(m->ctx, &bad);
+    for (i5 = 0; i5 < 5; i5++)
+        gr_vec_free(m->ctx, &keep[i5]);
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
