@@ -141,6 +141,18 @@ typedef struct aft_plane {
 #define AFT_FILTER_EPS 1e-14
 #define AFT_FILTER_TINY 1e-200 /* below: products may underflow, go exact */
 
+/* The plane through x0 of n = b x c (b, c: the edges from x0). */
+static void aft_plane_edges(const double *x0, const double *b, const double *c, aft_plane *P)
+{
+    P->a = x0;
+    P->n[0] = b[1] * c[2] - b[2] * c[1];
+    P->n[1] = b[2] * c[0] - b[0] * c[2];
+    P->n[2] = b[0] * c[1] - b[1] * c[0];
+    P->perm[0] = fabs(b[1] * c[2]) + fabs(b[2] * c[1]);
+    P->perm[1] = fabs(b[2] * c[0]) + fabs(b[0] * c[2]);
+    P->perm[2] = fabs(b[0] * c[1]) + fabs(b[1] * c[0]);
+}
+
 static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
 {
     const double *x0 = AFT_X(a, u[0]), *x1 = AFT_X(a, u[1]), *x2 = AFT_X(a, u[2]);
@@ -567,7 +579,9 @@ static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
 
 static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
 {
-    int32_t back[3];
+    const double *x0 = AFT_X(a, t[0]), *x1 = AFT_X(a, t[1]), *x2 = AFT_X(a, t[2]);
+    const double *x3 = AFT_X(a, t[3]);
+    double e1[3], e2[3], e3[3], f2[3], f3[3];
     int i;
     C->t = t;
     C->base = base;
@@ -575,12 +589,18 @@ static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft
         C->nf[i][0] = t[aft_new_face[i][0]];
         C->nf[i][1] = t[aft_new_face[i][1]];
         C->nf[i][2] = t[aft_new_face[i][2]];
-        aft_plane_make(a, C->nf[i], &C->P[i]);
+        e1[i] = x1[i] - x0[i];
+        e2[i] = x2[i] - x0[i];
+        e3[i] = x3[i] - x0[i];
+        f2[i] = x2[i] - x1[i];
+        f3[i] = x3[i] - x1[i];
     }
-    back[0] = t[0];
-    back[1] = t[2];
-    back[2] = t[1];
-    aft_plane_make(a, back, &C->P[3]);
+    /* aft_plane_make of (t1, t2, t3), (t0, t3, t2), (t0, t1, t3), (t0, t2, t1):
+     * the same edges, each once */
+    aft_plane_edges(x1, f2, f3, &C->P[0]);
+    aft_plane_edges(x0, e3, e2, &C->P[1]);
+    aft_plane_edges(x0, e1, e3, &C->P[2]);
+    aft_plane_edges(x0, e2, e1, &C->P[3]);
     aft_tetc_boxes(a, C);
 #ifdef AFT_VALID_SSE
     for (i = 0; i < 3; i++) {
