@@ -42,7 +42,8 @@ static int bg_normal(const double *x, const int32_t *t, double n[3])
     for (k = 0; k < 3; k++)
         n[k] = len > 0 ? n[k] / len : 0.0;
     for (k = 0; k < 3; k++) {
-        int i = (first + k) % 3, iu = (i + 1) % 3, iv = (i + 2) % 3;
+        int i = first + k > 2 ? first + k - 3 : first + k;
+        int iu = i == 2 ? 0 : i + 1, iv = iu == 2 ? 0 : iu + 1;
         double a[2], b[2], c[2];
         a[0] = p[0][iu], a[1] = p[0][iv];
         b[0] = p[1][iu], b[1] = p[1][iv];
@@ -56,8 +57,10 @@ static int bg_normal(const double *x, const int32_t *t, double n[3])
 /* Edges numbered in the order of their first side (facet t, side k),
  * found by grouping the sides by their lower node (counting sort): no
  * hash table, whose random probes dominated large backgrounds.  Each
- * group keeps its sides' upper nodes beside them (the matching scans
- * them), and the edge arrays are sized by the edges found.  edge_ridge
+ * group keeps its sides' upper nodes beside them, and a side finds the
+ * group's first with its upper node from a slot per node (the scan of
+ * the group before it was 27 M instructions on 394 k facets); the edge
+ * arrays are sized by the edges found.  edge_ridge
  * gets BG_UP when the edge's first side runs from its lower node, BG_FLIP
  * when its second runs the same way (for bg_mark_ridges). */
 enum { BG_UP = 2, BG_FLIP = 4 };
@@ -66,14 +69,16 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
 {
     const gr_mesh *m = bg->m;
     const int32_t *tri = m->tri;
-    int32_t i, cap = 3 * m->ntri, nn = m->nnode, ne = 0;
-    int32_t *ptr, *side, *shi, *rep;
+    int32_t i, t, cap = 3 * m->ntri, nn = m->nnode, ne = 0;
+    int32_t *ptr, *side, *shi, *rep, *first;
     side = (int32_t *)gr_alloc(ctx, 3 * (size_t)cap + 3, sizeof(int32_t));
     ptr = (int32_t *)gr_calloc(ctx, (size_t)nn + 2, sizeof(int32_t));
+    first = (int32_t *)gr_alloc(ctx, (size_t)nn + 1, sizeof(int32_t));
     bg->tri_edge = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(int32_t));
-    if (!side || !ptr || !bg->tri_edge) {
+    if (!side || !ptr || !first || !bg->tri_edge) {
         gr_free(ctx, side);
         gr_free(ctx, ptr);
+        gr_free(ctx, first);
         return GR_ENOMEM;
     }
     shi = side + cap + 1;
@@ -96,20 +101,26 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
             shi[at] = a < b ? b : a;
         }
     }
-    for (i = 0; i < nn; i++) { /* first side of each (lo, hi) in its group */
-        int32_t j, l;
+    /* first side of each (lo, hi) in its group: first[hi], the group's
+     * first slot with that upper node (a slot before the group's start is
+     * an earlier group's) */
+    for (i = 0; i < nn; i++)
+        first[i] = -1;
+    for (i = 0; i < nn; i++) {
+        int32_t j;
         for (j = ptr[i]; j < ptr[i + 1]; j++) {
-            int32_t hj = shi[j];
-            rep[side[j]] = side[j];
-            for (l = ptr[i]; l < j; l++)
-                if (shi[l] == hj) {
-                    rep[side[j]] = rep[side[l]];
-                    break;
-                }
-            ne += rep[side[j]] == side[j];
+            int32_t hj = shi[j], l = first[hj];
+            if (l >= ptr[i]) {
+                rep[side[j]] = rep[side[l]];
+            } else {
+                first[hj] = j;
+                rep[side[j]] = side[j];
+                ne++;
+            }
         }
     }
     gr_free(ctx, ptr);
+    gr_free(ctx, first);
     bg->edge = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
     bg->edge_nt = (int32_t *)gr_calloc(ctx, (size_t)ne + 1, sizeof(int32_t));
     bg->edge_tri = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
@@ -118,23 +129,26 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
         gr_free(ctx, side);
         return GR_ENOMEM;
     }
-    for (i = 0; i < cap; i++) {
-        int32_t e, t = i / 3, k = i - 3 * t, a = tri[i], b = tri[k == 2 ? i - 2 : i + 1];
-        if (rep[i] == i) {
-            e = bg->nedge++;
-            bg->edge[2 * e] = a < b ? a : b;
-            bg->edge[2 * e + 1] = a < b ? b : a;
-            bg->edge_tri[2 * e] = bg->edge_tri[2 * e + 1] = -1;
-            bg->edge_ridge[e] = a < b ? BG_UP : 0;
-        } else {
-            e = bg->tri_edge[rep[i]];
-            if (bg->edge_nt[e] == 1 && (a < b) == ((bg->edge_ridge[e] & BG_UP) != 0))
-                bg->edge_ridge[e] |= BG_FLIP;
+    for (t = 0, i = 0; t < m->ntri; t++) {
+        int k;
+        for (k = 0; k < 3; k++, i++) {
+            int32_t e, a = tri[i], b = tri[k == 2 ? i - 2 : i + 1];
+            if (rep[i] == i) {
+                e = bg->nedge++;
+                bg->edge[2 * e] = a < b ? a : b;
+                bg->edge[2 * e + 1] = a < b ? b : a;
+                bg->edge_tri[2 * e] = bg->edge_tri[2 * e + 1] = -1;
+                bg->edge_ridge[e] = a < b ? BG_UP : 0;
+            } else {
+                e = bg->tri_edge[rep[i]];
+                if (bg->edge_nt[e] == 1 && (a < b) == ((bg->edge_ridge[e] & BG_UP) != 0))
+                    bg->edge_ridge[e] |= BG_FLIP;
+            }
+            if (bg->edge_nt[e] < 2)
+                bg->edge_tri[2 * e + bg->edge_nt[e]] = t;
+            bg->edge_nt[e]++;
+            bg->tri_edge[i] = e;
         }
-        if (bg->edge_nt[e] < 2)
-            bg->edge_tri[2 * e + bg->edge_nt[e]] = t;
-        bg->edge_nt[e]++;
-        bg->tri_edge[i] = e;
     }
     gr_free(ctx, side);
     return GR_OK;
@@ -674,8 +688,10 @@ static int32_t bg_toward(const gr_bg *bg, int32_t t, const double p[3], int32_t 
         }
         s = (u[1] * w[2] - u[2] * w[1]) * nt[0] + (u[2] * w[0] - u[0] * w[2]) * nt[1] +
             (u[0] * w[1] - u[1] * w[0]) * nt[2];
+        if (!(s < 0))
+            continue;
         len2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        if (s < 0 && len2 > 0 && -s * s / len2 < worst) {
+        if (len2 > 0 && -s * s / len2 < worst) {
             worst = -s * s / len2;
             e_out = e;
         }
