@@ -1944,16 +1944,18 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
  * front's own triangles) two facets of one part can cross although the
  * background does not.  After the sweeps every pair of crossing facets
  * (exact: gr_tri_pair_improper, as gr_surface_intersections counts them)
- * of one connected part is looked for; each facet of a pair has its
- * longest side that is not a ridge split at its midpoint projected onto
- * the patch, which brings its chords nearer the background, until none
- * crosses or TM_CROSS_ROUNDS rounds.  Facets of different parts are left
+ * of one connected part is looked for, also with the coordinates rounded
+ * to float (an STL file's: shuttle diag/80 and /120 crossed only there);
+ * each facet of a pair has its longest side that is not a ridge split at
+ * its midpoint projected onto the patch, which brings its chords nearer
+ * the background, until none crosses or TM_CROSS_ROUNDS rounds.  Facets of different parts are left
  * alone: parts that interpenetrate (a pitot tube through its plate) cross
  * by design. */
 #define TM_CROSS_ROUNDS 8
 
 typedef struct tm_xq {
     const double *xyz;
+    const double *xyzf;  /* the same rounded to float, as STL keeps them */
     const int32_t *tri;  /* packed live facets */
     const int32_t *part; /* per node: its part's root */
     double *n;           /* per packed facet: its normal */
@@ -1987,7 +1989,7 @@ static int tm_cross_visit(void *user, int32_t u)
     tm_xq *q = (tm_xq *)user;
     const int32_t *A = q->tri + 3 * (size_t)q->t, *B = q->tri + 3 * (size_t)u;
     if (u <= q->t || q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
-        !gr_tri_pair_improper(q->xyz, A, B))
+        !(gr_tri_pair_improper(q->xyz, A, B) || gr_tri_pair_improper(q->xyzf, A, B)))
         return 0;
     q->bad[q->t] = q->bad[u] = 1;
     q->npair++;
@@ -2012,6 +2014,7 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
 {
     int32_t nv = (int32_t)m->v.n, nt = TM_NT(m), n = 0, t, i;
     double *xyz = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
+    double *xyzf = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
     int32_t *tri = (int32_t *)gr_alloc(m->ctx, 3 * (size_t)nt + 3, sizeof(int32_t));
     int32_t *id = (int32_t *)gr_alloc(m->ctx, (size_t)nt + 1, sizeof(int32_t));
     int32_t *up = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
@@ -2019,11 +2022,14 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     double *nrm = (double *)gr_alloc(m->ctx, 3 * (size_t)nt + 3, sizeof(double));
     gr_octree *tree = NULL;
     tm_xq q;
-    int rc = xyz && tri && id && up && flag && nrm ? GR_OK : GR_ENOMEM;
+    int rc = xyz && xyzf && tri && id && up && flag && nrm ? GR_OK : GR_ENOMEM;
     bad->n = 0;
     *npair = 0;
     for (i = 0; i < nv && rc == GR_OK; i++) {
+        int k;
         memcpy(xyz + 3 * (size_t)i, TM_V(m, i)->x, 3 * sizeof(double));
+        for (k = 0; k < 3; k++)
+            xyzf[3 * (size_t)i + k] = (double)(float)TM_V(m, i)->x[k];
         up[i] = i;
     }
     for (t = 0; t < nt && rc == GR_OK; t++) {
@@ -2047,6 +2053,7 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     if (rc == GR_OK && n > 0)
         rc = gr_octree_build_tris(m->ctx, xyz, tri, n, &tree);
     q.xyz = xyz;
+    q.xyzf = xyzf;
     q.tri = tri;
     q.part = up;
     q.n = nrm;
@@ -2072,6 +2079,7 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     if (tree)
         gr_octree_free(m->ctx, tree);
     gr_free(m->ctx, xyz);
+    gr_free(m->ctx, xyzf);
     gr_free(m->ctx, tri);
     gr_free(m->ctx, id);
     gr_free(m->ctx, up);

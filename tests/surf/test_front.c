@@ -204,6 +204,9 @@ typedef struct ft_want {
     double min_angle, q07;
 } ft_want;
 
+/* Set: no crossing either with the coordinates rounded to float (STL). */
+static int ft_check_stl;
+
 /* At size h (0: the default); *ntri (may be NULL): the triangles. */
 static void ft_must_show_h(gr_ctx *ctx, const char *name, const gr_mesh *bg, const ft_want *w,
                            double h, int32_t *ntri)
@@ -236,6 +239,12 @@ static void ft_must_show_h(gr_ctx *ctx, const char *name, const gr_mesh *bg, con
     GR_CHECK_EQ(ft_ridges_missing(ctx, bg, &m, 1e-9 * diag), 0);
     GR_CHECK(r.min_angle >= w->min_angle);
     GR_CHECK(r.q07_fraction >= w->q07);
+    if (ft_check_stl) {
+        int32_t i;
+        for (i = 0; i < 3 * m.nnode; i++)
+            m.xyz[i] = (double)(float)m.xyz[i];
+        GR_CHECK_EQ(ft_self_intersections(ctx, &m), 0);
+    }
     gr_mesh_free(ctx, &m);
 }
 
@@ -493,8 +502,9 @@ static void test_coarse_wings(void)
  * diagonal / 80 to / 160 are 0.23 to 0.11: the front made two crossing
  * pairs at / 160 (an upper and a lower triangle at (4.33, +-4.53,
  * -0.95), across the tip's ridge), the polishing at / 80 and / 120 in
- * session 7; the crossing repair after the polishing splits them.  The
- * sanitizer run meshes / 160 only (36 k triangles). */
+ * session 7, and at / 80 and / 120 the STL file's float coordinates did;
+ * the crossing repair after the polishing splits them.  The sanitizer
+ * run meshes / 160 only (36 k triangles). */
 static void test_shuttle_tip(void)
 {
     static const double div[4] = {80, 100, 120, 160};
@@ -511,11 +521,13 @@ static void test_shuttle_tip(void)
     ctx = ft_ctx();
     GR_CHECK_OK(ctx, gr_mesh_read(ctx, path, &bg));
     diag = ft_diag(&bg);
+    ft_check_stl = 1;
     for (i = gr_test_quick() ? 3 : 0; i < 4; i++) {
         char name[64];
         snprintf(name, sizeof name, "tcad-shuttle, diag / %g", div[i]);
         ft_must_show_h(ctx, name, &bg, &w, diag / div[i], NULL);
     }
+    ft_check_stl = 0;
     gr_mesh_free(ctx, &bg);
     gr_ctx_destroy(ctx);
 }
