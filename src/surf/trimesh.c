@@ -1948,7 +1948,9 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
  * to float (an STL file's: shuttle diag/80 and /120 crossed only there);
  * each facet of a pair has its longest side that is not a ridge split at
  * its midpoint projected onto the patch, which brings its chords nearer
- * the background, until none crosses or TM_CROSS_ROUNDS rounds.  Facets of different parts are left
+ * the background, until none crosses; after TM_CROSS_ROUNDS rounds, or
+ * when the splits make crossings faster than they remove them, the mesh is
+ * put back as it was.  Facets of different parts are left
  * alone: parts that interpenetrate (a pitot tube through its plate) cross
  * by design. */
 #define TM_CROSS_ROUNDS 8
@@ -2181,7 +2183,10 @@ static int tm_cross_repair(tm_mesh *m)
         if (!any)
             break;
     }
-    if (rc == GR_OK && npair > first) {
+    /* splits that leave crossings are undone: they only cost angles
+     * (wbn's nacelle walls at diag/20: 10 pairs -> 7 after 190 facets
+     * more, the smallest angle 11.4 -> 1.3 degrees) */
+    if (rc == GR_OK && npair > 0 && nsplit > 0) {
         rc = tm_keep(m, keep, 0);
         npair = first;
         nsplit = 0;
