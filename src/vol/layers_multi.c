@@ -38,6 +38,8 @@
                               60: 35 -> 90 raised their smallest dihedral from
                               1.5 to 4.0 degrees) */
 #define LAY_PI 3.14159265358979323846
+#define LAY_RIDGE_GO_ON 100.0 /* degrees: a ridge ending at a node goes on along
+                                  convex edges sharper than this */
 #define LAY_GROOVE_MIN 10.0 /* degrees: a groove's tetrahedra at least this far
                                 from flat, or the groove is left to the front */
 #define LAY_TENT_H 0.15    /* a tent's apex height over its fan's top, in ridge
@@ -102,17 +104,54 @@ static void lay_set_sharp(lay_state *S, int32_t e, double ang)
         S->efan_n[e] = 2; /* one cell could not keep both side quads whole */
 }
 
-static void lay_sharp_edges(lay_state *S)
+/* Sharp ridges: convex edges sharper than convex_angle; then, from every
+ * node where such a ridge ends on a closed fan, the ridge goes on along
+ * convex edges sharper than LAY_RIDGE_GO_ON (a trailing edge into the
+ * 90-degree edges round a flat tip): a ridge end keeps one column there,
+ * and the cells where the fan collapses to it are slivers of the layer
+ * height over the edge length, while a ridge met by others ends in a
+ * corner's cap. */
+static int lay_sharp_edges(lay_state *S)
 {
-    int32_t e;
+    int32_t e, *ns;
+    double *turn = (double *)gr_alloc(S->ctx, (size_t)S->ne + 1, sizeof(double));
+    int changed = 1;
+    ns = (int32_t *)gr_alloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t));
+    if (!turn || !ns) {
+        gr_free(S->ctx, turn);
+        gr_free(S->ctx, ns);
+        return GR_ENOMEM;
+    }
     for (e = 0; e < S->ne; e++) {
         double ang = lay_edge_turn(S, e);
+        turn[e] = -1;
         S->efan_off[2 * e] = S->efan_off[2 * e + 1] = -1;
         if (S->pin && (S->pin[S->edge[2 * e]] >= 0 || S->pin[S->edge[2 * e + 1]] >= 0))
             continue; /* a prescribed column keeps its one direction */
+        turn[e] = ang;
         if (ang >= 0 && 180 - ang < S->convex_angle)
             lay_set_sharp(S, e, ang);
     }
+    while (changed && S->convex_angle > 1e-6 && S->convex_angle < LAY_RIDGE_GO_ON) {
+        changed = 0;
+        memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
+        for (e = 0; e < S->ne; e++)
+            if (S->sharp[e]) {
+                ns[S->edge[2 * e]]++;
+                ns[S->edge[2 * e + 1]]++;
+            }
+        for (e = 0; e < S->ne; e++) {
+            int32_t a = S->edge[2 * e], b = S->edge[2 * e + 1];
+            if (S->sharp[e] || !(turn[e] >= 0 && 180 - turn[e] < LAY_RIDGE_GO_ON) ||
+                !((ns[a] == 1 && S->fan_kind[a] == 1) || (ns[b] == 1 && S->fan_kind[b] == 1)))
+                continue;
+            lay_set_sharp(S, e, turn[e]);
+            changed = 1;
+        }
+    }
+    gr_free(S->ctx, turn);
+    gr_free(S->ctx, ns);
+    return GR_OK;
 }
 
 static int32_t lay_count_sharp(const lay_state *S, const int32_t *E, int32_t n)
@@ -565,8 +604,9 @@ int lay_multi(lay_state *S)
     E = (int32_t *)gr_alloc(S->ctx, (size_t)maxn, sizeof(int32_t));
     if (!E)
         return GR_ENOMEM;
-    lay_sharp_edges(S);
-    rc = lay_prune(S);
+    rc = lay_sharp_edges(S);
+    if (!rc)
+        rc = lay_prune(S);
     if (!rc)
         rc = lay_chains(S, E);
     for (v = 0; !rc && v < S->nn; v++) {

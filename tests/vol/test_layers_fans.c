@@ -6,8 +6,9 @@
  * smooth nodes (a box's edges and corners, a closed wing's trailing edge
  * meeting its tips, a half wing on its symmetry plane, a nacelle's lips,
  * a vortex generator and a chine on their plates).  Where a ridge does end
- * (convex_angle 85 on the wing: at its tips) the taper's cells are still
- * slivers: only the fans' cells away from the ends are checked there.  GRAFT_LAYERS_LOG=1
+ * (convex_angle 85 on a wing with bulged tips, where no sharp edge takes
+ * the trailing edge on) the taper's cells are still slivers: only the
+ * fans' cells away from the ends are checked there.  GRAFT_LAYERS_LOG=1
  * prints the log. */
 #include <math.h>
 #include <stdio.h>
@@ -44,6 +45,30 @@ static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh 
     }
     gr_mesh_free(lf_ctx, &bg);
     return rc;
+}
+
+/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
+ * rims' 90-degree edges become blunt, so the trailing edge's ridge no
+ * longer goes on round the tips and ends there (on the bulge). */
+static void lf_blunt_tips(gr_mesh *w, double yt, double push)
+{
+    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
+    int32_t i;
+    int k;
+    for (i = 0; i < w->ntri; i++) {
+        int on = 0;
+        for (k = 0; k < 3; k++)
+            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
+        for (k = 0; on > 0 && on < 3 && k < 3; k++)
+            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
+                rim[w->tri[3 * i + k]] = 1;
+    }
+    for (i = 0; i < w->nnode; i++) {
+        double *y = w->xyz + 3 * i + 1;
+        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
+            *y += *y > 0 ? push : -push;
+    }
+    free(rim);
 }
 
 typedef struct lf_fig {
@@ -97,6 +122,8 @@ static void lf_case(const char *name, const char *kind, int n, int half, double 
     so.span = strcmp(kind, "naca") == 0 ? 1 : 0;
     so.half = half;
     GR_CHECK_OK(lf_ctx, lf_wall(kind, &so, h, &w));
+    if (ends > 0)
+        lf_blunt_tips(&w, 0.5, 0.05);
     memset(&o, 0, sizeof o);
     o.first_height = h0;
     o.growth_ratio = 1.2;
@@ -162,7 +189,7 @@ static void test_devices(void)
     lf_case("chine", "chine", 8, 0, 0.08, 0.001, 5, 100, 0);
 }
 
-/* The trailing edge ends at the flat tips (convex_angle 85), and so do
+/* The trailing edge ends at the bulged tips (convex_angle 85), and so may
  * short ridges round the leading edge: the fans' cells are checked 0.15
  * and more from the tips. */
 static void test_ridge_ends(void)

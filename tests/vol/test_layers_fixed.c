@@ -879,12 +879,36 @@ static void test_naca_half(void)
     lf_free(&C);
 }
 
-/* A patch at a ridge end: NACA wing at convex_angle 85 (test_layers'
- * ridge_ends), the trailing edge ends at the flat tip's corners, where
- * every layer of every face is a pyramid and a tetrahedron; the patch is
- * the tip faces near the +y corner, whose column is on its border: a split
- * column, so the new faces there are split the same way and the interface
- * has triangles. */
+/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
+ * rims' 90-degree edges become blunt, so the trailing edge's ridge no
+ * longer goes on round the tips and ends there (on the bulge). */
+static void lf_blunt_tips(gr_mesh *w, double yt, double push)
+{
+    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
+    int32_t i;
+    int k;
+    for (i = 0; i < w->ntri; i++) {
+        int on = 0;
+        for (k = 0; k < 3; k++)
+            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
+        for (k = 0; on > 0 && on < 3 && k < 3; k++)
+            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
+                rim[w->tri[3 * i + k]] = 1;
+    }
+    for (i = 0; i < w->nnode; i++) {
+        double *y = w->xyz + 3 * i + 1;
+        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
+            *y += *y > 0 ? push : -push;
+    }
+    free(rim);
+}
+
+/* A patch at a ridge end: NACA wing at convex_angle 85 with bulged tips
+ * (test_layers' ridge_ends), the trailing edge ends at the tip's corners,
+ * where every layer of every face is a pyramid and a tetrahedron; the patch
+ * is the tip faces near the +y corner, whose column is on its border: a
+ * split column, so the new faces there are split the same way and the
+ * interface has triangles. */
 static void test_ridge_end(void)
 {
     lf_case C;
@@ -898,6 +922,7 @@ static void test_ridge_end(void)
     so.n = 12;
     so.span = 1;
     GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
+    lf_blunt_tips(&C.wall, 0.5, 0.05);
     for (v = 0; v < C.wall.nnode; v++) {
         const double *p = C.wall.xyz + 3 * v;
         if (p[0] + p[1] > best) {
