@@ -242,9 +242,36 @@ static int aft_low_bit(unsigned x)
 }
 #endif
 
-/* The entries of a cell whose boxes meet [lo, hi]; their nodes' records
+/* The query box [lo, hi] (float, rounded outwards) and, with SSE, its
+ * lanes as the entry and group tests read them (built once per query). */
+typedef struct aft_qbox {
+    float lo[3], hi[3];
+#ifdef AFT_FRONT_SSE
+    __m128 elo, ehi;       /* lo[0..2], -inf and hi[0..2], +inf */
+    __m128 blo[3], bhi[3]; /* lo[j], hi[j] in every lane */
+#endif
+} aft_qbox;
+
+static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        Q->lo[j] = lo[j];
+        Q->hi[j] = hi[j];
+#ifdef AFT_FRONT_SSE
+        Q->blo[j] = _mm_set1_ps(lo[j]);
+        Q->bhi[j] = _mm_set1_ps(hi[j]);
+#endif
+    }
+#ifdef AFT_FRONT_SSE
+    Q->elo = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
+    Q->ehi = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
+#endif
+}
+
+/* The entries of a cell whose boxes meet Q; their nodes' records
  * are fetched ahead for aft_query_nodes (they are far apart in memory). */
-static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], const float hi[3])
+static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
 {
     const gr_aft_ent *e = AFT_E(a, c->first), *end = e + c->n;
     const gr_aft_node *node = (const gr_aft_node *)a->node.data;
@@ -255,31 +282,22 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const float lo[3], co
     out = (gr_aft_ent *)a->qface.data;
     /* written always, kept when it meets the box: no branch to mispredict
      * (about half the entries scanned are kept) */
+    for (; e < end; e++) {
 #ifdef AFT_FRONT_SSE
-    {
         /* lanes lo[0..2], hi[0] against the query's hi and hi[0..2], f
          * against its lo; the fourth lanes never count (+-inf) */
-        const __m128 qh = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
-        const __m128 ql = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
-        for (; e < end; e++) {
-            __m128 off = _mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(e->lo), qh),
-                                   _mm_cmplt_ps(_mm_loadu_ps(e->hi), ql));
-            out[nf] = *e;
-            AFT_PREFETCH(&node[e->v[0]]);
-            AFT_PREFETCH(&node[e->v[1]]);
-            AFT_PREFETCH(&node[e->v[2]]);
-            nf += _mm_movemask_ps(off) == 0;
-        }
-    }
+        __m128 off = _mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(e->lo), Q->ehi),
+                               _mm_cmplt_ps(_mm_loadu_ps(e->hi), Q->elo));
+        int keep = _mm_movemask_ps(off) == 0;
 #else
-    for (; e < end; e++) {
+        int keep = !aft_fbox_apart(e->lo, e->hi, Q->lo, Q->hi);
+#endif
         out[nf] = *e;
         AFT_PREFETCH(&node[e->v[0]]);
         AFT_PREFETCH(&node[e->v[1]]);
         AFT_PREFETCH(&node[e->v[2]]);
-        nf += !aft_fbox_apart(e->lo, e->hi, lo, hi);
+        nf += keep;
     }
-#endif
     a->qface.n = nf;
     return GR_OK;
 }
@@ -325,8 +343,8 @@ static void aft_free_kids(gr_aft *a, int32_t c)
     AFT_C(a, c)->kids = -1;
 }
 
-/* Bit k: child k of group G holds live faces and its box meets [lo, hi]. */
-static unsigned aft_group_hits(const gr_aft_group *G, const float lo[3], const float hi[3])
+/* Bit k: child k of group G holds live faces and its box meets Q. */
+static unsigned aft_group_hits(const gr_aft_group *G, const aft_qbox *Q)
 {
     unsigned bits = 0;
     int k;
@@ -336,11 +354,12 @@ static unsigned aft_group_hits(const gr_aft_group *G, const float lo[3], const f
                 _mm_cmpgt_epi32(_mm_loadu_si128((const __m128i *)&G->live[k]), _mm_setzero_si128()));
         int j;
         for (j = 0; j < 3; j++)
-            m = _mm_and_ps(m, _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&G->lo[j][k]), _mm_set1_ps(hi[j])),
-                                         _mm_cmpge_ps(_mm_loadu_ps(&G->hi[j][k]), _mm_set1_ps(lo[j]))));
+            m = _mm_and_ps(m, _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&G->lo[j][k]), Q->bhi[j]),
+                                         _mm_cmpge_ps(_mm_loadu_ps(&G->hi[j][k]), Q->blo[j])));
         bits |= (unsigned)_mm_movemask_ps(m) << k;
     }
 #else
+    const float *lo = Q->lo, *hi = Q->hi;
     for (k = 0; k < 8; k++)
         bits |= (unsigned)((G->live[k] > 0) & (G->lo[0][k] <= hi[0]) & (G->hi[0][k] >= lo[0]) &
                            (G->lo[1][k] <= hi[1]) & (G->hi[1][k] >= lo[1]) &
@@ -356,6 +375,8 @@ static unsigned aft_group_hits(const gr_aft_group *G, const float lo[3], const f
 static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
 {
     int32_t stack[8 * AFT_MAXDEPTH + 8], top = 0;
+    aft_qbox Q;
+    aft_qbox_make(&Q, lo, hi);
     stack[top++] = 0;
     while (top > 0) {
         int32_t id = stack[--top];
@@ -365,7 +386,7 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
         unsigned hit;
         int k;
         if (c->n > 0)
-            GR_TRY(aft_query_cell(a, c, lo, hi));
+            GR_TRY(aft_query_cell(a, c, &Q));
         if (g < 0)
             continue;
         if (c->live == c->n) {
@@ -375,7 +396,7 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
             continue;
         }
         G = AFT_G(a, g);
-        for (hit = aft_group_hits(G, lo, hi); hit != 0; hit &= hit - 1) {
+        for (hit = aft_group_hits(G, &Q); hit != 0; hit &= hit - 1) {
             const gr_aft_cell *C;
             k = AFT_LOW_BIT(hit);
             C = AFT_C(a, g + k);
