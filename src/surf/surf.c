@@ -7,10 +7,10 @@
 #include <string.h>
 #include "core/ctx.h"
 #include "geom/measure.h"
-#include "mesh/mesh.h"
 #include "mesh/validate.h"
 #include "surf/bg.h"
 #include "surf/front.h"
+#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 #include "surf/trimesh.h"
@@ -131,208 +131,39 @@ static int surf_check_output(gr_ctx *ctx, const gr_mesh *m)
     return GR_OK;
 }
 
-/* ---- the self-intersection count of the warning ----
- * gr_surface_intersections' count by a uniform grid instead of its
- * octree (which cost more than the front's whole meshing of a coarse
- * output): each triangle's box goes into the cells of width twice the
- * mean box size it meets, hashed into buckets by a counting sort; a pair
- * sharing a cell is tested once, in the cell of the lower corner of the
- * two boxes' overlap.  A pair sharing one node is proper when the other
- * triangle's two other nodes lie strictly on one side of either's plane
- * (two exact orientations instead of two segment-triangle tests). */
-
-typedef struct surf_grid {
+/* The warning's count: the pairs of gr_surface_intersections, by
+ * gr_tri_box_pairs' grid (its octree cost more than the front's whole
+ * meshing of a coarse output); the first pair is the lowest. */
+typedef struct surf_xcount {
     const gr_mesh *m;
-    double lo[3], inv;   /* grid origin, 1 / cell width */
-    double *box;         /* 6 per triangle: low, high corner */
-    int32_t *ptr, *ent;  /* bucket offsets; entries: triangle, cell i, j, k */
-    uint32_t nbucket;    /* a power of two */
-} surf_grid;
+    int64_t n;
+    int32_t a, b;
+} surf_xcount;
 
-/* Monotone in x (x >= lo): all a pair needs to share the cell of its
- * overlap's corner. */
-static int32_t surf_cell(const surf_grid *g, double x, int axis)
+static int surf_count_pair(void *user, int32_t a, int32_t b)
 {
-    return (int32_t)((x - g->lo[axis]) * g->inv);
-}
-
-static uint32_t surf_bucket(const surf_grid *g, int32_t i, int32_t j, int32_t k)
-{
-    uint32_t h = (uint32_t)i * 73856093u ^ (uint32_t)j * 19349663u ^ (uint32_t)k * 83492791u;
-    return h & (g->nbucket - 1);
-}
-
-/* The cells of triangle t's box along each axis: c[0..2] low, c[3..5]
- * high; returns how many. */
-static int64_t surf_cells(const surf_grid *g, int32_t t, int32_t c[6])
-{
-    const double *b = g->box + 6 * (size_t)t;
-    int64_t n = 1;
-    int k;
-    for (k = 0; k < 3; k++) {
-        c[k] = surf_cell(g, b[k], k);
-        c[3 + k] = surf_cell(g, b[3 + k], k);
-        n *= (int64_t)c[3 + k] - c[k] + 1;
-    }
-    return n;
-}
-
-/* Boxes, cell width and bucket count; 0 when a grid would not pay (too
- * many cells per triangle: sizes that vary too much, or a flat model). */
-static int surf_grid_boxes(gr_ctx *ctx, surf_grid *g, int64_t *nent)
-{
-    const gr_mesh *m = g->m;
-    double ext = 0;
-    int32_t t, c[6];
-    int k;
-    g->box = (double *)gr_alloc(ctx, 6 * (size_t)m->ntri, sizeof(double));
-    if (!g->box)
+    surf_xcount *c = (surf_xcount *)user;
+    if (!gr_tri_pair_crosses(c->m->xyz, c->m->tri + 3 * (size_t)a, c->m->tri + 3 * (size_t)b))
         return 0;
-    for (k = 0; k < 3; k++)
-        g->lo[k] = HUGE_VAL;
-    for (t = 0; t < m->ntri; t++) {
-        double *b = g->box + 6 * (size_t)t, e = 0;
-        int j;
-        for (k = 0; k < 3; k++) {
-            b[k] = b[3 + k] = m->xyz[3 * (size_t)m->tri[3 * (size_t)t] + k];
-            for (j = 1; j < 3; j++) {
-                double x = m->xyz[3 * (size_t)m->tri[3 * (size_t)t + j] + k];
-                if (x < b[k]) b[k] = x;
-                if (x > b[3 + k]) b[3 + k] = x;
-            }
-            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
-            if (b[k] < g->lo[k]) g->lo[k] = b[k];
-        }
-        ext += e;
+    if (c->n++ == 0 || a < c->a || (a == c->a && b < c->b)) {
+        c->a = a;
+        c->b = b;
     }
-    g->inv = 0.5 * m->ntri / ext;
-    if (!(ext > 0) || !(g->inv < 1e300))
-        return 0;
-    *nent = 0;
-    for (t = 0; t < m->ntri && *nent <= 16 * (int64_t)m->ntri; t++)
-        *nent += surf_cells(g, t, c);
-    if (*nent > 16 * (int64_t)m->ntri || *nent > (1 << 28))
-        return 0;
-    for (g->nbucket = 1; g->nbucket < 2 * (uint64_t)*nent; g->nbucket *= 2)
-        ;
-    return 1;
+    return 0;
 }
 
-/* The entries by bucket (counting sort). */
-static int surf_grid_fill(gr_ctx *ctx, surf_grid *g, int64_t nent)
-{
-    int32_t t, c[6], i, j, k;
-    uint32_t b;
-    g->ptr = (int32_t *)gr_calloc(ctx, (size_t)g->nbucket + 1, sizeof(int32_t));
-    g->ent = (int32_t *)gr_alloc(ctx, 4 * (size_t)nent, sizeof(int32_t));
-    if (!g->ptr || !g->ent)
-        return GR_ENOMEM;
-    for (t = 0; t < g->m->ntri; t++) {
-        surf_cells(g, t, c);
-        for (i = c[0]; i <= c[3]; i++)
-            for (j = c[1]; j <= c[4]; j++)
-                for (k = c[2]; k <= c[5]; k++)
-                    g->ptr[surf_bucket(g, i, j, k) + 1]++;
-    }
-    for (b = 0; b < g->nbucket; b++)
-        g->ptr[b + 1] += g->ptr[b];
-    for (t = 0; t < g->m->ntri; t++) {
-        surf_cells(g, t, c);
-        for (i = c[0]; i <= c[3]; i++)
-            for (j = c[1]; j <= c[4]; j++)
-                for (k = c[2]; k <= c[5]; k++) {
-                    int32_t *e = g->ent + 4 * (size_t)g->ptr[surf_bucket(g, i, j, k)]++;
-                    e[0] = t;
-                    e[1] = i;
-                    e[2] = j;
-                    e[3] = k;
-                }
-    }
-    for (b = g->nbucket; b > 0; b--) /* the fill moved each offset to the next */
-        g->ptr[b] = g->ptr[b - 1];
-    g->ptr[0] = 0;
-    return GR_OK;
-}
-
-/* Do triangles a and b meet other than at shared nodes? */
-static int surf_pair_improper(const gr_mesh *m, int32_t a, int32_t b)
-{
-    const int32_t *A = m->tri + 3 * (size_t)a, *B = m->tri + 3 * (size_t)b;
-    int shared = 0, i, j, ia = 0, ib = 0;
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            if (A[i] == B[j]) {
-                shared++;
-                ia = i;
-                ib = j;
-            }
-    if (shared == 1) {
-        const double *x = m->xyz;
-        const double *a0 = x + 3 * (size_t)A[0], *a1 = x + 3 * (size_t)A[1],
-                     *a2 = x + 3 * (size_t)A[2], *b0 = x + 3 * (size_t)B[0],
-                     *b1 = x + 3 * (size_t)B[1], *b2 = x + 3 * (size_t)B[2];
-        double s = gr_orient3d(a0, a1, a2, x + 3 * (size_t)B[(ib + 1) % 3]);
-        double r = gr_orient3d(a0, a1, a2, x + 3 * (size_t)B[(ib + 2) % 3]);
-        if ((s > 0 && r > 0) || (s < 0 && r < 0))
-            return 0;
-        s = gr_orient3d(b0, b1, b2, x + 3 * (size_t)A[(ia + 1) % 3]);
-        r = gr_orient3d(b0, b1, b2, x + 3 * (size_t)A[(ia + 2) % 3]);
-        if ((s > 0 && r > 0) || (s < 0 && r < 0))
-            return 0;
-    }
-    return gr_tri_pair_improper(m->xyz, A, B);
-}
-
-/* The pairs of bucket b's entries in one cell whose boxes meet, each
- * tested in the cell of its overlap's lower corner. */
-static void surf_grid_bucket(const surf_grid *g, uint32_t b, int64_t *nx, int32_t *fa,
-                             int32_t *fb)
-{
-    int32_t p, q;
-    for (p = g->ptr[b]; p < g->ptr[b + 1]; p++) {
-        const int32_t *e = g->ent + 4 * (size_t)p;
-        const double *bp = g->box + 6 * (size_t)e[0];
-        for (q = p + 1; q < g->ptr[b + 1]; q++) {
-            const int32_t *f = g->ent + 4 * (size_t)q;
-            const double *bq = g->box + 6 * (size_t)f[0];
-            int32_t t = e[0] < f[0] ? e[0] : f[0], u = e[0] < f[0] ? f[0] : e[0];
-            int k, ok = e[1] == f[1] && e[2] == f[2] && e[3] == f[3];
-            for (k = 0; k < 3 && ok; k++)
-                ok = bp[k] <= bq[3 + k] && bq[k] <= bp[3 + k] &&
-                     surf_cell(g, bp[k] > bq[k] ? bp[k] : bq[k], k) == e[1 + k];
-            if (!ok || !surf_pair_improper(g->m, t, u))
-                continue;
-            if ((*nx)++ == 0 || t < *fa || (t == *fa && u < *fb)) {
-                *fa = t;
-                *fb = u;
-            }
-        }
-    }
-}
-
-/* As gr_surface_intersections (the first pair: the lowest), by the grid
- * where it pays, else by it. */
 static int surf_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *nx, int32_t *fa,
                               int32_t *fb)
 {
-    surf_grid g;
-    int64_t nent = 0;
-    uint32_t b;
+    surf_xcount c;
     int rc;
-    memset(&g, 0, sizeof g);
-    g.m = m;
-    *nx = 0;
-    *fa = *fb = -1;
-    if (m->ntri < 2 || !surf_grid_boxes(ctx, &g, &nent)) {
-        gr_free(ctx, g.box);
-        return gr_surface_intersections(ctx, m, nx, fa, fb);
-    }
-    rc = surf_grid_fill(ctx, &g, nent);
-    for (b = 0; b < g.nbucket && rc == GR_OK; b++)
-        surf_grid_bucket(&g, b, nx, fa, fb);
-    gr_free(ctx, g.box);
-    gr_free(ctx, g.ptr);
-    gr_free(ctx, g.ent);
+    c.m = m;
+    c.n = 0;
+    c.a = c.b = -1;
+    rc = gr_tri_box_pairs(ctx, m->xyz, m->tri, m->ntri, surf_count_pair, &c);
+    *nx = c.n;
+    *fa = c.a;
+    *fb = c.b;
     return rc;
 }
 

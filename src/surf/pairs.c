@@ -1,0 +1,250 @@
+/* pairs.c - the pairs of triangles whose boxes meet, by a uniform grid:
+ * each triangle's box goes into the cells (twice the mean box size wide)
+ * it meets, the cells hashed into buckets filled by a counting sort; a
+ * pair that shares cells is visited in one, that of the lower corner of
+ * the two boxes' overlap.  Where a triangle would meet more than 16 cells
+ * on average (sizes that vary too much) the octree's box queries instead.
+ * On a uniform surface the grid costs a fifth of the octree's build and
+ * queries (the bench_surf coarsening sphere's 18 k triangles: ~40 M
+ * instructions against ~120 M). */
+#include "surf/pairs.h"
+
+#include <math.h>
+#include <string.h>
+#include "core/ctx.h"
+#include "mesh/mesh.h"
+
+typedef struct pr_grid {
+    const double *xyz;
+    const int32_t *tri;
+    int32_t ntri;
+    double lo[3], inv;  /* grid origin, 1 / cell width */
+    double *box;        /* 6 per triangle: low, high corner */
+    int32_t *ptr, *ent; /* bucket offsets; entries: triangle, cell i, j, k */
+    uint32_t nbucket;   /* a power of two */
+} pr_grid;
+
+/* Monotone in x (x >= lo): all a pair needs to share the cell of its
+ * overlap's corner. */
+static int32_t pr_cell(const pr_grid *g, double x, int axis)
+{
+    return (int32_t)((x - g->lo[axis]) * g->inv);
+}
+
+static uint32_t pr_bucket(const pr_grid *g, int32_t i, int32_t j, int32_t k)
+{
+    uint32_t h = (uint32_t)i * 73856093u ^ (uint32_t)j * 19349663u ^ (uint32_t)k * 83492791u;
+    return h & (g->nbucket - 1);
+}
+
+/* The cells of triangle t's box along each axis: c[0..2] low, c[3..5]
+ * high; returns how many. */
+static int64_t pr_cells(const pr_grid *g, int32_t t, int32_t c[6])
+{
+    const double *b = g->box + 6 * (size_t)t;
+    int64_t n = 1;
+    int k;
+    for (k = 0; k < 3; k++) {
+        c[k] = pr_cell(g, b[k], k);
+        c[3 + k] = pr_cell(g, b[3 + k], k);
+        n *= (int64_t)c[3 + k] - c[k] + 1;
+    }
+    return n;
+}
+
+static void pr_box(const pr_grid *g, int32_t t, double *b)
+{
+    int j, k;
+    for (k = 0; k < 3; k++) {
+        b[k] = b[3 + k] = g->xyz[3 * (size_t)g->tri[3 * (size_t)t] + k];
+        for (j = 1; j < 3; j++) {
+            double x = g->xyz[3 * (size_t)g->tri[3 * (size_t)t + j] + k];
+            if (x < b[k]) b[k] = x;
+            if (x > b[3 + k]) b[3 + k] = x;
+        }
+    }
+}
+
+/* Boxes, cell width and bucket count; 0 when a grid would not pay. */
+static int pr_grid_boxes(gr_ctx *ctx, pr_grid *g, int64_t *nent)
+{
+    double ext = 0;
+    int32_t t, c[6];
+    int k;
+    g->box = (double *)gr_alloc(ctx, 6 * (size_t)g->ntri, sizeof(double));
+    if (!g->box)
+        return 0;
+    for (k = 0; k < 3; k++)
+        g->lo[k] = HUGE_VAL;
+    for (t = 0; t < g->ntri; t++) {
+        double *b = g->box + 6 * (size_t)t, e = 0;
+        pr_box(g, t, b);
+        for (k = 0; k < 3; k++) {
+            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
+            if (b[k] < g->lo[k]) g->lo[k] = b[k];
+        }
+        ext += e;
+    }
+    g->inv = 0.5 * g->ntri / ext;
+    if (!(ext > 0) || !(g->inv < 1e300))
+        return 0;
+    *nent = 0;
+    for (t = 0; t < g->ntri && *nent <= 16 * (int64_t)g->ntri; t++)
+        *nent += pr_cells(g, t, c);
+    if (*nent > 16 * (int64_t)g->ntri || *nent > (1 << 28))
+        return 0;
+    for (g->nbucket = 1; g->nbucket < 2 * (uint64_t)*nent; g->nbucket *= 2)
+        ;
+    return 1;
+}
+
+/* The entries by bucket (counting sort). */
+static int pr_grid_fill(gr_ctx *ctx, pr_grid *g, int64_t nent)
+{
+    int32_t t, c[6], i, j, k;
+    uint32_t b;
+    g->ptr = (int32_t *)gr_calloc(ctx, (size_t)g->nbucket + 1, sizeof(int32_t));
+    g->ent = (int32_t *)gr_alloc(ctx, 4 * (size_t)nent, sizeof(int32_t));
+    if (!g->ptr || !g->ent)
+        return GR_ENOMEM;
+    for (t = 0; t < g->ntri; t++) {
+        pr_cells(g, t, c);
+        for (i = c[0]; i <= c[3]; i++)
+            for (j = c[1]; j <= c[4]; j++)
+                for (k = c[2]; k <= c[5]; k++)
+                    g->ptr[pr_bucket(g, i, j, k) + 1]++;
+    }
+    for (b = 0; b < g->nbucket; b++)
+        g->ptr[b + 1] += g->ptr[b];
+    for (t = 0; t < g->ntri; t++) {
+        pr_cells(g, t, c);
+        for (i = c[0]; i <= c[3]; i++)
+            for (j = c[1]; j <= c[4]; j++)
+                for (k = c[2]; k <= c[5]; k++) {
+                    int32_t *e = g->ent + 4 * (size_t)g->ptr[pr_bucket(g, i, j, k)]++;
+                    e[0] = t;
+                    e[1] = i;
+                    e[2] = j;
+                    e[3] = k;
+                }
+    }
+    for (b = g->nbucket; b > 0; b--) /* the fill moved each offset to the next */
+        g->ptr[b] = g->ptr[b - 1];
+    g->ptr[0] = 0;
+    return GR_OK;
+}
+
+/* The pairs of bucket b's entries in one cell whose boxes meet, each in
+ * the cell of its overlap's lower corner. */
+static int pr_grid_bucket(const pr_grid *g, uint32_t b, gr_pair_visit_fn fn, void *user)
+{
+    int32_t p, q;
+    for (p = g->ptr[b]; p < g->ptr[b + 1]; p++) {
+        const int32_t *e = g->ent + 4 * (size_t)p;
+        const double *bp = g->box + 6 * (size_t)e[0];
+        for (q = p + 1; q < g->ptr[b + 1]; q++) {
+            const int32_t *f = g->ent + 4 * (size_t)q;
+            const double *bq = g->box + 6 * (size_t)f[0];
+            int k, ok = e[1] == f[1] && e[2] == f[2] && e[3] == f[3], rc;
+            for (k = 0; k < 3 && ok; k++)
+                ok = bp[k] <= bq[3 + k] && bq[k] <= bp[3 + k] &&
+                     pr_cell(g, bp[k] > bq[k] ? bp[k] : bq[k], k) == e[1 + k];
+            if (!ok)
+                continue;
+            rc = e[0] < f[0] ? fn(user, e[0], f[0]) : fn(user, f[0], e[0]);
+            if (rc)
+                return rc;
+        }
+    }
+    return 0;
+}
+
+/* ---- the octree's way ---- */
+
+typedef struct pr_oct {
+    int32_t t;
+    gr_pair_visit_fn fn;
+    void *user;
+    int rc;
+} pr_oct;
+
+static int pr_oct_visit(void *user, int32_t u)
+{
+    pr_oct *o = (pr_oct *)user;
+    if (u <= o->t)
+        return 0;
+    o->rc = o->fn(o->user, o->t, u);
+    return o->rc != 0;
+}
+
+static int pr_octree_pairs(gr_ctx *ctx, const pr_grid *g, gr_pair_visit_fn fn, void *user)
+{
+    gr_octree *tree;
+    pr_oct o;
+    GR_TRY(gr_octree_build_tris(ctx, g->xyz, g->tri, g->ntri, &tree));
+    o.fn = fn;
+    o.user = user;
+    o.rc = 0;
+    for (o.t = 0; o.t < g->ntri && o.rc == 0; o.t++) {
+        double b[6];
+        pr_box(g, o.t, b);
+        gr_octree_box_tris(tree, b, b + 3, pr_oct_visit, &o);
+    }
+    gr_octree_free(ctx, tree);
+    return o.rc;
+}
+
+int gr_tri_box_pairs(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
+                     gr_pair_visit_fn fn, void *user)
+{
+    pr_grid g;
+    int64_t nent = 0;
+    uint32_t b;
+    int rc;
+    memset(&g, 0, sizeof g);
+    g.xyz = xyz;
+    g.tri = tri;
+    g.ntri = ntri;
+    if (ntri < 2)
+        return GR_OK;
+    if (!pr_grid_boxes(ctx, &g, &nent)) {
+        gr_free(ctx, g.box);
+        return pr_octree_pairs(ctx, &g, fn, user);
+    }
+    rc = pr_grid_fill(ctx, &g, nent);
+    for (b = 0; b < g.nbucket && rc == GR_OK; b++)
+        rc = pr_grid_bucket(&g, b, fn, user);
+    gr_free(ctx, g.box);
+    gr_free(ctx, g.ptr);
+    gr_free(ctx, g.ent);
+    return rc;
+}
+
+/* A pair sharing one node is proper when either's two other nodes lie
+ * strictly on one side of the other's plane: two exact orientations
+ * instead of two segment-triangle tests. */
+int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3])
+{
+    int shared = 0, i, j, ia = 0, ib = 0;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            if (A[i] == B[j]) {
+                shared++;
+                ia = i;
+                ib = j;
+            }
+    if (shared == 1) {
+        const double *a0 = xyz + 3 * (size_t)A[0], *a1 = xyz + 3 * (size_t)A[1],
+                     *a2 = xyz + 3 * (size_t)A[2], *b0 = xyz + 3 * (size_t)B[0],
+                     *b1 = xyz + 3 * (size_t)B[1], *b2 = xyz + 3 * (size_t)B[2];
+        double s = gr_orient3d(a0, a1, a2, xyz + 3 * (size_t)B[(ib + 1) % 3]);
+        double r = gr_orient3d(a0, a1, a2, xyz + 3 * (size_t)B[(ib + 2) % 3]);
+        if ((s > 0 && r > 0) || (s < 0 && r < 0))
+            return 0;
+        s = gr_orient3d(b0, b1, b2, xyz + 3 * (size_t)A[(ia + 1) % 3]);
+        r = gr_orient3d(b0, b1, b2, xyz + 3 * (size_t)A[(ia + 2) % 3]);
+        if ((s > 0 && r > 0) || (s < 0 && r < 0))
+            return 0;
+    }
+    return gr_tri_pair_improper(xyz, A, B);
+}

@@ -1,0 +1,24 @@
+/* pairs.h - the pairs of triangles of a surface whose bounding boxes
+ * meet, each visited once (the candidates of a self-intersection search),
+ * and the exact crossing test of a pair. */
+#ifndef GR_SURF_PAIRS_H
+#define GR_SURF_PAIRS_H
+
+#include <stdint.h>
+#include "graft.h"
+
+/* Visitor of one pair, a < b: nonzero stops the search (returned). */
+typedef int (*gr_pair_visit_fn)(void *user, int32_t a, int32_t b);
+
+/* in: ntri triangles tri[3 ntri] over nodes xyz (finite).  Calls fn once
+ * for every unordered pair whose closed boxes meet, in no promised order.
+ * Returns GR_OK, GR_ENOMEM, or fn's nonzero value. */
+int gr_tri_box_pairs(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
+                     gr_pair_visit_fn fn, void *user);
+
+/* Do triangles A and B meet other than at shared nodes?  The answer of
+ * gr_tri_pair_improper (mesh/mesh.h), with a shortcut for pairs that
+ * share one node. */
+int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3]);
+
+#endif
