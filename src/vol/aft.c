@@ -7,7 +7,9 @@
  * normal) ranked by the quality of the tetrahedron they make, and the ideal
  * point and shrunk copies of it when they keep away from the front.  The
  * first candidate whose tetrahedron is valid (aft_valid.c, exact) is taken.
- * A face that finds none is postponed with a lower quality bar; faces that
+ * A face that finds none is postponed with a lower quality bar (a
+ * postponed face whose three edge neighbours meet in one node, the last
+ * face of a tetrahedral cavity, tries that node first); faces that
  * went through every bar are stuck, and when only stuck faces remain the
  * tetrahedra around them are removed and the front tries again
  * (aft_repair.c), a bounded number of times, with star-shaped cavities
