@@ -2146,7 +2146,7 @@ static int tm_keep(tm_mesh *m, gr_vec *keep, int save)
     return GR_OK;
 }
 
-static int tm_cross_repair(tm_mesh *m)
+static int tm_cross_repair(tm_mesh *m, int32_t *left)
 {
     gr_vec bad, keep[5];
     int32_t round, npair = 0, first = -1, nsplit = 0, i5;
@@ -2191,6 +2191,7 @@ static int tm_cross_repair(tm_mesh *m)
         npair = first;
         nsplit = 0;
     }
+    *left = npair;
     if (first > 0)
         gr_log(m->ctx, npair ? GR_LOG_WARN : GR_LOG_DEBUG, "surf: %d pairs of crossing facets "
                "in one part, %d splits: %d left", (int)first, (int)nsplit, (int)npair);
@@ -2289,7 +2290,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
 {
     tm_mesh m;
     gr_vec pend;
-    int32_t it, changes = 1;
+    int32_t it, changes = 1, left;
     int rc;
     tm_setup(&m, ctx, bg, sf);
     gr_vec_init(&pend, sizeof(tm_pend));
@@ -2317,7 +2318,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
             break;
     }
     if (rc == GR_OK)
-        rc = tm_cross_repair(&m);
+        rc = tm_cross_repair(&m, &left);
     if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);
     tm_release(&m);
@@ -2330,7 +2331,7 @@ int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t 
                       int32_t iterations, double qkeep, gr_mesh *out)
 {
     tm_mesh m;
-    int32_t i, it, changes, nleft;
+    int32_t i, it, changes, nleft, left = 0;
     int rc;
     tm_setup(&m, ctx, bg, sf);
     m.qkeep = qkeep;
@@ -2363,7 +2364,11 @@ int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t 
             break;
     }
     if (rc == GR_OK)
-        rc = tm_cross_repair(&m);
+        rc = tm_cross_repair(&m, &left);
+    /* the caller (the front) has the remesher take over */
+    if (rc == GR_OK && left > 0)
+        rc = gr_error(ctx, GR_EGEOM, "surface front: %d pairs of its triangles cross (a part "
+                      "thinner than the size)", (int)left);
     if (rc == GR_OK)
         rc = tm_output(&m, out, &nleft);
     tm_release(&m);

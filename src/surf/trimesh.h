@@ -23,7 +23,9 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
  * bgtri (-1: found by projection) and kinds (GR_BG_SMOOTH, _RIDGE,
  * _CORNER; only smooth nodes move or go); facets tri4[4 ntri]: nodes,
  * patch.  A smoothing move is kept while the worst quality of the ring
- * stays >= min(old, qkeep).  out: as gr_trimesh_run's. */
+ * stays >= min(old, qkeep).  out: as gr_trimesh_run's; GR_EGEOM (out
+ * untouched) when facets of one part still cross after the crossing
+ * repair. */
 int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t nnode,
                       const double *xyz, const int32_t *bgtri, const int8_t *kind,
                       int32_t ntri, const int32_t *tri4, int32_t nridge, const int32_t *ridge,
