@@ -37,15 +37,6 @@ typedef struct lay_state {
     int32_t *efan_n;      /* ne: fan steps across a sharp edge */
     gr_vec efan;          /* int32 pool */
     gr_vec caps;          /* int32 records: node, centre column, m, m columns */
-    int8_t *e_ori;        /* ne: strip order of a sharp edge's fans along its
-                             ridge chain (the cross-section diagonals of the
-                             fan cells, lay_strip_lo) */
-    int32_t ntent;        /* tents: one apex node over each ridge edge with
-                             fans at both ends, pyramids on its top quads */
-    int32_t *tent_edge;   /* ntent: the edge */
-    double *tent_h;       /* ntent: apex height over the fan top, in edge lengths */
-    int32_t ngroove;      /* ridge nodes whose groove between two tents is
-                             filled (lay_grooves) */
     /* options */
     int32_t L;
     double h0, growth, total;
@@ -120,24 +111,10 @@ static inline int32_t lay_node(const lay_state *S, int32_t c, int32_t k)
     return k == 0 ? S->col_node[c] : S->nn + c * S->L + k - 1;
 }
 
-/* node id of tent t's apex (after every column's layer nodes) */
-static inline int32_t lay_apex(const lay_state *S, int32_t t)
-{
-    return S->nn + S->ncol * S->L + t;
-}
-
-/* column of a layer node (-1 for a wall node; ncol + t for tent t's apex) */
+/* column of a layer node (-1 for a wall node) */
 static inline int32_t lay_col_of(const lay_state *S, int32_t v)
 {
-    if (v < S->nn)
-        return -1;
-    return v < S->nn + S->ncol * S->L ? (v - S->nn) / S->L : S->ncol + (v - lay_apex(S, 0));
-}
-
-/* 1 on a node of the top of the layers (layer L or an apex) */
-static inline int lay_is_top(const lay_state *S, int32_t v)
-{
-    return v >= S->nn && (v >= lay_apex(S, 0) || (v - S->nn) % S->L == S->L - 1);
+    return v < S->nn ? -1 : (v - S->nn) / S->L;
 }
 
 /* layers_dir.c */
@@ -150,13 +127,10 @@ int lay_directions(lay_state *S);
 int lay_multi(lay_state *S);
 int lay_multi_cells(lay_state *S);
 int lay_orient_push(lay_state *S, int kind, int32_t *nodes);
-void lay_place_tents(lay_state *S);
-int lay_grooves(lay_state *S, int32_t *nadd);
 
 /* layers_height.c */
 int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
-int lay_top_crossings(lay_state *S, int32_t *nbad);
 
 /* layers_fixed.c */
 int lay_pin_check(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone);

@@ -23,6 +23,7 @@
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 #define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
 #define LAY_FIT_QUIET 1e-7  /* misfit (first heights) of a face left resting */
+#define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -600,6 +601,62 @@ done:
     return rc;
 }
 
+/* Fan columns stand taller than their ends (col_scale up to LAY_BULGE_MAX)
+ * where the layers are thin against the ridge's edges: the top of a fan is
+ * a strip of triangles one fan step wide (about total height x step angle)
+ * and one ridge edge long, and tetrahedra on such needles have dihedral
+ * angles of about their width over their length.  The bulge aims at a
+ * width of a third of the ridge edges (closed NACA wing at surface size
+ * 0.2, 4 layers: 1 -> 2.5 raised the tetrahedra's smallest dihedral from
+ * 3.7 to 5.9 degrees).  A corner's centre column takes the mean of its
+ * polygon's. */
+static int lay_fan_bulge(lay_state *S)
+{
+    double *len = (double *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(double));
+    int32_t *cnt = (int32_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t)), e, c;
+    size_t at = 0;
+    if (!len || !cnt) {
+        gr_free(S->ctx, len);
+        gr_free(S->ctx, cnt);
+        return GR_ENOMEM;
+    }
+    for (e = 0; S->sharp && e < S->ne; e++)
+        if (S->sharp[e]) {
+            const double *a = S->x + 3 * S->edge[2 * e], *b = S->x + 3 * S->edge[2 * e + 1];
+            double l = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                            (a[2] - b[2]) * (a[2] - b[2]));
+            len[S->edge[2 * e]] += l;
+            len[S->edge[2 * e + 1]] += l;
+            cnt[S->edge[2 * e]]++;
+            cnt[S->edge[2 * e + 1]]++;
+        }
+    for (c = 0; c < S->ncol; c++) {
+        const int32_t *fa = S->col_fan + 4 * c;
+        int32_t v = S->col_node[c];
+        double step, w;
+        if (!S->col_free[c] || fa[0] < 0 || cnt[v] == 0)
+            continue;
+        step = acos(fmax(-1.0, fmin(1.0, lay_dot(S->col_dir + 3 * fa[0],
+                                                 S->col_dir + 3 * fa[1])))) / (double)fa[3];
+        w = step * S->total;
+        if (w > 0)
+            S->col_scale[c] = fmax(1.0, fmin(LAY_BULGE_MAX, len[v] / cnt[v] / 3 / w));
+    }
+    while (at < S->caps.n) {
+        const int32_t *rec = (const int32_t *)S->caps.data + at;
+        double m = 0;
+        int32_t i;
+        for (i = 0; i < rec[2]; i++)
+            m += S->col_scale[rec[3 + i]] / rec[2];
+        if (rec[2] > 0)
+            S->col_scale[rec[1]] = m;
+        at += 3 + (size_t)rec[2];
+    }
+    gr_free(S->ctx, len);
+    gr_free(S->ctx, cnt);
+    return GR_OK;
+}
+
 int lay_directions(lay_state *S)
 {
     int32_t *start = NULL, *faces = NULL, c, it;
@@ -645,6 +702,8 @@ int lay_directions(lay_state *S)
         }
         rc = lay_balance_scale(S, start, faces);
     }
+    if (!rc)
+        rc = lay_fan_bulge(S);
     if (!rc && !S->no_fit)
         rc = lay_fit_first(S, start, faces, opt);
     gr_free(S->ctx, start);
