@@ -34,7 +34,7 @@
 #include "core/array.h"
 #include "core/ctx.h"
 #include "core/hash.h"
-#include "mesh/mesh.h"
+#include "surf/pairs.h"
 
 typedef struct tm_vert {
     double x[3];
@@ -1943,7 +1943,8 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
  * tcad-shuttle at diag/80 to diag/160, a smoothing move there or the
  * front's own triangles) two facets of one part can cross although the
  * background does not.  After the sweeps every pair of crossing facets
- * (exact: gr_tri_pair_improper, as gr_surface_intersections counts them)
+ * (exact: gr_tri_pair_crosses over gr_tri_box_pairs, as the warning of
+ * gr_surf_mesh counts them)
  * of one connected part is looked for, also with the coordinates rounded
  * to float (an STL file's: shuttle diag/80 and /120 crossed only there);
  * each facet of a pair has its longest side that is not a ridge split at
@@ -1961,7 +1962,6 @@ typedef struct tm_xq {
     const int32_t *tri;  /* packed live facets */
     const int32_t *part; /* per node: its part's root */
     double *n;           /* per packed facet: its normal */
-    int32_t t;
     uint8_t *bad;        /* per packed facet */
     int32_t npair;
 } tm_xq;
@@ -1986,14 +1986,14 @@ static int tm_cross_alike(const tm_xq *q, const int32_t *A, const int32_t *B)
     return shared > 0 && tm_dot(q->n + (A - q->tri), q->n + (B - q->tri)) > 0;
 }
 
-static int tm_cross_visit(void *user, int32_t u)
+static int tm_cross_visit(void *user, int32_t t, int32_t u)
 {
     tm_xq *q = (tm_xq *)user;
-    const int32_t *A = q->tri + 3 * (size_t)q->t, *B = q->tri + 3 * (size_t)u;
-    if (u <= q->t || q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
-        !(gr_tri_pair_improper(q->xyz, A, B) || gr_tri_pair_improper(q->xyzf, A, B)))
+    const int32_t *A = q->tri + 3 * (size_t)t, *B = q->tri + 3 * (size_t)u;
+    if (q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
+        !(gr_tri_pair_crosses(q->xyz, A, B) || gr_tri_pair_crosses(q->xyzf, A, B)))
         return 0;
-    q->bad[q->t] = q->bad[u] = 1;
+    q->bad[t] = q->bad[u] = 1;
     q->npair++;
     return 0;
 }
@@ -2022,7 +2022,6 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     int32_t *up = (int32_t *)gr_alloc(m->ctx, (size_t)nv + 1, sizeof(int32_t));
     uint8_t *flag = (uint8_t *)gr_alloc(m->ctx, (size_t)nt + 1, 1);
     double *nrm = (double *)gr_alloc(m->ctx, 3 * (size_t)nt + 3, sizeof(double));
-    gr_octree *tree = NULL;
     tm_xq q;
     int rc = xyz && xyzf && tri && id && up && flag && nrm ? GR_OK : GR_ENOMEM;
     bad->n = 0;
@@ -2052,8 +2051,6 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     }
     for (i = 0; i < nv && rc == GR_OK; i++)
         up[i] = tm_root(up, i);
-    if (rc == GR_OK && n > 0)
-        rc = gr_octree_build_tris(m->ctx, xyz, tri, n, &tree);
     q.xyz = xyz;
     q.xyzf = xyzf;
     q.tri = tri;
@@ -2061,25 +2058,12 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     q.n = nrm;
     q.bad = flag;
     q.npair = 0;
-    for (q.t = 0; q.t < n && rc == GR_OK; q.t++) {
-        double lo[3], hi[3];
-        int k, j;
-        for (j = 0; j < 3; j++) {
-            lo[j] = hi[j] = xyz[3 * (size_t)tri[3 * q.t] + j];
-            for (k = 1; k < 3; k++) {
-                double c = xyz[3 * (size_t)tri[3 * q.t + k] + j];
-                lo[j] = c < lo[j] ? c : lo[j];
-                hi[j] = c > hi[j] ? c : hi[j];
-            }
-        }
-        gr_octree_box_tris(tree, lo, hi, tm_cross_visit, &q);
-    }
+    if (rc == GR_OK && n > 0)
+        rc = gr_tri_box_pairs(m->ctx, xyz, tri, n, tm_cross_visit, &q);
     for (t = 0; t < n && rc == GR_OK; t++)
         if (flag[t])
             rc = gr_vec_push_i32(m->ctx, bad, id[t]);
     *npair = q.npair;
-    if (tree)
-        gr_octree_free(m->ctx, tree);
     gr_free(m->ctx, xyz);
     gr_free(m->ctx, xyzf);
     gr_free(m->ctx, tri);
