@@ -7,7 +7,7 @@
 
 #include <math.h>
 #include <string.h>
-#if defined(__SSE2__) || defined(_M_X64)
+#if (defined(__SSE2__) || defined(_M_X64)) && !defined(GRAFT_NO_SIMD)
 #include <emmintrin.h> /* the box tests, 4 lanes at once; plane sides, 2 */
 #define AFT_VALID_SSE 1
 #endif
