@@ -220,9 +220,81 @@ int gr_tri_box_pairs(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t
     return rc;
 }
 
-/* A pair sharing one node is proper when either's two other nodes lie
- * strictly on one side of the other's plane: two exact orientations
- * instead of two segment-triangle tests. */
+/* Is segment s-p's line, in the plane of axes x, y, strictly between q
+ * (on one side) and both r1, r2 (on the other)? */
+static int pr_line_parts(const double *s, const double *p, const double *q, const double *r1,
+                         const double *r2, int x, int y)
+{
+    double S[2], P[2], Q[2], R1[2], R2[2], o, o1, o2;
+    S[0] = s[x], S[1] = s[y], P[0] = p[x], P[1] = p[y], Q[0] = q[x], Q[1] = q[y];
+    R1[0] = r1[x], R1[1] = r1[y], R2[0] = r2[x], R2[1] = r2[y];
+    o = gr_orient2d(S, P, Q);
+    if (o == 0)
+        return 0;
+    o1 = gr_orient2d(S, P, R1);
+    o2 = gr_orient2d(S, P, R2);
+    return o > 0 ? o1 < 0 && o2 < 0 : o1 > 0 && o2 > 0;
+}
+
+/* Triangles A = (s, a1, a2) and B = (s, b1, b2) sharing node s only meet
+ * at s when, projected along the axis A's normal is longest on (A's
+ * projection exactly non-degenerate: the projection is one-to-one on A),
+ * a line through s along one of the four sides at s parts the other
+ * nodes: then the projections share s alone, so do A and B.  Two to nine
+ * filtered orient2d, where the 3-D tests of coplanar neighbours (a flat
+ * wing tip) run the exact orient3d's slowest stage. */
+static int pr_apart_at_node(const double *s, const double *a1, const double *a2,
+                            const double *b1, const double *b2)
+{
+    double n[3], u[3], w[3], S[2], P[2], Q[2];
+    int k, ax, x, y;
+    for (k = 0; k < 3; k++) {
+        u[k] = a1[k] - s[k];
+        w[k] = a2[k] - s[k];
+    }
+    n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
+    n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
+    n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
+    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
+    x = ax == 2 ? 0 : ax + 1;
+    y = x == 2 ? 0 : x + 1;
+    S[0] = s[x], S[1] = s[y], P[0] = a1[x], P[1] = a1[y], Q[0] = a2[x], Q[1] = a2[y];
+    if (gr_orient2d(S, P, Q) == 0)
+        return 0;
+    return pr_line_parts(s, a1, a2, b1, b2, x, y) || pr_line_parts(s, a2, a1, b1, b2, x, y) ||
+           pr_line_parts(s, b1, b2, a1, a2, x, y) || pr_line_parts(s, b2, b1, a1, a2, x, y);
+}
+
+/* Triangles A = (e0, e1, a) and B = (e0, e1, b) sharing side e0-e1 meet
+ * along it only when, projected as in pr_apart_at_node, a and b lie
+ * strictly on opposite sides of its line (the fold test's orient3d is
+ * zero, its slowest stage, on flat parts). */
+static int pr_apart_at_side(const double *e0, const double *e1, const double *a,
+                            const double *b)
+{
+    double n[3], u[3], w[3], S[2], P[2], Q[2], R[2], oa, ob;
+    int k, ax, x, y;
+    for (k = 0; k < 3; k++) {
+        u[k] = e1[k] - e0[k];
+        w[k] = a[k] - e0[k];
+    }
+    n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
+    n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
+    n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
+    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
+    x = ax == 2 ? 0 : ax + 1;
+    y = x == 2 ? 0 : x + 1;
+    S[0] = e0[x], S[1] = e0[y], P[0] = e1[x], P[1] = e1[y];
+    Q[0] = a[x], Q[1] = a[y], R[0] = b[x], R[1] = b[y];
+    oa = gr_orient2d(S, P, Q);
+    ob = gr_orient2d(S, P, R);
+    return (oa > 0 && ob < 0) || (oa < 0 && ob > 0);
+}
+
+/* A pair sharing one node: proper when the projection parts them
+ * (pr_apart_at_node), or when either's two other nodes lie strictly on
+ * one side of the other's plane (two exact orientations instead of two
+ * segment-triangle tests); sharing a side: pr_apart_at_side. */
 int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3])
 {
     int shared = 0, i, j, ia = 0, ib = 0;
@@ -233,16 +305,33 @@ int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3
                 ia = i;
                 ib = j;
             }
+    if (shared == 2) {
+        int ka = 0, kb = 0;
+        for (i = 0; i < 3; i++) {
+            if (A[i] != B[0] && A[i] != B[1] && A[i] != B[2])
+                ka = i;
+            if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
+                kb = i;
+        }
+        if (pr_apart_at_side(xyz + 3 * (size_t)A[(ka + 1) % 3], xyz + 3 * (size_t)A[(ka + 2) % 3],
+                             xyz + 3 * (size_t)A[ka], xyz + 3 * (size_t)B[kb]))
+            return 0;
+    }
     if (shared == 1) {
         const double *a0 = xyz + 3 * (size_t)A[0], *a1 = xyz + 3 * (size_t)A[1],
                      *a2 = xyz + 3 * (size_t)A[2], *b0 = xyz + 3 * (size_t)B[0],
                      *b1 = xyz + 3 * (size_t)B[1], *b2 = xyz + 3 * (size_t)B[2];
-        double s = gr_orient3d(a0, a1, a2, xyz + 3 * (size_t)B[(ib + 1) % 3]);
-        double r = gr_orient3d(a0, a1, a2, xyz + 3 * (size_t)B[(ib + 2) % 3]);
+        const double *pa = xyz + 3 * (size_t)A[(ia + 1) % 3], *qa = xyz + 3 * (size_t)A[(ia + 2) % 3];
+        const double *pb = xyz + 3 * (size_t)B[(ib + 1) % 3], *qb = xyz + 3 * (size_t)B[(ib + 2) % 3];
+        double s, r;
+        if (pr_apart_at_node(xyz + 3 * (size_t)A[ia], pa, qa, pb, qb))
+            return 0;
+        s = gr_orient3d(a0, a1, a2, pb);
+        r = gr_orient3d(a0, a1, a2, qb);
         if ((s > 0 && r > 0) || (s < 0 && r < 0))
             return 0;
-        s = gr_orient3d(b0, b1, b2, xyz + 3 * (size_t)A[(ia + 1) % 3]);
-        r = gr_orient3d(b0, b1, b2, xyz + 3 * (size_t)A[(ia + 2) % 3]);
+        s = gr_orient3d(b0, b1, b2, pa);
+        r = gr_orient3d(b0, b1, b2, qa);
         if ((s > 0 && r > 0) || (s < 0 && r < 0))
             return 0;
     }
