@@ -1936,7 +1936,7 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
     return rc == GR_OK && m->oom ? GR_ENOMEM : rc;
 }
 
-/* ---- crossing repair ----
+/* ---- crossing repair (the front's polishing only) ----
  *
  * The facets are chords of the background: where a part is thinner than
  * the sag of its chords (a wing tip 0.01 thick meshed at 0.11:
@@ -1955,6 +1955,15 @@ static int tm_angle_pass(tm_mesh *m, int32_t *count)
  * alone: parts that interpenetrate (a pitot tube through its plate) cross
  * by design. */
 #define TM_CROSS_ROUNDS 8
+/* More pairs than this to begin with: the background itself crosses (a
+ * fuzz input's folded open sheet: the rounds of splits multiplied the
+ * facets past the replay's 600 s); no repair. */
+#define TM_CROSS_MAX 500
+/* The search gives up after 32 box pairs per facet (the alike neighbours
+ * skipped, a mesh has about 13 per facet):
+ * the same fuzz input's facets all met in one box (6230 facets, 19 M
+ * pairs of exact tests on huge coordinates). */
+#define TM_CROSS_GAVE_UP 2
 
 typedef struct tm_xq {
     const double *xyz;
@@ -1963,6 +1972,7 @@ typedef struct tm_xq {
     const int32_t *part; /* per node: its part's root */
     double *n;           /* per packed facet: its normal */
     uint8_t *bad;        /* per packed facet */
+    double budget;       /* pairs of boxes left to look at */
     int32_t npair;
 } tm_xq;
 
@@ -1990,6 +2000,8 @@ static int tm_cross_visit(void *user, int32_t t, int32_t u)
 {
     tm_xq *q = (tm_xq *)user;
     const int32_t *A = q->tri + 3 * (size_t)t, *B = q->tri + 3 * (size_t)u;
+    if (--q->budget < 0)
+        return TM_CROSS_GAVE_UP;
     if (q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
         !(gr_tri_pair_crosses(q->xyz, A, B) || gr_tri_pair_crosses(q->xyzf, A, B)))
         return 0;
@@ -2058,8 +2070,14 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     q.n = nrm;
     q.bad = flag;
     q.npair = 0;
+    q.budget = 32.0 * n + 1e4;
     if (rc == GR_OK && n > 0)
         rc = gr_tri_box_pairs(m->ctx, xyz, tri, n, tm_cross_visit, &q);
+    if (rc == TM_CROSS_GAVE_UP) { /* no repair: as if none crossed */
+        rc = GR_OK;
+        q.npair = 0;
+        memset(flag, 0, (size_t)n);
+    }
     for (t = 0; t < n && rc == GR_OK; t++)
         if (flag[t])
             rc = gr_vec_push_i32(m->ctx, bad, id[t]);
@@ -2156,7 +2174,8 @@ static int tm_cross_repair(tm_mesh *m, int32_t *left)
          * walls on the same nodes) are given up; a round may make a few
          * (wbn at diag/10, the remesher's: 20 pairs, then 0 after 34
          * splits) */
-        if (rc != GR_OK || npair == 0 || round == TM_CROSS_ROUNDS || npair > 2 * first + 8)
+        if (rc != GR_OK || npair == 0 || round == TM_CROSS_ROUNDS || npair > 2 * first + 8 ||
+            first > TM_CROSS_MAX || nsplit > 8 * first + 64)
             break;
         tm_cross_box(m, &bad, box);
         for (i = 0; i < bad.n && rc == GR_OK; i++) {
@@ -2274,7 +2293,7 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
 {
     tm_mesh m;
     gr_vec pend;
-    int32_t it, changes = 1, left;
+    int32_t it, changes = 1;
     int rc;
     tm_setup(&m, ctx, bg, sf);
     gr_vec_init(&pend, sizeof(tm_pend));
@@ -2301,8 +2320,6 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
         if (polish && changes == 0)
             break;
     }
-    if (rc == GR_OK)
-        rc = tm_cross_repair(&m, &left);
     if (rc == GR_OK)
         rc = tm_output(&m, out, nleft);
     tm_release(&m);
