@@ -666,12 +666,13 @@ typedef struct gr_surf_opts {
                                 onto it (NULL: none) */
     int32_t iterations;   /* improvement sweeps (0: 6 with the front, 12
                              with the remesher) */
-    int32_t method;       /* GR_SURF_* triangulation method (0: the remesher) */
+    int32_t method;       /* GR_SURF_* triangulation method (0: the front) */
 } gr_surf_opts;
 
-/* gr_surf_opts.method: local operations on the background (remesh, the
- * default) or a direct advancing front from the ridges (front, Ito and
- * Nakahashi; a patch it cannot close hands the surface to the remesher). */
+/* gr_surf_opts.method: a direct advancing front from the ridges (front,
+ * Ito and Nakahashi, the default; a patch it cannot close, or a polished
+ * mesh that still crosses itself, hands the surface to the remesher) or
+ * local operations on the background (remesh). */
 enum { GR_SURF_DEFAULT = 0, GR_SURF_REMESH = 1, GR_SURF_FRONT = 2 };
 
 typedef struct gr_surf_report {

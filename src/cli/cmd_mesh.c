@@ -36,7 +36,7 @@ static void cmesh_usage(FILE *f)
             "  --feature_angle deg   surface ridges (default 40)\n"
             "  --merge_tol d         first merge wall nodes closer than d (model units):\n"
             "                        trailing-edge strips thinner than the mesh should see\n"
-            "  --surface_method m    remesh or front (default remesh; see graft surf)\n"
+            "  --surface_method m    front or remesh (default front; see graft surf)\n"
             "  --report R.txt        where the report goes (default MESH.report)\n"
             "  --progress            show progress on stderr even when not a terminal\n"
             "Flags override the parameter file.  Exit 0: mesh written and valid; 1:\n"

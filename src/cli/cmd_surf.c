@@ -17,9 +17,10 @@ static void surf_usage(FILE *f)
             "  --box x0,y0,z0,x1,y1,z1,h   size at most h in this box (repeatable)\n"
             "  --ridges D.txt        ridge node table: lines 'zoneA zoneB [x1|y2|z3] nodes'\n"
             "  --original C.stl      project the final nodes onto this geometry\n"
-            "  --iterations n        improvement sweeps (default 12)\n"
-            "  --method front|remesh advancing front from the ridges, or local operations\n"
-            "                        on the background (default remesh)\n"
+            "  --iterations n        improvement sweeps (default 6 with the front, 12\n"
+            "                        with the remesher)\n"
+            "  --method front|remesh advancing front from the ridges (default), or local\n"
+            "                        operations on the background\n"
             "  --merge-tol d         first merge background nodes closer than d (model units)\n"
             "  --progress            show progress on stderr even when not a terminal\n");
 }

@@ -234,12 +234,14 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         rc = surf_say_sharp(ctx, &bg);
     gr_log(ctx, GR_LOG_DEBUG, "surf: size field (%g to %g) and ridges done at %.3f s",
            rc == GR_OK ? sf.hmin : 0.0, rc == GR_OK ? sf.hmax : 0.0, gr_time_now() - t0);
-    /* The remesher is the default: on a flat plate the front's almost
-     * regular triangles make the tetrahedral front three times slower and
-     * leave a flat sliver (graft mesh of the vg plate at 0.08: front 59 s
-     * and 0.00 degrees against 20 s and 11.9). */
+    /* The front is the default (issue 4's direct advancing front).  Its
+     * almost regular triangles on a flat plate once slowed the tetrahedral
+     * front threefold and left a flat sliver there; since f4c2886 (closing
+     * 4-face cavities first, no star-fill point beside a node) the vg plate
+     * at 0.08 takes 22.8 s CPU and 15.7 degrees against the remesher
+     * surface's 21.3 s and 11.9. */
     if (o.method == GR_SURF_DEFAULT)
-        o.method = GR_SURF_REMESH;
+        o.method = GR_SURF_FRONT;
     if (rc == GR_OK && o.method == GR_SURF_FRONT) {
         rc = gr_front_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 6, out,
                           &nleft);
