@@ -236,6 +236,24 @@ static int pr_line_parts(const double *s, const double *p, const double *q, cons
     return o > 0 ? o1 < 0 && o2 < 0 : o1 > 0 && o2 > 0;
 }
 
+/* The two axes kept when triangle (o, p, q) is projected along the axis
+ * of its normal's largest component (x, y in cyclic order). */
+static void pr_drop_axes(const double *o, const double *p, const double *q, int *x, int *y)
+{
+    double n[3], u[3], w[3];
+    int k, ax;
+    for (k = 0; k < 3; k++) {
+        u[k] = p[k] - o[k];
+        w[k] = q[k] - o[k];
+    }
+    n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
+    n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
+    n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
+    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
+    *x = ax == 2 ? 0 : ax + 1;
+    *y = *x == 2 ? 0 : *x + 1;
+}
+
 /* Triangles A = (s, a1, a2) and B = (s, b1, b2) sharing node s only meet
  * at s when, projected along the axis A's normal is longest on (A's
  * projection exactly non-degenerate: the projection is one-to-one on A),
@@ -246,18 +264,9 @@ static int pr_line_parts(const double *s, const double *p, const double *q, cons
 static int pr_apart_at_node(const double *s, const double *a1, const double *a2,
                             const double *b1, const double *b2)
 {
-    double n[3], u[3], w[3], S[2], P[2], Q[2];
-    int k, ax, x, y;
-    for (k = 0; k < 3; k++) {
-        u[k] = a1[k] - s[k];
-        w[k] = a2[k] - s[k];
-    }
-    n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
-    n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
-    n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
-    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
-    x = ax == 2 ? 0 : ax + 1;
-    y = x == 2 ? 0 : x + 1;
+    double S[2], P[2], Q[2];
+    int x, y;
+    pr_drop_axes(s, a1, a2, &x, &y);
     S[0] = s[x], S[1] = s[y], P[0] = a1[x], P[1] = a1[y], Q[0] = a2[x], Q[1] = a2[y];
     if (gr_orient2d(S, P, Q) == 0)
         return 0;
@@ -272,18 +281,9 @@ static int pr_apart_at_node(const double *s, const double *a1, const double *a2,
 static int pr_apart_at_side(const double *e0, const double *e1, const double *a,
                             const double *b)
 {
-    double n[3], u[3], w[3], S[2], P[2], Q[2], R[2], oa, ob;
-    int k, ax, x, y;
-    for (k = 0; k < 3; k++) {
-        u[k] = e1[k] - e0[k];
-        w[k] = a[k] - e0[k];
-    }
-    n[0] = fabs(u[1] * w[2] - u[2] * w[1]);
-    n[1] = fabs(u[2] * w[0] - u[0] * w[2]);
-    n[2] = fabs(u[0] * w[1] - u[1] * w[0]);
-    ax = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
-    x = ax == 2 ? 0 : ax + 1;
-    y = x == 2 ? 0 : x + 1;
+    double S[2], P[2], Q[2], R[2], oa, ob;
+    int x, y;
+    pr_drop_axes(e0, e1, a, &x, &y);
     S[0] = e0[x], S[1] = e0[y], P[0] = e1[x], P[1] = e1[y];
     Q[0] = a[x], Q[1] = a[y], R[0] = b[x], R[1] = b[y];
     oa = gr_orient2d(S, P, Q);

@@ -630,12 +630,22 @@ static int aft_faces_ok(gr_aft *a, aft_tetc *C)
     return 1;
 }
 
+/* Exactly: x in the closed tetrahedron t (on or inside every face). */
+static int aft_tet_holds(const gr_aft *a, const int32_t *t, const double *x)
+{
+    static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    int k, in = 1;
+    for (k = 0; k < 4 && in; k++)
+        in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]), AFT_X(a, t[of[k][2]]),
+                         x) >= 0;
+    return in;
+}
+
 /* No queried front node in the closed tetrahedron (other than its own):
  * a node outside its box or certainly outside a face plane is out; the
  * rest go exact. */
 static int aft_nodes_ok(gr_aft *a, aft_tetc *C)
 {
-    static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
     const int32_t *t = C->t;
     const int32_t *qn = (const int32_t *)a->qnode.data;
     const double *x0 = AFT_X(a, t[0]), *x1 = AFT_X(a, t[1]), *x2 = AFT_X(a, t[2]);
@@ -652,7 +662,6 @@ static int aft_nodes_ok(gr_aft *a, aft_tetc *C)
     for (q = 0; q < a->qnode.n; q++) {
         int32_t n = qn[q];
         const double *x = AFT_X(a, n);
-        int k, in = 1;
         if ((x[0] < lo[0]) | (x[0] > hi[0]) | (x[1] < lo[1]) | (x[1] > hi[1]) |
             (x[2] < lo[2]) | (x[2] > hi[2]))
             continue;
@@ -660,10 +669,7 @@ static int aft_nodes_ok(gr_aft *a, aft_tetc *C)
             continue;
         if (aft_node_code(a, C, n) & 0xfu)
             continue;
-        for (k = 0; k < 4 && in; k++)
-            in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]),
-                             AFT_X(a, t[of[k][2]]), x) >= 0;
-        if (in)
+        if (aft_tet_holds(a, t, x))
             return 0;
     }
     return 1;
@@ -674,19 +680,14 @@ static int aft_nodes_ok(gr_aft *a, aft_tetc *C)
  * certainly outside a face plane. */
 static int aft_fresh_ok(gr_aft *a, const aft_tetc *C)
 {
-    static const int of[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
     const int32_t *t = C->t;
-    int i, k;
+    int i;
     for (i = 0; i < C->nfresh; i++) {
         int32_t n = C->fresh[i];
         const double *x = AFT_X(a, n);
-        int in = 1;
         if (C->node[n].code & 0xfu)
             continue;
-        for (k = 0; k < 4 && in; k++)
-            in = gr_orient3d(AFT_X(a, t[of[k][0]]), AFT_X(a, t[of[k][1]]),
-                             AFT_X(a, t[of[k][2]]), x) >= 0;
-        if (in)
+        if (aft_tet_holds(a, t, x))
             return 0;
     }
     return 1;
