@@ -23,8 +23,6 @@
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 #define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
 #define LAY_FIT_QUIET 1e-7  /* misfit (first heights) of a face left resting */
-#define LAY_FIT_WINDOW 50   /* sweeps over which the busy faces must fall */
-#define LAY_FIT_STALL 0.1   /* by this share, else the sweeps stop */
 #define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
 
 static double lay_dot(const double *a, const double *b)
@@ -399,27 +397,16 @@ static int lay_balance_scale(lay_state *S, const int32_t *start, const int32_t *
  * busy face moves one of its corners: after the first sweeps most faces
  * are met and the misfit left is local (vg --plate: 10% of the faces
  * above 1e-6 after 200 sweeps, 1% above 1e-4), and those sweeps went on
- * over every face to the 500th.  Sweeps also stop when the busy faces
- * stall (fewer than LAY_FIT_STALL of them come to rest in LAY_FIT_WINDOW
- * sweeps, after LAY_FIT_WINDOW): on tcad-wing.stl at surface size 2 (106 k
- * faces) 70% of the faces were still above LAY_FIT_QUIET after 500 sweeps,
- * 17 s of the layers' 18, with every first height within 1% after 100.
- * busy: nf, moved: ncol scratch. */
+ * over every face to the 500th.  busy: nf, moved: ncol scratch. */
 static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const double *tau,
                            uint8_t *busy, int32_t *moved)
 {
-    int32_t f, it, nbusy = S->nf, nbusy_then = S->nf;
+    int32_t f, it;
     int k, q;
     memset(busy, 1, (size_t)S->nf);
     memset(moved, 0, (size_t)S->ncol * sizeof *moved);
     for (it = 0; it < LAY_FIT_IT; it++) {
         double worst = 0;
-        if (it % LAY_FIT_WINDOW == 0) {
-            if (it > LAY_FIT_WINDOW && nbusy > (1 - LAY_FIT_STALL) * nbusy_then)
-                break;
-            nbusy_then = nbusy;
-        }
-        nbusy = 0;
         for (f = 0; f < S->nf; f++) {
             const double *n = S->fn + 3 * f;
             const int32_t *fc = S->corner_col + 3 * f;
@@ -460,7 +447,6 @@ static void lay_fit_sweeps(lay_state *S, double *v, const double *w, const doubl
                     u[q] += lam * pn[k][q];
             }
             if (r > LAY_FIT_QUIET) {
-                nbusy++;
                 busy[f] = 1;
                 moved[fc[0]] = moved[fc[1]] = moved[fc[2]] = it + 1;
             }
