@@ -71,7 +71,7 @@ test: tests-build
 
 check:
 	@$(MAKE) --no-print-directory BUILD=$(BUILD)-check CC=$(CC) \
-	  OPT="-O1" EXTRA_CFLAGS="-DGRAFT_NO_SIMD -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all $(EXTRA_CFLAGS)" \
+	  OPT="-O1" EXTRA_CFLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all $(EXTRA_CFLAGS)" \
 	  LDFLAGS="-fsanitize=address,undefined" test
 
 static:

@@ -7,10 +7,6 @@
 #include <math.h>
 #include <string.h>
 #include "core/ctx.h"
-#if (defined(__SSE2__) || defined(_M_X64)) && !defined(GRAFT_NO_SIMD)
-#include <emmintrin.h> /* the box tests, 4 lanes at once */
-#define AFT_FRONT_SSE 1
-#endif
 
 /* ---------------- loose octree ---------------- */
 
@@ -216,7 +212,6 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
     AFT_C(a, 0)->live--;
 }
 
-#ifndef AFT_FRONT_SSE
 /* Float box [flo, fhi] against the query box [lo, hi] (float, rounded
  * outwards): 1 when apart. */
 static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, const float *hi)
@@ -225,7 +220,6 @@ static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, c
     return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
            (flo[2] > hi[2]) | (fhi[2] < lo[2]);
 }
-#endif
 
 #if defined(__GNUC__) || defined(__clang__)
 #define AFT_PREFETCH(p) __builtin_prefetch(p)
@@ -242,14 +236,9 @@ static int aft_low_bit(unsigned x)
 }
 #endif
 
-/* The query box [lo, hi] (float, rounded outwards) and, with SSE, its
- * lanes as the entry and group tests read them (built once per query). */
+/* The query box [lo, hi] (float, rounded outwards), built once per query. */
 typedef struct aft_qbox {
     float lo[3], hi[3];
-#ifdef AFT_FRONT_SSE
-    __m128 elo, ehi;       /* lo[0..2], -inf and hi[0..2], +inf */
-    __m128 blo[3], bhi[3]; /* lo[j], hi[j] in every lane */
-#endif
 } aft_qbox;
 
 static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
@@ -258,15 +247,7 @@ static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
     for (j = 0; j < 3; j++) {
         Q->lo[j] = lo[j];
         Q->hi[j] = hi[j];
-#ifdef AFT_FRONT_SSE
-        Q->blo[j] = _mm_set1_ps(lo[j]);
-        Q->bhi[j] = _mm_set1_ps(hi[j]);
-#endif
     }
-#ifdef AFT_FRONT_SSE
-    Q->elo = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
-    Q->ehi = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
-#endif
 }
 
 /* The entries of a cell whose boxes meet Q; their nodes' records
@@ -283,15 +264,7 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
     /* written always, kept when it meets the box: no branch to mispredict
      * (about half the entries scanned are kept) */
     for (; e < end; e++) {
-#ifdef AFT_FRONT_SSE
-        /* lanes lo[0..2], hi[0] against the query's hi and hi[0..2], f
-         * against its lo; the fourth lanes never count (+-inf) */
-        __m128 off = _mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(e->lo), Q->ehi),
-                               _mm_cmplt_ps(_mm_loadu_ps(e->hi), Q->elo));
-        int keep = _mm_movemask_ps(off) == 0;
-#else
         int keep = !aft_fbox_apart(e->lo, e->hi, Q->lo, Q->hi);
-#endif
         out[nf] = *e;
         AFT_PREFETCH(&node[e->v[0]]);
         AFT_PREFETCH(&node[e->v[1]]);
@@ -348,24 +321,12 @@ static unsigned aft_group_hits(const gr_aft_group *G, const aft_qbox *Q)
 {
     unsigned bits = 0;
     int k;
-#ifdef AFT_FRONT_SSE
-    for (k = 0; k < 8; k += 4) {
-        __m128 m = _mm_castsi128_ps(
-                _mm_cmpgt_epi32(_mm_loadu_si128((const __m128i *)&G->live[k]), _mm_setzero_si128()));
-        int j;
-        for (j = 0; j < 3; j++)
-            m = _mm_and_ps(m, _mm_and_ps(_mm_cmple_ps(_mm_loadu_ps(&G->lo[j][k]), Q->bhi[j]),
-                                         _mm_cmpge_ps(_mm_loadu_ps(&G->hi[j][k]), Q->blo[j])));
-        bits |= (unsigned)_mm_movemask_ps(m) << k;
-    }
-#else
     const float *lo = Q->lo, *hi = Q->hi;
     for (k = 0; k < 8; k++)
         bits |= (unsigned)((G->live[k] > 0) & (G->lo[0][k] <= hi[0]) & (G->hi[0][k] >= lo[0]) &
                            (G->lo[1][k] <= hi[1]) & (G->hi[1][k] >= lo[1]) &
                            (G->lo[2][k] <= hi[2]) & (G->hi[2][k] >= lo[2]))
                 << k;
-#endif
     return bits;
 }
 

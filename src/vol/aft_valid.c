@@ -7,10 +7,6 @@
 
 #include <math.h>
 #include <string.h>
-#if (defined(__SSE2__) || defined(_M_X64)) && !defined(GRAFT_NO_SIMD)
-#include <emmintrin.h> /* the box tests, 4 lanes at once; plane sides, 2 */
-#define AFT_VALID_SSE 1
-#endif
 
 double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3)
 {
@@ -162,13 +158,7 @@ static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
         b[j] = x1[j] - x0[j];
         c[j] = x2[j] - x0[j];
     }
-    P->a = x0;
-    P->n[0] = b[1] * c[2] - b[2] * c[1];
-    P->n[1] = b[2] * c[0] - b[0] * c[2];
-    P->n[2] = b[0] * c[1] - b[1] * c[0];
-    P->perm[0] = fabs(b[1] * c[2]) + fabs(b[2] * c[1]);
-    P->perm[1] = fabs(b[2] * c[0]) + fabs(b[0] * c[2]);
-    P->perm[2] = fabs(b[0] * c[1]) + fabs(b[1] * c[0]);
+    aft_plane_edges(x0, b, c, P);
 }
 
 /* The filter's sign of n . d with d = x - a (computed by the caller):
@@ -273,11 +263,6 @@ typedef struct aft_tetc {
     aft_plane P[4];
     float tlo[3], thi[3];
     float lo[3][3], hi[3][3];
-#ifdef AFT_VALID_SSE
-    __m128 vtlo, vthi;     /* tlo, thi as aft_ent_off reads them */
-    __m128 vlo[3], vhi[3];
-    __m128d pn[2][3], pp[2][3]; /* n and perm of planes (1, 2) and (3, 0), per axis */
-#endif
     gr_aft_node *node;     /* a->node (their codes) */
     uint32_t stamp;        /* a->cstamp */
     int nfresh;            /* nodes given a code for this candidate (their first */
@@ -321,45 +306,6 @@ static int aft_codes_one_side(const uint32_t *cw, int i)
     return 1;
 }
 
-#ifdef AFT_VALID_SSE
-/* The pos and neg bits of aft_side_d for the plane pair in the lanes of
- * n, perm with d in the lanes of dx, dy, dz (the same operations in the
- * same order: the same bits). */
-static inline void aft_side_pair(const __m128d *n, const __m128d *perm, __m128d dx, __m128d dy,
-                                 __m128d dz, int *pos, int *neg)
-{
-    const __m128d sign = _mm_set1_pd(-0.0);
-    __m128d v = _mm_add_pd(_mm_add_pd(_mm_mul_pd(n[0], dx), _mm_mul_pd(n[1], dy)),
-                           _mm_mul_pd(n[2], dz));
-    __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(perm[0], _mm_andnot_pd(sign, dx)),
-                                      _mm_mul_pd(perm[1], _mm_andnot_pd(sign, dy))),
-                           _mm_mul_pd(perm[2], _mm_andnot_pd(sign, dz)));
-    __m128d ok = _mm_cmpgt_pd(b, _mm_set1_pd(AFT_FILTER_TINY));
-    b = _mm_mul_pd(b, _mm_set1_pd(AFT_FILTER_EPS));
-    *pos = _mm_movemask_pd(_mm_and_pd(ok, _mm_cmpgt_pd(v, b)));
-    *neg = _mm_movemask_pd(_mm_and_pd(ok, _mm_cmplt_pd(v, _mm_xor_pd(b, sign))));
-}
-
-static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
-{
-    const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
-    double d00 = x[0] - x0[0], d01 = x[1] - x0[1], d02 = x[2] - x0[2];
-    double d10 = x[0] - x1[0], d11 = x[1] - x1[1], d12 = x[2] - x1[2];
-    int pa, na, pb, nb;
-    uint32_t m;
-    aft_side_pair(C->pn[0], C->pp[0], _mm_set1_pd(d00), _mm_set1_pd(d01), _mm_set1_pd(d02), &pa,
-                  &na);
-    aft_side_pair(C->pn[1], C->pp[1], _mm_setr_pd(d00, d10), _mm_setr_pd(d01, d11),
-                  _mm_setr_pd(d02, d12), &pb, &nb);
-    /* lanes: planes 1, 2 and 3, 0 */
-    m = (uint32_t)(pa << 1 | (pb & 1) << 3 | pb >> 1) |
-        (uint32_t)(na << 1 | (nb & 1) << 3 | nb >> 1) << 4;
-    if (C->nfresh < AFT_FRESH)
-        C->fresh[C->nfresh] = v;
-    C->nfresh++;
-    return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
-}
-#else
 static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
 {
     const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
@@ -383,7 +329,6 @@ static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
     C->nfresh++;
     return C->node[v].code = C->stamp << AFT_CODE_SHIFT | m;
 }
-#endif
 
 static inline uint32_t aft_node_code(const gr_aft *a, aft_tetc *C, int32_t v)
 {
@@ -465,25 +410,6 @@ static int aft_same_cycle(const int32_t *u, const int32_t *w)
     return 0;
 }
 
-#ifdef AFT_VALID_SSE
-/* The query box [lo, hi] for aft_ent_off (fourth lanes -inf, +inf). */
-static void aft_vbox(const float *lo, const float *hi, __m128 *vlo, __m128 *vhi)
-{
-    *vlo = _mm_setr_ps(lo[0], lo[1], lo[2], -HUGE_VALF);
-    *vhi = _mm_setr_ps(hi[0], hi[1], hi[2], HUGE_VALF);
-}
-
-/* 1 when the box of entry F is apart from [vlo, vhi]: lanes lo[0..2],
- * hi[0] against vhi, and hi[0..2], f against vlo (the fourth lanes never
- * count). */
-static inline int aft_ent_off(const gr_aft_ent *F, __m128 vlo, __m128 vhi)
-{
-    return _mm_movemask_ps(_mm_or_ps(_mm_cmpgt_ps(_mm_loadu_ps(F->lo), vhi),
-                                     _mm_cmplt_ps(_mm_loadu_ps(F->hi), vlo))) != 0;
-}
-#define AFT_TET_OFF(F, C) aft_ent_off(F, (C)->vtlo, (C)->vthi)
-#define AFT_NEW_OFF(F, C, i) aft_ent_off(F, (C)->vlo[i], (C)->vhi[i])
-#else
 static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
 {
     /* | rather than ||: no branch to mispredict */
@@ -492,7 +418,6 @@ static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, con
 }
 #define AFT_TET_OFF(F, C) aft_fbox_off((F)->lo, (F)->hi, (C)->tlo, (C)->thi)
 #define AFT_NEW_OFF(F, C, i) aft_fbox_off((F)->lo, (F)->hi, (C)->lo[i], (C)->hi[i])
-#endif
 
 /* Does front face F (not the base, its box meeting the tet's) clash with
  * a new face of candidate C?  A front face on
@@ -570,11 +495,6 @@ static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
         C->lo[2][j] = l01 < lo[3][j] ? l01 : lo[3][j];
         C->hi[2][j] = h01 > hi[3][j] ? h01 : hi[3][j];
     }
-#ifdef AFT_VALID_SSE
-    aft_vbox(C->tlo, C->thi, &C->vtlo, &C->vthi);
-    for (i = 0; i < 3; i++)
-        aft_vbox(C->lo[i], C->hi[i], &C->vlo[i], &C->vhi[i]);
-#endif
 }
 
 static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)
@@ -602,14 +522,6 @@ static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft
     aft_plane_edges(x0, e1, e3, &C->P[2]);
     aft_plane_edges(x0, e2, e1, &C->P[3]);
     aft_tetc_boxes(a, C);
-#ifdef AFT_VALID_SSE
-    for (i = 0; i < 3; i++) {
-        C->pn[0][i] = _mm_setr_pd(C->P[1].n[i], C->P[2].n[i]);
-        C->pp[0][i] = _mm_setr_pd(C->P[1].perm[i], C->P[2].perm[i]);
-        C->pn[1][i] = _mm_setr_pd(C->P[3].n[i], C->P[0].n[i]);
-        C->pp[1][i] = _mm_setr_pd(C->P[3].perm[i], C->P[0].perm[i]);
-    }
-#endif
 }
 
 /* New faces of C against the queried front faces. */
