@@ -480,6 +480,11 @@ enum {
     GR_ISSUE_SURF_MULTI_EDGE,  /* surface: edge of three or more faces */
     GR_ISSUE_SURF_ORIENT,      /* surface: two faces run along an edge the same way */
     GR_ISSUE_SURF_DEGENERATE,  /* surface: zero-area triangle (exact) or repeated node */
+    GR_ISSUE_SURF_CROSSING,    /* surface: two triangles of one connected part meet other
+                                  than at shared nodes and edges (exact; a pair each) */
+    GR_ISSUE_SURF_OVERLAP,     /* surface: triangles of two parts (not joined through
+                                  shared nodes) cross: interpenetrating solids, which
+                                  graft mesh joins by a union (warning) */
     GR_ISSUE_COUNT
 };
 

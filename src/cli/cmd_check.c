@@ -49,6 +49,8 @@ static const char *ccheck_issue_text(int issue)
     case GR_ISSUE_SURF_MULTI_EDGE: return "edges of three or more faces";
     case GR_ISSUE_SURF_ORIENT: return "edges run the same way by two faces";
     case GR_ISSUE_SURF_DEGENERATE: return "degenerate faces";
+    case GR_ISSUE_SURF_CROSSING: return "crossing triangle pairs in one part";
+    case GR_ISSUE_SURF_OVERLAP: return "crossing triangle pairs of two parts";
     default: return "?";
     }
 }
@@ -56,7 +58,7 @@ static const char *ccheck_issue_text(int issue)
 /* Issues worth a line even when zero, for this kind of mesh. */
 static int ccheck_relevant(int issue, int surface)
 {
-    int surf_issue = issue >= GR_ISSUE_SURF_OPEN_EDGE && issue <= GR_ISSUE_SURF_DEGENERATE;
+    int surf_issue = issue >= GR_ISSUE_SURF_OPEN_EDGE && issue <= GR_ISSUE_SURF_OVERLAP;
     int common = issue == GR_ISSUE_DUP_NODE || issue == GR_ISSUE_ORPHAN_NODE ||
                  issue == GR_ISSUE_ZONE_UNTYPED;
     return common || (surface ? surf_issue : !surf_issue);

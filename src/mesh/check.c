@@ -56,7 +56,8 @@ static const char *const chk_issue_names[GR_ISSUE_COUNT] = {
     "inverted",        "face_same_orient", "face_mismatch",  "face_multi",
     "open_face",       "bface_flipped",    "bface_orphan",   "bface_dup",
     "bface_interior",  "dup_node",         "orphan_node",    "zone_untyped",
-    "surf_open_edge",  "surf_multi_edge",  "surf_orient",    "surf_degenerate"};
+    "surf_open_edge",  "surf_multi_edge",  "surf_orient",    "surf_degenerate",
+    "surf_crossing",   "surf_overlap"};
 
 const char *gr_check_issue_name(int issue)
 {
@@ -68,6 +69,7 @@ int gr_check_issue_fatal(int issue, int allow_open)
     switch (issue) {
     case GR_ISSUE_BFACE_INTERIOR:
     case GR_ISSUE_ZONE_UNTYPED:
+    case GR_ISSUE_SURF_OVERLAP: /* interpenetrating solids: graft mesh joins them */
         return 0;
     case GR_ISSUE_OPEN_FACE:
     case GR_ISSUE_SURF_OPEN_EDGE: /* a half model open in its symmetry plane */
@@ -760,6 +762,69 @@ static int chk_edge_cmp(const void *pa, const void *pb)
     return a->code < b->code ? -1 : a->code > b->code;
 }
 
+/* ---- surface crossings ---- */
+
+typedef struct chk_cross {
+    const chk_state *S;
+    chk_acc *a;
+    int32_t *part; /* a node's part: union-find over the faces' nodes */
+} chk_cross;
+
+static int32_t chk_part_root(int32_t *p, int32_t x)
+{
+    while (p[x] != x) {
+        p[x] = p[p[x]];
+        x = p[x];
+    }
+    return x;
+}
+
+static void chk_part_join(int32_t *p, const int32_t *c, int nv)
+{
+    int k;
+    for (k = 1; k < nv; k++) {
+        int32_t x = chk_part_root(p, c[0]), y = chk_part_root(p, c[k]);
+        if (x != y)
+            p[x < y ? y : x] = x < y ? x : y;
+    }
+}
+
+static void chk_cross_pair(void *user, int32_t t, int32_t u)
+{
+    chk_cross *c = (chk_cross *)user;
+    const int32_t *tri = c->S->m->tri;
+    int same = chk_part_root(c->part, tri[3 * (size_t)t]) == chk_part_root(c->part, tri[3 * (size_t)u]);
+    chk_note_bface(c->S, c->a, same ? GR_ISSUE_SURF_CROSSING : GR_ISSUE_SURF_OVERLAP, 1, t);
+}
+
+/* Triangle pairs that meet other than at shared nodes and edges (exact,
+ * gr_surface_crossing_pairs), told apart by whether the two lie in one
+ * connected part (faces joined through shared nodes). */
+static int chk_surf_crossings(const chk_state *S, chk_acc *a)
+{
+    const gr_mesh *m = S->m;
+    chk_cross c;
+    int64_t n;
+    int32_t v, fa, fb;
+    int rc;
+    if (m->ntri < 2)
+        return GR_OK;
+    c.S = S;
+    c.a = a;
+    c.part = (int32_t *)gr_alloc(S->ctx, (size_t)m->nnode + 1, sizeof *c.part);
+    if (!c.part)
+        return GR_ENOMEM;
+    for (v = 0; v < m->nnode; v++)
+        c.part[v] = v;
+    for (v = 0; v < m->ntri; v++)
+        chk_part_join(c.part, m->tri + 3 * (size_t)v, 3);
+    for (v = 0; v < m->nquad; v++)
+        chk_part_join(c.part, m->quad + 4 * (size_t)v, 4);
+    rc = gr_surface_crossing_pairs(S->ctx, m, chk_cross_pair, &c, &n, &fa, &fb);
+    gr_free(S->ctx, c.part);
+    return rc;
+}
+
 /* Edges of the faces bucketed by their smaller node; an entry is
  * face * 4 + edge (faces: triangles then quads). */
 static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
@@ -861,6 +926,7 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
     gr_free(S->ctx, start);
     gr_free(S->ctx, ent);
     gr_free(S->ctx, ed);
+    GR_TRY(chk_surf_crossings(S, a));
     /* degenerate faces and quality */
     for (f = 0; f < nf; f++) {
         int tri = f < m->ntri;

@@ -612,6 +612,66 @@ static void test_surface(void)
 
 /* High-valence nodes (buckets past the insertion-sort size): a ring of
  * tetrahedra around one axis edge, and a bipyramid surface. */
+/* Two tetrahedron surfaces, the second's corners at b[0..11] (its first
+ * corner the first's node 0 when shared).  Both oriented outward. */
+static void build_two_tets(gr_ctx *ctx, gr_mesh *m, const double b[12], int shared)
+{
+    static const int32_t tri[12] = {0, 2, 1, 0, 1, 3, 1, 2, 3, 0, 3, 2};
+    int32_t i, nb = shared ? 3 : 4, off = shared ? 3 : 4;
+    build_tet_surface(ctx, m);
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->xyz, (size_t)(12 + 3 * nb), sizeof(double)));
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->tri, 24, sizeof(int32_t)));
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->tri_zone, 8, sizeof(int32_t)));
+    memcpy(m->xyz + 12, b + 3 * (4 - nb), (size_t)(3 * nb) * sizeof(double));
+    for (i = 0; i < 12; i++)
+        m->tri[12 + i] = shared && tri[i] == 0 ? 0 : tri[i] + off;
+    for (i = 4; i < 8; i++)
+        m->tri_zone[i] = 1;
+    m->nnode = 4 + nb;
+    m->ntri = 8;
+}
+
+/* Crossing triangles: within one part (joined through a shared node) an
+ * error, between two separate parts (interpenetrating solids) a warning;
+ * touching at a node only is neither. */
+static void test_surface_crossings(void)
+{
+    static const double apart[12] = {2, 0, 0, 3, 0, 0, 2, 1, 0, 2, 0, 1};
+    static const double through[12] = {0.2, 0.2, 0.2, 1.2, 0.2, 0.2, 0.2, 1.2, 0.2,
+                                       0.2, 0.2, 1.2};
+    static const double fan[12] = {0, 0, 0, 0.8, 0.3, 0.3, 0.3, 0.8, 0.3, 0.3, 0.3, 0.8};
+    static const double outside[12] = {0, 0, 0, -1, 0, 0, 0, -1, 0, 0, 0, -1};
+    gr_ctx *ctx;
+    gr_mesh m;
+    gr_check_report r;
+    gr_ctx_create(&ctx);
+    build_two_tets(ctx, &m, apart, 0);
+    expect_only(ctx, &m, -1, 0, 1, &r);
+    gr_mesh_free(ctx, &m);
+    build_two_tets(ctx, &m, through, 0);
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &r));
+    GR_CHECK_EQ(r.valid, 1);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_CROSSING], 0);
+    GR_CHECK(r.issue[GR_ISSUE_SURF_OVERLAP] > 0);
+    GR_CHECK_EQ(r.fatal[GR_ISSUE_SURF_OVERLAP], 0);
+    gr_mesh_free(ctx, &m);
+    build_two_tets(ctx, &m, fan, 1);
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &r));
+    GR_CHECK_EQ(r.valid, 0);
+    GR_CHECK(r.issue[GR_ISSUE_SURF_CROSSING] > 0);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_OVERLAP], 0);
+    GR_CHECK(r.nlisted > 0 && r.listed[0].issue == GR_ISSUE_SURF_CROSSING);
+    gr_mesh_free(ctx, &m);
+    /* the same node shared by a tetrahedron on the other side: a surface
+     * pinched at one node, which crosses nothing */
+    build_two_tets(ctx, &m, outside, 1);
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &r));
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_CROSSING], 0);
+    GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_OVERLAP], 0);
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 static void test_high_valence(void)
 {
     gr_ctx *ctx;
@@ -715,7 +775,7 @@ static void test_alloc_failures(void)
 {
     gr_ctx *ctx, *mk;
     gr_mesh m, s;
-    gr_check_report r;
+    gr_check_report r, ref;
     long k, n;
     int which;
     gr_ctx_create(&mk);
@@ -726,7 +786,7 @@ static void test_alloc_failures(void)
         tc_fail_at = -1;
         tc_calls = 0;
         gr_ctx_create_with(&ctx, tc_failing_realloc, NULL);
-        GR_CHECK_OK(ctx, gr_mesh_check(ctx, mm, NULL, &r));
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, mm, NULL, &ref));
         gr_ctx_destroy(ctx);
         n = tc_calls;
         GR_CHECK(n > 3);
@@ -736,7 +796,10 @@ static void test_alloc_failures(void)
             tc_calls = 0;
             gr_ctx_create_with(&ctx, tc_failing_realloc, NULL);
             rc = gr_mesh_check(ctx, mm, NULL, &r);
-            GR_CHECK(rc == GR_ENOMEM);
+            /* or an allocation the code does without (the octree's
+             * shrinking realloc of its nodes), with the same verdict */
+            GR_CHECK(rc == GR_ENOMEM || (rc == GR_OK && r.valid == ref.valid &&
+                                         total_issues(&r) == total_issues(&ref)));
             gr_ctx_destroy(ctx);
         }
     }
@@ -759,6 +822,8 @@ static void test_issue_names(void)
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_OPEN_FACE, 1), 0);
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_OPEN_EDGE, 1), 0);
     GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_ORIENT, 1), 1);
+    GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_CROSSING, 1), 1);
+    GR_CHECK_EQ(gr_check_issue_fatal(GR_ISSUE_SURF_OVERLAP, 0), 0);
 }
 
 int main(void)
@@ -777,6 +842,7 @@ int main(void)
     GR_RUN(test_box_valid);
     GR_RUN(test_threads_agree);
     GR_RUN(test_surface);
+    GR_RUN(test_surface_crossings);
     GR_RUN(test_high_valence);
     GR_RUN(test_bad_input);
     GR_RUN(test_alloc_failures);
