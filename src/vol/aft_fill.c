@@ -9,6 +9,7 @@
 #include "core/ctx.h"
 #include "geom/measure.h"
 #include "mesh/mesh.h"
+#include "surf/pairs.h"
 
 #define AFT_ROUNDS 40      /* repair rounds before giving up */
 #define AFT_STAR_ROUND 0   /* star fill tried from this round on */
@@ -118,8 +119,9 @@ static int aft_check_closed(gr_ctx *ctx, const double *xyz, const int32_t *tri, 
 /* The boundary's improper triangle pairs, given that triangles
  * 0 .. nchecked - 1 are known not to cross each other (the caller has
  * tested them): only pairs with a triangle from nchecked on are tested,
- * against a tree over those alone.  With nchecked 0 every pair is
- * (gr_surface_intersections). */
+ * against a tree over those alone.  With nchecked 0 every pair whose
+ * boxes meet is, once, from surf/pairs.c's grid (the pairs and the count
+ * of gr_surface_intersections, at a fraction of its octree's cost). */
 typedef struct aft_cross {
     const double *xyz;
     const int32_t *tri;
@@ -133,7 +135,7 @@ static int aft_cross_visit(void *user, int32_t u)
     u += c->nchecked;
     if (u <= c->t) /* each pair of unchecked triangles once */
         return 0;
-    if (gr_tri_pair_improper(c->xyz, c->tri + 3 * (size_t)c->t, c->tri + 3 * (size_t)u) &&
+    if (gr_tri_pair_crosses(c->xyz, c->tri + 3 * (size_t)c->t, c->tri + 3 * (size_t)u) &&
         c->count++ == 0) {
         c->fa = c->t;
         c->fb = u;
@@ -171,8 +173,23 @@ static int aft_cross_rest(gr_ctx *ctx, const double *xyz, const int32_t *tri, in
     return GR_OK;
 }
 
-static int aft_check_crossing(gr_ctx *ctx, const double *xyz, int32_t nnode,
-                              const int32_t *tri, int32_t ntri, int32_t nchecked)
+/* One pair of gr_tri_box_pairs (each once): counted when it crosses; the
+ * first pair kept is the least (a, then b), as gr_surface_intersections'
+ * scan by a would report it. */
+static int aft_cross_pair(void *user, int32_t a, int32_t b)
+{
+    aft_cross *c = (aft_cross *)user;
+    if (gr_tri_pair_crosses(c->xyz, c->tri + 3 * (size_t)a, c->tri + 3 * (size_t)b)) {
+        if (c->count++ == 0 || a < c->fa || (a == c->fa && b < c->fb)) {
+            c->fa = a;
+            c->fb = b;
+        }
+    }
+    return 0;
+}
+
+static int aft_check_crossing(gr_ctx *ctx, const double *xyz, const int32_t *tri,
+                              int32_t ntri, int32_t nchecked)
 {
     int64_t count;
     int32_t fa, fb;
@@ -183,13 +200,15 @@ static int aft_check_crossing(gr_ctx *ctx, const double *xyz, int32_t nnode,
         fa = c.fa;
         fb = c.fb;
     } else {
-        gr_mesh m;
-        gr_mesh_init(&m);
-        m.nnode = nnode;
-        m.xyz = (double *)(size_t)xyz; /* read only */
-        m.ntri = ntri;
-        m.tri = (int32_t *)(size_t)tri;
-        GR_TRY(gr_surface_intersections(ctx, &m, &count, &fa, &fb));
+        aft_cross c;
+        memset(&c, 0, sizeof c);
+        c.xyz = xyz;
+        c.tri = tri;
+        c.fa = c.fb = -1;
+        GR_TRY(gr_tri_box_pairs(ctx, xyz, tri, ntri, aft_cross_pair, &c));
+        count = c.count;
+        fa = c.fa;
+        fb = c.fb;
     }
     if (count > 0) {
         const double *x = xyz + 3 * (size_t)tri[3 * (size_t)fa];
@@ -223,7 +242,7 @@ static int aft_check_boundary(gr_ctx *ctx, const double *xyz, int32_t nnode, con
                         (int)ntri);
     GR_TRY(aft_check_faces(ctx, xyz, nnode, tri, ntri));
     GR_TRY(aft_check_closed(ctx, xyz, tri, ntri));
-    GR_TRY(aft_check_crossing(ctx, xyz, nnode, tri, ntri, nchecked));
+    GR_TRY(aft_check_crossing(ctx, xyz, tri, ntri, nchecked));
     *vol = aft_enclosed_volume(xyz, tri, ntri);
     if (!(*vol > 0))
         return gr_error(ctx, GR_EGEOM,
