@@ -285,10 +285,112 @@ static int aft_solve4(double A[4][5], double x[4])
     return 1;
 }
 
+/* The vertex where the 4 planes id[] of pl are tight (x[3]: its t), when
+ * it beats *best and every plane holds it (then *best = x[3], p set). */
+static void aft_kernel_vertex(const double (*pl)[4], int32_t n, const int32_t id[4],
+                              const double o[3], double scale, double *best, double p[3])
+{
+    double A[4][5], x[4], worst = HUGE_VAL;
+    int32_t q, m;
+    for (q = 0; q < 4; q++) {
+        for (m = 0; m < 4; m++)
+            A[q][m] = m < 3 ? pl[id[q]][m] : -1.0;
+        A[q][4] = pl[id[q]][3];
+    }
+    if (!aft_solve4(A, x) || !(x[3] > *best))
+        return;
+    for (q = 0; q < n && worst >= x[3] - 1e-12; q++) {
+        double s = pl[q][0] * x[0] + pl[q][1] * x[1] + pl[q][2] * x[2] - pl[q][3];
+        if (s < worst)
+            worst = s;
+    }
+    if (worst < x[3] - 1e-12)
+        return;
+    *best = x[3];
+    for (m = 0; m < 3; m++)
+        p[m] = o[m] + scale * x[m];
+}
+
+static void aft_cross3(const double *u, const double *w, double *c)
+{
+    c[0] = u[1] * w[2] - u[2] * w[1];
+    c[1] = u[2] * w[0] - u[0] * w[2];
+    c[2] = u[0] * w[1] - u[1] * w[0];
+}
+
+static double aft_dot3(const double *u, const double *w)
+{
+    return u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+}
+
+/* Cramer's rule gives the t of planes i j k l as -num / den, with
+ * den = -D(jkl) + D(ikl) - D(ijl) + D(ijk) (D: the determinant of three
+ * normals) and num the same with each D times the fourth plane's offset;
+ * for a fixed i j k both are a dot product with plane l plus a constant.
+ * The point then solves planes i j k at t: x = (u0 + t u1) / D(ijk) (the
+ * inverse from cross products).  About 30 operations against
+ * aft_solve4's 150 and the whole scan: a vertex whose t is below the best
+ * so far, or which is outside a plane, by more than AFT_CRAMER_SLACK
+ * (relative) is passed over unsolved.  Only when |den| and |D(ijk)| are at
+ * least AFT_CRAMER_DET: then the two ways of solving agree far closer
+ * (see aft_kernel_skip), so the same vertices are solved and the same
+ * best found: the same kernel point, bit for bit. */
+#define AFT_CRAMER_DET 1e-3
+#define AFT_CRAMER_SLACK 1e-6
+
+/* Planes i j k of a kernel search, fixed for its innermost loop. */
+typedef struct aft_kernel_ijk {
+    double vd[3], vn[3], dijk; /* den = pl[l] . vd + dijk, num likewise */
+    double u0[3], u1[3];       /* x = (u0 + t u1) / dijk */
+} aft_kernel_ijk;
+
+static void aft_kernel_prep(const double (*pl)[4], int32_t i, int32_t j, int32_t k,
+                            const double cij[3], aft_kernel_ijk *c)
+{
+    double cjk[3], cik[3];
+    int m;
+    aft_cross3(pl[j], pl[k], cjk);
+    aft_cross3(pl[i], pl[k], cik);
+    c->dijk = aft_dot3(pl[i], cjk);
+    for (m = 0; m < 3; m++) {
+        c->vd[m] = -cjk[m] + cik[m] - cij[m];
+        c->vn[m] = -pl[i][3] * cjk[m] + pl[j][3] * cik[m] - pl[k][3] * cij[m];
+        c->u0[m] = pl[i][3] * cjk[m] - pl[j][3] * cik[m] + pl[k][3] * cij[m];
+        c->u1[m] = cjk[m] - cik[m] + cij[m];
+    }
+}
+
+/* 1 when the vertex of planes i j k and l surely is not solved to a new
+ * best (its t is below best, or a plane leaves it out). */
+static int aft_kernel_skip(const double (*pl)[4], int32_t n, const aft_kernel_ijk *c,
+                           int32_t l, double best)
+{
+    double den = aft_dot3(pl[l], c->vd) + c->dijk, t, x[3], tol;
+    int32_t q;
+    int m;
+    if (!(fabs(den) >= AFT_CRAMER_DET))
+        return 0;
+    t = -(aft_dot3(pl[l], c->vn) + pl[l][3] * c->dijk) / den;
+    if (t + AFT_CRAMER_SLACK * (1.0 + fabs(t)) < best)
+        return 1;
+    if (!(fabs(c->dijk) >= AFT_CRAMER_DET))
+        return 0;
+    tol = 1.0 + fabs(t);
+    for (m = 0; m < 3; m++) {
+        x[m] = (c->u0[m] + t * c->u1[m]) / c->dijk;
+        tol += fabs(x[m]);
+    }
+    tol *= AFT_CRAMER_SLACK;
+    for (q = 0; q < n; q++)
+        if (aft_dot3(pl[q], x) - pl[q][3] < t - tol)
+            return 1;
+    return 0;
+}
+
 static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3], double *depth)
 {
     double pl[AFT_CHEB_MAX][4], o[3] = {0, 0, 0}, scale = 0, best = -HUGE_VAL;
-    int32_t i, j, k, l, q, m;
+    int32_t i, j, k, l, m;
     if (n < 4 || n > AFT_CHEB_MAX)
         return 0;
     for (i = 0; i < n; i++)
@@ -320,29 +422,19 @@ static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3],
     for (i = 0; i < n; i++)
         pl[i][3] /= scale; /* unit coordinates */
     for (i = 0; i < n; i++)
-        for (j = i + 1; j < n; j++)
-            for (k = j + 1; k < n; k++)
+        for (j = i + 1; j < n; j++) {
+            double cij[3];
+            aft_cross3(pl[i], pl[j], cij);
+            for (k = j + 1; k < n; k++) {
+                aft_kernel_ijk c;
+                aft_kernel_prep((const double(*)[4])pl, i, j, k, cij, &c);
                 for (l = k + 1; l < n; l++) {
                     const int32_t id[4] = {i, j, k, l};
-                    double A[4][5], x[4], worst = HUGE_VAL;
-                    for (q = 0; q < 4; q++) {
-                        for (m = 0; m < 4; m++)
-                            A[q][m] = m < 3 ? pl[id[q]][m] : -1.0;
-                        A[q][4] = pl[id[q]][3];
-                    }
-                    if (!aft_solve4(A, x) || !(x[3] > best))
-                        continue;
-                    for (q = 0; q < n && worst >= x[3] - 1e-12; q++) {
-                        double s = pl[q][0] * x[0] + pl[q][1] * x[1] + pl[q][2] * x[2] - pl[q][3];
-                        if (s < worst)
-                            worst = s;
-                    }
-                    if (worst < x[3] - 1e-12)
-                        continue;
-                    best = x[3];
-                    for (m = 0; m < 3; m++)
-                        p[m] = o[m] + scale * x[m];
+                    if (!aft_kernel_skip((const double(*)[4])pl, n, &c, l, best))
+                        aft_kernel_vertex((const double(*)[4])pl, n, id, o, scale, &best, p);
                 }
+            }
+        }
     *depth = best * scale;
     return best > -HUGE_VAL;
 }
