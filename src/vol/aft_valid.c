@@ -132,6 +132,7 @@ int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w)
 typedef struct aft_plane {
     const double *a;
     double n[3], perm[3];
+    double psum;    /* perm[0] + perm[1] + perm[2]: perm . |d| <= psum max|d_j| */
 } aft_plane;
 
 #define AFT_FILTER_EPS 1e-14
@@ -147,6 +148,7 @@ static void aft_plane_edges(const double *x0, const double *b, const double *c, 
     P->perm[0] = fabs(b[1] * c[2]) + fabs(b[2] * c[1]);
     P->perm[1] = fabs(b[2] * c[0]) + fabs(b[0] * c[2]);
     P->perm[2] = fabs(b[0] * c[1]) + fabs(b[1] * c[0]);
+    P->psum = P->perm[0] + P->perm[1] + P->perm[2];
 }
 
 static void aft_plane_make(const gr_aft *a, const int32_t *u, aft_plane *P)
@@ -306,24 +308,43 @@ static int aft_codes_one_side(const uint32_t *cw, int i)
     return 1;
 }
 
+/* The largest |d_j|. */
+static inline double aft_max_abs(const double *d)
+{
+    double m = fabs(d[0]), m1 = fabs(d[1]), m2 = fabs(d[2]);
+    m = m1 > m ? m1 : m;
+    return m2 > m ? m2 : m;
+}
+
+/* aft_side_d's filter with the looser bound psum max|d_j| >= perm . |d|
+ * (at most 3 times it) and no branch: a node's pos (bit k) and neg (bit
+ * 4 + k) bits for face plane k.  A looser bound only leaves more signs
+ * undecided (0 bits), never a wrong one: the bits decide what goes to the
+ * exact tests, not their answers. */
+static inline uint32_t aft_code_bits(const aft_plane *P, const double *d, double dmax, int k)
+{
+    double v = P->n[0] * d[0] + P->n[1] * d[1] + P->n[2] * d[2];
+    double bound = P->psum * dmax;
+    uint32_t ok = bound > AFT_FILTER_TINY;
+    bound *= AFT_FILTER_EPS;
+    return ((uint32_t)(v > bound) << k | (uint32_t)(v < -bound) << (4 + k)) & -ok;
+}
+
 static uint32_t aft_node_code_new(const gr_aft *a, aft_tetc *C, int32_t v)
 {
     const double *x = AFT_X(a, v), *x0 = C->P[1].a, *x1 = C->P[0].a;
-    double d0[3], d1[3];
-    uint32_t m = 0;
-    int k, o;
+    double d0[3], d1[3], m0, m1;
+    uint32_t m;
     d1[0] = x[0] - x1[0];
     d1[1] = x[1] - x1[1];
     d1[2] = x[2] - x1[2];
     d0[0] = x[0] - x0[0];
     d0[1] = x[1] - x0[1];
     d0[2] = x[2] - x0[2];
-    o = aft_side_d(C->P[0].n, C->P[0].perm, d1);
-    m |= (uint32_t)(o > 0) | (uint32_t)(o < 0) << 4;
-    for (k = 1; k < 4; k++) {
-        o = aft_side_d(C->P[k].n, C->P[k].perm, d0);
-        m |= (uint32_t)(o > 0) << k | (uint32_t)(o < 0) << (4 + k);
-    }
+    m1 = aft_max_abs(d1);
+    m0 = aft_max_abs(d0);
+    m = aft_code_bits(&C->P[0], d1, m1, 0) | aft_code_bits(&C->P[1], d0, m0, 1) |
+        aft_code_bits(&C->P[2], d0, m0, 2) | aft_code_bits(&C->P[3], d0, m0, 3);
     if (C->nfresh < AFT_FRESH)
         C->fresh[C->nfresh] = v;
     C->nfresh++;
