@@ -1,7 +1,9 @@
 /* fuzz_stl.c - libFuzzer target for the STL reader (ASCII and binary are
  * told apart inside the reader, so one entry point covers both).  On
  * success the mesh is checked again: indices in range, and the exact merge
- * left no two nodes with equal coordinates (the reader's own promise). */
+ * left no two nodes with equal coordinates (the reader's own promise); then
+ * graft check's surface test runs on it (edges, orientation, degenerate
+ * facets, exact crossings), which must not fail but with GR_ENOMEM. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -39,6 +41,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 if (memcmp(x + 3 * (i - 1), x + 3 * i, 24) == 0)
                     abort(); /* two nodes at one point: merge missed */
             free(x);
+        }
+        {
+            gr_check_report r;
+            int rc = gr_mesh_check(ctx, &m, NULL, &r);
+            if (rc != GR_OK && rc != GR_ENOMEM)
+                abort();
+            if (rc == GR_OK && m.ntri > 0 && r.surface != 1)
+                abort();
         }
         gr_mesh_free(ctx, &m);
     }

@@ -354,6 +354,12 @@ int gr_cmd_check(int argc, char **argv)
         return GR_EXIT_USAGE;
     gr_mesh_init(&m);
     rc = gr_mesh_read(ctx, path, &m);
+    if (rc == GR_OK && m.ntet + m.npyr + m.npri + m.nhex + m.ntri + m.nquad == 0) {
+        fprintf(stderr, "graft check: %s: empty: no elements and no faces\n", path);
+        gr_mesh_free(ctx, &m);
+        gr_ctx_destroy(ctx);
+        return GR_EXIT_FAIL;
+    }
     if (rc == GR_OK)
         rc = gr_mesh_check(ctx, &m, &o, &rep);
     if (rc != GR_OK) {

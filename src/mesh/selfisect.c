@@ -24,11 +24,16 @@ typedef struct si_ctx {
 
 /* Do triangles A and B (node ids into xyz) meet anywhere but at their
  * shared nodes?  Shared node count 1: the opposite edge of each against the
- * other triangle; 2: a coplanar fold (apex of one inside the other). */
+ * other triangle; 2: a coplanar fold (apex of one inside the other).  A
+ * triangle with a repeated node is no triangle (graft check calls it
+ * degenerate): 0. */
 int gr_tri_pair_improper(const double *xyz, const int32_t A[3], const int32_t B[3])
 {
     double ta[9], tb[9];
     int ia = -1, ib = -1, shared = 0, i, j;
+    if (A[0] == A[1] || A[1] == A[2] || A[0] == A[2] || B[0] == B[1] || B[1] == B[2] ||
+        B[0] == B[2])
+        return 0;
     for (i = 0; i < 3; i++)
         for (j = 0; j < 3; j++)
             if (A[i] == B[j]) {

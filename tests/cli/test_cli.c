@@ -777,6 +777,9 @@ static void test_check_exit_codes(void)
     CLI_EXPECT(1, NULL, NULL, cli_fmt("check %s", cli_in("flip.stl")));
     CLI_EXPECT(1, NULL, NULL, cli_fmt("check %s", cli_in("zero.stl")));
     CLI_EXPECT(1, NULL, NULL, cli_fmt("check %s", cli_in("nonmanifold.stl")));
+    /* a file without elements or faces is no mesh */
+    GR_CHECK(cli_write(cli_in("empty.stl"), "solid e\nendsolid e\n", 19));
+    CLI_EXPECT(1, "empty: no elements and no faces", NULL, cli_fmt("check %s", cli_in("empty.stl")));
 
     CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s --json", ug));
     cli_slurp(cli_outf, out, sizeof out);
