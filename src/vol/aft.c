@@ -246,13 +246,14 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
 {
     static const double shrink[] = {1.0, 0.7, 0.45, 0.25};
     static const double pref[] = {0.85, 0.6, 0.4, 0.2};
-    const double *x0 = AFT_X(a, B->v[0]), *x1 = AFT_X(a, B->v[1]), *x2 = AFT_X(a, B->v[2]);
+    gr_aft_qface Q;
     double qmin = aft_qmin[level], p0[3], qi;
     int n = 0, s;
     size_t q;
+    gr_aft_qface_make(&Q, AFT_X(a, B->v[0]), AFT_X(a, B->v[1]), AFT_X(a, B->v[2]));
     for (s = 0; s < 3; s++)
         p0[s] = B->g[s] + B->d * B->n[s];
-    qi = gr_aft_quality(x0, x1, x2, p0);
+    qi = gr_aft_quality_on(&Q, p0);
     if (qi < AFT_QIDEAL) /* a thin face: the bar relative to what it can make */
         qmin *= qi > 0 ? qi / AFT_QIDEAL : 0;
     for (q = 0; q < a->qnode.n; q++) {
@@ -261,7 +262,7 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
         double qq;
         if (m == B->v[0] || m == B->v[1] || m == B->v[2] || !aft_in_box(B, p))
             continue;
-        qq = gr_aft_quality(x0, x1, x2, p);
+        qq = gr_aft_quality_on(&Q, p);
         if (qq > qmin || (level == AFT_MAXTRIES - 1 && qq >= 0))
             aft_cand_add(c, &n, qq, m, p);
     }
@@ -270,7 +271,7 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
         int j;
         for (j = 0; j < 3; j++)
             p[j] = B->g[j] + shrink[s] * B->d * B->n[j];
-        qq = gr_aft_quality(x0, x1, x2, p);
+        qq = gr_aft_quality_on(&Q, p);
         if (qq <= qmin)
             continue;
         dn = fac * 0.55 * shrink[s] * B->h;

@@ -196,6 +196,16 @@ int gr_aft_tri_clash(const gr_aft *a, const int32_t *u, const int32_t *w);
 /* Mean ratio of (p0, p1, p2, p3) in [0, 1] when positive; -1 when inverted
  * or degenerate (floating point, for ranking only). */
 double gr_aft_quality(const double *p0, const double *p1, const double *p2, const double *p3);
+/* gr_aft_quality(p0, p1, p2, p3) for many p3 on one face (p0, p1, p2):
+ * the face's terms once, the same result bit for bit. */
+typedef struct gr_aft_qface {
+    const double *p0, *p1, *p2;
+    double e0[3], e1[3];  /* p1 - p0, p2 - p0 */
+    double s3[3];         /* (p2 - p1)_j squared */
+    double l2a;           /* |e0|^2 + |e1|^2 in gr_aft_quality's order */
+} gr_aft_qface;
+void gr_aft_qface_make(gr_aft_qface *Q, const double *p0, const double *p1, const double *p2);
+double gr_aft_quality_on(const gr_aft_qface *Q, const double *p3);
 
 /* aft_repair.c: a front where every face is stuck. */
 int gr_aft_repair(gr_aft *a, int32_t round);

@@ -44,6 +44,53 @@ double gr_aft_quality(const double *p0, const double *p1, const double *p2, cons
     }
 }
 
+void gr_aft_qface_make(gr_aft_qface *Q, const double *p0, const double *p1, const double *p2)
+{
+    int j;
+    Q->p0 = p0;
+    Q->p1 = p1;
+    Q->p2 = p2;
+    for (j = 0; j < 3; j++) {
+        Q->e0[j] = p1[j] - p0[j];
+        Q->e1[j] = p2[j] - p0[j];
+        Q->s3[j] = (p2[j] - p1[j]) * (p2[j] - p1[j]);
+    }
+    Q->l2a = Q->e0[0] * Q->e0[0] + Q->e0[1] * Q->e0[1] + Q->e0[2] * Q->e0[2] +
+             Q->e1[0] * Q->e1[0] + Q->e1[1] * Q->e1[1] + Q->e1[2] * Q->e1[2];
+}
+
+double gr_aft_quality_on(const gr_aft_qface *Q, const double *p3)
+{
+    /* gr_aft_quality's operations in its order, the base face's terms
+     * taken from Q (the first six squares are the prefix of its sum) */
+    const double *p0 = Q->p0, *p1 = Q->p1, *p2 = Q->p2;
+    const double e00 = Q->e0[0], e01 = Q->e0[1], e02 = Q->e0[2];
+    const double e10 = Q->e1[0], e11 = Q->e1[1], e12 = Q->e1[2];
+    const double e20 = p3[0] - p0[0], e21 = p3[1] - p0[1], e22 = p3[2] - p0[2];
+    double e40, e41, e42, e50, e51, e52, l2, v;
+    v = e00 * (e11 * e22 - e12 * e21) - e01 * (e10 * e22 - e12 * e20) +
+        e02 * (e10 * e21 - e11 * e20);
+    v /= 6;
+    if (v < 0)
+        return -1;
+    e40 = p3[0] - p1[0];
+    e41 = p3[1] - p1[1];
+    e42 = p3[2] - p1[2];
+    e50 = p3[0] - p2[0];
+    e51 = p3[1] - p2[1];
+    e52 = p3[2] - p2[2];
+    l2 = Q->l2a + e20 * e20 + e21 * e21 + e22 * e22 + Q->s3[0] + Q->s3[1] + Q->s3[2] +
+         e40 * e40 + e41 * e41 + e42 * e42 + e50 * e50 + e51 * e51 + e52 * e52;
+    if (!(l2 > 0))
+        return -1;
+    if (v == 0)
+        return 0;
+    {
+        double c = cbrt(3 * v);
+        return 12 * c * c / l2;
+    }
+}
+
 static void aft_tri_xyz(const gr_aft *a, const int32_t *u, double t[9])
 {
     int k;

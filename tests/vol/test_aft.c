@@ -446,6 +446,28 @@ static void test_front_query(void)
     free(seen);
 }
 
+/* gr_aft_quality_on (the base face's terms once) gives gr_aft_quality's
+ * bits on random, flat and inverted tetrahedra. */
+static void test_quality_on(void)
+{
+    int i, bad = 0;
+    for (i = 0; i < 20000; i++) {
+        double p[12], q0, q1;
+        gr_aft_qface Q;
+        int j;
+        for (j = 0; j < 12; j++)
+            p[j] = ta_rand() * (i % 7 == 0 ? 1e-3 : 1.0);
+        if (i % 5 == 0) /* p3 on the plane of the first three */
+            for (j = 0; j < 3; j++)
+                p[9 + j] = p[j] + 0.3 * (p[3 + j] - p[j]) + 0.4 * (p[6 + j] - p[j]);
+        gr_aft_qface_make(&Q, p, p + 3, p + 6);
+        q0 = gr_aft_quality(p, p + 3, p + 6, p + 9);
+        q1 = gr_aft_quality_on(&Q, p + 9);
+        bad += memcmp(&q0, &q1, sizeof q0) != 0;
+    }
+    GR_CHECK_EQ(bad, 0);
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
@@ -457,6 +479,7 @@ int main(void)
     GR_RUN(test_schonhardt);
     GR_RUN(test_bad_boundaries);
     GR_RUN(test_front_query);
+    GR_RUN(test_quality_on);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft");
 }
