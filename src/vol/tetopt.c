@@ -31,40 +31,41 @@
 static const int8_t topt_face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 /* The smallest and largest cosine of the six dihedral angles of a b c d;
- * 0 when the tet is flat or inverted in floating point. */
+ * 0 when the tet is flat or inverted in floating point.  Written out in
+ * scalars (the compiler kept the arrays of a loop version in memory); the
+ * operations and their order are those of that version, so are the bits. */
 static int topt_cos_range(const double *a, const double *b, const double *c, const double *d,
                           double *cmin, double *cmax)
 {
-    double e1[3], e2[3], e3[3], n[4][3], len[4], r, lo = 2.0, hi = -2.0, cs;
-    int i;
-    for (i = 0; i < 3; i++) {
-        e1[i] = b[i] - a[i];
-        e2[i] = c[i] - a[i];
-        e3[i] = d[i] - a[i];
-    }
+    const double e1x = b[0] - a[0], e1y = b[1] - a[1], e1z = b[2] - a[2];
+    const double e2x = c[0] - a[0], e2y = c[1] - a[1], e2z = c[2] - a[2];
+    const double e3x = d[0] - a[0], e3y = d[1] - a[1], e3z = d[2] - a[2];
     /* outward area normals: face 1 (0 3 2), 2 (0 1 3), 3 (0 2 1); n0 closes */
-    n[1][0] = e3[1] * e2[2] - e3[2] * e2[1];
-    n[1][1] = e3[2] * e2[0] - e3[0] * e2[2];
-    n[1][2] = e3[0] * e2[1] - e3[1] * e2[0];
-    n[2][0] = e1[1] * e3[2] - e1[2] * e3[1];
-    n[2][1] = e1[2] * e3[0] - e1[0] * e3[2];
-    n[2][2] = e1[0] * e3[1] - e1[1] * e3[0];
-    n[3][0] = e2[1] * e1[2] - e2[2] * e1[1];
-    n[3][1] = e2[2] * e1[0] - e2[0] * e1[2];
-    n[3][2] = e2[0] * e1[1] - e2[1] * e1[0];
-    if (!(-(n[3][0] * e3[0] + n[3][1] * e3[1] + n[3][2] * e3[2]) > 0))
+    const double n1x = e3y * e2z - e3z * e2y, n1y = e3z * e2x - e3x * e2z,
+                 n1z = e3x * e2y - e3y * e2x;
+    const double n2x = e1y * e3z - e1z * e3y, n2y = e1z * e3x - e1x * e3z,
+                 n2z = e1x * e3y - e1y * e3x;
+    const double n3x = e2y * e1z - e2z * e1y, n3y = e2z * e1x - e2x * e1z,
+                 n3z = e2x * e1y - e2y * e1x;
+    double n0x, n0y, n0z, l0, l1, l2, l3, r, lo, hi, cs;
+    if (!(-(n3x * e3x + n3y * e3y + n3z * e3z) > 0))
         return 0;
-    for (i = 0; i < 3; i++)
-        n[0][i] = -(n[1][i] + n[2][i] + n[3][i]);
-    for (i = 0; i < 4; i++)
-        len[i] = sqrt(n[i][0] * n[i][0] + n[i][1] * n[i][1] + n[i][2] * n[i][2]);
-    r = len[0] * len[1] * len[2] * len[3];
+    n0x = -(n1x + n2x + n3x);
+    n0y = -(n1y + n2y + n3y);
+    n0z = -(n1z + n2z + n3z);
+    l0 = sqrt(n0x * n0x + n0y * n0y + n0z * n0z);
+    l1 = sqrt(n1x * n1x + n1y * n1y + n1z * n1z);
+    l2 = sqrt(n2x * n2x + n2y * n2y + n2z * n2z);
+    l3 = sqrt(n3x * n3x + n3y * n3y + n3z * n3z);
+    r = l0 * l1 * l2 * l3;
     if (!(r > 0) || !(r < HUGE_VAL))
         return 0;
     r = -1.0 / r; /* 1 / (len_i len_j) = len_k len_l / prod */
-#define TOPT_COS(i, j, k, l)                                                              \
-    cs = (n[i][0] * n[j][0] + n[i][1] * n[j][1] + n[i][2] * n[j][2]) * (len[k] * len[l] * r); \
-    lo = cs < lo ? cs : lo;                                                               \
+    lo = 2.0;
+    hi = -2.0;
+#define TOPT_COS(I, J, K, L)                                                         \
+    cs = (n##I##x * n##J##x + n##I##y * n##J##y + n##I##z * n##J##z) * (l##K * l##L * r); \
+    lo = cs < lo ? cs : lo;                                                          \
     hi = cs > hi ? cs : hi
     TOPT_COS(0, 1, 2, 3);
     TOPT_COS(0, 2, 1, 3);
