@@ -413,18 +413,31 @@ static void topt_adj_part(void *user, int32_t lo, int32_t hi)
 }
 
 /* The nodes of tet v in increasing order, s, and where each is in v, pos
- * (equal nodes by position: the ranks are a permutation). */
+ * (equal nodes by position): a sorting network on node << 2 | position
+ * (nodes are >= 0, checked), a total order, so the order of a rank sort;
+ * min and max, no branches (the order is random). */
 static void topt_sort4(const int32_t *v, int32_t *s, int *pos)
 {
-    int i, j;
-    for (i = 0; i < 4; i++) {
-        int r = 0;
-        for (j = 0; j < 4; j++)
-            r += v[j] < v[i] || (v[j] == v[i] && j < i);
-        pos[r] = i;
-    }
-    for (i = 0; i < 4; i++)
-        s[i] = v[pos[i]];
+    uint64_t k0 = (uint64_t)(uint32_t)v[0] << 2, k1 = (uint64_t)(uint32_t)v[1] << 2 | 1,
+             k2 = (uint64_t)(uint32_t)v[2] << 2 | 2, k3 = (uint64_t)(uint32_t)v[3] << 2 | 3, x;
+#define TOPT_CE(p, q)          \
+    x = p < q ? p : q;         \
+    q = p < q ? q : p;         \
+    p = x
+    TOPT_CE(k0, k1);
+    TOPT_CE(k2, k3);
+    TOPT_CE(k0, k2);
+    TOPT_CE(k1, k3);
+    TOPT_CE(k1, k2);
+#undef TOPT_CE
+    s[0] = (int32_t)(k0 >> 2);
+    s[1] = (int32_t)(k1 >> 2);
+    s[2] = (int32_t)(k2 >> 2);
+    s[3] = (int32_t)(k3 >> 2);
+    pos[0] = (int)(k0 & 3);
+    pos[1] = (int)(k1 & 3);
+    pos[2] = (int)(k2 & 3);
+    pos[3] = (int)(k3 & 3);
 }
 
 /* Face neighbours: faces bucketed by their smallest node, each bucket
