@@ -169,7 +169,7 @@ static int aft_box_far(const gr_aft_ent *e, const double p[3], double d)
     double s = 0;
     int j;
     for (j = 0; j < 3; j++) {
-        double lo = (double)e->lo[j], hi = (double)e->hi[j];
+        double lo = (double)e->b[j], hi = -(double)e->b[4 + j];
         double g = p[j] < lo ? lo - p[j] : p[j] > hi ? p[j] - hi : 0;
         s += g * g;
     }

@@ -27,7 +27,9 @@
 #ifndef GR_VOL_AFT_H
 #define GR_VOL_AFT_H
 
+#include <math.h>
 #include <stdint.h>
+#include <string.h>
 #include "graft.h"
 #include "core/hash.h"
 #include "core/array.h"
@@ -67,12 +69,50 @@ typedef struct gr_aft_queue {
 } gr_aft_queue;
 
 /* A face as the octree and the query results keep it: its box and nodes
- * beside its id, so that searching and checking read contiguous memory. */
+ * beside its id, so that searching and checking read contiguous memory.
+ * The box is stored as b = (lo0, lo1, lo2, -inf, -hi0, -hi1, -hi2, -inf)
+ * and a box it is tested against as q = (hi0, hi1, hi2, +inf, -lo0, -lo1,
+ * -lo2, +inf): they are apart when some b[k] > q[k] (negation is exact, so
+ * these are the comparisons lo > hi, hi < lo), 8 lanes side by side that
+ * the compiler tests with two vector compares. */
 typedef struct gr_aft_ent {
-    float lo[3], hi[3];
+    float b[8];
     int32_t f;      /* face id */
     int32_t v[3];
 } gr_aft_ent;
+
+static inline void aft_box8_ent(float b[8], const float lo[3], const float hi[3])
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        b[j] = lo[j];
+        b[4 + j] = -hi[j];
+    }
+    b[3] = b[7] = -HUGE_VALF;
+}
+
+static inline void aft_box8_query(float q[8], const float lo[3], const float hi[3])
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        q[j] = hi[j];
+        q[4 + j] = -lo[j];
+    }
+    q[3] = q[7] = HUGE_VALF;
+}
+
+/* 1 when entry box b and query box q are apart (the 4 lane masks read
+ * as two 64-bit words: no shuffle to or them together). */
+static inline int aft_box8_apart(const float *b, const float *q)
+{
+    int32_t m[4];
+    uint64_t u[2];
+    int k;
+    for (k = 0; k < 4; k++)
+        m[k] = -(int32_t)(b[k] > q[k]) | -(int32_t)(b[k + 4] > q[k + 4]);
+    memcpy(u, m, sizeof u);
+    return (u[0] | u[1]) != 0;
+}
 
 /* A slot of the front's face hash: the sorted nodes of a live face and its
  * id (k[0] < 0: empty).  Dead faces leave the table (backward-shift

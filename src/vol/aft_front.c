@@ -160,8 +160,7 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         }
     }
     F = AFT_F(a, f);
-    memcpy(e.lo, F->lo, sizeof e.lo);
-    memcpy(e.hi, F->hi, sizeof e.hi);
+    aft_box8_ent(e.b, F->lo, F->hi);
     memcpy(e.v, F->v, sizeof e.v);
     e.f = f;
     GR_TRY(aft_cell_append(a, cell, &e));
@@ -173,12 +172,12 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         if (grow) { /* the box of every face put below; once one holds e, */
             grow = 0; /* so do its ancestors' */
             for (j = 0; j < 3; j++) {
-                if (e.lo[j] < G->lo[j][k]) {
-                    G->lo[j][k] = e.lo[j];
+                if (F->lo[j] < G->lo[j][k]) {
+                    G->lo[j][k] = F->lo[j];
                     grow = 1;
                 }
-                if (e.hi[j] > G->hi[j][k]) {
-                    G->hi[j][k] = e.hi[j];
+                if (F->hi[j] > G->hi[j][k]) {
+                    G->hi[j][k] = F->hi[j];
                     grow = 1;
                 }
             }
@@ -212,15 +211,6 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
     AFT_C(a, 0)->live--;
 }
 
-/* Float box [flo, fhi] against the query box [lo, hi] (float, rounded
- * outwards): 1 when apart. */
-static int aft_fbox_apart(const float *flo, const float *fhi, const float *lo, const float *hi)
-{
-    /* | rather than ||: no branch to mispredict */
-    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
-           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
-}
-
 #if defined(__GNUC__) || defined(__clang__)
 #define AFT_PREFETCH(p) __builtin_prefetch(p)
 #define AFT_LOW_BIT(x) __builtin_ctz(x)
@@ -236,9 +226,11 @@ static int aft_low_bit(unsigned x)
 }
 #endif
 
-/* The query box [lo, hi] (float, rounded outwards), built once per query. */
+/* The query box [lo, hi] (float, rounded outwards), built once per query:
+ * as it is and in the entries' 8-lane form (aft.h). */
 typedef struct aft_qbox {
     float lo[3], hi[3];
+    float q[8];
 } aft_qbox;
 
 static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
@@ -248,6 +240,7 @@ static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
         Q->lo[j] = lo[j];
         Q->hi[j] = hi[j];
     }
+    aft_box8_query(Q->q, lo, hi);
 }
 
 /* The entries of a cell whose boxes meet Q; their nodes' records
@@ -264,7 +257,7 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
     /* written always, kept when it meets the box: no branch to mispredict
      * (about half the entries scanned are kept) */
     for (; e < end; e++) {
-        int keep = !aft_fbox_apart(e->lo, e->hi, Q->lo, Q->hi);
+        int keep = !aft_box8_apart(e->b, Q->q);
         out[nf] = *e;
         AFT_PREFETCH(&node[e->v[0]]);
         AFT_PREFETCH(&node[e->v[1]]);

@@ -312,6 +312,7 @@ typedef struct aft_tetc {
     aft_plane P[4];
     float tlo[3], thi[3];
     float lo[3][3], hi[3][3];
+    float tq[8], nq[3][8];     /* the tet's and new faces' boxes as aft_box8_query */
     gr_aft_node *node;     /* a->node (their codes) */
     uint32_t stamp;        /* a->cstamp */
     int nfresh;            /* nodes given a code for this candidate (their first */
@@ -478,14 +479,8 @@ static int aft_same_cycle(const int32_t *u, const int32_t *w)
     return 0;
 }
 
-static int aft_fbox_off(const float *flo, const float *fhi, const float *lo, const float *hi)
-{
-    /* | rather than ||: no branch to mispredict */
-    return (flo[0] > hi[0]) | (fhi[0] < lo[0]) | (flo[1] > hi[1]) | (fhi[1] < lo[1]) |
-           (flo[2] > hi[2]) | (fhi[2] < lo[2]);
-}
-#define AFT_TET_OFF(F, C) aft_fbox_off((F)->lo, (F)->hi, (C)->tlo, (C)->thi)
-#define AFT_NEW_OFF(F, C, i) aft_fbox_off((F)->lo, (F)->hi, (C)->lo[i], (C)->hi[i])
+#define AFT_TET_OFF(F, C) aft_box8_apart((F)->b, (C)->tq)
+#define AFT_NEW_OFF(F, C, i) aft_box8_apart((F)->b, (C)->nq[i])
 
 /* Does front face F (not the base, its box meeting the tet's) clash with
  * a new face of candidate C?  A front face on
@@ -563,6 +558,9 @@ static void aft_tetc_boxes(const gr_aft *a, aft_tetc *C)
         C->lo[2][j] = l01 < lo[3][j] ? l01 : lo[3][j];
         C->hi[2][j] = h01 > hi[3][j] ? h01 : hi[3][j];
     }
+    aft_box8_query(C->tq, C->tlo, C->thi);
+    for (i = 0; i < 3; i++)
+        aft_box8_query(C->nq[i], C->lo[i], C->hi[i]);
 }
 
 static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft_tetc *C)

@@ -400,7 +400,7 @@ static void test_front_query(void)
             const gr_aft_face *F = AFT_F(&a, e->f);
             bad |= F->v[0] < 0 || memcmp(F->v, e->v, sizeof e->v) != 0;
             for (j = 0; j < 3; j++)
-                bad |= (double)e->lo[j] > hi[j] + 1e-6 || (double)e->hi[j] < lo[j] - 1e-6;
+                bad |= (double)e->b[j] > hi[j] + 1e-6 || -(double)e->b[4 + j] < lo[j] - 1e-6;
         }
         for (f = 0; f < (int32_t)a.face.n; f++) { /* brute force */
             const gr_aft_face *F = AFT_F(&a, f);
