@@ -14,6 +14,10 @@
 #include "core/ctx.h"
 #include "mesh/mesh.h"
 
+/* gr_orient3d's filter constants (geom/predicates.c) */
+#define PRED_Q_EPS (1.0 / 9007199254740992.0)
+#define PRED_Q_SLACK (0x1p10 * ((7.0 + 56.0 * PRED_Q_EPS) * PRED_Q_EPS))
+
 typedef struct pr_grid {
     const double *xyz;
     const int32_t *tri;
@@ -291,6 +295,82 @@ static int pr_apart_at_side(const double *e0, const double *e1, const double *a,
     return (oa > 0 && ob < 0) || (oa < 0 && ob > 0);
 }
 
+/* gr_orient3d's first, one-branch filter (the same operations, so the
+ * same value when it decides): *sure 0 when it does not. */
+static double pr_orient3d_quick(const double *a, const double *b, const double *c,
+                                const double *d, int *sure)
+{
+    static const double w = (7.0 + 128.0 * PRED_Q_EPS) * PRED_Q_EPS;
+    double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) +
+                 cdz * (adxbdy - bdxady);
+    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * fabs(adz) +
+                  (fabs(cdxady) + fabs(adxcdy)) * fabs(bdz) +
+                  (fabs(adxbdy) + fabs(bdxady)) * fabs(cdz);
+    *sure = fabs(det) > w * perm + PRED_Q_SLACK;
+    return det;
+}
+
+/* Do p and q lie strictly on one side of the plane of (a, b, c), as far as
+ * the quick filter tells (0: apart, or not known)? */
+static int pr_one_side_quick(const double *a, const double *b, const double *c, const double *p,
+                             const double *q)
+{
+    int sp, sq;
+    double s = pr_orient3d_quick(a, b, c, p, &sp), r;
+    if (!sp)
+        return 0;
+    r = pr_orient3d_quick(a, b, c, q, &sq);
+    return sq && ((s > 0 && r > 0) || (s < 0 && r < 0));
+}
+
+/* Does the line of side p-q of a triangle (third node r), projected on
+ * axes x, y, have r strictly on one side and s0, s1, s2 strictly on the
+ * other? */
+static int pr_side_parts(const double *p, const double *q, const double *r, const double *s0,
+                         const double *s1, const double *s2, int x, int y)
+{
+    double P[2], Q[2], R[2], S[2], o;
+    int k;
+    const double *s[3];
+    s[0] = s0, s[1] = s1, s[2] = s2;
+    P[0] = p[x], P[1] = p[y], Q[0] = q[x], Q[1] = q[y], R[0] = r[x], R[1] = r[y];
+    o = gr_orient2d(P, Q, R);
+    if (o == 0)
+        return 0;
+    for (k = 0; k < 3; k++) {
+        double ok;
+        S[0] = s[k][x], S[1] = s[k][y];
+        ok = gr_orient2d(P, Q, S);
+        if (!(o > 0 ? ok < 0 : ok > 0))
+            return 0;
+    }
+    return 1;
+}
+
+/* Do the projections of triangles A and B sharing no node, along the
+ * axis of A's normal's largest component, lie strictly apart (a side's
+ * line parts them)?  Then so do A and B: coplanar facets (a flat wing
+ * tip's fan, bench_surf's naca background) where the exact overlap test
+ * takes its slowest path. */
+static int pr_apart_projected(const double *a0, const double *a1, const double *a2,
+                              const double *b0, const double *b1, const double *b2)
+{
+    int x, y;
+    pr_drop_axes(a0, a1, a2, &x, &y);
+    return pr_side_parts(a0, a1, a2, b0, b1, b2, x, y) ||
+           pr_side_parts(a1, a2, a0, b0, b1, b2, x, y) ||
+           pr_side_parts(a2, a0, a1, b0, b1, b2, x, y) ||
+           pr_side_parts(b0, b1, b2, a0, a1, a2, x, y) ||
+           pr_side_parts(b1, b2, b0, a0, a1, a2, x, y) ||
+           pr_side_parts(b2, b0, b1, a0, a1, a2, x, y);
+}
+
 /* A pair sharing one node: proper when the projection parts them
  * (pr_apart_at_node), or when either's two other nodes lie strictly on
  * one side of the other's plane (two exact orientations instead of two
@@ -313,6 +393,13 @@ int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3
             if (B[i] != A[0] && B[i] != A[1] && B[i] != A[2])
                 kb = i;
         }
+        int sure;
+        /* B's apex off A's plane: they meet along the side only (the fold
+         * test of gr_tri_pair_improper) */
+        pr_orient3d_quick(xyz + 3 * (size_t)A[0], xyz + 3 * (size_t)A[1], xyz + 3 * (size_t)A[2],
+                          xyz + 3 * (size_t)B[kb], &sure);
+        if (sure)
+            return 0;
         if (pr_apart_at_side(xyz + 3 * (size_t)A[(ka + 1) % 3], xyz + 3 * (size_t)A[(ka + 2) % 3],
                              xyz + 3 * (size_t)A[ka], xyz + 3 * (size_t)B[kb]))
             return 0;
@@ -324,6 +411,10 @@ int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3
         const double *pa = xyz + 3 * (size_t)A[(ia + 1) % 3], *qa = xyz + 3 * (size_t)A[(ia + 2) % 3];
         const double *pb = xyz + 3 * (size_t)B[(ib + 1) % 3], *qb = xyz + 3 * (size_t)B[(ib + 2) % 3];
         double s, r;
+        /* on a curved part the planes part them at once (the sign is
+         * gr_orient3d's when its filter decides): no projection needed */
+        if (pr_one_side_quick(a0, a1, a2, pb, qb) || pr_one_side_quick(b0, b1, b2, pa, qa))
+            return 0;
         if (pr_apart_at_node(xyz + 3 * (size_t)A[ia], pa, qa, pb, qb))
             return 0;
         s = gr_orient3d(a0, a1, a2, pb);
@@ -333,6 +424,19 @@ int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3
         s = gr_orient3d(b0, b1, b2, pa);
         r = gr_orient3d(b0, b1, b2, qa);
         if ((s > 0 && r > 0) || (s < 0 && r < 0))
+            return 0;
+    }
+    if (shared == 0) {
+        const double *a0 = xyz + 3 * (size_t)A[0], *a1 = xyz + 3 * (size_t)A[1],
+                     *a2 = xyz + 3 * (size_t)A[2], *b0 = xyz + 3 * (size_t)B[0],
+                     *b1 = xyz + 3 * (size_t)B[1], *b2 = xyz + 3 * (size_t)B[2];
+        int s0, s1, s2;
+        double d0 = pr_orient3d_quick(a0, a1, a2, b0, &s0);
+        double d1 = pr_orient3d_quick(a0, a1, a2, b1, &s1);
+        double d2 = pr_orient3d_quick(a0, a1, a2, b2, &s2);
+        if (s0 && s1 && s2 && ((d0 > 0 && d1 > 0 && d2 > 0) || (d0 < 0 && d1 < 0 && d2 < 0)))
+            return 0; /* B strictly on one side of A's plane */
+        if (pr_apart_projected(a0, a1, a2, b0, b1, b2))
             return 0;
     }
     return gr_tri_pair_improper(xyz, A, B);

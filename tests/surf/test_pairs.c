@@ -1,7 +1,8 @@
 /* test_pairs.c - gr_tri_box_pairs visits every pair of triangles whose
  * closed boxes meet exactly once, on the grid (triangles of one size) and
  * on the octree (sizes that vary too much for a grid), as a scan of all
- * pairs finds them; gr_tri_pair_crosses answers as gr_tri_pair_improper. */
+ * pairs finds them; gr_tri_pair_crosses answers as gr_tri_pair_improper
+ * (pairs sharing a node, a side or none). */
 #include <stdlib.h>
 #include <string.h>
 #include "harness.h"
@@ -125,10 +126,33 @@ static void test_crosses(void)
     GR_CHECK_EQ(agree, 2000);
 }
 
+/* Pairs sharing no node or one side, against gr_tri_pair_improper: a
+ * third on small integer coordinates (degenerate and coplanar ones), a
+ * third in the plane z = 0 (coplanar: the projected test), the rest
+ * random; both answers must occur. */
+static void test_crosses_apart(void)
+{
+    double x[3 * 6];
+    int32_t A[3] = {0, 1, 2}, B[3] = {3, 4, 5}, S[3] = {1, 0, 3}, T[3] = {0, 1, 3};
+    uint32_t s = 7;
+    int i, j, agree = 0, hits = 0;
+    for (i = 0; i < 6000; i++) {
+        const int32_t *b = i % 4 == 0 ? S : i % 4 == 1 ? T : B;
+        for (j = 0; j < 18; j++)
+            x[j] = i % 3 == 0 ? (double)(int)(4 * tp_unit(&s))
+                   : i % 3 == 1 && j % 3 == 2 ? 0.0 : tp_unit(&s);
+        agree += gr_tri_pair_crosses(x, A, b) == gr_tri_pair_improper(x, A, b);
+        hits += gr_tri_pair_improper(x, A, b);
+    }
+    GR_CHECK_EQ(agree, 6000);
+    GR_CHECK(hits > 100 && hits < 5900);
+}
+
 int main(void)
 {
     GR_RUN(test_grid);
     GR_RUN(test_octree_fallback);
     GR_RUN(test_crosses);
+    GR_RUN(test_crosses_apart);
     return gr_test_end("test_pairs");
 }
