@@ -248,7 +248,6 @@ static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
 static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
 {
     const gr_aft_ent *e = AFT_E(a, c->first), *end = e + c->n;
-    const gr_aft_node *node = (const gr_aft_node *)a->node.data;
     gr_aft_ent *out;
     size_t nf = a->qface.n;
     if (nf + (size_t)c->n > a->qface.cap)
@@ -259,14 +258,13 @@ static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
     for (; e < end; e++) {
         int keep = !aft_box8_apart(e->b, Q->q);
         out[nf] = *e;
-        AFT_PREFETCH(&node[e->v[0]]);
-        AFT_PREFETCH(&node[e->v[1]]);
-        AFT_PREFETCH(&node[e->v[2]]);
         nf += keep;
     }
     a->qface.n = nf;
     return GR_OK;
 }
+
+#define AFT_NODE_AHEAD 8
 
 /* The nodes of the queried faces, each once, in the order of the faces. */
 static int aft_query_nodes(gr_aft *a)
@@ -279,8 +277,19 @@ static int aft_query_nodes(gr_aft *a)
         GR_TRY(gr_vec_reserve(a->ctx, &a->qnode, 6 * a->qface.n));
     out = (const gr_aft_ent *)a->qface.data;
     qn = (int32_t *)a->qnode.data;
+    for (i = 0; i < a->qface.n && i < AFT_NODE_AHEAD; i++) {
+        AFT_PREFETCH(&node[out[i].v[0]]);
+        AFT_PREFETCH(&node[out[i].v[1]]);
+        AFT_PREFETCH(&node[out[i].v[2]]);
+    }
     for (i = 0; i < a->qface.n; i++) { /* unrolled: the loop cost as much as the marks */
         int32_t v0 = out[i].v[0], v1 = out[i].v[1], v2 = out[i].v[2];
+        if (i + AFT_NODE_AHEAD < a->qface.n) {
+            const int32_t *w = out[i + AFT_NODE_AHEAD].v;
+            AFT_PREFETCH(&node[w[0]]);
+            AFT_PREFETCH(&node[w[1]]);
+            AFT_PREFETCH(&node[w[2]]);
+        }
         qn[nn] = v0;
         nn += node[v0].mark != stamp;
         node[v0].mark = stamp;
