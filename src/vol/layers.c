@@ -329,7 +329,7 @@ static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
         int32_t *v = b->tri + 3 * i, ntop = 0, nw = 0, nsym = 0;
         for (k = 0; k < 3; k++) {
             nw += v[k] < S->nn;
-            ntop += v[k] >= S->nn && (v[k] - S->nn) % S->L == S->L - 1;
+            ntop += lay_is_top(S, v[k]);
             nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
         }
         if (nw == 3) {
@@ -492,8 +492,12 @@ static void lay_free(lay_state *S)
     gr_free(c, S->sharp);
     gr_free(c, S->fan_kind);
     gr_free(c, S->ridge_end);
+    gr_free(c, S->ridge_t);
     gr_free(c, S->efan_off);
     gr_free(c, S->efan_n);
+    gr_free(c, S->e_ori);
+    gr_free(c, S->tent_edge);
+    gr_free(c, S->tent_h);
     gr_vec_free(c, &S->efan);
     gr_vec_free(c, &S->caps);
     gr_free(c, S->col_node);
@@ -522,6 +526,34 @@ static void lay_free(lay_state *S)
     gr_free(c, S->pin_n);
 }
 
+/* A smallest angle of no cells is printed as 0. */
+static double lay_fig(double d)
+{
+    return d == HUGE_VAL ? 0 : d;
+}
+
+/* Count, smallest and largest dihedral (degrees) of the layers' cells of
+ * one kind: d[0] away from ridge ends, d[1] with a node on a ridge end's
+ * column (the tapers, where the slivers are). */
+static void lay_dih_kind(const lay_state *S, int kind, const gr_vec *cells, double d[2][3])
+{
+    int nv = kind == GR_TET ? 4 : 5, k;
+    size_t n = cells->n / (size_t)nv, i;
+    const int32_t *c = (const int32_t *)cells->data;
+    for (i = 0; i < n; i++) {
+        gr_elem_meas e;
+        int end = 0;
+        for (k = 0; k < nv; k++) {
+            int32_t v = c[nv * i + k], col = lay_col_of(S, v);
+            end |= col < S->ncol && S->ridge_end && S->ridge_end[col < 0 ? v : S->col_node[col]];
+        }
+        gr_elem_measure_all(kind, S->xyz, c + nv * i, &e);
+        d[end][0] += 1;
+        d[end][1] = fmin(d[end][1], e.dih_min);
+        d[end][2] = fmax(d[end][2], e.dih_max);
+    }
+}
+
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
  * the wall faces around those (pyramids and tetrahedra, no prism stack),
  * the first-height figure, the prism corner Jacobians. */
@@ -530,6 +562,8 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
     int32_t e, c, v, f, nedge = 0, nfan = 0, nend = 0, nsplit = 0, ncap = 0;
     size_t at = 0;
     int k;
+    double dt[2][3] = {{0, HUGE_VAL, 0}, {0, HUGE_VAL, 0}};
+    double dp[2][3] = {{0, HUGE_VAL, 0}, {0, HUGE_VAL, 0}};
     for (e = 0; S->sharp && e < S->ne; e++)
         nedge += S->sharp[e];
     for (c = 0; c < S->ncol; c++)
@@ -546,18 +580,27 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
         ncap++;
         at += 3 + (size_t)((const int32_t *)S->caps.data)[at + 2];
     }
+    lay_dih_kind(S, GR_TET, &S->tet, dt);
+    lay_dih_kind(S, GR_PYR, &S->pyr, dp);
     gr_log(S->ctx, GR_LOG_INFO,
-           "layers: fans on %d ridge edges (%d fan columns, %d corners), %d ridge ends (%d wall "
+           "layers: fans on %d ridge edges (%d fan columns, %d corners, %d tents, %d grooves "
+           "filled), %d ridge ends (%d wall "
            "faces there without a prism stack); first height within 1%% on %.2f%% of wall "
            "faces%s (%.2f%% of the %d with a full stack; %d reduced: %d lowered where the "
            "layers would collide or fold, %d at ridge ends, a face in both counted once); "
            "smallest prism corner Jacobian %.3f of "
            "its stack's mean in the faces' stacks (%d prisms below 0.1 of the stack's or the "
-           "prism's mean), %.3f in the fans' strips (%d below)",
-           (int)nedge, (int)nfan, (int)ncap, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
+           "prism's mean), %.3f in the fans' strips (%d below); dihedral angles of the fans' "
+           "%d tetrahedra %.2f..%.2f degrees and %d pyramids %.2f..%.2f, at ridge ends %d "
+           "tetrahedra %.2f..%.2f and %d pyramids %.2f..%.2f; OpenFOAM's orientation test: "
+           "%d prisms relabelled or nudged, %d fail it",
+           (int)nedge, (int)nfan, (int)ncap, (int)S->ntent, (int)S->ngroove, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
            100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, (int)S->nlowered,
            (int)S->nsplit, S->jac_stack[0],
-           (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1]);
+           (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1], (int)dt[0][0],
+           lay_fig(dt[0][1]), dt[0][2], (int)dp[0][0], lay_fig(dp[0][1]), dp[0][2],
+           (int)dt[1][0], lay_fig(dt[1][1]), dt[1][2], (int)dp[1][0], lay_fig(dp[1][1]),
+           dp[1][2], (int)S->nfoam[0], (int)S->nfoam[1]);
 }
 
 /* Directions, cells and heights (after the columns). */
@@ -569,6 +612,48 @@ static int lay_build(lay_state *S, int32_t *nred, double *fh_ok, double *jr)
     GR_TRY(lay_multi_cells(S));
     GR_TRY(lay_boundary(S));
     return lay_heights(S, nred, fh_ok, jr);
+}
+
+static void lay_clear_faces(lay_state *S)
+{
+    S->symq.n = S->symt.n = S->top.n = S->ifq.n = S->ift.n = 0;
+}
+
+/* The tents' grooves filled (lay_grooves) when the top then crosses
+ * neither itself nor the wall, else left to the front. */
+static int lay_fill_grooves(lay_state *S)
+{
+    size_t nt0 = S->tet.n;
+    int32_t nadd = 0, nbad = 0;
+    int rc = lay_grooves(S, &nadd);
+    if (rc || nadd == 0)
+        return rc;
+    lay_clear_faces(S);
+    rc = lay_boundary(S);
+    if (!rc)
+        rc = lay_top_crossings(S, &nbad);
+    if (rc == GR_ENOMEM)
+        return rc;
+    if (rc || nbad) {
+        gr_log(S->ctx, GR_LOG_DEBUG, "layers: the %d grooves left open (%d crossings)",
+               (int)nadd, (int)nbad);
+        S->tet.n = nt0;
+        lay_clear_faces(S);
+        nadd = 0;
+        rc = lay_boundary(S);
+    }
+    S->ngroove = nadd;
+    return rc;
+}
+
+/* 1 when some fan next to a ridge end turns about the ridge. */
+static int lay_turned_end_fans(const lay_state *S)
+{
+    int32_t v;
+    for (v = 0; S->ridge_t && !S->plain_end_fans && v < S->nn; v++)
+        if (S->ridge_t[4 * v + 3] == 2)
+            return 1;
+    return 0;
 }
 
 /* Back to the state before lay_build. */
@@ -704,6 +789,17 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_pin_split(&S);
     if (!rc)
         rc = lay_build(&S, &nred, &fh_ok, &jr);
+    if (rc == GR_EFAIL && lay_turned_end_fans(&S)) {
+        /* fans turned about the ridge next to a ridge end may fold the
+         * taper's cells where the plain ones do not */
+        gr_log(ctx, GR_LOG_INFO, "layers: %s; again with plain fans next to ridge ends",
+               gr_ctx_message(ctx));
+        lay_reset(&S);
+        S.plain_end_fans = 1;
+        gr_free(ctx, S.col_fix);
+        S.col_fix = NULL;
+        rc = lay_build(&S, &nred, &fh_ok, &jr);
+    }
     if (rc == GR_EFAIL) {
         /* the fitted directions may cross where the plain ones do not */
         gr_log(ctx, GR_LOG_INFO, "layers: %s; again without the first-height fit",
@@ -715,10 +811,15 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_build(&S, &nred, &fh_ok, &jr);
     }
     if (!rc)
+        rc = lay_fill_grooves(&S);
+    if (!rc)
+        rc = lay_foam_orient(&S, &S.nfoam[0], &S.nfoam[1]);
+    if (!rc)
+        lay_log_fans(&S, fh_ok, nred); /* before the output takes the cells */
+    if (!rc)
         rc = lay_output(&S, wall, top_zone, sym_zone, out);
     if (!rc) {
         lay_pin_out(&S);
-        lay_log_fans(&S, fh_ok, nred);
         if (S.pin)
             gr_log(ctx, GR_LOG_INFO,
                    "layers: %d prescribed columns, interface %d quads and %d triangles "

@@ -31,12 +31,24 @@ typedef struct lay_state {
     uint8_t *sharp;       /* ne: 1 on a sharp convex ridge (multi-direction) */
     uint8_t *fan_kind;    /* nn: 0 no fan (pinched or unused), 1 closed, 2 open */
     uint8_t *ridge_end;   /* nn: 1 where a ridge ends at a smooth node */
+    double *ridge_t;      /* 4*nn: unit ridge tangent at a node on one or two
+                             sharp edges (0 elsewhere), and 1 where the fans
+                             turn about it (lay_ridge_tangents) */
     int32_t *efan_off;    /* 2*ne: fan columns of edge e at its end a (2e) or b
                              (2e+1), ordered from the left face's column to
                              the right face's: efan[off .. off + efan_n[e]] */
     int32_t *efan_n;      /* ne: fan steps across a sharp edge */
     gr_vec efan;          /* int32 pool */
     gr_vec caps;          /* int32 records: node, centre column, m, m columns */
+    int8_t *e_ori;        /* ne: strip order of a sharp edge's fans along its
+                             ridge chain (the cross-section diagonals of the
+                             fan cells, lay_strip_lo) */
+    int32_t ntent;        /* tents: one apex node over each ridge edge with
+                             fans at both ends, pyramids on its top quads */
+    int32_t *tent_edge;   /* ntent: the edge */
+    double *tent_h;       /* ntent: apex height over the fan top, in edge lengths */
+    int32_t ngroove;      /* ridge nodes whose groove between two tents is
+                             filled (lay_grooves) */
     /* options */
     int32_t L;
     double h0, growth, total;
@@ -45,6 +57,7 @@ typedef struct lay_state {
     double sym_value;
     int32_t nsmooth;
     int no_fit;           /* 1: skip the first-height fit (the retry) */
+    int plain_end_fans;   /* 1: fans next to ridge ends slerp (the first retry) */
     /* columns */
     int32_t ncol, ccap;
     int32_t *col_node;
@@ -68,6 +81,8 @@ typedef struct lay_state {
     gr_vec symq, symt;    /* int32 quads / triangles on the symmetry plane */
     gr_vec top;           /* int32 triangles of the top of the layers */
     int32_t nmulti_nodes, nmulti_dirs;
+    int32_t nfoam[2];     /* prisms relabelled or nudged for OpenFOAM's
+                             orientation test [0], failing it still [1] */
     int32_t nlowered, nsplit; /* wall faces with a lowered stack, at ridge ends */
     double fh_ok_full;    /* first height within 1% on this fraction of the
                              faces whose stacks are not reduced */
@@ -111,10 +126,24 @@ static inline int32_t lay_node(const lay_state *S, int32_t c, int32_t k)
     return k == 0 ? S->col_node[c] : S->nn + c * S->L + k - 1;
 }
 
-/* column of a layer node (-1 for a wall node) */
+/* node id of tent t's apex (after every column's layer nodes) */
+static inline int32_t lay_apex(const lay_state *S, int32_t t)
+{
+    return S->nn + S->ncol * S->L + t;
+}
+
+/* column of a layer node (-1 for a wall node; ncol + t for tent t's apex) */
 static inline int32_t lay_col_of(const lay_state *S, int32_t v)
 {
-    return v < S->nn ? -1 : (v - S->nn) / S->L;
+    if (v < S->nn)
+        return -1;
+    return v < S->nn + S->ncol * S->L ? (v - S->nn) / S->L : S->ncol + (v - lay_apex(S, 0));
+}
+
+/* 1 on a node of the top of the layers (layer L or an apex) */
+static inline int lay_is_top(const lay_state *S, int32_t v)
+{
+    return v >= S->nn && (v >= lay_apex(S, 0) || (v - S->nn) % S->L == S->L - 1);
 }
 
 /* layers_dir.c */
@@ -127,10 +156,14 @@ int lay_directions(lay_state *S);
 int lay_multi(lay_state *S);
 int lay_multi_cells(lay_state *S);
 int lay_orient_push(lay_state *S, int kind, int32_t *nodes);
+void lay_place_tents(lay_state *S);
+int lay_grooves(lay_state *S, int32_t *nadd);
+int lay_foam_orient(lay_state *S, int32_t *nfixed, int32_t *nleft);
 
 /* layers_height.c */
 int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
+int lay_top_crossings(lay_state *S, int32_t *nbad);
 
 /* layers_fixed.c */
 int lay_pin_check(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone);

@@ -23,7 +23,6 @@
 #define LAY_FIT_COS 0.5     /* a first step turns by at most 60 degrees */
 #define LAY_FIT_ROUNDS 8    /* sweeps then limits, each freezing columns */
 #define LAY_FIT_QUIET 1e-7  /* misfit (first heights) of a face left resting */
-#define LAY_BULGE_MAX 3.0   /* fan columns at most this many times taller */
 
 static double lay_dot(const double *a, const double *b)
 {
@@ -241,32 +240,71 @@ static void lay_update_caps(lay_state *S)
     }
 }
 
-/* Fan columns: slerp between their end columns. */
+/* d = slerp(a, b, t) (unit vectors). */
+static void lay_slerp(const double *a, const double *b, double t, double *d)
+{
+    double om = acos(fmax(-1.0, fmin(1.0, lay_dot(a, b)))), so = sin(om), sa, sb;
+    int k;
+    if (so < 1e-9) {
+        sa = 1 - t;
+        sb = t;
+    } else {
+        sa = sin((1 - t) * om) / so;
+        sb = sin(t * om) / so;
+    }
+    for (k = 0; k < 3; k++)
+        d[k] = sa * a[k] + sb * b[k];
+    lay_vec3_unit(d);
+}
+
+/* A fan column turns about the ridge tangent r: the slerp of the ends'
+ * parts across the ridge, with the mean of their components along it.
+ * The plain slerp between two ends about 140 degrees apart that both lean
+ * along the ridge (near a junction) leans three times as much: the fan's
+ * cross-sections at an edge's two ends then turn against each other and
+ * the prisms between are warped (OpenFOAM's orientation test fails them). */
+static void lay_fan_dir(const double *a, const double *b, const double *r, double t, double *d)
+{
+    double sa = lay_dot(a, r), sb = lay_dot(b, r), pa[3], pb[3], u[3], s, c;
+    int k;
+    if (lay_dot(r, r) < 0.5 || fabs(sa) > 0.95 || fabs(sb) > 0.95) {
+        lay_slerp(a, b, t, d);
+        return;
+    }
+    for (k = 0; k < 3; k++) {
+        pa[k] = a[k] - sa * r[k];
+        pb[k] = b[k] - sb * r[k];
+    }
+    lay_vec3_unit(pa);
+    lay_vec3_unit(pb);
+    if (lay_dot(pa, pb) < -0.99) {
+        lay_slerp(a, b, t, d);
+        return;
+    }
+    lay_slerp(pa, pb, t, u);
+    s = (1 - t) * sa + t * sb;
+    c = sqrt(fmax(0.0, 1 - s * s));
+    for (k = 0; k < 3; k++)
+        d[k] = c * u[k] + s * r[k];
+    lay_vec3_unit(d);
+}
+
+/* Fan columns: turned between their end columns (lay_fan_dir). */
 static void lay_update_fans(lay_state *S)
 {
     int32_t c;
     for (c = 0; c < S->ncol; c++) {
         const int32_t *fa = S->col_fan + 4 * c;
-        const double *a, *b;
-        double *d = S->col_dir + 3 * c, om, t, sa, sb, so;
-        int k;
+        const double *r;
         if (!S->col_free[c] || fa[0] < 0)
             continue;
-        a = S->col_dir + 3 * fa[0];
-        b = S->col_dir + 3 * fa[1];
-        t = (double)fa[2] / (double)fa[3];
-        om = acos(fmax(-1.0, fmin(1.0, lay_dot(a, b))));
-        so = sin(om);
-        if (so < 1e-9) {
-            sa = 1 - t;
-            sb = t;
-        } else {
-            sa = sin((1 - t) * om) / so;
-            sb = sin(t * om) / so;
-        }
-        for (k = 0; k < 3; k++)
-            d[k] = sa * a[k] + sb * b[k];
-        lay_vec3_unit(d);
+        r = S->ridge_t ? S->ridge_t + 4 * S->col_node[c] : NULL;
+        if (r && (r[3] == 1 || (r[3] == 2 && !S->plain_end_fans)))
+            lay_fan_dir(S->col_dir + 3 * fa[0], S->col_dir + 3 * fa[1], r,
+                        (double)fa[2] / (double)fa[3], S->col_dir + 3 * c);
+        else
+            lay_slerp(S->col_dir + 3 * fa[0], S->col_dir + 3 * fa[1],
+                      (double)fa[2] / (double)fa[3], S->col_dir + 3 * c);
         lay_sym_project(S, c);
     }
     lay_update_caps(S);
@@ -601,62 +639,6 @@ done:
     return rc;
 }
 
-/* Fan columns stand taller than their ends (col_scale up to LAY_BULGE_MAX)
- * where the layers are thin against the ridge's edges: the top of a fan is
- * a strip of triangles one fan step wide (about total height x step angle)
- * and one ridge edge long, and tetrahedra on such needles have dihedral
- * angles of about their width over their length.  The bulge aims at a
- * width of a third of the ridge edges (closed NACA wing at surface size
- * 0.2, 4 layers: 1 -> 2.5 raised the tetrahedra's smallest dihedral from
- * 3.7 to 5.9 degrees).  A corner's centre column takes the mean of its
- * polygon's. */
-static int lay_fan_bulge(lay_state *S)
-{
-    double *len = (double *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(double));
-    int32_t *cnt = (int32_t *)gr_calloc(S->ctx, (size_t)S->nn + 1, sizeof(int32_t)), e, c;
-    size_t at = 0;
-    if (!len || !cnt) {
-        gr_free(S->ctx, len);
-        gr_free(S->ctx, cnt);
-        return GR_ENOMEM;
-    }
-    for (e = 0; S->sharp && e < S->ne; e++)
-        if (S->sharp[e]) {
-            const double *a = S->x + 3 * S->edge[2 * e], *b = S->x + 3 * S->edge[2 * e + 1];
-            double l = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                            (a[2] - b[2]) * (a[2] - b[2]));
-            len[S->edge[2 * e]] += l;
-            len[S->edge[2 * e + 1]] += l;
-            cnt[S->edge[2 * e]]++;
-            cnt[S->edge[2 * e + 1]]++;
-        }
-    for (c = 0; c < S->ncol; c++) {
-        const int32_t *fa = S->col_fan + 4 * c;
-        int32_t v = S->col_node[c];
-        double step, w;
-        if (!S->col_free[c] || fa[0] < 0 || cnt[v] == 0)
-            continue;
-        step = acos(fmax(-1.0, fmin(1.0, lay_dot(S->col_dir + 3 * fa[0],
-                                                 S->col_dir + 3 * fa[1])))) / (double)fa[3];
-        w = step * S->total;
-        if (w > 0)
-            S->col_scale[c] = fmax(1.0, fmin(LAY_BULGE_MAX, len[v] / cnt[v] / 3 / w));
-    }
-    while (at < S->caps.n) {
-        const int32_t *rec = (const int32_t *)S->caps.data + at;
-        double m = 0;
-        int32_t i;
-        for (i = 0; i < rec[2]; i++)
-            m += S->col_scale[rec[3 + i]] / rec[2];
-        if (rec[2] > 0)
-            S->col_scale[rec[1]] = m;
-        at += 3 + (size_t)rec[2];
-    }
-    gr_free(S->ctx, len);
-    gr_free(S->ctx, cnt);
-    return GR_OK;
-}
-
 int lay_directions(lay_state *S)
 {
     int32_t *start = NULL, *faces = NULL, c, it;
@@ -702,8 +684,6 @@ int lay_directions(lay_state *S)
         }
         rc = lay_balance_scale(S, start, faces);
     }
-    if (!rc)
-        rc = lay_fan_bulge(S);
     if (!rc && !S->no_fit)
         rc = lay_fit_first(S, start, faces, opt);
     gr_free(S->ctx, start);

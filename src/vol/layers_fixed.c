@@ -303,7 +303,7 @@ int lay_pin_face(const lay_state *S, const int32_t *v, int n)
     int k;
     for (k = 0; k < n; k++) {
         int32_t c = lay_col_of(S, v[k]);
-        if ((c < 0 ? S->pin[v[k]] : lay_pinned(S, c)) < 0)
+        if (c >= S->ncol || (c < 0 ? S->pin[v[k]] : lay_pinned(S, c)) < 0)
             return 0;
     }
     return 1;

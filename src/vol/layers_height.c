@@ -111,6 +111,7 @@ static void lay_positions(lay_state *S)
         }
     }
     lay_pin_place(S);
+    lay_place_tents(S);
 }
 
 /* Probe positions: every column at uniform steps of the first height, for
@@ -120,7 +121,7 @@ int lay_probe(lay_state *S)
     int32_t c, k;
     int q;
     if (!S->xyz) {
-        S->ntot = S->nn + S->ncol * S->L;
+        S->ntot = S->nn + S->ncol * S->L + S->ntent;
         S->xyz = (double *)gr_alloc(S->ctx, 3 * (size_t)S->ntot, sizeof(double));
         if (!S->xyz)
             return GR_ENOMEM;
@@ -136,6 +137,7 @@ int lay_probe(lay_state *S)
                 y[S->sym_axis] = S->sym_value;
         }
     }
+    lay_place_tents(S);
     return GR_OK;
 }
 
@@ -400,7 +402,8 @@ static int lay_check_surface(lay_state *S, uint8_t *bad, int32_t *nbad)
 
 static int32_t lay_wall_node(const lay_state *S, int32_t v)
 {
-    return v < S->nn ? v : S->col_node[lay_col_of(S, v)];
+    int32_t c = lay_col_of(S, v);
+    return c < 0 ? v : c < S->ncol ? S->col_node[c] : -1;
 }
 
 static void lay_check_kind(lay_state *S, int kind, const gr_vec *cells, uint8_t *bad,
@@ -623,12 +626,25 @@ static int lay_unfix(lay_state *S, int32_t c)
     return 1;
 }
 
+/* Columns (and tents) of top triangles that cross the wall or each other. */
+int lay_top_crossings(lay_state *S, int32_t *nbad)
+{
+    uint8_t *bad = (uint8_t *)gr_calloc(S->ctx, (size_t)(S->ncol + S->ntent) + 1, 1);
+    int rc;
+    if (!bad)
+        return GR_ENOMEM;
+    *nbad = 0;
+    rc = lay_check_surface(S, bad, nbad);
+    gr_free(S->ctx, bad);
+    return rc;
+}
+
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
 {
     uint8_t *bad;
     int32_t it, nbad = 1, ninv = 0, nshape = 0, c;
     int rc = GR_OK;
-    bad = (uint8_t *)gr_calloc(S->ctx, (size_t)S->ncol + 1, 1);
+    bad = (uint8_t *)gr_calloc(S->ctx, (size_t)(S->ncol + S->ntent) + 1, 1);
     if (!bad) {
         gr_free(S->ctx, bad);
         return GR_ENOMEM;
@@ -642,7 +658,7 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
     }
     for (it = 0; !rc && it < LAY_MAXIT; it++) {
         lay_positions(S);
-        memset(bad, 0, (size_t)S->ncol);
+        memset(bad, 0, (size_t)(S->ncol + S->ntent));
         nbad = ninv = nshape = 0;
         lay_check_kind(S, GR_PRI, &S->pri, bad, &nbad, &ninv);
         lay_check_kind(S, GR_PYR, &S->pyr, bad, &nbad, &ninv);
@@ -657,6 +673,9 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
                 continue; /* first without its first-height correction */
             else if (bad[c] && lay_pinned(S, c) < 0)
                 S->col_T[c] *= LAY_CUT;
+        for (c = 0; c < S->ntent; c++)
+            if (bad[S->ncol + c])
+                S->tent_h[c] *= LAY_CUT; /* a tent in the way: lower it */
         lay_smooth_T(S);
         gr_log(S->ctx, GR_LOG_DEBUG,
                "layers: repair %d: %d columns lowered (%d inverted cells, %d distorted prisms)",
@@ -672,6 +691,12 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
             ;
         if (c == S->ncol)
             c = first;
+        if (c == S->ncol) { /* only tents: a column under the first one */
+            int32_t t;
+            for (t = 0; t + 1 < S->ntent && !bad[S->ncol + t]; t++)
+                ;
+            c = S->corner_col[3 * S->edge_face[2 * S->tent_edge[t]]];
+        }
         rc = gr_error(S->ctx, GR_EFAIL,
                       "layers: %d columns still fold or cross after %d repairs, e.g. at wall "
                       "node %d (%g,%g,%g)%s",

@@ -19,6 +19,10 @@
 static gr_ctx *lt_ctx;
 
 /* A coarse surface mesh of a shape. */
+/* The blunt-tip tests bulge the tip caps of the remesher's surface (the
+ * front's tip triangulation folds under that bulge). */
+static int32_t lt_surf_method = GR_SURF_DEFAULT;
+
 static int lt_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh *wall)
 {
     gr_mesh bg;
@@ -33,6 +37,7 @@ static int lt_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh 
     }
     memset(&o, 0, sizeof o);
     o.size = h;
+    o.method = lt_surf_method;
     rc = gr_surf_mesh(lt_ctx, &bg, &o, wall, NULL);
     gr_mesh_free(lt_ctx, &bg);
     return rc;
@@ -271,10 +276,35 @@ static void test_naca(void)
     gr_mesh_free(lt_ctx, &m);
 }
 
-/* convex_angle 85: the flat tip's 90-degree edges are not ridges, so the
- * trailing edge ends at smooth nodes: the wedges taper to one direction,
+/* convex_angle 85 on a wing whose tips bulge (blunt rims): the trailing
+ * edge ends at smooth nodes (on flat 90-degree tips it would go on round
+ * the rims and end in corners): the wedges taper to one direction,
  * and every layer of the faces around those ends is a pyramid and a
  * tetrahedron (no quad joins a fan column to the end's column). */
+/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
+ * rims' 90-degree edges become blunt, so the trailing edge's ridge no
+ * longer goes on round the tips and ends there (on the bulge). */
+static void lt_blunt_tips(gr_mesh *w, double yt, double push)
+{
+    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
+    int32_t i;
+    int k;
+    for (i = 0; i < w->ntri; i++) {
+        int on = 0;
+        for (k = 0; k < 3; k++)
+            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
+        for (k = 0; on > 0 && on < 3 && k < 3; k++)
+            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
+                rim[w->tri[3 * i + k]] = 1;
+    }
+    for (i = 0; i < w->nnode; i++) {
+        double *y = w->xyz + 3 * i + 1;
+        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
+            *y += *y > 0 ? push : -push;
+    }
+    free(rim);
+}
+
 static void test_ridge_ends(void)
 {
     gr_mesh w, m;
@@ -286,13 +316,21 @@ static void test_ridge_ends(void)
     so.span = 1;
     lt_opts(&o, 0.002, 6);
     o.convex_angle = 85;
-    lt_run("ridge_ends", "naca", &so, 0.12, &o, &r, &w, &m);
+    lt_surf_method = GR_SURF_REMESH;
+    GR_CHECK_OK(lt_ctx, lt_wall("naca", &so, 0.12, &w));
+    lt_surf_method = GR_SURF_DEFAULT;
+    lt_blunt_tips(&w, 0.5, 0.05);
+    gr_mesh_init(&m);
+    GR_CHECK_OK(lt_ctx, gr_layers_make(lt_ctx, &w, &o, LT_TOP, LT_SYM, &m, &r));
+    if (m.nnode)
+        lt_check_all("ridge_ends", &w, &m, &o, &r);
     GR_CHECK(r.nmulti_nodes > 0);
     GR_CHECK(m.npyr > 0);
     /* the faces at ridge ends have no prism stack: counted as reduced */
     GR_CHECK(r.nridge_end_faces > 0);
     GR_CHECK(r.nreduced >= r.nridge_end_faces);
-    GR_CHECK(r.first_height_ok >= 0.9); /* measured 97.4% */
+    GR_CHECK(r.first_height_ok >= 0.8); /* measured 82.5%: 63 of the 736 faces at the
+                                           bulges' ridge ends */
     gr_mesh_free(lt_ctx, &w);
     gr_mesh_free(lt_ctx, &m);
 }

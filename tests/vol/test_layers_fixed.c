@@ -22,6 +22,10 @@
 
 static gr_ctx *lf_ctx;
 
+/* The blunt-tip tests bulge the tip caps of the remesher's surface (the
+ * front's tip triangulation folds under that bulge). */
+static int32_t lf_surf_method = GR_SURF_DEFAULT;
+
 static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh *wall)
 {
     gr_mesh bg;
@@ -36,6 +40,7 @@ static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh 
     }
     memset(&o, 0, sizeof o);
     o.size = h;
+    o.method = lf_surf_method;
     rc = gr_surf_mesh(lf_ctx, &bg, &o, wall, NULL);
     gr_mesh_free(lf_ctx, &bg);
     return rc;
@@ -95,6 +100,24 @@ typedef struct lf_case {
     int32_t n_inner;           /* of this many faces */
 } lf_case;
 
+static double lf_d2(const double *x, int32_t a, int32_t b)
+{
+    double d = 0;
+    int q;
+    for (q = 0; q < 3; q++)
+        d += (x[3 * a + q] - x[3 * b + q]) * (x[3 * a + q] - x[3 * b + q]);
+    return d;
+}
+
+/* A fan's prism lying along its ridge edge (its triangles are cross
+ * sections): its edges 0-3, 1-4, 2-5 are the long ones, not the layers'. */
+static int lf_sideways(const gr_mesh *m, const int32_t *p)
+{
+    double v = lf_d2(m->xyz, p[0], p[3]);
+    return v > lf_d2(m->xyz, p[0], p[1]) && v > lf_d2(m->xyz, p[1], p[2]) &&
+           v > lf_d2(m->xyz, p[2], p[0]);
+}
+
 static void lf_updown(const gr_mesh *m, int32_t **up, int32_t **down)
 {
     int32_t i;
@@ -103,11 +126,14 @@ static void lf_updown(const gr_mesh *m, int32_t **up, int32_t **down)
     *down = (int32_t *)malloc(sizeof(int32_t) * (size_t)m->nnode);
     for (i = 0; i < m->nnode; i++)
         (*up)[i] = (*down)[i] = -1;
-    for (i = 0; i < m->npri; i++)
+    for (i = 0; i < m->npri; i++) {
+        if (lf_sideways(m, m->pri + 6 * i))
+            continue;
         for (k = 0; k < 3; k++) {
             (*up)[m->pri[6 * i + k]] = m->pri[6 * i + k + 3];
             (*down)[m->pri[6 * i + k + 3]] = m->pri[6 * i + k];
         }
+    }
 }
 
 static const int32_t *lf_cell(const gr_mesh *m, int kind, int32_t i)
@@ -858,12 +884,36 @@ static void test_naca_half(void)
     lf_free(&C);
 }
 
-/* A patch at a ridge end: NACA wing at convex_angle 85 (test_layers'
- * ridge_ends), the trailing edge ends at the flat tip's corners, where
- * every layer of every face is a pyramid and a tetrahedron; the patch is
- * the tip faces near the +y corner, whose column is on its border: a split
- * column, so the new faces there are split the same way and the interface
- * has triangles. */
+/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
+ * rims' 90-degree edges become blunt, so the trailing edge's ridge no
+ * longer goes on round the tips and ends there (on the bulge). */
+static void lf_blunt_tips(gr_mesh *w, double yt, double push)
+{
+    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
+    int32_t i;
+    int k;
+    for (i = 0; i < w->ntri; i++) {
+        int on = 0;
+        for (k = 0; k < 3; k++)
+            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
+        for (k = 0; on > 0 && on < 3 && k < 3; k++)
+            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
+                rim[w->tri[3 * i + k]] = 1;
+    }
+    for (i = 0; i < w->nnode; i++) {
+        double *y = w->xyz + 3 * i + 1;
+        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
+            *y += *y > 0 ? push : -push;
+    }
+    free(rim);
+}
+
+/* A patch at a ridge end: NACA wing at convex_angle 85 with bulged tips
+ * (test_layers' ridge_ends), the trailing edge ends at the tip's corners,
+ * where every layer of every face is a pyramid and a tetrahedron; the patch
+ * is the tip faces near the +y corner, whose column is on its border: a
+ * split column, so the new faces there are split the same way and the
+ * interface has triangles. */
 static void test_ridge_end(void)
 {
     lf_case C;
@@ -876,7 +926,10 @@ static void test_ridge_end(void)
     memset(&so, 0, sizeof so);
     so.n = 12;
     so.span = 1;
+    lf_surf_method = GR_SURF_REMESH;
     GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
+    lf_surf_method = GR_SURF_DEFAULT;
+    lf_blunt_tips(&C.wall, 0.5, 0.05);
     for (v = 0; v < C.wall.nnode; v++) {
         const double *p = C.wall.xyz + 3 * v;
         if (p[0] + p[1] > best) {

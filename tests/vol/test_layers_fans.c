@@ -1,0 +1,220 @@
+/* test_layers_fans.c - the cells the layers make at sharp convex ridges
+ * (fans, corners, tents), checked against issue 5's must-show: every
+ * tetrahedron and pyramid with dihedral angles in [5, 170] degrees (the
+ * construction aims at [10, 160]) and every prism's smallest corner
+ * Jacobian at least 0.1 of its mean, on shapes whose ridges do not end at
+ * smooth nodes (a box's edges and corners, a closed wing's trailing edge
+ * meeting its tips, a half wing on its symmetry plane, a nacelle's lips,
+ * a vortex generator and a chine on their plates).  Where a ridge does end
+ * (convex_angle 85 on a wing with bulged tips, where no sharp edge takes
+ * the trailing edge on) the taper's cells are still slivers: only the
+ * fans' cells away from the ends are checked there.  GRAFT_LAYERS_LOG=1
+ * prints the log. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "harness.h"
+#include "geom/measure.h"
+
+#define LF_TOP 100
+#define LF_SYM 101
+
+static gr_ctx *lf_ctx;
+
+static void lf_log(void *user, int level, const char *msg)
+{
+    (void)user;
+    (void)level;
+    printf("    %s\n", msg);
+}
+
+/* The wall of a shape, remeshed at size h. */
+/* The blunt-tip tests bulge the tip caps of the remesher's surface (the
+ * front's tip triangulation folds under that bulge). */
+static int32_t lf_surf_method = GR_SURF_DEFAULT;
+
+static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh *wall)
+{
+    gr_mesh bg;
+    gr_surf_opts o;
+    int rc;
+    gr_mesh_init(&bg);
+    gr_mesh_init(wall);
+    rc = gr_shape_make(lf_ctx, kind, so, &bg);
+    if (!rc) {
+        memset(&o, 0, sizeof o);
+        o.size = h;
+        o.method = lf_surf_method;
+        rc = gr_surf_mesh(lf_ctx, &bg, &o, wall, NULL);
+    }
+    gr_mesh_free(lf_ctx, &bg);
+    return rc;
+}
+
+/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
+ * rims' 90-degree edges become blunt, so the trailing edge's ridge no
+ * longer goes on round the tips and ends there (on the bulge). */
+static void lf_blunt_tips(gr_mesh *w, double yt, double push)
+{
+    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
+    int32_t i;
+    int k;
+    for (i = 0; i < w->ntri; i++) {
+        int on = 0;
+        for (k = 0; k < 3; k++)
+            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
+        for (k = 0; on > 0 && on < 3 && k < 3; k++)
+            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
+                rim[w->tri[3 * i + k]] = 1;
+    }
+    for (i = 0; i < w->nnode; i++) {
+        double *y = w->xyz + 3 * i + 1;
+        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
+            *y += *y > 0 ? push : -push;
+    }
+    free(rim);
+}
+
+typedef struct lf_fig {
+    int32_t n;         /* cells counted */
+    double mn, mx;     /* their dihedral angles, degrees */
+} lf_fig;
+
+/* 1 when a node of the cell is marked in near (NULL: none). */
+static int lf_at(const int32_t *c, int nv, const uint8_t *near)
+{
+    int k;
+    for (k = 0; near && k < nv; k++)
+        if (near[c[k]])
+            return 1;
+    return 0;
+}
+
+static void lf_kind(const gr_mesh *m, int kind, const uint8_t *skip, lf_fig *f)
+{
+    int nv = kind == GR_TET ? 4 : 5;
+    int32_t n = kind == GR_TET ? m->ntet : m->npyr, i;
+    const int32_t *c = kind == GR_TET ? m->tet : m->pyr;
+    f->n = 0;
+    f->mn = 180;
+    f->mx = 0;
+    for (i = 0; i < n; i++) {
+        gr_elem_meas e;
+        if (lf_at(c + nv * i, nv, skip))
+            continue;
+        gr_elem_measure_all(kind, m->xyz, c + nv * i, &e);
+        f->n++;
+        f->mn = fmin(f->mn, e.dih_min);
+        f->mx = fmax(f->mx, e.dih_max);
+    }
+}
+
+/* Layers on the wall of kind; the tetrahedra and pyramids (those with no
+ * node near a ridge end when ends > 0: within ends of one) checked. */
+static void lf_case(const char *name, const char *kind, int n, int half, double h, double h0,
+                    int32_t layers, double convex, double ends)
+{
+    gr_mesh w, m;
+    gr_layer_opts o;
+    gr_layer_report r;
+    gr_shape_opts so;
+    lf_fig ft, fp;
+    uint8_t *skip = NULL;
+    int32_t i;
+    memset(&so, 0, sizeof so);
+    so.n = n;
+    so.span = strcmp(kind, "naca") == 0 ? 1 : 0;
+    so.half = half;
+    lf_surf_method = ends > 0 ? GR_SURF_REMESH : GR_SURF_DEFAULT;
+    GR_CHECK_OK(lf_ctx, lf_wall(kind, &so, h, &w));
+    if (ends > 0)
+        lf_blunt_tips(&w, 0.5, 0.05);
+    memset(&o, 0, sizeof o);
+    o.first_height = h0;
+    o.growth_ratio = 1.2;
+    o.layers = layers;
+    o.convex_angle = convex;
+    o.sym_axis = half ? 1 : -1;
+    gr_mesh_init(&m);
+    GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &w, &o, LF_TOP, LF_SYM, &m, &r));
+    if (!m.nnode) {
+        gr_mesh_free(lf_ctx, &w);
+        return;
+    }
+    if (ends > 0) {
+        /* the nodes near the tips (|y| = span / 2), where the ridges end
+         * (the trailing edge, and short ridges round the leading edge) */
+        skip = (uint8_t *)calloc((size_t)m.nnode, 1);
+        for (i = 0; i < m.nnode; i++) {
+            const double *p = m.xyz + 3 * i;
+            skip[i] = fabs(fabs(p[1]) - 0.5) < ends;
+        }
+    }
+    lf_kind(&m, GR_TET, skip, &ft);
+    lf_kind(&m, GR_PYR, skip, &fp);
+    printf("  %s: %d prisms, %d pyramids %.2f..%.2f, %d tetrahedra %.2f..%.2f degrees (of "
+           "%d and %d), prism Jacobian %.3f of its mean; %d multi nodes\n",
+           name, (int)m.npri, (int)fp.n, fp.mn, fp.mx, (int)ft.n, ft.mn, ft.mx, (int)m.npyr,
+           (int)m.ntet, r.min_jac_ratio, (int)r.nmulti_nodes);
+    GR_CHECK(r.nmulti_nodes > 0);
+    GR_CHECK(fp.n > 0);
+    GR_CHECK(fp.mn >= 5.0);
+    GR_CHECK(fp.mx <= 170.0);
+    GR_CHECK(ft.n == 0 || ft.mn >= 5.0);
+    GR_CHECK(ft.n == 0 || ft.mx <= 170.0);
+    GR_CHECK(r.min_jac_ratio >= 0.1);
+    free(skip);
+    gr_mesh_free(lf_ctx, &w);
+    gr_mesh_free(lf_ctx, &m);
+}
+
+static void test_box(void)
+{
+    lf_case("box", "box", 4, 0, 0.25, 0.005, 4, 100, 0);
+}
+
+static void test_wing(void)
+{
+    lf_case("naca", "naca", 12, 0, 0.12, 0.002, 6, 100, 0);
+}
+
+static void test_wing_half(void)
+{
+    lf_case("naca_half", "naca", 12, 1, 0.12, 0.002, 6, 100, 0);
+}
+
+static void test_nacelle(void)
+{
+    lf_case("nacelle", "nacelle", 16, 0, 0.15, 0.002, 6, 100, 0);
+}
+
+static void test_devices(void)
+{
+    lf_case("vg", "vg", 8, 0, 0.08, 0.001, 5, 100, 0);
+    lf_case("chine", "chine", 8, 0, 0.08, 0.001, 5, 100, 0);
+}
+
+/* The trailing edge ends at the bulged tips (convex_angle 85), and so may
+ * short ridges round the leading edge: the fans' cells are checked 0.15
+ * and more from the tips. */
+static void test_ridge_ends(void)
+{
+    lf_case("ridge_ends", "naca", 12, 0, 0.12, 0.002, 6, 85, 0.15);
+}
+
+int main(void)
+{
+    if (gr_ctx_create(&lf_ctx) != GR_OK)
+        return 1;
+    if (getenv("GRAFT_LAYERS_LOG"))
+        gr_ctx_set_log(lf_ctx, lf_log, NULL);
+    GR_RUN(test_box);
+    GR_RUN(test_wing);
+    GR_RUN(test_wing_half);
+    GR_RUN(test_nacelle);
+    GR_RUN(test_devices);
+    GR_RUN(test_ridge_ends);
+    gr_ctx_destroy(lf_ctx);
+    return gr_test_end("test_layers_fans");
+}
