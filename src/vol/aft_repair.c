@@ -473,12 +473,27 @@ static int aft_has4(const int32_t *t, int32_t x)
     return t[0] == x || t[1] == x || t[2] == x || t[3] == x;
 }
 
-/* The node-to-tet lists of the live tets (a->pt_*), once per star fill. */
+/* The node-to-tet lists of the live tets (a->pt_*).  Tets are only ever
+ * appended (a removed one keeps its slot, dead), so the lists stay right
+ * but for the tets made since, which a search scans: they are kept from
+ * one star fill to the next and built again when those are more than a
+ * quarter of the listed ones (building them at each star fill cost more
+ * than the searches). */
+static void aft_node_tets_free(gr_aft *a)
+{
+    gr_free(a->ctx, a->pt_start);
+    gr_free(a->ctx, a->pt_tet);
+    a->pt_start = NULL;
+    a->pt_tet = NULL;
+}
+
 static int aft_node_tets(gr_aft *a)
 {
     size_t nn = AFT_NNODE(a), nt = a->tet.n / 4, t, v;
-    size_t *start = (size_t *)gr_calloc(a->ctx, nn + 2, sizeof(size_t));
+    size_t *start;
     int32_t *list;
+    aft_node_tets_free(a);
+    start = (size_t *)gr_calloc(a->ctx, nn + 2, sizeof(size_t));
     if (!start)
         return GR_ENOMEM;
     for (t = 0; t < nt; t++)
@@ -508,22 +523,34 @@ static int aft_node_tets(gr_aft *a)
 }
 
 /* The tets that may hold one of the nb blocking faces, in increasing id:
- * those at each face's first node, then every tet made since the lists. */
+ * the listed ones at each face's first node, then those made since the
+ * lists that have such a node (node marks). */
 static int aft_block_tets(gr_aft *a, int32_t (*block)[3], size_t nb, gr_vec *out)
 {
     size_t b, t, i, m = 0, ntet = a->tet.n / 4;
+    unsigned char *mark;
     int32_t *c;
+    int rc = GR_OK;
     out->n = 0;
-    if (!a->pt_start)
+    if (!a->pt_start || ntet - a->pt_ntet > a->pt_ntet / 4)
         GR_TRY(aft_node_tets(a));
-    for (b = 0; b < nb; b++) {
+    mark = (unsigned char *)gr_calloc(a->ctx, AFT_NNODE(a) + 1, 1);
+    if (!mark)
+        return GR_ENOMEM;
+    for (b = 0; b < nb && rc == GR_OK; b++) {
         size_t x = (size_t)block[b][0];
+        mark[x] = 1;
         if (x < a->pt_nnode)
-            GR_TRY(gr_vec_append(a->ctx, out, a->pt_tet + a->pt_start[x],
-                                 a->pt_start[x + 1] - a->pt_start[x]));
+            rc = gr_vec_append(a->ctx, out, a->pt_tet + a->pt_start[x],
+                               a->pt_start[x + 1] - a->pt_start[x]);
     }
-    for (t = a->pt_ntet; t < ntet; t++)
-        GR_TRY(gr_vec_push_i32(a->ctx, out, (int32_t)t));
+    for (t = a->pt_ntet; t < ntet && rc == GR_OK; t++) {
+        const int32_t *v = AFT_T(a, t);
+        if (v[0] >= 0 && (mark[v[0]] | mark[v[1]] | mark[v[2]] | mark[v[3]]))
+            rc = gr_vec_push_i32(a->ctx, out, (int32_t)t);
+    }
+    gr_free(a->ctx, mark);
+    GR_TRY(rc);
     c = (int32_t *)out->data;
     qsort(c, out->n, sizeof(int32_t), aft_id_cmp);
     for (i = 0; i < out->n; i++)
@@ -746,9 +773,5 @@ int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial)
     }
     gr_vec_free(a->ctx, &faces);
     gr_vec_free(a->ctx, &start);
-    gr_free(a->ctx, a->pt_start); /* the tets at each node change after it */
-    gr_free(a->ctx, a->pt_tet);
-    a->pt_start = NULL;
-    a->pt_tet = NULL;
     return rc;
 }
