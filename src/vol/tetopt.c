@@ -387,7 +387,42 @@ typedef struct topt_adj_job {
     int32_t bad[TOPT_ADJ_CHUNKS]; /* per chunk: its first node with a face in 3 tets */
 } topt_adj_job;
 
-/* Sort and match the buckets of nodes [lo, hi): a bucket writes only the
+#define TOPT_MATCH_MAX 96 /* larger buckets are sorted instead */
+
+/* Match the n faces of one bucket by a small open hash on their keys
+ * (64 or 256 slots: at most 3/8 full): each face pairs with the one before
+ * it of the same key; 0 when a key comes a third time (a face in three or
+ * more tets).  The same pairs as sorting the bucket and pairing equal
+ * neighbours. */
+static int topt_match_bucket(const topt_fkey *b, int32_t n, int32_t *nb)
+{
+    int16_t slot[256]; /* face + 1; negative: paired */
+    int bits = n <= 24 ? 6 : 8;
+    uint32_t mask = (1u << bits) - 1;
+    int32_t a;
+    memset(slot, 0, sizeof slot[0] << bits);
+    for (a = 0; a < n; a++) {
+        uint32_t h = (uint32_t)((b[a].key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+        for (;; h = (h + 1) & mask) {
+            int32_t o = slot[h] < 0 ? -slot[h] - 1 : slot[h] - 1;
+            if (slot[h] == 0) {
+                slot[h] = (int16_t)(a + 1);
+                break;
+            }
+            if (b[o].key != b[a].key)
+                continue;
+            if (slot[h] < 0)
+                return 0;
+            nb[b[o].code] = b[a].code;
+            nb[b[a].code] = b[o].code;
+            slot[h] = (int16_t)-slot[h];
+            break;
+        }
+    }
+    return 1;
+}
+
+/* Match the buckets of nodes [lo, hi): a bucket writes only the
  * neighbours of its own faces, so any thread count gives the same. */
 static void topt_adj_part(void *user, int32_t lo, int32_t hi)
 {
@@ -396,6 +431,11 @@ static void topt_adj_part(void *user, int32_t lo, int32_t hi)
     for (v = lo; v < hi; v++) {
         topt_fkey *b = j->e + j->start[v];
         int32_t n = j->start[v + 1] - j->start[v], a;
+        if (n <= TOPT_MATCH_MAX) {
+            if (!topt_match_bucket(b, n, nb) && j->bad[lo / j->grain] < 0)
+                j->bad[lo / j->grain] = v;
+            continue;
+        }
         topt_sort_bucket(b, n);
         for (a = 0; a + 1 < n; a++) {
             if (b[a].key != b[a + 1].key)
@@ -440,9 +480,10 @@ static void topt_sort4(const int32_t *v, int32_t *s, int *pos)
     pos[3] = (int)(k3 & 3);
 }
 
-/* Face neighbours: faces bucketed by their smallest node, each bucket
- * sorted on the other two, so that a face and its neighbour are adjacent.
- * A face in three or more tets is GR_EMESH. */
+/* Face neighbours: faces bucketed by their smallest node, each bucket's
+ * faces matched on the other two (topt_match_bucket; sorted, so that a
+ * face and its neighbour are adjacent, when large).  A face in three or
+ * more tets is GR_EMESH. */
 static int topt_build_adjacency(gr_topt *m)
 {
     int32_t *start;
@@ -494,8 +535,9 @@ static int topt_build_adjacency(gr_topt *m)
         for (k = 0; k < TOPT_ADJ_CHUNKS && bad < 0; k++)
             bad = j.bad[k];
         if (bad >= 0) {
-            const topt_fkey *b = e + start[bad];
+            topt_fkey *b = e + start[bad];
             int32_t n = start[bad + 1] - start[bad], a;
+            topt_sort_bucket(b, n);
             for (a = 0; a + 2 < n && !(b[a].key == b[a + 2].key); a++)
                 ;
             rc = gr_error(m->ctx, GR_EMESH, "tet improve: face %d %d %d in three or more tets",
