@@ -535,7 +535,7 @@ static double lay_fig(double d)
 /* Count, smallest and largest dihedral (degrees) of the layers' cells of
  * one kind: d[0] away from ridge ends, d[1] with a node on a ridge end's
  * column (the tapers, where the slivers are). */
-static void lay_dih_kind(const lay_state *S, int kind, const gr_vec *cells, double d[2][3])
+static void lay_dih_kind(const lay_state *S, int kind, const gr_vec *cells, double d[2][4])
 {
     int nv = kind == GR_TET ? 4 : 5, k;
     size_t n = cells->n / (size_t)nv, i;
@@ -551,7 +551,14 @@ static void lay_dih_kind(const lay_state *S, int kind, const gr_vec *cells, doub
         d[end][0] += 1;
         d[end][1] = fmin(d[end][1], e.dih_min);
         d[end][2] = fmax(d[end][2], e.dih_max);
+        d[end][3] += e.dih_min >= 10 && e.dih_max <= 160;
     }
+}
+
+/* percent of n */
+static double lay_pct(double k, double n)
+{
+    return n > 0 ? 100 * k / n : 100;
 }
 
 /* The fans in one line: ridge edges, fan columns, corners, ridge ends and
@@ -562,8 +569,8 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
     int32_t e, c, v, f, nedge = 0, nfan = 0, nend = 0, nsplit = 0, ncap = 0;
     size_t at = 0;
     int k;
-    double dt[2][3] = {{0, HUGE_VAL, 0}, {0, HUGE_VAL, 0}};
-    double dp[2][3] = {{0, HUGE_VAL, 0}, {0, HUGE_VAL, 0}};
+    double dt[2][4] = {{0, HUGE_VAL, 0, 0}, {0, HUGE_VAL, 0, 0}};
+    double dp[2][4] = {{0, HUGE_VAL, 0, 0}, {0, HUGE_VAL, 0, 0}};
     for (e = 0; S->sharp && e < S->ne; e++)
         nedge += S->sharp[e];
     for (c = 0; c < S->ncol; c++)
@@ -591,16 +598,19 @@ static void lay_log_fans(const lay_state *S, double fh_ok, int32_t nred)
            "smallest prism corner Jacobian %.3f of "
            "its stack's mean in the faces' stacks (%d prisms below 0.1 of the stack's or the "
            "prism's mean), %.3f in the fans' strips (%d below); dihedral angles of the fans' "
-           "%d tetrahedra %.2f..%.2f degrees and %d pyramids %.2f..%.2f, at ridge ends %d "
-           "tetrahedra %.2f..%.2f and %d pyramids %.2f..%.2f; OpenFOAM's orientation test: "
+           "%d tetrahedra %.2f..%.2f degrees (%.1f%% in [10, 160]) and %d pyramids %.2f..%.2f "
+           "(%.1f%%), at ridge ends %d tetrahedra %.2f..%.2f (%.1f%%) and %d pyramids "
+           "%.2f..%.2f (%.1f%%); OpenFOAM's orientation test: "
            "%d prisms relabelled or nudged, %d fail it",
            (int)nedge, (int)nfan, (int)ncap, (int)S->ntent, (int)S->ngroove, (int)nend, (int)nsplit, 100 * fh_ok, S->no_fit ? " (without the first-height fit)" : "",
            100 * S->fh_ok_full, (int)(S->nf - nred), (int)nred, (int)S->nlowered,
            (int)S->nsplit, S->jac_stack[0],
            (int)S->njac_low[0], S->jac_stack[1], (int)S->njac_low[1], (int)dt[0][0],
-           lay_fig(dt[0][1]), dt[0][2], (int)dp[0][0], lay_fig(dp[0][1]), dp[0][2],
-           (int)dt[1][0], lay_fig(dt[1][1]), dt[1][2], (int)dp[1][0], lay_fig(dp[1][1]),
-           dp[1][2], (int)S->nfoam[0], (int)S->nfoam[1]);
+           lay_fig(dt[0][1]), dt[0][2], lay_pct(dt[0][3], dt[0][0]), (int)dp[0][0],
+           lay_fig(dp[0][1]), dp[0][2], lay_pct(dp[0][3], dp[0][0]), (int)dt[1][0],
+           lay_fig(dt[1][1]), dt[1][2], lay_pct(dt[1][3], dt[1][0]), (int)dp[1][0],
+           lay_fig(dp[1][1]), dp[1][2], lay_pct(dp[1][3], dp[1][0]), (int)S->nfoam[0],
+           (int)S->nfoam[1]);
 }
 
 /* Directions, cells and heights (after the columns). */
@@ -814,6 +824,10 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         rc = lay_fill_grooves(&S);
     if (!rc)
         rc = lay_foam_orient(&S, &S.nfoam[0], &S.nfoam[1]);
+    if (!rc && S.nfoam[0] > 0) { /* the figures after the nudges */
+        lay_jac_stacks(&S);
+        jr = lay_jac_ratio(&S);
+    }
     if (!rc)
         lay_log_fans(&S, fh_ok, nred); /* before the output takes the cells */
     if (!rc)

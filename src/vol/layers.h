@@ -164,6 +164,8 @@ int lay_foam_orient(lay_state *S, int32_t *nfixed, int32_t *nleft);
 int lay_probe(lay_state *S);
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio);
 int lay_top_crossings(lay_state *S, int32_t *nbad);
+void lay_jac_stacks(lay_state *S);
+double lay_jac_ratio(const lay_state *S);
 
 /* layers_fixed.c */
 int lay_pin_check(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone);

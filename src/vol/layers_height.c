@@ -467,7 +467,7 @@ static double lay_prism_ratio(const double *xyz, const int32_t *p)
     return mean > 0 ? mn / mean : 0;
 }
 
-static double lay_jac_ratio(const lay_state *S)
+double lay_jac_ratio(const lay_state *S)
 {
     const int32_t *p = (const int32_t *)S->pri.data;
     size_t n = S->pri.n / 6, i, wi = 0;
@@ -510,7 +510,7 @@ static double lay_prism_corner_sum(const double *xyz, const int32_t *p, double *
  * Index 0 of the figures: the wall faces' stacks (the first nf of S->stk),
  * 1: the fans' and caps' strips.  S->njac_low counts the prisms below
  * LAY_JAC_MIN by this ratio or by the prism's own mean. */
-static void lay_jac_stacks(lay_state *S)
+void lay_jac_stacks(lay_state *S)
 {
     const int32_t *p = (const int32_t *)S->pri.data, *st = (const int32_t *)S->stk.data;
     size_t ns = S->stk.n, s, npri = S->pri.n / 6;
