@@ -159,8 +159,10 @@ static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
 
 static int aft_in_box(const aft_base *B, const double *x)
 {
-    return x[0] >= B->lo[0] && x[0] <= B->hi[0] && x[1] >= B->lo[1] && x[1] <= B->hi[1] &&
-           x[2] >= B->lo[2] && x[2] <= B->hi[2];
+    /* & rather than &&: one branch for the caller (nine nodes in ten of a
+     * query are outside, on no predictable axis), not six */
+    return (x[0] >= B->lo[0]) & (x[0] <= B->hi[0]) & (x[1] >= B->lo[1]) & (x[1] <= B->hi[1]) &
+           (x[2] >= B->lo[2]) & (x[2] <= B->hi[2]);
 }
 
 /* 1 when the (float, outward) box of an entry is at least d from p. */
@@ -169,8 +171,13 @@ static int aft_box_far(const gr_aft_ent *e, const double p[3], double d)
     double s = 0;
     int j;
     for (j = 0; j < 3; j++) {
-        double lo = (double)e->b[j], hi = -(double)e->b[4 + j];
-        double g = p[j] < lo ? lo - p[j] : p[j] > hi ? p[j] - hi : 0;
+        /* the gap below lo or above hi (at most one is positive), as
+         * maxima rather than branches */
+        double below = (double)e->b[j] - p[j], above = p[j] + (double)e->b[4 + j];
+        double g;
+        below = below > 0 ? below : 0;
+        above = above > 0 ? above : 0;
+        g = below + above;
         s += g * g;
     }
     return s >= d * d;
@@ -260,7 +267,7 @@ static int aft_candidates(gr_aft *a, const aft_base *B, int32_t base, int level,
         int32_t m = GR_VEC_AT(&a->qnode, int32_t, q);
         const double *p = AFT_X(a, m);
         double qq;
-        if (m == B->v[0] || m == B->v[1] || m == B->v[2] || !aft_in_box(B, p))
+        if (!aft_in_box(B, p) || m == B->v[0] || m == B->v[1] || m == B->v[2])
             continue;
         qq = gr_aft_quality_on(&Q, p);
         if (qq > qmin || (level == AFT_MAXTRIES - 1 && qq >= 0))
