@@ -188,8 +188,10 @@ static int fr_oct_new(fr_mesh *m, gr_vec *cells, int32_t *id)
     return gr_vec_push(m->ctx, cells, &o);
 }
 
-/* Item of size len about mid into the octree of cells. */
-static int fr_oct_put(fr_mesh *m, gr_vec *cells, const double *mid, double len, int32_t item)
+/* Item of size len about mid into the octree of cells (the edges' when
+ * olink: its link holds the ball of radius len / 2 about mid). */
+static int fr_oct_put(fr_mesh *m, gr_vec *cells, const double *mid, double len, int32_t item,
+                      int olink)
 {
     double lo[3], s = m->osize;
     int32_t node = 0, depth;
@@ -213,7 +215,19 @@ static int fr_oct_put(fr_mesh *m, gr_vec *cells, const double *mid, double len, 
         }
         node = c;
     }
-    {
+    if (olink) {
+        fr_olink l;
+        int big = !(0.5 * len < 1e30);
+        l.item = item;
+        l.next = FR_O(cells, node)->head;
+        for (k = 0; k < 3; k++) {
+            big |= !(fabs(mid[k]) < 1e30);
+            l.c[k] = (float)mid[k];
+        }
+        l.r = big ? HUGE_VALF : (float)(0.5 * len); /* inf: never rejected */
+        FR_O(cells, node)->head = (int32_t)m->olink.n;
+        return gr_vec_push(m->ctx, &m->olink, &l);
+    } else {
         fr_link l;
         l.item = item;
         l.next = FR_O(cells, node)->head;
@@ -230,7 +244,7 @@ static int fr_oct_put_edge(fr_mesh *m, int32_t e)
     int k;
     for (k = 0; k < 3; k++)
         mid[k] = 0.5 * (p[k] + q[k]);
-    return fr_oct_put(m, &m->oct, mid, x->len, e);
+    return fr_oct_put(m, &m->oct, mid, x->len, e, 1);
 }
 
 typedef struct fr_ostack {
@@ -265,11 +279,21 @@ static int fr_oct_dead(const fr_mesh *m, int tris, int32_t i)
     return tris ? FR_T(m, i)[0] < 0 : FR_E(m, i)->pos < 0;
 }
 
+/* Does edge link lk's ball lie farther than r from x, by more than the
+ * floats' roundings (tol at x, and the same relative to the ball)?  Then
+ * both its nodes do: the gathering (front_adv.c) would pass it over. */
+static int fr_oct_far(const fr_olink *lk, const double x[3], double r, double tol)
+{
+    double dx = (double)lk->c[0] - x[0], dy = (double)lk->c[1] - x[1];
+    double dz = (double)lk->c[2] - x[2], lim = r + (1.0 + 2e-6) * (double)lk->r + tol;
+    return dx * dx + dy * dy + dz * dz > lim * lim;
+}
+
 static int fr_oct_visit(const fr_mesh *m, gr_vec *cells, int tris, const double x[3], double r,
                         gr_front_visit fn, void *user)
 {
     fr_ostack st[8 * 48 + 8];
-    double qlo[3], qhi[3];
+    double qlo[3], qhi[3], tol = 1e-6 * (fabs(x[0]) + fabs(x[1]) + fabs(x[2]) + r) + 1e-30;
     int top = 0, k;
     if (cells->n == 0)
         return GR_OK;
@@ -288,14 +312,30 @@ static int fr_oct_visit(const fr_mesh *m, gr_vec *cells, int tris, const double 
         fr_ostack c = st[--top];
         int32_t *prev = &FR_O(cells, c.node)->head, l;
         unsigned bits;
-        for (l = *prev; l >= 0; l = *prev) {
-            fr_link *lk = FR_L(m, l);
-            if (fr_oct_dead(m, tris, lk->item)) {
-                *prev = lk->next; /* dead: unlink */
-                continue;
+        if (tris) {
+            for (l = *prev; l >= 0; l = *prev) {
+                fr_link *lk = FR_L(m, l);
+                if (fr_oct_dead(m, tris, lk->item)) {
+                    *prev = lk->next; /* dead: unlink */
+                    continue;
+                }
+                GR_TRY(fn(user, lk->item));
+                prev = &FR_L(m, l)->next;
             }
-            GR_TRY(fn(user, lk->item));
-            prev = &FR_L(m, l)->next;
+        } else {
+            for (l = *prev; l >= 0; l = *prev) {
+                fr_olink *lk = FR_OL(m, l);
+                if (fr_oct_far(lk, x, r, tol)) {
+                    prev = &lk->next;
+                    continue;
+                }
+                if (fr_oct_dead(m, tris, lk->item)) {
+                    *prev = lk->next; /* dead: unlink */
+                    continue;
+                }
+                GR_TRY(fn(user, lk->item));
+                prev = &FR_OL(m, l)->next;
+            }
         }
         /* the children that exist and meet the box, in ascending order */
         bits = FR_O(cells, c.node)->kids & fr_oct_meet(c.lo, c.s, qlo, qhi);
@@ -430,7 +470,7 @@ int gr_front_add_tri(fr_mesh *m, int32_t a, int32_t b, int32_t c, int32_t *id)
         /* twice its longest side: the cell, grown by a quarter, holds it */
         GR_TRY(fr_oct_put(m, &m->toct, g,
                           2 * fmax(fr_dist(pa, pb), fmax(fr_dist(pb, pc), fr_dist(pc, pa))),
-                          *id));
+                          *id, 0));
     }
     return GR_OK;
 }
@@ -714,6 +754,7 @@ static int fr_oct_reset(fr_mesh *m)
         m->lo[k] = 0.5 * (b[k] + b[3 + k]) - 0.5 * m->osize;
     m->oct.n = 0;
     m->toct.n = 0;
+    m->olink.n = 0; /* the edge octree's links all go with it */
     GR_TRY(fr_oct_new(m, &m->toct, &root));
     return fr_oct_new(m, &m->oct, &root);
 }
@@ -1041,6 +1082,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     gr_vec_init(&m.edge, sizeof(fr_edge));
     gr_vec_init(&m.live, sizeof(int32_t));
     gr_vec_init(&m.link, sizeof(fr_link));
+    gr_vec_init(&m.olink, sizeof(fr_olink));
     gr_vec_init(&m.heap, sizeof(fr_hent));
     gr_vec_init(&m.oct, sizeof(fr_onode));
     gr_vec_init(&m.toct, sizeof(fr_onode));
@@ -1065,6 +1107,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
     gr_vec_free(ctx, &m.edge);
     gr_vec_free(ctx, &m.live);
     gr_vec_free(ctx, &m.link);
+    gr_vec_free(ctx, &m.olink);
     gr_vec_free(ctx, &m.heap);
     return rc;
 }

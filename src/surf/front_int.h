@@ -46,6 +46,14 @@ typedef struct fr_link {
     int32_t item, next;
 } fr_link;
 
+/* A front edge in its octree cell, with a ball holding it (float: a
+ * test with a margin far above their roundings) so that a query rejects
+ * it without reading the edge or its nodes. */
+typedef struct fr_olink {
+    int32_t item, next;
+    float c[3], r;
+} fr_olink;
+
 typedef struct fr_mesh {
     gr_ctx *ctx;
     const gr_bg *bg;
@@ -56,6 +64,7 @@ typedef struct fr_mesh {
     gr_vec edge;     /* fr_edge of the current patch */
     gr_vec live;     /* int32 ids of the live front edges */
     gr_vec link;     /* fr_link */
+    gr_vec olink;    /* fr_olink: the cells of oct */
     gr_vec heap;     /* fr_hent, fewest tries then shortest first */
     gr_hash ridge;   /* ridge edges (node pairs): never swapped */
     gr_vec ridges;   /* the same, 2 int32 each, for the polishing */
@@ -76,6 +85,7 @@ typedef struct fr_mesh {
 #define FR_E(m, i) (&GR_VEC_AT(&(m)->edge, fr_edge, i))
 #define FR_T(m, i) (&GR_VEC_AT(&(m)->tri, int32_t, 4 * (size_t)(i)))
 #define FR_L(m, i) (&GR_VEC_AT(&(m)->link, fr_link, i))
+#define FR_OL(m, i) (&GR_VEC_AT(&(m)->olink, fr_olink, i))
 #define FR_NT(m) ((int32_t)((m)->tri.n / 4))
 
 /* Inside a shrink ball the sizes are times this, out to twice its radius
