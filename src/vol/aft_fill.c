@@ -414,12 +414,15 @@ static int aft_run(gr_aft *a, double vol)
                 return aft_stuck_message(a);
             aft_repair_log(a, round);
             GR_TRY(gr_aft_repair(a, round++));
-            filled = aft_filled(a);
+            if (a->ctx->progress_fn)
+                filled = aft_filled(a);
             continue;
         }
         if (a->nadvance > a->max_advance)
             return aft_runaway(a);
         GR_TRY(gr_aft_advance(a, f, &ok));
+        if (ok && !a->ctx->progress_fn)
+            continue; /* the filled volume only feeds the progress report */
         if (ok) {
             filled += aft_tet_volume(a, AFT_T(a, a->tet.n / 4 - 1));
             if (filled > next * vol) {
