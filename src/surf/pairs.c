@@ -10,6 +10,7 @@
 #include "surf/pairs.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
 #include "mesh/mesh.h"
@@ -18,13 +19,22 @@
 #define PRED_Q_EPS (1.0 / 9007199254740992.0)
 #define PRED_Q_SLACK (0x1p10 * ((7.0 + 56.0 * PRED_Q_EPS) * PRED_Q_EPS))
 
+/* An entry: a triangle in one cell, and its box's low x (the bucket's
+ * entries go in that order: a pair's loop stops at the first box that
+ * starts beyond its own in x). */
+typedef struct pr_ent {
+    double lo;       /* +inf for NaN: the order stays total */
+    int32_t t, c[3]; /* triangle, cell i, j, k */
+} pr_ent;
+
 typedef struct pr_grid {
     const double *xyz;
     const int32_t *tri;
     int32_t ntri;
     double lo[3], inv;  /* grid origin, 1 / cell width */
     double *box;        /* 6 per triangle: low, high corner */
-    int32_t *ptr, *ent; /* bucket offsets; entries: triangle, cell i, j, k */
+    int32_t *ptr;       /* bucket offsets into ent */
+    pr_ent *ent;
     uint32_t nbucket;   /* a power of two */
 } pr_grid;
 
@@ -102,13 +112,37 @@ static int pr_grid_boxes(gr_ctx *ctx, pr_grid *g, int64_t *nent)
     return 1;
 }
 
-/* The entries by bucket (counting sort). */
+static int pr_ent_cmp(const void *x, const void *y)
+{
+    const pr_ent *a = (const pr_ent *)x, *b = (const pr_ent *)y;
+    if (a->lo != b->lo)
+        return a->lo < b->lo ? -1 : 1;
+    return (a->t > b->t) - (a->t < b->t);
+}
+
+/* A bucket's n entries by low x (insertion sort for the few). */
+static void pr_sort(pr_ent *e, int32_t n)
+{
+    int32_t i, j;
+    if (n > 24) {
+        qsort(e, (size_t)n, sizeof *e, pr_ent_cmp);
+        return;
+    }
+    for (i = 1; i < n; i++) {
+        pr_ent x = e[i];
+        for (j = i; j > 0 && pr_ent_cmp(&e[j - 1], &x) > 0; j--)
+            e[j] = e[j - 1];
+        e[j] = x;
+    }
+}
+
+/* The entries by bucket (counting sort), each bucket by low x. */
 static int pr_grid_fill(gr_ctx *ctx, pr_grid *g, int64_t nent)
 {
     int32_t t, c[6], i, j, k;
     uint32_t b;
     g->ptr = (int32_t *)gr_calloc(ctx, (size_t)g->nbucket + 1, sizeof(int32_t));
-    g->ent = (int32_t *)gr_alloc(ctx, 4 * (size_t)nent, sizeof(int32_t));
+    g->ent = (pr_ent *)gr_alloc(ctx, (size_t)nent, sizeof(pr_ent));
     if (!g->ptr || !g->ent)
         return GR_ENOMEM;
     for (t = 0; t < g->ntri; t++) {
@@ -125,16 +159,20 @@ static int pr_grid_fill(gr_ctx *ctx, pr_grid *g, int64_t nent)
         for (i = c[0]; i <= c[3]; i++)
             for (j = c[1]; j <= c[4]; j++)
                 for (k = c[2]; k <= c[5]; k++) {
-                    int32_t *e = g->ent + 4 * (size_t)g->ptr[pr_bucket(g, i, j, k)]++;
-                    e[0] = t;
-                    e[1] = i;
-                    e[2] = j;
-                    e[3] = k;
+                    pr_ent *e = g->ent + g->ptr[pr_bucket(g, i, j, k)]++;
+                    double lo = g->box[6 * (size_t)t];
+                    e->lo = lo == lo ? lo : HUGE_VAL;
+                    e->t = t;
+                    e->c[0] = i;
+                    e->c[1] = j;
+                    e->c[2] = k;
                 }
     }
     for (b = g->nbucket; b > 0; b--) /* the fill moved each offset to the next */
         g->ptr[b] = g->ptr[b - 1];
     g->ptr[0] = 0;
+    for (b = 0; b < g->nbucket; b++)
+        pr_sort(g->ent + g->ptr[b], g->ptr[b + 1] - g->ptr[b]);
     return GR_OK;
 }
 
@@ -144,18 +182,22 @@ static int pr_grid_bucket(const pr_grid *g, uint32_t b, gr_pair_visit_fn fn, voi
 {
     int32_t p, q;
     for (p = g->ptr[b]; p < g->ptr[b + 1]; p++) {
-        const int32_t *e = g->ent + 4 * (size_t)p;
-        const double *bp = g->box + 6 * (size_t)e[0];
+        const pr_ent *e = g->ent + p;
+        const double *bp = g->box + 6 * (size_t)e->t;
         for (q = p + 1; q < g->ptr[b + 1]; q++) {
-            const int32_t *f = g->ent + 4 * (size_t)q;
-            const double *bq = g->box + 6 * (size_t)f[0];
-            int k, ok = e[1] == f[1] && e[2] == f[2] && e[3] == f[3], rc;
+            const pr_ent *f = g->ent + q;
+            const double *bq;
+            int k, ok, rc;
+            if (f->lo > bp[3])
+                break; /* it and the rest start beyond bp in x */
+            ok = e->c[0] == f->c[0] && e->c[1] == f->c[1] && e->c[2] == f->c[2];
+            bq = g->box + 6 * (size_t)f->t;
             for (k = 0; k < 3 && ok; k++)
                 ok = bp[k] <= bq[3 + k] && bq[k] <= bp[3 + k] &&
-                     pr_cell(g, bp[k] > bq[k] ? bp[k] : bq[k], k) == e[1 + k];
+                     pr_cell(g, bp[k] > bq[k] ? bp[k] : bq[k], k) == e->c[k];
             if (!ok)
                 continue;
-            rc = e[0] < f[0] ? fn(user, e[0], f[0]) : fn(user, f[0], e[0]);
+            rc = e->t < f->t ? fn(user, e->t, f->t) : fn(user, f->t, e->t);
             if (rc)
                 return rc;
         }
