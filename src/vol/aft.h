@@ -68,6 +68,22 @@ typedef struct gr_aft_queue {
     size_t n;        /* items in the level (some stale) */
 } gr_aft_queue;
 
+/* Prefetch and lowest set bit (of a nonzero x) where the compiler has them. */
+#if defined(__GNUC__) || defined(__clang__)
+#define AFT_PREFETCH(p) __builtin_prefetch(p)
+#define AFT_LOW_BIT(x) __builtin_ctz(x)
+#else
+#define AFT_PREFETCH(p) ((void)0)
+#define AFT_LOW_BIT(x) aft_low_bit(x)
+static inline int aft_low_bit(unsigned x)
+{
+    int k = 0;
+    while (!(x >> k & 1u))
+        k++;
+    return k;
+}
+#endif
+
 /* A face as the octree and the query results keep it: its box and nodes
  * beside its id, so that searching and checking read contiguous memory.
  * The box is stored as b = (lo0, lo1, lo2, -inf, -hi0, -hi1, -hi2, -inf)

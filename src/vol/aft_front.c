@@ -211,21 +211,6 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
     AFT_C(a, 0)->live--;
 }
 
-#if defined(__GNUC__) || defined(__clang__)
-#define AFT_PREFETCH(p) __builtin_prefetch(p)
-#define AFT_LOW_BIT(x) __builtin_ctz(x)
-#else
-#define AFT_PREFETCH(p) ((void)0)
-#define AFT_LOW_BIT(x) aft_low_bit(x)
-static int aft_low_bit(unsigned x)
-{
-    int k = 0;
-    while (!(x >> k & 1u))
-        k++;
-    return k;
-}
-#endif
-
 /* The query box [lo, hi] (float, rounded outwards), built once per query:
  * as it is and in the entries' 8-lane form (aft.h). */
 typedef struct aft_qbox {

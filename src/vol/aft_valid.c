@@ -674,6 +674,8 @@ static int aft_fresh_ok(gr_aft *a, const aft_tetc *C)
 int gr_aft_tet_valid(gr_aft *a, const int32_t t[4], int32_t base)
 {
     aft_tetc C;
+    if (a->last_clash.f >= 0) /* read below, after the candidate's set-up */
+        AFT_PREFETCH(AFT_F(a, a->last_clash.f));
     if (t[3] == t[0] || t[3] == t[1] || t[3] == t[2])
         return 0;
     if (!(gr_orient3d(AFT_X(a, t[0]), AFT_X(a, t[1]), AFT_X(a, t[2]), AFT_X(a, t[3])) < 0))
