@@ -385,6 +385,66 @@ static void test_face_in_three(void)
     free(x);
 }
 
+/* A double cone: centre node 0, poles 1 and 2, a ring of nr nodes; tets
+ * (0, pole, r_i, r_i+1).  Node 0's adjacency bucket holds 6 nr faces and
+ * each pole's nr: at nr 40 the bucket matching runs its sorted path (over
+ * 96 faces) and its larger hash (25..96), at nr 12 the small hash. */
+static void tt_double_cone(gr_ctx *ctx, int nr, gr_mesh *m)
+{
+    int32_t i, t = 0;
+    gr_mesh_init(m);
+    m->nnode = 3 + nr;
+    m->ntet = 2 * nr;
+    m->xyz = (double *)gr_calloc(ctx, 3 * (size_t)m->nnode, sizeof(double));
+    m->tet = (int32_t *)gr_alloc(ctx, 4 * (size_t)m->ntet, sizeof(int32_t));
+    m->xyz[3 * 0 + 0] = 0.01; /* the centre a little off the axis */
+    m->xyz[3 * 1 + 2] = 0.7;
+    m->xyz[3 * 2 + 2] = -0.6;
+    for (i = 0; i < nr; i++) {
+        double a = 6.283185307179586 * i / nr;
+        m->xyz[3 * (3 + i)] = cos(a);
+        m->xyz[3 * (3 + i) + 1] = sin(a);
+        m->xyz[3 * (3 + i) + 2] = 0.02 * tt_rand();
+    }
+    for (i = 0; i < nr; i++) {
+        int p;
+        for (p = 1; p <= 2; p++) {
+            int32_t *v = m->tet + 4 * t++;
+            v[0] = 0;
+            v[1] = p;
+            v[2] = 3 + i;
+            v[3] = 3 + (i + 1) % nr;
+            if (!gr_elem_positive(GR_TET, m->xyz, v)) {
+                v[2] = 3 + (i + 1) % nr;
+                v[3] = 3 + i;
+            }
+        }
+    }
+}
+
+/* The adjacency's bucket matching on buckets of every size class: the
+ * invariants hold, and with every node fixed the flips see the right
+ * neighbours (a wrong one would break the boundary or conformity). */
+static void test_large_buckets(void)
+{
+    static const int nr[3] = {12, 40, 70};
+    gr_ctx *ctx;
+    int c;
+    GR_CHECK_OK(NULL, gr_ctx_create(&ctx));
+    for (c = 0; c < 3; c++) {
+        gr_mesh m;
+        tt_stats b, a;
+        int32_t i;
+        tt_double_cone(ctx, nr[c], &m);
+        for (i = 0; i < m.ntet; i++)
+            GR_CHECK(gr_elem_positive(GR_TET, m.xyz, m.tet + 4 * i));
+        tt_improve_check(ctx, &m, 0, 0, &b, &a);
+        tt_improve_check(ctx, &m, m.nnode, 0, &b, &a);
+        gr_mesh_free(ctx, &m);
+    }
+    gr_ctx_destroy(ctx);
+}
+
 /* An allocator that fails its k-th allocation (frees always work). */
 typedef struct tt_fail {
     long left;
@@ -506,6 +566,7 @@ int main(void)
     GR_RUN(test_report_figures);
     GR_RUN(test_bad_input);
     GR_RUN(test_face_in_three);
+    GR_RUN(test_large_buckets);
     GR_RUN(test_alloc_failure);
     return gr_test_end("test_tetopt");
 }
