@@ -70,19 +70,22 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
     const gr_mesh *m = bg->m;
     const int32_t *tri = m->tri;
     int32_t i, t, cap = 3 * m->ntri, nn = m->nnode, ne = 0;
-    int32_t *ptr, *side, *shi, *rep, *first;
-    side = (int32_t *)gr_alloc(ctx, 3 * (size_t)cap + 3, sizeof(int32_t));
+    int32_t *ptr, *sh, *rep, *first;
+    /* sh: per slot, the side and its upper node side by side (one write
+     * per side where two arrays took two cache misses); rep: per side,
+     * the first side of its edge, kept in tri_edge until the last pass
+     * puts the edge there (a side's first side is never after it) */
+    sh = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap + 2, sizeof(int32_t));
     ptr = (int32_t *)gr_calloc(ctx, (size_t)nn + 2, sizeof(int32_t));
     first = (int32_t *)gr_alloc(ctx, (size_t)nn + 1, sizeof(int32_t));
     bg->tri_edge = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(int32_t));
-    if (!side || !ptr || !first || !bg->tri_edge) {
-        gr_free(ctx, side);
+    if (!sh || !ptr || !first || !bg->tri_edge) {
+        gr_free(ctx, sh);
         gr_free(ctx, ptr);
         gr_free(ctx, first);
         return GR_ENOMEM;
     }
-    shi = side + cap + 1;
-    rep = shi + cap + 1;
+    rep = bg->tri_edge;
     for (i = 0; i < cap; i += 3) { /* side k of a facet: nodes k, k + 1 */
         int k;
         for (k = 0; k < 3; k++) {
@@ -97,8 +100,8 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
         for (k = 0; k < 3; k++) {
             int32_t a = tri[i + k], b = tri[i + (k == 2 ? 0 : k + 1)];
             int32_t at = ptr[(a < b ? a : b) + 1]++;
-            side[at] = i + k;
-            shi[at] = a < b ? b : a;
+            sh[2 * at] = i + k;
+            sh[2 * at + 1] = a < b ? b : a;
         }
     }
     /* first side of each (lo, hi) in its group: first[hi], the group's
@@ -109,38 +112,37 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
     for (i = 0; i < nn; i++) {
         int32_t j;
         for (j = ptr[i]; j < ptr[i + 1]; j++) {
-            int32_t hj = shi[j], l = first[hj];
+            int32_t hj = sh[2 * j + 1], l = first[hj];
             if (l >= ptr[i]) {
-                rep[side[j]] = rep[side[l]];
+                rep[sh[2 * j]] = sh[2 * l];
             } else {
                 first[hj] = j;
-                rep[side[j]] = side[j];
+                rep[sh[2 * j]] = sh[2 * j];
                 ne++;
             }
         }
     }
     gr_free(ctx, ptr);
     gr_free(ctx, first);
+    gr_free(ctx, sh);
     bg->edge = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
     bg->edge_nt = (int32_t *)gr_calloc(ctx, (size_t)ne + 1, sizeof(int32_t));
     bg->edge_tri = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
     bg->edge_ridge = (uint8_t *)gr_calloc(ctx, (size_t)ne + 1, 1);
-    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->edge_ridge) {
-        gr_free(ctx, side);
+    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->edge_ridge)
         return GR_ENOMEM;
-    }
     for (t = 0, i = 0; t < m->ntri; t++) {
         int k;
         for (k = 0; k < 3; k++, i++) {
-            int32_t e, a = tri[i], b = tri[k == 2 ? i - 2 : i + 1];
-            if (rep[i] == i) {
+            int32_t e, a = tri[i], b = tri[k == 2 ? i - 2 : i + 1], r = rep[i];
+            if (r == i) {
                 e = bg->nedge++;
                 bg->edge[2 * e] = a < b ? a : b;
                 bg->edge[2 * e + 1] = a < b ? b : a;
                 bg->edge_tri[2 * e] = bg->edge_tri[2 * e + 1] = -1;
                 bg->edge_ridge[e] = a < b ? BG_UP : 0;
             } else {
-                e = bg->tri_edge[rep[i]];
+                e = bg->tri_edge[r]; /* r < i: already its edge */
                 if (bg->edge_nt[e] == 1 && (a < b) == ((bg->edge_ridge[e] & BG_UP) != 0))
                     bg->edge_ridge[e] |= BG_FLIP;
             }
@@ -150,7 +152,6 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
             bg->tri_edge[i] = e;
         }
     }
-    gr_free(ctx, side);
     return GR_OK;
 }
 
