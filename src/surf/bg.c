@@ -18,6 +18,11 @@
 #include <string.h>
 #include "core/ctx.h"
 
+/* gr_orient2d's filter constants (geom/predicates.c) */
+#define BG_O2_EPS (1.0 / 9007199254740992.0)
+#define BG_O2_FILTER ((3.0 + 16.0 * BG_O2_EPS) * BG_O2_EPS)
+#define BG_O2_TINY 0x1p-1018
+
 /* Unit normal of facet t (0 when zero-area); returns 1 when the facet is
  * exactly collinear: every coordinate-plane projection has zero orient2d
  * (the plane across the largest normal component first, nonzero for all
@@ -41,6 +46,14 @@ static int bg_normal(const double *x, const int32_t *t, double n[3])
                                      : (fabs(n[1]) >= fabs(n[2]) ? 1 : 2);
     for (k = 0; k < 3; k++)
         n[k] = len > 0 ? n[k] / len : 0.0;
+    { /* gr_orient2d's one-branch filter on the first plane, inline (the
+       * same operations: where it decides, gr_orient2d is that nonzero) */
+        int iu = first == 2 ? 0 : first + 1, iv = iu == 2 ? 0 : iu + 1;
+        double l = (p[0][iu] - p[2][iu]) * (p[1][iv] - p[2][iv]);
+        double r = (p[0][iv] - p[2][iv]) * (p[1][iu] - p[2][iu]);
+        if (fabs(l - r) > BG_O2_FILTER * (fabs(l) + fabs(r) + 2.0 * BG_O2_TINY))
+            return 0;
+    }
     for (k = 0; k < 3; k++) {
         int i = first + k > 2 ? first + k - 3 : first + k;
         int iu = i == 2 ? 0 : i + 1, iv = iu == 2 ? 0 : iu + 1;
