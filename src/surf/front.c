@@ -711,15 +711,19 @@ static void fr_patch_reset(fr_mesh *m)
 /* The current patch's box, b[0..2] low and b[3..5] high corner: by
  * comparisons in locals (fmin/fmax were two libm calls per coordinate,
  * 130 M instructions on a 394 k-facet patch). */
-static void fr_patch_box(const fr_mesh *m, double b[6])
+/* The box of the patch's background facets, and their area into
+ * m->area_patch (one pass over a fine background where two took twice
+ * its memory traffic). */
+static void fr_patch_box(fr_mesh *m, double b[6])
 {
     const gr_bg *bg = m->bg;
     const double *x = bg->m->xyz;
     double x0 = HUGE_VAL, y0 = HUGE_VAL, z0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL,
-           z1 = -HUGE_VAL;
+           z1 = -HUGE_VAL, area = 0;
     int32_t i;
     for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
         const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
+        double u[3], w[3], c[3];
         int j;
         for (j = 0; j < 3; j++) {
             const double *p = x + 3 * T[j];
@@ -730,7 +734,16 @@ static void fr_patch_box(const fr_mesh *m, double b[6])
             z0 = p[2] < z0 ? p[2] : z0;
             z1 = p[2] > z1 ? p[2] : z1;
         }
+        for (j = 0; j < 3; j++) {
+            u[j] = x[3 * T[1] + j] - x[3 * T[0] + j];
+            w[j] = x[3 * T[2] + j] - x[3 * T[0] + j];
+        }
+        c[0] = u[1] * w[2] - u[2] * w[1];
+        c[1] = u[2] * w[0] - u[0] * w[2];
+        c[2] = u[0] * w[1] - u[1] * w[0];
+        area += 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
     }
+    m->area_patch = area;
     b[0] = x0;
     b[1] = y0;
     b[2] = z0;

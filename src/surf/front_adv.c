@@ -904,26 +904,6 @@ static int fr_close_loop(fr_mesh *m, int32_t e, int *closed)
     return GR_OK;
 }
 
-/* Area of the current patch's background facets. */
-static double fr_patch_area(const fr_mesh *m)
-{
-    const gr_bg *bg = m->bg;
-    double area = 0;
-    int32_t i;
-    for (i = bg->patch_ptr[m->patch]; i < bg->patch_ptr[m->patch + 1]; i++) {
-        const int32_t *T = bg->m->tri + 3 * bg->patch_tri[i];
-        double u[3], w[3], c[3];
-        int k;
-        for (k = 0; k < 3; k++) {
-            u[k] = bg->m->xyz[3 * T[1] + k] - bg->m->xyz[3 * T[0] + k];
-            w[k] = bg->m->xyz[3 * T[2] + k] - bg->m->xyz[3 * T[0] + k];
-        }
-        fr_cross(u, w, c);
-        area += 0.5 * sqrt(fr_dot(c, c));
-    }
-    return area;
-}
-
 /* Patch area over the smallest size: a bound on the work. */
 static double fr_budget(const fr_mesh *m)
 {
@@ -957,7 +937,6 @@ int gr_front_advance(fr_mesh *m)
     int rc = GR_OK;
     memset(&t, 0, sizeof t);
     t.m = m;
-    m->area_patch = fr_patch_area(m);
     m->overlapped = 0;
     budget = fr_budget(m);
     gr_vec_init(&t.nodes, sizeof(int32_t));

@@ -76,7 +76,8 @@ typedef struct fr_mesh {
     gr_vec shrink;   /* fr_shrink: where the patch's failed tries stalled */
     int overlapped;  /* the last try ran over its own mesh */
     int32_t ntri_patch;
-    double area_patch, area_made; /* the patch's background area; its
+    double area_patch, area_made; /* the patch's background area (with the
+                                     octree's box, front.c); its
                                      live triangles' (overlap: above it) */
     int32_t stamp;
 } fr_mesh;
