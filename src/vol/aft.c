@@ -171,13 +171,10 @@ static int aft_box_far(const gr_aft_ent *e, const double p[3], double d)
     double s = 0;
     int j;
     for (j = 0; j < 3; j++) {
-        /* the gap below lo or above hi (at most one is positive), as
-         * maxima rather than branches */
+        /* the gap below lo or above hi (at most one is positive; the
+         * other is multiplied by 0): no branch to mispredict */
         double below = (double)e->b[j] - p[j], above = p[j] + (double)e->b[4 + j];
-        double g;
-        below = below > 0 ? below : 0;
-        above = above > 0 ? above : 0;
-        g = below + above;
+        double g = below * (double)(below > 0) + above * (double)(above > 0);
         s += g * g;
     }
     return s >= d * d;
