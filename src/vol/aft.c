@@ -157,12 +157,20 @@ static void aft_base_make(gr_aft *a, int32_t f, int level, aft_base *B)
     }
 }
 
+static double aft_min(double x, double y)
+{
+    return x < y ? x : y;
+}
+
 static int aft_in_box(const aft_base *B, const double *x)
 {
-    /* & rather than &&: one branch for the caller (nine nodes in ten of a
-     * query are outside, on no predictable axis), not six */
-    return (x[0] >= B->lo[0]) & (x[0] <= B->hi[0]) & (x[1] >= B->lo[1]) & (x[1] <= B->hi[1]) &
-           (x[2] >= B->lo[2]) & (x[2] <= B->hi[2]);
+    /* the least of the six margins (a difference is >= 0 exactly when the
+     * comparison holds; the coordinates are finite) against 0: one branch
+     * for the caller (nine nodes in ten of a query are outside, on no
+     * predictable axis), not six */
+    double m = aft_min(aft_min(x[0] - B->lo[0], B->hi[0] - x[0]),
+                       aft_min(x[1] - B->lo[1], B->hi[1] - x[1]));
+    return aft_min(m, aft_min(x[2] - B->lo[2], B->hi[2] - x[2])) >= 0;
 }
 
 /* 1 when the (float, outward) box of an entry is at least d from p. */
