@@ -779,7 +779,7 @@ static int fr_oct_reset(fr_mesh *m)
  * trimesh's 0.5 let nodes beside finely spaced ridge nodes be pulled out
  * into tall triangles, ilmatar-wing 17.6 deg against 25.0 with 0.8), then
  * the output. */
-static int fr_polish_output(fr_mesh *m, int32_t iterations, gr_mesh *out)
+static int fr_polish_output(fr_mesh *m, int32_t iterations, gr_mesh *out, gr_xcount *xc)
 {
     int32_t nv = (int32_t)m->node.n, i, *bgtri;
     double *xyz = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
@@ -796,7 +796,7 @@ static int fr_polish_output(fr_mesh *m, int32_t iterations, gr_mesh *out)
         }
         rc = gr_trimesh_polish(m->ctx, m->bg, m->sf, nv, xyz, bgtri, kind, FR_NT(m),
                                (const int32_t *)m->tri.data, (int32_t)(m->ridges.n / 2),
-                               (const int32_t *)m->ridges.data, iterations, 0.8, out);
+                               (const int32_t *)m->ridges.data, iterations, 0.8, out, xc);
     }
     gr_free(m->ctx, xyz);
     gr_free(m->ctx, kind);
@@ -1080,10 +1080,11 @@ static int fr_run_patches(fr_mesh *m, const gr_ridges *rd)
 }
 
 int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
-                 int32_t iterations, gr_mesh *out, int32_t *nleft)
+                 int32_t iterations, gr_mesh *out, int32_t *nleft, gr_xcount *xc)
 {
     fr_mesh m;
     int rc;
+    xc->n = -1;
     memset(&m, 0, sizeof m);
     m.ctx = ctx;
     m.bg = bg;
@@ -1109,7 +1110,7 @@ int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridg
         rc = fr_split_quads(&m);
     gr_log(ctx, GR_LOG_DEBUG, "surf front: %d triangles before improvement", (int)FR_NT(&m));
     if (rc == GR_OK)
-        rc = fr_polish_output(&m, iterations, out);
+        rc = fr_polish_output(&m, iterations, out, xc);
     gr_hash_free(ctx, &m.ridge);
     gr_vec_free(ctx, &m.oct);
     gr_vec_free(ctx, &m.toct);

@@ -9,14 +9,16 @@
 
 #include "graft.h"
 #include "surf/bg.h"
+#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 
 /* in: the analysed background, its size field and ridge node distribution;
  * iterations: improvement sweeps after the front has closed.
  * out: triangles with the background zones; nleft: always 0 (the ridge
- * nodes are the distributed ones, no background ridge node is kept). */
+ * nodes are the distributed ones, no background ridge node is kept);
+ * xc: out's crossing pairs when the polishing counted them (n = -1 not). */
 int gr_front_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ridges *rd,
-                 int32_t iterations, gr_mesh *out, int32_t *nleft);
+                 int32_t iterations, gr_mesh *out, int32_t *nleft, gr_xcount *xc);
 
 #endif

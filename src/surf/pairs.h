@@ -16,6 +16,14 @@ typedef int (*gr_pair_visit_fn)(void *user, int32_t a, int32_t b);
 int gr_tri_box_pairs(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
                      gr_pair_visit_fn fn, void *user);
 
+/* A surface's crossing pairs as gr_surf_mesh's warning counts them (all
+ * pairs for which gr_tri_pair_crosses holds) and the lowest of them
+ * (a < b, -1 none); n = -1: not counted. */
+typedef struct gr_xcount {
+    int64_t n;
+    int32_t a, b;
+} gr_xcount;
+
 /* Do triangles A and B meet other than at shared nodes?  The answer of
  * gr_tri_pair_improper (mesh/mesh.h), with a shortcut for pairs that
  * share one node. */

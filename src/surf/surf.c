@@ -167,14 +167,23 @@ static int surf_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *nx, int32_
     return rc;
 }
 
-static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *out)
+/* known: out's pairs as the front's polishing counted them (n = -1: not
+ * counted; NULL: out moved since). */
+static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *out,
+                                   const gr_xcount *known)
 {
     int use_out = out->ntri < bgm->ntri;
     const gr_mesh *m = use_out ? out : bgm;
     const double *p;
     int64_t nx;
     int32_t a, b;
-    GR_TRY(surf_intersections(ctx, m, &nx, &a, &b));
+    if (use_out && known && known->n >= 0) {
+        nx = known->n;
+        a = known->a;
+        b = known->b;
+    } else {
+        GR_TRY(surf_intersections(ctx, m, &nx, &a, &b));
+    }
     if (nx <= 0)
         return GR_OK;
     p = m->xyz + 3 * m->tri[3 * a];
@@ -197,6 +206,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     gr_bg bg;
     gr_sizef sf;
     gr_ridges rd;
+    gr_xcount xc;
     double t0 = gr_time_now(), fa;
     int32_t c, nleft = 0;
     int rc;
@@ -206,6 +216,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
     memset(&r, 0, sizeof r);
     memset(&sf, 0, sizeof sf);
     memset(&rd, 0, sizeof rd);
+    xc.n = -1;
     gr_mesh_init(out);
     fa = o.feature_angle > 0 ? o.feature_angle : 40.0;
     if (o.size < 0 || o.feature_angle < 0 || o.feature_angle >= 180 || o.curvature < 0 ||
@@ -244,8 +255,9 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         o.method = GR_SURF_FRONT;
     if (rc == GR_OK && o.method == GR_SURF_FRONT) {
         rc = gr_front_run(ctx, &bg, &sf, &rd, o.iterations > 0 ? o.iterations : 6, out,
-                          &nleft);
+                          &nleft, &xc);
         if (rc == GR_EGEOM) { /* the front did not close: a mesh all the same */
+            xc.n = -1;
             gr_log(ctx, GR_LOG_WARN, "%s; the remesher takes over", gr_ctx_message(ctx));
             o.method = GR_SURF_REMESH;
             rc = GR_OK;
@@ -260,7 +272,7 @@ int gr_surf_mesh(gr_ctx *ctx, const gr_mesh *bgm, const gr_surf_opts *opts, gr_m
         rc = surf_project_original(ctx, o.original, out);
     gr_log(ctx, GR_LOG_DEBUG, "surf: triangulated at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK)
-        rc = surf_warn_intersections(ctx, bgm, out);
+        rc = surf_warn_intersections(ctx, bgm, out, o.original ? NULL : &xc);
     gr_log(ctx, GR_LOG_DEBUG, "surf: self-intersection check done at %.3f s", gr_time_now() - t0);
     if (rc == GR_OK) {
         r.ncurve = bg.ncurve;

@@ -1974,6 +1974,8 @@ typedef struct tm_xq {
     uint8_t *bad;        /* per packed facet */
     double budget;       /* pairs of boxes left to look at */
     int32_t npair;
+    gr_xcount *all;      /* NULL, or every crossing pair counted (the
+                            warning's count, ready for gr_surf_mesh) */
 } tm_xq;
 
 static int32_t tm_root(int32_t *up, int32_t a)
@@ -2000,10 +2002,21 @@ static int tm_cross_visit(void *user, int32_t t, int32_t u)
 {
     tm_xq *q = (tm_xq *)user;
     const int32_t *A = q->tri + 3 * (size_t)t, *B = q->tri + 3 * (size_t)u;
+    int c = -1; /* gr_tri_pair_crosses on the doubles, -1 not yet */
     if (--q->budget < 0)
         return TM_CROSS_GAVE_UP;
-    if (q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B) ||
-        !(gr_tri_pair_crosses(q->xyz, A, B) || gr_tri_pair_crosses(q->xyzf, A, B)))
+    if (q->all && (c = gr_tri_pair_crosses(q->xyz, A, B)) != 0) {
+        gr_xcount *x = q->all;
+        if (x->n++ == 0 || t < x->a || (t == x->a && u < x->b)) {
+            x->a = t;
+            x->b = u;
+        }
+    }
+    if (q->part[A[0]] != q->part[B[0]] || tm_cross_alike(q, A, B))
+        return 0;
+    if (c < 0)
+        c = gr_tri_pair_crosses(q->xyz, A, B);
+    if (!c && !gr_tri_pair_crosses(q->xyzf, A, B))
         return 0;
     q->bad[t] = q->bad[u] = 1;
     q->npair++;
@@ -2023,8 +2036,12 @@ static int tm_in_box(const tm_mesh *m, const int32_t *T, const double *box)
 }
 
 /* The facets of crossing pairs inside one part into bad (facet ids), and
- * the pair count; only among the facets whose boxes meet box (NULL: all). */
-static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *npair)
+ * the pair count; only among the facets whose boxes meet box (NULL: all).
+ * all (box NULL only; NULL none): every crossing pair of the live facets
+ * counted, numbered as gr_bg_emit numbers them (n = -1 when the search
+ * gave up). */
+static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *npair,
+                         gr_xcount *all)
 {
     int32_t nv = (int32_t)m->v.n, nt = TM_NT(m), n = 0, t, i;
     double *xyz = (double *)gr_alloc(m->ctx, 3 * (size_t)nv + 3, sizeof(double));
@@ -2071,10 +2088,17 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     q.bad = flag;
     q.npair = 0;
     q.budget = 32.0 * n + 1e4;
+    q.all = box ? NULL : all;
+    if (all) {
+        all->n = box ? -1 : 0;
+        all->a = all->b = -1;
+    }
     if (rc == GR_OK && n > 0)
         rc = gr_tri_box_pairs(m->ctx, xyz, tri, n, tm_cross_visit, &q);
     if (rc == TM_CROSS_GAVE_UP) { /* no repair: as if none crossed */
         rc = GR_OK;
+        if (all)
+            all->n = -1;
         q.npair = 0;
         memset(flag, 0, (size_t)n);
     }
@@ -2148,7 +2172,7 @@ static int tm_keep(tm_mesh *m, gr_vec *keep, int save)
     return GR_OK;
 }
 
-static int tm_cross_repair(tm_mesh *m, int32_t *left)
+static int tm_cross_repair(tm_mesh *m, int32_t *left, gr_xcount *xc)
 {
     gr_vec bad, keep[5];
     int32_t round, npair = 0, first = -1, nsplit = 0, i5;
@@ -2164,7 +2188,9 @@ static int tm_cross_repair(tm_mesh *m, int32_t *left)
         size_t i;
         int any = 0, done;
         /* after the first round only where the splits were */
-        rc = tm_cross_find(m, round ? box : NULL, &bad, &npair);
+        rc = tm_cross_find(m, round ? box : NULL, &bad, &npair, round ? NULL : xc);
+        if (npair > 0 || rc != GR_OK)
+            xc->n = -1; /* the repair may change the mesh */
         if (first < 0) {
             first = npair;
             if (rc == GR_OK && npair > 0)
@@ -2329,11 +2355,12 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
 int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t nnode,
                       const double *xyz, const int32_t *bgtri, const int8_t *kind,
                       int32_t ntri, const int32_t *tri4, int32_t nridge, const int32_t *ridge,
-                      int32_t iterations, double qkeep, gr_mesh *out)
+                      int32_t iterations, double qkeep, gr_mesh *out, gr_xcount *xc)
 {
     tm_mesh m;
     int32_t i, it, changes, nleft, left = 0;
     int rc;
+    xc->n = -1;
     tm_setup(&m, ctx, bg, sf);
     m.qkeep = qkeep;
     m.smooth_min = 1e-4; /* converge: the front's nodes start close */
@@ -2365,13 +2392,15 @@ int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t 
             break;
     }
     if (rc == GR_OK)
-        rc = tm_cross_repair(&m, &left);
+        rc = tm_cross_repair(&m, &left, xc);
     /* the caller (the front) has the remesher take over */
     if (rc == GR_OK && left > 0)
         rc = gr_error(ctx, GR_EGEOM, "surface front: %d pairs of its triangles cross (a part "
                       "thinner than the size)", (int)left);
     if (rc == GR_OK)
         rc = tm_output(&m, out, &nleft);
+    if (rc != GR_OK)
+        xc->n = -1;
     tm_release(&m);
     return rc;
 }

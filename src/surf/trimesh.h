@@ -8,6 +8,7 @@
 
 #include "graft.h"
 #include "surf/bg.h"
+#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 
@@ -25,10 +26,11 @@ int gr_trimesh_run(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, const gr_ri
  * patch.  A smoothing move is kept while the worst quality of the ring
  * stays >= min(old, qkeep).  out: as gr_trimesh_run's; GR_EGEOM (out
  * untouched) when facets of one part still cross after the crossing
- * repair. */
+ * repair.  xc: out's crossing pairs, counted by the repair's search over
+ * the whole mesh when nothing changed after it (else n = -1). */
 int gr_trimesh_polish(gr_ctx *ctx, const gr_bg *bg, const gr_sizef *sf, int32_t nnode,
                       const double *xyz, const int32_t *bgtri, const int8_t *kind,
                       int32_t ntri, const int32_t *tri4, int32_t nridge, const int32_t *ridge,
-                      int32_t iterations, double qkeep, gr_mesh *out);
+                      int32_t iterations, double qkeep, gr_mesh *out, gr_xcount *xc);
 
 #endif
