@@ -4,7 +4,8 @@
  * pair that shares cells is visited in one, that of the lower corner of
  * the two boxes' overlap.  Where a triangle would meet more than 16 cells
  * on average (sizes that vary too much) the octree's box queries instead.
- * On a uniform surface the grid costs a fifth of the octree's build and
+ * A bucket's entries go by their boxes' low x, so that a pair's loop stops
+ * at the first box that starts beyond its own.  On a uniform surface the grid costs a fifth of the octree's build and
  * queries (the bench_surf coarsening sphere's 18 k triangles: ~40 M
  * instructions against ~120 M). */
 #include "surf/pairs.h"
@@ -413,10 +414,15 @@ static int pr_apart_projected(const double *a0, const double *a1, const double *
            pr_side_parts(b2, b0, b1, a0, a1, a2, x, y);
 }
 
-/* A pair sharing one node: proper when the projection parts them
- * (pr_apart_at_node), or when either's two other nodes lie strictly on
- * one side of the other's plane (two exact orientations instead of two
- * segment-triangle tests); sharing a side: pr_apart_at_side. */
+/* Sufficient conditions first, each exact, then gr_tri_pair_improper.
+ * A pair sharing one node: proper when either's two other nodes lie
+ * strictly on one side of the other's plane (gr_orient3d's filter where it
+ * decides: a curved part; the exact orientations later), or when the
+ * projection parts them (pr_apart_at_node: flat parts); sharing a side:
+ * the second apex off the first's plane (the filter), or the projection
+ * (pr_apart_at_side); sharing none: the second strictly on one side of
+ * the first's plane (the filter), or the projections apart
+ * (pr_apart_projected: coplanar facets). */
 int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3])
 {
     int shared = 0, i, j, ia = 0, ib = 0;

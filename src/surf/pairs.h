@@ -25,8 +25,8 @@ typedef struct gr_xcount {
 } gr_xcount;
 
 /* Do triangles A and B meet other than at shared nodes?  The answer of
- * gr_tri_pair_improper (mesh/mesh.h), with a shortcut for pairs that
- * share one node. */
+ * gr_tri_pair_improper (mesh/mesh.h), most pairs decided before it by
+ * cheaper exact tests (filtered plane sides, projections). */
 int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3]);
 
 #endif
