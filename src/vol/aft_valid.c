@@ -590,19 +590,33 @@ static void aft_tetc_make(const gr_aft *a, const int32_t t[4], int32_t base, aft
     aft_tetc_boxes(a, C);
 }
 
-/* New faces of C against the queried front faces. */
+#define AFT_SCAN 64
+
+/* New faces of C against the queried front faces, in their order: per run
+ * of AFT_SCAN results, those near the tet (box meets, not the base) are
+ * listed without a branch, then tested (a branch per result on the box
+ * test, taken one time in five, was mispredicted). */
 static int aft_faces_ok(gr_aft *a, aft_tetc *C)
 {
-    size_t q;
     gr_aft_ent *ent = (gr_aft_ent *)a->qface.data;
-    for (q = 0; q < a->qface.n; q++) {
-        if (aft_face_clash(a, C, &ent[q])) {
-            /* it goes first for the next candidates of this query */
-            gr_aft_ent e = ent[q];
-            ent[q] = ent[0];
-            ent[0] = e;
-            a->last_clash = e;
-            return 0;
+    size_t n = a->qface.n, q0;
+    for (q0 = 0; q0 < n; q0 += AFT_SCAN) {
+        uint32_t near[AFT_SCAN];
+        size_t q1 = n - q0 < AFT_SCAN ? n : q0 + AFT_SCAN, q, nn = 0, i;
+        for (q = q0; q < q1; q++) {
+            near[nn] = (uint32_t)(q - q0);
+            nn += (size_t)(!aft_box8_apart(ent[q].b, C->tq) & (ent[q].f != C->base));
+        }
+        for (i = 0; i < nn; i++) {
+            q = q0 + near[i];
+            if (aft_face_clash_near(a, C, &ent[q])) {
+                /* it goes first for the next candidates of this query */
+                gr_aft_ent e = ent[q];
+                ent[q] = ent[0];
+                ent[0] = e;
+                a->last_clash = e;
+                return 0;
+            }
         }
     }
     return 1;
