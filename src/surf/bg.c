@@ -735,7 +735,10 @@ int32_t gr_bg_project_near(const gr_bg *bg, int32_t patch, int32_t start, const 
     double d, c[3];
     int32_t t = start, budget = BG_WALK_MAX;
     int32_t e_from = -1, e_out;
-    if (start < 0 || start >= bg->m->ntri || bg->tri_patch[start] != patch)
+    /* one patch: every facet is in it (no read of tri_patch, the first
+     * cache miss of every walk) */
+    if (start < 0 || start >= bg->m->ntri ||
+        (bg->npatch == 1 ? patch != 0 : bg->tri_patch[start] != patch))
         return gr_bg_project(bg, patch, p, out);
     /* the steps toward the feet may circle (round a node of a convex
      * part, p above or below it): a few, then the descent, which cannot */
