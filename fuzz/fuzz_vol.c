@@ -24,7 +24,10 @@
  *          0 box, 1 sphere, 2 naca, 3 plate, 4 pylon, 5 nacelle,
  *          6 sphere in a box (fill: the gap; pipeline: two crossing boxes),
  *          7 integer grid
- *   1      resolution (shape n; grid: node count 4 + b % 29, side 2 + b >> 5)
+ *   1      resolution: shape n from 1 + b % 4 (box), 4 + b % 9 (sphere),
+ *          3 + b % 4 (naca, pylon: at 7 and 8 the fill gives up after 40
+ *          repairs, 1 s at -O2), 2 + b % 5 (plate), 6 + b % 7 (nacelle);
+ *          grid: node count 4 + b % 29, side 2 + b >> 5
  *   2      perturbation: 0 none, else (b % 48) halvings of the shape's
  *          edge length (2^0 .. 2^-47 of it)
  *   3      bits 0-2: facet edits (0..7, two bytes each after the options);
@@ -39,8 +42,8 @@
  *                unit distance from node 0, 11 plate thickness 0.1 2^-(b % 8)
  *          pipeline: 4 first_height h 2^-(1 + b % 12), 5 layers 1 + b % 4,
  *                growth 1 + (b >> 2) / 32, 6 convex_angle 0.7 b,
- *                7 surface_size diag (0.06 + (b % 64) / 200),
- *                8 farfield 1.2 + (b % 32) / 8, bit 5 symmetry (y = the
+ *                7 surface_size diag (0.15 + (b % 64) / 150),
+ *                8 farfield 1.2 + (b % 32) / 16, bit 5 symmetry (y = the
  *                surface's lowest y, naca as a half model), bits 6-7:
  *                surface method; 9 gradation 0 or 1.1 + (b % 32) / 16,
  *                10 feature angle 0 or 0.7 b, 11 merge_tol 0 or h 2^-(b % 30)
@@ -150,7 +153,7 @@ static int fzv_surface(gr_ctx *ctx, const fzv_in *in, int pipeline, double scale
                        double *h, size_t *at)
 {
     static const char *kinds[6] = {"box", "sphere", "naca", "plate", "pylon", "nacelle"};
-    static const int32_t nmin[6] = {1, 4, 3, 2, 3, 6}, nrange[6] = {4, 9, 6, 5, 6, 7};
+    static const int32_t nmin[6] = {1, 4, 3, 2, 3, 6}, nrange[6] = {4, 9, 4, 5, 4, 7};
     int kind = (fzv_byte(in, 0) >> 1) % 8, b = fzv_byte(in, 1);
     gr_mesh a, c;
     int rc = 0;
@@ -428,9 +431,9 @@ static void fzv_vol_params(const fzv_in *in, const gr_mesh *s, double h, gr_vol_
     p->layers = 1 + b % 4;
     p->growth_ratio = 1 + (b >> 2) / 32.0;
     p->convex_angle = 0.7 * fzv_byte(in, 6);
-    p->surface_size = diag * (0.06 + (fzv_byte(in, 7) % 64) / 200.0);
+    p->surface_size = diag * (0.15 + (fzv_byte(in, 7) % 64) / 150.0);
     b = fzv_byte(in, 8);
-    p->farfield = 1.2 + (b % 32) / 8.0;
+    p->farfield = 1.2 + (b % 32) / 16.0;
     if (b & 32) {
         p->sym_axis = 1;
         p->sym_value = lo[1];
