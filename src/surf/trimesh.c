@@ -2039,7 +2039,7 @@ static int tm_in_box(const tm_mesh *m, const int32_t *T, const double *box)
  * the pair count; only among the facets whose boxes meet box (NULL: all).
  * all (box NULL only; NULL none): every crossing pair of the live facets
  * counted, numbered as gr_bg_emit numbers them (n = -1 when the search
- * gave up). */
+ * gave up, or when there are no fewer facets than on the background). */
 static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *npair,
                          gr_xcount *all)
 {
@@ -2088,9 +2088,12 @@ static int tm_cross_find(tm_mesh *m, const double *box, gr_vec *bad, int32_t *np
     q.bad = flag;
     q.npair = 0;
     q.budget = 32.0 * n + 1e4;
-    q.all = box ? NULL : all;
+    /* the warning counts on the output only when it has fewer facets than
+     * the background (surf.c): else no count (bench_surf's naca: 1.16 M
+     * pairs for nothing) */
+    q.all = !box && all && n < m->bg->m->ntri ? all : NULL;
     if (all) {
-        all->n = box ? -1 : 0;
+        all->n = q.all ? 0 : -1;
         all->a = all->b = -1;
     }
     if (rc == GR_OK && n > 0)
