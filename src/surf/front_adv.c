@@ -503,6 +503,35 @@ static int fr_cand_cmp(const void *x, const void *y)
     return (p->node > q->node) - (p->node < q->node);
 }
 
+/* The candidates of a try by fr_cand_cmp: a top-down merge sort, halves
+ * of n / 2 and the rest, the left one first on ties, as glibc's qsort
+ * sorts (so the same order whatever the keys); tmp: n entries.  A call
+ * to qsort per try cost about 1400 instructions (a buffer allocated for
+ * it each time). */
+#define FR_SORT_MAX 64
+
+static void fr_cand_sort(fr_cand *c, size_t n, fr_cand *tmp)
+{
+    size_t n1 = n / 2, n2 = n - n1, k = 0;
+    fr_cand *b1 = c, *b2 = c + n1;
+    if (n <= 1)
+        return;
+    fr_cand_sort(b1, n1, tmp);
+    fr_cand_sort(b2, n2, tmp);
+    while (n1 > 0 && n2 > 0) {
+        if (fr_cand_cmp(b1, b2) <= 0) {
+            tmp[k++] = *b1++;
+            n1--;
+        } else {
+            tmp[k++] = *b2++;
+            n2--;
+        }
+    }
+    if (n1 > 0)
+        memcpy(tmp + k, b1, n1 * sizeof *b1);
+    memcpy(c, tmp, (n - n2) * sizeof *c);
+}
+
 static int fr_push_node(fr_try *t, int32_t v, double key)
 {
     fr_cand c;
@@ -679,8 +708,12 @@ static int fr_candidates(fr_try *t)
              gr_front_find_edge(m, t->b, v) >= 0))
             GR_TRY(fr_push_node(t, v, 2.0 - gr_tri_quality(t->pa, t->pb, x)));
     }
-    if (t->cand.n > 1)
+    if (t->cand.n > FR_SORT_MAX)
         qsort(t->cand.data, t->cand.n, sizeof(fr_cand), fr_cand_cmp);
+    else if (t->cand.n > 1) {
+        fr_cand tmp[FR_SORT_MAX];
+        fr_cand_sort((fr_cand *)t->cand.data, t->cand.n, tmp);
+    }
     return GR_OK;
 }
 
