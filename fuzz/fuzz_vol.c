@@ -36,9 +36,9 @@
  *          (1 for 0; 2^-12 .. 2^9)
  *   4..11  options
  *          fill: 4 gradation (0 default, else 1 + (b % 64) / 16),
- *                5 max_size (0 none, else h (1 + b % 32) / 8),
+ *                5 max_size (0 none, else h (4 + b % 32) / 8),
  *                6 improve (b % 5) - 1, 7 size function: 0 none, else a
- *                linear size h (1 + b % 16) / 8 growing by (b >> 4) / 4 per
+ *                linear size h (4 + b % 16) / 8 growing by (b >> 4) / 4 per
  *                unit distance from node 0, 11 plate thickness 0.1 2^-(b % 8)
  *          pipeline: 4 first_height h 2^-(1 + b % 12), 5 layers 1 + b % 4,
  *                growth 1 + (b >> 2) / 32, 6 convex_angle 0.7 b,
@@ -399,11 +399,11 @@ static void fzv_fill_opts(const fzv_in *in, const gr_mesh *s, double h, gr_tet_o
     if ((b = fzv_byte(in, 4)) != 0)
         o->gradation = 1 + (b % 64) / 16.0;
     if ((b = fzv_byte(in, 5)) != 0)
-        o->max_size = h * (1 + b % 32) / 8.0;
+        o->max_size = h * (4 + b % 32) / 8.0;
     o->improve = fzv_byte(in, 6) % 5 - 1;
     if ((b = fzv_byte(in, 7)) != 0) {
         memcpy(sz->c, s->xyz, sizeof sz->c);
-        sz->h = h * (1 + b % 16) / 8.0;
+        sz->h = h * (4 + b % 16) / 8.0;
         sz->slope = (b >> 4) / 4.0;
         o->size = fzv_size_fn;
         o->size_user = sz;
