@@ -202,8 +202,10 @@ typedef struct gr_aft {
     int32_t nb;
     int32_t nretries;
     /* star fill (aft_repair.c): the tets at each node, tets[start[v] ..
-     * start[v + 1]) for nodes < pt_nnode among tets < pt_ntet, built at
-     * the first pocket growth of a star fill (NULL: not built) */
+     * start[v + 1]) for nodes < pt_nnode among tets < pt_ntet (tets are
+     * only appended, a removed one stays dead in its slot), built at the
+     * first pocket growth and kept from one star fill to the next until
+     * the tets added since pass a quarter of pt_ntet (NULL: not built) */
     size_t *pt_start;
     int32_t *pt_tet;
     size_t pt_ntet, pt_nnode;
