@@ -349,11 +349,20 @@ static int aft_stuck_message(gr_aft *a)
     }
 }
 
+/* The repairs of a stuck front remove the tets near the stuck faces and
+ * run the front again there: in all the attempts before and after the
+ * first repair at most this many times those before it, plus 1e5 (a box
+ * with fans at every edge under layers 1/512 of its size thin, stuck at
+ * its corners, had grown to 1.55 M tets in 76 s at repair 12 of 40, the
+ * smallest-edge bound of aft_fill being 8e13 attempts). */
+#define AFT_REPAIR_BUDGET 3.0
+
 static int aft_runaway(gr_aft *a)
 {
     return gr_error(a->ctx, GR_EFAIL,
                     "gr_tet_fill: %.0f face attempts for %d tets: the front keeps refining "
-                    "(sizes far below the size field?), stopped",
+                    "(sizes far below the size field?) or its repairs do not close it, "
+                    "stopped",
                     a->nadvance, (int)(a->tet.n / 4));
 }
 
@@ -413,6 +422,8 @@ static int aft_run(gr_aft *a, double vol)
             if (round >= AFT_ROUNDS)
                 return aft_stuck_message(a);
             aft_repair_log(a, round);
+            if (round == 0) /* the repairs may take twice the fill before them */
+                a->max_advance = fmin(a->max_advance, AFT_REPAIR_BUDGET * a->nadvance + 1e5);
             GR_TRY(gr_aft_repair(a, round++));
             if (a->ctx->progress_fn)
                 filled = aft_filled(a);
