@@ -72,6 +72,35 @@ static int pipe_open_edges(gr_ctx *ctx, const int32_t *tri, int32_t ntri, uint64
     return GR_OK;
 }
 
+/* A wall node on the symmetry plane must be on the wall's open border
+ * there (a half model cut along the plane): a closed wall that only
+ * touches the plane would leave the far field's symmetry face open around
+ * it, and gr_tet_fill would then name an edge of that face, not the wall. */
+static int pipe_check_touch(gr_ctx *ctx, const gr_mesh *wall, const gr_vol_params *p, double L,
+                            const uint64_t *open, int32_t nopen)
+{
+    uint8_t *border = (uint8_t *)gr_calloc(ctx, (size_t)wall->nnode + 1, 1);
+    int32_t i, hit = -1;
+    if (!border)
+        return GR_ENOMEM;
+    for (i = 0; i < nopen; i++) {
+        border[open[i] >> 32] = 1;
+        border[open[i] & 0xffffffffu] = 1;
+    }
+    for (i = 0; i < 3 * wall->ntri && hit < 0; i++) {
+        int32_t v = wall->tri[i];
+        if (!border[v] && fabs(wall->xyz[3 * v + p->sym_axis] - p->sym_value) <= 1e-12 * L)
+            hit = v;
+    }
+    gr_free(ctx, border);
+    if (hit < 0)
+        return GR_OK;
+    return gr_error(ctx, GR_EGEOM, "the wall touches the symmetry plane %c = %g at (%g, %g, %g) "
+                    "without an open edge there: a half model's wall must be open along the "
+                    "plane, a closed wall must keep off it", "xyz"[p->sym_axis], p->sym_value,
+                    wall->xyz[3 * hit], wall->xyz[3 * hit + 1], wall->xyz[3 * hit + 2]);
+}
+
 /* A closed wall, or one whose open border lies on the symmetry plane (its
  * nodes are snapped exactly onto it when within a tiny tolerance). */
 static int pipe_check_border(gr_ctx *ctx, gr_mesh *wall, const gr_vol_params *p, double L)
@@ -100,6 +129,11 @@ static int pipe_check_border(gr_ctx *ctx, gr_mesh *wall, const gr_vol_params *p,
         }
         if (!on && nbad++ == 0)
             first = v[0];
+    }
+    if (nbad == 0 && p->sym_axis >= 0) {
+        int rc = pipe_check_touch(ctx, wall, p, L, open, nopen);
+        gr_free(ctx, open);
+        return rc;
     }
     gr_free(ctx, open);
     if (nbad == 0)

@@ -861,6 +861,10 @@ static void test_mesh_bad_geometry(void)
     CLI_EXPECT(1, "not on the symmetry plane", o,
                cli_fmt("mesh %s -o %s --first_height 1e-3 --surface_size 0.3 --symmetry z=-1",
                        op, o));
+    /* a closed wall touching the symmetry plane (tet.stl's face z = 0) */
+    CLI_EXPECT(1, "touches the symmetry plane z = 0", o,
+               cli_fmt("mesh %s -o %s --first_height 1e-3 --surface_size 0.3 --symmetry z=0",
+                       cli_in("tet.stl"), o));
     CLI_EXPECT(1, "first_height", o,
                cli_fmt("mesh %s -o %s --first_height 0.5 --surface_size 0.3", cli_in("tet.stl"),
                        o));
