@@ -571,6 +571,8 @@ int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t
     gr_aft a;
     double t0 = gr_time_now(), vol = 0, lo[3], size;
     int rc;
+    if (out) /* empty on every error */
+        gr_mesh_init(out);
     if (!ctx || !out || !xyz || !tri || nnode <= 0 || ntri <= 0)
         return ctx ? gr_error(ctx, GR_EINVAL, "gr_tet_fill: empty or NULL input") : GR_EINVAL;
     if (rep)
@@ -584,7 +586,6 @@ int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t
         return gr_error(ctx, GR_EINVAL, "gr_tet_fill: gradation %g (>= 1) or max_size %g (>= 0)",
                         o.gradation, o.max_size);
     memset(&r, 0, sizeof r);
-    gr_mesh_init(out);
     if (nchecked < 0 || nchecked > ntri)
         return gr_error(ctx, GR_EINVAL, "gr_tet_fill: %d checked triangles of %d",
                         (int)nchecked, (int)ntri);

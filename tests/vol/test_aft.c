@@ -299,6 +299,16 @@ static void ta_crossing_checked(const gr_mesh *in, int32_t nfirst)
     fo.nchecked = in->ntri + 1;
     GR_CHECK_EQ(gr_aft_tet_fill(ctx, in->xyz, in->nnode, in->tri, in->ntri, NULL, &fo, &m, NULL),
                 GR_EINVAL);
+    /* a bad option: an error, and out is empty (it was left unset) */
+    {
+        gr_tet_opts o;
+        memset(&o, 0, sizeof o);
+        o.gradation = 0.5;
+        memset(&m, 0xff, sizeof m);
+        GR_CHECK_EQ(gr_tet_fill(ctx, in->xyz, in->nnode, in->tri, in->ntri, &o, &m, NULL),
+                    GR_EINVAL);
+        GR_CHECK(m.ntet == 0 && m.nnode == 0 && m.xyz == NULL && m.tet == NULL);
+    }
 }
 
 static void test_bad_boundaries(void)
