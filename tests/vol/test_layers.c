@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "harness.h"
+#include "blunt_tips.h"
 #include "core/ctx.h"
 #include "mesh/mesh.h"
 
@@ -281,30 +282,6 @@ static void test_naca(void)
  * the rims and end in corners): the wedges taper to one direction,
  * and every layer of the faces around those ends is a pyramid and a
  * tetrahedron (no quad joins a fan column to the end's column). */
-/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
- * rims' 90-degree edges become blunt, so the trailing edge's ridge no
- * longer goes on round the tips and ends there (on the bulge). */
-static void lt_blunt_tips(gr_mesh *w, double yt, double push)
-{
-    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
-    int32_t i;
-    int k;
-    for (i = 0; i < w->ntri; i++) {
-        int on = 0;
-        for (k = 0; k < 3; k++)
-            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
-        for (k = 0; on > 0 && on < 3 && k < 3; k++)
-            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
-                rim[w->tri[3 * i + k]] = 1;
-    }
-    for (i = 0; i < w->nnode; i++) {
-        double *y = w->xyz + 3 * i + 1;
-        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
-            *y += *y > 0 ? push : -push;
-    }
-    free(rim);
-}
-
 static void test_ridge_ends(void)
 {
     gr_mesh w, m;
@@ -319,7 +296,7 @@ static void test_ridge_ends(void)
     lt_surf_method = GR_SURF_REMESH;
     GR_CHECK_OK(lt_ctx, lt_wall("naca", &so, 0.12, &w));
     lt_surf_method = GR_SURF_DEFAULT;
-    lt_blunt_tips(&w, 0.5, 0.05);
+    tv_blunt_tips(&w, 0.5, 0.05);
     gr_mesh_init(&m);
     GR_CHECK_OK(lt_ctx, gr_layers_make(lt_ctx, &w, &o, LT_TOP, LT_SYM, &m, &r));
     if (m.nnode)

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "harness.h"
+#include "blunt_tips.h"
 #include "geom/measure.h"
 
 #define LF_TOP 100
@@ -50,30 +51,6 @@ static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh 
     }
     gr_mesh_free(lf_ctx, &bg);
     return rc;
-}
-
-/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
- * rims' 90-degree edges become blunt, so the trailing edge's ridge no
- * longer goes on round the tips and ends there (on the bulge). */
-static void lf_blunt_tips(gr_mesh *w, double yt, double push)
-{
-    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
-    int32_t i;
-    int k;
-    for (i = 0; i < w->ntri; i++) {
-        int on = 0;
-        for (k = 0; k < 3; k++)
-            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
-        for (k = 0; on > 0 && on < 3 && k < 3; k++)
-            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
-                rim[w->tri[3 * i + k]] = 1;
-    }
-    for (i = 0; i < w->nnode; i++) {
-        double *y = w->xyz + 3 * i + 1;
-        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
-            *y += *y > 0 ? push : -push;
-    }
-    free(rim);
 }
 
 typedef struct lf_fig {
@@ -129,7 +106,7 @@ static void lf_case(const char *name, const char *kind, int n, int half, double 
     lf_surf_method = ends > 0 ? GR_SURF_REMESH : GR_SURF_DEFAULT;
     GR_CHECK_OK(lf_ctx, lf_wall(kind, &so, h, &w));
     if (ends > 0)
-        lf_blunt_tips(&w, 0.5, 0.05);
+        tv_blunt_tips(&w, 0.5, 0.05);
     memset(&o, 0, sizeof o);
     o.first_height = h0;
     o.growth_ratio = 1.2;

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "harness.h"
+#include "blunt_tips.h"
 #include "core/ctx.h"
 #include "geom/measure.h"
 #include "mesh/adjacency.h"
@@ -884,30 +885,6 @@ static void test_naca_half(void)
     lf_free(&C);
 }
 
-/* The flat tip caps (|y| = yt) bulged outward by push, their rims kept: the
- * rims' 90-degree edges become blunt, so the trailing edge's ridge no
- * longer goes on round the tips and ends there (on the bulge). */
-static void lf_blunt_tips(gr_mesh *w, double yt, double push)
-{
-    uint8_t *rim = (uint8_t *)calloc((size_t)w->nnode, 1);
-    int32_t i;
-    int k;
-    for (i = 0; i < w->ntri; i++) {
-        int on = 0;
-        for (k = 0; k < 3; k++)
-            on += fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9;
-        for (k = 0; on > 0 && on < 3 && k < 3; k++)
-            if (fabs(fabs(w->xyz[3 * w->tri[3 * i + k] + 1]) - yt) < 1e-9)
-                rim[w->tri[3 * i + k]] = 1;
-    }
-    for (i = 0; i < w->nnode; i++) {
-        double *y = w->xyz + 3 * i + 1;
-        if (!rim[i] && fabs(fabs(*y) - yt) < 1e-9)
-            *y += *y > 0 ? push : -push;
-    }
-    free(rim);
-}
-
 /* A patch at a ridge end: NACA wing at convex_angle 85 with bulged tips
  * (test_layers' ridge_ends), the trailing edge ends at the tip's corners,
  * where every layer of every face is a pyramid and a tetrahedron; the patch
@@ -929,7 +906,7 @@ static void test_ridge_end(void)
     lf_surf_method = GR_SURF_REMESH;
     GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
     lf_surf_method = GR_SURF_DEFAULT;
-    lf_blunt_tips(&C.wall, 0.5, 0.05);
+    tv_blunt_tips(&C.wall, 0.5, 0.05);
     for (v = 0; v < C.wall.nnode; v++) {
         const double *p = C.wall.xyz + 3 * v;
         if (p[0] + p[1] > best) {
