@@ -30,11 +30,11 @@ static void lf_log(void *user, int level, const char *msg)
     printf("    %s\n", msg);
 }
 
-/* The wall of a shape, remeshed at size h. */
 /* The blunt-tip tests bulge the tip caps of the remesher's surface (the
  * front's tip triangulation folds under that bulge). */
 static int32_t lf_surf_method = GR_SURF_DEFAULT;
 
+/* The wall of a shape, remeshed at size h. */
 static int lf_wall(const char *kind, const gr_shape_opts *so, double h, gr_mesh *wall)
 {
     gr_mesh bg;
