@@ -113,6 +113,18 @@ static void lay_set_sharp(lay_state *S, int32_t e, double ang)
         S->efan_n[e] = 2; /* one cell could not keep both side quads whole */
 }
 
+/* ns[v]: the sharp edges at node v. */
+static void lay_sharp_degree(const lay_state *S, int32_t *ns)
+{
+    int32_t e;
+    memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
+    for (e = 0; e < S->ne; e++)
+        if (S->sharp[e]) {
+            ns[S->edge[2 * e]]++;
+            ns[S->edge[2 * e + 1]]++;
+        }
+}
+
 /* Sharp ridges: convex edges sharper than convex_angle; then, from every
  * node where such a ridge ends on a closed fan, the ridge goes on along
  * convex edges sharper than LAY_RIDGE_GO_ON (a trailing edge into the
@@ -143,12 +155,7 @@ static int lay_sharp_edges(lay_state *S)
     }
     while (changed && S->convex_angle > 1e-6 && S->convex_angle < LAY_RIDGE_GO_ON) {
         changed = 0;
-        memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
-        for (e = 0; e < S->ne; e++)
-            if (S->sharp[e]) {
-                ns[S->edge[2 * e]]++;
-                ns[S->edge[2 * e + 1]]++;
-            }
+        lay_sharp_degree(S, ns);
         for (e = 0; e < S->ne; e++) {
             int32_t a = S->edge[2 * e], b = S->edge[2 * e + 1];
             if (S->sharp[e] || !(turn[e] >= 0 && 180 - turn[e] < LAY_RIDGE_GO_ON) ||
@@ -173,13 +180,8 @@ static int32_t lay_count_sharp(const lay_state *S, const int32_t *E, int32_t n)
 
 static void lay_mark_ends(lay_state *S, int32_t *ns)
 {
-    int32_t e, v;
-    memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
-    for (e = 0; e < S->ne; e++)
-        if (S->sharp[e]) {
-            ns[S->edge[2 * e]]++;
-            ns[S->edge[2 * e + 1]]++;
-        }
+    int32_t v;
+    lay_sharp_degree(S, ns);
     for (v = 0; v < S->nn; v++)
         S->ridge_end[v] = S->fan_kind[v] == 1 && ns[v] == 1;
 }
@@ -197,12 +199,7 @@ static int lay_prune(lay_state *S)
     while (changed) {
         int32_t e, f;
         changed = 0;
-        memset(ns, 0, (size_t)S->nn * sizeof(int32_t));
-        for (e = 0; e < S->ne; e++)
-            if (S->sharp[e]) {
-                ns[S->edge[2 * e]]++;
-                ns[S->edge[2 * e + 1]]++;
-            }
+        lay_sharp_degree(S, ns);
         for (f = 0; f < S->nf; f++) {
             int k, nend = 0;
             for (k = 0; k < 3; k++) {
