@@ -514,7 +514,22 @@ typedef struct gr_quality_stats {
     double dihedral_min, dihedral_max;  /* degrees; surface: face corner angles */
     double aspect_max, aspect_mean;     /* gr_elem_aspect */
     double skew_max, skew_mean;         /* equiangle skewness, 0 best, 1 worst */
+    int64_t nlow;  /* volume: elements with a dihedral angle below 5 degrees;
+                      surface: triangles with a corner angle below 20 degrees */
+    int64_t nout;  /* volume: elements with a dihedral angle outside [10, 160]
+                      degrees; surface: triangles of quality below 0.7 */
 } gr_quality_stats;
+
+/* One of the worst-shaped elements (or surface faces): the smallest
+ * min(angle_min, 180 - angle_max) first. */
+typedef struct gr_check_worst {
+    int32_t what;      /* GR_ITEM_ELEM, GR_ITEM_TRI or GR_ITEM_QUAD */
+    int32_t kind;      /* GR_TET..GR_HEX for an element, else -1 */
+    int64_t id;        /* 1-based, numbered as gr_check_item.id */
+    double xyz[3];     /* centroid */
+    double angle_min;  /* degrees: dihedral angles; surface: corner angles */
+    double angle_max;
+} gr_check_worst;
 
 typedef struct gr_check_opts {
     int32_t allow_open;  /* 1: open faces and open surface edges are warnings
@@ -536,6 +551,8 @@ typedef struct gr_check_report {
     gr_check_item listed[GR_REPORT_LIST_MAX];
     gr_quality_stats all;     /* volume elements, or surface faces */
     gr_quality_stats kind[4]; /* per kind GR_TET..GR_HEX */
+    int32_t nworst;           /* the worst-shaped elements (or faces), worst first */
+    gr_check_worst worst[GR_REPORT_LIST_MAX];
     /* prism stacks on wall faces (walked prism to prism across triangles) */
     int32_t wall_guessed;     /* 1: no zone is typed wall, every boundary
                                  triangle on a prism was taken as wall */

@@ -1,5 +1,5 @@
 /* cmd_check.c - `graft check MESH [--json] [--quiet] [--allow-open]
- * [--no-quality] [--threads N]`: validity and quality of a mesh or surface
+ * [--no-quality] [--worst] [--threads N]`: validity and quality of a mesh or surface
  * (gr_mesh_check).  Human table by default, one JSON object with --json.
  * Exit 0 valid, 1 invalid (offenders listed), 2 unreadable or bad usage. */
 #include <math.h>
@@ -10,7 +10,7 @@
 static void ccheck_usage(FILE *f)
 {
     fprintf(f, "usage: graft check MESH [--json] [--quiet] [--allow-open] [--no-quality]\n"
-               "                   [--threads N] [--progress]\n"
+               "                   [--worst] [--threads N] [--progress]\n"
                "  validity (exact orientation, conforming faces, closed boundary with\n"
                "  inward normals, duplicate/orphan nodes, zone types) and quality of a\n"
                "  hybrid mesh; a file with faces only is checked as a closed surface.\n"
@@ -19,6 +19,7 @@ static void ccheck_usage(FILE *f)
                "  --allow-open  element faces without a boundary face, and open\n"
                "                surface edges, are warnings (partial boundary, half model)\n"
                "  --no-quality  validity only\n"
+               "  --worst       list the 10 worst-shaped elements (faces) with their place\n"
                "  --threads N   1 = serial (default 2)\n"
                "  --progress    progress on stderr even when it is not a terminal\n"
                "  exit 0 valid, 1 invalid, 2 unreadable\n");
@@ -125,7 +126,41 @@ static void ccheck_jstats(const char *name, const gr_quality_stats *q, int surfa
     ccheck_jnum(q->skew_max);
     printf(",\"skew_mean\":");
     ccheck_jnum(q->skew_mean);
-    printf("}");
+    if (surface)
+        printf(",\"angle_below_20\":%lld,\"quality_below_0_7\":%lld}", (long long)q->nlow,
+               (long long)q->nout);
+    else
+        printf(",\"dihedral_below_5\":%lld,\"dihedral_outside_10_160\":%lld}",
+               (long long)q->nlow, (long long)q->nout);
+}
+
+static const char *ccheck_worst_what(const gr_check_worst *w)
+{
+    if (w->what == GR_ITEM_ELEM)
+        return w->kind >= 0 && w->kind < 4 ? ccheck_kind_one[w->kind] : "element";
+    return w->what == GR_ITEM_TRI ? "triangle" : "quad";
+}
+
+static void ccheck_jworst(const gr_check_report *r)
+{
+    int i;
+    printf(",\"worst\":[");
+    for (i = 0; i < r->nworst; i++) {
+        const gr_check_worst *w = &r->worst[i];
+        printf("%s{\"what\":\"%s\",\"id\":%lld,\"xyz\":[", i ? "," : "", ccheck_worst_what(w),
+               (long long)w->id);
+        ccheck_jnum(w->xyz[0]);
+        putchar(',');
+        ccheck_jnum(w->xyz[1]);
+        putchar(',');
+        ccheck_jnum(w->xyz[2]);
+        printf("],\"angle_min\":");
+        ccheck_jnum(w->angle_min);
+        printf(",\"angle_max\":");
+        ccheck_jnum(w->angle_max);
+        putchar('}');
+    }
+    putchar(']');
 }
 
 static void ccheck_json(const char *path, const gr_check_report *r, int quality)
@@ -182,6 +217,7 @@ static void ccheck_json(const char *path, const gr_check_report *r, int quality)
         printf(",\"growth_max\":");
         ccheck_jnum(r->growth_max);
         printf("}");
+        ccheck_jworst(r);
     }
     printf(",\"offenders\":[");
     for (i = 0; i < r->nlisted; i++) {
@@ -219,7 +255,41 @@ static void ccheck_row(const char *name, const gr_quality_stats *q, int surface)
     (void)surface;
 }
 
-void gr_cli_check_table(const char *path, const gr_check_report *r, int quality)
+static void ccheck_angle_row(const char *name, const gr_quality_stats *q)
+{
+    if (q->n == 0)
+        return;
+    printf("  %-11s %10lld %10lld %8.3f%% %10lld %8.3f%%\n", name, (long long)q->n,
+           (long long)q->nlow, 100.0 * (double)q->nlow / (double)q->n, (long long)q->nout,
+           100.0 * (double)q->nout / (double)q->n);
+}
+
+/* How many elements have bad angles, kind by kind; the worst with --worst. */
+static void ccheck_angles(const gr_check_report *r, int worst)
+{
+    int i, k;
+    if (r->surface) {
+        printf("angles        faces   angle < 20            quality < 0.7\n");
+        ccheck_angle_row("triangles", &r->all);
+    } else {
+        printf("angles        count dihedral < 5           outside [10, 160]\n");
+        for (k = 0; k < 4; k++)
+            if (r->kind[k].n > 0 && r->kind[k].n < r->all.n)
+                ccheck_angle_row(ccheck_kind_names[k], &r->kind[k]);
+        ccheck_angle_row("all", &r->all);
+    }
+    if (!worst || r->nworst == 0)
+        return;
+    printf("worst-shaped %s\n", r->surface ? "faces" : "elements");
+    for (i = 0; i < r->nworst; i++) {
+        const gr_check_worst *w = &r->worst[i];
+        printf("  %-11s %10lld  %7.2f..%6.2f deg at (%.10g, %.10g, %.10g)\n",
+               ccheck_worst_what(w), (long long)w->id, w->angle_min, w->angle_max, w->xyz[0],
+               w->xyz[1], w->xyz[2]);
+    }
+}
+
+void gr_cli_check_table(const char *path, const gr_check_report *r, int quality, int worst)
 {
     int i, k, nfatal = 0, nwarn = 0;
     printf("%s: %s\n", path, r->surface ? "surface" : "volume mesh");
@@ -259,6 +329,7 @@ void gr_cli_check_table(const char *path, const gr_check_report *r, int quality)
             if (r->kind[k].n > 0 && r->kind[k].n < r->all.n)
                 ccheck_row(ccheck_kind_names[k], &r->kind[k], 0);
         ccheck_row("all", &r->all, r->surface);
+        ccheck_angles(r, worst);
         if (r->nstack > 0) {
             printf("prism layers on %s: %lld stacks, %d..%d layers\n",
                    r->wall_guessed ? "all prism-capped boundary triangles (no wall zone)"
@@ -306,7 +377,7 @@ static void ccheck_quiet(const char *path, const gr_check_report *r)
 int gr_cmd_check(int argc, char **argv)
 {
     const char *path = NULL, *val;
-    int i, bad = 0, json = 0, quiet = 0, progress = 0, rc;
+    int i, bad = 0, json = 0, quiet = 0, progress = 0, worst = 0, rc;
     gr_check_opts o;
     gr_check_report rep;
     gr_mesh m;
@@ -333,6 +404,8 @@ int gr_cmd_check(int argc, char **argv)
             o.allow_open = 1;
         } else if (strcmp(argv[i], "--no-quality") == 0) {
             o.no_quality = 1;
+        } else if (strcmp(argv[i], "--worst") == 0) {
+            worst = 1;
         } else if (strcmp(argv[i], "--progress") == 0) {
             progress = 1;
         } else if (argv[i][0] == '-' && argv[i][1]) {
@@ -373,7 +446,7 @@ int gr_cmd_check(int argc, char **argv)
     else if (quiet)
         ccheck_quiet(path, &rep);
     else
-        gr_cli_check_table(path, &rep, !o.no_quality);
+        gr_cli_check_table(path, &rep, !o.no_quality, worst);
     gr_mesh_free(ctx, &m);
     gr_ctx_destroy(ctx);
     return rep.valid ? GR_EXIT_OK : GR_EXIT_FAIL;

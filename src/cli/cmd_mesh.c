@@ -207,7 +207,7 @@ int gr_cmd_mesh(int argc, char **argv)
     if ((rc = gr_mesh_check(ctx, &m, &co, &cr)) != GR_OK)
         goto fail;
     if (!cr.valid) {
-        gr_cli_check_table(a.in, &cr, 1);
+        gr_cli_check_table(a.in, &cr, 1, 0);
         fprintf(stderr, "graft mesh: %s: the mesh made is INVALID (a bug: please report it "
                         "with the input); nothing written\n", a.in);
         rc = GR_EXIT_FAIL;
@@ -222,7 +222,7 @@ int gr_cmd_mesh(int argc, char **argv)
         remove(a.report ? a.report : rpath);
         goto fail;
     }
-    gr_cli_check_table(a.out, &cr, 1);
+    gr_cli_check_table(a.out, &cr, 1, 0);
     rc = GR_EXIT_OK;
     goto done;
 fail:

@@ -86,9 +86,15 @@ typedef struct chk_list {
     gr_check_item it[GR_REPORT_LIST_MAX];
 } chk_list;
 
+typedef struct chk_worst_list {
+    int n;
+    gr_check_worst w[GR_REPORT_LIST_MAX];
+} chk_worst_list;
+
 typedef struct chk_acc {
     int64_t issue[GR_ISSUE_COUNT];
     chk_list list[GR_ISSUE_COUNT];
+    chk_worst_list worst;
     gr_quality_stats q[4];
     int64_t nint, nbnd;
     int rc;
@@ -132,6 +138,8 @@ static void chk_stats_merge(gr_quality_stats *d, const gr_quality_stats *s)
     d->aspect_mean += s->aspect_mean;
     d->skew_max = fmax(d->skew_max, s->skew_max);
     d->skew_mean += s->skew_mean;
+    d->nlow += s->nlow;
+    d->nout += s->nout;
 }
 
 /* sums become means; an empty set reads all zeros */
@@ -176,6 +184,35 @@ static void chk_list_add(chk_list *l, const gr_check_item *it)
     for (i = l->n - 1; i > 0 && chk_item_less(it, &l->it[i - 1]); i--)
         l->it[i] = l->it[i - 1];
     l->it[i] = *it;
+}
+
+/* How far an element's angles are from the bad ends: the smaller, the worse. */
+static double chk_badness(const gr_check_worst *w)
+{
+    return fmin(w->angle_min, 180.0 - w->angle_max);
+}
+
+static int chk_worst_less(const gr_check_worst *a, const gr_check_worst *b)
+{
+    double ba = chk_badness(a), bb = chk_badness(b);
+    if (ba != bb)
+        return ba < bb;
+    if (a->what != b->what)
+        return a->what < b->what;
+    return a->id < b->id;
+}
+
+/* Keep the GR_REPORT_LIST_MAX worst, worst first. */
+static void chk_worst_add(chk_worst_list *l, const gr_check_worst *w)
+{
+    int i;
+    if (l->n == GR_REPORT_LIST_MAX && !chk_worst_less(w, &l->w[l->n - 1]))
+        return;
+    if (l->n < GR_REPORT_LIST_MAX)
+        l->n++;
+    for (i = l->n - 1; i > 0 && chk_worst_less(w, &l->w[i - 1]); i--)
+        l->w[i] = l->w[i - 1];
+    l->w[i] = *w;
 }
 
 static void chk_centroid(const double *xyz, const int32_t *v, int n, double *c)
@@ -228,6 +265,39 @@ static void chk_note_bface(const chk_state *S, chk_acc *a, int issue, int tri, i
 
 /* ---- element pass ---- */
 
+/* Count an element (GR_ITEM_ELEM, local index i of its kind) or surface face
+ * (GR_ITEM_TRI / GR_ITEM_QUAD, index i) by its angles, and keep it when it
+ * is among the worst.  Volume: dihedral angles below 5, outside [10, 160];
+ * surface: corner angles below 20 (the count outside goes by quality). */
+static void chk_angles_note(const chk_state *S, chk_acc *a, int what, int kind, int32_t i,
+                            double amin, double amax)
+{
+    gr_check_worst w;
+    int nn;
+    const int32_t *v;
+    if (what == GR_ITEM_ELEM) {
+        gr_quality_stats *q = &a->q[kind];
+        q->nlow += amin < 5.0;
+        q->nout += amin < 10.0 || amax > 160.0;
+        nn = gr_kind_nodes(kind);
+        v = gr_mesh_conn(S->m, kind) + (size_t)i * (size_t)nn;
+        w.id = (int64_t)S->first[kind] + i + 1;
+    } else {
+        a->q[0].nlow += what == GR_ITEM_TRI && amin < 20.0;
+        nn = what == GR_ITEM_TRI ? 3 : 4;
+        v = (what == GR_ITEM_TRI ? S->m->tri : S->m->quad) + (size_t)i * (size_t)nn;
+        w.id = (int64_t)i + 1;
+    }
+    w.what = what;
+    w.kind = what == GR_ITEM_ELEM ? kind : -1;
+    w.angle_min = amin;
+    w.angle_max = amax;
+    if (a->worst.n == GR_REPORT_LIST_MAX && !chk_worst_less(&w, &a->worst.w[a->worst.n - 1]))
+        return;
+    chk_centroid(S->m->xyz, v, nn, w.xyz);
+    chk_worst_add(&a->worst, &w);
+}
+
 static void chk_elem_range(const chk_state *S, chk_acc *a, int kind, int32_t lo, int32_t hi)
 {
     const gr_mesh *m = S->m;
@@ -262,6 +332,7 @@ static void chk_elem_range(const chk_state *S, chk_acc *a, int kind, int32_t lo,
         if (em.skew > q->skew_max)
             q->skew_max = em.skew;
         q->skew_mean += em.skew;
+        chk_angles_note(S, a, GR_ITEM_ELEM, kind, e, em.dih_min, em.dih_max);
     }
 }
 
@@ -400,6 +471,8 @@ static void chk_acc_merge(chk_acc *d, const chk_acc *s)
         for (k = 0; k < s->list[i].n; k++)
             chk_list_add(&d->list[i], &s->list[i].it[k]);
     }
+    for (k = 0; k < s->worst.n; k++)
+        chk_worst_add(&d->worst, &s->worst.w[k]);
     for (k = 0; k < 4; k++)
         chk_stats_merge(&d->q[k], &s->q[k]);
     d->nint += s->nint;
@@ -960,7 +1033,9 @@ static int chk_surface(chk_state *S, chk_acc *a, gr_check_report *rep)
         if (tri) {
             q->quality_min = fmin(q->quality_min, qual);
             q->aspect_max = fmax(q->aspect_max, asp);
+            q->nout += qual < 0.7;
         }
+        chk_angles_note(S, a, tri ? GR_ITEM_TRI : GR_ITEM_QUAD, -1, idx, amin, amax);
         q->quality_mean += qual;
         q->aspect_mean += asp;
         q->dihedral_min = fmin(q->dihedral_min, amin);
@@ -983,6 +1058,9 @@ static void chk_finish(gr_check_report *rep, const chk_acc *a, int allow_open)
         if (rep->fatal[i] && a->issue[i] > 0)
             rep->valid = 0;
     }
+    rep->nworst = a->worst.n;
+    for (i = 0; i < a->worst.n; i++)
+        rep->worst[i] = a->worst.w[i];
     /* round robin over the issues, fatal ones first */
     rep->nlisted = 0;
     for (pass = 0; pass < 2; pass++)

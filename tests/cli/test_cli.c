@@ -787,6 +787,16 @@ static void test_check_exit_codes(void)
     CLI_EXPECT(1, NULL, NULL, cli_fmt("check %s --json", flip));
     cli_slurp(cli_outf, out, sizeof out);
     GR_CHECK_EQ(cli_json_verdict(out), 2);
+    GR_CHECK(strstr(out, "\"worst\":[{\"what\":\"tetrahedron\"") != NULL);
+    GR_CHECK(strstr(out, "\"dihedral_outside_10_160\":") != NULL);
+    /* the angles table, and the worst elements with --worst only */
+    CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s", ug));
+    cli_slurp(cli_outf, out, sizeof out);
+    GR_CHECK(strstr(out, "outside [10, 160]") != NULL);
+    GR_CHECK(strstr(out, "worst-shaped elements") == NULL);
+    CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s --worst", ug));
+    cli_slurp(cli_outf, out, sizeof out);
+    GR_CHECK(strstr(out, "worst-shaped elements\n  tetrahedron ") != NULL);
     CLI_EXPECT(0, NULL, NULL, cli_fmt("check %s --json --no-quality", ug));
     cli_slurp(cli_outf, out, sizeof out);
     GR_CHECK_EQ(cli_json_verdict(out), 1);

@@ -507,6 +507,68 @@ static void test_threads_agree(void)
     gr_ctx_destroy(ctx);
 }
 
+/* The angle counts and the worst list against a direct count: a box whose
+ * interior nodes are moved so that some tetrahedra get bad angles.  One and
+ * two threads agree. */
+static void test_angle_counts(void)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    gr_check_report r[2];
+    gr_check_opts o;
+    int64_t nlow = 0, nout = 0;
+    double bad[GR_REPORT_LIST_MAX], prev = -1;
+    int32_t i, k;
+    int th;
+    gr_ctx_create(&ctx);
+    build_box_tets(ctx, &m, 6);
+    srand(5);
+    for (i = 0; i < m.nnode; i++) {
+        double *x = m.xyz + 3 * (size_t)i;
+        if (x[0] > 0 && x[0] < 6 && x[1] > 0 && x[1] < 6 && x[2] > 0 && x[2] < 6)
+            for (k = 0; k < 3; k++)
+                x[k] += 0.8 * ((double)rand() / RAND_MAX - 0.5);
+    }
+    for (k = 0; k < GR_REPORT_LIST_MAX; k++)
+        bad[k] = HUGE_VAL;
+    for (i = 0; i < m.ntet; i++) {
+        gr_elem_meas em;
+        double b;
+        gr_elem_measure_all(GR_TET, m.xyz, m.tet + 4 * (size_t)i, &em);
+        nlow += em.dih_min < 5.0;
+        nout += em.dih_min < 10.0 || em.dih_max > 160.0;
+        b = fmin(em.dih_min, 180.0 - em.dih_max);
+        for (k = GR_REPORT_LIST_MAX - 1; k >= 0 && b < bad[k]; k--)
+            if (k + 1 < GR_REPORT_LIST_MAX)
+                bad[k + 1] = bad[k];
+        if (k + 1 < GR_REPORT_LIST_MAX)
+            bad[k + 1] = b;
+    }
+    GR_CHECK(nout > 0);
+    memset(&o, 0, sizeof o);
+    for (th = 0; th < 2; th++) {
+        o.nthread = th + 1;
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, &o, &r[th]));
+        GR_CHECK_EQ(r[th].kind[GR_TET].nlow, nlow);
+        GR_CHECK_EQ(r[th].kind[GR_TET].nout, nout);
+        GR_CHECK_EQ(r[th].all.nout, nout);
+        GR_CHECK_EQ(r[th].nworst, GR_REPORT_LIST_MAX);
+    }
+    for (k = 0; k < r[0].nworst; k++) {
+        const gr_check_worst *w = &r[0].worst[k];
+        double b = fmin(w->angle_min, 180.0 - w->angle_max);
+        GR_CHECK_EQ(w->what, GR_ITEM_ELEM);
+        GR_CHECK_EQ(w->kind, GR_TET);
+        GR_CHECK_EQ(b, bad[k]);
+        GR_CHECK(b >= prev);
+        GR_CHECK_EQ(w->id, r[1].worst[k].id);
+        GR_CHECK(w->id >= 1 && w->id <= m.ntet);
+        prev = b;
+    }
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 /* Closed tetrahedron surface, outward. */
 static void build_tet_surface(gr_ctx *ctx, gr_mesh *m)
 {
@@ -841,6 +903,7 @@ int main(void)
     GR_RUN(test_prism_stack);
     GR_RUN(test_box_valid);
     GR_RUN(test_threads_agree);
+    GR_RUN(test_angle_counts);
     GR_RUN(test_surface);
     GR_RUN(test_surface_crossings);
     GR_RUN(test_high_valence);
