@@ -138,31 +138,32 @@ typedef struct gr_aft_slot {
     int32_t f;
 } gr_aft_slot;
 
-typedef struct gr_aft_cell {
-    int32_t kids;      /* first of the 8 children; -1: none */
-    int32_t parent;
-    int32_t live;      /* live faces in this cell and below */
-    int32_t first, n;  /* this cell's live faces: ent[first .. first + n) */
-    int32_t capk;      /* the block holds 2^capk entries; -1: no block */
-} gr_aft_cell;
-
-/* What a query asks of 8 sibling cells, axis-major (one vector loop
- * tests all 8): the box of every face ever put in each or below it and
- * each one's live count.  Group i holds cells 1 + 8 i .. 8 + 8 i. */
+/* 8 sibling cells side by side, axis-major (one vector loop tests all 8):
+ * per cell the box of every face ever put in it or below it, its live
+ * count and the records a query reads next (its own faces' block, its
+ * children), then the cold ones.  Cell c is lane c & 7 of group c >> 3;
+ * the root is cell 0 (lanes 1..7 of group 0 stay empty); a cell's 8
+ * children are one group.  A query tests a group's lanes and finds the
+ * records of the cells it goes into in the lines it just read. */
 typedef struct gr_aft_group {
     float lo[3][8], hi[3][8];
-    int32_t live[8];
+    int32_t live[8];      /* live faces in the cell and below */
+    int32_t n[8];         /* the cell's own live faces: ent[first .. first + n) */
+    int32_t kids[8];      /* first of the 8 children (a multiple of 8); -1: none */
+    int32_t first[8];
+    int32_t parent[8];
+    int32_t capk[8];      /* the block holds 2^capk entries; -1: no block */
 } gr_aft_group;
 
 typedef struct gr_aft_tree {
     double lo[3], size;   /* root cube */
-    gr_vec cell;          /* gr_aft_cell */
-    gr_vec group;         /* gr_aft_group of the cells past the root */
+    gr_vec group;         /* gr_aft_group: the cells, 8 a group */
     gr_vec face_cell;     /* int32 per face: its cell */
     gr_vec face_slot;     /* int32 per face: its place in the cell's block */
     gr_vec ent;           /* gr_aft_ent: the pool of cell blocks */
     int32_t freeblk[32];  /* free blocks of 2^k entries, -1: none */
-    int32_t freekids;     /* free groups of 8 cells (linked by kids), -1: none */
+    int32_t freekids;     /* free groups of 8 cells (first cell id, linked by its
+                           * kids), -1: none */
 } gr_aft_tree;
 
 /* A node: its coordinates beside the marks a query and a validity check

@@ -23,47 +23,43 @@ static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], doub
     }
 }
 
-static void aft_cell_clear(gr_aft_cell *c, int32_t parent)
-{
-    c->kids = -1;
-    c->parent = parent;
-    c->live = 0;
-    c->first = -1;
-    c->n = 0;
-    c->capk = -1;
-}
+/* the group of cell i and its lane */
+#define AFT_G(a, i) (&GR_VEC_AT(&(a)->tree.group, gr_aft_group, (size_t)(i) >> 3))
+#define AFT_L(i) ((i) & 7)
 
-#define AFT_C(a, i) (&GR_VEC_AT(&(a)->tree.cell, gr_aft_cell, (size_t)(i)))
-/* the group of cell i > 0 (its lane: (i - 1) & 7) */
-#define AFT_G(a, i) (&GR_VEC_AT(&(a)->tree.group, gr_aft_group, (size_t)((i) - 1) >> 3))
+static void aft_cell_clear(gr_aft_group *G, int k, int32_t parent)
+{
+    int j;
+    for (j = 0; j < 3; j++) {
+        G->lo[j][k] = HUGE_VALF;
+        G->hi[j][k] = -HUGE_VALF;
+    }
+    G->live[k] = 0;
+    G->n[k] = 0;
+    G->kids[k] = -1;
+    G->first[k] = -1;
+    G->parent[k] = parent;
+    G->capk[k] = -1;
+}
 
 /* 8 empty children of cell parent at *id .. *id + 7 (a freed group when
  * there is one). */
 static int aft_new_kids(gr_aft *a, int32_t parent, int32_t *id)
 {
-    gr_aft_cell *c;
     gr_aft_group *G;
-    int k, j;
+    int k;
     if (a->tree.freekids >= 0) {
         *id = a->tree.freekids;
-        a->tree.freekids = GR_VEC_AT(&a->tree.cell, gr_aft_cell, (size_t)*id).kids;
+        a->tree.freekids = AFT_G(a, *id)->kids[0];
     } else {
-        if (a->tree.cell.n + 8 >= (size_t)INT32_MAX)
+        if (a->tree.group.n >= (size_t)INT32_MAX / 8 - 1)
             return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search over 2^31 cells");
-        *id = (int32_t)a->tree.cell.n;
-        GR_TRY(gr_vec_resize(a->ctx, &a->tree.cell, a->tree.cell.n + 8));
+        *id = (int32_t)(8 * a->tree.group.n);
         GR_TRY(gr_vec_resize(a->ctx, &a->tree.group, a->tree.group.n + 1));
     }
-    c = AFT_C(a, *id);
     G = AFT_G(a, *id);
-    for (k = 0; k < 8; k++) {
-        aft_cell_clear(c + k, parent);
-        for (j = 0; j < 3; j++) {
-            G->lo[j][k] = HUGE_VALF;
-            G->hi[j][k] = -HUGE_VALF;
-        }
-        G->live[k] = 0;
-    }
+    for (k = 0; k < 8; k++)
+        aft_cell_clear(G, k, parent);
     return GR_OK;
 }
 #define AFT_E(a, i) (&GR_VEC_AT(&(a)->tree.ent, gr_aft_ent, (size_t)(i)))
@@ -94,24 +90,24 @@ static void aft_block_put(gr_aft *a, int32_t first, int k)
 /* Append entry e to the cell's block, doubling it when full. */
 static int aft_cell_append(gr_aft *a, int32_t cell, const gr_aft_ent *e)
 {
-    gr_aft_cell *c = AFT_C(a, cell);
+    gr_aft_group *G = AFT_G(a, cell);
+    int c = AFT_L(cell);
     int32_t slot;
-    if (c->capk < 0 || c->n == (int32_t)1 << c->capk) {
-        int k = c->capk < 0 ? 2 : c->capk + 1;
+    if (G->capk[c] < 0 || G->n[c] == (int32_t)1 << G->capk[c]) {
+        int k = G->capk[c] < 0 ? 2 : G->capk[c] + 1;
         int32_t first = -1;
         if (k > 30)
             return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: front search cell too full");
         GR_TRY(aft_block_get(a, k, &first));
-        c = AFT_C(a, cell);
-        if (c->n > 0)
-            memcpy(AFT_E(a, first), AFT_E(a, c->first), (size_t)c->n * sizeof(gr_aft_ent));
-        if (c->capk >= 0)
-            aft_block_put(a, c->first, c->capk);
-        c->first = first;
-        c->capk = k;
+        if (G->n[c] > 0)
+            memcpy(AFT_E(a, first), AFT_E(a, G->first[c]), (size_t)G->n[c] * sizeof(gr_aft_ent));
+        if (G->capk[c] >= 0)
+            aft_block_put(a, G->first[c], G->capk[c]);
+        G->first[c] = first;
+        G->capk[c] = k;
     }
-    slot = c->n++;
-    *AFT_E(a, c->first + slot) = *e;
+    slot = G->n[c]++;
+    *AFT_E(a, G->first[c] + slot) = *e;
     GR_VEC_AT(&a->tree.face_cell, int32_t, e->f) = cell;
     GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
     return GR_OK;
@@ -142,10 +138,10 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
                 oct |= 1 << j;
                 clo[j] += s;
             }
-        ch = AFT_C(a, cell)->kids;
+        ch = AFT_G(a, cell)->kids[AFT_L(cell)];
         if (ch < 0) {
             GR_TRY(aft_new_kids(a, cell, &ch));
-            AFT_C(a, cell)->kids = ch;
+            AFT_G(a, cell)->kids[AFT_L(cell)] = ch;
         }
         cell = ch + oct;
         depth++;
@@ -164,10 +160,9 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
     memcpy(e.v, F->v, sizeof e.v);
     e.f = f;
     GR_TRY(aft_cell_append(a, cell, &e));
-    for (grow = 1; cell > 0; cell = AFT_C(a, cell)->parent) {
+    for (grow = 1; cell > 0; cell = AFT_G(a, cell)->parent[AFT_L(cell)]) {
         gr_aft_group *G = AFT_G(a, cell);
-        int k = (cell - 1) & 7;
-        AFT_C(a, cell)->live++;
+        int k = AFT_L(cell);
         G->live[k]++;
         if (grow) { /* the box of every face put below; once one holds e, */
             grow = 0; /* so do its ancestors' */
@@ -183,7 +178,7 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
             }
         }
     }
-    AFT_C(a, 0)->live++;
+    AFT_G(a, 0)->live[0]++;
     return GR_OK;
 }
 
@@ -192,23 +187,22 @@ static void aft_tree_kill(gr_aft *a, int32_t f)
 {
     int32_t cell = GR_VEC_AT(&a->tree.face_cell, int32_t, f);
     int32_t slot = GR_VEC_AT(&a->tree.face_slot, int32_t, f);
-    gr_aft_cell *c = AFT_C(a, cell);
-    int32_t last = --c->n;
+    gr_aft_group *G = AFT_G(a, cell);
+    int c = AFT_L(cell);
+    int32_t last = --G->n[c];
     if (slot != last) {
-        gr_aft_ent *e = AFT_E(a, c->first + slot);
-        *e = *AFT_E(a, c->first + last);
+        gr_aft_ent *e = AFT_E(a, G->first[c] + slot);
+        *e = *AFT_E(a, G->first[c] + last);
         GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
     }
-    if (c->n == 0) { /* the block goes back to the pool */
-        aft_block_put(a, c->first, c->capk);
-        c->first = -1;
-        c->capk = -1;
+    if (G->n[c] == 0) { /* the block goes back to the pool */
+        aft_block_put(a, G->first[c], G->capk[c]);
+        G->first[c] = -1;
+        G->capk[c] = -1;
     }
-    for (; cell > 0; cell = AFT_C(a, cell)->parent) {
-        AFT_C(a, cell)->live--;
-        AFT_G(a, cell)->live[(cell - 1) & 7]--;
-    }
-    AFT_C(a, 0)->live--;
+    for (; cell > 0; cell = AFT_G(a, cell)->parent[AFT_L(cell)])
+        AFT_G(a, cell)->live[AFT_L(cell)]--;
+    AFT_G(a, 0)->live[0]--;
 }
 
 /* The query box [lo, hi] (float, rounded outwards), built once per query:
@@ -230,13 +224,13 @@ static void aft_qbox_make(aft_qbox *Q, const float lo[3], const float hi[3])
 
 /* The entries of a cell whose boxes meet Q; their nodes' records
  * are fetched ahead for aft_query_nodes (they are far apart in memory). */
-static int aft_query_cell(gr_aft *a, const gr_aft_cell *c, const aft_qbox *Q)
+static int aft_query_cell(gr_aft *a, int32_t first, int32_t n, const aft_qbox *Q)
 {
-    const gr_aft_ent *e = AFT_E(a, c->first), *end = e + c->n;
+    const gr_aft_ent *e = AFT_E(a, first), *end = e + n;
     gr_aft_ent *out;
     size_t nf = a->qface.n;
-    if (nf + (size_t)c->n > a->qface.cap)
-        GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (nf + (size_t)c->n)));
+    if (nf + (size_t)n > a->qface.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->qface, 2 * (nf + (size_t)n)));
     out = (gr_aft_ent *)a->qface.data;
     /* written always, kept when it meets the box: no branch to mispredict
      * (about half the entries scanned are kept) */
@@ -293,14 +287,14 @@ static int aft_query_nodes(gr_aft *a)
  * list (they hold no live face). */
 static void aft_free_kids(gr_aft *a, int32_t c)
 {
-    int32_t g = AFT_C(a, c)->kids, k;
+    int32_t g = AFT_G(a, c)->kids[AFT_L(c)], k;
     if (g < 0)
         return;
     for (k = 0; k < 8; k++)
         aft_free_kids(a, g + k);
-    AFT_C(a, g)->kids = a->tree.freekids;
+    AFT_G(a, g)->kids[0] = a->tree.freekids;
     a->tree.freekids = g;
-    AFT_C(a, c)->kids = -1;
+    AFT_G(a, c)->kids[AFT_L(c)] = -1;
 }
 
 /* Bit k: child k of group G holds live faces and its box meets Q.  The
@@ -322,8 +316,9 @@ static unsigned aft_group_hits(const gr_aft_group *G, const aft_qbox *Q)
 }
 
 /* Depth-first over the cells whose face box meets [lo, hi].  A cell put on
- * the stack has its entries and children fetched ahead (they lie far apart
- * in memory: the query waited on them). */
+ * the stack has its entries and its children's group fetched ahead (they
+ * lie far apart in memory: the query waited on them); its own record is
+ * in the group just tested. */
 static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
 {
     int32_t stack[8 * AFT_MAXDEPTH + 8], top = 0;
@@ -332,16 +327,15 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
     stack[top++] = 0;
     while (top > 0) {
         int32_t id = stack[--top];
-        gr_aft_cell *c = AFT_C(a, id);
-        const gr_aft_group *G;
-        int32_t g = c->kids;
+        const gr_aft_group *P = AFT_G(a, id), *G;
+        int c = AFT_L(id);
+        int32_t g = P->kids[c], n = P->n[c];
         unsigned hit;
-        int k;
-        if (c->n > 0)
-            GR_TRY(aft_query_cell(a, c, &Q));
+        if (n > 0)
+            GR_TRY(aft_query_cell(a, P->first[c], n, &Q));
         if (g < 0)
             continue;
-        if (c->live == c->n) {
+        if (P->live[c] == n) {
             /* the front has left the children: they go (a new face there
              * gets new ones) */
             aft_free_kids(a, id);
@@ -349,21 +343,19 @@ static int aft_query_tree(gr_aft *a, const float lo[3], const float hi[3])
         }
         G = AFT_G(a, g);
         for (hit = aft_group_hits(G, &Q); hit != 0; hit &= hit - 1) {
-            const gr_aft_cell *C;
-            k = AFT_LOW_BIT(hit);
-            C = AFT_C(a, g + k);
-            if (C->n > 0)
-                AFT_PREFETCH(AFT_E(a, C->first));
-            if (C->kids >= 0) { /* 3 and 4 lines of 64 bytes */
-                const char *pc = (const char *)AFT_C(a, C->kids);
-                const char *pg = (const char *)AFT_G(a, C->kids);
-                AFT_PREFETCH(pc);
-                AFT_PREFETCH(pc + 64);
-                AFT_PREFETCH(pc + 128);
+            int k = AFT_LOW_BIT(hit);
+            if (G->n[k] > 0) { /* its first two lines */
+                const char *pe = (const char *)AFT_E(a, G->first[k]);
+                AFT_PREFETCH(pe);
+                AFT_PREFETCH(pe + 64);
+            }
+            if (G->kids[k] >= 0) { /* the 5 lines a query reads of 6 */
+                const char *pg = (const char *)AFT_G(a, G->kids[k]);
                 AFT_PREFETCH(pg);
                 AFT_PREFETCH(pg + 64);
                 AFT_PREFETCH(pg + 128);
                 AFT_PREFETCH(pg + 192);
+                AFT_PREFETCH(pg + 256);
             }
             stack[top++] = g + k;
         }
@@ -399,7 +391,7 @@ int gr_aft_query(gr_aft *a, const double lo[3], const double hi[3])
             AFT_N(a, i)->mark = 0;
         a->stamp = 1;
     }
-    if (AFT_C(a, 0)->live <= 0)
+    if (AFT_G(a, 0)->live[0] <= 0)
         return GR_OK;
     gr_aft_fbox(lo, hi, flo, fhi);
     GR_TRY(aft_query_tree(a, flo, fhi));
@@ -695,7 +687,6 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->node_h, sizeof(double));
     gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
-    gr_vec_init(&a->tree.cell, sizeof(gr_aft_cell));
     gr_vec_init(&a->tree.group, sizeof(gr_aft_group));
     gr_vec_init(&a->tree.face_cell, sizeof(int32_t));
     gr_vec_init(&a->tree.face_slot, sizeof(int32_t));
@@ -728,8 +719,12 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
             cap *= 2;
         GR_TRY(aft_fh_alloc(a, cap));
     }
-    GR_TRY(gr_vec_resize(ctx, &a->tree.cell, 1));
-    aft_cell_clear(AFT_C(a, 0), -1);
+    GR_TRY(gr_vec_resize(ctx, &a->tree.group, 1));
+    {
+        int k;
+        for (k = 0; k < 8; k++)
+            aft_cell_clear(AFT_G(a, 0), k, -1);
+    }
     return GR_OK;
 }
 
@@ -744,7 +739,6 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->node_h);
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
-    gr_vec_free(ctx, &a->tree.cell);
     gr_vec_free(ctx, &a->tree.group);
     gr_vec_free(ctx, &a->tree.face_cell);
     gr_vec_free(ctx, &a->tree.face_slot);
