@@ -25,8 +25,9 @@
  *          6 sphere in a box (fill: the gap; pipeline: two crossing boxes),
  *          7 integer grid
  *   1      resolution: shape n from 1 + b % 4 (box), 4 + b % 9 (sphere),
- *          3 + b % 4 (naca, pylon: at 7 and 8 the fill gives up after 40
- *          repairs, 1 s at -O2), 2 + b % 5 (plate), 6 + b % 7 (nacelle);
+ *          3 + b % 6 (naca, pylon; at 7 and 8 the fill gave up after 40
+ *          repairs until the repair's late rounds star-filled the whole
+ *          cavity), 2 + b % 5 (plate), 6 + b % 7 (nacelle);
  *          grid: node count 4 + b % 29, side 2 + b >> 5
  *   2      perturbation: 0 none, else (b % 48) halvings of the shape's
  *          edge length (2^0 .. 2^-47 of it)
@@ -153,7 +154,7 @@ static int fzv_surface(gr_ctx *ctx, const fzv_in *in, int pipeline, double scale
                        double *h, size_t *at)
 {
     static const char *kinds[6] = {"box", "sphere", "naca", "plate", "pylon", "nacelle"};
-    static const int32_t nmin[6] = {1, 4, 3, 2, 3, 6}, nrange[6] = {4, 9, 4, 5, 4, 7};
+    static const int32_t nmin[6] = {1, 4, 3, 2, 3, 6}, nrange[6] = {4, 9, 6, 5, 6, 7};
     int kind = (fzv_byte(in, 0) >> 1) % 8, b = fzv_byte(in, 1);
     gr_mesh a, c;
     int rc = 0;

@@ -3,7 +3,12 @@
  * Repair: remove the tetrahedra that touch a node of a stuck face (and
  * `layers` rings around them, growing with the round), which gives the
  * front a larger, different cavity to advance into again.  Boundary faces
- * are never removed: they simply return to the front.
+ * are never removed: they simply return to the front.  From round
+ * AFT_WIDE_ROUND on, the repair star-fills the cavity it opened, wide:
+ * pockets of any size (their kernel point from a small simplex, not every
+ * four faces), grown across any face that hides it: thin shapes under
+ * coarse faces (a plate 1/40 of its faces thick, a coarse wing) leave the
+ * front no room for a new point, and their cavity is the whole shape.
  *
  * Star fill (last resort): a closed front component that is star-shaped is
  * filled by the cone from a kernel point: one of its own nodes that sees
@@ -75,6 +80,14 @@ int gr_aft_requeue_stuck(gr_aft *a)
     return GR_OK;
 }
 
+static int aft_star_fill_mode(gr_aft *a, int wide, int32_t *nfilled, int32_t *npartial);
+
+/* From this round on the repair star-fills the cavity it opens, wide
+ * (aft_fill_one): thin shapes (a 0.0125 plate under 0.5 faces, a coarse
+ * wing) leave the front no room for a new point, and their stuck part
+ * spans the whole shape, more than AFT_CHEB_MAX faces. */
+#define AFT_WIDE_ROUND 2
+
 int gr_aft_repair(gr_aft *a, int32_t round)
 {
     size_t nnode = AFT_NNODE(a), ntet = a->tet.n / 4, t;
@@ -98,6 +111,14 @@ int gr_aft_repair(gr_aft *a, int32_t round)
     gr_free(a->ctx, del);
     a->nretries++;
     GR_TRY(rc);
+    if (round >= AFT_WIDE_ROUND) {
+        int32_t nfill, npart;
+        GR_TRY(aft_star_fill_mode(a, 1, &nfill, &npart));
+        gr_log(a->ctx, GR_LOG_DEBUG,
+               "gr_tet_fill: repair %d: wide star fill: %d pockets filled, %d grown, %d faces "
+               "left",
+               (int)round, (int)nfill, (int)npart, (int)a->nalive);
+    }
     return gr_aft_requeue_stuck(a);
 }
 
@@ -387,12 +408,15 @@ static int aft_kernel_skip(const double (*pl)[4], int32_t n, const aft_kernel_ij
     return 0;
 }
 
-static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3], double *depth)
+/* The unit inner normal and offset of each face f[0..n) in unit
+ * coordinates about o (the faces' mean node), scale: the unit.  0 when a
+ * face has no normal. */
+static int aft_kernel_planes(gr_aft *a, const int32_t *f, int32_t n, double (*pl)[4],
+                             double o[3], double *scale)
 {
-    double pl[AFT_CHEB_MAX][4], o[3] = {0, 0, 0}, scale = 0, best = -HUGE_VAL;
-    int32_t i, j, k, l, m;
-    if (n < 4 || n > AFT_CHEB_MAX)
-        return 0;
+    int32_t i, j, m;
+    o[0] = o[1] = o[2] = 0;
+    *scale = 0;
     for (i = 0; i < n; i++)
         for (j = 0; j < 3; j++)
             for (m = 0; m < 3; m++)
@@ -404,8 +428,8 @@ static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3],
             x0[m] = AFT_X(a, v[0])[m] - o[m];
             u[m] = AFT_X(a, v[1])[m] - AFT_X(a, v[0])[m];
             w[m] = AFT_X(a, v[2])[m] - AFT_X(a, v[0])[m];
-            if (fabs(x0[m]) > scale)
-                scale = fabs(x0[m]);
+            if (fabs(x0[m]) > *scale)
+                *scale = fabs(x0[m]);
         }
         pl[i][0] = u[1] * w[2] - u[2] * w[1];
         pl[i][1] = u[2] * w[0] - u[0] * w[2];
@@ -417,10 +441,153 @@ static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, double p[3],
             pl[i][m] /= len;
         pl[i][3] = pl[i][0] * x0[0] + pl[i][1] * x0[1] + pl[i][2] * x0[2];
     }
-    if (!(scale > 0))
+    if (!(*scale > 0))
         return 0;
     for (i = 0; i < n; i++)
-        pl[i][3] /= scale; /* unit coordinates */
+        pl[i][3] /= *scale; /* unit coordinates */
+    return 1;
+}
+
+/* The Chebyshev centre of many planes (a pocket of more than AFT_CHEB_MAX
+ * faces): the dual of max t, n_i . x - d_i >= t, is min -sum d_i l_i over
+ * l >= 0 with sum l_i n_i = 0 and sum l_i = 1, four equality rows that a
+ * dense tableau simplex (two phases, Bland's rule: no cycling on the
+ * degenerate rows) solves in a few dozen pivots; the primal optimum is
+ * the vertex of the four planes of the final basis.  w: 5 (n + 5)
+ * doubles.  0 when it finds none (the normals do not surround the
+ * origin: an open pocket). */
+#define AFT_LP_EPS 1e-11
+
+static void aft_lp_pivot(double *T, size_t w, int r, size_t c, int32_t *basis)
+{
+    double pv = T[r * w + c];
+    size_t j;
+    int i;
+    for (j = 0; j < w; j++)
+        T[r * w + j] /= pv;
+    for (i = 0; i < 5; i++) {
+        double m = T[i * w + c];
+        if (i == r || m == 0)
+            continue;
+        for (j = 0; j < w; j++)
+            T[i * w + j] -= m * T[r * w + j];
+    }
+    basis[r] = (int32_t)c;
+}
+
+/* Bland's rule on cost row 4 over columns [0, ncol); 0 at the optimum,
+ * 1 after a pivot, -1 unbounded. */
+static int aft_lp_step(double *T, size_t w, size_t ncol, int32_t *basis)
+{
+    size_t c, rhs = w - 1;
+    int r, best = -1;
+    for (c = 0; c < ncol && !(T[4 * w + c] < -AFT_LP_EPS); c++)
+        ;
+    if (c == ncol)
+        return 0;
+    for (r = 0; r < 4; r++) {
+        double q = T[r * w + c];
+        if (!(q > AFT_LP_EPS))
+            continue;
+        if (best < 0)
+            best = r;
+        else {
+            double x = T[r * w + rhs] / q, y = T[best * w + rhs] / T[best * w + c];
+            if (x < y || (x == y && basis[r] < basis[best]))
+                best = r;
+        }
+    }
+    if (best < 0)
+        return -1;
+    aft_lp_pivot(T, w, best, c, basis);
+    return 1;
+}
+
+static int aft_kernel_lp(const double (*pl)[4], int32_t n, double *T, double x[4])
+{
+    size_t w = (size_t)n + 5, c, it, maxit = 50 * (size_t)n + 100;
+    int32_t basis[4];
+    int r, q, st = 1;
+    double A[4][5];
+    memset(T, 0, 5 * w * sizeof(double));
+    for (c = 0; c < (size_t)n; c++) {
+        for (r = 0; r < 3; r++)
+            T[r * w + c] = pl[c][r];
+        T[3 * w + c] = 1;
+    }
+    for (r = 0; r < 4; r++) { /* artificials */
+        T[r * w + (size_t)n + (size_t)r] = 1;
+        basis[r] = n + r;
+    }
+    T[3 * w + w - 1] = 1;
+    for (c = 0; c < w; c++) /* phase 1 costs, reduced: minus the column sums */
+        if (c < (size_t)n || c == w - 1)
+            T[4 * w + c] = -(T[c] + T[w + c] + T[2 * w + c] + T[3 * w + c]);
+    for (it = 0; it < maxit && (st = aft_lp_step(T, w, (size_t)n, basis)) == 1; it++)
+        ;
+    if (st != 0 || T[4 * w + w - 1] < -1e-9)
+        return 0; /* the artificials cannot all leave: no feasible dual */
+    for (r = 0; r < 4; r++)
+        if (basis[r] >= n) { /* an artificial left at zero: swap it out */
+            for (c = 0; c < (size_t)n && !(fabs(T[r * w + c]) > 1e-9); c++)
+                ;
+            if (c == (size_t)n)
+                return 0;
+            aft_lp_pivot(T, w, r, c, basis);
+        }
+    for (c = 0; c < w; c++) /* phase 2: costs -d_i, reduced by the basis */
+        T[4 * w + c] = c < (size_t)n ? -pl[c][3] : 0;
+    for (r = 0; r < 4; r++) {
+        double m = T[4 * w + (size_t)basis[r]];
+        for (c = 0; c < w; c++)
+            T[4 * w + c] -= m * T[r * w + c];
+    }
+    for (it = 0; it < maxit && (st = aft_lp_step(T, w, (size_t)n, basis)) == 1; it++)
+        ;
+    if (st != 0)
+        return 0;
+    for (r = 0; r < 4; r++) { /* the vertex of the basis' planes */
+        for (q = 0; q < 4; q++)
+            A[r][q] = q < 3 ? pl[basis[r]][q] : -1.0;
+        A[r][4] = pl[basis[r]][3];
+    }
+    return aft_solve4(A, x);
+}
+
+/* wide (the repair's late rounds): a pocket of up to AFT_WIDE_MAX faces,
+ * past AFT_CHEB_MAX by the simplex; otherwise by every four planes. */
+#define AFT_WIDE_MAX 3000
+
+static int aft_kernel_point(gr_aft *a, const int32_t *f, int32_t n, int wide, double p[3],
+                            double *depth)
+{
+    double pl[AFT_CHEB_MAX][4], o[3], scale, best = -HUGE_VAL;
+    int32_t i, j, k, l;
+    if (n < 4 || n > (wide ? AFT_WIDE_MAX : AFT_CHEB_MAX))
+        return 0;
+    if (n > AFT_CHEB_MAX) {
+        double(*pw)[4] = (double(*)[4])gr_alloc(a->ctx, (size_t)n, sizeof *pw);
+        double *T = (double *)gr_alloc(a->ctx, 5 * ((size_t)n + 5), sizeof(double)), x[4];
+        int found = 0;
+        if (pw && T && aft_kernel_planes(a, f, n, pw, o, &scale) &&
+            aft_kernel_lp((const double(*)[4])pw, n, T, x)) {
+            double worst = HUGE_VAL;
+            for (i = 0; i < n; i++) {
+                double s = aft_dot3(pw[i], x) - pw[i][3];
+                if (s < worst)
+                    worst = s;
+            }
+            for (j = 0; j < 3; j++)
+                p[j] = o[j] + scale * x[j];
+            *depth = worst * scale;
+            found = 1;
+        }
+        gr_free(a->ctx, pw);
+        gr_free(a->ctx, T);
+        return found;
+    }
+    if (!aft_kernel_planes(a, f, n, pl, o, &scale))
+        return 0;
     for (i = 0; i < n; i++)
         for (j = i + 1; j < n; j++) {
             double cij[3];
@@ -565,15 +732,22 @@ static int aft_block_tets(gr_aft *a, int32_t (*block)[3], size_t nb, gr_vec *out
  * grows across the faces that keep it from being star-shaped.  pocket: its
  * face ids, updated (the dead dropped, the new added); *nrem: removed. */
 static int aft_pocket_grow(gr_aft *a, gr_vec *pocket, const double x[3], double least,
-                           int32_t *nrem)
+                           size_t maxblock, int32_t *nrem)
 {
     static const int tf[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
     size_t i, j, nb = 0, m = 0;
-    int32_t block[AFT_CHEB_MAX][3];
+    int32_t fixed[AFT_CHEB_MAX][3], (*block)[3] = fixed;
     gr_vec cand;
     int rc = GR_OK;
     *nrem = 0;
-    for (i = 0; i < pocket->n && nb < AFT_CHEB_MAX; i++) {
+    if (maxblock > AFT_CHEB_MAX) { /* wide: every face of the pocket may block */
+        if (maxblock > pocket->n)
+            maxblock = pocket->n;
+        block = (int32_t(*)[3])gr_alloc(a->ctx, maxblock + 1, sizeof *block);
+        if (!block)
+            return GR_ENOMEM;
+    }
+    for (i = 0; i < pocket->n && nb < maxblock; i++) {
         int32_t f = GR_VEC_AT(pocket, int32_t, i);
         if (AFT_F(a, f)->v[0] >= 0 && aft_face_depth(a, f, x) < least)
             memcpy(block[nb++], AFT_F(a, f)->v, sizeof block[0]);
@@ -609,6 +783,8 @@ static int aft_pocket_grow(gr_aft *a, gr_vec *pocket, const double x[3], double 
         }
     }
     gr_vec_free(a->ctx, &cand);
+    if (block != fixed)
+        gr_free(a->ctx, block);
     GR_TRY(rc);
     for (i = 0; i < pocket->n; i++) { /* drop the dead and the repeated */
         int32_t f = GR_VEC_AT(pocket, int32_t, i);
@@ -654,8 +830,8 @@ typedef struct aft_apex {
 /* A cone over the pocket from the best of its nodes and its Chebyshev
  * centre (worst tetrahedron first, then exact checks); *done = 1 when
  * built.  p, *depth: the centre and its depth (-HUGE_VAL: none). */
-static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, double p[3], double *depth,
-                        int *done)
+static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, int wide, double p[3],
+                        double *depth, int *done)
 {
     aft_apex ap[AFT_APEX_MAX + 1];
     int32_t i, j, k, w, na = 0, np = -1;
@@ -690,7 +866,8 @@ static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, double p[3], dou
      * lay 3e-9 from a node (edges 0.1), and its cone of 7 tets with that
      * edge stayed at 0.00 degrees through tet improvement (no collapse
      * there; the pocket's kernel admits no better place) */
-    if (aft_kernel_point(a, f, n, p, depth) && *depth > AFT_KERNEL_MIN * aft_comp_edge(a, f, n)) {
+    if (aft_kernel_point(a, f, n, wide, p, depth) &&
+        *depth > AFT_KERNEL_MIN * aft_comp_edge(a, f, n)) {
         double q = aft_cone_quality(a, f, n, -1, p);
         if (q > 0) {
             GR_TRY(gr_aft_add_node(a, p, &np));
@@ -721,26 +898,32 @@ static int aft_cone_try(gr_aft *a, const int32_t *f, int32_t n, double p[3], dou
 }
 
 #define AFT_GROW_STEPS 4 /* pocket growths before the pocket is left */
+#define AFT_WIDE_STEPS 24 /* the same in the repair's late rounds */
 
-/* *done: 1 filled; 2 grown (tetrahedra removed) but not filled. */
-static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int *done)
+/* *done: 1 filled; 2 grown (tetrahedra removed) but not filled.  wide:
+ * pockets of up to AFT_WIDE_MAX faces, grown AFT_WIDE_STEPS times across
+ * any of their faces. */
+static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int wide, int *done)
 {
     gr_vec pocket;
     double p[3], depth;
     int32_t nrem = 1, step;
     int rc;
     *done = 0;
-    GR_TRY(aft_cone_try(a, f, n, p, &depth, done));
-    if (*done || n > AFT_CHEB_MAX || depth == -HUGE_VAL)
+    GR_TRY(aft_cone_try(a, f, n, wide, p, &depth, done));
+    if (*done || n > (wide ? AFT_WIDE_MAX : AFT_CHEB_MAX) || depth == -HUGE_VAL)
         return GR_OK;
     gr_vec_init(&pocket, sizeof(int32_t));
     rc = gr_vec_append(a->ctx, &pocket, f, (size_t)n);
-    for (step = 0; step < AFT_GROW_STEPS && rc == GR_OK && nrem > 0 && !*done; step++) {
-        rc = aft_pocket_grow(a, &pocket, p, 0.05 * aft_comp_edge(a, f, n), &nrem);
+    for (step = 0; step < (wide ? AFT_WIDE_STEPS : AFT_GROW_STEPS) && rc == GR_OK && nrem > 0 &&
+                   !*done;
+         step++) {
+        rc = aft_pocket_grow(a, &pocket, p, 0.05 * aft_comp_edge(a, f, n),
+                             wide ? AFT_WIDE_MAX : AFT_CHEB_MAX, &nrem);
         if (rc == GR_OK && nrem > 0) {
             *done = 2;
-            rc = aft_cone_try(a, (const int32_t *)pocket.data, (int32_t)pocket.n, p, &depth,
-                              done);
+            rc = aft_cone_try(a, (const int32_t *)pocket.data, (int32_t)pocket.n, wide, p,
+                              &depth, done);
             if (rc == GR_OK && !*done)
                 *done = 2;
             if (depth == -HUGE_VAL)
@@ -751,7 +934,7 @@ static int aft_fill_one(gr_aft *a, const int32_t *f, int32_t n, int *done)
     return rc;
 }
 
-int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial)
+static int aft_star_fill_mode(gr_aft *a, int wide, int32_t *nfilled, int32_t *npartial)
 {
     gr_vec faces, start;
     size_t c;
@@ -767,11 +950,16 @@ int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial)
             continue;
         /* faces of this component may have died when an earlier cone was
          * built (components are disjoint, so they cannot) */
-        rc = aft_fill_one(a, &GR_VEC_AT(&faces, int32_t, s0), s1 - s0, &done);
+        rc = aft_fill_one(a, &GR_VEC_AT(&faces, int32_t, s0), s1 - s0, wide, &done);
         *nfilled += done == 1;
         *npartial += done == 2;
     }
     gr_vec_free(a->ctx, &faces);
     gr_vec_free(a->ctx, &start);
     return rc;
+}
+
+int gr_aft_star_fill(gr_aft *a, int32_t *nfilled, int32_t *npartial)
+{
+    return aft_star_fill_mode(a, 0, nfilled, npartial);
 }

@@ -1,0 +1,251 @@
+/* test_aft_repair.c - the repair of a stuck tetrahedral front
+ * (aft_repair.c).  Thin closed shapes under coarse faces leave the front
+ * no room for a new point: a 0.0125 plate under 0.5 faces and a coarse
+ * wing (fuzz_vol's fill_plate_thin and found_fill_naca_tip, refused after
+ * 40 repairs before the repair's late rounds star-filled the cavity they
+ * open, wide: any number of faces, its kernel point from a simplex).
+ * - the repair alone on a stuck front: the plate's 32 faces, every one
+ *   stuck, no tetrahedron: round 0 leaves it as it is, round 2 fills it;
+ * - gr_tet_fill on both shapes: GR_OK after a few repairs, a valid mesh
+ *   whose volume is the enclosed one, each boundary triangle a face of
+ *   exactly one tetrahedron. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "graft.h"
+#include "harness.h"
+#include "vol/aft.h"
+
+static gr_ctx *ctx;
+
+/* A shape of gr_shape_make with its facets turned inwards (a volume to
+ * fill), as fuzz_vol makes them. */
+static void tr_shape(const char *kind, int32_t n, double thickness, gr_mesh *s)
+{
+    gr_shape_opts o;
+    int32_t t;
+    memset(&o, 0, sizeof o);
+    o.n = n;
+    o.scale = 1;
+    if (strcmp(kind, "naca") == 0)
+        o.span = 1.5;
+    if (strcmp(kind, "plate") == 0)
+        o.thickness = thickness;
+    gr_mesh_init(s);
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, kind, &o, s));
+    for (t = 0; t < s->ntri; t++) {
+        int32_t x = s->tri[3 * t + 1];
+        s->tri[3 * t + 1] = s->tri[3 * t + 2];
+        s->tri[3 * t + 2] = x;
+    }
+}
+
+static double tr_tet_volume(const double *a, const double *b, const double *c, const double *d)
+{
+    double u[3], v[3], w[3];
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = b[j] - a[j];
+        v[j] = c[j] - a[j];
+        w[j] = d[j] - a[j];
+    }
+    return (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+            u[2] * (v[0] * w[1] - v[1] * w[0])) / 6;
+}
+
+/* Enclosed volume of inward facets. */
+static double tr_enclosed(const double *xyz, const int32_t *tri, int32_t ntri)
+{
+    static const double o[3] = {0, 0, 0};
+    double s = 0;
+    int32_t t;
+    for (t = 0; t < ntri; t++)
+        s += tr_tet_volume(o, xyz + 3 * (size_t)tri[3 * t], xyz + 3 * (size_t)tri[3 * t + 2],
+                           xyz + 3 * (size_t)tri[3 * t + 1]);
+    return s;
+}
+
+static double tr_size(void *user, const double p[3])
+{
+    (void)p;
+    return *(const double *)user;
+}
+
+/* The plate's whole boundary as a front where every face is stuck. */
+static void test_repair_stuck_plate(void)
+{
+    gr_mesh s;
+    gr_aft a;
+    double lo[3] = {-1, -1, -1}, h = 0.5, vol = 0, want;
+    int32_t i, f, round;
+    size_t t;
+    tr_shape("plate", 2, 0.0125, &s);
+    GR_CHECK_EQ((int)s.ntri, 32);
+    want = tr_enclosed(s.xyz, s.tri, s.ntri);
+    GR_CHECK_OK(ctx, gr_aft_init(&a, ctx, s.xyz, s.nnode, lo, 2.0, (size_t)s.ntri));
+    a.size_fn = tr_size;
+    a.size_user = &h;
+    a.grad = 1.2;
+    for (i = 0; i < s.ntri; i++) {
+        GR_CHECK_OK(ctx, gr_aft_add_face(&a, s.tri + 3 * (size_t)i, &f));
+        GR_CHECK_OK(ctx, gr_vec_push_i32(ctx, &a.stuck, f));
+    }
+    for (round = 0; round <= 2; round += 2) {
+        GR_CHECK_OK(ctx, gr_aft_repair(&a, round));
+        printf("  repair round %d: %d faces left, %d tets\n", (int)round, (int)a.nalive,
+               (int)(a.tet.n / 4));
+        if (round == 0) { /* nothing to remove, nothing filled */
+            GR_CHECK_EQ(a.nalive, 32);
+            GR_CHECK_EQ((int)(a.tet.n / 4), 0);
+            while (gr_aft_pop(&a) >= 0) /* stuck again */
+                ;
+            for (t = 0; t < a.face.n; t++)
+                if (AFT_F(&a, t)->v[0] >= 0)
+                    GR_CHECK_OK(ctx, gr_vec_push_i32(ctx, &a.stuck, (int32_t)t));
+        }
+    }
+    GR_CHECK_EQ(a.nalive, 0);
+    GR_CHECK((int)(a.tet.n / 4) >= 32);
+    for (t = 0; t < a.tet.n / 4; t++) {
+        const int32_t *v = AFT_T(&a, t);
+        double x;
+        if (v[0] < 0)
+            continue;
+        GR_CHECK(gr_orient3d(AFT_X(&a, v[0]), AFT_X(&a, v[1]), AFT_X(&a, v[2]),
+                             AFT_X(&a, v[3])) < 0);
+        x = tr_tet_volume(AFT_X(&a, v[0]), AFT_X(&a, v[1]), AFT_X(&a, v[2]), AFT_X(&a, v[3]));
+        vol += x;
+    }
+    printf("  volume %.9g of %.9g\n", vol, want);
+    GR_CHECK_NEAR(vol, want, 1e-12);
+    gr_aft_free(&a);
+    gr_mesh_free(ctx, &s);
+}
+
+typedef struct tr_lin {
+    double c[3], h, slope;
+} tr_lin;
+
+static double tr_lin_fn(void *user, const double p[3])
+{
+    const tr_lin *s = (const tr_lin *)user;
+    double dx = p[0] - s->c[0], dy = p[1] - s->c[1], dz = p[2] - s->c[2];
+    return s->h * (1 + s->slope * sqrt(dx * dx + dy * dy + dz * dz));
+}
+
+static int tr_cmp3(const void *x, const void *y)
+{
+    const int32_t *a = (const int32_t *)x, *b = (const int32_t *)y;
+    int k;
+    for (k = 0; k < 3; k++)
+        if (a[k] != b[k])
+            return (a[k] > b[k]) - (a[k] < b[k]);
+    return 0;
+}
+
+static void tr_sort3(int32_t *f)
+{
+    int32_t x;
+    if (f[0] > f[1])
+        x = f[0], f[0] = f[1], f[1] = x;
+    if (f[1] > f[2])
+        x = f[1], f[1] = f[2], f[2] = x;
+    if (f[0] > f[1])
+        x = f[0], f[0] = f[1], f[1] = x;
+}
+
+/* Each boundary triangle a face of exactly one tetrahedron; the check's
+ * verdict on the tets with the boundary as a wall. */
+static void tr_check_fill(const gr_mesh *s, const gr_mesh *m)
+{
+    static const int fv[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    size_t nf = 4 * (size_t)m->ntet, i;
+    int32_t *f = (int32_t *)malloc(3 * nf * sizeof(int32_t)), t, bad = 0;
+    gr_check_report cr;
+    gr_check_opts co;
+    gr_mesh full;
+    int k;
+    GR_CHECK(f != NULL);
+    if (!f)
+        return;
+    for (i = 0; i < nf; i++) {
+        for (k = 0; k < 3; k++)
+            f[3 * i + k] = m->tet[4 * (i / 4) + fv[i % 4][k]];
+        tr_sort3(f + 3 * i);
+    }
+    qsort(f, nf, 3 * sizeof(int32_t), tr_cmp3);
+    for (t = 0; t < s->ntri; t++) {
+        int32_t key[3], *hit;
+        memcpy(key, s->tri + 3 * t, sizeof key);
+        tr_sort3(key);
+        hit = (int32_t *)bsearch(key, f, nf, 3 * sizeof(int32_t), tr_cmp3);
+        if (!hit || (hit > f && tr_cmp3(hit - 3, key) == 0) ||
+            (hit + 3 < f + 3 * nf && tr_cmp3(hit + 3, key) == 0))
+            bad++;
+    }
+    free(f);
+    GR_CHECK_EQ(bad, 0);
+    GR_CHECK(memcmp(m->xyz, s->xyz, 3 * sizeof(double) * (size_t)s->nnode) == 0);
+    full = *m;
+    full.ntri = s->ntri;
+    full.tri = s->tri;
+    full.tri_zone = s->tri_zone;
+    full.nzone = s->nzone;
+    full.zone = s->zone;
+    memset(&co, 0, sizeof co);
+    co.no_quality = 1;
+    co.nthread = 1;
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &full, &co, &cr));
+    GR_CHECK(cr.valid);
+}
+
+static void tr_fill(const char *name, gr_mesh *s, const gr_tet_opts *o)
+{
+    gr_tet_report r;
+    gr_mesh m;
+    double vol = 0, want = tr_enclosed(s->xyz, s->tri, s->ntri);
+    int32_t t;
+    GR_CHECK_OK(ctx, gr_tet_fill(ctx, s->xyz, s->nnode, s->tri, s->ntri, o, &m, &r));
+    for (t = 0; t < m.ntet; t++) {
+        const int32_t *v = m.tet + 4 * (size_t)t;
+        vol += tr_tet_volume(m.xyz + 3 * (size_t)v[0], m.xyz + 3 * (size_t)v[1],
+                             m.xyz + 3 * (size_t)v[2], m.xyz + 3 * (size_t)v[3]);
+    }
+    printf("  %s: %d triangles -> %d tets (%d new nodes), %d repairs, volume %.9g of %.9g, "
+           "dihedral %.2f..%.2f\n",
+           name, (int)s->ntri, (int)m.ntet, (int)r.nnew_nodes, (int)r.nretries, vol, want,
+           r.min_dihedral, r.max_dihedral);
+    GR_CHECK(r.nretries >= 1 && r.nretries < 40);
+    GR_CHECK_NEAR(vol, want, 1e-9 * fabs(want));
+    tr_check_fill(s, &m);
+    gr_mesh_free(ctx, &m);
+}
+
+static void test_fill_thin(void)
+{
+    gr_tet_opts o;
+    tr_lin sz;
+    gr_mesh s;
+    memset(&o, 0, sizeof o);
+    tr_shape("plate", 2, 0.0125, &s); /* fill_plate_thin */
+    tr_fill("plate n 2, 0.0125 thick", &s, &o);
+    gr_mesh_free(ctx, &s);
+    tr_shape("naca", 5, 0, &s); /* found_fill_naca_tip */
+    memcpy(sz.c, s.xyz, sizeof sz.c);
+    sz.h = 0.2 * 13 / 8.0;
+    sz.slope = 1.25;
+    o.size = tr_lin_fn;
+    o.size_user = &sz;
+    tr_fill("naca n 5, size function", &s, &o);
+    gr_mesh_free(ctx, &s);
+}
+
+int main(void)
+{
+    gr_ctx_create(&ctx);
+    GR_RUN(test_repair_stuck_plate);
+    GR_RUN(test_fill_thin);
+    gr_ctx_destroy(ctx);
+    return gr_test_end("test_aft_repair");
+}
