@@ -11,17 +11,24 @@
 
 static const char *log_cmd = "graft";
 static int progress_shown;
+static int log_verbose;
+
+void gr_cli_set_verbose(int on)
+{
+    log_verbose = on;
+}
 
 static void log_stderr(void *user, int level, const char *msg)
 {
     (void)user;
-    if (level > GR_LOG_INFO)
+    if (level > (log_verbose ? GR_LOG_DEBUG : GR_LOG_INFO))
         return;
     if (progress_shown) {
         fputc('\n', stderr);
         progress_shown = 0;
     }
-    fprintf(stderr, "graft %s: %s%s\n", log_cmd, level == GR_LOG_WARN ? "warning: " : "", msg);
+    fprintf(stderr, "graft %s: %s%s\n", log_cmd,
+            level == GR_LOG_WARN ? "warning: " : level == GR_LOG_DEBUG ? "debug: " : "", msg);
 }
 
 static void progress_stderr(void *user, const char *stage, double f)

@@ -28,6 +28,10 @@ int gr_cli_int(const char *cmd, const char *flag, const char *s, long *out);
  * advanced); prints an error and sets *bad when the value is missing. */
 int gr_cli_flag_value(int argc, char **argv, int *i, const char *flag, const char **val, int *bad);
 
+/* 1: the log's debug messages go to stderr too, as "graft CMD: debug: ..."
+ * (`graft --verbose CMD`). */
+void gr_cli_set_verbose(int on);
+
 /* The human quality table of graft check on stdout; worst: also the list of
  * the worst-shaped elements. */
 void gr_cli_check_table(const char *path, const gr_check_report *r, int quality, int worst);

@@ -20,7 +20,9 @@ static void usage(FILE *f)
 {
     size_t i;
     fprintf(f, "graft %s - hybrid mesh generation and local remeshing for CFD\n"
-               "usage: graft COMMAND [options]   (graft COMMAND --help)\n\n", GR_VERSION);
+               "usage: graft [--verbose] COMMAND [options]   (graft COMMAND --help)\n"
+               "  --verbose, -v  also the stages' debug messages on stderr\n\n",
+            GR_VERSION);
     for (i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].summary);
 }
@@ -28,6 +30,11 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     size_t i;
+    if (argc >= 2 && (strcmp(argv[1], "--verbose") == 0 || strcmp(argv[1], "-v") == 0)) {
+        gr_cli_set_verbose(1);
+        argc--;
+        argv++;
+    }
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? GR_EXIT_USAGE : GR_EXIT_OK;

@@ -558,6 +558,11 @@ static void test_usage_surf(void)
     CLI_USAGE(o, cli_fmt("surf %s -o %s --ridges", in, o));
     CLI_USAGE(o, cli_fmt("surf %s -o %s --original", in, o));
     CLI_EXPECT(0, NULL, NULL, "surf --help");
+    /* the debug log only with graft --verbose (or -v) */
+    CLI_EXPECT(0, NULL, NULL, cli_fmt("surf %s -o %s --size 0.3", in, o));
+    GR_CHECK(strstr(cli_err, "debug:") == NULL);
+    CLI_EXPECT(0, "graft surf: debug: surf", NULL, cli_fmt("--verbose surf %s -o %s --size 0.3", in, o));
+    CLI_EXPECT(0, "graft surf: debug: surf", NULL, cli_fmt("-v surf %s -o %s --size 0.3", in, o));
 }
 
 /* ---- unreadable input: non-zero, the file named, nothing written ---- */
