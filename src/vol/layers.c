@@ -296,7 +296,12 @@ static int lay_face_cells(lay_state *S)
                  * tetrahedron (b, B, X, Y), so that its two quads at b are
                  * split along b-X, b-Y like the tapered wedge beside it (one
                  * column at b serves the faces of both sides of the ridge:
-                 * those quads twist by half the fan angle) */
+                 * those quads twist by half the fan angle).  Both are
+                 * written in the prism's order, positive with it (not
+                 * oriented at the probe positions: on faces not much wider
+                 * than the stack, b's column leaning over them, the probe
+                 * heights turned them and no lowering could then repair
+                 * them) */
                 int32_t b = p[i], x = p[(i + 1) % 3], y = p[(i + 2) % 3];
                 int32_t B = p[i + 3], X = p[3 + (i + 1) % 3], Y = p[3 + (i + 2) % 3], c[5];
                 c[0] = x;
@@ -304,12 +309,12 @@ static int lay_face_cells(lay_state *S)
                 c[2] = b;
                 c[3] = X;
                 c[4] = Y; /* base x, y, Y, X as UGRID (q0, q1, apex, q3, q2) */
-                GR_TRY(lay_orient_push(S, GR_PYR, c));
+                GR_TRY(lay_push_cell(S, &S->pyr, c, 5));
                 c[0] = b;
                 c[1] = B;
                 c[2] = X;
                 c[3] = Y;
-                GR_TRY(lay_orient_push(S, GR_TET, c));
+                GR_TRY(lay_push_cell(S, &S->tet, c, 4));
                 continue;
             }
             GR_TRY(lay_push_cell(S, &S->pri, p, 6));

@@ -180,6 +180,67 @@ static void test_ridge_ends(void)
     lf_case("ridge_ends", "naca", 12, 0, 0.12, 0.002, 6, 85, 0.15);
 }
 
+/* The demo's half model (wing, body, pylon, nacelle) with faces of 0.04
+ * round its 7 ridge ends (a stack is about 0.0074 tall): the split cells
+ * of the faces at a ridge end must be oriented as their prisms, not at the
+ * probe heights (with which, at the wing root's trailing edge, the layers
+ * still folded after every repair). */
+static void test_ridge_end_small_faces(void)
+{
+    gr_mesh bg, u, w, m;
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_layer_opts lo;
+    gr_layer_report r;
+    int64_t nx = 0;
+    static const double end[7][3] = {{6.62716, 0.559297, -0.201068},
+                                     {3.82328, 0.559943, -0.201011},
+                                     {7.07871, 6, 0.229685},
+                                     {5.79317, 2.2, -0.417731},
+                                     {5.79317, 2.2, -0.180163},
+                                     {4.99317, 2.2, -0.353412},
+                                     {4.99317, 2.2, -0.160673}};
+    gr_size_box box[7];
+    int k, i;
+    memset(&so, 0, sizeof so);
+    memset(&r, 0, sizeof r);
+    so.half = 1;
+    gr_mesh_init(&bg);
+    gr_mesh_init(&u);
+    gr_mesh_init(&w);
+    gr_mesh_init(&m);
+    GR_CHECK_OK(lf_ctx, gr_shape_make(lf_ctx, "wbn", &so, &bg));
+    GR_CHECK_OK(lf_ctx, gr_surf_union(lf_ctx, &bg, 1, 0.0, &u, &nx));
+    for (i = 0; i < 7; i++) {
+        for (k = 0; k < 3; k++) {
+            box[i].lo[k] = end[i][k] - 0.08;
+            box[i].hi[k] = end[i][k] + 0.08;
+        }
+        box[i].h = 0.04;
+    }
+    memset(&o, 0, sizeof o);
+    o.size = 0.15;
+    o.gradation = 1.5;
+    o.nbox = 7;
+    o.box = box;
+    GR_CHECK_OK(lf_ctx, gr_surf_mesh(lf_ctx, nx > 0 ? &u : &bg, &o, &w, NULL));
+    memset(&lo, 0, sizeof lo);
+    lo.first_height = 1e-3;
+    lo.growth_ratio = 1.2;
+    lo.layers = 5;
+    lo.convex_angle = 75;
+    lo.sym_axis = 1;
+    GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &w, &lo, LF_TOP, LF_SYM, &m, &r));
+    printf("  wbn, faces of 0.04 at the ridge ends: %d wall faces, %d at ridge ends, %d "
+           "prisms, %d pyramids, %d tetrahedra\n", (int)w.ntri, (int)r.nridge_end_faces,
+           (int)m.npri, (int)m.npyr, (int)m.ntet);
+    GR_CHECK(r.nridge_end_faces > 0);
+    gr_mesh_free(lf_ctx, &bg);
+    gr_mesh_free(lf_ctx, &u);
+    gr_mesh_free(lf_ctx, &w);
+    gr_mesh_free(lf_ctx, &m);
+}
+
 int main(void)
 {
     if (gr_ctx_create(&lf_ctx) != GR_OK)
@@ -192,6 +253,7 @@ int main(void)
     GR_RUN(test_nacelle);
     GR_RUN(test_devices);
     GR_RUN(test_ridge_ends);
+    GR_RUN(test_ridge_end_small_faces);
     gr_ctx_destroy(lf_ctx);
     return gr_test_end("test_layers_fans");
 }
