@@ -67,6 +67,53 @@ static int bg_normal(const double *x, const int32_t *t, double n[3])
     return 1;
 }
 
+/* The analysis' per-facet, per-edge and per-node arrays share one block
+ * (bg->block), and each temporary lies where a later array will be: fresh
+ * memory costs a page fault per page at its first touch (14 us per 4 KB
+ * page on the bench machine, more than the writes themselves), so the
+ * pages the edge grouping or the union-find used are written again by
+ * the edges and the patches instead of new ones.  The block is reserved
+ * for the most edges there can be (3 per facet; untouched pages cost
+ * nothing) and cut to the arrays at the end.  Offsets in bytes, 8-aligned:
+ *   tri_n | tri_edge | edge, edge_tri, edge_nt, edge_ridge, node_kind |
+ *   top: tri_patch, patch_tri
+ * Temporaries: the grouping's (bg_edges) from `edge` on, the ridge
+ * lists' (bg_node_ridges, bg_curves) and the union-find's (in the
+ * patch_tri slot) from `top` on. */
+typedef struct bg_layout {
+    size_t tri_edge, edge, edge_tri, edge_nt, edge_ridge, node_kind, top, patch_tri;
+    size_t keep, end; /* the arrays' end; the temporaries' too */
+} bg_layout;
+
+static size_t bg_up8(size_t x)
+{
+    return (x + 7) & ~(size_t)7;
+}
+
+/* The layout for nt facets, nn nodes, ne edges and nlist ridge-list
+ * entries; end covers every phase's temporaries. */
+static void bg_lay(bg_layout *l, size_t nt, size_t nn, size_t ne, size_t nlist)
+{
+    size_t grouping, lists;
+    l->tri_edge = 24 * nt;
+    l->edge = bg_up8(l->tri_edge + 12 * nt);
+    l->edge_tri = l->edge + 8 * ne + 8;
+    l->edge_nt = l->edge_tri + 8 * ne + 8;
+    l->edge_ridge = l->edge_nt + 4 * ne + 8;
+    l->node_kind = bg_up8(l->edge_ridge + ne + 1);
+    l->top = bg_up8(l->node_kind + nn + 1);
+    l->patch_tri = bg_up8(l->top + 4 * nt + 4);
+    l->keep = l->end = bg_up8(l->patch_tri + 4 * nt + 4);
+    /* sh, ptr, first; ptr, list, fill, used */
+    grouping = l->edge + 4 * (6 * nt + 2) + 4 * (nn + 2) + 4 * (nn + 1);
+    lists = l->top + bg_up8(4 * (nn + 1)) + bg_up8(4 * (nlist + 1)) + bg_up8(4 * (nn + 1)) +
+            ne + 1;
+    if (grouping > l->end)
+        l->end = bg_up8(grouping);
+    if (lists > l->end)
+        l->end = bg_up8(lists);
+}
+
 /* Edges numbered in the order of their first side (facet t, side k),
  * found by grouping the sides by their lower node (counting sort): no
  * hash table, whose random probes dominated large backgrounds.  Each
@@ -78,26 +125,22 @@ static int bg_normal(const double *x, const int32_t *t, double n[3])
  * when its second runs the same way (for bg_mark_ridges). */
 enum { BG_UP = 2, BG_FLIP = 4 };
 
-static int bg_edges(gr_ctx *ctx, gr_bg *bg)
+static void bg_edges(gr_bg *bg, bg_layout *lay)
 {
     const gr_mesh *m = bg->m;
     const int32_t *tri = m->tri;
+    char *blk = (char *)bg->block;
     int32_t i, t, cap = 3 * m->ntri, nn = m->nnode, ne = 0;
     int32_t *ptr, *sh, *rep, *first;
     /* sh: per slot, the side and its upper node side by side (one write
      * per side where two arrays took two cache misses); rep: per side,
      * the first side of its edge, kept in tri_edge until the last pass
      * puts the edge there (a side's first side is never after it) */
-    sh = (int32_t *)gr_alloc(ctx, 2 * (size_t)cap + 2, sizeof(int32_t));
-    ptr = (int32_t *)gr_calloc(ctx, (size_t)nn + 2, sizeof(int32_t));
-    first = (int32_t *)gr_alloc(ctx, (size_t)nn + 1, sizeof(int32_t));
-    bg->tri_edge = (int32_t *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(int32_t));
-    if (!sh || !ptr || !first || !bg->tri_edge) {
-        gr_free(ctx, sh);
-        gr_free(ctx, ptr);
-        gr_free(ctx, first);
-        return GR_ENOMEM;
-    }
+    sh = (int32_t *)(blk + lay->edge);
+    ptr = sh + 2 * (size_t)cap + 2;
+    first = ptr + (size_t)nn + 2;
+    memset(ptr, 0, ((size_t)nn + 2) * sizeof(int32_t));
+    bg->tri_edge = (int32_t *)(blk + lay->tri_edge);
     rep = bg->tri_edge;
     for (i = 0; i < cap; i += 3) { /* side k of a facet: nodes k, k + 1 */
         int k;
@@ -135,15 +178,13 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
             }
         }
     }
-    gr_free(ctx, ptr);
-    gr_free(ctx, first);
-    gr_free(ctx, sh);
-    bg->edge = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
-    bg->edge_nt = (int32_t *)gr_calloc(ctx, (size_t)ne + 1, sizeof(int32_t));
-    bg->edge_tri = (int32_t *)gr_alloc(ctx, 2 * (size_t)ne + 1, sizeof(int32_t));
-    bg->edge_ridge = (uint8_t *)gr_calloc(ctx, (size_t)ne + 1, 1);
-    if (!bg->edge || !bg->edge_nt || !bg->edge_tri || !bg->edge_ridge)
-        return GR_ENOMEM;
+    /* the grouping's arrays are dead: the edges take their pages */
+    bg_lay(lay, (size_t)m->ntri, (size_t)nn, (size_t)ne, 0);
+    bg->edge = (int32_t *)(blk + lay->edge);
+    bg->edge_tri = (int32_t *)(blk + lay->edge_tri);
+    bg->edge_nt = (int32_t *)(blk + lay->edge_nt);
+    bg->edge_ridge = (uint8_t *)(blk + lay->edge_ridge);
+    memset(bg->edge_nt, 0, (size_t)ne * sizeof(int32_t));
     for (t = 0, i = 0; t < m->ntri; t++) {
         int k;
         for (k = 0; k < 3; k++, i++) {
@@ -165,7 +206,6 @@ static int bg_edges(gr_ctx *ctx, gr_bg *bg)
             bg->tri_edge[i] = e;
         }
     }
-    return GR_OK;
 }
 
 /* edge_ridge: 1 on a ridge, else 0 (it held bg_edges' BG_UP, BG_FLIP). */
@@ -210,14 +250,16 @@ static void bg_mark_ridges(gr_bg *bg, double feature_deg)
     }
 }
 
-/* Ridge edges per node (CSR). */
-static int bg_node_ridges(gr_ctx *ctx, gr_bg *bg, int32_t **ptr_out, int32_t **list_out)
+/* Ridge edges per node (CSR), at the block's top (bg_lay's `lists`);
+ * *end: the first byte after the list. */
+static void bg_node_ridges(gr_bg *bg, const bg_layout *lay, int32_t **ptr_out,
+                           int32_t **list_out, size_t *end)
 {
     int32_t n = bg->m->nnode, e, i;
-    int32_t *ptr = (int32_t *)gr_calloc(ctx, (size_t)n + 1, sizeof(int32_t));
+    char *blk = (char *)bg->block;
+    int32_t *ptr = (int32_t *)(blk + lay->top);
     int32_t *list, *fill;
-    if (!ptr)
-        return GR_ENOMEM;
+    memset(ptr, 0, ((size_t)n + 1) * sizeof(int32_t));
     for (e = 0; e < bg->nedge; e++)
         if (bg->edge_ridge[e]) {
             ptr[bg->edge[2 * e] + 1]++;
@@ -225,24 +267,17 @@ static int bg_node_ridges(gr_ctx *ctx, gr_bg *bg, int32_t **ptr_out, int32_t **l
         }
     for (i = 0; i < n; i++)
         ptr[i + 1] += ptr[i];
-    list = (int32_t *)gr_alloc(ctx, (size_t)ptr[n] + 1, sizeof(int32_t));
-    fill = (int32_t *)gr_alloc(ctx, (size_t)n + 1, sizeof(int32_t));
-    if (!list || !fill) {
-        gr_free(ctx, ptr);
-        gr_free(ctx, list);
-        gr_free(ctx, fill);
-        return GR_ENOMEM;
-    }
+    list = (int32_t *)(blk + lay->top + bg_up8(4 * ((size_t)n + 1)));
+    *end = lay->top + bg_up8(4 * ((size_t)n + 1)) + bg_up8(4 * ((size_t)ptr[n] + 1));
+    fill = (int32_t *)(blk + *end);
     memcpy(fill, ptr, ((size_t)n + 1) * sizeof(int32_t));
     for (e = 0; e < bg->nedge; e++)
         if (bg->edge_ridge[e]) {
             list[fill[bg->edge[2 * e]]++] = e;
             list[fill[bg->edge[2 * e + 1]]++] = e;
         }
-    gr_free(ctx, fill);
     *ptr_out = ptr;
     *list_out = list;
-    return GR_OK;
 }
 
 /* Zones on the two sides of an edge, sorted. */
@@ -337,21 +372,19 @@ static int bg_walk(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *li
     return GR_OK;
 }
 
-static int bg_curves(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *list)
+/* used: nedge bytes of scratch. */
+static int bg_curves(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *list,
+                     uint8_t *used)
 {
-    uint8_t *used = (uint8_t *)gr_calloc(ctx, (size_t)bg->nedge + 1, 1);
     int32_t nridge = 0, e, v, j, n = 0, cap = 0;
     int rc = GR_OK, pass;
-    if (!used)
-        return GR_ENOMEM;
+    memset(used, 0, (size_t)bg->nedge + 1);
     for (e = 0; e < bg->nedge; e++)
         nridge += bg->edge_ridge[e];
     bg->curve_ptr = (int32_t *)gr_calloc(ctx, (size_t)nridge + 2, sizeof(int32_t));
     bg->curve_zone = (int32_t *)gr_calloc(ctx, 2 * (size_t)nridge + 2, sizeof(int32_t));
-    if (!bg->curve_ptr || !bg->curve_zone) {
-        gr_free(ctx, used);
+    if (!bg->curve_ptr || !bg->curve_zone)
         return GR_ENOMEM;
-    }
     /* pass 0: curves leaving corners; pass 1: closed loops (first node
      * becomes a corner) */
     for (pass = 0; pass < 2 && rc == GR_OK; pass++)
@@ -365,7 +398,6 @@ static int bg_curves(gr_ctx *ctx, gr_bg *bg, const int32_t *ptr, const int32_t *
                     rc = bg_walk(ctx, bg, ptr, list, used, v, list[j], &n, &cap);
                 }
         }
-    gr_free(ctx, used);
     return rc;
 }
 
@@ -383,16 +415,13 @@ static int32_t bg_root(int32_t *par, int32_t t)
 /* Patches by union-find over the non-ridge edges (in edge order: no
  * walk of random neighbours), numbered by their lowest facet as a flood
  * from each unlabelled facet in turn would number them. */
-static int bg_patches(gr_ctx *ctx, gr_bg *bg)
+static int bg_patches(gr_ctx *ctx, gr_bg *bg, const bg_layout *lay)
 {
     const gr_mesh *m = bg->m;
-    int32_t *stack = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
+    /* the union-find's parents in patch_tri's slot, filled after them */
+    int32_t *stack = (int32_t *)((char *)bg->block + lay->patch_tri);
     int32_t t, p, e, *fill;
-    bg->tri_patch = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
-    if (!stack || !bg->tri_patch) {
-        gr_free(ctx, stack);
-        return GR_ENOMEM;
-    }
+    bg->tri_patch = (int32_t *)((char *)bg->block + lay->top);
     for (t = 0; t < m->ntri; t++)
         stack[t] = t;
     for (e = 0; e < bg->nedge; e++) {
@@ -410,10 +439,9 @@ static int bg_patches(gr_ctx *ctx, gr_bg *bg)
         int32_t r = bg_root(stack, t);
         bg->tri_patch[t] = r == t ? bg->npatch++ : bg->tri_patch[r];
     }
-    gr_free(ctx, stack);
     bg->patch_ptr = (int32_t *)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
     bg->patch_zone = (int32_t *)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
-    bg->patch_tri = (int32_t *)gr_alloc(ctx, (size_t)m->ntri + 1, sizeof(int32_t));
+    bg->patch_tri = stack;
     bg->patch_conn = (int32_t **)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t *));
     bg->patch_tree = (gr_octree **)gr_calloc(ctx, (size_t)bg->npatch + 1, sizeof(gr_octree *));
     fill = (int32_t *)gr_alloc(ctx, (size_t)bg->npatch + 1, sizeof(int32_t));
@@ -435,10 +463,32 @@ static int bg_patches(gr_ctx *ctx, gr_bg *bg)
     return GR_OK;
 }
 
+/* Cut the block to its use (a realloc that may move it: the arrays are
+ * set again from their offsets). */
+static void bg_shrink(gr_ctx *ctx, gr_bg *bg, const bg_layout *lay)
+{
+    void *b = bg->block;
+    char *c;
+    if (gr_realloc(ctx, &b, lay->keep, 1) != GR_OK || b == bg->block)
+        return; /* a failed cut keeps the whole block */
+    bg->block = b;
+    c = (char *)b;
+    bg->tri_n = (double *)c;
+    bg->tri_edge = (int32_t *)(c + lay->tri_edge);
+    bg->edge = (int32_t *)(c + lay->edge);
+    bg->edge_tri = (int32_t *)(c + lay->edge_tri);
+    bg->edge_nt = (int32_t *)(c + lay->edge_nt);
+    bg->edge_ridge = (uint8_t *)(c + lay->edge_ridge);
+    bg->node_kind = (int8_t *)(c + lay->node_kind);
+    bg->tri_patch = (int32_t *)(c + lay->top);
+    bg->patch_tri = (int32_t *)(c + lay->patch_tri);
+}
+
 int gr_bg_build(gr_ctx *ctx, gr_bg *bg, const gr_mesh *m, double feature_deg)
 {
     int32_t t, i, *ptr = NULL, *list = NULL;
-    int rc;
+    size_t used;
+    bg_layout lay;
     memset(bg, 0, sizeof *bg);
     bg->m = m;
     bg->ctx = ctx;
@@ -458,25 +508,28 @@ int gr_bg_build(gr_ctx *ctx, gr_bg *bg, const gr_mesh *m, double feature_deg)
     bg->diag = sqrt((bg->bbox[3] - bg->bbox[0]) * (bg->bbox[3] - bg->bbox[0]) +
                     (bg->bbox[4] - bg->bbox[1]) * (bg->bbox[4] - bg->bbox[1]) +
                     (bg->bbox[5] - bg->bbox[2]) * (bg->bbox[5] - bg->bbox[2]));
-    bg->tri_n = (double *)gr_alloc(ctx, 3 * (size_t)m->ntri, sizeof(double));
-    if (!bg->tri_n)
+    /* the most edges (3 per facet) and ridge-list entries (2 per edge) */
+    if ((size_t)m->ntri > ((size_t)-1 - 4096) / 256 || (size_t)m->nnode > ((size_t)-1 - 4096) / 64)
+        return gr_error(ctx, GR_ENOMEM, "background of %ld facets is too large",
+                        (long)m->ntri);
+    bg_lay(&lay, (size_t)m->ntri, (size_t)m->nnode, 3 * (size_t)m->ntri, 6 * (size_t)m->ntri);
+    bg->block = gr_alloc(ctx, lay.end, 1);
+    if (!bg->block)
         return GR_ENOMEM;
+    bg->tri_n = (double *)bg->block;
     for (t = 0; t < m->ntri; t++) {
         if (bg_normal(m->xyz, m->tri + 3 * t, bg->tri_n + 3 * t) && bg->ndegenerate++ == 0)
             bg->first_degenerate = t;
     }
-    GR_TRY(bg_edges(ctx, bg));
-    bg->node_kind = (int8_t *)gr_calloc(ctx, (size_t)m->nnode + 1, 1);
-    if (!bg->node_kind)
-        return GR_ENOMEM;
+    bg_edges(bg, &lay);
+    bg->node_kind = (int8_t *)((char *)bg->block + lay.node_kind);
     bg_mark_ridges(bg, feature_deg);
-    GR_TRY(bg_node_ridges(ctx, bg, &ptr, &list));
+    bg_node_ridges(bg, &lay, &ptr, &list, &used);
     bg_classify_nodes(bg, ptr, list, feature_deg);
-    rc = bg_curves(ctx, bg, ptr, list);
-    gr_free(ctx, ptr);
-    gr_free(ctx, list);
-    GR_TRY(rc);
-    return bg_patches(ctx, bg);
+    GR_TRY(bg_curves(ctx, bg, ptr, list, (uint8_t *)bg->block + used));
+    GR_TRY(bg_patches(ctx, bg, &lay));
+    bg_shrink(ctx, bg, &lay);
+    return GR_OK;
 }
 
 int gr_bg_emit(gr_ctx *ctx, const gr_bg *bg, const int32_t *tri4, int32_t nt0,
@@ -537,21 +590,13 @@ void gr_bg_free(gr_ctx *ctx, gr_bg *bg)
         for (p = 0; p < bg->npatch; p++)
             gr_free(ctx, bg->patch_conn[p]);
     gr_free(ctx, bg->patch_tree);
-    gr_free(ctx, bg->edge);
-    gr_free(ctx, bg->edge_nt);
-    gr_free(ctx, bg->edge_tri);
-    gr_free(ctx, bg->tri_edge);
-    gr_free(ctx, bg->tri_n);
-    gr_free(ctx, bg->edge_ridge);
-    gr_free(ctx, bg->node_kind);
+    gr_free(ctx, bg->block);
     gr_free(ctx, bg->curve_ptr);
     gr_free(ctx, bg->curve_node);
     gr_free(ctx, bg->curve_s);
     gr_free(ctx, bg->curve_zone);
-    gr_free(ctx, bg->tri_patch);
     gr_free(ctx, bg->patch_zone);
     gr_free(ctx, bg->patch_ptr);
-    gr_free(ctx, bg->patch_tri);
     gr_free(ctx, bg->patch_conn);
     memset(bg, 0, sizeof *bg);
 }

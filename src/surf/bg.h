@@ -14,6 +14,7 @@ enum { GR_BG_SMOOTH = 0, GR_BG_RIDGE = 1, GR_BG_CORNER = 2 };
 typedef struct gr_bg {
     const gr_mesh *m;     /* nodes and triangles (tri, tri_zone) */
     gr_ctx *ctx;          /* the build's: allocates the patch octrees on demand */
+    void *block;          /* holds tri_n .. node_kind, tri_patch, patch_tri */
     int32_t nedge;
     int32_t *edge;        /* 2*nedge node pairs, lower id first */
     int32_t *edge_nt;     /* triangles on each edge */
