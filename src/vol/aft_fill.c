@@ -393,8 +393,40 @@ static void aft_repair_log(gr_aft *a, int32_t round)
            x ? x[2] : 0.0, (int)(a->tet.n / 4), a->nadvance);
 }
 
+/* The safety net against endless refinement: 50 attempts per tet expected
+ * at the smallest size s (the smallest boundary edge: the size field is
+ * nowhere below it; with a size function, also the smallest size it gave
+ * so far: a box of 12 triangles filled at size 0.025, 554 k tets, was
+ * stopped at the 1.0 M attempts its edges allowed), at most 2^28 tets'
+ * worth, plus a margin; and after the first repair the repairs' budget. */
+typedef struct aft_bound {
+    gr_size_fn fn;  /* the caller's size function, or NULL */
+    void *user;
+    double hmin;    /* the least positive size it gave */
+    double s0, vol, ntri;
+    double budget;  /* attempts the repairs leave (HUGE_VAL before them) */
+} aft_bound;
+
+static double aft_bound_size(void *user, const double p[3])
+{
+    aft_bound *b = (aft_bound *)user;
+    double h = b->fn(b->user, p);
+    if (h > 0 && h < b->hmin)
+        b->hmin = h;
+    return h;
+}
+
+static double aft_bound_max(const aft_bound *b)
+{
+    double s = b->hmin < b->s0 ? b->hmin : b->s0, n = 8.5 * b->vol / (s * s * s);
+    if (!(n < 268435456.0))
+        n = 268435456.0;
+    n = 50.0 * (b->ntri + n) + 1e6;
+    return n < b->budget ? n : b->budget;
+}
+
 /* Run the front until it is empty, repairing when it is stuck. */
-static int aft_run(gr_aft *a, double vol)
+static int aft_run(gr_aft *a, double vol, aft_bound *bound)
 {
     double filled = 0, next = 0.02;
     int32_t round = 0, nstar = 0;
@@ -422,15 +454,20 @@ static int aft_run(gr_aft *a, double vol)
             if (round >= AFT_ROUNDS)
                 return aft_stuck_message(a);
             aft_repair_log(a, round);
-            if (round == 0) /* the repairs may take twice the fill before them */
-                a->max_advance = fmin(a->max_advance, AFT_REPAIR_BUDGET * a->nadvance + 1e5);
+            if (round == 0) { /* the repairs may take twice the fill before them */
+                bound->budget = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
+                a->max_advance = aft_bound_max(bound);
+            }
             GR_TRY(gr_aft_repair(a, round++));
             if (a->ctx->progress_fn)
                 filled = aft_filled(a);
             continue;
         }
-        if (a->nadvance > a->max_advance)
-            return aft_runaway(a);
+        if (a->nadvance > a->max_advance) {
+            a->max_advance = aft_bound_max(bound); /* the size function's least so far */
+            if (a->nadvance > a->max_advance)
+                return aft_runaway(a);
+        }
         GR_TRY(gr_aft_advance(a, f, &ok));
         if (ok && !a->ctx->progress_fn)
             continue; /* the filled volume only feeds the progress report */
@@ -544,21 +581,22 @@ static void aft_root_cube(const double *xyz, const int32_t *tri, int32_t ntri, d
 }
 
 static int aft_fill(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
-                    int32_t ntri, double vol)
+                    int32_t ntri, double vol, aft_bound *bound)
 {
     double s0;
     int32_t t;
     GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0));
-    /* a safety net against endless refinement: 50 attempts per expected tet
-     * at the smallest boundary size, plus a margin */
-    a->max_advance = 50.0 * (ntri + 8.5 * vol / (s0 * s0 * s0)) + 1e6;
+    bound->s0 = s0;
+    bound->vol = vol;
+    bound->ntri = ntri;
+    a->max_advance = aft_bound_max(bound);
     for (t = 0; t < ntri; t++) {
         if (gr_aft_find(a, tri + 3 * (size_t)t) >= 0)
             return gr_error(a->ctx, GR_EGEOM, "gr_tet_fill: triangle %d is given twice",
                             (int)t);
         GR_TRY(gr_aft_add_face(a, tri + 3 * (size_t)t, NULL));
     }
-    return aft_run(a, vol);
+    return aft_run(a, vol, bound);
 }
 
 int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t *tri,
@@ -569,6 +607,7 @@ int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t
     gr_tet_report r;
     int32_t nchecked = fopts ? fopts->nchecked : 0;
     gr_aft a;
+    aft_bound bound;
     double t0 = gr_time_now(), vol = 0, lo[3], size;
     int rc;
     if (out) /* empty on every error */
@@ -592,12 +631,18 @@ int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t
     GR_TRY(aft_check_boundary(ctx, xyz, nnode, tri, ntri, nchecked, &vol));
     aft_root_cube(xyz, tri, ntri, lo, &size);
     rc = gr_aft_init(&a, ctx, xyz, nnode, lo, size, (size_t)ntri);
-    a.size_fn = o.size;
-    a.size_user = o.size_user;
+    memset(&bound, 0, sizeof bound);
+    bound.hmin = bound.budget = HUGE_VAL;
+    if (o.size) { /* the same sizes, their least kept for the bound */
+        bound.fn = o.size;
+        bound.user = o.size_user;
+        a.size_fn = aft_bound_size;
+        a.size_user = &bound;
+    }
     a.grad = o.gradation;
     a.max_size = o.max_size;
     if (rc == GR_OK)
-        rc = aft_fill(&a, xyz, nnode, tri, ntri, vol);
+        rc = aft_fill(&a, xyz, nnode, tri, ntri, vol, &bound);
     if (rc == GR_OK)
         rc = aft_output(&a, out);
     r.nretries = a.nretries;

@@ -26,6 +26,12 @@
 #include "core/ctx.h"
 #include "geom/measure.h"
 
+/* The nodes of the stuck faces.  When none is on the front any more (the
+ * star fill's last pocket growth removed the tetrahedra behind them: its
+ * new faces wait in the queue, and the front only rebuilt what it had,
+ * stuck again in the same place at every round: a box of 12 triangles
+ * filled at size 0.025, 40 rounds on one 18-face pocket), the nodes of
+ * those stuck faces and of every face on the front. */
 static int aft_mark_stuck_nodes(gr_aft *a, unsigned char *in)
 {
     size_t i;
@@ -37,6 +43,19 @@ static int aft_mark_stuck_nodes(gr_aft *a, unsigned char *in)
         in[v[0]] = in[v[1]] = in[v[2]] = 1;
         any = 1;
     }
+    if (any)
+        return 1;
+    for (i = 0; i < a->stuck.n; i++) {
+        const int32_t *v = AFT_F(a, GR_VEC_AT(&a->stuck, int32_t, i))->v;
+        in[-1 - v[0]] = in[v[1]] = in[v[2]] = 1; /* a dead face keeps -1 - its node */
+        any = 1;
+    }
+    for (i = 0; i < a->fcap; i++)
+        if (a->fslot[i].k[0] >= 0) {
+            const int32_t *k = a->fslot[i].k;
+            in[k[0]] = in[k[1]] = in[k[2]] = 1;
+            any = 1;
+        }
     return any;
 }
 

@@ -8,7 +8,9 @@
  *   stuck, no tetrahedron: round 0 leaves it as it is, round 2 fills it;
  * - gr_tet_fill on both shapes: GR_OK after a few repairs, a valid mesh
  *   whose volume is the enclosed one, each boundary triangle a face of
- *   exactly one tetrahedron. */
+ *   exactly one tetrahedron;
+ * - a box of 12 triangles filled at a fine size (a repair with no stuck
+ *   face left on the front; the runaway bound and a size function). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -241,11 +243,61 @@ static void test_fill_thin(void)
     gr_mesh_free(ctx, &s);
 }
 
+/* A box of 12 triangles filled at a constant size 0.025 (510 k tets):
+ * the star fill's last pocket growth before a repair had removed the
+ * tetrahedra behind every stuck face, so the repair found none on the
+ * front and removed nothing (40 rounds on one 18-face pocket); with that
+ * fixed, the runaway bound from the smallest boundary edge (1.0 M
+ * attempts) stopped it, as the bound did not look at the size function.
+ * 7 s at -O2: not in quick runs. */
+static void test_fill_fine_box(void)
+{
+    gr_shape_opts so;
+    gr_tet_opts o;
+    gr_tet_report r;
+    gr_mesh s, m;
+    double h = 0.025, vol = 0, want;
+    int32_t t;
+    if (gr_test_quick()) {
+        gr_test_skip("7 s at -O2");
+        return;
+    }
+    memset(&so, 0, sizeof so);
+    so.n = 1;
+    so.scale = 1;
+    gr_mesh_init(&s);
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, "box", &so, &s));
+    for (t = 0; t < s.ntri; t++) {
+        int32_t x = s.tri[3 * t + 1];
+        s.tri[3 * t + 1] = s.tri[3 * t + 2];
+        s.tri[3 * t + 2] = x;
+    }
+    want = tr_enclosed(s.xyz, s.tri, s.ntri);
+    memset(&o, 0, sizeof o);
+    o.size = tr_size;
+    o.size_user = &h;
+    o.improve = -1;
+    GR_CHECK_OK(ctx, gr_tet_fill(ctx, s.xyz, s.nnode, s.tri, s.ntri, &o, &m, &r));
+    for (t = 0; t < m.ntet; t++) {
+        const int32_t *v = m.tet + 4 * (size_t)t;
+        vol += tr_tet_volume(m.xyz + 3 * (size_t)v[0], m.xyz + 3 * (size_t)v[1],
+                             m.xyz + 3 * (size_t)v[2], m.xyz + 3 * (size_t)v[3]);
+    }
+    printf("  box n 1 at size 0.025: %d tets, %d repairs, volume %.12g of %.12g\n",
+           (int)m.ntet, (int)r.nretries, vol, want);
+    GR_CHECK(m.ntet > 400000);
+    GR_CHECK_NEAR(vol, want, 1e-9);
+    tr_check_fill(&s, &m);
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &s);
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
     GR_RUN(test_repair_stuck_plate);
     GR_RUN(test_fill_thin);
+    GR_RUN(test_fill_fine_box);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft_repair");
 }
