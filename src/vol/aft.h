@@ -71,9 +71,11 @@ typedef struct gr_aft_queue {
 /* Prefetch and lowest set bit (of a nonzero x) where the compiler has them. */
 #if defined(__GNUC__) || defined(__clang__)
 #define AFT_PREFETCH(p) __builtin_prefetch(p)
+#define AFT_PREFETCH_W(p) __builtin_prefetch(p, 1)
 #define AFT_LOW_BIT(x) __builtin_ctz(x)
 #else
 #define AFT_PREFETCH(p) ((void)0)
+#define AFT_PREFETCH_W(p) ((void)0)
 #define AFT_LOW_BIT(x) aft_low_bit(x)
 static inline int aft_low_bit(unsigned x)
 {

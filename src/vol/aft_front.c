@@ -10,6 +10,17 @@
 
 /* ---------------- loose octree ---------------- */
 
+/* The line `ahead` bytes past the end of v fetched for writing when it is
+ * allocated: the arrays that only grow (faces, tets, nodes) are appended
+ * one element every few microseconds, too seldom for the hardware to
+ * stream them, and each append waited on a fresh line. */
+static void aft_append_ahead(const gr_vec *v, size_t ahead)
+{
+    size_t off = v->n * v->esz + ahead;
+    if (off < v->cap * v->esz)
+        AFT_PREFETCH_W((const char *)v->data + off);
+}
+
 static void aft_face_box(const gr_aft *a, const int32_t v[3], double lo[3], double hi[3])
 {
     int j, k;
@@ -146,6 +157,8 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         cell = ch + oct;
         depth++;
     }
+    aft_append_ahead(&T->face_cell, 256);
+    aft_append_ahead(&T->face_slot, 256);
     if (T->face_cell.n <= (size_t)f) {
         size_t i, n0 = T->face_cell.n;
         GR_TRY(gr_vec_resize(a->ctx, &T->face_cell, (size_t)f + 1));
@@ -765,6 +778,8 @@ int gr_aft_add_node(gr_aft *a, const double p[3], int32_t *id)
         GR_TRY(gr_vec_push(a->ctx, &a->node_h, &none));
     }
     GR_VEC_AT(&a->node_h, double, *id) = -1;
+    aft_append_ahead(&a->node, 256);
+    aft_append_ahead(&a->node_h, 256);
     return gr_vec_push(a->ctx, &a->node, &N);
 }
 
@@ -794,7 +809,10 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
     aft_face_box(a, v, lo, hi);
     gr_aft_fbox(lo, hi, F.lo, F.hi);
     F.key = aft_box_key(lo, hi);
-    GR_TRY(gr_vec_push(a->ctx, &a->face, &F));
+    if (a->face.n == a->face.cap)
+        GR_TRY(gr_vec_reserve(a->ctx, &a->face, a->face.n + 1));
+    aft_append_ahead(&a->face, 512);
+    GR_VEC_AT(&a->face, gr_aft_face, a->face.n++) = F;
     if (slot == (size_t)-1) {
         GR_TRY(aft_fh_put(a, v, f));
     } else {
@@ -879,6 +897,7 @@ int gr_aft_add_tet(gr_aft *a, const int32_t t[4])
         v[2] = t[aft_tet_face[i][2]];
         GR_TRY(aft_toggle_face(a, v));
     }
+    aft_append_ahead(&a->tet, 256);
     return gr_vec_append(a->ctx, &a->tet, t, 4);
 }
 
