@@ -721,6 +721,12 @@ static double bg_plane_dist(const gr_bg *bg, int32_t t, const double p[3])
     return fabs((p[0] - a[0]) * n[0] + (p[1] - a[1]) * n[1] + (p[2] - a[2]) * n[2]);
 }
 
+#if defined(__GNUC__) || defined(__clang__)
+#define BG_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define BG_PREFETCH(p) ((void)(p))
+#endif
+
 /* The side of facet t to leave by toward p's foot on its plane: the one
  * p is farthest outside of (a sign-keeping square of the distance from
  * the side's line, no root), never entering side e_in; -1 when p's foot
@@ -729,15 +735,27 @@ static double bg_plane_dist(const gr_bg *bg, int32_t t, const double p[3])
  * each neighbour costs hundreds. */
 static int32_t bg_toward(const gr_bg *bg, int32_t t, const double p[3], int32_t e_in)
 {
-    const int32_t *n = bg->m->tri + 3 * t;
+    const int32_t *n = bg->m->tri + 3 * t, *te = bg->tri_edge + 3 * t;
     const double *nt = bg->tri_n + 3 * t, *x = bg->m->xyz;
     double worst = 0;
-    int32_t e_out = -1, o;
+    int32_t e_out = -1, o, nb[3];
     int k;
+    /* the neighbours first, and their records asked for: a step costs
+     * its chain of cache misses (facet, its edges, the neighbour, its
+     * nodes), not its products */
+    for (k = 0; k < 3; k++) {
+        const int32_t *et = bg->edge_tri + 2 * te[k];
+        nb[k] = et[0] == t ? et[1] : et[0];
+        if (te[k] != e_in && nb[k] >= 0) {
+            BG_PREFETCH(bg->m->tri + 3 * nb[k]);
+            BG_PREFETCH(bg->tri_n + 3 * nb[k]);
+            BG_PREFETCH(bg->tri_edge + 3 * nb[k]);
+        }
+    }
     for (k = 0; k < 3; k++) {
         const double *a = x + 3 * n[k], *b = x + 3 * n[k == 2 ? 0 : k + 1];
         double u[3], w[3], s, len2;
-        int32_t e = bg->tri_edge[3 * t + k];
+        int32_t e = te[k];
         int j;
         if (e == e_in)
             continue;
@@ -753,11 +771,11 @@ static int32_t bg_toward(const gr_bg *bg, int32_t t, const double p[3], int32_t 
         if (len2 > 0 && -s * s / len2 < worst) {
             worst = -s * s / len2;
             e_out = e;
+            o = nb[k];
         }
     }
     if (e_out < 0 || bg->edge_ridge[e_out])
         return -1;
-    o = bg->edge_tri[2 * e_out] == t ? bg->edge_tri[2 * e_out + 1] : bg->edge_tri[2 * e_out];
     return o < 0 ? -1 : e_out;
 }
 
