@@ -42,7 +42,6 @@ typedef struct gr_aft_face {
     int32_t tries;  /* failed attempts (sets the quality level) */
     int32_t gen;    /* queue entries with another gen are stale */
     int32_t key;    /* size class in the queue (aft_front.c) */
-    float lo[3], hi[3]; /* bounding box, rounded outwards */
     double hf;      /* the size field at the centroid; < 0: not yet asked */
 } gr_aft_face;
 
@@ -160,8 +159,7 @@ typedef struct gr_aft_group {
 typedef struct gr_aft_tree {
     double lo[3], size;   /* root cube */
     gr_vec group;         /* gr_aft_group: the cells, 8 a group */
-    gr_vec face_cell;     /* int32 per face: its cell */
-    gr_vec face_slot;     /* int32 per face: its place in the cell's block */
+    gr_vec face_at;       /* 2 int32 per face: its cell, its place in the cell's block */
     gr_vec ent;           /* gr_aft_ent: the pool of cell blocks */
     int32_t freeblk[32];  /* free blocks of 2^k entries, -1: none */
     int32_t freekids;     /* free groups of 8 cells (first cell id, linked by its

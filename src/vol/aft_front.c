@@ -119,16 +119,17 @@ static int aft_cell_append(gr_aft *a, int32_t cell, const gr_aft_ent *e)
     }
     slot = G->n[c]++;
     *AFT_E(a, G->first[c] + slot) = *e;
-    GR_VEC_AT(&a->tree.face_cell, int32_t, e->f) = cell;
-    GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
+    GR_VEC_AT(&a->tree.face_at, int32_t, 2 * (size_t)e->f) = cell;
+    GR_VEC_AT(&a->tree.face_at, int32_t, 2 * (size_t)e->f + 1) = slot;
     return GR_OK;
 }
 
-/* Face f, of box [lo, hi], into its cell. */
-static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double hi[3])
+/* Face f, of box [lo, hi] (flo, fhi: that box in float, rounded
+ * outwards), into its cell. */
+static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double hi[3],
+                        const float flo[3], const float fhi[3])
 {
     gr_aft_tree *T = &a->tree;
-    const gr_aft_face *F;
     gr_aft_ent e;
     double c[3], r = 0, clo[3], s = T->size;
     int32_t cell = 0, depth = 0, zero = -1;
@@ -157,20 +158,15 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         cell = ch + oct;
         depth++;
     }
-    aft_append_ahead(&T->face_cell, 256);
-    aft_append_ahead(&T->face_slot, 256);
-    if (T->face_cell.n <= (size_t)f) {
-        size_t i, n0 = T->face_cell.n;
-        GR_TRY(gr_vec_resize(a->ctx, &T->face_cell, (size_t)f + 1));
-        GR_TRY(gr_vec_resize(a->ctx, &T->face_slot, (size_t)f + 1));
-        for (i = n0; i <= (size_t)f; i++) {
-            GR_VEC_AT(&T->face_cell, int32_t, i) = zero;
-            GR_VEC_AT(&T->face_slot, int32_t, i) = zero;
-        }
+    aft_append_ahead(&T->face_at, 256);
+    if (T->face_at.n <= 2 * (size_t)f) {
+        size_t i, n0 = T->face_at.n;
+        GR_TRY(gr_vec_resize(a->ctx, &T->face_at, 2 * (size_t)f + 2));
+        for (i = n0; i < 2 * (size_t)f + 2; i++)
+            GR_VEC_AT(&T->face_at, int32_t, i) = zero;
     }
-    F = AFT_F(a, f);
-    aft_box8_ent(e.b, F->lo, F->hi);
-    memcpy(e.v, F->v, sizeof e.v);
+    aft_box8_ent(e.b, flo, fhi);
+    memcpy(e.v, AFT_F(a, f)->v, sizeof e.v);
     e.f = f;
     GR_TRY(aft_cell_append(a, cell, &e));
     for (grow = 1; cell > 0; cell = AFT_G(a, cell)->parent[AFT_L(cell)]) {
@@ -180,12 +176,12 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
         if (grow) { /* the box of every face put below; once one holds e, */
             grow = 0; /* so do its ancestors' */
             for (j = 0; j < 3; j++) {
-                if (F->lo[j] < G->lo[j][k]) {
-                    G->lo[j][k] = F->lo[j];
+                if (flo[j] < G->lo[j][k]) {
+                    G->lo[j][k] = flo[j];
                     grow = 1;
                 }
-                if (F->hi[j] > G->hi[j][k]) {
-                    G->hi[j][k] = F->hi[j];
+                if (fhi[j] > G->hi[j][k]) {
+                    G->hi[j][k] = fhi[j];
                     grow = 1;
                 }
             }
@@ -198,15 +194,15 @@ static int aft_tree_put(gr_aft *a, int32_t f, const double lo[3], const double h
 /* Face f leaves its cell (the last entry takes its slot). */
 static void aft_tree_kill(gr_aft *a, int32_t f)
 {
-    int32_t cell = GR_VEC_AT(&a->tree.face_cell, int32_t, f);
-    int32_t slot = GR_VEC_AT(&a->tree.face_slot, int32_t, f);
+    int32_t cell = GR_VEC_AT(&a->tree.face_at, int32_t, 2 * (size_t)f);
+    int32_t slot = GR_VEC_AT(&a->tree.face_at, int32_t, 2 * (size_t)f + 1);
     gr_aft_group *G = AFT_G(a, cell);
     int c = AFT_L(cell);
     int32_t last = --G->n[c];
     if (slot != last) {
         gr_aft_ent *e = AFT_E(a, G->first[c] + slot);
         *e = *AFT_E(a, G->first[c] + last);
-        GR_VEC_AT(&a->tree.face_slot, int32_t, e->f) = slot;
+        GR_VEC_AT(&a->tree.face_at, int32_t, 2 * (size_t)e->f + 1) = slot;
     }
     if (G->n[c] == 0) { /* the block goes back to the pool */
         aft_block_put(a, G->first[c], G->capk[c]);
@@ -701,8 +697,7 @@ int gr_aft_init(gr_aft *a, gr_ctx *ctx, const double *xyz, int32_t nnode, const 
     gr_vec_init(&a->qface, sizeof(gr_aft_ent));
     gr_vec_init(&a->qnode, sizeof(int32_t));
     gr_vec_init(&a->tree.group, sizeof(gr_aft_group));
-    gr_vec_init(&a->tree.face_cell, sizeof(int32_t));
-    gr_vec_init(&a->tree.face_slot, sizeof(int32_t));
+    gr_vec_init(&a->tree.face_at, sizeof(int32_t));
     gr_vec_init(&a->tree.ent, sizeof(gr_aft_ent));
     {
         int k;
@@ -753,8 +748,7 @@ void gr_aft_free(gr_aft *a)
     gr_vec_free(ctx, &a->qface);
     gr_vec_free(ctx, &a->qnode);
     gr_vec_free(ctx, &a->tree.group);
-    gr_vec_free(ctx, &a->tree.face_cell);
-    gr_vec_free(ctx, &a->tree.face_slot);
+    gr_vec_free(ctx, &a->tree.face_at);
     gr_vec_free(ctx, &a->tree.ent);
     gr_free(ctx, a->fslot);
     a->fslot = NULL;
@@ -798,6 +792,7 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
 {
     gr_aft_face F;
     double lo[3], hi[3];
+    float flo[3], fhi[3];
     int32_t f;
     if (a->face.n >= (size_t)INT32_MAX - 1)
         return gr_error(a->ctx, GR_ENOMEM, "gr_tet_fill: more than 2^31 faces");
@@ -807,11 +802,11 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
     F.gen = 0;
     F.hf = -1;
     aft_face_box(a, v, lo, hi);
-    gr_aft_fbox(lo, hi, F.lo, F.hi);
+    gr_aft_fbox(lo, hi, flo, fhi);
     F.key = aft_box_key(lo, hi);
     if (a->face.n == a->face.cap)
         GR_TRY(gr_vec_reserve(a->ctx, &a->face, a->face.n + 1));
-    aft_append_ahead(&a->face, 512);
+    aft_append_ahead(&a->face, 384);
     GR_VEC_AT(&a->face, gr_aft_face, a->face.n++) = F;
     if (slot == (size_t)-1) {
         GR_TRY(aft_fh_put(a, v, f));
@@ -821,7 +816,7 @@ static int aft_add_face(gr_aft *a, const int32_t v[3], size_t slot, int32_t *id)
         a->fn++;
     }
     a->nalive++;
-    GR_TRY(aft_tree_put(a, f, lo, hi));
+    GR_TRY(aft_tree_put(a, f, lo, hi, flo, fhi));
     if (id)
         *id = f;
     return gr_aft_push(a, f);
