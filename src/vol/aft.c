@@ -179,10 +179,12 @@ static int aft_box_far(const gr_aft_ent *e, const double p[3], double d)
     double s = 0;
     int j;
     for (j = 0; j < 3; j++) {
-        /* the gap below lo or above hi (at most one is positive; the
-         * other is multiplied by 0): no branch to mispredict */
+        /* the gap below lo or above hi (at most one is positive, the
+         * other counts 0): x + |x| is 2x or 0, exactly, with no branch
+         * (gcc made both a product by a comparison's 0 or 1 and a
+         * conditional branches, mispredicted) */
         double below = (double)e->b[j] - p[j], above = p[j] + (double)e->b[4 + j];
-        double g = below * (double)(below > 0) + above * (double)(above > 0);
+        double g = 0.5 * ((below + fabs(below)) + (above + fabs(above)));
         s += g * g;
     }
     return s >= d * d;
