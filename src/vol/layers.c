@@ -268,7 +268,8 @@ int lay_stack_start(lay_state *S)
 }
 
 /* The prism stack of every wall face; around a ridge end every layer's
- * prism is split (see below). */
+ * prism is split (see below), or is a pyramid with its apex at the ridge
+ * end's wall node when the stacks close there (lay_closed_end). */
 static int lay_face_cells(lay_state *S)
 {
     int32_t f, k;
@@ -277,7 +278,7 @@ static int lay_face_cells(lay_state *S)
         const int32_t *cc = S->corner_col + 3 * f;
         int32_t base[6] = {-1, -1, -1, -1, -1, -1};
         for (i = 0; i < 3; i++)
-            base[i] = cc[i];
+            base[i] = lay_closed_end(S, S->tri[3 * f + i]) ? -1 : cc[i];
         GR_TRY(lay_push_cell(S, &S->base, base, 6));
         GR_TRY(lay_stack_start(S));
         for (k = 0; k < S->L; k++) {
@@ -304,12 +305,16 @@ static int lay_face_cells(lay_state *S)
                  * them) */
                 int32_t b = p[i], x = p[(i + 1) % 3], y = p[(i + 2) % 3];
                 int32_t B = p[i + 3], X = p[3 + (i + 1) % 3], Y = p[3 + (i + 2) % 3], c[5];
+                int shut = lay_closed_end(S, S->tri[3 * f + i]);
                 c[0] = x;
                 c[1] = y;
-                c[2] = b;
+                c[2] = shut ? S->tri[3 * f + i] : b; /* closed: every layer's apex
+                                                        is the wall node */
                 c[3] = X;
                 c[4] = Y; /* base x, y, Y, X as UGRID (q0, q1, apex, q3, q2) */
                 GR_TRY(lay_push_cell(S, &S->pyr, c, 5));
+                if (shut)
+                    continue;
                 c[0] = b;
                 c[1] = B;
                 c[2] = X;
@@ -334,7 +339,7 @@ static int lay_classify(lay_state *S, const gr_bfaces *b, int32_t *nwall)
         int32_t *v = b->tri + 3 * i, ntop = 0, nw = 0, nsym = 0;
         for (k = 0; k < 3; k++) {
             nw += v[k] < S->nn;
-            ntop += lay_is_top(S, v[k]);
+            ntop += lay_is_top(S, v[k]) || (v[k] < S->nn && lay_closed_end(S, v[k]));
             nsym += S->sym_axis >= 0 && S->xyz[3 * (size_t)v[k] + S->sym_axis] == S->sym_value;
         }
         if (nw == 3) {
@@ -410,6 +415,53 @@ static int lay_copy_i32(gr_ctx *ctx, int32_t **dst, const int32_t *src, size_t n
     return GR_OK;
 }
 
+static void lay_remap(const int32_t *map, int32_t *v, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        v[i] = map[v[i]];
+}
+
+/* The layer nodes no cell uses (the columns of closed ridge ends) dropped
+ * from m, the others renumbered in order (S->node_map). */
+static int lay_compact(lay_state *S, gr_mesh *m)
+{
+    int32_t *map, i, n = 0;
+    int any = 0;
+    size_t k;
+    for (i = 0; i < S->nn && !any; i++)
+        any = lay_closed_end(S, i);
+    if (!any)
+        return GR_OK;
+    map = (int32_t *)gr_calloc(S->ctx, (size_t)m->nnode + 1, sizeof(int32_t));
+    if (!map)
+        return GR_ENOMEM;
+    for (k = 0; k < 6 * (size_t)m->npri; k++)
+        map[m->pri[k]] = 1;
+    for (k = 0; k < 5 * (size_t)m->npyr; k++)
+        map[m->pyr[k]] = 1;
+    for (k = 0; k < 4 * (size_t)m->ntet; k++)
+        map[m->tet[k]] = 1;
+    for (k = 0; k < 3 * (size_t)m->ntri; k++)
+        map[m->tri[k]] = 1;
+    for (i = 0; i < m->nnode; i++) {
+        if (map[i]) {
+            memmove(m->xyz + 3 * (size_t)n, m->xyz + 3 * (size_t)i, 3 * sizeof(double));
+            map[i] = n++;
+        } else {
+            map[i] = -1;
+        }
+    }
+    lay_remap(map, m->pri, 6 * (size_t)m->npri);
+    lay_remap(map, m->pyr, 5 * (size_t)m->npyr);
+    lay_remap(map, m->tet, 4 * (size_t)m->ntet);
+    lay_remap(map, m->tri, 3 * (size_t)m->ntri);
+    lay_remap(map, m->quad, 4 * (size_t)m->nquad);
+    m->nnode = n;
+    S->node_map = map;
+    return GR_OK;
+}
+
 static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32_t sym_zone,
                       gr_mesh *out)
 {
@@ -476,6 +528,8 @@ static int lay_output(lay_state *S, const gr_mesh *wall, int32_t top_zone, int32
                               "interface");
     if (!rc && wall->tri_zone)
         rc = gr_mesh_fill_zones(S->ctx, &m);
+    if (!rc)
+        rc = lay_compact(S, &m);
     if (rc) {
         gr_mesh_free(S->ctx, &m);
         return rc;
@@ -497,6 +551,7 @@ static void lay_free(lay_state *S)
     gr_free(c, S->sharp);
     gr_free(c, S->fan_kind);
     gr_free(c, S->ridge_end);
+    gr_free(c, S->node_map);
     gr_free(c, S->ridge_t);
     gr_free(c, S->efan_off);
     gr_free(c, S->efan_n);
@@ -739,13 +794,29 @@ static void lay_pin_out(const lay_state *S)
     for (i = 0; i < C->ncol; i++)
         for (k = 0; k <= S->L; k++)
             C->out_node[C->start[i] + k] =
-                k == 0 ? C->node[i] : lay_node(S, S->pin_col[i], k);
+                k == 0 ? C->node[i]
+                       : S->node_map ? S->node_map[lay_node(S, S->pin_col[i], k)]
+                                     : lay_node(S, S->pin_col[i], k);
 }
 
-/* crossing: 1 to test the wall for self-crossing first (0: the caller did). */
+/* graft mesh's stacks at ridge ends: 1 closes them onto the wall node
+ * (lay_closed_end), 0 splits them up the ridge end's column.  Off: on the
+ * demo's half model (data/wbn-half.params) closing them takes every
+ * tetrahedron to 6.28..172.91 degrees (the 126 at the ridge ends
+ * 11.53..137.00; split: 451 at 0.09..177.90), Mesh OK, but the 51 faces
+ * there lose their first layer (first height within 1% on 98.64% of the
+ * wall faces, below the issue's 99%; split 99.51%), and at surface_size
+ * 0.10, 0.11, 0.12 checkMesh finds 1-2 faces between two of those
+ * pyramids skewed 4.1-4.4 (> 4), where the split cells pass. */
+#ifndef LAY_CLOSE_ENDS /* EXTRA_CFLAGS=-DLAY_CLOSE_ENDS=1 to try it */
+#define LAY_CLOSE_ENDS 0
+#endif
+
+/* crossing: 1 to test the wall for self-crossing first (0: the caller did);
+ * close_ends: S->close_ends. */
 static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                     const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
-                    gr_mesh *out, gr_layer_report *rep, int crossing)
+                    gr_mesh *out, gr_layer_report *rep, int crossing, int close_ends)
 {
     lay_state S;
     gr_layer_opts zero;
@@ -774,6 +845,7 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     gr_vec_init(&S.ifq, sizeof(int32_t));
     gr_vec_init(&S.ift, sizeof(int32_t));
     S.cols = cols && cols->ncol ? cols : NULL;
+    S.close_ends = close_ends;
     if (cols && cols->ncol < 0)
         return gr_error(ctx, GR_EINVAL, "layers: %d prescribed columns", (int)cols->ncol);
     rc = lay_options(&S, opts);
@@ -867,19 +939,19 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
 int gr_layers_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                    int32_t top_zone, int32_t sym_zone, gr_mesh *out, gr_layer_report *rep)
 {
-    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 1);
+    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 1, 0);
 }
 
 int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                          const gr_layer_columns *cols, int32_t top_zone, int32_t sym_zone,
                          gr_mesh *out, gr_layer_report *rep)
 {
-    return lay_make(ctx, wall, opts, cols, top_zone, sym_zone, out, rep, 1);
+    return lay_make(ctx, wall, opts, cols, top_zone, sym_zone, out, rep, 1, 0);
 }
 
 int lay_make_crossing_checked(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                               int32_t top_zone, int32_t sym_zone, gr_mesh *out,
                               gr_layer_report *rep)
 {
-    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 0);
+    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 0, LAY_CLOSE_ENDS);
 }

@@ -57,6 +57,11 @@ typedef struct lay_state {
     double sym_value;
     int32_t nsmooth;
     int no_fit;           /* 1: skip the first-height fit (the retry) */
+    int close_ends;       /* 1: the stacks at ridge ends close onto the wall
+                             node (graft mesh with LAY_CLOSE_ENDS); 0: split
+                             cells up the ridge end's column (gr_layers_make:
+                             graft insert's gr_layers_find_columns cannot
+                             follow a closed column) */
     int plain_end_fans;   /* 1: fans next to ridge ends slerp (the first retry) */
     /* columns */
     int32_t ncol, ccap;
@@ -89,6 +94,9 @@ typedef struct lay_state {
     double jac_stack[2];  /* min prism corner Jacobian / its stack's mean,
                              over the faces' stacks [0], the fans' [1] */
     int32_t njac_low[2];  /* prisms below LAY_JAC_MIN by either ratio */
+    int32_t *node_map;    /* ntot: output id of each node (the unused layer
+                             nodes of closed ridge ends dropped), or NULL
+                             when every node is used */
     /* positions */
     int32_t ntot;
     double *xyz;          /* 3*ntot */
@@ -107,6 +115,17 @@ typedef struct lay_state {
                              the prescribed border) */
     gr_vec ift;           /* int32 triangles there (split sides) */
 } lay_state;
+
+/* 1 at a ridge end whose stacks close onto its wall node (S->close_ends;
+ * not a split prescribed column): its column is not used, the cells there
+ * have the wall node instead of its layer nodes (lay_face_cells,
+ * lay_taper), and nothing there is a sliver of the layer step over the
+ * wall edge: the taper's cells are cones from the fan's cross-section to
+ * the node, the faces' cells pyramids with their apex at it. */
+static inline int lay_closed_end(const lay_state *S, int32_t v)
+{
+    return S->close_ends && S->ridge_end && S->ridge_end[v] && !(S->pin && S->pin[v] >= 0);
+}
 
 /* prescribed column i of column c, or -1 */
 static inline int32_t lay_pinned(const lay_state *S, int32_t c)

@@ -587,7 +587,9 @@ static void lay_figures(lay_state *S, int32_t *nreduced, double *fh_ok)
         double cen[3] = {0, 0, 0}, h;
         int red = 0;
         for (k = 0; k < 3; k++) {
-            const double *y = S->xyz + 3 * (size_t)lay_node(S, cc[k], 1);
+            const double *y = S->xyz + 3 * (size_t)(lay_closed_end(S, S->tri[3 * f + k])
+                                                        ? S->tri[3 * f + k]
+                                                        : lay_node(S, cc[k], 1));
             cen[0] += y[0] / 3;
             cen[1] += y[1] / 3;
             cen[2] += y[2] / 3;

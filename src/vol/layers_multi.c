@@ -21,9 +21,15 @@
  * or more ridges meet (a corner) the fans around the node bound a
  * spherical polygon of directions, closed by a cap around a centre column:
  * tetrahedra (all of them near the node, not slivers).  Where a ridge ends
- * at a smooth node (one ridge edge there) that node
- * keeps one direction and the last wedge tapers to it: those cells are
- * slivers still (the fan's spread collapses to one column over one edge). */
+ * at a smooth node (one ridge edge there) the last wedge tapers to that
+ * node.  Split up one column there, every cell holding two of its layer
+ * nodes is a sliver of the layer step over the wall edge (the demo's half
+ * model: 0.09 degrees at edges 60 to 145 first heights long; at a concave
+ * junction that one column is also nearly tangent to every face round it).
+ * The stacks there may close onto the wall node instead (lay_closed_end,
+ * LAY_CLOSE_ENDS, off for now): the taper is cones from the fan's
+ * cross-section to the node, the faces round it pyramids with their apex
+ * at it. */
 #include "vol/layers.h"
 
 #include <math.h>
@@ -715,7 +721,10 @@ static int lay_push4(lay_state *S, int kind, int32_t p0, int32_t p1, int32_t p2,
 }
 
 /* The last edge a-b of a ridge that ends at b (one column B there): the
- * wedge tapers to B's column.  Layer 1: the tetrahedra (a,b,A_j,A_j+1) and
+ * wedge tapers to B's column, or to b itself when the stacks close there
+ * (lay_closed_end: the tetrahedra (a, b, A_j, A_j+1) and the cross-section
+ * triangles at a coned to b, no cell with two of B's nodes).
+ * Layer 1: the tetrahedra (a,b,A_j,A_j+1) and
  * (b,B,A_j,A_j+1), the side quads split along b-A_j.  Above, the cell over
  * (A_j, A_j+1, B) joins the narrow strip between two fan columns to B's
  * column, so its side quads (A_j, B) twist by up to half the fan angle
@@ -731,25 +740,27 @@ static int lay_taper(lay_state *S, int32_t e, int32_t a, int32_t b, const int32_
                      int32_t n, int32_t B)
 {
     int32_t j, k, b1 = lay_node(S, B, 1);
-    int o = lay_strip_lo(S, e);
+    int o = lay_strip_lo(S, e), shut = lay_closed_end(S, b);
     for (j = 0; j < n; j++) {
         int32_t aj = lay_node(S, A[j], 1), aj1 = lay_node(S, A[j + 1], 1);
         int32_t base[6] = {-1, -1, -1, -1, -1, -1};
         GR_TRY(lay_push4(S, GR_TET, a, b, aj, aj1, -1));
-        GR_TRY(lay_push4(S, GR_TET, b, b1, aj, aj1, -1));
+        if (!shut)
+            GR_TRY(lay_push4(S, GR_TET, b, b1, aj, aj1, -1));
         for (k = 1; k < S->L; k++) {
             int32_t p0 = lay_node(S, A[j + o], k), p1 = lay_node(S, A[j + 1 - o], k);
             int32_t P0 = lay_node(S, A[j + o], k + 1), P1 = lay_node(S, A[j + 1 - o], k + 1);
-            int32_t q = lay_node(S, B, k), Q = lay_node(S, B, k + 1);
+            int32_t q = shut ? b : lay_node(S, B, k), Q = lay_node(S, B, k + 1);
             /* the cone over the quad p0 p1 P1 P0 at a (apex q), split along
              * p0-P1 as the wedge's prisms beside it split that quad */
             GR_TRY(lay_push4(S, GR_TET, p0, p1, P1, q, -1));
             GR_TRY(lay_push4(S, GR_TET, p0, P1, P0, q, -1));
-            GR_TRY(lay_push4(S, GR_TET, P0, P1, Q, q, -1));
+            if (!shut)
+                GR_TRY(lay_push4(S, GR_TET, P0, P1, Q, q, -1));
         }
         base[0] = A[j];
         base[1] = A[j + 1];
-        base[2] = B;
+        base[2] = shut ? -1 : B;
         GR_TRY(gr_vec_append(S->ctx, &S->base, base, 6));
     }
     return GR_OK;

@@ -1,6 +1,7 @@
 /* test_mesh.c - the baseline pipeline end to end (gr_mesh_make): a closed
  * NACA wing, a half wing on a symmetry plane and a box, checked against
- * the issue's must-shows at a coarse size (they also run under ASan), and
+ * the issue's must-shows at a coarse size (they also run under ASan), the
+ * demo's half model (validity, angles, first height), and
  * the bad inputs (open wall without a plane, crossing walls, a first
  * height above the surface size). */
 #include <math.h>
@@ -164,6 +165,58 @@ static void test_real_ilmatar(void)
     gr_ctx_destroy(ctx);
 }
 
+/* The demo's half model (graft shape wbn --half, data/wbn-half.params):
+ * the layers' trailing edges end at 7 nodes (wing root and tip, pylon).
+ * Split up the ridge end's column there (LAY_CLOSE_ENDS 0) the taper's
+ * tetrahedra are slivers (0.09 degrees) and the first height holds on
+ * 99.51% of the wall faces; closed onto the wall node (1) every
+ * tetrahedron is at least 6.28 degrees and the first height 98.64%: the
+ * figure that holds in both is checked, the other printed. */
+static void test_demo_ridge_ends(void)
+{
+    gr_ctx *ctx;
+    gr_mesh g, m;
+    gr_vol_params p;
+    gr_mesh_report r;
+    gr_check_report cr;
+    double dmin = 180;
+    int32_t i, nin = 0;
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, tm_shape(ctx, "wbn", 1, 0, &g));
+    gr_vol_params_default(&p);
+    p.first_height = 1e-3;
+    p.growth_ratio = 1.2;
+    p.layers = 5;
+    p.surface_size = 0.15;
+    p.gradation = 1.5;
+    p.farfield = 0.75;
+    p.sym_axis = 1;
+    p.sym_value = 0.0;
+    gr_mesh_init(&m);
+    GR_CHECK_OK(ctx, gr_mesh_make(ctx, &g, &p, &m, &r));
+    if (m.nnode) {
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &cr));
+        GR_CHECK(cr.valid);
+        for (i = 0; i < m.ntet; i++) {
+            double lo, hi;
+            gr_elem_dihedral(GR_TET, m.xyz, m.tet + 4 * i, &lo, &hi);
+            dmin = fmin(dmin, lo);
+            nin += lo >= 10 && hi <= 160;
+        }
+        printf("  demo: %d tets %.2f deg and up, %.2f%% in [10, 160]; %d wall faces at ridge "
+               "ends; first height ok %.2f%%\n", (int)m.ntet, dmin,
+               100.0 * nin / (m.ntet ? m.ntet : 1), (int)r.layers.nridge_end_faces,
+               100 * r.layers.first_height_ok);
+        GR_CHECK(r.layers.nridge_end_faces > 0);
+        GR_CHECK(nin >= 0.99 * m.ntet);
+        GR_CHECK(r.layers.min_jac_ratio >= 0.1);
+        GR_CHECK(r.layers.first_height_ok >= 0.98);
+    }
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
 static void tm_expect(gr_ctx *ctx, int rc, int want, const char *text)
 {
     GR_CHECK_EQ(rc, want);
@@ -219,6 +272,7 @@ int main(void)
     GR_RUN(test_naca_half_symmetry);
     GR_RUN(test_box);
     GR_RUN(test_real_ilmatar);
+    GR_RUN(test_demo_ridge_ends);
     GR_RUN(test_bad_input);
     return gr_test_end("test_mesh");
 }
