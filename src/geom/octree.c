@@ -153,6 +153,13 @@ static float oct_up(double x)
     return (double)f < x ? oct_step(f, 1) : f;
 }
 
+/* max(x, 0) exactly (x + |x| is 2x or 0) and without a branch: gcc made
+ * x > 0.0 ? x : 0.0 a conditional branch, mispredicted in the searches. */
+static double oct_pos(double x)
+{
+    return 0.5 * (x + fabs(x));
+}
+
 /* Squared distance from p to a node box (0 inside); branch-free. */
 static double oct_box_d2(const gr_octree_node *nd, const double p[3])
 {
@@ -163,9 +170,9 @@ static double oct_box_d2(const gr_octree_node *nd, const double p[3])
     dx = dx > ex ? dx : ex;
     dy = dy > ey ? dy : ey;
     dz = dz > ez ? dz : ez;
-    dx = dx > 0.0 ? dx : 0.0;
-    dy = dy > 0.0 ? dy : 0.0;
-    dz = dz > 0.0 ? dz : 0.0;
+    dx = oct_pos(dx);
+    dy = oct_pos(dy);
+    dz = oct_pos(dz);
     return dx * dx + dy * dy + dz * dz;
 }
 
@@ -832,8 +839,8 @@ static double oct_tri_lb2(const float *tq, const double p[3], double slack)
     ge = g[1] > g[2] ? g[1] : g[2];
     ge = ge > g2 ? ge : g2;
     ge -= slack;
-    gn = gn > 0.0 ? gn : 0.0;
-    ge = ge > 0.0 ? ge : 0.0;
+    gn = oct_pos(gn);
+    ge = oct_pos(ge);
     return (gn * gn + ge * ge) * (1.0 - 0x1p-15);
 }
 
