@@ -256,7 +256,7 @@ static int aft_check_boundary(gr_ctx *ctx, const double *xyz, int32_t nnode, con
  * the longest) and a point
  * octree over them; s0: the smallest boundary edge. */
 static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
-                           int32_t ntri, double *s0)
+                           int32_t ntri, double *s0, double **bh_smooth)
 {
     int32_t *map = (int32_t *)gr_alloc(a->ctx, (size_t)nnode, sizeof(int32_t));
     double *cnt = NULL, *bmax = NULL;
@@ -302,6 +302,30 @@ static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const in
         a->bh[i] /= cnt[i];
         if (a->bh[i] < 0.7 * bmax[i])
             a->bh[i] = 0.7 * bmax[i];
+    }
+    if (!a->size_fn) { /* for a restart: no size below half a neighbour's */
+        double *lo = bmax; /* done with */
+        *bh_smooth = (double *)gr_alloc(a->ctx, (size_t)nb + 1, sizeof(double));
+        if (!*bh_smooth) {
+            gr_free(a->ctx, bmax);
+            gr_free(a->ctx, map);
+            gr_free(a->ctx, cnt);
+            return GR_ENOMEM;
+        }
+        for (i = 0; i < nb; i++)
+            lo[i] = HUGE_VAL;
+        for (t = 0; t < ntri; t++) {
+            int k;
+            for (k = 0; k < 3; k++) {
+                int32_t u = map[tri[3 * t + k]], w = map[tri[3 * t + (k + 1) % 3]];
+                if (a->bh[w] < lo[u])
+                    lo[u] = a->bh[w];
+                if (a->bh[u] < lo[w])
+                    lo[w] = a->bh[u];
+            }
+        }
+        for (i = 0; i < nb; i++)
+            (*bh_smooth)[i] = a->bh[i] < 0.5 * lo[i] ? 0.5 * lo[i] : a->bh[i];
     }
     gr_free(a->ctx, map);
     gr_free(a->ctx, cnt);
@@ -405,6 +429,8 @@ typedef struct aft_bound {
     double hmin;    /* the least positive size it gave */
     double s0, vol, ntri;
     double budget;  /* attempts the repairs leave (HUGE_VAL before them) */
+    double budget0; /* the repairs' budget when they began */
+    double *bh_smooth; /* the boundary sizes for a restart (no size function) */
 } aft_bound;
 
 static double aft_bound_size(void *user, const double p[3])
@@ -423,6 +449,39 @@ static double aft_bound_max(const aft_bound *b)
         n = 268435456.0;
     n = 50.0 * (b->ntri + n) + 1e6;
     return n < b->budget ? n : b->budget;
+}
+
+/* At this repair round a front still stuck starts again from its
+ * boundary, once, with the boundary sizes smoothed (none below half a
+ * neighbour's): the box under a layer 1/512 of its size with fans at
+ * every edge (fuzz_vol's found_fill_blowup_box) has at each corner a cap
+ * of six triangles 0.0012-0.0018 across, ringed by needles 0.0015 x 0.13
+ * and faces 0.25 across.  The cap's nodes asked for 0.0015, and the front
+ * filled each corner with tetrahedra of 1e-3 that could not meet the
+ * corner's 20 large faces: 4500 faces stuck at the 8 corners after 359 k
+ * tetrahedra, and every repair round added 25-70 k more.  From the
+ * smoothed sizes the corners close without a repair.  (Smoothed from the
+ * start, the closed NACA wing's front lost 9 degrees of its minimum
+ * dihedral angle: only for a front that is stuck.) */
+#define AFT_RESTART_ROUND 4
+
+static int aft_restart(gr_aft *a, aft_bound *bound)
+{
+    size_t t, ntet = a->tet.n / 4;
+    int32_t i;
+    for (t = 0; t < ntet; t++)
+        GR_TRY(gr_aft_remove_tet(a, (int32_t)t));
+    a->stuck.n = 0;
+    memcpy(a->bh, bound->bh_smooth, (size_t)a->nb * sizeof(double));
+    for (i = 0; i < (int32_t)a->node_h.n; i++)
+        GR_VEC_AT(&a->node_h, double, i) = -1;
+    /* a fresh budget: as many attempts again as before the first repair */
+    bound->budget = a->nadvance + bound->budget0;
+    a->max_advance = aft_bound_max(bound);
+    gr_log(a->ctx, GR_LOG_DEBUG,
+           "gr_tet_fill: restart: %d faces on the front, the boundary sizes smoothed",
+           (int)a->nalive);
+    return GR_OK;
 }
 
 /* Run the front until it is empty, repairing when it is stuck. */
@@ -455,10 +514,16 @@ static int aft_run(gr_aft *a, double vol, aft_bound *bound)
                 return aft_stuck_message(a);
             aft_repair_log(a, round);
             if (round == 0) { /* the repairs may take twice the fill before them */
-                bound->budget = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
+                bound->budget = bound->budget0 = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
                 a->max_advance = aft_bound_max(bound);
             }
-            GR_TRY(gr_aft_repair(a, round++));
+            if (round == AFT_RESTART_ROUND && bound->bh_smooth) {
+                GR_TRY(aft_restart(a, bound));
+                a->nretries++;
+                round++;
+            } else {
+                GR_TRY(gr_aft_repair(a, round++));
+            }
             if (a->ctx->progress_fn)
                 filled = aft_filled(a);
             continue;
@@ -585,7 +650,7 @@ static int aft_fill(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *
 {
     double s0;
     int32_t t;
-    GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0));
+    GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0, &bound->bh_smooth));
     bound->s0 = s0;
     bound->vol = vol;
     bound->ntri = ntri;
@@ -652,6 +717,7 @@ int gr_aft_tet_fill(gr_ctx *ctx, const double *xyz, int32_t nnode, const int32_t
            a.nadvance, (int)(a.tet.n / 4), a.nquery_face / (a.nadvance + 1e-300),
            a.ntry / (a.nadvance + 1e-300), (int)a.nretries);
     gr_octree_free(ctx, a.btree);
+    gr_free(ctx, bound.bh_smooth);
     gr_free(ctx, a.bxyz);
     gr_free(ctx, a.bh);
     gr_aft_free(&a);

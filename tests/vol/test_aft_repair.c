@@ -10,7 +10,9 @@
  *   whose volume is the enclosed one, each boundary triangle a face of
  *   exactly one tetrahedron;
  * - a box of 12 triangles filled at a fine size (a repair with no stuck
- *   face left on the front; the runaway bound and a size function). */
+ *   face left on the front; the runaway bound and a size function);
+ * - graft mesh on a box with fans at every edge under a thin layer (the
+ *   restart from the boundary with its sizes smoothed). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -292,12 +294,56 @@ static void test_fill_fine_box(void)
     gr_mesh_free(ctx, &s);
 }
 
+/* graft mesh on a unit box (12 triangles) under one layer 1/64 of its
+ * size with fans at every edge (fuzz_vol's found_fill_blowup_box with
+ * 1/64 for its 1/512): the front stuck at the 8 corners, and gr_tet_fill
+ * stopped after 672 k attempts, 359 k tets; restarted from the boundary
+ * with its sizes smoothed it fills them (50 k tets).  4 s at -O2: not in
+ * quick runs. */
+static void test_mesh_box_corners(void)
+{
+    gr_shape_opts so;
+    gr_vol_params p;
+    gr_mesh s, m;
+    gr_check_report cr;
+    gr_check_opts co;
+    if (gr_test_quick()) {
+        gr_test_skip("4 s at -O2");
+        return;
+    }
+    memset(&so, 0, sizeof so);
+    so.n = 1;
+    so.scale = 1;
+    gr_mesh_init(&s);
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, "box", &so, &s));
+    gr_vol_params_default(&p);
+    p.first_height = 1.0 / 64;
+    p.layers = 1;
+    p.growth_ratio = 1;
+    p.convex_angle = 0.7 * 215;
+    p.surface_size = 0.15 * sqrt(3.0);
+    p.farfield = 1.2;
+    gr_mesh_init(&m);
+    GR_CHECK_OK(ctx, gr_mesh_make(ctx, &s, &p, &m, NULL));
+    printf("  box under a 1/64 layer with fans: %d tets, %d prisms, %d pyramids\n",
+           (int)m.ntet, (int)m.npri, (int)m.npyr);
+    GR_CHECK(m.ntet > 0 && m.ntet < 200000);
+    memset(&co, 0, sizeof co);
+    co.no_quality = 1;
+    co.nthread = 1;
+    GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, &co, &cr));
+    GR_CHECK(cr.valid);
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &s);
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
     GR_RUN(test_repair_stuck_plate);
     GR_RUN(test_fill_thin);
     GR_RUN(test_fill_fine_box);
+    GR_RUN(test_mesh_box_corners);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft_repair");
 }
