@@ -697,7 +697,9 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
             int32_t t;
             for (t = 0; t + 1 < S->ntent && !bad[S->ncol + t]; t++)
                 ;
-            c = S->corner_col[3 * S->edge_face[2 * S->tent_edge[t]]];
+            c = S->tent_edge[t] >= 0
+                    ? S->corner_col[3 * S->edge_face[2 * S->tent_edge[t]]]
+                    : ((const int32_t *)S->caps.data)[-S->tent_edge[t]]; /* the centre column */
         }
         rc = gr_error(S->ctx, GR_EFAIL,
                       "layers: %d columns still fold or cross after %d repairs, e.g. at wall "

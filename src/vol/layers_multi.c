@@ -57,6 +57,12 @@
                                   convex edges sharper than this */
 #define LAY_GROOVE_MIN 10.0 /* degrees: a groove's tetrahedra at least this far
                                 from flat, or the groove is left to the front */
+#define LAY_CONE_RATIO 0.1 /* a corner whose layers' total height is below this
+                              many of its ridge edges' mean length gets a cone
+                              (lay_cap_cells); the closed NACA wing's tips got
+                              stuck at 0.027 (leading edge) and 0.053 (trailing
+                              edge); at 1.07 (the chine's corners) a cone's
+                              tetrahedra fell to 6.4 degrees */
 #define LAY_TENT_H 0.15    /* a tent's apex height over its fan's top, in ridge
                               edge lengths (lowered where it is in the way):
                               taller tents make better pyramids but worse
@@ -465,12 +471,39 @@ static int lay_orient_chains(lay_state *S)
     return GR_OK;
 }
 
-/* A tent over every ridge edge with fans at both ends. */
+/* The mean length of the sharp edges at node v. */
+static double lay_ridge_len(const lay_state *S, int32_t v)
+{
+    double len = 0;
+    int32_t e, n = 0;
+    for (e = 0; e < S->ne; e++)
+        if (S->sharp[e] && (S->edge[2 * e] == v || S->edge[2 * e + 1] == v)) {
+            const double *a = S->x + 3 * S->edge[2 * e], *b = S->x + 3 * S->edge[2 * e + 1];
+            len += sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                        (a[2] - b[2]) * (a[2] - b[2]));
+            n++;
+        }
+    return n > 0 ? len / n : 0;
+}
+
+/* 1 when the corner of cap record rec gets a cone: its layers are thin
+ * for its ridge edges (lay_cap_cells). */
+static int lay_has_cone(const lay_state *S, const int32_t *rec)
+{
+    return S->total < LAY_CONE_RATIO * lay_ridge_len(S, rec[0]);
+}
+
+/* A tent over every ridge edge with fans at both ends, then a cone over
+ * every corner's cap where the layers are thin (tent_edge -1 - the cap
+ * record's offset). */
 static int lay_tents(lay_state *S)
 {
     int32_t e, t = 0;
+    size_t at;
     for (e = 0; e < S->ne; e++)
         S->ntent += S->sharp[e] && S->efan_off[2 * e] >= 0 && S->efan_off[2 * e + 1] >= 0;
+    for (at = 0; at < S->caps.n; at += 3 + (size_t)GR_VEC_AT(&S->caps, int32_t, at + 2))
+        S->ntent += lay_has_cone(S, (const int32_t *)S->caps.data + at);
     S->tent_edge = (int32_t *)gr_alloc(S->ctx, (size_t)S->ntent + 1, sizeof(int32_t));
     S->tent_h = (double *)gr_alloc(S->ctx, (size_t)S->ntent + 1, sizeof(double));
     if (!S->tent_edge || !S->tent_h)
@@ -480,7 +513,42 @@ static int lay_tents(lay_state *S)
             S->tent_edge[t] = e;
             S->tent_h[t++] = LAY_TENT_H;
         }
+    for (at = 0; at < S->caps.n; at += 3 + (size_t)GR_VEC_AT(&S->caps, int32_t, at + 2))
+        if (lay_has_cone(S, (const int32_t *)S->caps.data + at)) {
+            S->tent_edge[t] = -1 - (int32_t)at; /* a corner's cone over its cap */
+            S->tent_h[t++] = LAY_TENT_H;
+        }
     return GR_OK;
+}
+
+/* A corner's cone apex: above the middle of its cap's top along the
+ * centre column, tent_h times the mean length of the corner's ridge edges
+ * above the highest top node of the cap. */
+static void lay_place_cone(lay_state *S, int32_t t)
+{
+    const int32_t *rec = (const int32_t *)S->caps.data + (-1 - S->tent_edge[t]);
+    int32_t m = rec[2], i;
+    const double *d = S->col_dir + 3 * rec[1];
+    double c[3] = {0, 0, 0}, up = 0, *p;
+    int q;
+    for (i = 0; i <= m; i++) {
+        const double *y = S->xyz + 3 * (size_t)lay_node(S, i < m ? rec[3 + i] : rec[1], S->L);
+        for (q = 0; q < 3; q++)
+            c[q] += y[q] / (m + 1);
+    }
+    for (i = 0; i <= m; i++) {
+        const double *y = S->xyz + 3 * (size_t)lay_node(S, i < m ? rec[3 + i] : rec[1], S->L);
+        up = fmax(up, (y[0] - c[0]) * d[0] + (y[1] - c[1]) * d[1] + (y[2] - c[2]) * d[2]);
+    }
+    up += S->tent_h[t] * lay_ridge_len(S, rec[0]);
+    p = S->xyz + 3 * (size_t)lay_apex(S, t);
+    for (q = 0; q < 3; q++)
+        p[q] = c[q] + up * d[q];
+    if (S->sym_axis >= 0) {
+        double sc = c[S->sym_axis] - S->sym_value, sp = p[S->sym_axis] - S->sym_value;
+        if (sc * sp <= 0 || fabs(sp) < 0.5 * fabs(sc))
+            p[S->sym_axis] = S->sym_value + 0.5 * sc;
+    }
 }
 
 /* Each apex above the middle of its fan's top, along the fan's mean
@@ -491,7 +559,12 @@ void lay_place_tents(lay_state *S)
     int32_t t, j;
     int q;
     for (t = 0; t < S->ntent; t++) {
-        int32_t e = S->tent_edge[t], n = S->efan_n[e];
+        int32_t e = S->tent_edge[t], n;
+        if (e < 0) {
+            lay_place_cone(S, t);
+            continue;
+        }
+        n = S->efan_n[e];
         const int32_t *A = lay_fan_at(S, e, S->edge[2 * e]), *B = lay_fan_at(S, e, S->edge[2 * e + 1]);
         const double *a = S->x + 3 * S->edge[2 * e], *b = S->x + 3 * S->edge[2 * e + 1];
         double c[3] = {0, 0, 0}, d[3] = {0, 0, 0}, up = 0, len = 0, *p;
@@ -567,7 +640,7 @@ int lay_grooves(lay_state *S, int32_t *nadd)
     for (v = 0; v < 2 * S->nn; v++)
         slot[v] = -1;
     for (t = 0; t < S->ntent; t++)
-        for (q = 0; q < 2; q++) {
+        for (q = 0; q < 2 && S->tent_edge[t] >= 0; q++) {
             v = S->edge[2 * S->tent_edge[t] + q];
             if (slot[2 * v] < 0)
                 slot[2 * v] = t;
@@ -859,7 +932,17 @@ static void lay_cap_lo(const lay_state *S, const int32_t *rec, int32_t *E, int32
     }
 }
 
-static int lay_cap_cells(lay_state *S, const int32_t *rec, int32_t *E, int32_t *lo)
+/* The cap's layers (tetrahedra round the centre column) and its cone: a
+ * tetrahedron from each top triangle to the apex.  Without the cone the
+ * front starts from the cap's top, triangles about the layer height across,
+ * ringed by the tents' end triangles, needles of that width and half an
+ * edge long: it got stuck there and refined without end whenever the layers
+ * were thin for the surface (the closed NACA wing's tip corners under a
+ * total height below 0.025 edge lengths).  The cone's sides are needles
+ * too, but each pairs with a tent's end over one short edge, as the grooves
+ * along a ridge do. */
+static int lay_cap_cells(lay_state *S, const int32_t *rec, int32_t *E, int32_t *lo,
+                         int32_t apex)
 {
     int32_t v = rec[0], cc = rec[1], m = rec[2], i, k;
     const int32_t *P = rec + 3;
@@ -887,6 +970,9 @@ static int lay_cap_cells(lay_state *S, const int32_t *rec, int32_t *E, int32_t *
                 GR_TRY(lay_push4(S, GR_TET, c0, q0, q1, p1, -1));
             }
         }
+        if (apex >= 0)
+            GR_TRY(lay_push4(S, GR_TET, lay_node(S, p, S->L), lay_node(S, q, S->L),
+                             lay_node(S, cc, S->L), apex, -1));
         base[0] = p;
         base[1] = q;
         base[2] = cc;
@@ -916,7 +1002,10 @@ int lay_multi_cells(lay_state *S)
     at = 0;
     while (!rc && at < S->caps.n) {
         const int32_t *rec = (const int32_t *)S->caps.data + at;
-        rc = lay_cap_cells(S, rec, E, E + nmax);
+        int32_t apex = -1;
+        if (t < S->ntent && S->tent_edge[t] == -1 - (int32_t)at)
+            apex = lay_apex(S, t++);
+        rc = lay_cap_cells(S, rec, E, E + nmax, apex);
         at += 3 + (size_t)rec[2];
     }
     gr_free(S->ctx, E);

@@ -1,0 +1,125 @@
+/* test_sweep.c - gr_mesh_make on the must-show shapes for parameters away
+ * from the tests' usual ones, from a sweep of first heights and layer
+ * counts (issue 5: "the front must always close").  Each case here was
+ * refused before its fix:
+ * - the closed NACA wing (size 0.2) under thin layers (first height 1e-3,
+ *   3 layers; 2e-4, 2 layers): the front got stuck at the tips' corners,
+ *   where the cap over three ridges is about the layer height across and
+ *   ringed by the tents' needles ("the front keeps refining ... stopped"
+ *   after 41 k -> 177 k tetrahedra); the corners now get a cone;
+ * - the demo's half model (wing, pylon, nacelle on y = 0, surface 0.15)
+ *   with first height 5e-4 and 2 layers (its wing tip's corner).
+ * Checked: valid, every wall face with its full stack count, the front's
+ * tetrahedra 99% in [10, 160] degrees.  The smallest dihedral angle is
+ * printed, not required: under layers this thin for the surface the tents'
+ * grooves are left to the front and it fills them with splinters (0.6
+ * degrees at 2e-4 x 2 layers). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "harness.h"
+#include "graft.h"
+
+static int ts_shape(gr_ctx *ctx, const char *kind, int half, double size, gr_mesh *g)
+{
+    gr_shape_opts o;
+    memset(&o, 0, sizeof o);
+    o.half = half;
+    o.size = size;
+    gr_mesh_init(g);
+    return gr_shape_make(ctx, kind, &o, g);
+}
+
+/* Mesh g with p; checks that hold for any parameters.  Returns the smallest
+ * dihedral angle of the whole mesh's tetrahedra (-1 on failure). */
+static double ts_run(const char *name, const gr_mesh *g, const gr_vol_params *p)
+{
+    gr_ctx *ctx;
+    gr_mesh m;
+    gr_mesh_report r;
+    gr_check_report cr;
+    double dmin = -1;
+    int rc;
+    gr_ctx_create(&ctx);
+    gr_mesh_init(&m);
+    rc = gr_mesh_make(ctx, g, p, &m, &r);
+    GR_CHECK_OK(ctx, rc);
+    if (rc == GR_OK) {
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, NULL, &cr));
+        GR_CHECK(cr.valid);
+        GR_CHECK(m.ntet > 0);
+        GR_CHECK_EQ(r.layers.nlayers, p->layers);
+        GR_CHECK(cr.layers_min == p->layers);
+        GR_CHECK(r.tets.frac_10_160 >= 0.99);
+        dmin = cr.kind[GR_TET].dihedral_min;
+        printf("  %s: first height %g, %d layers: %d tets, front %.2f..%.2f (%.2f%% in [10, "
+               "160]), all tets from %.2f degrees; %d repairs\n",
+               name, p->first_height, (int)p->layers, (int)m.ntet, r.tets.min_dihedral,
+               r.tets.max_dihedral, 100 * r.tets.frac_10_160, dmin, (int)r.tets.nretries);
+    }
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+    return dmin;
+}
+
+static void ts_naca_params(gr_vol_params *p, double first, int layers)
+{
+    gr_vol_params_default(p);
+    p->surface_size = 0.2;
+    p->first_height = first;
+    p->layers = layers;
+    p->farfield = 2.0;
+    p->gradation = 1.5;
+}
+
+/* The tips' corners under thin layers (the total height 0.027 and 0.053 of
+ * the leading- and trailing-edge corners' ridge edges at 1e-3 x 3). */
+static void test_naca_thin_layers(void)
+{
+    gr_ctx *ctx;
+    gr_mesh g;
+    gr_vol_params p;
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, ts_shape(ctx, "naca", 2, 0.2, &g));
+    ts_naca_params(&p, 1e-3, 3);
+    GR_CHECK(ts_run("naca", &g, &p) >= 4.0); /* 5.00 measured */
+    ts_naca_params(&p, 2e-4, 2);
+    GR_CHECK(ts_run("naca", &g, &p) > 0);
+    ts_naca_params(&p, 5e-4, 4);
+    GR_CHECK(ts_run("naca", &g, &p) > 0);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
+/* The demo's half model (data/wbn-half.params) under thin layers. */
+static void test_wbn_thin_layers(void)
+{
+    gr_ctx *ctx;
+    gr_mesh g;
+    gr_vol_params p;
+    if (gr_test_quick()) {
+        gr_test_skip("quick run: the half model's 75 k tetrahedra are left to -O2");
+        return;
+    }
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, ts_shape(ctx, "wbn", 1, 0, &g));
+    gr_vol_params_default(&p);
+    p.first_height = 5e-4;
+    p.growth_ratio = 1.2;
+    p.layers = 2;
+    p.surface_size = 0.15;
+    p.gradation = 1.5;
+    p.farfield = 0.75;
+    p.sym_axis = 1;
+    p.sym_value = 0.0;
+    GR_CHECK(ts_run("wbn", &g, &p) >= 0);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
+int main(void)
+{
+    GR_RUN(test_naca_thin_layers);
+    GR_RUN(test_wbn_thin_layers);
+    return gr_test_end("test_sweep");
+}
