@@ -7,7 +7,9 @@
  * rate is also given per background facet.  Each case runs with both
  * triangulators: the remesher and the advancing front; the one graft
  * uses by default (gr_surf_opts.method 0, found by meshing a small case
- * with each) is named first and marked in its lines. */
+ * with each) is named first and marked in its lines.  Each line ends with
+ * a hash of the output (FNV-1a of its coordinates' and triangles' bytes)
+ * to tell a speed-up that changed the mesh. */
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -16,6 +18,24 @@
 static double bs_cpu(void)
 {
     return (double)clock() / CLOCKS_PER_SEC;
+}
+
+static unsigned long long bs_hash(const gr_mesh *m)
+{
+    const unsigned char *p[2];
+    size_t n[2], i;
+    unsigned long long h = 1469598103934665603ULL;
+    int k;
+    p[0] = (const unsigned char *)m->xyz;
+    n[0] = 3 * sizeof(double) * (size_t)m->nnode;
+    p[1] = (const unsigned char *)m->tri;
+    n[1] = 3 * sizeof(int32_t) * (size_t)m->ntri;
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < n[k]; i++) {
+            h ^= p[k][i];
+            h *= 1099511628211ULL;
+        }
+    return h;
 }
 
 /* Did method 0 mesh as `method` does (same nodes and triangles)? */
@@ -94,10 +114,11 @@ static void bs_case(gr_ctx *ctx, const char *kind, double bg_size, double h, int
         nx = -1;
     printf("surf %-7s %-6s%s background %7d facets, h %-7g -> %8d triangles in %6.2f s CPU: %7.0f "
            "triangles/s (target >= 50000), %7.0f background facets/s; %.0f x an octree build "
-           "of the output; min angle %.1f, q>=0.7 %.1f%%, %lld crossing triangle pairs\n",
+           "of the output; min angle %.1f, q>=0.7 %.1f%%, %lld crossing triangle pairs; hash "
+           "%016llx\n",
            kind, bs_name(method), method == dflt ? "*" : " ", bg.ntri, h, m.ntri, t1 - t0, m.ntri / (t1 - t0 + 1e-12),
            bg.ntri / (t1 - t0 + 1e-12), (t1 - t0) / (t2 - t1 + 1e-12), r.min_angle,
-           100 * r.q07_fraction, (long long)nx);
+           100 * r.q07_fraction, (long long)nx, bs_hash(&m));
     gr_mesh_free(ctx, &m);
     gr_mesh_free(ctx, &bg);
 }
