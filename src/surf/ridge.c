@@ -121,6 +121,10 @@ static int ridge_wedges(gr_ctx *ctx, gr_ridges *r, const gr_bg *bg, const int32_
     gr_vec ang, t;
     int32_t c, e;
     int rc;
+    /* freed below whatever failed first (eh was freed unset when the
+     * corner angles ran out of memory) */
+    memset(&eh, 0, sizeof eh);
+    memset(&ch, 0, sizeof ch);
     gr_vec_init(&ang, sizeof(double));
     gr_vec_init(&t, sizeof(double));
     rc = ridge_corner_angles(ctx, bg, &ch, &ang);

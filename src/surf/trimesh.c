@@ -408,11 +408,16 @@ static int tm_adjacent(tm_mesh *m, int32_t a, int32_t b)
 static void tm_wake(tm_mesh *m, int32_t v, int w, int32_t n)
 {
     int32_t i;
+    int k;
     TM_V(m, v)->calm = 0;
     for (i = 0; i < n; i++) {
         const int32_t *T = TM_T(m, TM_FAN(m, w, i));
         TM_D(m, TM_FAN(m, w, i)) = 1;
-        TM_V(m, T[0])->calm = TM_V(m, T[1])->calm = TM_V(m, T[2])->calm = 0;
+        /* after a collapse the fan holds its removed facets (node 0 is
+         * -1): no write before the node array (ASan found it) */
+        for (k = 0; k < 3; k++)
+            if (T[k] >= 0)
+                TM_V(m, T[k])->calm = 0;
     }
 }
 

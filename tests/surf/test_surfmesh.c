@@ -771,6 +771,67 @@ static void test_real_stl(void)
     gr_ctx_destroy(ctx);
 }
 
+/* gr_surf_mesh on a box (ridges, corners, six patches) and a sphere (one
+ * patch), both methods, through an allocator that fails each allocation
+ * in turn after the background is made: an error or a mesh, never a
+ * crash or a leak (ASan in make check).  The ridge wedges freed an unset
+ * hash when the corner angles ran out of memory. */
+static long sm_fail_at, sm_calls;
+static void *sm_failing(void *user, void *ptr, size_t size)
+{
+    (void)user;
+    if (size == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (++sm_calls == sm_fail_at)
+        return NULL;
+    return realloc(ptr, size);
+}
+
+static void test_alloc_failure(void)
+{
+    static const char *kinds[2] = {"box", "sphere"};
+    int k, method, nbad = 0, nfailed = 0;
+    for (k = 0; k < 2; k++)
+        for (method = GR_SURF_REMESH; method <= GR_SURF_FRONT; method++) {
+            long n;
+            for (n = 1;; n++) {
+                gr_ctx *ctx;
+                gr_shape_opts so;
+                gr_surf_opts o;
+                gr_mesh bg, m;
+                int rc;
+                sm_fail_at = 0;
+                sm_calls = 0;
+                gr_ctx_create_with(&ctx, sm_failing, NULL);
+                memset(&so, 0, sizeof so);
+                so.size = 0.15;
+                if (gr_shape_make(ctx, kinds[k], &so, &bg) != GR_OK) {
+                    nbad++;
+                    gr_ctx_destroy(ctx);
+                    break;
+                }
+                memset(&o, 0, sizeof o);
+                o.size = 0.3;
+                o.method = method;
+                sm_fail_at = sm_calls + n;
+                gr_mesh_init(&m);
+                rc = gr_surf_mesh(ctx, &bg, &o, &m, NULL);
+                if (rc != GR_OK && rc != GR_ENOMEM)
+                    nbad++;
+                nfailed += rc != GR_OK;
+                gr_mesh_free(ctx, &m);
+                gr_mesh_free(ctx, &bg);
+                gr_ctx_destroy(ctx);
+                if (sm_calls < sm_fail_at) /* past the last allocation */
+                    break;
+            }
+        }
+    GR_CHECK_EQ(nbad, 0);
+    GR_CHECK(nfailed > 0);
+}
+
 int main(void)
 {
     GR_RUN(test_box);
@@ -780,5 +841,6 @@ int main(void)
     GR_RUN(test_shapes);
     GR_RUN(test_thin_trailing_edge);
     GR_RUN(test_real_stl);
+    GR_RUN(test_alloc_failure);
     return gr_test_end("test_surfmesh");
 }
