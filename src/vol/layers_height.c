@@ -703,12 +703,16 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         }
         rc = gr_error(S->ctx, GR_EFAIL,
                       "layers: %d columns still fold or cross after %d repairs, e.g. at wall "
-                      "node %d (%g,%g,%g)%s",
+                      "node %d (%g,%g,%g)%s%s",
                       (int)nbad, LAY_MAXIT, (int)S->col_node[c], S->x[3 * S->col_node[c]],
                       S->x[3 * S->col_node[c] + 1], S->x[3 * S->col_node[c] + 2],
                       lay_pinned(S, c) >= 0 ? ", a prescribed column (the cells beside it "
                                               "fold however the free columns are lowered)"
-                                            : "");
+                                            : "",
+                      ninv > 0 ? "; cells there stay inverted however low the layers: their "
+                                 "marching directions, not the heights (another convex_angle "
+                                 "changes which ridges get fans)"
+                               : "");
     }
     if (!rc) {
         lay_figures(S, nreduced, fh_ok);

@@ -117,9 +117,44 @@ static void test_wbn_thin_layers(void)
     gr_ctx_destroy(ctx);
 }
 
+/* The half model at convex_angle 90: a fan prism at the wing tip (ridge
+ * edge 56-70) is inverted at any height, so the height repairs cannot end
+ * well: the refusal says it is the marching directions, and what changes
+ * them (convex 75 and 95 mesh). */
+static void test_wbn_convex90_refused(void)
+{
+    gr_ctx *ctx;
+    gr_mesh g, m;
+    gr_vol_params p;
+    gr_mesh_report r;
+    if (gr_test_quick()) {
+        gr_test_skip("quick run: 5 s of height repairs are left to -O2");
+        return;
+    }
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, ts_shape(ctx, "wbn", 1, 0, &g));
+    gr_vol_params_default(&p);
+    p.first_height = 1e-3;
+    p.layers = 4;
+    p.surface_size = 0.15;
+    p.gradation = 1.5;
+    p.farfield = 0.75;
+    p.sym_axis = 1;
+    p.convex_angle = 90;
+    gr_mesh_init(&m);
+    GR_CHECK_EQ(gr_mesh_make(ctx, &g, &p, &m, &r), GR_EFAIL);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "still fold") != NULL);
+    GR_CHECK(strstr(gr_ctx_message(ctx), "convex_angle") != NULL);
+    printf("  %s\n", gr_ctx_message(ctx));
+    gr_mesh_free(ctx, &m);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     GR_RUN(test_naca_thin_layers);
     GR_RUN(test_wbn_thin_layers);
+    GR_RUN(test_wbn_convex90_refused);
     return gr_test_end("test_sweep");
 }
