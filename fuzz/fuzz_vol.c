@@ -64,6 +64,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "graft.h"
+#include "../tests/vol/tet_faces.h"
 
 #define FZV_MAXT 2048
 #define FZV_GRIDN 32
@@ -247,54 +248,12 @@ static int fzv_finite(const double *xyz, int32_t n)
     return 1;
 }
 
-static int fzv_cmp3(const void *x, const void *y)
-{
-    const int32_t *a = (const int32_t *)x, *b = (const int32_t *)y;
-    int k;
-    for (k = 0; k < 3; k++)
-        if (a[k] != b[k])
-            return (a[k] > b[k]) - (a[k] < b[k]);
-    return 0;
-}
-
-static void fzv_sort3(int32_t *f)
-{
-    int32_t x;
-    if (f[0] > f[1])
-        x = f[0], f[0] = f[1], f[1] = x;
-    if (f[1] > f[2])
-        x = f[1], f[1] = f[2], f[2] = x;
-    if (f[0] > f[1])
-        x = f[0], f[0] = f[1], f[1] = x;
-}
-
 /* Every input triangle a face of exactly one tetrahedron? */
 static void fzv_faces(const gr_mesh *s, const gr_mesh *m)
 {
-    static const int fv[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-    size_t nf = 4 * (size_t)m->ntet, i;
-    int32_t *f = (int32_t *)malloc(3 * nf * sizeof(int32_t)), t;
-    int k;
-    if (!f)
-        return;
-    for (i = 0; i < nf; i++)
-        for (k = 0; k < 3; k++)
-            f[3 * i + k] = m->tet[4 * (i / 4) + fv[i % 4][k]];
-    for (i = 0; i < nf; i++)
-        fzv_sort3(f + 3 * i);
-    qsort(f, nf, 3 * sizeof(int32_t), fzv_cmp3);
-    for (t = 0; t < s->ntri; t++) {
-        int32_t key[3], *hit;
-        memcpy(key, s->tri + 3 * t, sizeof key);
-        fzv_sort3(key);
-        hit = (int32_t *)bsearch(key, f, nf, 3 * sizeof(int32_t), fzv_cmp3);
-        if (!hit)
-            abort(); /* a boundary triangle no tetrahedron has */
-        if ((hit > f && fzv_cmp3(hit - 3, key) == 0) ||
-            (hit + 3 < f + 3 * nf && fzv_cmp3(hit + 3, key) == 0))
-            abort(); /* a boundary triangle of two tetrahedra */
-    }
-    free(f);
+    long bad = tf_boundary_misses(s, m);
+    if (bad > 0)
+        abort(); /* a boundary triangle of no tetrahedron, or of two */
 }
 
 /* Input nodes no input triangle uses (they may stay orphans). */

@@ -521,6 +521,17 @@ static int lay_tents(lay_state *S)
     return GR_OK;
 }
 
+/* An apex p over the fan-top centre c stays on c's side of the symmetry
+ * plane, at least half as far from it. */
+static void lay_apex_keep_side(const lay_state *S, const double c[3], double p[3])
+{
+    if (S->sym_axis >= 0) {
+        double sc = c[S->sym_axis] - S->sym_value, sp = p[S->sym_axis] - S->sym_value;
+        if (sc * sp <= 0 || fabs(sp) < 0.5 * fabs(sc))
+            p[S->sym_axis] = S->sym_value + 0.5 * sc;
+    }
+}
+
 /* A corner's cone apex: above the middle of its cap's top along the
  * centre column, tent_h times the mean length of the corner's ridge edges
  * above the highest top node of the cap. */
@@ -544,11 +555,7 @@ static void lay_place_cone(lay_state *S, int32_t t)
     p = S->xyz + 3 * (size_t)lay_apex(S, t);
     for (q = 0; q < 3; q++)
         p[q] = c[q] + up * d[q];
-    if (S->sym_axis >= 0) {
-        double sc = c[S->sym_axis] - S->sym_value, sp = p[S->sym_axis] - S->sym_value;
-        if (sc * sp <= 0 || fabs(sp) < 0.5 * fabs(sc))
-            p[S->sym_axis] = S->sym_value + 0.5 * sc;
-    }
+    lay_apex_keep_side(S, c, p);
 }
 
 /* Each apex above the middle of its fan's top, along the fan's mean
@@ -587,11 +594,7 @@ void lay_place_tents(lay_state *S)
         p = S->xyz + 3 * (size_t)lay_apex(S, t);
         for (q = 0; q < 3; q++)
             p[q] = c[q] + up * d[q];
-        if (S->sym_axis >= 0) {
-            double sc = c[S->sym_axis] - S->sym_value, sp = p[S->sym_axis] - S->sym_value;
-            if (sc * sp <= 0 || fabs(sp) < 0.5 * fabs(sc))
-                p[S->sym_axis] = S->sym_value + 0.5 * sc;
-        }
+        lay_apex_keep_side(S, c, p);
     }
 }
 

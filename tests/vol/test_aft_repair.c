@@ -20,6 +20,7 @@
 #include "graft.h"
 #include "harness.h"
 #include "vol/aft.h"
+#include "vol/tet_faces.h"
 
 static gr_ctx *ctx;
 
@@ -138,58 +139,14 @@ static double tr_lin_fn(void *user, const double p[3])
     return s->h * (1 + s->slope * sqrt(dx * dx + dy * dy + dz * dz));
 }
 
-static int tr_cmp3(const void *x, const void *y)
-{
-    const int32_t *a = (const int32_t *)x, *b = (const int32_t *)y;
-    int k;
-    for (k = 0; k < 3; k++)
-        if (a[k] != b[k])
-            return (a[k] > b[k]) - (a[k] < b[k]);
-    return 0;
-}
-
-static void tr_sort3(int32_t *f)
-{
-    int32_t x;
-    if (f[0] > f[1])
-        x = f[0], f[0] = f[1], f[1] = x;
-    if (f[1] > f[2])
-        x = f[1], f[1] = f[2], f[2] = x;
-    if (f[0] > f[1])
-        x = f[0], f[0] = f[1], f[1] = x;
-}
-
 /* Each boundary triangle a face of exactly one tetrahedron; the check's
  * verdict on the tets with the boundary as a wall. */
 static void tr_check_fill(const gr_mesh *s, const gr_mesh *m)
 {
-    static const int fv[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-    size_t nf = 4 * (size_t)m->ntet, i;
-    int32_t *f = (int32_t *)malloc(3 * nf * sizeof(int32_t)), t, bad = 0;
     gr_check_report cr;
     gr_check_opts co;
     gr_mesh full;
-    int k;
-    GR_CHECK(f != NULL);
-    if (!f)
-        return;
-    for (i = 0; i < nf; i++) {
-        for (k = 0; k < 3; k++)
-            f[3 * i + k] = m->tet[4 * (i / 4) + fv[i % 4][k]];
-        tr_sort3(f + 3 * i);
-    }
-    qsort(f, nf, 3 * sizeof(int32_t), tr_cmp3);
-    for (t = 0; t < s->ntri; t++) {
-        int32_t key[3], *hit;
-        memcpy(key, s->tri + 3 * t, sizeof key);
-        tr_sort3(key);
-        hit = (int32_t *)bsearch(key, f, nf, 3 * sizeof(int32_t), tr_cmp3);
-        if (!hit || (hit > f && tr_cmp3(hit - 3, key) == 0) ||
-            (hit + 3 < f + 3 * nf && tr_cmp3(hit + 3, key) == 0))
-            bad++;
-    }
-    free(f);
-    GR_CHECK_EQ(bad, 0);
+    GR_CHECK_EQ(tf_boundary_misses(s, m), 0);
     GR_CHECK(memcmp(m->xyz, s->xyz, 3 * sizeof(double) * (size_t)s->nnode) == 0);
     full = *m;
     full.ntri = s->ntri;
