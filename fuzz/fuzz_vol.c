@@ -64,7 +64,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "graft.h"
-#include "../tests/vol/tet_faces.h"
+#include "../tests/vol/fill_util.h"
 
 #define FZV_MAXT 2048
 #define FZV_GRIDN 32
@@ -79,18 +79,6 @@ typedef struct fzv_in {
 static int fzv_byte(const fzv_in *in, size_t i)
 {
     return i < in->size ? in->data[i] : 0;
-}
-
-/* Linear size field about a centre. */
-typedef struct fzv_size {
-    double c[3], h, slope;
-} fzv_size;
-
-static double fzv_size_fn(void *user, const double p[3])
-{
-    const fzv_size *s = (const fzv_size *)user;
-    double dx = p[0] - s->c[0], dy = p[1] - s->c[1], dz = p[2] - s->c[2];
-    return s->h * (1 + s->slope * sqrt(dx * dx + dy * dy + dz * dz));
 }
 
 /* Append src (with its zones) to dst; flip reverses src's facets. */
@@ -352,7 +340,7 @@ static void fzv_check_pipeline(gr_ctx *ctx, const gr_mesh *m)
 }
 
 static void fzv_fill_opts(const fzv_in *in, const gr_mesh *s, double h, gr_tet_opts *o,
-                          fzv_size *sz)
+                          tf_lin *sz)
 {
     int b;
     memset(o, 0, sizeof *o);
@@ -365,7 +353,7 @@ static void fzv_fill_opts(const fzv_in *in, const gr_mesh *s, double h, gr_tet_o
         memcpy(sz->c, s->xyz, sizeof sz->c);
         sz->h = h * (4 + b % 16) / 8.0;
         sz->slope = (b >> 4) / 4.0;
-        o->size = fzv_size_fn;
+        o->size = tf_lin_fn;
         o->size_user = sz;
     }
 }
@@ -427,7 +415,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fzv_in in;
     gr_ctx *ctx;
     gr_mesh s, m;
-    fzv_size sz;
+    tf_lin sz;
     double h = 1, scale;
     size_t at = 12;
     int pipeline, bad, rc;

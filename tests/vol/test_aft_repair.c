@@ -20,7 +20,7 @@
 #include "graft.h"
 #include "harness.h"
 #include "vol/aft.h"
-#include "vol/tet_faces.h"
+#include "vol/fill_util.h"
 
 static gr_ctx *ctx;
 
@@ -128,17 +128,6 @@ static void test_repair_stuck_plate(void)
     gr_mesh_free(ctx, &s);
 }
 
-typedef struct tr_lin {
-    double c[3], h, slope;
-} tr_lin;
-
-static double tr_lin_fn(void *user, const double p[3])
-{
-    const tr_lin *s = (const tr_lin *)user;
-    double dx = p[0] - s->c[0], dy = p[1] - s->c[1], dz = p[2] - s->c[2];
-    return s->h * (1 + s->slope * sqrt(dx * dx + dy * dy + dz * dz));
-}
-
 /* Each boundary triangle a face of exactly one tetrahedron; the check's
  * verdict on the tets with the boundary as a wall. */
 static void tr_check_fill(const gr_mesh *s, const gr_mesh *m)
@@ -186,7 +175,7 @@ static void tr_fill(const char *name, gr_mesh *s, const gr_tet_opts *o)
 static void test_fill_thin(void)
 {
     gr_tet_opts o;
-    tr_lin sz;
+    tf_lin sz;
     gr_mesh s;
     memset(&o, 0, sizeof o);
     tr_shape("plate", 2, 0.0125, &s); /* fill_plate_thin */
@@ -196,7 +185,7 @@ static void test_fill_thin(void)
     memcpy(sz.c, s.xyz, sizeof sz.c);
     sz.h = 0.2 * 13 / 8.0;
     sz.slope = 1.25;
-    o.size = tr_lin_fn;
+    o.size = tf_lin_fn;
     o.size_user = &sz;
     tr_fill("naca n 5, size function", &s, &o);
     gr_mesh_free(ctx, &s);

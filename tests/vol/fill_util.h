@@ -1,8 +1,10 @@
-/* tet_faces.h - shared by the fill tests and fuzz/fuzz_vol.c: does every
- * boundary triangle of a surface bound exactly one tetrahedron of a fill? */
-#ifndef GR_TEST_TET_FACES_H
-#define GR_TEST_TET_FACES_H
+/* fill_util.h - shared by the fill tests and fuzz/fuzz_vol.c: does every
+ * boundary triangle of a surface bound exactly one tetrahedron of a fill,
+ * and a linear size field about a centre. */
+#ifndef GR_TEST_FILL_UTIL_H
+#define GR_TEST_FILL_UTIL_H
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,6 +59,18 @@ static long tf_boundary_misses(const gr_mesh *s, const gr_mesh *m)
     }
     free(f);
     return bad;
+}
+
+/* Size h (1 + slope |p - c|): a gr_size_fn with a tf_lin as user. */
+typedef struct tf_lin {
+    double c[3], h, slope;
+} tf_lin;
+
+static double tf_lin_fn(void *user, const double p[3])
+{
+    const tf_lin *s = (const tf_lin *)user;
+    double dx = p[0] - s->c[0], dy = p[1] - s->c[1], dz = p[2] - s->c[2];
+    return s->h * (1 + s->slope * sqrt(dx * dx + dy * dy + dz * dz));
 }
 
 #endif
