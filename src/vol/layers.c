@@ -736,6 +736,17 @@ static void lay_reset(lay_state *S)
         S->col_T[c] = S->total;
 }
 
+/* The build refused: log why and what changes (the caller has set it),
+ * and build again from the same columns. */
+static int lay_rebuild(lay_state *S, const char *again, int32_t *nred, double *fh_ok, double *jr)
+{
+    gr_log(S->ctx, GR_LOG_INFO, "layers: %s; again %s", gr_ctx_message(S->ctx), again);
+    lay_reset(S);
+    gr_free(S->ctx, S->col_fix);
+    S->col_fix = NULL;
+    return lay_build(S, nred, fh_ok, jr);
+}
+
 /* Layers on a wall that crosses itself (interpenetrating parts not yet
  * joined by a Boolean) can never be valid: say so up front. */
 static int lay_check_crossing(lay_state *S, const gr_mesh *wall)
@@ -890,23 +901,13 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
     if (rc == GR_EFAIL && lay_turned_end_fans(&S)) {
         /* fans turned about the ridge next to a ridge end may fold the
          * taper's cells where the plain ones do not */
-        gr_log(ctx, GR_LOG_INFO, "layers: %s; again with plain fans next to ridge ends",
-               gr_ctx_message(ctx));
-        lay_reset(&S);
         S.plain_end_fans = 1;
-        gr_free(ctx, S.col_fix);
-        S.col_fix = NULL;
-        rc = lay_build(&S, &nred, &fh_ok, &jr);
+        rc = lay_rebuild(&S, "with plain fans next to ridge ends", &nred, &fh_ok, &jr);
     }
     if (rc == GR_EFAIL) {
         /* the fitted directions may cross where the plain ones do not */
-        gr_log(ctx, GR_LOG_INFO, "layers: %s; again without the first-height fit",
-               gr_ctx_message(ctx));
-        lay_reset(&S);
         S.no_fit = 1;
-        gr_free(ctx, S.col_fix);
-        S.col_fix = NULL;
-        rc = lay_build(&S, &nred, &fh_ok, &jr);
+        rc = lay_rebuild(&S, "without the first-height fit", &nred, &fh_ok, &jr);
     }
     if (!rc)
         rc = lay_fill_grooves(&S);
