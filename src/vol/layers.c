@@ -740,7 +740,8 @@ static void lay_reset(lay_state *S)
  * and build again from the same columns. */
 static int lay_rebuild(lay_state *S, const char *again, int32_t *nred, double *fh_ok, double *jr)
 {
-    gr_log(S->ctx, GR_LOG_INFO, "layers: %s; again %s", gr_ctx_message(S->ctx), again);
+    /* the message names its stage already ("layers: ...") */
+    gr_log(S->ctx, GR_LOG_INFO, "%s; again %s", gr_ctx_message(S->ctx), again);
     lay_reset(S);
     gr_free(S->ctx, S->col_fix);
     S->col_fix = NULL;
