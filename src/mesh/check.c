@@ -39,6 +39,7 @@
 #include "geom/measure.h"
 #include "mesh/adjacency.h"
 #include "mesh/mesh.h"
+#include "mesh/pairs.h"
 #include "mesh/validate.h"
 
 #if defined(__unix__) || defined(__APPLE__)
@@ -871,14 +872,14 @@ static void chk_cross_pair(void *user, int32_t t, int32_t u)
 }
 
 /* Triangle pairs that meet other than at shared nodes and edges (exact,
- * gr_surface_crossing_pairs), told apart by whether the two lie in one
+ * gr_tri_crossings: gr_surface_intersections' pairs by a grid), told apart by whether the two lie in one
  * connected part (faces joined through shared nodes). */
 static int chk_surf_crossings(const chk_state *S, chk_acc *a)
 {
     const gr_mesh *m = S->m;
     chk_cross c;
-    int64_t n;
-    int32_t v, fa, fb;
+    gr_xcount x;
+    int32_t v;
     int rc;
     if (m->ntri < 2)
         return GR_OK;
@@ -893,7 +894,7 @@ static int chk_surf_crossings(const chk_state *S, chk_acc *a)
         chk_part_join(c.part, m->tri + 3 * (size_t)v, 3);
     for (v = 0; v < m->nquad; v++)
         chk_part_join(c.part, m->quad + 4 * (size_t)v, 4);
-    rc = gr_surface_crossing_pairs(S->ctx, m, chk_cross_pair, &c, &n, &fa, &fb);
+    rc = gr_tri_crossings(S->ctx, m->xyz, m->tri, m->ntri, chk_cross_pair, &c, &x);
     gr_free(S->ctx, c.part);
     return rc;
 }

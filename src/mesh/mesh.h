@@ -24,10 +24,5 @@ int gr_mesh_fill_zones(gr_ctx *ctx, gr_mesh *m);
  * nodes (exact; a shared edge counts only as a coplanar fold)?  The pair
  * test of gr_surface_intersections (mesh/selfisect.c). */
 int gr_tri_pair_improper(const double *xyz, const int32_t A[3], const int32_t B[3]);
-/* gr_surface_intersections that also hands each crossing pair (a < b,
- * 0-based triangles) to pair, which may be NULL. */
-int gr_surface_crossing_pairs(gr_ctx *ctx, const gr_mesh *m,
-                              void (*pair)(void *user, int32_t a, int32_t b), void *user,
-                              int64_t *count, int32_t *first_a, int32_t *first_b);
 
 #endif

@@ -18,8 +18,6 @@ typedef struct si_ctx {
     int32_t t;
     int64_t count;
     int32_t first_a, first_b;
-    void (*pair)(void *user, int32_t a, int32_t b); /* each crossing pair, or NULL */
-    void *user;
 } si_ctx;
 
 /* Do triangles A and B (node ids into xyz) meet anywhere but at their
@@ -111,15 +109,12 @@ static int si_visit(void *user, int32_t u)
             c->first_a = c->t;
             c->first_b = u;
         }
-        if (c->pair)
-            c->pair(c->user, c->t, u);
     }
     return 0;
 }
 
-int gr_surface_crossing_pairs(gr_ctx *ctx, const gr_mesh *m,
-                              void (*pair)(void *user, int32_t a, int32_t b), void *user,
-                              int64_t *count, int32_t *first_a, int32_t *first_b)
+int gr_surface_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *count, int32_t *first_a,
+                             int32_t *first_b)
 {
     gr_octree *tree;
     si_ctx c;
@@ -132,8 +127,6 @@ int gr_surface_crossing_pairs(gr_ctx *ctx, const gr_mesh *m,
     memset(&c, 0, sizeof c);
     c.m = m;
     c.first_a = c.first_b = -1;
-    c.pair = pair;
-    c.user = user;
     for (t = 0; t < m->ntri; t++) {
         double lo[3], hi[3];
         int k, j;
@@ -153,12 +146,6 @@ int gr_surface_crossing_pairs(gr_ctx *ctx, const gr_mesh *m,
     *first_a = c.first_a;
     *first_b = c.first_b;
     return GR_OK;
-}
-
-int gr_surface_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *count, int32_t *first_a,
-                             int32_t *first_b)
-{
-    return gr_surface_crossing_pairs(ctx, m, NULL, NULL, count, first_a, first_b);
 }
 
 /* ---- tolerance merge ---- */

@@ -8,8 +8,8 @@
 #define GR_SURF_FRONT_H
 
 #include "graft.h"
+#include "mesh/pairs.h"
 #include "surf/bg.h"
-#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 

@@ -7,10 +7,10 @@
 #include <string.h>
 #include "core/ctx.h"
 #include "geom/measure.h"
+#include "mesh/pairs.h"
 #include "mesh/validate.h"
 #include "surf/bg.h"
 #include "surf/front.h"
-#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 #include "surf/trimesh.h"
@@ -131,42 +131,6 @@ static int surf_check_output(gr_ctx *ctx, const gr_mesh *m)
     return GR_OK;
 }
 
-/* The warning's count: the pairs of gr_surface_intersections, by
- * gr_tri_box_pairs' grid (its octree cost more than the front's whole
- * meshing of a coarse output); the first pair is the lowest. */
-typedef struct surf_xcount {
-    const gr_mesh *m;
-    int64_t n;
-    int32_t a, b;
-} surf_xcount;
-
-static int surf_count_pair(void *user, int32_t a, int32_t b)
-{
-    surf_xcount *c = (surf_xcount *)user;
-    if (!gr_tri_pair_crosses(c->m->xyz, c->m->tri + 3 * (size_t)a, c->m->tri + 3 * (size_t)b))
-        return 0;
-    if (c->n++ == 0 || a < c->a || (a == c->a && b < c->b)) {
-        c->a = a;
-        c->b = b;
-    }
-    return 0;
-}
-
-static int surf_intersections(gr_ctx *ctx, const gr_mesh *m, int64_t *nx, int32_t *fa,
-                              int32_t *fb)
-{
-    surf_xcount c;
-    int rc;
-    c.m = m;
-    c.n = 0;
-    c.a = c.b = -1;
-    rc = gr_tri_box_pairs(ctx, m->xyz, m->tri, m->ntri, surf_count_pair, &c);
-    *nx = c.n;
-    *fa = c.a;
-    *fb = c.b;
-    return rc;
-}
-
 /* known: out's pairs as the front's polishing counted them (n = -1: not
  * counted; NULL: out moved since). */
 static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mesh *out,
@@ -182,7 +146,13 @@ static int surf_warn_intersections(gr_ctx *ctx, const gr_mesh *bgm, const gr_mes
         a = known->a;
         b = known->b;
     } else {
-        GR_TRY(surf_intersections(ctx, m, &nx, &a, &b));
+        /* gr_tri_box_pairs' grid: its octree cost more than the front's
+         * whole meshing of a coarse output */
+        gr_xcount x;
+        GR_TRY(gr_tri_crossings(ctx, m->xyz, m->tri, m->ntri, NULL, NULL, &x));
+        nx = x.n;
+        a = x.a;
+        b = x.b;
     }
     if (nx <= 0)
         return GR_OK;

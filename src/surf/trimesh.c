@@ -34,7 +34,7 @@
 #include "core/array.h"
 #include "core/ctx.h"
 #include "core/hash.h"
-#include "surf/pairs.h"
+#include "mesh/pairs.h"
 
 typedef struct tm_vert {
     double x[3];

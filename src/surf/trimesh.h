@@ -7,8 +7,8 @@
 #define GR_SURF_TRIMESH_H
 
 #include "graft.h"
+#include "mesh/pairs.h"
 #include "surf/bg.h"
-#include "surf/pairs.h"
 #include "surf/ridge.h"
 #include "surf/size.h"
 

@@ -9,7 +9,7 @@
 #include "core/ctx.h"
 #include "geom/measure.h"
 #include "mesh/mesh.h"
-#include "surf/pairs.h"
+#include "mesh/pairs.h"
 
 #define AFT_ROUNDS 40      /* repair rounds before giving up */
 #define AFT_STAR_ROUND 0   /* star fill tried from this round on */
@@ -120,7 +120,7 @@ static int aft_check_closed(gr_ctx *ctx, const double *xyz, const int32_t *tri, 
  * 0 .. nchecked - 1 are known not to cross each other (the caller has
  * tested them): only pairs with a triangle from nchecked on are tested,
  * against a tree over those alone.  With nchecked 0 every pair whose
- * boxes meet is, once, from surf/pairs.c's grid (the pairs and the count
+ * boxes meet is, once, from mesh/pairs.c's grid (the pairs and the count
  * of gr_surface_intersections, at a fraction of its octree's cost). */
 typedef struct aft_cross {
     const double *xyz;

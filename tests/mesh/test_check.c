@@ -734,6 +734,91 @@ static void test_surface_crossings(void)
     gr_ctx_destroy(ctx);
 }
 
+/* A latitude-longitude sphere of radius r about c into m (its nodes and
+ * triangles appended, outward), nu x nv cells. */
+static void add_uv_sphere(gr_ctx *ctx, gr_mesh *m, const double *c, double r, int nu, int nv)
+{
+    int32_t base = m->nnode, i, j, nn = 2 + nu * (nv - 1), nt = 2 * nu * (nv - 1), t;
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->xyz, 3 * (size_t)(base + nn), sizeof(double)));
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->tri, 3 * (size_t)(m->ntri + nt), sizeof(int32_t)));
+    GR_CHECK_OK(ctx, gr_realloc(ctx, (void **)&m->tri_zone, (size_t)(m->ntri + nt), sizeof(int32_t)));
+    for (j = 0; j < 2; j++) {
+        double *x = m->xyz + 3 * (size_t)(base + j);
+        x[0] = c[0];
+        x[1] = c[1];
+        x[2] = c[2] + (j ? -r : r);
+    }
+    for (j = 1; j < nv; j++)
+        for (i = 0; i < nu; i++) {
+            double th = 3.141592653589793 * j / nv, ph = 2 * 3.141592653589793 * i / nu;
+            double *x = m->xyz + 3 * (size_t)(base + 2 + (j - 1) * nu + i);
+            x[0] = c[0] + r * sin(th) * cos(ph);
+            x[1] = c[1] + r * sin(th) * sin(ph);
+            x[2] = c[2] + r * cos(th);
+        }
+    t = m->ntri;
+#define UV(j, i) (base + 2 + ((j) - 1) * nu + ((i) % nu))
+    for (i = 0; i < nu; i++) {
+        int32_t *a = m->tri + 3 * (size_t)t++, *b = m->tri + 3 * (size_t)t++;
+        a[0] = base;
+        a[1] = UV(1, i);
+        a[2] = UV(1, i + 1);
+        b[0] = base + 1;
+        b[1] = UV(nv - 1, i + 1);
+        b[2] = UV(nv - 1, i);
+        for (j = 1; j + 1 < nv; j++) {
+            int32_t *p = m->tri + 3 * (size_t)t++, *q = m->tri + 3 * (size_t)t++;
+            p[0] = UV(j, i);
+            p[1] = UV(j + 1, i);
+            p[2] = UV(j + 1, i + 1);
+            q[0] = UV(j, i);
+            q[1] = UV(j + 1, i + 1);
+            q[2] = UV(j, i + 1);
+        }
+    }
+#undef UV
+    for (i = m->ntri; i < t; i++)
+        m->tri_zone[i] = 1;
+    m->nnode = base + nn;
+    m->ntri = t;
+}
+
+/* Many crossings: two overlapping spheres (another part: overlaps) and a
+ * node of the first pushed through its far side (its own part:
+ * crossings).  gr_mesh_check's grid search counts every pair the octree
+ * scan of gr_surface_intersections finds, on one and two threads. */
+static void test_surface_crossings_many(void)
+{
+    static const double c0[3] = {0, 0, 0}, c1[3] = {0.9, 0.13, 0.07};
+    gr_ctx *ctx;
+    gr_mesh m;
+    gr_check_report r;
+    gr_check_opts o;
+    int64_t n;
+    int32_t fa, fb;
+    int th;
+    gr_ctx_create(&ctx);
+    gr_mesh_init(&m);
+    add_uv_sphere(ctx, &m, c0, 1.0, 40, 21);
+    add_uv_sphere(ctx, &m, c1, 0.7, 33, 17);
+    gr_mesh_add_zone(ctx, &m, 1, GR_BC_WALL, "body");
+    m.xyz[3 * 50 + 0] *= -1.6;
+    m.xyz[3 * 50 + 1] *= -1.6;
+    GR_CHECK_OK(ctx, gr_surface_intersections(ctx, &m, &n, &fa, &fb));
+    GR_CHECK(n > 100);
+    for (th = 1; th <= 2; th++) {
+        memset(&o, 0, sizeof o);
+        o.nthread = th;
+        GR_CHECK_OK(ctx, gr_mesh_check(ctx, &m, &o, &r));
+        GR_CHECK(r.issue[GR_ISSUE_SURF_CROSSING] > 0);
+        GR_CHECK(r.issue[GR_ISSUE_SURF_OVERLAP] > 0);
+        GR_CHECK_EQ(r.issue[GR_ISSUE_SURF_CROSSING] + r.issue[GR_ISSUE_SURF_OVERLAP], n);
+        GR_CHECK_EQ(r.valid, 0);
+    }
+    gr_mesh_free(ctx, &m);
+    gr_ctx_destroy(ctx);
+}
+
 static void test_high_valence(void)
 {
     gr_ctx *ctx;
@@ -906,6 +991,7 @@ int main(void)
     GR_RUN(test_angle_counts);
     GR_RUN(test_surface);
     GR_RUN(test_surface_crossings);
+    GR_RUN(test_surface_crossings_many);
     GR_RUN(test_high_valence);
     GR_RUN(test_bad_input);
     GR_RUN(test_alloc_failures);

@@ -8,7 +8,7 @@
 #include "harness.h"
 #include "graft.h"
 #include "mesh/mesh.h"
-#include "surf/pairs.h"
+#include "mesh/pairs.h"
 
 #define TP_N 300
 

@@ -8,7 +8,7 @@
  * at the first box that starts beyond its own.  On a uniform surface the grid costs a fifth of the octree's build and
  * queries (the bench_surf coarsening sphere's 18 k triangles: ~40 M
  * instructions against ~120 M). */
-#include "surf/pairs.h"
+#include "mesh/pairs.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -488,4 +488,44 @@ int gr_tri_pair_crosses(const double *xyz, const int32_t A[3], const int32_t B[3
             return 0;
     }
     return gr_tri_pair_improper(xyz, A, B);
+}
+
+/* ---- crossing pairs ---- */
+
+typedef struct pr_cross {
+    const double *xyz;
+    const int32_t *tri;
+    void (*pair)(void *user, int32_t a, int32_t b);
+    void *user;
+    gr_xcount *out;
+} pr_cross;
+
+static int pr_cross_visit(void *user, int32_t a, int32_t b)
+{
+    pr_cross *c = (pr_cross *)user;
+    gr_xcount *x = c->out;
+    if (!gr_tri_pair_crosses(c->xyz, c->tri + 3 * (size_t)a, c->tri + 3 * (size_t)b))
+        return 0;
+    if (x->n++ == 0 || a < x->a || (a == x->a && b < x->b)) {
+        x->a = a;
+        x->b = b;
+    }
+    if (c->pair)
+        c->pair(c->user, a, b);
+    return 0;
+}
+
+int gr_tri_crossings(gr_ctx *ctx, const double *xyz, const int32_t *tri, int32_t ntri,
+                     void (*pair)(void *user, int32_t a, int32_t b), void *user,
+                     gr_xcount *out)
+{
+    pr_cross c;
+    c.xyz = xyz;
+    c.tri = tri;
+    c.pair = pair;
+    c.user = user;
+    c.out = out;
+    out->n = 0;
+    out->a = out->b = -1;
+    return gr_tri_box_pairs(ctx, xyz, tri, ntri, pr_cross_visit, &c);
 }
