@@ -700,9 +700,19 @@ static int lay_ridge_tangents(lay_state *S)
             u[k] = xb[k] - xa[k];
         lay_vec3_unit(u);
         for (q = 0; q < 2; q++) {
-            double *t = S->ridge_t + 4 * S->edge[2 * e + q];
-            /* the second edge at a node joins the first's sense */
-            double sg = t[0] * u[0] + t[1] * u[1] + t[2] * u[2] < 0 ? -1 : 1;
+            double *t = S->ridge_t + 4 * S->edge[2 * e + q], sg = 1;
+            /* the second edge at a node goes on in the first's sense: out
+             * of the node if the first came in (t[3] -1: the first edge's
+             * u runs into the node, +1: out of it).  Not by the sign of
+             * u . t: where the ridge turns by more than 90 degrees (a wing
+             * tip's trailing edge into its upper edge, wbn at convex_angle
+             * 90) that gave the sum of one edge and the other reversed,
+             * across the ridge, and the fan there, turned about it, made
+             * the trailing edge's prisms inverted at any height. */
+            if (ns[S->edge[2 * e + q]] == 0)
+                t[3] = q == 0 ? 1 : -1;
+            else
+                sg = -t[3] * (q == 0 ? 1 : -1);
             for (k = 0; k < 3; k++)
                 t[k] += sg * u[k];
             ns[S->edge[2 * e + q]]++;
@@ -714,7 +724,7 @@ static int lay_ridge_tangents(lay_state *S)
             lay_vec3_unit(t);
             t[3] = 1;
         } else {
-            t[0] = t[1] = t[2] = 0;
+            t[0] = t[1] = t[2] = t[3] = 0;
         }
     }
     for (e = 0; e < S->ne; e++)

@@ -241,6 +241,58 @@ static void test_ridge_end_small_faces(void)
     gr_mesh_free(lf_ctx, &m);
 }
 
+/* The demo's half model at convex_angle 85 and 90: the trailing edge and
+ * the tip's upper edge are ridges, the tip's lower edge (93 degrees) is
+ * not, so at the tip's trailing-edge node the ridge turns by about 100
+ * degrees with one fan for both edges.  The ridge tangent there, which
+ * the fan turns about, was the sum of one edge's direction and the other
+ * one's reversed (their senses matched by the sign of their dot product),
+ * across the ridge instead of along it: the trailing edge's fan prism at
+ * the tip was inverted at any height and the layers were refused after
+ * every repair ("still fold ... after 60 repairs"). */
+static void test_ridge_turn(void)
+{
+    gr_mesh bg, u, w, m;
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_layer_opts lo;
+    gr_layer_report r;
+    int64_t nx = 0;
+    int q;
+    static const double convex[2] = {85, 90};
+    memset(&so, 0, sizeof so);
+    so.half = 1;
+    gr_mesh_init(&bg);
+    gr_mesh_init(&u);
+    gr_mesh_init(&w);
+    GR_CHECK_OK(lf_ctx, gr_shape_make(lf_ctx, "wbn", &so, &bg));
+    GR_CHECK_OK(lf_ctx, gr_surf_union(lf_ctx, &bg, 1, 0.0, &u, &nx));
+    memset(&o, 0, sizeof o);
+    o.size = 0.15;
+    o.gradation = 1.5;
+    GR_CHECK_OK(lf_ctx, gr_surf_mesh(lf_ctx, nx > 0 ? &u : &bg, &o, &w, NULL));
+    for (q = 0; q < 2; q++) {
+        memset(&lo, 0, sizeof lo);
+        memset(&r, 0, sizeof r);
+        lo.first_height = 1e-3;
+        lo.growth_ratio = 1.2;
+        lo.layers = 4;
+        lo.convex_angle = convex[q];
+        lo.sym_axis = 1;
+        gr_mesh_init(&m);
+        GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &w, &lo, LF_TOP, LF_SYM, &m, &r));
+        printf("  wbn at convex_angle %g: %d multi nodes, %d prisms, %d pyramids, %d "
+               "tetrahedra, prism Jacobian %.3f of its mean\n", convex[q], (int)r.nmulti_nodes,
+               (int)m.npri, (int)m.npyr, (int)m.ntet, r.min_jac_ratio);
+        GR_CHECK(r.nmulti_nodes > 0);
+        GR_CHECK(r.min_jac_ratio >= 0.1);
+        gr_mesh_free(lf_ctx, &m);
+    }
+    gr_mesh_free(lf_ctx, &bg);
+    gr_mesh_free(lf_ctx, &u);
+    gr_mesh_free(lf_ctx, &w);
+}
+
 int main(void)
 {
     if (gr_ctx_create(&lf_ctx) != GR_OK)
@@ -254,6 +306,7 @@ int main(void)
     GR_RUN(test_devices);
     GR_RUN(test_ridge_ends);
     GR_RUN(test_ridge_end_small_faces);
+    GR_RUN(test_ridge_turn);
     gr_ctx_destroy(lf_ctx);
     return gr_test_end("test_layers_fans");
 }

@@ -117,18 +117,18 @@ static void test_wbn_thin_layers(void)
     gr_ctx_destroy(ctx);
 }
 
-/* The half model at convex_angle 90: a fan prism at the wing tip (ridge
- * edge 56-70) is inverted at any height, so the height repairs cannot end
- * well: the refusal says it is the marching directions, and what changes
- * them (convex 75 and 95 mesh). */
-static void test_wbn_convex90_refused(void)
+/* The half model at convex_angle 90: the fan prism at the wing tip's
+ * trailing-edge node, where the ridge turns into the tip's upper edge, was
+ * inverted at any height and the layers were refused after every repair;
+ * since the ridge tangent there runs along the ridge (layers_multi.c,
+ * lay_ridge_tangents) it meshes (convex 75 and 95 did before). */
+static void test_wbn_convex90(void)
 {
     gr_ctx *ctx;
-    gr_mesh g, m;
+    gr_mesh g;
     gr_vol_params p;
-    gr_mesh_report r;
     if (gr_test_quick()) {
-        gr_test_skip("quick run: 5 s of height repairs are left to -O2");
+        gr_test_skip("quick run: the half model's 63 k tetrahedra are left to -O2");
         return;
     }
     gr_ctx_create(&ctx);
@@ -141,12 +141,7 @@ static void test_wbn_convex90_refused(void)
     p.farfield = 0.75;
     p.sym_axis = 1;
     p.convex_angle = 90;
-    gr_mesh_init(&m);
-    GR_CHECK_EQ(gr_mesh_make(ctx, &g, &p, &m, &r), GR_EFAIL);
-    GR_CHECK(strstr(gr_ctx_message(ctx), "still fold") != NULL);
-    GR_CHECK(strstr(gr_ctx_message(ctx), "convex_angle") != NULL);
-    printf("  %s\n", gr_ctx_message(ctx));
-    gr_mesh_free(ctx, &m);
+    GR_CHECK(ts_run("wbn convex_angle 90", &g, &p) >= 0);
     gr_mesh_free(ctx, &g);
     gr_ctx_destroy(ctx);
 }
@@ -155,6 +150,6 @@ int main(void)
 {
     GR_RUN(test_naca_thin_layers);
     GR_RUN(test_wbn_thin_layers);
-    GR_RUN(test_wbn_convex90_refused);
+    GR_RUN(test_wbn_convex90);
     return gr_test_end("test_sweep");
 }
