@@ -565,6 +565,7 @@ static void lay_free(lay_state *S)
     gr_free(c, S->col_scale);
     gr_free(c, S->col_T);
     gr_free(c, S->col_fix);
+    gr_free(c, S->col_lean);
     gr_free(c, S->col_free);
     gr_free(c, S->col_fan);
     gr_free(c, S->corner_col);
@@ -817,20 +818,12 @@ static void lay_pin_out(const lay_state *S)
  * tetrahedron to 6.28..172.91 degrees (the 126 at the ridge ends
  * 11.53..137.00; split: 451 at 0.09..177.90), Mesh OK, but the 51 faces
  * there lose their first layer (first height within 1% on 98.64% of the
- * wall faces, below the issue's 99%; split 99.51%), and at surface_size
- * 0.10, 0.11, 0.12 checkMesh finds 1-2 faces between two of those
- * pyramids skewed 4.1-4.4 (> 4), where the split cells pass.  Also at
- * 0.09 (1 face, 4.20) and 0.13 (1 face, 4.09); Mesh OK at 0.14 (first
- * height 98.82%) and 0.15.  Every such face is a needle (b, X^k, X^k+1)
- * at the wing root trailing edge's end on the body, between the pyramids
- * of two faces (b, x, y), (b, x, z) across the concave crease b-x: y and z
- * both lie well up x's column (45 and 37 degrees from it at 0.10), so the
- * line between the pyramids' centres crosses the needle's plane far from
- * its centre, across the needle, which is thinner than a fifth of the
- * centres' distance (OpenFOAM's normalisation then): |sv| 0.0117 against
- * 0.0029.  The pyramids are the only cells between the fans from b
- * (tetrahedra there would be slivers), so a fix moves nodes (x's column)
- * or thickens those needles. */
+ * wall faces, below the issue's 99%; split 99.51%).  The needles between
+ * the pyramids of two faces across a concave crease at the wing root's
+ * trailing edge were skewed 4.09-4.37 at surface_size 0.09-0.13; with the
+ * crease columns leaning (lay_end_leans) checkMesh says Mesh OK at every
+ * surface_size 0.08, 0.09, ..., 0.15 (max skewness 3.73-3.82, the
+ * junction's prisms). */
 #ifndef LAY_CLOSE_ENDS /* EXTRA_CFLAGS=-DLAY_CLOSE_ENDS=1 to try it */
 #define LAY_CLOSE_ENDS 0
 #endif

@@ -72,6 +72,8 @@ typedef struct lay_state {
     double *col_fix;      /* 3*ncol or NULL: change of the first step (in
                              first heights) that fits the faces' first
                              heights, fading to 0 at the top layer */
+    double *col_lean;     /* 3*ncol or NULL: lean of the layer nodes above
+                             the first per unit height (lay_end_leans) */
     uint8_t *col_free;    /* 1: a fan column (direction from its ends) */
     int32_t *col_fan;     /* 4*ncol, fan columns: ends a, b, step j of n (slerp);
                              a = -2: a corner's centre (mean of its cap

@@ -31,6 +31,12 @@
 #define LAY_JAC_MIN 0.1      /* prism corner Jacobian over the prism's mean */
 #define LAY_SHAPE_IT 4       /* repairs that also lower distorted prisms (their
                                 limit shape may stay below LAY_JAC_MIN) */
+#define LAY_END_LEAN 40.0    /* degrees: the lean of a crease column next to a
+                                closed ridge end (lay_end_leans; on the demo
+                                28 left 2 faces skewed 4.19 at surface_size
+                                0.09, 35 and 45 passed at 0.08-0.15) */
+#define LAY_END_CREASE 30.0  /* degrees: the fold of a concave crease there */
+#define LAY_PI 3.14159265358979323846
 
 /* ---- series ---- */
 
@@ -92,10 +98,11 @@ static void lay_positions(lay_state *S)
     memcpy(S->xyz, S->x, 3 * (size_t)S->nn * sizeof(double));
     for (c = 0; c < S->ncol; c++) {
         const double *p = S->x + 3 * S->col_node[c], *d = S->col_dir + 3 * c;
-        double h0, r, s = 0, h, s_top;
+        const double *lean = S->col_lean ? S->col_lean + 3 * c : NULL;
+        double h0, r, s = 0, h, s_top, s1;
         int q;
         lay_series(S, S->col_T[c], &h0, &r);
-        h = h0 * S->col_scale[c];
+        h = s1 = h0 * S->col_scale[c];
         s_top = lay_sum(h, r, S->L);
         for (k = 1; k <= S->L; k++) {
             double *y = S->xyz + 3 * (size_t)lay_node(S, c, k);
@@ -105,7 +112,8 @@ static void lay_positions(lay_state *S)
             h *= r;
             sk = S->pin ? lay_pin_profile(S, c, k, s, s_top) : s;
             for (q = 0; q < 3; q++)
-                y[q] = p[q] + sk * d[q] + (S->col_fix ? w * S->col_fix[3 * c + q] : 0);
+                y[q] = p[q] + sk * d[q] + (S->col_fix ? w * S->col_fix[3 * c + q] : 0) +
+                       (lean ? (s - s1) * lean[q] : 0);
             if (S->sym_axis >= 0 && S->border[S->col_node[c]])
                 y[S->sym_axis] = S->sym_value;
         }
@@ -641,6 +649,78 @@ int lay_top_crossings(lay_state *S, int32_t *nbad)
     return rc;
 }
 
+/* Corner of face f at node v. */
+static int lay_corner_at(const lay_state *S, int32_t f, int32_t v)
+{
+    int k = 0;
+    while (k < 2 && S->tri[3 * f + k] != v)
+        k++;
+    return k;
+}
+
+/* Leans at closed ridge ends (S->col_lean).  Round a closed end b the
+ * faces' stacks are pyramids with their apex at b (lay_face_cells).
+ * Across a concave crease b-x the pyramids of the two faces (b, x, y) and
+ * (b, x, z) share the needles (b, X^k, X^k+1) up x's column, and y, z both
+ * lie well up that column (the crease's faces fold toward it): the line
+ * between the pyramids' centres crosses the needle's plane far from its
+ * centre and across the needle, thinner than that offset (OpenFOAM's
+ * skewness 4.09-4.37 > 4 on the demo at surface_size 0.09-0.13, at the
+ * wing root's trailing edge).  Leaning x's layer nodes above the first
+ * away from b along the wall (LAY_END_LEAN from the column, growing with
+ * the height) turns the needles broadside to that line; the first layer,
+ * and so the first height, stays.  Only columns of one direction, not
+ * prescribed, across a crease folded by LAY_END_CREASE or more. */
+static int lay_end_leans(lay_state *S)
+{
+    int32_t e;
+    gr_free(S->ctx, S->col_lean);
+    S->col_lean = NULL;
+    for (e = 0; S->close_ends && e < S->ne; e++) {
+        int32_t b = S->edge[2 * e], x = S->edge[2 * e + 1], f0 = S->edge_face[2 * e];
+        int32_t f1 = S->edge_face[2 * e + 1], c, z;
+        const double *n0, *n1, *d;
+        double t[3], td = 0, side = 0, l;
+        int k;
+        if (f1 < 0 || lay_closed_end(S, b) == lay_closed_end(S, x))
+            continue;
+        if (lay_closed_end(S, x)) {
+            x = b;
+            b = S->edge[2 * e + 1];
+        }
+        c = S->corner_col[3 * f0 + lay_corner_at(S, f0, x)];
+        if (c != S->corner_col[3 * f1 + lay_corner_at(S, f1, x)] || lay_pinned(S, c) >= 0 ||
+            (S->ridge_end && S->ridge_end[x]))
+            continue;
+        n0 = S->fn + 3 * f0;
+        n1 = S->fn + 3 * f1;
+        z = S->tri[3 * f1 + (lay_corner_at(S, f1, x) + 1) % 3];
+        if (z == b)
+            z = S->tri[3 * f1 + (lay_corner_at(S, f1, x) + 2) % 3];
+        for (k = 0; k < 3; k++)
+            side += (S->x[3 * z + k] - S->x[3 * x + k]) * n0[k];
+        if (side <= 0 || n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] >
+                             cos(LAY_END_CREASE * LAY_PI / 180))
+            continue; /* convex, or not folded enough to be a crease */
+        if (!S->col_lean) {
+            S->col_lean = (double *)gr_calloc(S->ctx, 3 * (size_t)S->ncol + 3, sizeof(double));
+            if (!S->col_lean)
+                return GR_ENOMEM;
+        }
+        d = S->col_dir + 3 * c;
+        for (k = 0; k < 3; k++) {
+            t[k] = S->x[3 * x + k] - S->x[3 * b + k];
+            td += t[k] * d[k];
+        }
+        for (k = 0; k < 3; k++)
+            t[k] -= td * d[k];
+        l = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+        for (k = 0; k < 3 && l > 0; k++)
+            S->col_lean[3 * c + k] += tan(LAY_END_LEAN * LAY_PI / 180) * t[k] / l;
+    }
+    return GR_OK;
+}
+
 int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_ratio)
 {
     uint8_t *bad;
@@ -652,7 +732,9 @@ int lay_heights(lay_state *S, int32_t *nreduced, double *fh_ok, double *jac_rati
         return GR_ENOMEM;
     }
     lay_pin_T(S, 1);
-    rc = lay_gap_limits(S);
+    rc = lay_end_leans(S);
+    if (!rc)
+        rc = lay_gap_limits(S);
     if (!rc) {
         lay_converge_limits(S);
         lay_pin_T(S, 0);
