@@ -240,6 +240,11 @@ int gr_mesh_read_mem(gr_ctx *ctx, int format, const void *buf, size_t len,
 /* Write a mesh atomically (temporary file, then rename).  opts may be NULL. */
 int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m,
                   const gr_write_opts *opts);
+/* Can gr_mesh_write write path?  Its extension (or opts->format) names an
+ * output format and its temporary file can be created (it is, then
+ * removed: nothing is left).  For a long computation to find a bad -o
+ * before it starts.  opts may be NULL. */
+int gr_mesh_write_check(gr_ctx *ctx, const char *path, const gr_write_opts *opts);
 
 /* ===================================================================== */
 /* geometry kernel (geom)                                                 */

@@ -191,7 +191,10 @@ int gr_cmd_mesh(int argc, char **argv)
         return GR_EXIT_FAIL;
     gr_mesh_init(&geom);
     gr_mesh_init(&m);
-    if ((rc = cmesh_params(ctx, &a, &p)) != GR_OK || (rc = gr_mesh_read(ctx, a.in, &geom)) != GR_OK) {
+    /* a bad -o is found before the meshing, not after it */
+    if ((rc = cmesh_params(ctx, &a, &p)) != GR_OK ||
+        (rc = gr_mesh_write_check(ctx, a.out, NULL)) != GR_OK ||
+        (rc = gr_mesh_read(ctx, a.in, &geom)) != GR_OK) {
         gr_cli_fail(ctx, "mesh", rc);
         gr_ctx_destroy(ctx);
         return GR_EXIT_USAGE;

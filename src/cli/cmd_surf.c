@@ -191,7 +191,9 @@ int gr_cmd_surf(int argc, char **argv)
     if (!(ctx = gr_cli_ctx("surf", progress)))
         return GR_EXIT_FAIL;
     gr_mesh_init(&cm);
-    rc = gr_mesh_read(ctx, in, &bg);
+    rc = gr_mesh_write_check(ctx, out, NULL); /* a bad -o before the meshing */
+    if (rc == GR_OK)
+        rc = gr_mesh_read(ctx, in, &bg);
     if (rc != GR_OK) {
         gr_cli_fail(ctx, "surf", rc);
         gr_ctx_destroy(ctx);

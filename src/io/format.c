@@ -158,6 +158,17 @@ static int write_one(gr_ctx *ctx, const char *path, int format, const gr_mesh *m
     return gr_wfile_commit(ctx, &w);
 }
 
+int gr_mesh_write_check(gr_ctx *ctx, const char *path, const gr_write_opts *opts)
+{
+    int format = opts && opts->format ? opts->format : gr_format_from_path(path);
+    gr_wfile w;
+    if (format == GR_FMT_AUTO)
+        return gr_error(ctx, GR_EUNSUPPORTED, "%s: unknown extension for output", path);
+    GR_TRY(gr_wfile_open(ctx, &w, path));
+    gr_wfile_abort(&w);
+    return GR_OK;
+}
+
 int gr_mesh_write(gr_ctx *ctx, const char *path, const gr_mesh *m, const gr_write_opts *opts)
 {
     gr_write_opts def;

@@ -125,7 +125,8 @@ int gr_wfile_open(gr_ctx *ctx, gr_wfile *w, const char *path)
     snprintf(w->tmp, sizeof w->tmp, "%s.tmp.%ld", path, (long)getpid());
     w->f = fopen(w->tmp, "wb");
     if (!w->f)
-        return gr_error(ctx, GR_EIO, "%s: cannot create: %s", w->tmp, strerror(errno));
+        return gr_error(ctx, GR_EIO, "%s: cannot create (as %s): %s", path, w->tmp,
+                        strerror(errno));
     w->vbuf = (char *)malloc(1 << 20);
     if (w->vbuf)
         setvbuf(w->f, w->vbuf, _IOFBF, 1 << 20);

@@ -202,6 +202,20 @@ static int stl_starts_solid(const char *buf, size_t len)
     return i == len || stl_space((unsigned char)buf[i]);
 }
 
+/* 1 if the bytes after the 80-byte header hold no control character but
+ * blanks and line ends: a text file (a binary STL's counts and floats
+ * almost always have some). */
+static int stl_looks_text(const unsigned char *u, size_t len)
+{
+    size_t i;
+    for (i = 80; i < len; i++)
+        if ((u[i] < 32 && u[i] != '\n' && u[i] != '\r' && u[i] != '\t' && u[i] != '\f' &&
+             u[i] != '\v') ||
+            u[i] == 127)
+            return 0;
+    return 1;
+}
+
 static uint32_t stl_le32(const unsigned char *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -423,7 +437,7 @@ int gr_stl_read(gr_ctx *ctx, const char *buf, size_t len, const char *name, gr_m
     }
     if (stl_starts_solid(buf, len)) {
         rc = stl_read_ascii(ctx, buf, len, name, out);
-        if (rc != GR_OK && len >= 84) {
+        if (rc != GR_OK && len >= 84 && !stl_looks_text(u, len)) {
             char msg[GR_MSG_MAX];
             snprintf(msg, sizeof msg, "%s (nor is it binary STL: its count says %llu bytes, "
                      "the file has %llu)", gr_ctx_message(ctx), (unsigned long long)want,

@@ -710,8 +710,17 @@ static void test_output_unwritable(void)
     CLI_EXPECT(1, nodir, nodir, cli_fmt("convert %s %s", ug, nodir));
     CLI_EXPECT(1, "nodir/x.stl", cli_out("nodir/x.stl"),
                cli_fmt("shape box -o %s", cli_out("nodir/x.stl")));
-    CLI_EXPECT(1, "nodir/x.stl", cli_out("nodir/x.stl"),
+    /* surf and mesh find a bad -o before they mesh: exit 2, naming it */
+    CLI_EXPECT(2, "nodir/x.stl", cli_out("nodir/x.stl"),
                cli_fmt("surf %s -o %s --size 0.3", stl, cli_out("nodir/x.stl")));
+    CLI_EXPECT(2, "nodir/x.msh", cli_out("nodir/x.msh"),
+               cli_fmt("mesh %s -o %s --first_height 0.01 --layers 1", stl,
+                       cli_out("nodir/x.msh")));
+    CLI_EXPECT(2, "x.abc", cli_out("x.abc"),
+               cli_fmt("mesh %s -o %s --first_height 0.01 --layers 1", stl, cli_out("x.abc")));
+    CLI_EXPECT(2, "x.abc", cli_out("x.abc"),
+               cli_fmt("surf %s -o %s --size 0.3", stl, cli_out("x.abc")));
+    GR_CHECK(!cli_tmp_left(cli_odir));
     /* the output path is a directory: still one, no temporary left */
     mkdir(isdir, 0777);
     CLI_EXPECT(1, isdir, NULL, cli_fmt("convert %s %s", ug, isdir));
@@ -751,7 +760,7 @@ static void test_output_readonly_dir(void)
                cli_fmt("convert %s %s", cli_good(2), cli_out("ro/x.su2")));
     CLI_EXPECT(1, "ro/x.stl", cli_out("ro/x.stl"),
                cli_fmt("shape box -o %s", cli_out("ro/x.stl")));
-    CLI_EXPECT(1, "ro/y.stl", cli_out("ro/y.stl"),
+    CLI_EXPECT(2, "ro/y.stl", cli_out("ro/y.stl"),
                cli_fmt("surf %s -o %s --size 0.3", cli_in("tet.stl"), cli_out("ro/y.stl")));
     chmod(ro, 0777);
 }

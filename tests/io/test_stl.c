@@ -464,6 +464,10 @@ static void test_ascii_truncated(void)
         } else if (cut > 0 && !strstr(gr_ctx_message(ctx), "cut.stl:")) {
             if (nbad++ < 5)
                 printf("message without file:line: %s\n", gr_ctx_message(ctx));
+        } else if (strstr(gr_ctx_message(ctx), "nor is it binary")) {
+            /* a text file: no guess at a binary count */
+            if (nbad++ < 5)
+                printf("text file, binary guess: %s\n", gr_ctx_message(ctx));
         }
     }
     GR_CHECK_EQ(nbad, 0);
