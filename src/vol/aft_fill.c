@@ -10,6 +10,7 @@
 #include "geom/measure.h"
 #include "mesh/mesh.h"
 #include "mesh/pairs.h"
+#include "vol/tetopt.h"
 
 #define AFT_ROUNDS 40      /* repair rounds before giving up */
 #define AFT_STAR_ROUND 0   /* star fill tried from this round on */
@@ -617,7 +618,8 @@ static void aft_report(const gr_mesh *m, gr_tet_report *rep)
 static int aft_improve(gr_ctx *ctx, gr_mesh *m, int32_t nfixed, int32_t sweeps,
                        gr_tet_report *rep)
 {
-    return gr_tet_improve(ctx, m->xyz, m->nnode, nfixed, &m->tet, &m->ntet, sweeps, rep);
+    /* may split edges at new nodes (appended to m) */
+    return gr_topt_improve(ctx, &m->xyz, &m->nnode, nfixed, &m->tet, &m->ntet, sweeps, rep);
 }
 
 /* A cube around the boundary with a margin (every node of the fill lies

@@ -14,13 +14,18 @@
  * is made only when the worst quality of the tets it replaces rises, so
  * the worst effective angle of the mesh never falls; every new or moved
  * tet is checked positive exactly.  A tet whose moves all failed is tried
- * again only once something around it changed (dirty flags).
+ * again only once something around it changed (dirty flags).  Through
+ * gr_topt_improve (the front's fill, whose node array may grow) the tets
+ * still below 10 degrees then have an edge split at a new node
+ * (tetopt_split.c), each round followed by smoothing and flips of what
+ * changed.
  *
  * Face adjacency is built once (counting sort on the smallest node) and
  * every move updates it locally (gr_topt_replace).  Boundary faces of the
  * tetrahedra are never touched: a move only retriangulates a cavity whose
  * outer faces all stay, and nodes on the boundary never move. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include "core/ctx.h"
 #include "core/par.h"
@@ -128,6 +133,7 @@ static int topt_grow(gr_topt *m, int32_t need)
     GR_TRY(gr_realloc(m->ctx, (void **)&m->freel, (size_t)cap, sizeof(int32_t)));
     GR_TRY(gr_realloc(m->ctx, (void **)&m->mark, (size_t)cap, sizeof(uint32_t)));
     GR_TRY(gr_realloc(m->ctx, (void **)&m->dirty, (size_t)cap, 1));
+    GR_TRY(gr_realloc(m->ctx, (void **)&m->fresh, (size_t)cap, 1));
     GR_TRY(gr_realloc(m->ctx, (void **)&m->bad, (size_t)cap / 64 + 1, sizeof(uint64_t)));
     memset(m->mark + m->cap, 0, (size_t)(cap - m->cap) * sizeof(uint32_t));
     memset(m->bad + m->cap / 64 + 1, 0, (size_t)(cap / 64 - m->cap / 64) * sizeof(uint64_t));
@@ -208,6 +214,8 @@ static void topt_face_key(const int32_t *v, int f, int32_t *k)
 #define TOPT_DEG 0.017453292519943295 /* radians per degree */
 #define TOPT_Q_FIRST 20.0 /* degrees of effective angle: the sweeps' bar */
 #define TOPT_Q_LAST 25.0  /* the last sweep's bar */
+#define TOPT_Q_SPLIT 10.0 /* below it after the sweeps, a tet's edges may be split */
+#define TOPT_SPLIT_ROUNDS 6 /* split passes (each then a sweep), at most */
 #define TOPT_MAXNEW GR_TOPT_MAXNEW
 #define TOPT_MAXOLD GR_TOPT_MAXOLD
 #define TOPT_THREADS 2     /* for the per-tet loops of the setup: at most */
@@ -337,7 +345,7 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
         int32_t *v = m->tet + 4 * (size_t)ids[i];
         memcpy(v, nw + 4 * i, 4 * sizeof(int32_t));
         gr_topt_set_q(m, ids[i], qnew ? qnew[i] : gr_topt_quality_ids(m, v));
-        m->dirty[ids[i]] = 1;
+        m->dirty[ids[i]] = m->fresh[ids[i]] = 1;
         for (f = 0; f < 4; f++)
             m->vt[v[f]] = ids[i];
     }
@@ -347,7 +355,7 @@ int gr_topt_replace(gr_topt *m, const int32_t *old, int nold, const int32_t *nw,
             link = enb[mext[i]];
             if (link >= 0) {
                 m->nb[link] = self;
-                m->dirty[link >> 2] = 1;
+                m->dirty[link >> 2] = m->fresh[link >> 2] = 1;
             }
         } else {
             link = 4 * ids[mnew[i] / 4] + mnew[i] % 4;
@@ -572,11 +580,13 @@ static int topt_setup(gr_topt *m, int32_t nfixed)
     m->freel = (int32_t *)gr_alloc(m->ctx, (size_t)m->cap, sizeof(int32_t));
     m->mark = (uint32_t *)gr_calloc(m->ctx, (size_t)m->cap, sizeof(uint32_t));
     m->dirty = (uint8_t *)gr_alloc(m->ctx, (size_t)m->cap, 1);
+    m->fresh = (uint8_t *)gr_alloc(m->ctx, (size_t)m->cap, 1);
     m->bad = (uint64_t *)gr_alloc(m->ctx, (size_t)m->cap / 64 + 1, sizeof(uint64_t));
     if (!m->vt || !m->movable || !m->node_seen || !m->nb || !m->q || !m->freel || !m->mark ||
-        !m->dirty || !m->bad)
+        !m->dirty || !m->fresh || !m->bad)
         return GR_ENOMEM;
     memset(m->dirty, 1, (size_t)m->cap);
+    memset(m->fresh, 1, (size_t)m->cap);
     GR_TRY(topt_build_adjacency(m));
     for (v = 0; v < m->nnode; v++) {
         m->vt[v] = -1;
@@ -633,13 +643,16 @@ static int topt_flip_pass(gr_topt *m, int64_t *nchange)
     return GR_OK;
 }
 
-/* Smooth the movable nodes of the tets below q_smooth, each once. */
-static int topt_smooth_pass(gr_topt *m, int64_t *nchange)
+/* Smooth the movable nodes of the tets below q_smooth, each once (with
+ * dirty: of those changed since their last failed flip try only). */
+static int topt_smooth_pass(gr_topt *m, int64_t *nchange, int dirty)
 {
     int32_t t, n = m->nslot;
     uint32_t pass = ++m->node_pass;
     for (t = topt_next_bad(m, 0, n); t < n; t = topt_next_bad(m, t + 1, n)) {
         int i;
+        if (dirty && !m->dirty[t])
+            continue;
         for (i = 0; i < 4; i++) {
             int32_t v = m->tet[4 * (size_t)t + i];
             int done = 0;
@@ -730,6 +743,7 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->q);
     gr_free(m->ctx, m->mark);
     gr_free(m->ctx, m->dirty);
+    gr_free(m->ctx, m->fresh);
     gr_free(m->ctx, m->bad);
     gr_free(m->ctx, m->freel);
     gr_free(m->ctx, m->vt);
@@ -739,6 +753,59 @@ static void topt_free(gr_topt *m)
     gr_free(m->ctx, m->star_loc);
     gr_free(m->ctx, m->star_qt);
     gr_free(m->ctx, m->star_qb);
+}
+
+typedef struct topt_cand {
+    double q;
+    int32_t t;
+} topt_cand;
+
+/* By quality, then slot: a total order (the same sequence everywhere). */
+static int topt_cand_cmp(const void *x, const void *y)
+{
+    const topt_cand *a = (const topt_cand *)x, *b = (const topt_cand *)y;
+    if (a->q != b->q)
+        return a->q < b->q ? -1 : 1;
+    return (a->t > b->t) - (a->t < b->t);
+}
+
+/* Edge splits for the live tets below TOPT_Q_SPLIT, the worst first (a
+ * split of a neighbour's edge first would lengthen the worst's rings);
+ * after the first pass only those changed since their last try (fresh). */
+static int topt_split_pass(gr_topt *m, int first)
+{
+    const double bar = -cos(TOPT_Q_SPLIT * TOPT_DEG);
+    int32_t t, n = m->nslot, nc = 0, i;
+    topt_cand *cand;
+    for (t = topt_next_bad(m, 0, n); t < n; t = topt_next_bad(m, t + 1, n))
+        nc += m->q[t] < bar && (first || m->fresh[t]);
+    if (nc == 0)
+        return GR_OK;
+    cand = (topt_cand *)gr_alloc(m->ctx, (size_t)nc, sizeof *cand);
+    if (!cand)
+        return GR_ENOMEM;
+    nc = 0;
+    for (t = topt_next_bad(m, 0, n); t < n; t = topt_next_bad(m, t + 1, n))
+        if (m->q[t] < bar && (first || m->fresh[t])) {
+            cand[nc].q = m->q[t];
+            cand[nc++].t = t;
+        }
+    qsort(cand, (size_t)nc, sizeof *cand, topt_cand_cmp);
+    for (i = 0; i < nc; i++) {
+        int done = 0, rc;
+        /* a slot freed or refilled by an earlier split is skipped */
+        if (m->tet[4 * (size_t)cand[i].t] < 0 || !(m->q[cand[i].t] < bar))
+            continue;
+        rc = gr_topt_split_tet(m, cand[i].t, &done);
+        if (rc == GR_OK && !done)
+            m->fresh[cand[i].t] = 0; /* tried again once something changed */
+        if (rc != GR_OK) {
+            gr_free(m->ctx, cand);
+            return rc;
+        }
+    }
+    gr_free(m->ctx, cand);
+    return GR_OK;
 }
 
 /* All sweeps but the last work below 20 degrees and stop early when one
@@ -756,10 +823,20 @@ static int topt_run(gr_topt *m, int32_t sweeps)
             topt_mark_bad(m);
         }
         GR_TRY(topt_flip_pass(m, &nchange));
-        GR_TRY(topt_smooth_pass(m, &nchange));
+        GR_TRY(topt_smooth_pass(m, &nchange, 0));
         GR_TRY(topt_flip_pass(m, &nchange));
         if (nchange == 0 && s < nfirst)
             s = nfirst - 1;
+    }
+    /* slivers the moves left (bound to boundary faces, fixed nodes):
+     * split their edges, then one more sweep where that changed the mesh */
+    for (s = 0; m->xyzp && s < TOPT_SPLIT_ROUNDS; s++) {
+        int64_t nsplit = m->nsplit, nchange = 0;
+        GR_TRY(topt_split_pass(m, s == 0));
+        if (m->nsplit == nsplit)
+            break;
+        GR_TRY(topt_smooth_pass(m, &nchange, 1));
+        GR_TRY(topt_flip_pass(m, &nchange));
     }
     return GR_OK;
 }
@@ -768,11 +845,13 @@ static int topt_run(gr_topt *m, int32_t sweeps)
  * is the fast mode (no 25-degree sweep).  On an error part-way
  * (GR_ENOMEM) the mesh handed back holds the changes made so far and is
  * valid.  rep->nsmoothed counts node moves. */
-int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
-                   int32_t *ntet, int32_t sweeps, gr_tet_report *rep)
+static int topt_improve(gr_ctx *ctx, double *xyz, double **xyzp, int32_t *nnodep,
+                        int32_t nfixed, int32_t **tet, int32_t *ntet, int32_t sweeps,
+                        gr_tet_report *rep)
 {
     gr_topt m;
     double t0 = gr_time_now();
+    int32_t nnode = *nnodep;
     int rc;
     if (!tet || !ntet || (*ntet > 0 && !*tet))
         return gr_error(ctx, GR_EINVAL, "tet improve: no tetrahedra");
@@ -780,7 +859,9 @@ int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int3
     memset(&m, 0, sizeof m);
     m.ctx = ctx;
     m.xyz = xyz;
+    m.xyzp = xyzp;
     m.nnode = nnode;
+    m.node_cap = nnode;
     m.tet = *tet; /* taken over, handed back below */
     m.nslot = *ntet;
     m.cap = *ntet > 0 ? *ntet : 1;
@@ -804,6 +885,12 @@ int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int3
         m.tet = NULL;
         gr_realloc(ctx, (void **)tet, (size_t)(n > 0 ? n : 1), 4 * sizeof(int32_t));
     }
+    if (xyzp) { /* the split nodes, kept also after an error part-way */
+        *nnodep = m.nnode;
+        if (m.nsplit > 0)
+            gr_log(ctx, GR_LOG_DEBUG, "tet improve: %d edges split at new nodes (%d nodes)",
+                   (int)m.nsplit, (int)m.nnode);
+    }
     topt_free(&m);
     if (rep && rc == GR_OK) {
         rep->nflips = (int32_t)m.nflips;
@@ -812,4 +899,18 @@ int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int3
         rep->seconds_improve = gr_time_now() - t0;
     }
     return rc;
+}
+
+int gr_tet_improve(gr_ctx *ctx, double *xyz, int32_t nnode, int32_t nfixed, int32_t **tet,
+                   int32_t *ntet, int32_t sweeps, gr_tet_report *rep)
+{
+    return topt_improve(ctx, xyz, NULL, &nnode, nfixed, tet, ntet, sweeps, rep);
+}
+
+int gr_topt_improve(gr_ctx *ctx, double **xyz, int32_t *nnode, int32_t nfixed, int32_t **tet,
+                    int32_t *ntet, int32_t sweeps, gr_tet_report *rep)
+{
+    if (!xyz || !nnode)
+        return gr_error(ctx, GR_EINVAL, "tet improve: no nodes");
+    return topt_improve(ctx, *xyz, xyz, nnode, nfixed, tet, ntet, sweeps, rep);
 }

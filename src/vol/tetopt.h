@@ -27,10 +27,14 @@ typedef struct gr_topt {
     gr_ctx *ctx;
     double *xyz;
     int32_t nnode;
+    double **xyzp;         /* the caller's node array, which may grow (edge
+                              splits), or NULL: no new nodes */
+    int32_t node_cap;      /* nodes room in *xyzp and the per-node arrays */
     int32_t *tet, *nb;
     double *q;
     uint32_t *mark;        /* per slot: == stamp when visited */
     uint8_t *dirty;        /* per slot: changed since its last failed flip try */
+    uint8_t *fresh;        /* per slot: changed since its last failed split try */
     uint64_t *bad;         /* bit per slot: live and below q_topo (= q_smooth) */
     uint32_t stamp;
     int32_t *freel;        /* free slots, used last in first out */
@@ -44,7 +48,7 @@ typedef struct gr_topt {
     double *star_qt, *star_qb; /* star qualities: last scan, last accepted */
     int32_t star_cap;
     double q_topo, q_smooth; /* work on tets below these qualities */
-    int64_t nflips, nsmoothed;
+    int64_t nflips, nsmoothed, nsplit;
 } gr_topt;
 
 /* The largest cavities a move may replace (gr_topt_replace). */
@@ -92,6 +96,15 @@ int gr_topt_flip_tet(gr_topt *m, int32_t t, int *done);
 /* Smooth node v if that improves the worst tet of its star; *done = 1
  * when it moved. */
 int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done);
+/* Split an interior edge of slot t at a new smoothed node when that
+ * raises the worst quality of the edge's ring (tetopt_split.c); *done = 1
+ * when one was made.  Nothing without m->xyzp. */
+int gr_topt_split_tet(gr_topt *m, int32_t t, int *done);
+/* gr_tet_improve on a node array that may grow: *xyz (allocated with
+ * ctx's allocator) and *nnode are updated when edges are split at new
+ * nodes, appended after the others. */
+int gr_topt_improve(gr_ctx *ctx, double **xyz, int32_t *nnode, int32_t nfixed, int32_t **tet,
+                    int32_t *ntet, int32_t sweeps, gr_tet_report *rep);
 /* Collect the star of node v into m->star / m->star_loc; *n its size. */
 int gr_topt_star(gr_topt *m, int32_t v, int32_t *n);
 

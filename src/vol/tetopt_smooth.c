@@ -260,7 +260,7 @@ int gr_topt_smooth_node(gr_topt *m, int32_t v, int *done)
     }
     for (k = 0; k < n; k++) {
         gr_topt_set_q(m, m->star[k], m->star_qb[k]);
-        m->dirty[m->star[k]] = 1;
+        m->dirty[m->star[k]] = m->fresh[m->star[k]] = 1;
     }
     m->nsmoothed++;
     *done = 1;

@@ -10,10 +10,14 @@
  * - the demo's half model (wing, pylon, nacelle on y = 0, surface 0.15)
  *   with first height 5e-4 and 2 layers (its wing tip's corner).
  * Checked: valid, every wall face with its full stack count, the front's
- * tetrahedra 99% in [10, 160] degrees.  The smallest dihedral angle is
- * printed, not required: under layers this thin for the surface the tents'
- * grooves are left to the front and it fills them with splinters (0.6
- * degrees at 2e-4 x 2 layers). */
+ * tetrahedra 99% in [10, 160] degrees.  Under layers this thin for the
+ * surface the tents' grooves are left to the front, which closed them with
+ * splinters bound to the layers' top faces (0.61 degrees at 2e-4 x 2
+ * layers, 99.30% in [10, 160]); the improver now splits their edges at new
+ * nodes (tetopt_split.c), so the wing's cases here, the chine at 5e-4 x 4
+ * (a flat crease between a fan prism's and a tent's faces: 2.79 degrees)
+ * and the vortex generator's plate at 5e-4 x 8 (0.47) require every
+ * tetrahedron at 5 degrees or more and 99% of them in [10, 160]. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -25,6 +29,7 @@ static int ts_shape(gr_ctx *ctx, const char *kind, int half, double size, gr_mes
     gr_shape_opts o;
     memset(&o, 0, sizeof o);
     o.half = half;
+    o.plate = strcmp(kind, "vg") == 0; /* the vortex generator on its plate */
     o.size = size;
     gr_mesh_init(g);
     return gr_shape_make(ctx, kind, &o, g);
@@ -52,6 +57,7 @@ static double ts_run(const char *name, const gr_mesh *g, const gr_vol_params *p)
         GR_CHECK(cr.layers_min == p->layers);
         GR_CHECK(r.tets.frac_10_160 >= 0.99);
         dmin = cr.kind[GR_TET].dihedral_min;
+        GR_CHECK(cr.kind[GR_TET].nout <= cr.kind[GR_TET].n / 100);
         printf("  %s: first height %g, %d layers: %d tets, front %.2f..%.2f (%.2f%% in [10, "
                "160]), all tets from %.2f degrees; %d repairs\n",
                name, p->first_height, (int)p->layers, (int)m.ntet, r.tets.min_dihedral,
@@ -82,11 +88,11 @@ static void test_naca_thin_layers(void)
     gr_ctx_create(&ctx);
     GR_CHECK_OK(ctx, ts_shape(ctx, "naca", 2, 0.2, &g));
     ts_naca_params(&p, 1e-3, 3);
-    GR_CHECK(ts_run("naca", &g, &p) >= 4.0); /* 5.00 measured */
+    GR_CHECK(ts_run("naca", &g, &p) >= 5.0);
     ts_naca_params(&p, 2e-4, 2);
-    GR_CHECK(ts_run("naca", &g, &p) > 0);
+    GR_CHECK(ts_run("naca", &g, &p) >= 5.0); /* 0.61 before the edge splits */
     ts_naca_params(&p, 5e-4, 4);
-    GR_CHECK(ts_run("naca", &g, &p) > 0);
+    GR_CHECK(ts_run("naca", &g, &p) >= 5.0); /* 4.14 before */
     gr_mesh_free(ctx, &g);
     gr_ctx_destroy(ctx);
 }
@@ -113,6 +119,36 @@ static void test_wbn_thin_layers(void)
     p.sym_axis = 1;
     p.sym_value = 0.0;
     GR_CHECK(ts_run("wbn", &g, &p) >= 0);
+    gr_mesh_free(ctx, &g);
+    gr_ctx_destroy(ctx);
+}
+
+/* Front slivers bound to two of the layers' top faces at a nearly flat
+ * crease: the chine at first height 5e-4 x 4 (six tets of 2.79 degrees
+ * between a fan prism's top and a tent's side), the vortex generator's
+ * plate at 5e-4 x 8 (one of 0.47 at the vane's top edge). */
+static void test_crease_slivers(void)
+{
+    gr_ctx *ctx;
+    gr_mesh g;
+    gr_vol_params p;
+    if (gr_test_quick()) {
+        gr_test_skip("quick run: 2 x 330 k tetrahedra are left to -O2");
+        return;
+    }
+    gr_ctx_create(&ctx);
+    GR_CHECK_OK(ctx, ts_shape(ctx, "chine", 0, 0, &g));
+    gr_vol_params_default(&p);
+    p.first_height = 5e-4;
+    p.layers = 4;
+    GR_CHECK(ts_run("chine", &g, &p) >= 5.0);
+    gr_mesh_free(ctx, &g);
+    GR_CHECK_OK(ctx, ts_shape(ctx, "vg", 0, 0, &g));
+    gr_vol_params_default(&p);
+    p.surface_size = 0.3;
+    p.first_height = 5e-4;
+    p.layers = 8;
+    GR_CHECK(ts_run("vg", &g, &p) >= 5.0);
     gr_mesh_free(ctx, &g);
     gr_ctx_destroy(ctx);
 }
@@ -150,6 +186,7 @@ int main(void)
 {
     GR_RUN(test_naca_thin_layers);
     GR_RUN(test_wbn_thin_layers);
+    GR_RUN(test_crease_slivers);
     GR_RUN(test_wbn_convex90);
     return gr_test_end("test_sweep");
 }
