@@ -132,12 +132,15 @@ static void test_crease_slivers(void)
     gr_ctx *ctx;
     gr_mesh g;
     gr_vol_params p;
+    int32_t i;
     if (gr_test_quick()) {
         gr_test_skip("quick run: 2 x 330 k tetrahedra are left to -O2");
         return;
     }
     gr_ctx_create(&ctx);
     GR_CHECK_OK(ctx, ts_shape(ctx, "chine", 0, 0, &g));
+    for (i = 0; i < 3 * g.nnode; i++) /* as `graft shape chine` writes it (STL floats) */
+        g.xyz[i] = (double)(float)g.xyz[i];
     gr_vol_params_default(&p);
     p.first_height = 5e-4;
     p.layers = 4;
