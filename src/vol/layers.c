@@ -812,21 +812,6 @@ static void lay_pin_out(const lay_state *S)
                                      : lay_node(S, S->pin_col[i], k);
 }
 
-/* graft mesh's stacks at ridge ends: 1 closes them onto the wall node
- * (lay_closed_end), 0 splits them up the ridge end's column.  Off: on the
- * demo's half model (data/wbn-half.params) closing them takes every
- * tetrahedron to 6.28..172.91 degrees (the 126 at the ridge ends
- * 11.53..137.00; split: 451 at 0.09..177.90), Mesh OK, but the 51 faces
- * there lose their first layer (first height within 1% on 98.64% of the
- * wall faces, below the issue's 99%; split 99.51%).  The needles between
- * the pyramids of two faces across a concave crease at the wing root's
- * trailing edge were skewed 4.09-4.37 at surface_size 0.09-0.13; with the
- * crease columns leaning (lay_end_leans) checkMesh says Mesh OK at every
- * surface_size 0.08, 0.09, ..., 0.15 (max skewness 3.73-3.82, the
- * junction's prisms). */
-#ifndef LAY_CLOSE_ENDS /* EXTRA_CFLAGS=-DLAY_CLOSE_ENDS=1 to try it */
-#define LAY_CLOSE_ENDS 0
-#endif
 
 /* crossing: 1 to test the wall for self-crossing first (0: the caller did);
  * close_ends: S->close_ends. */
@@ -955,9 +940,19 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
     return lay_make(ctx, wall, opts, cols, top_zone, sym_zone, out, rep, 1, 0);
 }
 
+/* graft mesh closes the stacks at ridge ends onto the wall node
+ * (lay_closed_end): split up the ridge end's one column, the taper's
+ * cells are slivers of the layer step over the wall edge (the demo's half
+ * model at surface_size 0.15: 451 tetrahedra at 0.09..177.90 degrees);
+ * closed, the 126 there are 11.53..137.00, every tetrahedron 6.28..172.91,
+ * checkMesh Mesh OK at every surface_size 0.08..0.15 (the crease columns
+ * leaning, lay_end_leans), but the faces round the ends have no first
+ * layer of their own (7 ends, 51-71 faces).  gr_layers_make and _fixed
+ * keep the split cells: gr_layers_find_columns cannot follow a closed
+ * column (graft insert). */
 int lay_make_crossing_checked(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                               int32_t top_zone, int32_t sym_zone, gr_mesh *out,
                               gr_layer_report *rep)
 {
-    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 0, LAY_CLOSE_ENDS);
+    return lay_make(ctx, wall, opts, NULL, top_zone, sym_zone, out, rep, 0, 1);
 }

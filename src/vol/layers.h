@@ -58,10 +58,10 @@ typedef struct lay_state {
     int32_t nsmooth;
     int no_fit;           /* 1: skip the first-height fit (the retry) */
     int close_ends;       /* 1: the stacks at ridge ends close onto the wall
-                             node (graft mesh with LAY_CLOSE_ENDS); 0: split
-                             cells up the ridge end's column (gr_layers_make:
-                             graft insert's gr_layers_find_columns cannot
-                             follow a closed column) */
+                             node (graft mesh); 0: split cells up the ridge
+                             end's column (gr_layers_make: graft insert's
+                             gr_layers_find_columns cannot follow a closed
+                             column) */
     int plain_end_fans;   /* 1: fans next to ridge ends slerp (the first retry) */
     /* columns */
     int32_t ncol, ccap;

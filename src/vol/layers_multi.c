@@ -26,10 +26,10 @@
  * nodes is a sliver of the layer step over the wall edge (the demo's half
  * model: 0.09 degrees at edges 60 to 145 first heights long; at a concave
  * junction that one column is also nearly tangent to every face round it).
- * The stacks there may close onto the wall node instead (lay_closed_end,
- * LAY_CLOSE_ENDS, off for now): the taper is cones from the fan's
- * cross-section to the node, the faces round it pyramids with their apex
- * at it. */
+ * graft mesh closes the stacks there onto the wall node instead
+ * (lay_closed_end; gr_layers_make splits them): the taper is cones from
+ * the fan's cross-section to the node, the faces round it pyramids with
+ * their apex at it. */
 #include "vol/layers.h"
 
 #include <math.h>

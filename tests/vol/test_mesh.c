@@ -167,11 +167,11 @@ static void test_real_ilmatar(void)
 
 /* The demo's half model (graft shape wbn --half, data/wbn-half.params):
  * the layers' trailing edges end at 7 nodes (wing root and tip, pylon).
- * Split up the ridge end's column there (LAY_CLOSE_ENDS 0) the taper's
- * tetrahedra are slivers (0.09 degrees) and the first height holds on
- * 99.51% of the wall faces; closed onto the wall node (1) every
- * tetrahedron is at least 6.28 degrees and the first height 98.64%: the
- * figure that holds in both is checked, the other printed. */
+ * Split up the ridge end's column there the taper's tetrahedra were
+ * slivers (0.09 degrees); closed onto the wall node every tetrahedron is
+ * well shaped, and at surface_size 0.10 the faces round the ends (no first
+ * layer of their own) leave the first height within 1% on 99.33% of the
+ * wall faces (0.15: 98.64%). */
 static void test_demo_ridge_ends(void)
 {
     gr_ctx *ctx;
@@ -187,7 +187,7 @@ static void test_demo_ridge_ends(void)
     p.first_height = 1e-3;
     p.growth_ratio = 1.2;
     p.layers = 5;
-    p.surface_size = 0.15;
+    p.surface_size = 0.10;
     p.gradation = 1.5;
     p.farfield = 0.75;
     p.sym_axis = 1;
@@ -208,9 +208,10 @@ static void test_demo_ridge_ends(void)
                100.0 * nin / (m.ntet ? m.ntet : 1), (int)r.layers.nridge_end_faces,
                100 * r.layers.first_height_ok);
         GR_CHECK(r.layers.nridge_end_faces > 0);
+        GR_CHECK(dmin >= 5);
         GR_CHECK(nin >= 0.99 * m.ntet);
         GR_CHECK(r.layers.min_jac_ratio >= 0.1);
-        GR_CHECK(r.layers.first_height_ok >= 0.98);
+        GR_CHECK(r.layers.first_height_ok >= 0.99);
     }
     gr_mesh_free(ctx, &m);
     gr_mesh_free(ctx, &g);
