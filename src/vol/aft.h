@@ -212,6 +212,8 @@ typedef struct gr_aft {
     size_t pt_ntet, pt_nnode;
     gr_aft_ent last_clash;  /* front face that refused the last candidate (f -1: none) */
     double nadvance, nquery_face, ntry; /* statistics for the debug log */
+    double stuck_at[3];     /* the first stuck face's node at the last repair */
+    int32_t nstuck_last;    /* the faces stuck then */
     double max_advance;     /* attempts before giving up (never hang) */
 } gr_aft;
 

@@ -257,7 +257,7 @@ static int aft_check_boundary(gr_ctx *ctx, const double *xyz, int32_t nnode, con
  * the longest) and a point
  * octree over them; s0: the smallest boundary edge. */
 static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *tri,
-                           int32_t ntri, double *s0, double **bh_smooth)
+                           int32_t ntri, double *s0, double **bh_smooth, double *shrink)
 {
     int32_t *map = (int32_t *)gr_alloc(a->ctx, (size_t)nnode, sizeof(int32_t));
     double *cnt = NULL, *bmax = NULL;
@@ -325,8 +325,12 @@ static int aft_sizes_setup(gr_aft *a, const double *xyz, int32_t nnode, const in
                     lo[w] = a->bh[u];
             }
         }
-        for (i = 0; i < nb; i++)
+        *shrink = 1;
+        for (i = 0; i < nb; i++) {
             (*bh_smooth)[i] = a->bh[i] < 0.5 * lo[i] ? 0.5 * lo[i] : a->bh[i];
+            if ((*bh_smooth)[i] > *shrink * a->bh[i])
+                *shrink = (*bh_smooth)[i] / a->bh[i];
+        }
     }
     gr_free(a->ctx, map);
     gr_free(a->ctx, cnt);
@@ -384,6 +388,13 @@ static int aft_stuck_message(gr_aft *a)
 
 static int aft_runaway(gr_aft *a)
 {
+    if (a->nretries > 0) /* where the repairs were working */
+        return gr_error(a->ctx, GR_EFAIL,
+                        "gr_tet_fill: %d repairs did not close the front: %d faces stuck at "
+                        "the last, the first at (%g, %g, %g); stopped after %.0f face attempts "
+                        "for %d tets",
+                        (int)a->nretries, (int)a->nstuck_last, a->stuck_at[0], a->stuck_at[1],
+                        a->stuck_at[2], a->nadvance, (int)(a->tet.n / 4));
     return gr_error(a->ctx, GR_EFAIL,
                     "gr_tet_fill: %.0f face attempts for %d tets: the front keeps refining "
                     "(sizes far below the size field?) or its repairs do not close it, "
@@ -411,6 +422,9 @@ static void aft_repair_log(gr_aft *a, int32_t round)
         if (v[0] >= 0)
             x = AFT_X(a, v[0]);
     }
+    a->nstuck_last = (int32_t)a->stuck.n;
+    if (x)
+        memcpy(a->stuck_at, x, sizeof a->stuck_at);
     gr_log(a->ctx, GR_LOG_DEBUG,
            "gr_tet_fill: repair %d: %d faces on the front, %d stuck, the first at (%g, %g, %g); "
            "%d tets, %.0f attempts so far",
@@ -432,6 +446,9 @@ typedef struct aft_bound {
     double budget;  /* attempts the repairs leave (HUGE_VAL before them) */
     double budget0; /* the repairs' budget when they began */
     double *bh_smooth; /* the boundary sizes for a restart (no size function) */
+    double shrink;     /* the most a boundary size grows in bh_smooth */
+    double next_check; /* built tets at the next over-refinement check */
+    int restarted;
 } aft_bound;
 
 static double aft_bound_size(void *user, const double p[3])
@@ -466,6 +483,58 @@ static double aft_bound_max(const aft_bound *b)
  * dihedral angle: only for a front that is stuck.) */
 #define AFT_RESTART_ROUND 4
 
+/* The restart comes sooner when the front has built AFT_OVER times more
+ * tetrahedra than the smoothed sizes ask for the volume they fill, and
+ * the sizes it follows ask for AFT_OVER times more than the smoothed ones
+ * there (not where the front only lags behind a steep gradation: a
+ * sphere of faces 0.02 at gradation 5 makes 20 times the tets its sizes
+ * ask for, and would otherwise restart wherever it has tiny caps): the
+ * layer top of that box before the corner cones (1128 triangles) was
+ * stuck first after 358 k tets, restarted at round 4 after 500 k (15.1 s
+ * at -O2); at its first check, after 24.5 k tets, 8171 sampled where the
+ * smoothed sizes ask for 3, and from the restart it fills in 0.6 s.
+ * Checked only when the smoothing raises some boundary size AFT_SHRINK
+ * times (a node whose edges are all far shorter than a neighbour's), at
+ * AFT_CHECK_FIRST tets plus 4 per boundary triangle and each time the
+ * count doubles, and at each stuck round before AFT_RESTART_ROUND; on at
+ * most AFT_SAMPLES of the live tets (one size query each). */
+#define AFT_REGULAR 8.48528137423857 /* regular tets of edge h in a volume h^3 */
+#define AFT_SHRINK 4.0
+#define AFT_OVER 4.0
+#define AFT_CHECK_FIRST 20000.0
+#define AFT_SAMPLES 8192
+
+static int aft_overrefined(gr_aft *a, const aft_bound *b)
+{
+    size_t ntet = a->tet.n / 4, step = ntet / AFT_SAMPLES + 1, t;
+    double *raw = a->bh, ask = 0, ask_smooth = 0, nlive = 0;
+    if (!b->bh_smooth || b->restarted || b->shrink < AFT_SHRINK)
+        return 0;
+    for (t = 0; t < ntet; t += step) {
+        const int32_t *v = AFT_T(a, t);
+        double c[3], h, hs, vol;
+        int j;
+        if (v[0] < 0)
+            continue;
+        for (j = 0; j < 3; j++)
+            c[j] = 0.25 * (AFT_X(a, v[0])[j] + AFT_X(a, v[1])[j] + AFT_X(a, v[2])[j] +
+                           AFT_X(a, v[3])[j]);
+        h = gr_aft_size(a, c);
+        a->bh = b->bh_smooth;
+        hs = gr_aft_size(a, c);
+        a->bh = raw;
+        vol = AFT_REGULAR * aft_tet_volume(a, v);
+        nlive++;
+        ask += vol / (h * h * h);
+        ask_smooth += vol / (hs * hs * hs);
+    }
+    gr_log(a->ctx, GR_LOG_DEBUG,
+           "gr_tet_fill: %.0f tets sampled where the sizes ask for %.0f, the smoothed sizes "
+           "for %.0f",
+           nlive, ask, ask_smooth);
+    return nlive > AFT_OVER * ask_smooth && ask > AFT_OVER * ask_smooth;
+}
+
 static int aft_restart(gr_aft *a, aft_bound *bound)
 {
     size_t t, ntet = a->tet.n / 4;
@@ -476,8 +545,13 @@ static int aft_restart(gr_aft *a, aft_bound *bound)
     memcpy(a->bh, bound->bh_smooth, (size_t)a->nb * sizeof(double));
     for (i = 0; i < (int32_t)a->node_h.n; i++)
         GR_VEC_AT(&a->node_h, double, i) = -1;
-    /* a fresh budget: as many attempts again as before the first repair */
+    /* a fresh budget: as many attempts again as before the first repair
+     * (restarted before any repair: the repairs' budget from what it had
+     * done) */
+    if (bound->budget0 == 0)
+        bound->budget0 = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
     bound->budget = a->nadvance + bound->budget0;
+    bound->restarted = 1;
     a->max_advance = aft_bound_max(bound);
     gr_log(a->ctx, GR_LOG_DEBUG,
            "gr_tet_fill: restart: %d faces on the front, the boundary sizes smoothed",
@@ -518,7 +592,8 @@ static int aft_run(gr_aft *a, double vol, aft_bound *bound)
                 bound->budget = bound->budget0 = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
                 a->max_advance = aft_bound_max(bound);
             }
-            if (round == AFT_RESTART_ROUND && bound->bh_smooth) {
+            if (bound->bh_smooth && !bound->restarted &&
+                (round == AFT_RESTART_ROUND || aft_overrefined(a, bound))) {
                 GR_TRY(aft_restart(a, bound));
                 a->nretries++;
                 round++;
@@ -528,6 +603,17 @@ static int aft_run(gr_aft *a, double vol, aft_bound *bound)
             if (a->ctx->progress_fn)
                 filled = aft_filled(a);
             continue;
+        }
+        if ((double)(a->tet.n / 4) >= bound->next_check) {
+            bound->next_check *= 2;
+            if (aft_overrefined(a, bound)) {
+                GR_TRY(aft_restart(a, bound));
+                if (AFT_F(a, f)->v[0] >= 0)
+                    GR_TRY(gr_aft_push(a, f));
+                if (a->ctx->progress_fn)
+                    filled = aft_filled(a);
+                continue;
+            }
         }
         if (a->nadvance > a->max_advance) {
             a->max_advance = aft_bound_max(bound); /* the size function's least so far */
@@ -652,7 +738,8 @@ static int aft_fill(gr_aft *a, const double *xyz, int32_t nnode, const int32_t *
 {
     double s0;
     int32_t t;
-    GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0, &bound->bh_smooth));
+    GR_TRY(aft_sizes_setup(a, xyz, nnode, tri, ntri, &s0, &bound->bh_smooth, &bound->shrink));
+    bound->next_check = AFT_CHECK_FIRST + 4.0 * ntri;
     bound->s0 = s0;
     bound->vol = vol;
     bound->ntri = ntri;

@@ -12,7 +12,10 @@
  * - a box of 12 triangles filled at a fine size (a repair with no stuck
  *   face left on the front; the runaway bound and a size function);
  * - graft mesh on a box with fans at every edge under a thin layer (the
- *   restart from the boundary with its sizes smoothed). */
+ *   restart from the boundary with its sizes smoothed);
+ * - a box whose corners are cut by tiny caps, each with a node whose
+ *   edges are all tiny (the restart as soon as the tets far outnumber what
+ *   the smoothed sizes ask for). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -283,6 +286,139 @@ static void test_mesh_box_corners(void)
     gr_mesh_free(ctx, &s);
 }
 
+/* Node of xyz at x (appended when new). */
+static int32_t tr_node(double *xyz, int32_t *n, const double x[3])
+{
+    int32_t i;
+    for (i = 0; i < *n; i++)
+        if (memcmp(xyz + 3 * (size_t)i, x, 3 * sizeof(double)) == 0)
+            return i;
+    memcpy(xyz + 3 * (size_t)*n, x, 3 * sizeof(double));
+    return (*n)++;
+}
+
+/* Triangle (a, b, c) turned to face the centre of the unit box. */
+static void tr_tri_in(const double *xyz, int32_t *tri, int32_t *nt, int32_t a, int32_t b,
+                      int32_t c)
+{
+    const double *p = xyz + 3 * (size_t)a, *q = xyz + 3 * (size_t)b, *r = xyz + 3 * (size_t)c;
+    double u[3], v[3], n[3], d = 0;
+    int j;
+    for (j = 0; j < 3; j++) {
+        u[j] = q[j] - p[j];
+        v[j] = r[j] - p[j];
+    }
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+    for (j = 0; j < 3; j++)
+        d += n[j] * (0.5 - (p[j] + q[j] + r[j]) / 3);
+    tri[3 * *nt] = a;
+    tri[3 * *nt + 1] = d > 0 ? b : c;
+    tri[3 * *nt + 2] = d > 0 ? c : b;
+    (*nt)++;
+}
+
+/* The unit box with each corner cut c deep: a cap of three triangles
+ * round a middle node whose edges are all about c long, and each side an
+ * octagon fanned from its centre (needles 0.7 long at the caps).  38
+ * nodes, 72 triangles. */
+static void tr_capbox(double c, double *xyz, int32_t *nn, int32_t *tri, int32_t *nt)
+{
+    int ax, side, k, corner;
+    *nn = *nt = 0;
+    for (ax = 0; ax < 3; ax++)
+        for (side = 0; side < 2; side++) {
+            int o0 = (ax + 1) % 3, o1 = (ax + 2) % 3, i, j;
+            double ctr[3], ang[8];
+            int32_t ring[8], m;
+            ctr[ax] = side;
+            ctr[o0] = ctr[o1] = 0.5;
+            m = tr_node(xyz, nn, ctr);
+            for (k = 0; k < 8; k++) { /* corner k / 2, cut along o0 or o1 */
+                double x[3];
+                int u = (k / 2 == 1 || k / 2 == 2), v = (k / 2 >= 2);
+                x[ax] = side;
+                x[o0] = u;
+                x[o1] = v;
+                if (k % 2 == 0)
+                    x[o0] += u ? -c : c;
+                else
+                    x[o1] += v ? -c : c;
+                ring[k] = tr_node(xyz, nn, x);
+                ang[k] = atan2(x[o1] - 0.5, x[o0] - 0.5);
+            }
+            for (i = 1; i < 8; i++) /* by angle round the centre */
+                for (j = i; j > 0 && ang[j - 1] > ang[j]; j--) {
+                    double t = ang[j];
+                    int32_t r = ring[j];
+                    ang[j] = ang[j - 1], ang[j - 1] = t;
+                    ring[j] = ring[j - 1], ring[j - 1] = r;
+                }
+            for (k = 0; k < 8; k++)
+                tr_tri_in(xyz, tri, nt, m, ring[k], ring[(k + 1) % 8]);
+        }
+    for (corner = 0; corner < 8; corner++) {
+        double x[3], g[3] = {0, 0, 0};
+        int32_t q[3], m;
+        for (k = 0; k < 3; k++) {
+            int j;
+            for (j = 0; j < 3; j++)
+                x[j] = corner >> j & 1;
+            x[k] += (corner >> k & 1) ? -c : c;
+            q[k] = tr_node(xyz, nn, x);
+            for (j = 0; j < 3; j++)
+                g[j] += x[j] / 3;
+        }
+        m = tr_node(xyz, nn, g);
+        for (k = 0; k < 3; k++)
+            tr_tri_in(xyz, tri, nt, m, q[k], q[(k + 1) % 3]);
+    }
+}
+
+/* The box with caps 0.0005-0.01 deep: the sizes at the caps' middle
+ * nodes (0.0007-0.014) grow from there at the gradation, and the front
+ * built 24-70 k tets and repaired 2-4 times (0.8-5.6 s at -O2) where the
+ * sizes smoothed from the start (none below half a neighbour's) ask for a
+ * few hundred: since the front restarts from its boundary with those sizes
+ * as soon as its tets outnumber what they ask for 4 times (checked at
+ * 20 k tets), it makes 120-151 tets in 0.2 s. */
+static void test_fill_cap_box(void)
+{
+    static const double cut[3] = {0.0005, 0.002, 0.01};
+    double xyz[3 * 38];
+    int32_t tri[3 * 72], zone[72], nn, nt;
+    gr_zone z;
+    int i;
+    memset(&z, 0, sizeof z);
+    z.tag = 1;
+    z.type = GR_BC_WALL;
+    strcpy(z.name, "wall");
+    for (i = 0; i < 72; i++)
+        zone[i] = 1;
+    for (i = 0; i < 3; i++) {
+        gr_mesh s, m;
+        gr_tet_report r;
+        tr_capbox(cut[i], xyz, &nn, tri, &nt);
+        GR_CHECK_EQ((int)nn, 38);
+        GR_CHECK_EQ((int)nt, 72);
+        gr_mesh_init(&s);
+        s.xyz = xyz;
+        s.nnode = nn;
+        s.tri = tri;
+        s.ntri = nt;
+        s.tri_zone = zone;
+        s.nzone = 1;
+        s.zone = &z;
+        GR_CHECK_OK(ctx, gr_tet_fill(ctx, xyz, nn, tri, nt, NULL, &m, &r));
+        printf("  box with caps %g deep: %d tets, %d repairs, dihedral %.2f..%.2f\n", cut[i],
+               (int)m.ntet, (int)r.nretries, r.min_dihedral, r.max_dihedral);
+        GR_CHECK(m.ntet > 0 && m.ntet < 2000);
+        tr_check_fill(&s, &m);
+        gr_mesh_free(ctx, &m);
+    }
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
@@ -290,6 +426,7 @@ int main(void)
     GR_RUN(test_fill_thin);
     GR_RUN(test_fill_fine_box);
     GR_RUN(test_mesh_box_corners);
+    GR_RUN(test_fill_cap_box);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft_repair");
 }
