@@ -15,7 +15,8 @@
  * (aft_repair.c), a bounded number of times, with star-shaped cavities
  * filled directly as the last resort.
  *
- * Sizes: opts->size, else h(p) = min over the 8 nearest boundary nodes of
+ * Sizes: opts->size (after a restart at most the boundary's field below),
+ * else h(p) = min over the 8 nearest boundary nodes of
  * h_i + (gradation - 1) |p - x_i| (h_i: the mean length of the boundary
  * edges at node i, at least 0.7 times the longest, so that the thin faces of
  * layer fans do not shrink the field), at most max_size.  A face takes at
@@ -43,9 +44,9 @@ static const double aft_qmin[AFT_MAXTRIES] = {0.30, 0.15, 0.05, 1e-3, 0};
 double gr_aft_size(gr_aft *a, const double p[3])
 {
     double h = HUGE_VAL;
-    if (a->size_fn) {
+    if (a->size_fn)
         h = a->size_fn(a->size_user, p);
-    } else {
+    if (!a->size_fn || a->size_capped) {
         int32_t idx[AFT_KNN], n, i;
         double dist[AFT_KNN];
         n = gr_octree_knn_points(a->btree, p, AFT_KNN, idx, dist);

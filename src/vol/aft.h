@@ -197,6 +197,7 @@ typedef struct gr_aft {
     /* sizes */
     gr_size_fn size_fn;
     void *size_user;
+    int size_capped;        /* size_fn at most the boundary sizes grown at grad (btree) */
     double grad, max_size;
     gr_octree *btree;       /* over the boundary nodes (bxyz) */
     double *bxyz, *bh;      /* boundary node coordinates and sizes */

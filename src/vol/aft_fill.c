@@ -535,6 +535,45 @@ static int aft_overrefined(gr_aft *a, const aft_bound *b)
     return nlive > AFT_OVER * ask_smooth && ask > AFT_OVER * ask_smooth;
 }
 
+/* A size function far above the boundary's sizes grown at the gradation
+ * leaves the front no room to grow into it: a sphere of faces 0.02 (17.9 k
+ * triangles) filled at a constant 0.5 or 2 queried 776 front faces per
+ * attempt, had 7-8 k faces stuck after 3 repairs, and the repairs' budget
+ * stopped it after 42-51 s.  A
+ * front with a size function still stuck at repair round AFT_CAP_ROUND
+ * where some stuck face asks for more than AFT_CAP_OVER times the
+ * boundary field there starts again from its boundary, once, with the
+ * function capped by that field: valid, 162 k tets, 42-45 s at -O2.  (At
+ * round 0 those took 13-17 s, but the same sphere at 0.1, which two
+ * repairs close at the function's sizes, restarted too: 100 k -> 169 k
+ * tets.) */
+#define AFT_CAP_OVER 2.0
+#define AFT_CAP_ROUND 2
+
+static int aft_cap_helps(gr_aft *a)
+{
+    size_t i;
+    if (!a->size_fn || a->size_capped)
+        return 0;
+    if (!a->btree && gr_octree_build_points(a->ctx, a->bxyz, a->nb, &a->btree) != GR_OK)
+        return 0; /* out of memory: no restart */
+    for (i = 0; i < a->stuck.n; i++) {
+        const gr_aft_face *F = AFT_F(a, GR_VEC_AT(&a->stuck, int32_t, i));
+        double g[3], hb;
+        int j;
+        if (F->v[0] < 0 || !(F->hf > 0))
+            continue;
+        for (j = 0; j < 3; j++)
+            g[j] = (AFT_X(a, F->v[0])[j] + AFT_X(a, F->v[1])[j] + AFT_X(a, F->v[2])[j]) / 3;
+        a->size_capped = 1;
+        hb = gr_aft_size(a, g);
+        a->size_capped = 0;
+        if (F->hf > AFT_CAP_OVER * hb)
+            return 1;
+    }
+    return 0;
+}
+
 static int aft_restart(gr_aft *a, aft_bound *bound)
 {
     size_t t, ntet = a->tet.n / 4;
@@ -542,7 +581,10 @@ static int aft_restart(gr_aft *a, aft_bound *bound)
     for (t = 0; t < ntet; t++)
         GR_TRY(gr_aft_remove_tet(a, (int32_t)t));
     a->stuck.n = 0;
-    memcpy(a->bh, bound->bh_smooth, (size_t)a->nb * sizeof(double));
+    if (bound->bh_smooth)
+        memcpy(a->bh, bound->bh_smooth, (size_t)a->nb * sizeof(double));
+    else
+        a->size_capped = 1;
     for (i = 0; i < (int32_t)a->node_h.n; i++)
         GR_VEC_AT(&a->node_h, double, i) = -1;
     /* a fresh budget: as many attempts again as before the first repair
@@ -553,9 +595,10 @@ static int aft_restart(gr_aft *a, aft_bound *bound)
     bound->budget = a->nadvance + bound->budget0;
     bound->restarted = 1;
     a->max_advance = aft_bound_max(bound);
-    gr_log(a->ctx, GR_LOG_DEBUG,
-           "gr_tet_fill: restart: %d faces on the front, the boundary sizes smoothed",
-           (int)a->nalive);
+    gr_log(a->ctx, GR_LOG_DEBUG, "gr_tet_fill: restart: %d faces on the front, %s",
+           (int)a->nalive,
+           bound->bh_smooth ? "the boundary sizes smoothed"
+                            : "the size function capped by the boundary's");
     return GR_OK;
 }
 
@@ -592,8 +635,9 @@ static int aft_run(gr_aft *a, double vol, aft_bound *bound)
                 bound->budget = bound->budget0 = AFT_REPAIR_BUDGET * a->nadvance + 1e5;
                 a->max_advance = aft_bound_max(bound);
             }
-            if (bound->bh_smooth && !bound->restarted &&
-                (round == AFT_RESTART_ROUND || aft_overrefined(a, bound))) {
+            if ((bound->bh_smooth && !bound->restarted &&
+                 (round == AFT_RESTART_ROUND || aft_overrefined(a, bound))) ||
+                (round == AFT_CAP_ROUND && aft_cap_helps(a))) {
                 GR_TRY(aft_restart(a, bound));
                 a->nretries++;
                 round++;

@@ -15,7 +15,9 @@
  *   restart from the boundary with its sizes smoothed);
  * - a box whose corners are cut by tiny caps, each with a node whose
  *   edges are all tiny (the restart as soon as the tets far outnumber what
- *   the smoothed sizes ask for). */
+ *   the smoothed sizes ask for);
+ * - a sphere of faces 0.04 filled at a constant size 1 (the restart with
+ *   the size function capped by the boundary's sizes). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -419,6 +421,44 @@ static void test_fill_cap_box(void)
     }
 }
 
+/* A sphere of faces 0.04 (4468 triangles) filled at a constant size 1:
+ * refused after 5.8 s at -O2 ("the front keeps refining ... or its
+ * repairs do not close it"); still stuck at repair round 2, it starts
+ * again with the size function capped by the boundary's sizes grown at
+ * the gradation: 33 k tets in 1.2 s.  Not in quick runs. */
+static void test_fill_coarse_size_fn(void)
+{
+    gr_shape_opts so;
+    gr_surf_opts o;
+    gr_mesh bg, s;
+    gr_tet_opts to;
+    double one = 1;
+    int32_t t;
+    if (gr_test_quick()) {
+        gr_test_skip("1.2 s at -O2");
+        return;
+    }
+    memset(&so, 0, sizeof so);
+    so.scale = 1;
+    so.size = 0.04;
+    GR_CHECK_OK(ctx, gr_shape_make(ctx, "sphere", &so, &bg));
+    memset(&o, 0, sizeof o);
+    o.size = 0.04;
+    GR_CHECK_OK(ctx, gr_surf_mesh(ctx, &bg, &o, &s, NULL));
+    gr_mesh_free(ctx, &bg);
+    for (t = 0; t < s.ntri; t++) { /* inwards */
+        int32_t x = s.tri[3 * t + 1];
+        s.tri[3 * t + 1] = s.tri[3 * t + 2];
+        s.tri[3 * t + 2] = x;
+    }
+    memset(&to, 0, sizeof to);
+    to.size = tr_size;
+    to.size_user = &one;
+    to.improve = -1;
+    tr_fill("sphere 0.04 at size 1", &s, &to);
+    gr_mesh_free(ctx, &s);
+}
+
 int main(void)
 {
     gr_ctx_create(&ctx);
@@ -427,6 +467,7 @@ int main(void)
     GR_RUN(test_fill_fine_box);
     GR_RUN(test_mesh_box_corners);
     GR_RUN(test_fill_cap_box);
+    GR_RUN(test_fill_coarse_size_fn);
     gr_ctx_destroy(ctx);
     return gr_test_end("test_aft_repair");
 }
