@@ -391,7 +391,10 @@ static void test_fill_cap_box(void)
     double xyz[3 * 38];
     int32_t tri[3 * 72], zone[72], nn, nt;
     gr_zone z;
+    gr_tet_opts o;
     int i;
+    memset(&o, 0, sizeof o);
+    o.improve = -1; /* the front's tets (the improvement splits the caps' slivers) */
     memset(&z, 0, sizeof z);
     z.tag = 1;
     z.type = GR_BC_WALL;
@@ -412,7 +415,7 @@ static void test_fill_cap_box(void)
         s.tri_zone = zone;
         s.nzone = 1;
         s.zone = &z;
-        GR_CHECK_OK(ctx, gr_tet_fill(ctx, xyz, nn, tri, nt, NULL, &m, &r));
+        GR_CHECK_OK(ctx, gr_tet_fill(ctx, xyz, nn, tri, nt, &o, &m, &r));
         printf("  box with caps %g deep: %d tets, %d repairs, dihedral %.2f..%.2f\n", cut[i],
                (int)m.ntet, (int)r.nretries, r.min_dihedral, r.max_dihedral);
         GR_CHECK(m.ntet > 0 && m.ntet < 2000);
