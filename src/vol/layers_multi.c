@@ -994,11 +994,83 @@ static int lay_cap_cells(lay_state *S, const int32_t *rec, int32_t *E, int32_t *
     return GR_OK;
 }
 
+static double lay_det3(const double *a, const double *b, const double *c)
+{
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+           a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+/* A cell at the wall whose corners there have signs no height changes:
+ * the corner of a fan strip's first prism at edge end a is
+ * det(step A_j, step A_j+1, b - a), at b the same with B's steps, so where
+ * the two ends' fan columns turn about the edge in opposite senses the
+ * prism is inverted at any height (and in either labelling); a corner cap's
+ * first tetrahedra (v, P_i, P_i+1, centre) fold over each other at any
+ * height where their signs differ.  The height repairs only lower and
+ * unbend the steps (the directions here are the unbent ones), so such a
+ * build is refused at once, naming the cell, instead of after every
+ * repair.  Signs within LAY_TWIST_EPS of zero (relative) are not
+ * trusted. */
+#define LAY_TWIST_EPS 1e-6
+static int lay_twisted(lay_state *S)
+{
+    int32_t e, j;
+    size_t at;
+    for (e = 0; e < S->ne; e++) {
+        const int32_t *A, *B;
+        const double *xa, *xb;
+        double ev[3], le;
+        int k;
+        if (!S->sharp[e] || S->efan_off[2 * e] < 0 || S->efan_off[2 * e + 1] < 0)
+            continue;
+        A = lay_fan_at(S, e, S->edge[2 * e]);
+        B = lay_fan_at(S, e, S->edge[2 * e + 1]);
+        xa = S->x + 3 * S->edge[2 * e];
+        xb = S->x + 3 * S->edge[2 * e + 1];
+        for (k = 0; k < 3; k++)
+            ev[k] = xb[k] - xa[k];
+        le = sqrt(ev[0] * ev[0] + ev[1] * ev[1] + ev[2] * ev[2]);
+        for (j = 0; j < S->efan_n[e]; j++) {
+            double da = lay_det3(S->col_dir + 3 * A[j], S->col_dir + 3 * A[j + 1], ev);
+            double db = lay_det3(S->col_dir + 3 * B[j], S->col_dir + 3 * B[j + 1], ev);
+            if (fabs(da) > LAY_TWIST_EPS * le && fabs(db) > LAY_TWIST_EPS * le && da * db < 0)
+                return gr_error(S->ctx, GR_EFAIL,
+                                "layers: the fan across ridge edge %d-%d at (%g,%g,%g) turns the "
+                                "other way at its two ends, so its prisms are inverted at any "
+                                "height: the marching directions there, not the heights "
+                                "(another convex_angle changes which ridges get fans)",
+                                (int)S->edge[2 * e], (int)S->edge[2 * e + 1],
+                                0.5 * (xa[0] + xb[0]), 0.5 * (xa[1] + xb[1]),
+                                0.5 * (xa[2] + xb[2]));
+        }
+    }
+    for (at = 0; at < S->caps.n; at += 3 + (size_t)GR_VEC_AT(&S->caps, int32_t, at + 2)) {
+        const int32_t *rec = (const int32_t *)S->caps.data + at;
+        const double *cc = S->col_dir + 3 * rec[1];
+        int32_t m = rec[2], i, npos = 0, nneg = 0;
+        for (i = 0; i < m; i++) {
+            double d = lay_det3(S->col_dir + 3 * rec[3 + i], S->col_dir + 3 * rec[3 + (i + 1) % m],
+                                cc);
+            npos += d > LAY_TWIST_EPS;
+            nneg += d < -LAY_TWIST_EPS;
+        }
+        if (npos > 0 && nneg > 0) {
+            const double *p = S->x + 3 * rec[0];
+            return gr_error(S->ctx, GR_EFAIL,
+                            "layers: the corner cap at wall node %d (%g,%g,%g) folds: its "
+                            "marching directions (%d) do not go round its centre one way, at "
+                            "any height (another convex_angle changes which ridges get fans)",
+                            (int)rec[0], p[0], p[1], p[2], (int)m);
+        }
+    }
+    return GR_OK;
+}
+
 int lay_multi_cells(lay_state *S)
 {
     int32_t e, v, t = 0, nmax = 1, *E;
     size_t at = 0;
-    int rc = GR_OK;
+    int rc = lay_twisted(S);
     for (e = 0; !rc && e < S->ne; e++)
         if (S->sharp[e])
             rc = lay_wedge(S, e, &t);

@@ -288,6 +288,18 @@ static void test_ridge_turn(void)
         GR_CHECK(r.min_jac_ratio >= 0.1);
         gr_mesh_free(lf_ctx, &m);
     }
+    /* At convex_angle 160 the edges round the body's tail and the
+     * nacelle's lip are ridges too, and at some of them the fan columns
+     * turn about the edge one way at one end and the other way at the
+     * other: refused at once, naming the edge (the height repairs went on
+     * 3 x 60 times, 6 s, to the same end). */
+    lo.convex_angle = 160;
+    gr_mesh_init(&m);
+    GR_CHECK_EQ(gr_layers_make(lf_ctx, &w, &lo, LF_TOP, LF_SYM, &m, &r), GR_EFAIL);
+    GR_CHECK(strstr(gr_ctx_message(lf_ctx), "at any height") != NULL);
+    GR_CHECK(strstr(gr_ctx_message(lf_ctx), "after 60 repairs") == NULL);
+    printf("  wbn at convex_angle 160: %s\n", gr_ctx_message(lf_ctx));
+    gr_mesh_free(lf_ctx, &m);
     gr_mesh_free(lf_ctx, &bg);
     gr_mesh_free(lf_ctx, &u);
     gr_mesh_free(lf_ctx, &w);
