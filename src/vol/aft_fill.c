@@ -174,21 +174,6 @@ static int aft_cross_rest(gr_ctx *ctx, const double *xyz, const int32_t *tri, in
     return GR_OK;
 }
 
-/* One pair of gr_tri_box_pairs (each once): counted when it crosses; the
- * first pair kept is the least (a, then b), as gr_surface_intersections'
- * scan by a would report it. */
-static int aft_cross_pair(void *user, int32_t a, int32_t b)
-{
-    aft_cross *c = (aft_cross *)user;
-    if (gr_tri_pair_crosses(c->xyz, c->tri + 3 * (size_t)a, c->tri + 3 * (size_t)b)) {
-        if (c->count++ == 0 || a < c->fa || (a == c->fa && b < c->fb)) {
-            c->fa = a;
-            c->fb = b;
-        }
-    }
-    return 0;
-}
-
 static int aft_check_crossing(gr_ctx *ctx, const double *xyz, const int32_t *tri,
                               int32_t ntri, int32_t nchecked)
 {
@@ -201,15 +186,11 @@ static int aft_check_crossing(gr_ctx *ctx, const double *xyz, const int32_t *tri
         fa = c.fa;
         fb = c.fb;
     } else {
-        aft_cross c;
-        memset(&c, 0, sizeof c);
-        c.xyz = xyz;
-        c.tri = tri;
-        c.fa = c.fb = -1;
-        GR_TRY(gr_tri_box_pairs(ctx, xyz, tri, ntri, aft_cross_pair, &c));
-        count = c.count;
-        fa = c.fa;
-        fb = c.fb;
+        gr_xcount x; /* the lowest pair, as gr_surface_intersections' scan by a */
+        GR_TRY(gr_tri_crossings(ctx, xyz, tri, ntri, NULL, NULL, &x));
+        count = x.n;
+        fa = x.a;
+        fb = x.b;
     }
     if (count > 0) {
         const double *x = xyz + 3 * (size_t)tri[3 * (size_t)fa];
