@@ -931,7 +931,11 @@ typedef double (*gr_size_fn)(void *user, const double p[3]);
  * fill (the same convention as mesh boundary faces); they are never
  * changed.  Sizes: size(user, p) when given, else the boundary edge
  * lengths grown with `gradation` away from the boundary, at most
- * max_size. */
+ * max_size.  A front stuck at repair round 2 where size asks for more
+ * than twice the boundary's sizes grown with gradation restarts once
+ * with size capped by them.  After the improvement sweeps, tetrahedra
+ * still outside [10, 160] degrees have an interior edge split at a new
+ * node when that raises their worst angle. */
 typedef struct gr_tet_opts {
     gr_size_fn size;
     void *size_user;
