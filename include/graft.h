@@ -892,7 +892,13 @@ typedef struct gr_layer_columns {
     const int32_t *start;  /* in: ncol + 1 offsets into the points */
     const double *xyz;     /* in: 3 * start[ncol] coordinates */
     int32_t iface_zone;    /* in: zone tag of the interface faces */
-    const uint8_t *split;  /* in (may be NULL): ncol flags, 1 = split column */
+    const uint8_t *split;  /* in (may be NULL): ncol flags, 1 = split column,
+                              2 = closed column (a closed ridge end of graft
+                              mesh: every point is the wall node, the new
+                              faces at it close onto it too, each layer a
+                              pyramid with its apex at the node, the
+                              interface triangles (node, X^k, X^k+1) along
+                              its border edges) */
     int32_t *out_node;     /* out (may be NULL): start[ncol] ids, the output
                               node of each point (the caller maps them back
                               to the retained ids) */
@@ -900,7 +906,8 @@ typedef struct gr_layer_columns {
 /* Errors as gr_layers_make, and GR_EINVAL for columns that do not fit: a
  * node off the open border or given twice, a column with another layer
  * count, a column whose first point is not its wall node, coinciding or
- * non-finite points, a zone tag already used, a face with two split
+ * non-finite points (a closed column's points must all coincide with its
+ * wall node), a zone tag already used, a face with two split
  * columns; GR_EFAIL when cells at a prescribed column fold (the height
  * repairs lower only the free columns).  In rep, prescribed columns never
  * count as reduced, and blended ones only when more than 1% lower than
@@ -915,11 +922,13 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
  * up the prisms' vertical edges (bottom corner j to top corner j + 3, as
  * gr_layers_make writes them), and where the faces round the node are
  * split as at a ridge end (a pyramid with the node as apex, a tetrahedron
- * on its top edge) through that tetrahedron: split[i] = 1.  The points of
- * gr_layer_columns are then m's coordinates of ids.  GR_EINVAL when a
- * column is shorter or taller than layers, or when a node has several
- * columns (multiple marching directions), GR_ERANGE for a node out of
- * range. */
+ * on its top edge) through that tetrahedron: split[i] = 1; where the
+ * stacks close onto the node (graft mesh's closed ridge ends: pyramids with
+ * the node as apex, nothing above it) the ids are all node[i] and
+ * split[i] = 2.  The points of gr_layer_columns are then m's coordinates
+ * of ids.  GR_EINVAL when a column is shorter or taller than layers, or
+ * when a node has several columns (multiple marching directions),
+ * GR_ERANGE for a node out of range. */
 int gr_layers_find_columns(gr_ctx *ctx, const gr_mesh *m, int32_t n, const int32_t *node,
                            int32_t layers, int32_t *ids, uint8_t *split);
 

@@ -807,7 +807,7 @@ static void lay_pin_out(const lay_state *S)
     for (i = 0; i < C->ncol; i++)
         for (k = 0; k <= S->L; k++)
             C->out_node[C->start[i] + k] =
-                k == 0 ? C->node[i]
+                k == 0 || lay_pin_closed(S, i) ? C->node[i]
                        : S->node_map ? S->node_map[lay_node(S, S->pin_col[i], k)]
                                      : lay_node(S, S->pin_col[i], k);
 }
@@ -948,8 +948,9 @@ int gr_layers_make_fixed(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *
  * checkMesh Mesh OK at every surface_size 0.08..0.15 (the crease columns
  * leaning, lay_end_leans), but the faces round the ends have no first
  * layer of their own (7 ends, 51-71 faces).  gr_layers_make and _fixed
- * keep the split cells: gr_layers_find_columns cannot follow a closed
- * column (graft insert). */
+ * keep the split cells; gr_layers_find_columns reports a closed column as
+ * split 2, and _fixed closes the new faces at it the same way (graft
+ * insert next to a closed end of a graft mesh baseline). */
 int lay_make_crossing_checked(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
                               int32_t top_zone, int32_t sym_zone, gr_mesh *out,
                               gr_layer_report *rep)

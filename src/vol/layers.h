@@ -59,9 +59,9 @@ typedef struct lay_state {
     int no_fit;           /* 1: skip the first-height fit (the retry) */
     int close_ends;       /* 1: the stacks at ridge ends close onto the wall
                              node (graft mesh); 0: split cells up the ridge
-                             end's column (gr_layers_make: graft insert's
-                             gr_layers_find_columns cannot follow a closed
-                             column) */
+                             end's column (gr_layers_make, _fixed; a
+                             closed prescribed column, split 2, closes its
+                             faces' stacks all the same: lay_closed_end) */
     int plain_end_fans;   /* 1: fans next to ridge ends slerp (the first retry) */
     /* columns */
     int32_t ncol, ccap;
@@ -118,21 +118,34 @@ typedef struct lay_state {
     gr_vec ift;           /* int32 triangles there (split sides) */
 } lay_state;
 
-/* 1 at a ridge end whose stacks close onto its wall node (S->close_ends;
- * not a split prescribed column): its column is not used, the cells there
- * have the wall node instead of its layer nodes (lay_face_cells,
- * lay_taper), and nothing there is a sliver of the layer step over the
- * wall edge: the taper's cells are cones from the fan's cross-section to
- * the node, the faces' cells pyramids with their apex at it. */
+/* 1 at a ridge end whose stacks close onto its wall node (S->close_ends,
+ * or a closed prescribed column; not a split one): its column is not
+ * used, the cells there have the wall node instead of its layer nodes
+ * (lay_face_cells, lay_taper), and nothing there is a sliver of the layer
+ * step over the wall edge: the taper's cells are cones from the fan's
+ * cross-section to the node, the faces' cells pyramids with their apex at
+ * it. */
 static inline int lay_closed_end(const lay_state *S, int32_t v)
 {
-    return S->close_ends && S->ridge_end && S->ridge_end[v] && !(S->pin && S->pin[v] >= 0);
+    if (!S->ridge_end || !S->ridge_end[v])
+        return 0;
+    if (S->pin && S->pin[v] >= 0) /* a closed prescribed column (split 2) */
+        return S->cols->split && S->cols->split[S->pin[v]] == 2;
+    return S->close_ends;
+}
+
+/* 1 if prescribed column i is closed (split 2: its points all its wall
+ * node, the retained stacks round it pyramids with their apex there) */
+static inline int lay_pin_closed(const lay_state *S, int32_t i)
+{
+    return S->cols->split && S->cols->split[i] == 2;
 }
 
 /* prescribed column i of column c, or -1 */
 static inline int32_t lay_pinned(const lay_state *S, int32_t c)
 {
-    return S->pin && !S->col_free[c] ? S->pin[S->col_node[c]] : -1;
+    int32_t i = S->pin && !S->col_free[c] ? S->pin[S->col_node[c]] : -1;
+    return i >= 0 && lay_pin_closed(S, i) ? -1 : i; /* closed: its column is unused */
 }
 
 /* point k (0 = the wall node) of prescribed column i */

@@ -50,10 +50,18 @@ static int lay_pin_check_col(lay_state *S, int32_t i)
                         "layers: column %d does not start at its wall node %d (%.17g,%.17g,"
                         "%.17g; the node is at %.17g,%.17g,%.17g)",
                         (int)i, (int)v, p[0], p[1], p[2], w[0], w[1], w[2]);
-    for (k = 1; k < n; k++)
-        if (memcmp(p + 3 * k, p + 3 * (k - 1), 3 * sizeof(double)) == 0)
+    if (C->split && C->split[i] > 2)
+        return gr_error(S->ctx, GR_EINVAL, "layers: column %d (wall node %d): split flag %d "
+                        "(0, 1 or 2)", (int)i, (int)v, (int)C->split[i]);
+    for (k = 1; k < n; k++) {
+        int same = memcmp(p + 3 * k, p + 3 * (k - 1), 3 * sizeof(double)) == 0;
+        if (lay_pin_closed(S, i) && !same) /* closed: every point the wall node */
+            return gr_error(S->ctx, GR_EINVAL, "layers: closed column %d (wall node %d): "
+                            "point %d is not the wall node", (int)i, (int)v, (int)k);
+        if (!lay_pin_closed(S, i) && same)
             return gr_error(S->ctx, GR_EINVAL, "layers: column %d (wall node %d): points %d "
                             "and %d coincide", (int)i, (int)v, (int)(k - 1), (int)k);
+    }
     if (S->pin[v] >= 0)
         return gr_error(S->ctx, GR_EINVAL, "layers: columns %d and %d are both at wall node %d",
                         (int)S->pin[v], (int)i, (int)v);
@@ -123,8 +131,8 @@ int lay_pin_rings(lay_state *S)
         gr_free(S->ctx, src);
         return GR_ENOMEM;
     }
-    for (v = 0; v < S->nn; v++) {
-        dist[v] = S->pin[v] >= 0 ? 0 : -1;
+    for (v = 0; v < S->nn; v++) { /* a closed column blends nothing (height 0) */
+        dist[v] = S->pin[v] >= 0 && !lay_pin_closed(S, S->pin[v]) ? 0 : -1;
         src[v] = S->pin[v];
     }
     for (r = 1; r <= LAY_PIN_RINGS; r++)
@@ -271,8 +279,11 @@ void lay_pin_dirs(lay_state *S)
 /* Split columns: the retained sides at them are split as at a ridge end
  * (diagonal from the column's node at layer k to the neighbour's at k + 1),
  * so the new faces at them are too: they become ridge ends here (every
- * layer a pyramid away from the node and a tetrahedron at it).  A face can
- * be split round one node only. */
+ * layer a pyramid away from the node and a tetrahedron at it).  Closed
+ * columns (split 2, graft mesh's closed ridge ends) become closed ends
+ * (lay_closed_end): every layer of the faces at them a pyramid with its
+ * apex at the wall node, the interface triangles (b, X^k, X^k+1).  A face
+ * can be split round one node only. */
 int lay_pin_split(lay_state *S)
 {
     int32_t i, f;
@@ -414,12 +425,30 @@ static int32_t lay_cw_up(const lay_colwalk *W, int32_t cur, int32_t prev, int *s
     return up;
 }
 
+/* 1 if node v is the apex of a pyramid (with nothing above v: a closed
+ * ridge end, every layer's pyramid round it has its apex at v). */
+static int lay_cw_apex(const lay_colwalk *W, int32_t v)
+{
+    int64_t i;
+    int kind;
+    for (i = W->start[v]; i < W->start[v + 1]; i++)
+        if (lay_cw_elem(W->m, W->el[i], &kind)[2] == v && kind == GR_PYR)
+            return 1;
+    return 0;
+}
+
 static int lay_cw_column(gr_ctx *ctx, const lay_colwalk *W, int32_t v, int32_t layers,
                          int32_t *ids, uint8_t *split)
 {
     int32_t k, cur = v, prev = -1, nx;
     int sp;
     ids[0] = v;
+    if (lay_cw_up(W, v, -1, &sp) == -1 && lay_cw_apex(W, v)) {
+        for (k = 1; k <= layers; k++) /* closed: the column is the node */
+            ids[k] = v;
+        *split = 2;
+        return GR_OK;
+    }
     for (k = 0; k < layers; k++) {
         nx = lay_cw_up(W, cur, prev, &sp);
         if (nx == -2)

@@ -16,6 +16,7 @@
 #include "core/ctx.h"
 #include "geom/measure.h"
 #include "mesh/adjacency.h"
+#include "vol/layers.h"
 
 #define LF_TOP 100
 #define LF_SYM 101
@@ -87,7 +88,12 @@ typedef struct lf_case {
     int32_t *up2;              /* the same above m2's nodes */
     int32_t nsplit_cols;       /* first-run columns without prisms (ridge ends) */
     uint8_t *wsplit;           /* wall nodes of those */
-    uint8_t *csplit;           /* border columns split so (cols.split) */
+    uint8_t *csplit;           /* border columns split so (cols.split), 2 closed */
+    int closed;                /* 1: the first run closes the stacks at ridge ends
+                                  onto the wall node (graft mesh) */
+    int32_t nclosed_cols;      /* first-run closed ends */
+    uint8_t *wclosed;          /* wall nodes of those */
+    int32_t niface_closed;     /* border edges at closed columns */
     uint8_t *in;               /* wall face in the patch */
     gr_mesh patch, m2;
     int32_t *pmap;             /* patch node -> wall node */
@@ -147,6 +153,12 @@ static int32_t lf_ncell(const gr_mesh *m, int kind)
     return kind == GR_TET ? m->ntet : kind == GR_PYR ? m->npyr : m->npri;
 }
 
+/* 1 at a first-run closed end (wall node u) */
+static int lf_closed(const lf_case *C, int32_t u)
+{
+    return C->wclosed && C->wclosed[u];
+}
+
 /* Columns with no prism above them (ridge ends: every layer a pyramid and
  * a tetrahedron): the node above is the nearest one joined by a cell edge
  * (the layer heights are far below the wall's edge lengths). */
@@ -155,10 +167,18 @@ static void lf_up_split(lf_case *C)
     const gr_mesh *m = &C->m1;
     int32_t u, nsplit = 0;
     C->wsplit = (uint8_t *)calloc((size_t)C->wall.nnode, 1);
+    C->wclosed = (uint8_t *)calloc((size_t)C->wall.nnode, 1);
     for (u = 0; u < C->wall.nnode; u++) {
         int32_t cur = u, prev = -1, k;
         if (C->up[u] >= 0)
             continue;
+        for (k = 0; C->closed && k < m->npyr && !C->wclosed[u]; k++)
+            C->wclosed[u] = m->pyr[5 * k + 2] == u; /* a closed end: the apex of
+                                                       every layer's pyramid */
+        if (C->wclosed[u]) {
+            C->nclosed_cols++;
+            continue;
+        }
         C->wsplit[u] = 1;
         for (k = 0; k < C->L; k++) {
             int32_t best = -1, i;
@@ -281,6 +301,7 @@ static void lf_columns(lf_case *C)
             continue; /* inner, or on the symmetry plane */
         bord[ek[e].v[0]] = bord[ek[e].v[1]] = 1;
         C->niface_edges++;
+        C->niface_closed += lf_closed(C, C->pmap[ek[e].v[0]]) || lf_closed(C, C->pmap[ek[e].v[1]]);
     }
     for (v = 0; v < p->nnode; v++)
         n += bord[v];
@@ -304,14 +325,16 @@ static void lf_columns(lf_case *C)
                 for (i2 = 0; i2 < C->m1.npri && C->csplit[n]; i2++)
                     C->csplit[n] = C->m1.pri[6 * i2] != u && C->m1.pri[6 * i2 + 1] != u &&
                                    C->m1.pri[6 * i2 + 2] != u;
+                if (lf_closed(C, u))
+                    C->csplit[n] = 2;
             }
             for (j = 0; j <= C->L; j++) {
                 int32_t at = n * (C->L + 1) + j;
                 C->cm1[at] = u;
                 memcpy(C->cxyz + 3 * at, C->m1.xyz + 3 * (size_t)(u < 0 ? 0 : u),
                        3 * sizeof(double));
-                if (u >= 0)
-                    u = C->up[u];
+                if (u >= 0 && !lf_closed(C, C->pmap[v]))
+                    u = C->up[u]; /* closed: every point the wall node */
             }
             GR_CHECK(C->cm1[n * (C->L + 1) + C->L] >= 0);
             n++;
@@ -521,6 +544,8 @@ static void lf_check_union(const lf_case *C, int32_t *map, int32_t *nremoved)
     top = (uint8_t *)calloc((size_t)nn, 1);
     for (i = C->wall.nnode; i < a->nnode; i++)
         top[i] = C->up[i] < 0;
+    for (i = 0; i < C->wall.nnode; i++)
+        top[i] = (uint8_t)lf_closed(C, i); /* closed ends: the top of their faces' stacks */
     for (i = 0; i < b->nnode; i++)
         if (map[i] >= a->nnode) {
             memcpy(u.xyz + 3 * (size_t)map[i], b->xyz + 3 * (size_t)i, 3 * sizeof(double));
@@ -629,6 +654,7 @@ static void lf_free(lf_case *C)
     free(C->cm1);
     free(C->csplit);
     free(C->wsplit);
+    free(C->wclosed);
 }
 
 static void lf_opts(gr_layer_opts *o, double h0, int32_t n)
@@ -667,7 +693,11 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
     gr_mesh_init(&C->m1);
     gr_mesh_init(&C->m2);
     C->sym_axis = o->sym_axis;
-    GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &C->wall, o, LF_TOP, LF_SYM, &C->m1, &r1));
+    if (C->closed)
+        GR_CHECK_OK(lf_ctx, lay_make_crossing_checked(lf_ctx, &C->wall, o, LF_TOP, LF_SYM,
+                                                      &C->m1, &r1));
+    else
+        GR_CHECK_OK(lf_ctx, gr_layers_make(lf_ctx, &C->wall, o, LF_TOP, LF_SYM, &C->m1, &r1));
     if (!C->m1.nnode)
         return;
     C->L = r1.nlayers;
@@ -697,7 +727,9 @@ static void lf_case_run(const char *name, lf_case *C, const gr_layer_opts *o,
         for (i = 0; i < C->m2.ntri; i++)
             nt += C->m2.tri_zone[i] == LF_IFACE;
         GR_CHECK_EQ(nq + nt, r2.niface_faces);
-        GR_CHECK_EQ(nq + nt / 2, C->niface_edges * C->L);
+        /* two triangles per layer on a split column's edges, one on a closed
+         * one's (node, X^k, X^k+1) */
+        GR_CHECK_EQ(nq + (nt + C->niface_closed * C->L) / 2, C->niface_edges * C->L);
         C->niface_tri = nt;
     }
     npos = lf_positive(&C->m2, &nel);
@@ -948,6 +980,70 @@ static void test_ridge_end(void)
     lf_free(&C);
 }
 
+/* The same patch at a closed ridge end: the first run closes the stacks
+ * at the ridge ends onto the wall node as graft mesh does (every layer of
+ * the faces there a pyramid with its apex at the node), so the corner's
+ * column is the node itself (split 2): gr_layers_find_columns reports it
+ * so, and the new faces at it close onto it too, the interface there the
+ * triangles (node, X^k, X^k+1) of the retained pyramids. */
+static void test_closed_end(void)
+{
+    lf_case C;
+    gr_layer_opts o;
+    gr_shape_opts so;
+    gr_layer_report r;
+    double c[3], side[3] = {0, 1, 0}, best = -HUGE_VAL;
+    int32_t v, b = -1, i, k, nclosed = 0, napex = 0, nface = 0;
+    memset(&C, 0, sizeof C);
+    memset(&so, 0, sizeof so);
+    so.n = 12;
+    so.span = 1;
+    lf_surf_method = GR_SURF_REMESH;
+    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
+    lf_surf_method = GR_SURF_DEFAULT;
+    tv_blunt_tips(&C.wall, 0.5, 0.05);
+    for (v = 0; v < C.wall.nnode; v++) {
+        const double *p = C.wall.xyz + 3 * v;
+        if (p[0] + p[1] > best) {
+            best = p[0] + p[1];
+            b = v;
+        }
+    }
+    memcpy(c, C.wall.xyz + 3 * b, sizeof c);
+    c[0] -= 0.1;
+    lf_opts(&o, 0.002, 6);
+    o.convex_angle = 85;
+    C.closed = 1;
+    lf_case_run("closed_end", &C, &o, &o, c, 0.2, side, &r);
+    GR_CHECK(C.nclosed_cols > 0);
+    GR_CHECK(C.wclosed && C.wclosed[b]);
+    GR_CHECK_EQ(C.nsplit_cols, 0);
+    for (i = 0; i < C.ncol; i++) {
+        if (C.csplit[i] != 2)
+            continue;
+        nclosed++;
+        /* the new cells at the closed column end at its node: every output
+         * point of the column is the node */
+        for (k = 0; k <= C.L; k++)
+            GR_CHECK_EQ(C.cout[C.cstart[i] + k], C.cnode[i]);
+        for (k = 0; k < C.patch.ntri; k++)
+            nface += C.patch.tri[3 * k] == C.cnode[i] || C.patch.tri[3 * k + 1] == C.cnode[i] ||
+                     C.patch.tri[3 * k + 2] == C.cnode[i];
+        for (k = 0; k < C.m2.npyr; k++)
+            napex += C.m2.pyr[5 * k + 2] == C.cnode[i];
+    }
+    printf("    %d first-run closed ends, %d closed border columns (%d patch faces at them, "
+           "%d new pyramids with their apex there), %d interface triangles\n",
+           (int)C.nclosed_cols, (int)nclosed, (int)nface, (int)napex, (int)C.niface_tri);
+    GR_CHECK(nclosed > 0);
+    GR_CHECK(nface > 0);
+    GR_CHECK_EQ(napex, nface * C.L);
+    GR_CHECK_EQ(C.niface_tri, C.niface_closed * C.L);
+    GR_CHECK(C.niface_tri > 0);
+    GR_CHECK(r.nridge_end_faces > 0);
+    lf_free(&C);
+}
+
 /* Columns that do not fit: another layer count, a first point off its wall
  * node, a node inside the patch, no columns at all. */
 static void test_bad_columns(void)
@@ -1068,6 +1164,7 @@ int main(void)
     GR_RUN(test_naca);
     GR_RUN(test_naca_half);
     GR_RUN(test_ridge_end);
+    GR_RUN(test_closed_end);
     GR_RUN(test_bad_columns);
     gr_ctx_destroy(lf_ctx);
     return gr_test_end("test_layers_fixed");
