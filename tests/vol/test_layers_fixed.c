@@ -1041,6 +1041,29 @@ static void test_closed_end(void)
     GR_CHECK_EQ(C.niface_tri, C.niface_closed * C.L);
     GR_CHECK(C.niface_tri > 0);
     GR_CHECK(r.nridge_end_faces > 0);
+    for (i = 0; i < C.ncol && C.csplit[i] != 2; i++)
+        ;
+    if (i < C.ncol) {
+        /* a closed column must be its node at every layer; flags 0..2 */
+        gr_layer_columns cols;
+        gr_mesh m;
+        double *x = C.cxyz + 3 * (size_t)(C.cstart[i] + 1), keep = x[2];
+        gr_mesh_init(&m);
+        lf_cols(&C, &cols);
+        x[2] += 1e-3;
+        GR_CHECK_EQ(gr_layers_make_fixed(lf_ctx, &C.patch, &o, &cols, LF_TOP, LF_SYM, &m, NULL),
+                    GR_EINVAL);
+        GR_CHECK(strstr(gr_ctx_message(lf_ctx), "point 1 is not the wall node") != NULL);
+        printf("    %s\n", gr_ctx_message(lf_ctx));
+        x[2] = keep;
+        C.csplit[i] = 3;
+        GR_CHECK_EQ(gr_layers_make_fixed(lf_ctx, &C.patch, &o, &cols, LF_TOP, LF_SYM, &m, NULL),
+                    GR_EINVAL);
+        GR_CHECK(strstr(gr_ctx_message(lf_ctx), "split flag 3") != NULL);
+        printf("    %s\n", gr_ctx_message(lf_ctx));
+        C.csplit[i] = 2;
+        gr_mesh_free(lf_ctx, &m);
+    }
     lf_free(&C);
 }
 
