@@ -896,6 +896,12 @@ static int lay_make(gr_ctx *ctx, const gr_mesh *wall, const gr_layer_opts *opts,
         lay_jac_stacks(&S);
         jr = lay_jac_ratio(&S);
     }
+    if (!rc && S.nfoam[1] > 0) /* valid cells, but a common converter breaks them */
+        gr_log(S.ctx, GR_LOG_WARN,
+               "layers: %d prisms fail OpenFOAM's gmshToFoam orientation test in every node "
+               "order (valid here; gmshToFoam without -keepOrientation turns them inside "
+               "out: use -keepOrientation, or fewer layers or another convex_angle)",
+               (int)S.nfoam[1]);
     if (!rc)
         lay_log_fans(&S, fh_ok, nred); /* before the output takes the cells */
     if (!rc)
