@@ -63,6 +63,11 @@ typedef struct gr_topt_move {
     double qold, qnew; /* worst quality of the old and of the new tets */
 } gr_topt_move;
 
+/* The cosine of the dihedral angle at side p q of the tet (a, b, p, q)
+ * (either orientation), clamped to [-1, 1]; -1 (no bound: a quality is
+ * always below 0) when degenerate. */
+double gr_topt_side_cos(const double *pa, const double *pb, const double *p, const double *q);
+
 /* Quality of the tetrahedron a b c d (see above). */
 double gr_topt_quality(const double *a, const double *b, const double *c, const double *d);
 double gr_topt_quality_ids(const gr_topt *m, const int32_t *v);

@@ -45,10 +45,7 @@ static int topt_local(const int32_t *v, int32_t x)
     return -1;
 }
 
-/* The cosine of the dihedral angle at side p q of the tet (a, b, p, q)
- * (either orientation), clamped to [-1, 1]; -1 (no bound: a quality is
- * always below 0) when degenerate. */
-static double topt_side_cos(const double *pa, const double *pb, const double *p, const double *q)
+double gr_topt_side_cos(const double *pa, const double *pb, const double *p, const double *q)
 {
     double e[3], u[3], w[3], cu[3], cw[3], s;
     int d;
@@ -82,7 +79,7 @@ static int topt_ring_side(const gr_topt *m, int32_t a, int32_t b, int32_t p, int
                           double floor, double *cmax)
 {
     const double *x = m->xyz;
-    double c = topt_side_cos(x + 3 * (size_t)a, x + 3 * (size_t)b, x + 3 * (size_t)p,
+    double c = gr_topt_side_cos(x + 3 * (size_t)a, x + 3 * (size_t)b, x + 3 * (size_t)p,
                              x + 3 * (size_t)q);
     *cmax = c > *cmax ? c : *cmax;
     return -sqrt(0.5 * (1.0 + c)) + TOPT_BOUND_SLACK > floor;

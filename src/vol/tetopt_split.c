@@ -214,29 +214,6 @@ static int topt_split_try(gr_topt *m, int32_t t, int k, int *done)
     return GR_OK;
 }
 
-/* The cosine of the dihedral angle at edge a b of the tet (a, b, c, d). */
-static double topt_split_cos(const double *a, const double *b, const double *c, const double *d)
-{
-    double e[3], u[3], w[3], nu[3], nw[3], s;
-    int q;
-    for (q = 0; q < 3; q++) {
-        e[q] = b[q] - a[q];
-        u[q] = c[q] - a[q];
-        w[q] = d[q] - a[q];
-    }
-    nu[0] = e[1] * u[2] - e[2] * u[1];
-    nu[1] = e[2] * u[0] - e[0] * u[2];
-    nu[2] = e[0] * u[1] - e[1] * u[0];
-    nw[0] = e[1] * w[2] - e[2] * w[1];
-    nw[1] = e[2] * w[0] - e[0] * w[2];
-    nw[2] = e[0] * w[1] - e[1] * w[0];
-    s = sqrt((nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2]) *
-             (nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2]));
-    if (!(s > 0))
-        return -1.0;
-    return (nu[0] * nw[0] + nu[1] * nw[1] + nu[2] * nw[2]) / s;
-}
-
 int gr_topt_split_tet(gr_topt *m, int32_t t, int *done)
 {
     double hi[6];
@@ -252,9 +229,9 @@ int gr_topt_split_tet(gr_topt *m, int32_t t, int *done)
         for (i = 0; i < 4; i++)
             if (i != topt_split_edge[k][0] && i != topt_split_edge[k][1])
                 o[q++] = i;
-        hi[k] = -topt_split_cos(x + 3 * (size_t)v[topt_split_edge[k][0]],
-                                x + 3 * (size_t)v[topt_split_edge[k][1]], x + 3 * (size_t)v[o[0]],
-                                x + 3 * (size_t)v[o[1]]);
+        hi[k] = -gr_topt_side_cos(x + 3 * (size_t)v[o[0]], x + 3 * (size_t)v[o[1]],
+                                  x + 3 * (size_t)v[topt_split_edge[k][0]],
+                                  x + 3 * (size_t)v[topt_split_edge[k][1]]);
         order[k] = k;
     }
     for (k = 1; k < 6; k++)

@@ -917,6 +917,36 @@ static void test_naca_half(void)
     lf_free(&C);
 }
 
+/* The ridge-end cases' wall: a coarse NACA wing with blunt tips, its 6
+ * layers of 0.002 at convex_angle 85 in o; returns the wall node b at the
+ * far trailing-edge tip (a ridge end), c the patch centre just ahead. */
+static int32_t lf_ridge_end_wall(lf_case *C, gr_layer_opts *o, double c[3])
+{
+    gr_shape_opts so;
+    double best = -HUGE_VAL;
+    int32_t v, b = -1;
+    memset(C, 0, sizeof *C);
+    memset(&so, 0, sizeof so);
+    so.n = 12;
+    so.span = 1;
+    lf_surf_method = GR_SURF_REMESH;
+    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C->wall));
+    lf_surf_method = GR_SURF_DEFAULT;
+    tv_blunt_tips(&C->wall, 0.5, 0.05);
+    for (v = 0; v < C->wall.nnode; v++) {
+        const double *p = C->wall.xyz + 3 * v;
+        if (p[0] + p[1] > best) {
+            best = p[0] + p[1];
+            b = v;
+        }
+    }
+    memcpy(c, C->wall.xyz + 3 * b, 3 * sizeof(double));
+    c[0] -= 0.1;
+    lf_opts(o, 0.002, 6);
+    o->convex_angle = 85;
+    return b;
+}
+
 /* A patch at a ridge end: NACA wing at convex_angle 85 with bulged tips
  * (test_layers' ridge_ends), the trailing edge ends at the tip's corners,
  * where every layer of every face is a pyramid and a tetrahedron; the patch
@@ -927,29 +957,10 @@ static void test_ridge_end(void)
 {
     lf_case C;
     gr_layer_opts o;
-    gr_shape_opts so;
     gr_layer_report r;
-    double c[3], side[3] = {0, 1, 0}, best = -HUGE_VAL;
-    int32_t v, b = -1, i, nsplit = 0;
-    memset(&C, 0, sizeof C);
-    memset(&so, 0, sizeof so);
-    so.n = 12;
-    so.span = 1;
-    lf_surf_method = GR_SURF_REMESH;
-    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
-    lf_surf_method = GR_SURF_DEFAULT;
-    tv_blunt_tips(&C.wall, 0.5, 0.05);
-    for (v = 0; v < C.wall.nnode; v++) {
-        const double *p = C.wall.xyz + 3 * v;
-        if (p[0] + p[1] > best) {
-            best = p[0] + p[1];
-            b = v;
-        }
-    }
-    memcpy(c, C.wall.xyz + 3 * b, sizeof c);
-    c[0] -= 0.1;
-    lf_opts(&o, 0.002, 6);
-    o.convex_angle = 85;
+    double c[3], side[3] = {0, 1, 0};
+    int32_t v, b, i, nsplit = 0;
+    b = lf_ridge_end_wall(&C, &o, c);
     lf_case_run("ridge_end", &C, &o, &o, c, 0.2, side, &r);
     for (i = 0; i < C.ncol; i++)
         nsplit += C.csplit[i];
@@ -990,29 +1001,10 @@ static void test_closed_end(void)
 {
     lf_case C;
     gr_layer_opts o;
-    gr_shape_opts so;
     gr_layer_report r;
-    double c[3], side[3] = {0, 1, 0}, best = -HUGE_VAL;
-    int32_t v, b = -1, i, k, nclosed = 0, napex = 0, nface = 0;
-    memset(&C, 0, sizeof C);
-    memset(&so, 0, sizeof so);
-    so.n = 12;
-    so.span = 1;
-    lf_surf_method = GR_SURF_REMESH;
-    GR_CHECK_OK(lf_ctx, lf_wall("naca", &so, 0.12, &C.wall));
-    lf_surf_method = GR_SURF_DEFAULT;
-    tv_blunt_tips(&C.wall, 0.5, 0.05);
-    for (v = 0; v < C.wall.nnode; v++) {
-        const double *p = C.wall.xyz + 3 * v;
-        if (p[0] + p[1] > best) {
-            best = p[0] + p[1];
-            b = v;
-        }
-    }
-    memcpy(c, C.wall.xyz + 3 * b, sizeof c);
-    c[0] -= 0.1;
-    lf_opts(&o, 0.002, 6);
-    o.convex_angle = 85;
+    double c[3], side[3] = {0, 1, 0};
+    int32_t v, b, i, k, nclosed = 0, napex = 0, nface = 0;
+    b = lf_ridge_end_wall(&C, &o, c);
     C.closed = 1;
     lf_case_run("closed_end", &C, &o, &o, c, 0.2, side, &r);
     GR_CHECK(C.nclosed_cols > 0);
