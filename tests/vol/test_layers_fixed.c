@@ -1003,7 +1003,7 @@ static void test_closed_end(void)
     gr_layer_opts o;
     gr_layer_report r;
     double c[3], side[3] = {0, 1, 0};
-    int32_t v, b, i, k, nclosed = 0, napex = 0, nface = 0;
+    int32_t b, i, k, nclosed = 0, napex = 0, nface = 0;
     b = lf_ridge_end_wall(&C, &o, c);
     C.closed = 1;
     lf_case_run("closed_end", &C, &o, &o, c, 0.2, side, &r);
