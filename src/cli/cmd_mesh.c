@@ -158,6 +158,30 @@ static int cmesh_parse(int argc, char **argv, cmesh_args *a)
     return GR_EXIT_OK;
 }
 
+/* The values' check (gr_vol_params_check) before any work, its message
+ * naming the parameter file when a value it compares came from there. */
+static int cmesh_params_check(gr_ctx *ctx, const cmesh_args *a, const gr_vol_params *p)
+{
+    char msg[GR_MSG_MAX];
+    const char *m;
+    int rc = gr_vol_params_check(ctx, p), k, from_file = 0;
+    if (rc == GR_OK || !a->params)
+        return rc;
+    for (k = 0; k < CMESH_NKEY; k++)
+        if (!a->val[k] && (strcmp(cmesh_keys[k], "first_height") == 0 ||
+                           strcmp(cmesh_keys[k], "surface_size") == 0 ||
+                           strcmp(cmesh_keys[k], "layers") == 0 ||
+                           strcmp(cmesh_keys[k], "total_height") == 0))
+            from_file = 1;
+    if (!from_file)
+        return rc;
+    m = gr_ctx_message(ctx);
+    if (strncmp(m, "params: ", 8) == 0)
+        m += 8;
+    snprintf(msg, sizeof msg, "%s: %s", a->params, m);
+    return gr_error(ctx, rc, "%s", msg);
+}
+
 /* The parameter file, then the flags over it. */
 static int cmesh_params(gr_ctx *ctx, const cmesh_args *a, gr_vol_params *p)
 {
@@ -199,6 +223,8 @@ int gr_cmd_mesh(int argc, char **argv)
         gr_ctx_destroy(ctx);
         return GR_EXIT_USAGE;
     }
+    if ((rc = cmesh_params_check(ctx, &a, &p)) != GR_OK)
+        goto fail;
     rc = gr_mesh_make(ctx, &geom, &p, &m, &rep);
     if (rc != GR_OK) {
         fprintf(stderr, "graft mesh: %s: %s\n", a.in, gr_ctx_message(ctx));

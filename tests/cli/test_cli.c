@@ -868,6 +868,13 @@ static void test_usage_mesh(void)
                cli_fmt("mesh %s -o %s --params %s", in, o, e));
     CLI_EXPECT(2, "no-such-e.txt", o, cli_fmt("mesh %s -o %s --params %s", in, o,
                                                cli_in("no-such-e.txt")));
+    /* values that do not go together: found before any work, the file named
+     * when they came from it */
+    GR_CHECK(cli_write(e, "first_height = 0.5\nsurface_size = 0.2\nlayers = 3\n", 49));
+    CLI_EXPECT(1, "bad-e.txt: first_height 0.5 is not below the surface size 0.2", o,
+               cli_fmt("mesh %s -o %s --params %s", in, o, e));
+    CLI_EXPECT(1, "first_height 0.5 is not below", o,
+               cli_fmt("mesh %s -o %s --first_height 0.5 --surface_size 0.2 --layers 2", in, o));
     CLI_EXPECT(0, NULL, NULL, "mesh --help");
 }
 
