@@ -180,6 +180,31 @@ static void test_ridge_ends(void)
     lf_case("ridge_ends", "naca", 12, 0, 0.12, 0.002, 6, 85, 0.15);
 }
 
+/* The demo's half model (wing, body, pylon, nacelle) united and meshed at
+ * size 0.15, gradation 1.5, finer in the nbox boxes, into w. */
+static void lf_wbn_wall(int nbox, gr_size_box *box, gr_mesh *w)
+{
+    gr_mesh bg, u;
+    gr_shape_opts so;
+    gr_surf_opts o;
+    int64_t nx = 0;
+    memset(&so, 0, sizeof so);
+    so.half = 1;
+    gr_mesh_init(&bg);
+    gr_mesh_init(&u);
+    gr_mesh_init(w);
+    GR_CHECK_OK(lf_ctx, gr_shape_make(lf_ctx, "wbn", &so, &bg));
+    GR_CHECK_OK(lf_ctx, gr_surf_union(lf_ctx, &bg, 1, 0.0, &u, &nx));
+    memset(&o, 0, sizeof o);
+    o.size = 0.15;
+    o.gradation = 1.5;
+    o.nbox = nbox;
+    o.box = box;
+    GR_CHECK_OK(lf_ctx, gr_surf_mesh(lf_ctx, nx > 0 ? &u : &bg, &o, w, NULL));
+    gr_mesh_free(lf_ctx, &bg);
+    gr_mesh_free(lf_ctx, &u);
+}
+
 /* The demo's half model (wing, body, pylon, nacelle) with faces of 0.04
  * round its 7 ridge ends (a stack is about 0.0074 tall): the split cells
  * of the faces at a ridge end must be oriented as their prisms, not at the
@@ -187,12 +212,9 @@ static void test_ridge_ends(void)
  * still folded after every repair). */
 static void test_ridge_end_small_faces(void)
 {
-    gr_mesh bg, u, w, m;
-    gr_shape_opts so;
-    gr_surf_opts o;
+    gr_mesh w, m;
     gr_layer_opts lo;
     gr_layer_report r;
-    int64_t nx = 0;
     static const double end[7][3] = {{6.62716, 0.559297, -0.201068},
                                      {3.82328, 0.559943, -0.201011},
                                      {7.07871, 6, 0.229685},
@@ -202,15 +224,8 @@ static void test_ridge_end_small_faces(void)
                                      {4.99317, 2.2, -0.160673}};
     gr_size_box box[7];
     int k, i;
-    memset(&so, 0, sizeof so);
     memset(&r, 0, sizeof r);
-    so.half = 1;
-    gr_mesh_init(&bg);
-    gr_mesh_init(&u);
-    gr_mesh_init(&w);
     gr_mesh_init(&m);
-    GR_CHECK_OK(lf_ctx, gr_shape_make(lf_ctx, "wbn", &so, &bg));
-    GR_CHECK_OK(lf_ctx, gr_surf_union(lf_ctx, &bg, 1, 0.0, &u, &nx));
     for (i = 0; i < 7; i++) {
         for (k = 0; k < 3; k++) {
             box[i].lo[k] = end[i][k] - 0.08;
@@ -218,12 +233,7 @@ static void test_ridge_end_small_faces(void)
         }
         box[i].h = 0.04;
     }
-    memset(&o, 0, sizeof o);
-    o.size = 0.15;
-    o.gradation = 1.5;
-    o.nbox = 7;
-    o.box = box;
-    GR_CHECK_OK(lf_ctx, gr_surf_mesh(lf_ctx, nx > 0 ? &u : &bg, &o, &w, NULL));
+    lf_wbn_wall(7, box, &w);
     memset(&lo, 0, sizeof lo);
     lo.first_height = 1e-3;
     lo.growth_ratio = 1.2;
@@ -235,8 +245,6 @@ static void test_ridge_end_small_faces(void)
            "prisms, %d pyramids, %d tetrahedra\n", (int)w.ntri, (int)r.nridge_end_faces,
            (int)m.npri, (int)m.npyr, (int)m.ntet);
     GR_CHECK(r.nridge_end_faces > 0);
-    gr_mesh_free(lf_ctx, &bg);
-    gr_mesh_free(lf_ctx, &u);
     gr_mesh_free(lf_ctx, &w);
     gr_mesh_free(lf_ctx, &m);
 }
@@ -252,25 +260,12 @@ static void test_ridge_end_small_faces(void)
  * every repair ("still fold ... after 60 repairs"). */
 static void test_ridge_turn(void)
 {
-    gr_mesh bg, u, w, m;
-    gr_shape_opts so;
-    gr_surf_opts o;
+    gr_mesh w, m;
     gr_layer_opts lo;
     gr_layer_report r;
-    int64_t nx = 0;
     int q;
     static const double convex[2] = {85, 90};
-    memset(&so, 0, sizeof so);
-    so.half = 1;
-    gr_mesh_init(&bg);
-    gr_mesh_init(&u);
-    gr_mesh_init(&w);
-    GR_CHECK_OK(lf_ctx, gr_shape_make(lf_ctx, "wbn", &so, &bg));
-    GR_CHECK_OK(lf_ctx, gr_surf_union(lf_ctx, &bg, 1, 0.0, &u, &nx));
-    memset(&o, 0, sizeof o);
-    o.size = 0.15;
-    o.gradation = 1.5;
-    GR_CHECK_OK(lf_ctx, gr_surf_mesh(lf_ctx, nx > 0 ? &u : &bg, &o, &w, NULL));
+    lf_wbn_wall(0, NULL, &w);
     for (q = 0; q < 2; q++) {
         memset(&lo, 0, sizeof lo);
         memset(&r, 0, sizeof r);
@@ -300,8 +295,6 @@ static void test_ridge_turn(void)
     GR_CHECK(strstr(gr_ctx_message(lf_ctx), "after 60 repairs") == NULL);
     printf("  wbn at convex_angle 160: %s\n", gr_ctx_message(lf_ctx));
     gr_mesh_free(lf_ctx, &m);
-    gr_mesh_free(lf_ctx, &bg);
-    gr_mesh_free(lf_ctx, &u);
     gr_mesh_free(lf_ctx, &w);
 }
 
